@@ -1,0 +1,59 @@
+"""An example hawkmoth built on published Manduca sexta numbers (``data/manduca_sources.md``).
+
+Cited (grade as in that file): wing length R = 48.3 mm and mean chord 18.3 mm (S; Nakata & Liu
+2012, Proc. R. Soc. B 279:722-731), so S = 884 mm^2 (D); total mass 1.57 g, the weight the
+cycle-mean vertical force of that model supports (S, D; same source); body length 45.5 mm (Q;
+Palaoro et al., hemolymph-viscosity data set); wingbeat frequency 26.1 Hz (S; Nakata & Liu 2012).
+
+ILLUSTRATIVE, not measured: the planform's shape (a smooth beta-profile chord distribution with
+r2/R near 0.5, pitching axis at the quarter chord), the wing mass (2.5 % of the total mass per
+combined wing), the hinge position (5 mm ahead of and 3 mm dorsal to the COM), and the
+kinematics (the hawkmoth Eumorpha achemon's pre-trim Table S6 series of Aiello et al. 2021, at
+M. sexta's 26.1 Hz, beta_r = 0). Use it to try mothbem, not as data on M. sexta.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .kinematics import Kinematics
+from .morphology import Body, Moth, Wing
+from .tables import table_s6_kinematics
+
+#: Cited values (SI units) with their sources.
+MANDUCA = {
+    "wing_length": (48.3e-3, "Nakata & Liu 2012, Proc. R. Soc. B 279:722-731 (grade S)"),
+    "mean_chord": (18.3e-3, "Nakata & Liu 2012 (grade S)"),
+    "mass": (1.57e-3, "Nakata & Liu 2012: 15.4 mN cycle-mean vertical force (grade S, D)"),
+    "body_length": (45.5e-3, "Palaoro et al., alexandrepalaoro/hemo-viscosity data (grade Q)"),
+    "frequency": (26.1, "Nakata & Liu 2012, hovering (grade S)"),
+}
+
+
+def example_wing(n_strips: int = 200) -> Wing:
+    """The example's combined wing: cited R and S, illustrative shape (see module docstring)."""
+    R = MANDUCA["wing_length"][0]
+    S = R * MANDUCA["mean_chord"][0]
+    dr = R / n_strips
+    r = (np.arange(n_strips) + 0.5) * dr
+    x = r / R
+    shape = x**0.7 * (1.0 - x) ** 0.45      # illustrative: beta-like profile, r2/R ~ 0.5
+    c = shape * S / np.sum(shape * dr)
+    return Wing.from_strips(r, c, c / 4.0, name="example hawkmoth (illustrative shape)")
+
+
+def example_kinematics() -> Kinematics:
+    """Illustrative kinematics: Eumorpha achemon's Table S6 series at 26.1 Hz, beta_r = 0."""
+    kin = table_s6_kinematics("EA")
+    return kin.replace(n=MANDUCA["frequency"][0], beta_r=0.0,
+                       name="EA Table S6 at 26.1 Hz (illustrative)")
+
+
+def example_moth(n_strips: int = 200) -> Moth:
+    """The example hawkmoth (cited numbers plus illustrative wing mass, hinge and shape)."""
+    m = MANDUCA["mass"][0]
+    body = Body(mass=m, wing_mass=0.025 * m, length=MANDUCA["body_length"][0],
+                hinge=(5e-3, -3e-3))
+    return Moth(wing=example_wing(n_strips), body=body, name="example hawkmoth",
+                meta={"sources": {k: v[1] for k, v in MANDUCA.items()},
+                      "illustrative": ["planform shape", "wing_mass", "hinge", "kinematics"]})

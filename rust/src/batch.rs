@@ -1,0 +1,55 @@
+//! Many evaluations of one moth in one call, in parallel with rayon (the trim's fast path).
+
+use crate::error::ModelError;
+use crate::kinematics::{check_fourier, sample_fourier_into, Coeffs, PhaseTable, States};
+use crate::model::{run, Constants, Moth, Options, Summary};
+use rayon::prelude::*;
+
+/// One parameter set: Fourier kinematics (flight condition included in u, w), n, beta_r and
+/// the trim factors.
+#[derive(Debug, Clone, Copy)]
+pub struct Params {
+    pub coeffs: Coeffs,
+    pub n: f64,
+    pub beta_r: f64,
+    pub k_l: f64,
+    pub k_d: f64,
+}
+
+/// Evaluate every parameter set at `n_samples` phases; means only. Inputs are all checked
+/// before any work; the first failing item is named by index.
+pub fn evaluate_batch(
+    moth: &Moth,
+    params: &[Params],
+    n_samples: usize,
+    c: &Constants,
+    o: &Options,
+    with_power: bool,
+) -> Result<Vec<Summary>, ModelError> {
+    if params.is_empty() {
+        crate::bail!("the batch is empty");
+    }
+    if n_samples == 0 {
+        crate::bail!("n_samples must be >= 1");
+    }
+    c.check()?;
+    for (i, p) in params.iter().enumerate() {
+        check_fourier(&p.coeffs, p.n, p.beta_r)
+            .and_then(|_| crate::error::check_scalar("k_L", p.k_l, false))
+            .and_then(|_| crate::error::check_scalar("k_D", p.k_d, false))
+            .map_err(|e| ModelError(format!("batch item {i}: {e}")))?;
+    }
+    let table = PhaseTable::new(n_samples);
+    params
+        .par_iter()
+        .enumerate()
+        .map_init(
+            || States::zeros(n_samples, 1.0, 0.0),
+            |st, (i, p)| {
+                sample_fourier_into(&p.coeffs, p.n, p.beta_r, &table, st);
+                run(moth, st, p.k_l, p.k_d, c, o, with_power, |_, _| {})
+                    .map_err(|e| ModelError(format!("batch item {i}: {e}")))
+            },
+        )
+        .collect()
+}

@@ -1,0 +1,235 @@
+//! The Python bindings: every pyo3 type of the crate lives here. Converts numpy arrays in,
+//! `ModelError` to `ValueError`, results to dicts of numpy arrays; releases the GIL around the
+//! numerical work.
+
+use crate::aero::AddedMassPitch;
+use crate::batch::{self, Params};
+use crate::error::ModelError;
+use crate::kinematics::{self, Coeffs, States, N_COEFFS, N_VARS};
+use crate::model::{self, BodyParams, Constants, Moth, Options, PitchRate, Series, Spanwise, Summary};
+use crate::strips::StripTable;
+use numpy::{IntoPyArray, PyArrayMethods, PyUntypedArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn err(e: ModelError) -> PyErr {
+    PyValueError::new_err(e.0)
+}
+
+fn slice<'a>(name: &str, a: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
+    a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
+}
+
+fn moth(r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>, body: (f64, f64, f64, f64, f64)) -> PyResult<Moth> {
+    let tab = StripTable::new(slice("r", &r)?, slice("c", &c)?, slice("e", &e)?, slice("dr", &dr)?).map_err(err)?;
+    let (mass, wing_mass, length, hinge_x, hinge_z) = body;
+    Moth::new(tab, BodyParams { mass, wing_mass, length, hinge_x, hinge_z }).map_err(err)
+}
+
+fn constants(c: (f64, f64, f64, f64, f64)) -> Constants {
+    Constants { rho: c.0, mu: c.1, g: c.2, rho_body: c.3, k_induced: c.4 }
+}
+
+fn options(added_mass: &str, pitch_rate: &str, spanwise: &str) -> PyResult<Options> {
+    let added_mass = match added_mass {
+        "potential_flow" => AddedMassPitch::PotentialFlow,
+        "as_printed" => AddedMassPitch::AsPrinted,
+        x => return Err(PyValueError::new_err(format!("added_mass must be 'potential_flow' or 'as_printed', got {x:?}"))),
+    };
+    let pitch_rate = match pitch_rate {
+        "planar" => PitchRate::Planar,
+        "exact" => PitchRate::Exact,
+        x => return Err(PyValueError::new_err(format!("pitch_rate must be 'planar' or 'exact', got {x:?}"))),
+    };
+    let spanwise = match spanwise {
+        "kept" => Spanwise::Kept,
+        "removed" => Spanwise::Removed,
+        x => return Err(PyValueError::new_err(format!("spanwise_flow must be 'kept' or 'removed', got {x:?}"))),
+    };
+    Ok(Options { added_mass, pitch_rate, spanwise })
+}
+
+fn coeffs_from(a: &[f64]) -> Coeffs {
+    let mut c = [[0.0; N_COEFFS]; N_VARS];
+    for v in 0..N_VARS {
+        c[v].copy_from_slice(&a[v * N_COEFFS..(v + 1) * N_COEFFS]);
+    }
+    c
+}
+
+fn summary_dict<'py>(py: Python<'py>, m: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let v = |x: &nalgebra::Vector3<f64>| x.as_slice().to_vec().into_pyarray(py);
+    d.set_item("force_translational", v(&m.f_tra))?;
+    d.set_item("force_rotational", v(&m.f_rot))?;
+    d.set_item("force_added_mass", v(&m.f_adm))?;
+    d.set_item("moment_translational", v(&m.m_tra))?;
+    d.set_item("moment_rotational", v(&m.m_rot))?;
+    d.set_item("moment_added_mass", v(&m.m_adm))?;
+    d.set_item("inertial_force", v(&m.f_inr))?;
+    for (k, x) in [
+        ("inertial_power", m.p_inr),
+        ("mean_abs_inertial_power", m.p_inr_abs),
+        ("parasite", m.p_par),
+        ("profile", m.p_pro),
+        ("induced", m.p_ind),
+        ("total", m.p_tot),
+        ("induced_speed_hover", m.v_ind0),
+        ("induced_speed", m.v_ind),
+        ("reynolds", m.reynolds),
+        ("cd_profile", m.cd_pro),
+        ("profile_lift", m.f_up_pro),
+        ("mean_speed_r2", m.v_mean_r2),
+        ("phi_pp", m.phi_pp),
+        ("beta_mean", m.beta_mean),
+        ("body_speed", m.body_speed),
+    ] {
+        d.set_item(k, x)?;
+    }
+    d.set_item("induced_defined", m.induced_defined)?;
+    Ok(d)
+}
+
+fn series_dict<'py>(py: Python<'py>, s: Series, m: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = summary_dict(py, m)?;
+    let n = s.n;
+    let ser = PyDict::new(py);
+    for (k, x) in [("force_translational", s.f_tra), ("force_rotational", s.f_rot), ("force_added_mass", s.f_adm), ("moment_translational", s.m_tra), ("moment_rotational", s.m_rot), ("moment_added_mass", s.m_adm), ("inertial_force", s.f_inr)] {
+        ser.set_item(k, x.into_pyarray(py).reshape([n, 3])?)?;
+    }
+    for (k, x) in [("inertial_power", s.p_inr), ("profile_power", s.p_pro), ("parasite_power", s.p_par), ("chi_e", s.chi_e), ("speed_r2", s.v_r2), ("alpha_e_r2", s.alpha_e_r2)] {
+        ser.set_item(k, x.into_pyarray(py))?;
+    }
+    d.set_item("series", ser)?;
+    Ok(d)
+}
+
+/// Sample Fourier kinematics: (7, 7) coefficients -> (7, 3, N) states.
+#[pyfunction]
+fn sample_fourier<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, n_samples: usize) -> PyResult<Bound<'py, PyAny>> {
+    let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be a contiguous (7, 7) array"))?;
+    if a.len() != N_VARS * N_COEFFS {
+        return Err(PyValueError::new_err("coeffs must have shape (7, 7)"));
+    }
+    if n_samples == 0 {
+        return Err(PyValueError::new_err("n_samples must be >= 1"));
+    }
+    let c = coeffs_from(a);
+    kinematics::check_fourier(&c, n, beta_r).map_err(err)?;
+    let s = kinematics::sample_fourier(&c, n, beta_r, n_samples);
+    Ok(s.data.into_pyarray(py).reshape([N_VARS, 3, n_samples])?.into_any())
+}
+
+/// One evaluation from Fourier coefficients; time series and means.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_fourier<'py>(
+    py: Python<'py>, r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>,
+    body: (f64, f64, f64, f64, f64), coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, k_l: f64, k_d: f64,
+    n_samples: usize, consts: (f64, f64, f64, f64, f64), added_mass: &str, pitch_rate: &str, spanwise: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = moth(r, c, e, dr, body)?;
+    let o = options(added_mass, pitch_rate, spanwise)?;
+    let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be a contiguous (7, 7) array"))?;
+    if a.len() != N_VARS * N_COEFFS {
+        return Err(PyValueError::new_err("coeffs must have shape (7, 7)"));
+    }
+    if n_samples == 0 {
+        return Err(PyValueError::new_err("n_samples must be >= 1"));
+    }
+    let cf = coeffs_from(a);
+    kinematics::check_fourier(&cf, n, beta_r).map_err(err)?;
+    let k = constants(consts);
+    let (s, sm) = py
+        .detach(|| {
+            let st = kinematics::sample_fourier(&cf, n, beta_r, n_samples);
+            model::evaluate(&m, &st, k_l, k_d, &k, &o)
+        })
+        .map_err(err)?;
+    series_dict(py, s, &sm)
+}
+
+/// One evaluation from sampled states (7, 3, N) over one period.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_states<'py>(
+    py: Python<'py>, r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>,
+    body: (f64, f64, f64, f64, f64), states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
+    consts: (f64, f64, f64, f64, f64), added_mass: &str, pitch_rate: &str, spanwise: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = moth(r, c, e, dr, body)?;
+    let o = options(added_mass, pitch_rate, spanwise)?;
+    let shape = states.shape().to_vec();
+    if shape[0] != N_VARS || shape[1] != 3 {
+        return Err(PyValueError::new_err(format!("states must have shape (7, 3, N), got {shape:?}")));
+    }
+    let data = states.as_slice().map_err(|_| PyValueError::new_err("states must be contiguous"))?.to_vec();
+    let st = States::from_data(data, period, beta_r).map_err(err)?;
+    let k = constants(consts);
+    let (s, sm) = py.detach(|| model::evaluate(&m, &st, k_l, k_d, &k, &o)).map_err(err)?;
+    series_dict(py, s, &sm)
+}
+
+/// Many evaluations (means only) for one moth, in parallel, GIL released.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_batch<'py>(
+    py: Python<'py>, r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>,
+    body: (f64, f64, f64, f64, f64), coeffs: PyReadonlyArray3<f64>, n: PyReadonlyArray1<f64>, beta_r: PyReadonlyArray1<f64>,
+    k_l: PyReadonlyArray1<f64>, k_d: PyReadonlyArray1<f64>, n_samples: usize, consts: (f64, f64, f64, f64, f64),
+    added_mass: &str, pitch_rate: &str, spanwise: &str, with_power: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = moth(r, c, e, dr, body)?;
+    let o = options(added_mass, pitch_rate, spanwise)?;
+    let shape = coeffs.shape().to_vec();
+    if shape[1] != N_VARS || shape[2] != N_COEFFS {
+        return Err(PyValueError::new_err(format!("coeffs must have shape (B, 7, 7), got {shape:?}")));
+    }
+    let b = shape[0];
+    let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be contiguous"))?;
+    let (n, beta_r, k_l, k_d) = (slice("n", &n)?, slice("beta_r", &beta_r)?, slice("k_L", &k_l)?, slice("k_D", &k_d)?);
+    for (name, x) in [("n", n), ("beta_r", beta_r), ("k_L", k_l), ("k_D", k_d)] {
+        if x.len() != b {
+            return Err(PyValueError::new_err(format!("{name} has {} entries but the batch has {b}", x.len())));
+        }
+    }
+    let params: Vec<Params> = (0..b)
+        .map(|i| Params { coeffs: coeffs_from(&a[i * N_VARS * N_COEFFS..(i + 1) * N_VARS * N_COEFFS]), n: n[i], beta_r: beta_r[i], k_l: k_l[i], k_d: k_d[i] })
+        .collect();
+    let k = constants(consts);
+    let out = py.detach(|| batch::evaluate_batch(&m, &params, n_samples, &k, &o, with_power)).map_err(err)?;
+    let d = PyDict::new(py);
+    let mut force = Vec::with_capacity(3 * b);
+    let mut moment = Vec::with_capacity(3 * b);
+    for s in &out {
+        force.extend_from_slice(s.force().as_slice());
+        moment.extend_from_slice(s.moment().as_slice());
+    }
+    d.set_item("force_mean", force.into_pyarray(py).reshape([b, 3])?)?;
+    d.set_item("moment_mean", moment.into_pyarray(py).reshape([b, 3])?)?;
+    let col = |f: fn(&Summary) -> f64| out.iter().map(f).collect::<Vec<f64>>();
+    d.set_item("profile", col(|s| s.p_pro).into_pyarray(py))?;
+    d.set_item("induced", col(|s| s.p_ind).into_pyarray(py))?;
+    d.set_item("parasite", col(|s| s.p_par).into_pyarray(py))?;
+    d.set_item("total", col(|s| s.p_tot).into_pyarray(py))?;
+    d.set_item("mean_abs_inertial_power", col(|s| s.p_inr_abs).into_pyarray(py))?;
+    d.set_item("induced_defined", out.iter().map(|s| s.induced_defined).collect::<Vec<bool>>().into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Number of threads rayon uses for batches.
+#[pyfunction]
+fn num_threads() -> usize {
+    rayon::current_num_threads()
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(sample_fourier, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_fourier, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_states, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(num_threads, m)?)?;
+    Ok(())
+}

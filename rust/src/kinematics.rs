@@ -1,0 +1,238 @@
+//! Kinematic states over one wingstroke (MODEL.md section 2).
+//!
+//! Seven parameters, in this order: chi, beta, phi, theta, alpha (rad), u, w (m/s). For each,
+//! the value and its first and second time derivatives at `N` equally spaced phases of one
+//! period, laid out as `[variable][derivative][sample]` (the numpy array `(7, 3, N)`).
+
+use crate::bail;
+use crate::error::{check_finite, check_scalar, ModelError};
+use std::f64::consts::PI;
+
+pub const N_VARS: usize = 7;
+pub const N_COEFFS: usize = 7;
+pub const ORDER: usize = 3;
+
+pub const CHI: usize = 0;
+pub const BETA: usize = 1;
+pub const PHI: usize = 2;
+pub const THETA: usize = 3;
+pub const ALPHA: usize = 4;
+pub const U: usize = 5;
+pub const W: usize = 6;
+
+pub const VAR_NAMES: [&str; N_VARS] = ["chi", "beta", "phi", "theta", "alpha", "u", "w"];
+
+/// Fourier coefficients `[a0, a1, a2, a3, b1, b2, b3]` per parameter.
+pub type Coeffs = [[f64; N_COEFFS]; N_VARS];
+
+/// Sampled states of one wingstroke.
+#[derive(Debug, Clone)]
+pub struct States {
+    /// Number of samples.
+    pub n: usize,
+    /// The period the samples cover, s.
+    pub period: f64,
+    /// Stroke-plane roll, rad.
+    pub beta_r: f64,
+    /// `[var][deriv][sample]`, length `7 * 3 * n`.
+    pub data: Vec<f64>,
+}
+
+impl States {
+    /// Zeroed states for `n` samples.
+    pub fn zeros(n: usize, period: f64, beta_r: f64) -> Self {
+        States { n, period, beta_r, data: vec![0.0; N_VARS * 3 * n] }
+    }
+
+    /// Wrap a `(7, 3, n)` array, checking its size and values.
+    pub fn from_data(data: Vec<f64>, period: f64, beta_r: f64) -> Result<Self, ModelError> {
+        if data.is_empty() || data.len() % (N_VARS * 3) != 0 {
+            bail!("states must have shape (7, 3, N) with N >= 1, got {} values", data.len());
+        }
+        check_scalar("period", period, true)?;
+        check_scalar("beta_r", beta_r, false)?;
+        let n = data.len() / (N_VARS * 3);
+        let s = States { n, period, beta_r, data };
+        for v in 0..N_VARS {
+            for d in 0..3 {
+                check_finite(&format!("states[{:?}][{d}]", VAR_NAMES[v]), s.get(v, d))?;
+            }
+        }
+        Ok(s)
+    }
+
+    /// Samples of variable `var`'s `deriv`-th derivative.
+    #[inline]
+    pub fn get(&self, var: usize, deriv: usize) -> &[f64] {
+        let o = (var * 3 + deriv) * self.n;
+        &self.data[o..o + self.n]
+    }
+
+    #[inline]
+    fn get_mut(&mut self, var: usize, deriv: usize) -> &mut [f64] {
+        let o = (var * 3 + deriv) * self.n;
+        &mut self.data[o..o + self.n]
+    }
+
+    /// The state at sample `i`.
+    #[inline]
+    pub fn at(&self, i: usize) -> State {
+        let g = |v: usize, d: usize| self.data[(v * 3 + d) * self.n + i];
+        State {
+            chi: g(CHI, 0),
+            dchi: g(CHI, 1),
+            beta: g(BETA, 0),
+            dbeta: g(BETA, 1),
+            ddbeta: g(BETA, 2),
+            phi: g(PHI, 0),
+            dphi: g(PHI, 1),
+            ddphi: g(PHI, 2),
+            theta: g(THETA, 0),
+            dtheta: g(THETA, 1),
+            ddtheta: g(THETA, 2),
+            alpha: g(ALPHA, 0),
+            dalpha: g(ALPHA, 1),
+            ddalpha: g(ALPHA, 2),
+            u: g(U, 0),
+            w: g(W, 0),
+            beta_r: self.beta_r,
+        }
+    }
+
+    /// Plain mean of a variable's samples.
+    pub fn mean(&self, var: usize) -> f64 {
+        self.get(var, 0).iter().sum::<f64>() / self.n as f64
+    }
+
+    /// `max - min` of a variable's samples.
+    pub fn peak_to_peak(&self, var: usize) -> f64 {
+        let x = self.get(var, 0);
+        let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+        hi - lo
+    }
+}
+
+/// The kinematic state at one instant (angles rad, rates rad/s, speeds m/s).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct State {
+    pub chi: f64,
+    pub dchi: f64,
+    pub beta: f64,
+    pub dbeta: f64,
+    pub ddbeta: f64,
+    pub phi: f64,
+    pub dphi: f64,
+    pub ddphi: f64,
+    pub theta: f64,
+    pub dtheta: f64,
+    pub ddtheta: f64,
+    pub alpha: f64,
+    pub dalpha: f64,
+    pub ddalpha: f64,
+    pub u: f64,
+    pub w: f64,
+    pub beta_r: f64,
+}
+
+/// `cos(k * 2 pi i / N)` and `sin(...)` for k = 1..3, i = 0..N: independent of the frequency,
+/// so one table serves a whole batch.
+#[derive(Debug, Clone)]
+pub struct PhaseTable {
+    pub n: usize,
+    /// `[k-1][i]`
+    pub cos: [Vec<f64>; ORDER],
+    pub sin: [Vec<f64>; ORDER],
+}
+
+impl PhaseTable {
+    pub fn new(n: usize) -> Self {
+        let mk = |k: usize, f: fn(f64) -> f64| -> Vec<f64> {
+            (0..n).map(|i| f(2.0 * PI * (k as f64) * (i as f64) / n as f64)).collect()
+        };
+        PhaseTable {
+            n,
+            cos: [mk(1, f64::cos), mk(2, f64::cos), mk(3, f64::cos)],
+            sin: [mk(1, f64::sin), mk(2, f64::sin), mk(3, f64::sin)],
+        }
+    }
+}
+
+/// Check a Fourier parameter set.
+pub fn check_fourier(coeffs: &Coeffs, n_hz: f64, beta_r: f64) -> Result<(), ModelError> {
+    check_scalar("n", n_hz, true)?;
+    check_scalar("beta_r", beta_r, false)?;
+    for (v, row) in coeffs.iter().enumerate() {
+        check_finite(&format!("coeffs[{:?}]", VAR_NAMES[v]), row)?;
+    }
+    Ok(())
+}
+
+/// Sample Fourier series at `t_i = i / (n N)` into `out` (whose `n` must equal `table.n`),
+/// with analytic derivatives. Allocation-free.
+pub fn sample_fourier_into(coeffs: &Coeffs, n_hz: f64, beta_r: f64, table: &PhaseTable, out: &mut States) {
+    debug_assert_eq!(out.n, table.n);
+    out.period = 1.0 / n_hz;
+    out.beta_r = beta_r;
+    let n = table.n;
+    for v in 0..N_VARS {
+        let c = &coeffs[v];
+        for d in 0..3 {
+            let dst = out.get_mut(v, d);
+            // d/dt of cos(w t) = -w sin, of sin(w t) = w cos; second derivative -w^2 (.)
+            let a0 = if d == 0 { c[0] } else { 0.0 };
+            dst.iter_mut().for_each(|x| *x = a0);
+            for k in 0..ORDER {
+                let wk = 2.0 * PI * (k + 1) as f64 * n_hz;
+                let (ak, bk) = (c[1 + k], c[1 + ORDER + k]);
+                // value = ak cos + bk sin; first = wk (bk cos - ak sin); second = -wk^2 value
+                let (cc, ss) = match d {
+                    0 => (ak, bk),
+                    1 => (wk * bk, -wk * ak),
+                    _ => (-wk * wk * ak, -wk * wk * bk),
+                };
+                let (tc, ts) = (&table.cos[k], &table.sin[k]);
+                for i in 0..n {
+                    dst[i] += cc * tc[i] + ss * ts[i];
+                }
+            }
+        }
+    }
+}
+
+/// Sample Fourier series at `n_samples` phases (allocating).
+pub fn sample_fourier(coeffs: &Coeffs, n_hz: f64, beta_r: f64, n_samples: usize) -> States {
+    let table = PhaseTable::new(n_samples);
+    let mut s = States::zeros(n_samples, 1.0 / n_hz, beta_r);
+    sample_fourier_into(coeffs, n_hz, beta_r, &table, &mut s);
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn derivatives_match_finite_differences(c in proptest::array::uniform7(-1.0f64..1.0), n in 1.0f64..80.0) {
+            let mut coeffs = [[0.0; 7]; 7];
+            coeffs[PHI] = c;
+            let nn = 4096;
+            let s = sample_fourier(&coeffs, n, 0.0, nn);
+            let x = s.get(PHI, 0);
+            let dx = s.get(PHI, 1);
+            let ddx = s.get(PHI, 2);
+            let dt = 1.0 / (n * nn as f64);
+            let scale1 = 2.0 * PI * 3.0 * n * 7.0;
+            for i in (1..nn - 1).step_by(97) {
+                let fd1 = (x[i + 1] - x[i - 1]) / (2.0 * dt);
+                let fd2 = (x[i + 1] - 2.0 * x[i] + x[i - 1]) / (dt * dt);
+                prop_assert!((fd1 - dx[i]).abs() < 1e-4 * scale1);
+                prop_assert!((fd2 - ddx[i]).abs() < 1e-3 * scale1 * 2.0 * PI * 3.0 * n);
+            }
+            // first sample is the series at t = 0: a0 + a1 + a2 + a3
+            assert_relative_eq!(x[0], c[0] + c[1] + c[2] + c[3], epsilon = 1e-12);
+        }
+    }
+}

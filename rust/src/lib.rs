@@ -1,0 +1,30 @@
+//! mothbem: the quasi-steady blade-element model of moth flight (Aiello, Sikandar et al. 2021,
+//! supplementary text), as fixed by the project's MODEL.md.
+//!
+//! The numerical modules know nothing of Python:
+//!
+//! - [`frames`]: rotation matrices, the wing-to-body transform and the left-wing mirror rule;
+//! - [`kinematics`]: sampled kinematic states, and their sampling from Fourier series;
+//! - [`strips`]: the blade-element strip table (structure of arrays, padded for SIMD);
+//! - [`aero`]: per-strip translational and rotational coefficients, added-mass sums;
+//! - [`inertia`]: inertial force and power of the wing's mass;
+//! - [`power`]: induced, profile and parasite power;
+//! - [`model`]: one evaluation over a wingstroke (time series or means only);
+//! - [`batch`]: many evaluations for one moth, in parallel with rayon.
+//!
+//! [`bindings`] (feature `python`) is the only place that knows pyo3.
+
+pub mod aero;
+pub mod batch;
+pub mod error;
+pub mod frames;
+pub mod inertia;
+pub mod kinematics;
+pub mod model;
+pub mod power;
+pub mod strips;
+
+#[cfg(feature = "python")]
+mod bindings;
+
+pub use error::ModelError;
