@@ -38,7 +38,7 @@ def finite_array(name: str, value: ArrayLike, *, ndim: int | None = None,
                  nonnegative: bool = False, min_len: int = 0) -> NDArray[np.float64]:
     """Return ``value`` as a C-contiguous float64 array, or raise ValueError naming ``name``."""
     try:
-        arr = np.ascontiguousarray(np.asarray(value, dtype=np.float64))
+        arr = np.array(value, dtype=np.float64, order="C")
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be an array of real numbers, got {_show(value)}") from None
     if ndim is not None and arr.ndim != ndim:
@@ -53,13 +53,13 @@ def finite_array(name: str, value: ArrayLike, *, ndim: int | None = None,
     if bad.any():
         idx = tuple(int(i) for i in np.argwhere(bad)[0])
         raise ValueError(f"{name} must be finite; entry {idx if len(idx) > 1 else idx[0]} "
-                         f"is {arr[idx]!r}")
+                         f"is {float(arr[idx])!r}")
     if positive and arr.size and not (arr > 0).all():
         idx = int(np.flatnonzero(~(arr > 0).ravel())[0])
-        raise ValueError(f"{name} must be > 0; entry {idx} is {arr.ravel()[idx]!r}")
+        raise ValueError(f"{name} must be > 0; entry {idx} is {float(arr.ravel()[idx])!r}")
     if nonnegative and arr.size and not (arr >= 0).all():
         idx = int(np.flatnonzero(~(arr >= 0).ravel())[0])
-        raise ValueError(f"{name} must be >= 0; entry {idx} is {arr.ravel()[idx]!r}")
+        raise ValueError(f"{name} must be >= 0; entry {idx} is {float(arr.ravel()[idx])!r}")
     return arr
 
 

@@ -221,7 +221,7 @@ def evaluate_batch(moth: Moth, kinematics: Sequence[Kinematics] | None = None,
         n_arr = _broadcast("n", n, table.shape[0])
         if not (n_arr > 0).all():
             i = int(np.argmin(n_arr > 0))
-            raise ValueError(f"n must be > 0; entry {i} is {n_arr[i]!r}")
+            raise ValueError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
         br_arr = _broadcast("beta_r", beta_r, table.shape[0])
     size = table.shape[0]
     kl = _broadcast("k_L", k_L, size)

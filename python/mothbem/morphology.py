@@ -58,15 +58,15 @@ class Wing:
                 raise ValueError(f"{label} has {arr.shape[0]} strips but r has {n}")
         if not (r_ > 0).all():
             raise ValueError(f"r must be > 0 (strip centres beyond the hinge); "
-                             f"entry {int(np.argmin(r_ > 0))} is {r_[np.argmin(r_ > 0)]!r}")
+                             f"entry {int(np.argmin(r_ > 0))} is {float(r_[np.argmin(r_ > 0)])!r}")
         if n > 1 and not (np.diff(r_) > 0).all():
             raise ValueError("r must increase strictly from the hinge to the tip")
         if dr is None:
             width = 2.0 * r_[0] if n == 1 else float(np.mean(np.diff(r_)))
             if n > 1 and not np.allclose(np.diff(r_), width, rtol=1e-6, atol=0.0):
                 raise ValueError("r is not equally spaced: pass the strip widths as dr=")
-            if not math.isclose(r_[0], width / 2.0, rel_tol=1e-6):
-                raise ValueError(f"r[0] = {r_[0]!r} is not half the strip width {width!r}: "
+            if not math.isclose(float(r_[0]), width / 2.0, rel_tol=1e-6):
+                raise ValueError(f"r[0] = {float(r_[0])!r} is not half the strip width {width!r}: "
                                  "pass the strip widths as dr=")
             dr_ = np.full(n, width)
         else:

@@ -78,67 +78,123 @@ pub struct Sums {
     pub roth: f64,
 }
 
-/// The inner loop: sums over strips for `V = A + B r` (wing frame).
-pub fn strip_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64) -> Sums {
-    let mut acc = [[0.0f64; LANES]; 11];
-    let chunks = tab.r.chunks_exact(LANES)
-        .zip(tab.c_dr.chunks_exact(LANES))
-        .zip(tab.crot_dr.chunks_exact(LANES))
-        .zip(tab.d.chunks_exact(LANES))
-        .zip(tab.h.chunks_exact(LANES));
-    for ((((r, cdr), crot), d), h) in chunks {
-        for l in 0..LANES {
-            let rr = r[l];
-            let (vmag, cn, cvl, cvd) =
-                translational(a[0] + b[0] * rr, a[1] + b[1] * rr, a[2] + b[2] * rr, p, k_l, k_d);
-            let an = cn * cdr[l];
-            let av = (cvl + cvd) * cdr[l];
-            acc[0][l] += an;
-            acc[1][l] += an * rr;
-            acc[2][l] += an * d[l];
-            acc[3][l] += av;
-            acc[4][l] += av * rr;
-            acc[5][l] += av * rr * rr;
-            acc[6][l] += av * d[l];
-            acc[7][l] += av * rr * d[l];
-            let ar = vmag * crot[l];
-            acc[8][l] += ar;
-            acc[9][l] += ar * rr;
-            acc[10][l] += ar * h[l];
-        }
-    }
-    let s = |k: usize| acc[k].iter().sum::<f64>();
-    Sums {
-        tn0: s(0),
-        tn1: s(1),
-        tnd: s(2),
-        tv0: s(3),
-        tv1: s(4),
-        tv2: s(5),
-        tvd: s(6),
-        tvrd: s(7),
-        rot0: s(8),
-        rot1: s(9),
-        roth: s(10),
+/// Scratch arrays for [`strip_sums`], sized once per evaluation (no allocation per sample).
+#[derive(Debug, Clone)]
+pub struct Scratch {
+    an: Vec<f64>,
+    av: Vec<f64>,
+    ar: Vec<f64>,
+}
+
+impl Scratch {
+    pub fn new(tab: &StripTable) -> Self {
+        Scratch { an: vec![0.0; tab.n_padded], av: vec![0.0; tab.n_padded], ar: vec![0.0; tab.n_padded] }
     }
 }
 
-/// Profile sums for `V_r = A + B r`: `(sum |V_r|^3 c dr, sum |V_r| c dr, sum |V_r| c dr r)`.
-pub fn profile_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> (f64, f64, f64) {
-    let mut acc = [[0.0f64; LANES]; 3];
-    for (r, cdr) in tab.r.chunks_exact(LANES).zip(tab.c_dr.chunks_exact(LANES)) {
-        for l in 0..LANES {
-            let rr = r[l];
-            let (x, y, z) = (a[0] + b[0] * rr, a[1] + b[1] * rr, a[2] + b[2] * rr);
-            let vv = x * x + y * y + z * z;
-            let vm = vv.sqrt();
-            acc[0][l] += vv * vm * cdr[l];
-            acc[1][l] += vm * cdr[l];
-            acc[2][l] += vm * cdr[l] * rr;
+/// Per-strip force factors for `V = A + B r`: a plain element-wise loop that the compiler
+/// vectorises (no reductions, no branches).
+#[inline(always)]
+fn strip_factors(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) {
+    let n = tab.n_padded;
+    let (r, cdr, crot) = (&tab.r[..n], &tab.c_dr[..n], &tab.crot_dr[..n]);
+    let (an, av, ar) = (&mut sc.an[..n], &mut sc.av[..n], &mut sc.ar[..n]);
+    for i in 0..n {
+        let rr = r[i];
+        let (vmag, cn, cvl, cvd) = translational(a[0] + b[0] * rr, a[1] + b[1] * rr, a[2] + b[2] * rr, p, k_l, k_d);
+        an[i] = cn * cdr[i];
+        av[i] = (cvl + cvd) * cdr[i];
+        ar[i] = vmag * crot[i];
+    }
+}
+
+/// `K` dot products of `x` with the columns `cols`, with independent lane accumulators so the
+/// reduction vectorises.
+#[inline(always)]
+fn dots<const K: usize>(x: &[f64], cols: [&[f64]; K]) -> [f64; K] {
+    const W: usize = 2 * LANES;
+    let n = x.len() / W * W;
+    let mut acc = [[0.0f64; W]; K];
+    for j in (0..n).step_by(W) {
+        let xs = &x[j..j + W];
+        for k in 0..K {
+            let cs = &cols[k][j..j + W];
+            for l in 0..W {
+                acc[k][l] += xs[l] * cs[l];
+            }
         }
     }
-    let s = |k: usize| acc[k].iter().sum::<f64>();
-    (s(0), s(1), s(2))
+    let mut out = [0.0; K];
+    for k in 0..K {
+        out[k] = acc[k].iter().sum::<f64>() + (n..x.len()).map(|i| x[i] * cols[k][i]).sum::<f64>();
+    }
+    out
+}
+
+#[inline(always)]
+fn strip_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
+    strip_factors(tab, a, b, p, k_l, k_d, sc);
+    let g = &tab.geo;
+    let [tn0, tn1, tnd] = dots(&sc.an, [&g.one, &tab.r, &tab.d]);
+    let [tv0, tv1, tv2, tvd, tvrd] = dots(&sc.av, [&g.one, &tab.r, &g.r2, &tab.d, &g.rd]);
+    let [rot0, rot1, roth] = dots(&sc.ar, [&g.one, &tab.r, &tab.h]);
+    Sums { tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn strip_sums_avx2(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
+    strip_sums_impl(tab, a, b, p, k_l, k_d, sc)
+}
+
+/// The inner loop: sums over strips for `V = A + B r` (wing frame). Uses AVX2 where the CPU
+/// has it (checked at run time), the portable build otherwise; both give the same sums to
+/// rounding.
+pub fn strip_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features the function was compiled for.
+            return unsafe { strip_sums_avx2(tab, a, b, p, k_l, k_d, sc) };
+        }
+    }
+    strip_sums_impl(tab, a, b, p, k_l, k_d, sc)
+}
+
+#[inline(always)]
+fn profile_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch) -> (f64, f64, f64) {
+    let n = tab.n_padded;
+    let (r, cdr) = (&tab.r[..n], &tab.c_dr[..n]);
+    let (p3, q) = (&mut sc.an[..n], &mut sc.av[..n]);
+    for i in 0..n {
+        let rr = r[i];
+        let (x, y, z) = (a[0] + b[0] * rr, a[1] + b[1] * rr, a[2] + b[2] * rr);
+        let vv = x * x + y * y + z * z;
+        let vm = vv.sqrt();
+        p3[i] = vv * vm * cdr[i];
+        q[i] = vm * cdr[i];
+    }
+    let [s3] = dots(&sc.an, [&tab.geo.one]);
+    let [q0, q1] = dots(&sc.av, [&tab.geo.one, &tab.r]);
+    (s3, q0, q1)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn profile_sums_avx2(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch) -> (f64, f64, f64) {
+    profile_sums_impl(tab, a, b, sc)
+}
+
+/// Profile sums for `V_r = A + B r`: `(sum |V_r|^3 c dr, sum |V_r| c dr, sum |V_r| c dr r)`.
+pub fn profile_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch) -> (f64, f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features the function was compiled for.
+            return unsafe { profile_sums_avx2(tab, a, b, sc) };
+        }
+    }
+    profile_sums_impl(tab, a, b, sc)
 }
 
 /// Which added-mass pitch term (MODEL.md section 4).

@@ -185,7 +185,7 @@ struct Ctx<'a> {
 }
 
 /// Compute one time step.
-fn step(cx: &Ctx, s: &State) -> SampleOut {
+fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     let tab = &cx.moth.strips;
     let bd = &cx.moth.body;
     let y = V3::new(0.0, 1.0, 0.0);
@@ -230,7 +230,7 @@ fn step(cx: &Ctx, s: &State) -> SampleOut {
 
     let rho = cx.c.rho;
     // Translational and rotational [5]-[14].
-    let sm = aero::strip_sums(tab, a.into(), b.into(), &plate, cx.k_l, cx.k_d);
+    let sm = aero::strip_sums(tab, a.into(), b.into(), &plate, cx.k_l, cx.k_d, sc);
     let h = 0.5 * rho;
     let f_tra = h * (n_w * sm.tn0 + a * sm.tv0 + b * sm.tv1);
     let r_tra = h * (n_w * sm.tn1 + a * sm.tv1 + b * sm.tv2);
@@ -267,7 +267,7 @@ fn step(cx: &Ctx, s: &State) -> SampleOut {
         if let Some(vi) = cx.v_ind {
             let g_w = rt * V3::new(0.0, 0.0, 1.0);
             let ar = a_full + g_w * vi;
-            let (p3, q0, q1) = aero::profile_sums(tab, ar.into(), b_full.into());
+            let (p3, q0, q1) = aero::profile_sums(tab, ar.into(), b_full.into(), sc);
             p_pro_unit = 2.0 * h * p3;
             f_pro_z_unit = 2.0 * h * (q0 * ar.dot(&g_w) + q1 * b_full.dot(&g_w));
         }
@@ -332,8 +332,9 @@ pub fn run(
     };
     let mut m = Summary { n_samples: st.n, ..Default::default() };
     let (mut pro, mut fz, mut vbar) = (0.0, 0.0, 0.0);
+    let mut sc = aero::Scratch::new(&moth.strips);
     for i in 0..st.n {
-        let out = step(&cx, &st.at(i));
+        let out = step(&cx, &st.at(i), &mut sc);
         m.f_tra += out.f_tra;
         m.f_rot += out.f_rot;
         m.f_adm += out.f_adm;

@@ -40,6 +40,16 @@ pub struct StripTable {
     /// First and second moments of area, `sum c r dr`, `sum c r^2 dr`.
     pub s1: f64,
     pub s2: f64,
+    /// Padded geometric columns for the strip sums.
+    pub geo: Geometry,
+}
+
+/// Per-strip geometric columns the strip sums weight by: 1, r^2, r d.
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    pub one: Vec<f64>,
+    pub r2: Vec<f64>,
+    pub rd: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -106,7 +116,13 @@ impl StripTable {
             s1 += c * r * dr;
             s2 += c * r * r * dr;
         }
+        let geo = Geometry {
+            one: pad(vec![1.0; n]),
+            r2: pad(r.iter().map(|r| r * r).collect()),
+            rd: pad(it().map(|(r, c, e, _)| r * (e - c / 4.0)).collect()),
+        };
         Ok(StripTable {
+            geo,
             n_strips: n,
             n_padded: np,
             r: pad(r.to_vec()),
