@@ -16,6 +16,18 @@ from .morphology import Body, Moth, Wing
 from .results import BatchMeans, Component, EvaluationResult, Power, residuals
 from .tables import species, table_s4, table_s5, table_s6, table_s6_kinematics
 from .examples import example_kinematics, example_moth
+from .outline import (MORPHOMETRIC_UNITS, Outline, OutlineRepairWarning, WingGeometry,
+                      geometry_from_outline, geometry_from_outlines, morphometrics, scale_to,
+                      strips_from_polygon, wing_from_outline, wing_from_outlines, with_shape_of)
+from .moth_io import read_moth, read_moth_geometry, write_moth
+from .figures import plot_wing
+
+# Constructors that live with the outline and file code, attached to the core types here so
+# that morphology.py stays free of shapely and TOML.
+Wing.from_outline = staticmethod(wing_from_outline)  # type: ignore[attr-defined]
+Wing.from_outlines = staticmethod(wing_from_outlines)  # type: ignore[attr-defined]
+Moth.from_toml = staticmethod(read_moth)  # type: ignore[attr-defined]
+Moth.to_toml = write_moth  # type: ignore[attr-defined]
 
 __version__ = "0.1.0"
 
@@ -24,5 +36,8 @@ __all__ = [
     "EvaluationResult", "Kinematics", "ModelOptions", "Moth", "Power", "SampledKinematics",
     "UndefinedPowerWarning", "Wing", "evaluate", "evaluate_batch", "example_kinematics",
     "example_moth", "residuals", "species", "table_s4", "table_s5", "table_s6",
-    "table_s6_kinematics",
+    "table_s6_kinematics", "MORPHOMETRIC_UNITS", "Outline", "OutlineRepairWarning",
+    "WingGeometry", "geometry_from_outline", "geometry_from_outlines", "morphometrics",
+    "scale_to", "strips_from_polygon", "wing_from_outline", "wing_from_outlines",
+    "with_shape_of", "read_moth", "read_moth_geometry", "write_moth", "plot_wing",
 ]
