@@ -26,13 +26,17 @@ fn main() {
     let c0 = Constants::default();
     let o = Options::default();
     for with_power in [false, true] {
-        let reps = 2000;
-        let t = Instant::now();
+        // best of 7 runs of 300 evaluations: the machine is shared, the minimum is the cost.
+        let reps = 300;
+        let mut best = f64::INFINITY;
         let mut acc = 0.0;
-        for _ in 0..reps {
-            acc += run(&moth, &st, 1.0, 1.0, &c0, &o, with_power, |_, _| {}).unwrap().force().z;
+        for _ in 0..7 {
+            let t = Instant::now();
+            for _ in 0..reps {
+                acc += run(&moth, &st, 1.0, 1.0, &c0, &o, with_power, |_, _| {}).unwrap().force().z;
+            }
+            best = best.min(t.elapsed().as_secs_f64() / reps as f64);
         }
-        let dt = t.elapsed().as_secs_f64() / reps as f64;
-        println!("with_power={with_power}: {:.3} ms per evaluation, {:.2} ns per strip-sample ({acc:.3e})", dt * 1e3, dt / (256.0 * n as f64) * 1e9);
+        println!("with_power={with_power}: {:.3} ms per evaluation, {:.2} ns per strip-sample ({acc:.3e})", best * 1e3, best / (256.0 * n as f64) * 1e9);
     }
 }

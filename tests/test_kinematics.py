@@ -87,3 +87,24 @@ def test_fit_recovers_coefficients() -> None:
     coef, rms = fourier.fit_series(t, fourier.series(a, 20.0, t), 20.0)
     np.testing.assert_allclose(coef, a, atol=1e-10)
     assert rms < 1e-12
+
+
+def test_portable_and_vector_kernels_agree() -> None:
+    """The strip loops run as AVX2 where the CPU has it; MOTHBEM_SIMD=0 forces the portable
+    build. Both must give the same means to rounding (run in a subprocess: the level is read
+    once per process)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = ("import json, mothbem as mb; r = mb.evaluate(mb.example_moth(), "
+            "mb.table_s6_kinematics('PM')); print(json.dumps([*r.force_mean, *r.moment_mean, "
+            "r.power.total]))")
+    out = {}
+    for level in ("0", "1"):
+        env = {**os.environ, "MOTHBEM_SIMD": level}
+        proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                              text=True, check=True)
+        out[level] = np.array(json.loads(proc.stdout))
+    np.testing.assert_allclose(out["0"], out["1"], rtol=1e-12, atol=1e-18)

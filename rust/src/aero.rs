@@ -78,6 +78,27 @@ pub struct Sums {
     pub roth: f64,
 }
 
+/// The vector instruction set the strip loops use on this CPU: 1 = AVX2 + FMA, 0 = the
+/// portable (SSE2) build. `MOTHBEM_SIMD=0` forces the portable loops (for benchmarks and for
+/// checking that both agree). An AVX-512 build of the same loops measured slower here (see
+/// the README's performance section), so it is not offered.
+#[cfg(target_arch = "x86_64")]
+pub fn simd_level() -> u8 {
+    use std::sync::OnceLock;
+    static LEVEL: OnceLock<u8> = OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        let hw = u8::from(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"));
+        let cap = std::env::var("MOTHBEM_SIMD").ok().and_then(|v| v.parse::<u8>().ok()).unwrap_or(1);
+        hw.min(cap)
+    })
+}
+
+/// Portable builds use no runtime-selected vector paths.
+#[cfg(not(target_arch = "x86_64"))]
+pub fn simd_level() -> u8 {
+    0
+}
+
 /// Scratch arrays for [`strip_sums`], sized once per evaluation (no allocation per sample).
 #[derive(Debug, Clone)]
 pub struct Scratch {
@@ -153,7 +174,7 @@ unsafe fn strip_sums_avx2(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate,
 pub fn strip_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if simd_level() >= 1 {
             // SAFETY: the CPU supports the features the function was compiled for.
             return unsafe { strip_sums_avx2(tab, a, b, p, k_l, k_d, sc) };
         }
@@ -189,7 +210,7 @@ unsafe fn profile_sums_avx2(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut
 pub fn profile_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch) -> (f64, f64, f64) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if simd_level() >= 1 {
             // SAFETY: the CPU supports the features the function was compiled for.
             return unsafe { profile_sums_avx2(tab, a, b, sc) };
         }

@@ -13,22 +13,37 @@ use nalgebra::{Matrix3, Vector3};
 pub type V3 = Vector3<f64>;
 pub type M3 = Matrix3<f64>;
 
+/// Active rotation about x from the angle's sine and cosine.
+#[inline]
+pub fn rx_sc((s, c): (f64, f64)) -> M3 {
+    M3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
+/// Active rotation about y from the angle's sine and cosine.
+#[inline]
+pub fn ry_sc((s, c): (f64, f64)) -> M3 {
+    M3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+}
+
+/// Active rotation about z from the angle's sine and cosine.
+#[inline]
+pub fn rz_sc((s, c): (f64, f64)) -> M3 {
+    M3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
 /// Active rotation by `a` (rad) about x.
 pub fn rx(a: f64) -> M3 {
-    let (s, c) = a.sin_cos();
-    M3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+    rx_sc(a.sin_cos())
 }
 
 /// Active rotation by `a` (rad) about y.
 pub fn ry(a: f64) -> M3 {
-    let (s, c) = a.sin_cos();
-    M3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+    ry_sc(a.sin_cos())
 }
 
 /// Active rotation by `a` (rad) about z.
 pub fn rz(a: f64) -> M3 {
-    let (s, c) = a.sin_cos();
-    M3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+    rz_sc(a.sin_cos())
 }
 
 /// Stroke plane to body: `R_s^b = Rx(beta_r) Ry(-beta)`.

@@ -7,7 +7,7 @@
 use crate::aero::{self, AddedMassPitch, Plate};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
-use crate::frames::{both_wings_force, both_wings_moment, r_lb, r_wb, rx, M3, V3};
+use crate::frames::{both_wings_force, both_wings_moment, rx, rx_sc, ry_sc, rz_sc, M3, V3};
 use crate::inertia;
 use crate::kinematics::{State, States, BETA, PHI, U, W};
 use crate::power;
@@ -181,6 +181,7 @@ struct Ctx<'a> {
     v_ind: Option<f64>,
     width: f64,
     with_power: bool,
+    rx_br: M3,
     rx_br_y: V3,
 }
 
@@ -189,9 +190,11 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     let tab = &cx.moth.strips;
     let bd = &cx.moth.body;
     let y = V3::new(0.0, 1.0, 0.0);
-    let r: M3 = r_wb(s.beta_r, s.beta, s.phi, s.theta);
-    let rt = r.transpose();
+    // R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta) (frames::r_wb), from one sin_cos each.
+    let (sb, cb) = s.beta.sin_cos();
     let (st, ct) = s.theta.sin_cos();
+    let r: M3 = cx.rx_br * ry_sc((-sb, cb)) * rz_sc(s.phi.sin_cos()) * rx_sc((st, ct));
+    let rt = r.transpose();
 
     // Angular velocity of the wing frame relative to b, in w: stroke-plane rotation
     // (-beta' about Rx(beta_r) y) plus sweep and deviation; and its time derivative.
@@ -207,7 +210,7 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     let domega = dom_a_w + dom_b_w;
 
     // Relative airflow V = A + B r in w [2].
-    let l1_b = r_lb(s.chi) * V3::new(bd.hinge_x, 0.0, bd.hinge_z);
+    let l1_b = ry_sc(s.chi.sin_cos()) * V3::new(bd.hinge_x, 0.0, bd.hinge_z); // frames::r_lb
     let l1_w = rt * l1_b;
     let vb_w = rt * V3::new(s.u, 0.0, s.w);
     let omb_w = rt * V3::new(0.0, s.dchi, 0.0);
@@ -218,7 +221,8 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
         Spanwise::Removed => (V3::new(a_full.x, 0.0, a_full.z), V3::new(b_full.x, 0.0, b_full.z)),
     };
 
-    let plate = Plate::new(s.alpha);
+    let (sa, ca) = s.alpha.sin_cos();
+    let plate = Plate { bx: ca, bz: -sa, nx: -sa, nz: -ca }; // Plate::new(alpha)
     let n_w = V3::new(plate.nx, 0.0, plate.nz);
     let b_w = V3::new(plate.bx, 0.0, plate.bz);
 
@@ -240,7 +244,6 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     let r_rot = n_w * (kr * sm.rot1);
     let h_rot = n_w * (kr * sm.roth);
     // Added mass [15]-[16].
-    let (sa, ca) = s.alpha.sin_cos();
     let pterm = s.ddphi * sa + s.dphi * ah1 * ca;
     let (k0, k1, kh) = aero::added_mass_sums(tab, pterm, ah2, cx.o.added_mass);
     let ka = -PI * rho / 4.0;
@@ -328,6 +331,7 @@ pub fn run(
         v_ind,
         width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
         with_power,
+        rx_br: rx(st.beta_r),
         rx_br_y: rx(st.beta_r) * V3::new(0.0, 1.0, 0.0),
     };
     let mut m = Summary { n_samples: st.n, ..Default::default() };
