@@ -21,11 +21,13 @@ from .kinematics import Kinematics, SampledKinematics
 from .morphology import Moth
 from .results import COMPONENTS, BatchMeans, Component, EvaluationResult, Power, residuals
 
-#: Default number of samples per wingstroke. Chosen by the convergence study in
-#: ``benches/convergence.py``: on the ten Table S6 kinematics with the example wing, the mean
-#: forces and moments at N = 128 are already within 0.1 % of N = 4096 (see the README);
-#: 256 leaves a margin of more than an order of magnitude.
-DEFAULT_N_SAMPLES = 256
+#: Default number of samples per wingstroke, chosen by the convergence study in
+#: ``benches/convergence.py`` (table in the README): on the ten Table S6 kinematics with the
+#: example wing, every N >= 384 keeps the mean force within 0.1 % of its N = 4096 value (worst
+#: 5.9e-4 at 512, Actias luna). Convergence is only ~1/N, not spectral: the SI's lift
+#: direction flips sign where the airflow crosses the wing plane with spanwise flow present,
+#: and alpha_r folds at 90 deg. 512 is the first power of two past that threshold.
+DEFAULT_N_SAMPLES = 512
 
 
 class UndefinedPowerWarning(RuntimeWarning):
