@@ -88,3 +88,22 @@ def table_s6_kinematics(code: str, n: float | None = None, beta_r: float | None 
     return Kinematics.from_array(s4["n"] if n is None else n,
                                  s4["beta_r"] if beta_r is None else beta_r,
                                  table_s6(code), name=f"{code} Table S6 (pre-trim)")
+
+
+#: Table S4 rows that set a mean and a peak-to-peak of a kinematic parameter.
+_S4_SHAPES = ("chi", "beta", "phi", "alpha", "theta")
+
+
+def table_s4_kinematics(code: str) -> Kinematics:
+    """Post-trim kinematics of ``code`` at its recorded speed (Table S4 applied to Table S6).
+
+    Table S4 gives the trimmed n, beta_r and each angle's mean and peak-to-peak; the waveform
+    shapes are the Table S6 series rescaled as MODEL.md section 2 defines "setting" them:
+    ``x' = mean' + (pp'/pp) (x - a0)``. u and w stay as recorded. k_L and k_D are in
+    :func:`table_s4`.
+    """
+    s4 = table_s4(code, si=True)
+    kin = table_s6_kinematics(code, n=s4["n"], beta_r=s4["beta_r"])
+    for v in _S4_SHAPES:
+        kin = kin.with_mean_pp(v, mean=s4[f"{v}_mean"], pp=s4[f"{v}_pp"])
+    return kin.replace(name=f"{code} Table S4 (trimmed, recorded speed)")

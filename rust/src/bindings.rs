@@ -218,6 +218,14 @@ fn evaluate_batch<'py>(
     Ok(d)
 }
 
+/// The kernel's wing-to-body rotation `R_w^b` (for checking the conventions from Python).
+#[pyfunction]
+fn rotation_wb<'py>(py: Python<'py>, beta_r: f64, beta: f64, phi: f64, theta: f64) -> PyResult<Bound<'py, PyAny>> {
+    let r = crate::frames::r_wb(beta_r, beta, phi, theta);
+    let rows: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])).collect();
+    Ok(rows.into_pyarray(py).reshape([3, 3])?.into_any())
+}
+
 /// Number of threads rayon uses for batches.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -231,5 +239,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate_states, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(rotation_wb, m)?)?;
     Ok(())
 }
