@@ -374,11 +374,27 @@ def _check_states(states):
     return int(next(iter(Ns))[0])
 
 
+def exact_peak_to_peak(coeffs, n, grid=2 ** 18):
+    """``max - min`` of a Fourier series over one period, by brute force on a fine grid with a
+    parabolic refinement at the extreme grid points (error ~ (2 pi / grid)^4 of the amplitude):
+    independent of the library's Newton refinement."""
+    a = np.asarray(coeffs, dtype=float)
+    t = np.arange(grid) / (n * grid)
+    x = fourier_eval(a, n, t)[0]
+    out = []
+    for sign in (1.0, -1.0):
+        i = int(np.argmax(sign * x))
+        y0, y1, y2 = (sign * x[(i - 1) % grid], sign * x[i], sign * x[(i + 1) % grid])
+        den = y0 - 2 * y1 + y2
+        out.append(sign * (y1 - (y2 - y0) ** 2 / (8 * den) if den < 0 else y1))
+    return out[0] - out[1]
+
+
 def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
                        states, period, beta_r, k_L=1.0, k_D=1.0,
                        rho=1.184, mu=1.849e-5, g=9.81, rho_body=1000.0, k_induced=1.2,
                        added_mass="potential_flow", pitch_rate="planar",
-                       spanwise_flow="kept", power_airflow="full"):
+                       spanwise_flow="kept", power_airflow="full", phi_pp=None):
     """Evaluate the blade-element model over one sampled wingstroke, slowly and plainly.
 
     Parameters
@@ -550,7 +566,8 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
     chi_s = np.asarray(states["chi"][0], dtype=float)
     u_s = np.asarray(states["u"][0], dtype=float)
     w_s = np.asarray(states["w"][0], dtype=float)
-    phi_pp = float(phi_s.max() - phi_s.min())
+    if phi_pp is None:
+        phi_pp = float(phi_s.max() - phi_s.min())
     beta_bar = float(np.mean(beta_s))
     u_bar = float(np.mean(u_s))
     w_bar = float(np.mean(w_s))

@@ -64,7 +64,7 @@ def test_translating_flat_plate(alpha: float, speed: float) -> None:
     drag = 2 * q * c_d(a_r)
     expect = np.array([-drag, 0.0, -lift_up])
     np.testing.assert_allclose(res.force_mean, expect, rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(res.components["translational"].force, np.tile(expect, (256, 1)),
+    np.testing.assert_allclose(res.components["translational"].force, np.tile(expect, (res.n_samples, 1)),
                                rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(res.components["rotational"].force_mean, 0.0, atol=1e-18)
     np.testing.assert_allclose(res.components["added_mass"].force_mean, 0.0, atol=1e-18)

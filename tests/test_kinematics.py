@@ -42,16 +42,22 @@ def test_rust_sampler_matches_direct_series(rows, n, beta_r) -> None:
 
 def test_fourier_and_sampled_paths_agree() -> None:
     """The same motion entered as Fourier coefficients and as sampled states gives the same
-    forces (two sampling implementations: Rust and numpy)."""
+    forces (two sampling implementations: Rust and numpy). Induced and profile power differ
+    slightly: the Fourier path uses the series' exact phi_pp, the sampled path the samples'."""
     moth = mb.example_moth(n_strips=50)
     kin = mb.table_s6_kinematics("HL")
     a = mb.evaluate(moth, kin, n_samples=64)
     b = mb.evaluate(moth, kin.sample(64))
     np.testing.assert_allclose(a.t, b.t, rtol=1e-15)
-    for name in ("force", "moment", "inertial_force", "inertial_power", "profile_power"):
+    for name in ("force", "moment", "inertial_force", "inertial_power", "parasite_power"):
         x, y = getattr(a, name), getattr(b, name)
         np.testing.assert_allclose(x, y, atol=1e-11 * np.abs(x).max())
-    assert a.power.total == pytest.approx(b.power.total, rel=1e-11)
+    assert a.power.parasite == pytest.approx(b.power.parasite, rel=1e-11)
+    assert a.power.total == pytest.approx(b.power.total, rel=1e-3)
+    pp_samples = np.ptp(kin("phi", a.t))
+    assert kin.pp("phi") >= pp_samples
+    v0_ratio = a.power.induced_speed_hover / b.power.induced_speed_hover
+    assert v0_ratio == pytest.approx(np.sqrt(pp_samples / kin.pp("phi")), rel=1e-9)
 
 
 def test_peak_to_peak_and_setting_mean_pp() -> None:

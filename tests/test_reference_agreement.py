@@ -147,13 +147,13 @@ def build_moth(m):
     return mb.Moth(wing=wing, body=body)
 
 
-def run_reference(case, states, period, opts):
+def run_reference(case, states, period, opts, phi_pp=None):
     m = case["moth"]
     r, c, e, dr = m["wing"]
     return rm.reference_evaluate(
         r, c, e, dr, mass=m["mass"], wing_mass=m["wing_mass"], body_length=m["body_length"],
         hinge_xz=m["hinge_xz"], states=states, period=period, beta_r=case["beta_r"],
-        k_L=case["k_L"], k_D=case["k_D"], **opts)
+        k_L=case["k_L"], k_D=case["k_D"], phi_pp=phi_pp, **opts)
 
 
 def _record(name, value):
@@ -255,11 +255,14 @@ def compare(res, ref, *, check_t=True):
 
 
 def evaluate_both_paths(case, opts, n_samples=N_SAMPLES):
-    """Reference and library (Fourier and sampled paths) for one case."""
+    """Reference and library for one case: Fourier path (whose phi_pp is the series' exact
+    peak-to-peak, MODEL.md section 2) and sampled path (phi_pp over the samples)."""
     moth = build_moth(case["moth"])
     n = case["n"]
     states = rm.fourier_states(case["coeffs"], n, n_samples)
     ref = run_reference(case, states, 1.0 / n, opts)
+    ref_f = run_reference(case, states, 1.0 / n, opts,
+                          phi_pp=rm.exact_peak_to_peak(case["coeffs"]["phi"], n))
     options = mb.ModelOptions(**opts)
     kin = mb.Kinematics(n=n, beta_r=case["beta_r"], coeffs=case["coeffs"])
     res_f = mb.evaluate(moth, kin, k_L=case["k_L"], k_D=case["k_D"], n_samples=n_samples,
@@ -267,7 +270,7 @@ def evaluate_both_paths(case, opts, n_samples=N_SAMPLES):
     t = rm.fourier_times(n, n_samples)
     skin = mb.SampledKinematics(t, 1.0 / n, case["beta_r"], states)
     res_s = mb.evaluate(moth, skin, k_L=case["k_L"], k_D=case["k_D"], options=options)
-    return ref, res_f, res_s
+    return ref, res_f, res_s, ref_f
 
 
 # --------------------------------------------------------------------------- tests
@@ -276,8 +279,8 @@ def evaluate_both_paths(case, opts, n_samples=N_SAMPLES):
 @SETTINGS
 @given(case=cases())
 def test_fourier_and_sampled_paths_agree_with_reference(opts, case):
-    ref, res_f, res_s = evaluate_both_paths(case, opts)
-    compare(res_f, ref)
+    ref, res_f, res_s, ref_f = evaluate_both_paths(case, opts)
+    compare(res_f, ref_f)
     compare(res_s, ref)
 
 
@@ -326,7 +329,8 @@ def test_default_options_are_potential_flow_planar_kept(case):
     moth = build_moth(case["moth"])
     n = case["n"]
     states = rm.fourier_states(case["coeffs"], n, N_SAMPLES)
-    ref = run_reference(case, states, 1.0 / n, {})
+    ref = run_reference(case, states, 1.0 / n, {},
+                        phi_pp=rm.exact_peak_to_peak(case["coeffs"]["phi"], n))
     kin = mb.Kinematics(n=n, beta_r=case["beta_r"], coeffs=case["coeffs"])
     res = mb.evaluate(moth, kin, k_L=case["k_L"], k_D=case["k_D"], n_samples=N_SAMPLES)
     compare(res, ref)
@@ -343,8 +347,8 @@ def _example_case(**over):
 @pytest.mark.parametrize("opts", OPTION_COMBOS, ids=OPTION_IDS)
 def test_example_moth_at_higher_resolution(opts):
     """One fixed moth at N = 128 (a non-random, reproducible case)."""
-    ref, res_f, res_s = evaluate_both_paths(_example_case(), opts, n_samples=128)
-    compare(res_f, ref)
+    ref, res_f, res_s, ref_f = evaluate_both_paths(_example_case(), opts, n_samples=128)
+    compare(res_f, ref_f)
     compare(res_s, ref)
 
 
@@ -358,7 +362,7 @@ def test_undefined_induced_power_is_nan(what):
     case = _example_case(coeffs=co)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ref, res_f, res_s = evaluate_both_paths(case, OPTION_COMBOS[0])
+        ref, res_f, res_s, _ = evaluate_both_paths(case, OPTION_COMBOS[0])
     assert math.isnan(ref["P_induced"]) and math.isnan(ref["P_profile"])
     for res in (res_f, res_s):
         assert math.isnan(res.power.induced)
@@ -377,7 +381,7 @@ def test_hover_zero_body_speed():
     co = rm.example_coeffs()
     co["u"] = [0.0] * 7
     co["w"] = [0.0] * 7
-    ref, res_f, res_s = evaluate_both_paths(_example_case(coeffs=co), OPTION_COMBOS[0])
-    for res in (res_f, res_s):
-        compare(res, ref)
+    ref, res_f, res_s, ref_f = evaluate_both_paths(_example_case(coeffs=co), OPTION_COMBOS[0])
+    for res, r in ((res_f, ref_f), (res_s, ref)):
+        compare(res, r)
         assert res.power.parasite == 0.0

@@ -36,12 +36,15 @@ pub struct States {
     pub beta_r: f64,
     /// `[var][deriv][sample]`, length `7 * 3 * n`.
     pub data: Vec<f64>,
+    /// The exact peak-to-peak of phi over the period, when the states come from a Fourier
+    /// series (MODEL.md section 2); `None` for sampled states, whose p-p is over the samples.
+    pub phi_pp_exact: Option<f64>,
 }
 
 impl States {
     /// Zeroed states for `n` samples.
     pub fn zeros(n: usize, period: f64, beta_r: f64) -> Self {
-        States { n, period, beta_r, data: vec![0.0; N_VARS * 3 * n] }
+        States { n, period, beta_r, data: vec![0.0; N_VARS * 3 * n], phi_pp_exact: None }
     }
 
     /// Wrap a `(7, 3, n)` array, checking its size and values.
@@ -52,7 +55,7 @@ impl States {
         check_scalar("period", period, true)?;
         check_scalar("beta_r", beta_r, false)?;
         let n = data.len() / (N_VARS * 3);
-        let s = States { n, period, beta_r, data };
+        let s = States { n, period, beta_r, data, phi_pp_exact: None };
         for v in 0..N_VARS {
             for d in 0..3 {
                 check_finite(&format!("states[{:?}][{d}]", VAR_NAMES[v]), s.get(v, d))?;
@@ -102,6 +105,11 @@ impl States {
     /// Plain mean of a variable's samples.
     pub fn mean(&self, var: usize) -> f64 {
         self.get(var, 0).iter().sum::<f64>() / self.n as f64
+    }
+
+    /// Peak-to-peak of phi: exact for Fourier series, over the samples otherwise.
+    pub fn phi_pp(&self) -> f64 {
+        self.phi_pp_exact.unwrap_or_else(|| self.peak_to_peak(PHI))
     }
 
     /// `max - min` of a variable's samples.
@@ -197,6 +205,66 @@ pub fn sample_fourier_into(coeffs: &Coeffs, n_hz: f64, beta_r: f64, table: &Phas
             }
         }
     }
+    out.phi_pp_exact = Some(peak_to_peak_exact(&coeffs[PHI], n_hz, out.get(PHI, 0)));
+}
+
+/// A series' value and first and second time derivatives at time `t` (s).
+pub fn series_at(c: &[f64; N_COEFFS], n_hz: f64, t: f64) -> (f64, f64, f64) {
+    let (mut x, mut dx, mut ddx) = (c[0], 0.0, 0.0);
+    for k in 0..ORDER {
+        let wk = 2.0 * PI * (k + 1) as f64 * n_hz;
+        let (sn, cs) = (wk * t).sin_cos();
+        let (ak, bk) = (c[1 + k], c[1 + ORDER + k]);
+        let v = ak * cs + bk * sn;
+        x += v;
+        dx += wk * (bk * cs - ak * sn);
+        ddx -= wk * wk * v;
+    }
+    (x, dx, ddx)
+}
+
+/// Exact `max - min` of a series over one period: the extreme samples `x` (at `t_i = i / (n N)`)
+/// refined by Newton's method on `x' = 0` at every local extremum, kept within one sample
+/// spacing.
+pub fn peak_to_peak_exact(c: &[f64; N_COEFFS], n_hz: f64, x: &[f64]) -> f64 {
+    let nn = x.len();
+    let dt = 1.0 / (n_hz * nn as f64);
+    let refine = |i: usize, sign: f64| -> f64 {
+        let t0 = i as f64 * dt;
+        let mut t = t0;
+        let mut best = sign * x[i];
+        for _ in 0..8 {
+            let (v, d1, d2) = series_at(c, n_hz, t);
+            best = best.max(sign * v);
+            if sign * d2 >= 0.0 || d2 == 0.0 {
+                break; // not locally concave toward the extremum: keep the best so far
+            }
+            let step = -d1 / d2;
+            t = (t + step).clamp(t0 - dt, t0 + dt);
+            if step.abs() < 1e-15 * dt {
+                break;
+            }
+        }
+        let (v, _, _) = series_at(c, n_hz, t);
+        best.max(sign * v) * sign
+    };
+    let (smin, smax) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+    if smax == smin {
+        return 0.0; // a constant series
+    }
+    // Refine every local extremum of the samples (a third-order series has at most three of
+    // each), since the largest sample need not sit beside the largest peak.
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..nn {
+        let (prev, next) = (x[(i + nn - 1) % nn], x[(i + 1) % nn]);
+        if x[i] >= prev && x[i] >= next {
+            hi = hi.max(refine(i, 1.0));
+        }
+        if x[i] <= prev && x[i] <= next {
+            lo = lo.min(refine(i, -1.0));
+        }
+    }
+    hi - lo
 }
 
 /// Sample Fourier series at `n_samples` phases (allocating).
@@ -233,6 +301,25 @@ mod tests {
             }
             // first sample is the series at t = 0: a0 + a1 + a2 + a3
             assert_relative_eq!(x[0], c[0] + c[1] + c[2] + c[3], epsilon = 1e-12);
+        }
+
+        #[test]
+        fn exact_peak_to_peak_beats_any_fine_grid(c in proptest::array::uniform7(-1.0f64..1.0), n in 1.0f64..80.0) {
+            let mut coeffs = [[0.0; 7]; 7];
+            coeffs[PHI] = c;
+            let coarse = sample_fourier(&coeffs, n, 0.0, 64);
+            let pp = coarse.phi_pp();
+            // brute force on a grid 4096x finer: never larger, and within its own error
+            let fine = 262_144;
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for i in 0..fine {
+                let (x, _, _) = series_at(&c, n, i as f64 / (n * fine as f64));
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+            let amp: f64 = c[1..].iter().map(|a| a.abs()).sum();
+            prop_assert!(pp >= hi - lo - 1e-13);
+            prop_assert!(pp - (hi - lo) <= amp * 1e-8);
         }
     }
 }

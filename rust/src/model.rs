@@ -9,7 +9,7 @@ use crate::bail;
 use crate::error::{check_scalar, ModelError};
 use crate::frames::{both_wings_force, both_wings_moment, rx, rx_sc, ry_sc, rz_sc, M3, V3};
 use crate::inertia;
-use crate::kinematics::{State, States, BETA, PHI, U, W};
+use crate::kinematics::{State, States, BETA, U, W};
 use crate::power;
 use crate::strips::StripTable;
 use std::f64::consts::PI;
@@ -316,7 +316,7 @@ pub fn run(
     c.check()?;
     let bd = &moth.body;
     let weight = bd.mass * c.g;
-    let phi_pp = st.peak_to_peak(PHI);
+    let phi_pp = st.phi_pp();
     let beta_mean = st.mean(BETA);
     let (um, wm) = (st.mean(U), st.mean(W));
     let body_speed = (um * um + wm * wm).sqrt();
