@@ -16,11 +16,20 @@ from .morphology import Body, Moth, Wing
 from .results import BatchMeans, Component, EvaluationResult, Power, residuals
 from .tables import species, table_s4, table_s5, table_s6, table_s6_kinematics
 from .examples import example_kinematics, example_moth
+from .trim import TrimResult, TrimSolution, TrimTable, trim, trim_table
 from .outline import (MORPHOMETRIC_UNITS, Outline, OutlineRepairWarning, WingGeometry,
                       geometry_from_outline, geometry_from_outlines, morphometrics, scale_to,
                       strips_from_polygon, wing_from_outline, wing_from_outlines, with_shape_of)
 from .moth_io import read_moth, read_moth_geometry, write_moth
-from .figures import plot_wing
+from .figures import (plot_aero_inertial, plot_configurations, plot_forces, plot_kinematics,
+                      plot_wing)
+from .landmarks import LandmarkTracks, list_landmarks, read_landmarks, tracks_from_arrays
+from .extract import (BOUND_NAMES, KinematicsSet, PeriodicityTest, Wingstroke,
+                      average_kinematics, extract_kinematics)
+from .synthetic import MothGeometry, SyntheticRecording, synthesize_tracks
+from .kinematics_io import read_kinematics, write_kinematics
+from .tables import table_s4_kinematics
+from .configure import PARTS, Configuration, compare, configure
 
 # Constructors that live with the outline and file code, attached to the core types here so
 # that morphology.py stays free of shapely and TOML.
@@ -40,4 +49,5 @@ __all__ = [
     "WingGeometry", "geometry_from_outline", "geometry_from_outlines", "morphometrics",
     "scale_to", "strips_from_polygon", "wing_from_outline", "wing_from_outlines",
     "with_shape_of", "read_moth", "read_moth_geometry", "write_moth", "plot_wing",
+    "TrimResult", "TrimSolution", "TrimTable", "trim", "trim_table",
 ]
