@@ -1,4 +1,7 @@
-"""Figures of the morphology (matplotlib, Agg; no display needed)."""
+"""Figures (matplotlib, no display needed): the wing and its strips, kinematic traces (SI Figs.
+S4-S5), force components over the wingstroke (S6-S8), configuration comparisons (S9) and
+aerodynamic against inertial force (S10). Each function draws into a new figure (or given
+axes), saves it when given a ``path`` (PNG, SVG or PDF by the suffix) and returns it."""
 
 from __future__ import annotations
 
@@ -8,10 +11,13 @@ from typing import Any
 
 import numpy as np
 
+from .kinematics import VARIABLES, Kinematics
 from .morphology import Wing
 from .outline import WingGeometry
+from .results import COMPONENTS, EvaluationResult
 
-__all__ = ["plot_wing"]
+__all__ = ["plot_wing", "plot_kinematics", "plot_forces", "plot_aero_inertial",
+           "plot_configurations"]
 
 _FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 
@@ -110,3 +116,156 @@ def plot_wing(wing_or_geometry: Wing | WingGeometry, ax: Any = None,
     if path is not None:
         ax.figure.savefig(path, format=fmt, dpi=150)
     return ax
+
+
+# -- shared ---------------------------------------------------------------------------------------
+
+#: Colours of the SI's force figures: total black, translational cyan, rotational gold,
+#: added mass pink.
+COLOURS = {"total": "k", "translational": "c", "rotational": "goldenrod", "added_mass": "hotpink"}
+
+_LABELS = {"chi": r"$\chi$ (deg)", "beta": r"$\beta$ (deg)", "phi": r"$\phi$ (deg)",
+           "theta": r"$\theta$ (deg)", "alpha": r"$\alpha$ (deg)", "u": "u (m/s)",
+           "w": "w (m/s)"}
+
+
+def _format(path: str | os.PathLike[str] | None) -> str | None:
+    if path is None:
+        return None
+    fmt = _FORMATS.get(Path(path).suffix.lower())
+    if fmt is None:
+        raise ValueError(f"{path}: unknown figure format {Path(path).suffix!r}: use "
+                         f"{', '.join(_FORMATS)}")
+    return fmt
+
+
+def _new(nrows: int, ncols: int, size: tuple[float, float]) -> tuple[Any, Any]:
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=size, layout="constrained")
+    return fig, fig.subplots(nrows, ncols, squeeze=False)
+
+
+def _save(fig: Any, path: str | os.PathLike[str] | None, fmt: str | None) -> None:
+    if path is not None:
+        fig.savefig(path, format=fmt, dpi=150)
+
+
+def _phase(n: int) -> np.ndarray:
+    return np.arange(n + 1) / n
+
+
+def plot_kinematics(mean: Kinematics, wingstrokes: Any = (), *,
+                    path: str | os.PathLike[str] | None = None, title: str | None = None,
+                    samples: int = 200) -> Any:
+    """Kinematic traces over one normalised wingstroke (SI Figs. S4-S5).
+
+    Parameters
+    ----------
+    mean : Kinematics
+        Drawn bold (the species or individual mean).
+    wingstrokes : sequence of Kinematics, optional
+        Drawn thin and transparent (every recorded wingstroke).
+    path : path-like, optional
+        Where to save.
+    """
+    fmt = _format(path)
+    if not isinstance(mean, Kinematics):
+        raise ValueError(f"mean must be a mothbem.Kinematics, got {type(mean).__name__}")
+    fig, axes = _new(2, 4, (11.0, 5.0))
+    ph = _phase(samples)
+    for i, v in enumerate(VARIABLES):
+        ax = axes.flat[i]
+        k = np.degrees(1.0) if v not in ("u", "w") else 1.0
+        for ws in wingstrokes:
+            ax.plot(ph, k * ws(v, ph * ws.period), color="tab:blue", lw=0.6, alpha=0.25)
+        ax.plot(ph, k * mean(v, ph * mean.period), color="k", lw=2.0)
+        ax.set_ylabel(_LABELS[v])
+        ax.set_xlabel("t / T")
+    ax = axes.flat[7]
+    ax.axis("off")
+    ax.text(0.0, 0.5, f"n = {mean.n:.2f} Hz\n$\\beta_r$ = {np.degrees(mean.beta_r):.2f} deg\n"
+            f"{len(wingstrokes)} wingstrokes", fontsize=10, va="center")
+    fig.suptitle(title or (mean.name or "kinematics"), fontsize=10)
+    _save(fig, path, fmt)
+    return fig
+
+
+def _check_result(result: Any) -> EvaluationResult:
+    if not isinstance(result, EvaluationResult):
+        raise ValueError(f"result must be a mothbem EvaluationResult, got "
+                         f"{type(result).__name__}")
+    return result
+
+
+def _closed(t: np.ndarray, x: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    return np.append(t, t[0] + period) / period - t[0] / period, np.append(x, x[:1], axis=0)
+
+
+def plot_forces(result: EvaluationResult, *, path: str | os.PathLike[str] | None = None,
+                title: str | None = None) -> Any:
+    """Force components over the wingstroke, both wings, normalised by the weight (SI S6-S8)."""
+    res = _check_result(result)
+    fmt = _format(path)
+    fig, axes = _new(1, 2, (10.0, 3.8))
+    period = res.t[1] - res.t[0] + res.t[-1] - res.t[0] if res.n_samples > 1 else 1.0
+    for j, (comp, lab) in enumerate(((0, "$F_x$ / mg (forward +)"), (2, "$F_z$ / mg (down +)"))):
+        ax = axes[0, j]
+        for name in COMPONENTS:
+            x, y = _closed(res.t, res.components[name].force[:, comp] / res.weight, period)
+            ax.plot(x, y, color=COLOURS[name], lw=1.2, label=name.replace("_", " "))
+        x, y = _closed(res.t, res.force[:, comp] / res.weight, period)
+        ax.plot(x, y, color=COLOURS["total"], lw=2.0, label="total")
+        ax.axhline(res.force_mean[comp] / res.weight, color="k", ls=":", lw=0.8, label="mean")
+        ax.set_xlabel("t / T")
+        ax.set_ylabel(lab)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title or "aerodynamic force components", fontsize=10)
+    _save(fig, path, fmt)
+    return fig
+
+
+def plot_aero_inertial(result: EvaluationResult, *,
+                       path: str | os.PathLike[str] | None = None,
+                       title: str | None = None) -> Any:
+    """Total aerodynamic (solid) against inertial (dashed) force, normalised by weight (S10)."""
+    res = _check_result(result)
+    fmt = _format(path)
+    fig, axes = _new(1, 2, (10.0, 3.8))
+    period = res.t[1] - res.t[0] + res.t[-1] - res.t[0] if res.n_samples > 1 else 1.0
+    for j, (comp, lab) in enumerate(((0, "$F_x$ / mg"), (2, "$F_z$ / mg"))):
+        ax = axes[0, j]
+        x, y = _closed(res.t, res.force[:, comp] / res.weight, period)
+        ax.plot(x, y, color="k", lw=1.8, label="aerodynamic")
+        x, y = _closed(res.t, res.inertial_force[:, comp] / res.weight, period)
+        ax.plot(x, y, color="tab:red", ls="--", lw=1.5, label="inertial")
+        ax.set_xlabel("t / T")
+        ax.set_ylabel(lab)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title or "aerodynamic and inertial force", fontsize=10)
+    _save(fig, path, fmt)
+    return fig
+
+
+def plot_configurations(results: dict[str, EvaluationResult], *,
+                        path: str | os.PathLike[str] | None = None,
+                        title: str | None = None) -> Any:
+    """Total force over the wingstroke for several model configurations (SI Fig. S9)."""
+    if not results:
+        raise ValueError("results is empty: nothing to compare")
+    fmt = _format(path)
+    fig, axes = _new(1, 2, (10.0, 3.8))
+    styles = ["-", "--", ":", "-."]
+    for i, (label, res) in enumerate(results.items()):
+        res = _check_result(res)
+        period = res.t[1] - res.t[0] + res.t[-1] - res.t[0] if res.n_samples > 1 else 1.0
+        for j, comp in enumerate((0, 2)):
+            x, y = _closed(res.t, res.force[:, comp] / res.weight, period)
+            axes[0, j].plot(x, y, ls=styles[i % len(styles)], lw=1.4, label=label)
+    axes[0, 0].set_ylabel("$F_x$ / mg")
+    axes[0, 1].set_ylabel("$F_z$ / mg")
+    for ax in axes.flat:
+        ax.set_xlabel("t / T")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title or "model configurations", fontsize=10)
+    _save(fig, path, fmt)
+    return fig
