@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Callable, Mapping, Protocol, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import frames
 from ._validate import finite_array, finite_scalar, positive_int
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -51,26 +52,8 @@ class KinematicsLike(Protocol):
     def __call__(self, name: str, t: ArrayLike) -> Array: ...  # pragma: no cover
 
 
-# -- MODEL.md rotation matrices, vectorised over time ---------------------------------------------
-def _rx(a: Array) -> Array:
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1),
-                     np.stack([z, s, c], -1)], -2)
-
-
-def _ry(a: Array) -> Array:
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1),
-                     np.stack([-s, z, c], -1)], -2)
-
-
-def _rz(a: Array) -> Array:
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1),
-                     np.stack([z, z, o], -1)], -2)
+# MODEL.md's rotation matrices come from mothbem.frames (defined once, tested against the kernel).
+_rx, _ry, _rz = frames.rx, frames.ry, frames.rz
 
 
 @dataclass(frozen=True)
@@ -338,9 +321,8 @@ def synthesize_tracks(kinematics: KinematicsLike, *, n_wingstrokes: float | None
     tk = t - time_offset
     val = {v: np.asarray(kinematics(v, tk), float)
            for v in ("chi", "beta", "phi", "theta", "alpha")}
-    r_lb = _ry(val["chi"])                                       # v_b = Ry(chi) v_l
-    r_wb = _rx(np.full(n_frames, beta_r)) @ _ry(-val["beta"]) @ _rz(val["phi"]) \
-        @ _rx(val["theta"])                                      # R_w^b [22]
+    r_lb = frames.r_lb(val["chi"])                               # v_b = Ry(chi) v_l
+    r_wb = frames.r_wb(beta_r, val["beta"], val["phi"], val["theta"])   # R_w^b [22]
 
     def body_point(p_l: ArrayLike) -> Array:
         return com + r_lb @ np.asarray(p_l, float)
