@@ -96,9 +96,9 @@ def test_fit_recovers_coefficients() -> None:
 
 
 def test_portable_and_vector_kernels_agree() -> None:
-    """The strip loops run as AVX2 where the CPU has it; MOTHBEM_SIMD=0 forces the portable
-    build. Both must give the same means to rounding (run in a subprocess: the level is read
-    once per process)."""
+    """The strip loops run with AVX-512VL or AVX2 intrinsics where the CPU has them;
+    MOTHBEM_SIMD=0|1 caps the level (0: portable loops). All must give the same means to
+    ~1e-12 (run in subprocesses: the level is read once per process)."""
     import json
     import os
     import subprocess
@@ -108,9 +108,10 @@ def test_portable_and_vector_kernels_agree() -> None:
             "mb.table_s6_kinematics('PM')); print(json.dumps([*r.force_mean, *r.moment_mean, "
             "r.power.total]))")
     out = {}
-    for level in ("0", "1"):
+    for level in ("0", "1", "2"):
         env = {**os.environ, "MOTHBEM_SIMD": level}
         proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                               text=True, check=True)
         out[level] = np.array(json.loads(proc.stdout))
     np.testing.assert_allclose(out["0"], out["1"], rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(out["0"], out["2"], rtol=1e-12, atol=1e-18)

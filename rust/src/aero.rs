@@ -14,8 +14,11 @@ pub const CL2: f64 = 1.725;
 pub const CD1: f64 = 0.0596;
 pub const CD3: f64 = 3.598;
 
-/// Below this, `1 - (Vhat . n)^2` is treated as zero: the lift direction q vanishes.
-const TINY: f64 = 1e-300;
+/// Below this, `|V|^2` (m^2/s^2), `1 - (b . Vhat)^2` and `1 - (n . Vhat)^2` are treated as
+/// zero: no flow, a plate edge-on to the flow, or flow along the normal (no lift direction).
+/// The error this makes is below 1e-15 of the force; it keeps the vector path's reciprocal
+/// square roots in the range where they are exact.
+pub const TINY: f64 = 1e-30;
 
 /// The plate at feathering angle alpha, in the wing frame: chord unit vector (trailing to
 /// leading edge) `b = (cos a, 0, -sin a)` and dorsal normal `n = (-sin a, 0, -cos a)`.
@@ -43,12 +46,13 @@ impl Plate {
 #[inline(always)]
 pub fn translational(vx: f64, vy: f64, vz: f64, p: &Plate, k_l: f64, k_d: f64) -> (f64, f64, f64, f64) {
     let vv = vx * vx + vy * vy + vz * vz;
-    let inv = if vv > 0.0 { 1.0 / vv.sqrt() } else { 0.0 };
+    let inv = if vv > TINY { 1.0 / vv.sqrt() } else { 0.0 };
     let vmag = vv * inv;
     let bv = (vx * p.bx + vz * p.bz) * inv;
     let nv = (vx * p.nx + vz * p.nz) * inv;
     let ca = bv.abs();
-    let sa = (1.0 - bv * bv).max(0.0).sqrt();
+    let x1 = 1.0 - bv * bv;
+    let sa = if x1 > TINY { x1.sqrt() } else { 0.0 };
     let cl = k_l * ca * sa * (CL1 + CL2 * sa);
     let cd = k_d * sa * (CD1 * ca + CD3 * sa * sa);
     let s2 = 1.0 - nv * nv;
@@ -78,17 +82,18 @@ pub struct Sums {
     pub roth: f64,
 }
 
-/// The vector instruction set the strip loops use on this CPU: 1 = AVX2 + FMA, 0 = the
-/// portable (SSE2) build. `MOTHBEM_SIMD=0` forces the portable loops (for benchmarks and for
-/// checking that both agree). An AVX-512 build of the same loops measured slower here (see
-/// the README's performance section), so it is not offered.
+/// The vector instruction set the strip loops use on this CPU: 2 = AVX-512VL (256-bit vectors
+/// with the 14-bit reciprocal-square-root estimate), 1 = AVX2 + FMA, 0 = the portable loops.
+/// `MOTHBEM_SIMD=0|1|2` caps it (for benchmarks and for checking that all levels agree).
 #[cfg(target_arch = "x86_64")]
 pub fn simd_level() -> u8 {
     use std::sync::OnceLock;
     static LEVEL: OnceLock<u8> = OnceLock::new();
     *LEVEL.get_or_init(|| {
-        let hw = u8::from(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"));
-        let cap = std::env::var("MOTHBEM_SIMD").ok().and_then(|v| v.parse::<u8>().ok()).unwrap_or(1);
+        let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+        let avx512 = avx2 && std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl");
+        let hw = if avx512 { 2 } else { u8::from(avx2) };
+        let cap = std::env::var("MOTHBEM_SIMD").ok().and_then(|v| v.parse::<u8>().ok()).unwrap_or(2);
         hw.min(cap)
     })
 }
@@ -129,54 +134,53 @@ fn strip_factors(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64
     }
 }
 
-/// `K` dot products of `x` with the columns `cols`, with independent lane accumulators so the
-/// reduction vectorises.
+/// The dot product of `x` and `y` with independent lane accumulators, so that it vectorises.
 #[inline(always)]
-fn dots<const K: usize>(x: &[f64], cols: [&[f64]; K]) -> [f64; K] {
+fn dot(x: &[f64], y: &[f64]) -> f64 {
     const W: usize = 2 * LANES;
-    let n = x.len() / W * W;
-    let mut acc = [[0.0f64; W]; K];
-    for j in (0..n).step_by(W) {
-        let xs = &x[j..j + W];
-        for k in 0..K {
-            let cs = &cols[k][j..j + W];
-            for l in 0..W {
-                acc[k][l] += xs[l] * cs[l];
-            }
+    let n = x.len().min(y.len());
+    let (x, y) = (&x[..n], &y[..n]);
+    let mut acc = [0.0f64; W];
+    for (xc, yc) in x.chunks_exact(W).zip(y.chunks_exact(W)) {
+        for l in 0..W {
+            acc[l] += xc[l] * yc[l];
         }
     }
-    let mut out = [0.0; K];
-    for k in 0..K {
-        out[k] = acc[k].iter().sum::<f64>() + (n..x.len()).map(|i| x[i] * cols[k][i]).sum::<f64>();
-    }
-    out
+    let tail = n / W * W;
+    acc.iter().sum::<f64>() + (tail..n).map(|i| x[i] * y[i]).sum::<f64>()
 }
 
 #[inline(always)]
 fn strip_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
     strip_factors(tab, a, b, p, k_l, k_d, sc);
     let g = &tab.geo;
-    let [tn0, tn1, tnd] = dots(&sc.an, [&g.one, &tab.r, &tab.d]);
-    let [tv0, tv1, tv2, tvd, tvrd] = dots(&sc.av, [&g.one, &tab.r, &g.r2, &tab.d, &g.rd]);
-    let [rot0, rot1, roth] = dots(&sc.ar, [&g.one, &tab.r, &tab.h]);
-    Sums { tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth }
+    let (an, av, ar) = (&sc.an, &sc.av, &sc.ar);
+    Sums {
+        tn0: dot(an, &g.one),
+        tn1: dot(an, &tab.r),
+        tnd: dot(an, &tab.d),
+        tv0: dot(av, &g.one),
+        tv1: dot(av, &tab.r),
+        tv2: dot(av, &g.r2),
+        tvd: dot(av, &tab.d),
+        tvrd: dot(av, &g.rd),
+        rot0: dot(ar, &g.one),
+        rot1: dot(ar, &tab.r),
+        roth: dot(ar, &tab.h),
+    }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn strip_sums_avx2(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
-    strip_sums_impl(tab, a, b, p, k_l, k_d, sc)
-}
-
-/// The inner loop: sums over strips for `V = A + B r` (wing frame). Uses AVX2 where the CPU
-/// has it (checked at run time), the portable build otherwise; both give the same sums to
-/// rounding.
+/// The inner loop: sums over strips for `V = A + B r` (wing frame). On x86-64 it uses the
+/// widest of AVX-512VL or AVX2 + FMA the CPU has (checked once at run time, see
+/// [`simd_level`]); elsewhere the portable loop. All give the same sums to ~1e-15.
 pub fn strip_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
     #[cfg(target_arch = "x86_64")]
     {
-        if simd_level() >= 1 {
-            // SAFETY: the CPU supports the features the function was compiled for.
-            return unsafe { strip_sums_avx2(tab, a, b, p, k_l, k_d, sc) };
+        match simd_level() {
+            // SAFETY: the CPU supports the features the functions were compiled for.
+            2 => return unsafe { x86::strip_sums_512(tab, a, b, p, k_l, k_d) },
+            1 => return unsafe { x86::strip_sums_avx2(tab, a, b, p, k_l, k_d) },
+            _ => {}
         }
     }
     strip_sums_impl(tab, a, b, p, k_l, k_d, sc)
@@ -191,31 +195,167 @@ fn profile_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratc
         let rr = r[i];
         let (x, y, z) = (a[0] + b[0] * rr, a[1] + b[1] * rr, a[2] + b[2] * rr);
         let vv = x * x + y * y + z * z;
-        let vm = vv.sqrt();
+        let vm = if vv > TINY { vv.sqrt() } else { 0.0 };
         p3[i] = vv * vm * cdr[i];
         q[i] = vm * cdr[i];
     }
-    let [s3] = dots(&sc.an, [&tab.geo.one]);
-    let [q0, q1] = dots(&sc.av, [&tab.geo.one, &tab.r]);
-    (s3, q0, q1)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn profile_sums_avx2(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch) -> (f64, f64, f64) {
-    profile_sums_impl(tab, a, b, sc)
+    (dot(&sc.an, &tab.geo.one), dot(&sc.av, &tab.geo.one), dot(&sc.av, &tab.r))
 }
 
 /// Profile sums for `V_r = A + B r`: `(sum |V_r|^3 c dr, sum |V_r| c dr, sum |V_r| c dr r)`.
 pub fn profile_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch) -> (f64, f64, f64) {
     #[cfg(target_arch = "x86_64")]
     {
-        if simd_level() >= 1 {
-            // SAFETY: the CPU supports the features the function was compiled for.
-            return unsafe { profile_sums_avx2(tab, a, b, sc) };
+        match simd_level() {
+            // SAFETY: the CPU supports the features the functions were compiled for.
+            2 => return unsafe { x86::profile_sums_512(tab, a, b) },
+            1 => return unsafe { x86::profile_sums_avx2(tab, a, b) },
+            _ => {}
         }
     }
     profile_sums_impl(tab, a, b, sc)
+}
+
+/// The strip loops with x86 intrinsics: the same formulas as [`translational`] and the
+/// portable profile loop, with the strip sums accumulated in registers. Each `1/sqrt(x)` is a
+/// hardware estimate refined by Newton steps in double precision (AVX-512VL: 14-bit estimate,
+/// two steps; AVX2: single-precision estimate, three steps), which agrees with
+/// `1 / x.sqrt()` to a few ulp; a square root and a division per call would share one slow
+/// unit and bound the loop.
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{Plate, Sums, CD1, CD3, CL1, CL2, TINY};
+    use crate::strips::{StripTable, LANES};
+    use std::arch::x86_64::*;
+
+    /// `1/sqrt(x)` where `mask`, else 0 (AVX2: f32 estimate, three Newton steps).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn rsqrt_avx2(x: __m256d, mask: __m256d) -> __m256d {
+        let xs = _mm256_blendv_pd(_mm256_set1_pd(1.0), x, mask);
+        let y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(xs)));
+        _mm256_and_pd(newton(newton(newton(y, xs), xs), xs), mask)
+    }
+
+    /// `1/sqrt(x)` where `mask`, else 0 (AVX-512VL: 14-bit estimate, two Newton steps).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+    unsafe fn rsqrt_512(x: __m256d, mask: __m256d) -> __m256d {
+        let xs = _mm256_blendv_pd(_mm256_set1_pd(1.0), x, mask);
+        let y = _mm256_rsqrt14_pd(xs);
+        _mm256_and_pd(newton(newton(y, xs), xs), mask)
+    }
+
+    /// One Newton step for `1/sqrt(x)`: `y (3/2 - x y^2 / 2)`.
+    #[inline(always)]
+    unsafe fn newton(y: __m256d, x: __m256d) -> __m256d {
+        let hx = _mm256_mul_pd(_mm256_set1_pd(0.5), x);
+        _mm256_mul_pd(y, _mm256_fnmadd_pd(hx, _mm256_mul_pd(y, y), _mm256_set1_pd(1.5)))
+    }
+
+    #[inline(always)]
+    unsafe fn gt(x: __m256d, y: __m256d) -> __m256d {
+        _mm256_cmp_pd::<_CMP_GT_OQ>(x, y)
+    }
+
+    #[inline(always)]
+    unsafe fn hsum(v: __m256d) -> f64 {
+        let mut a = [0.0f64; 4];
+        _mm256_storeu_pd(a.as_mut_ptr(), v);
+        (a[0] + a[1]) + (a[2] + a[3])
+    }
+
+    macro_rules! strip_loops {
+        ($sums:ident, $profile:ident, $feat:literal, $rsqrt:ident) => {
+            /// Translational and rotational strip sums (see [`super::Sums`]).
+            #[target_feature(enable = $feat)]
+            pub(super) unsafe fn $sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64) -> Sums {
+                let n = tab.n_padded;
+                let g = &tab.geo;
+                for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &tab.d, &tab.h, &g.r2, &g.rd] {
+                    assert!(col.len() >= n && n % LANES == 0);
+                }
+                let s = _mm256_set1_pd;
+                let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
+                let (pbx, pbz, pnx, pnz) = (s(p.bx), s(p.bz), s(p.nx), s(p.nz));
+                let (one, zero, tiny) = (s(1.0), _mm256_setzero_pd(), s(TINY));
+                let (kl, kd) = (s(k_l), s(k_d));
+                let (cl1, cl2, cd1, cd3) = (s(CL1), s(CL2), s(CD1), s(CD3));
+                let abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+                let mut acc = [zero; 11];
+                let mut i = 0;
+                while i < n {
+                    let ld = |c: &Vec<f64>| _mm256_loadu_pd(c.as_ptr().add(i));
+                    let (rr, d, h, r2, rd) = (ld(&tab.r), ld(&tab.d), ld(&tab.h), ld(&g.r2), ld(&g.rd));
+                    let vx = _mm256_fmadd_pd(bx, rr, ax);
+                    let vy = _mm256_fmadd_pd(by, rr, ay);
+                    let vz = _mm256_fmadd_pd(bz, rr, az);
+                    let vv = _mm256_fmadd_pd(vx, vx, _mm256_fmadd_pd(vy, vy, _mm256_mul_pd(vz, vz)));
+                    let inv = $rsqrt(vv, gt(vv, tiny));
+                    let vmag = _mm256_mul_pd(vv, inv);
+                    let bv = _mm256_mul_pd(_mm256_fmadd_pd(vx, pbx, _mm256_mul_pd(vz, pbz)), inv);
+                    let nv = _mm256_mul_pd(_mm256_fmadd_pd(vx, pnx, _mm256_mul_pd(vz, pnz)), inv);
+                    let ca = _mm256_and_pd(bv, abs_mask);
+                    let x1 = _mm256_fnmadd_pd(bv, bv, one);
+                    let sa = _mm256_mul_pd(x1, $rsqrt(x1, gt(x1, tiny)));
+                    let cl = _mm256_mul_pd(_mm256_mul_pd(kl, _mm256_mul_pd(ca, sa)), _mm256_fmadd_pd(cl2, sa, cl1));
+                    let cd = _mm256_mul_pd(_mm256_mul_pd(kd, sa), _mm256_fmadd_pd(cd3, _mm256_mul_pd(sa, sa), _mm256_mul_pd(cd1, ca)));
+                    let s2 = _mm256_fnmadd_pd(nv, nv, one);
+                    let linv = $rsqrt(s2, gt(s2, tiny));
+                    let sg = _mm256_sub_pd(_mm256_and_pd(gt(nv, zero), one), _mm256_and_pd(gt(zero, nv), one));
+                    let gg = _mm256_mul_pd(_mm256_mul_pd(cl, vmag), linv);
+                    let cdr = ld(&tab.c_dr);
+                    let an = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(gg, vmag), sg), cdr);
+                    let cvl = _mm256_mul_pd(gg, _mm256_and_pd(nv, abs_mask));
+                    let av = _mm256_mul_pd(_mm256_fmsub_pd(cd, vmag, cvl), cdr);
+                    let ar = _mm256_mul_pd(vmag, ld(&tab.crot_dr));
+                    acc[0] = _mm256_add_pd(acc[0], an);
+                    acc[1] = _mm256_fmadd_pd(an, rr, acc[1]);
+                    acc[2] = _mm256_fmadd_pd(an, d, acc[2]);
+                    acc[3] = _mm256_add_pd(acc[3], av);
+                    acc[4] = _mm256_fmadd_pd(av, rr, acc[4]);
+                    acc[5] = _mm256_fmadd_pd(av, r2, acc[5]);
+                    acc[6] = _mm256_fmadd_pd(av, d, acc[6]);
+                    acc[7] = _mm256_fmadd_pd(av, rd, acc[7]);
+                    acc[8] = _mm256_add_pd(acc[8], ar);
+                    acc[9] = _mm256_fmadd_pd(ar, rr, acc[9]);
+                    acc[10] = _mm256_fmadd_pd(ar, h, acc[10]);
+                    i += LANES;
+                }
+                let t: [f64; 11] = std::array::from_fn(|k| hsum(acc[k]));
+                Sums { tn0: t[0], tn1: t[1], tnd: t[2], tv0: t[3], tv1: t[4], tv2: t[5], tvd: t[6], tvrd: t[7], rot0: t[8], rot1: t[9], roth: t[10] }
+            }
+
+            /// Profile sums (see [`super::profile_sums`]).
+            #[target_feature(enable = $feat)]
+            pub(super) unsafe fn $profile(tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> (f64, f64, f64) {
+                let n = tab.n_padded;
+                assert!(tab.r.len() >= n && tab.c_dr.len() >= n && n % LANES == 0);
+                let s = _mm256_set1_pd;
+                let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
+                let tiny = s(TINY);
+                let mut acc = [_mm256_setzero_pd(); 3];
+                let mut i = 0;
+                while i < n {
+                    let rr = _mm256_loadu_pd(tab.r.as_ptr().add(i));
+                    let vx = _mm256_fmadd_pd(bx, rr, ax);
+                    let vy = _mm256_fmadd_pd(by, rr, ay);
+                    let vz = _mm256_fmadd_pd(bz, rr, az);
+                    let vv = _mm256_fmadd_pd(vx, vx, _mm256_fmadd_pd(vy, vy, _mm256_mul_pd(vz, vz)));
+                    let vm = _mm256_mul_pd(vv, $rsqrt(vv, gt(vv, tiny)));
+                    let q = _mm256_mul_pd(vm, _mm256_loadu_pd(tab.c_dr.as_ptr().add(i)));
+                    acc[0] = _mm256_fmadd_pd(vv, q, acc[0]);
+                    acc[1] = _mm256_add_pd(acc[1], q);
+                    acc[2] = _mm256_fmadd_pd(q, rr, acc[2]);
+                    i += LANES;
+                }
+                (hsum(acc[0]), hsum(acc[1]), hsum(acc[2]))
+            }
+        };
+    }
+
+    strip_loops!(strip_sums_avx2, profile_sums_avx2, "avx2,fma", rsqrt_avx2);
+    strip_loops!(strip_sums_512, profile_sums_512, "avx512f,avx512vl,avx2,fma", rsqrt_512);
 }
 
 /// Which added-mass pitch term (MODEL.md section 4).
@@ -279,6 +419,45 @@ mod tests {
             let got = cn * n + (cvl + cvd) * v;
             assert_relative_eq!(vmag, v.norm(), epsilon = 1e-12);
             prop_assert!((got - expect).norm() <= 1e-9 * (1.0 + expect.norm()));
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn vector_loops_match_the_portable_loop(alpha in 0.0f64..3.14, ax in -3.0f64..3.0, ay in -3.0f64..3.0,
+                                                az in -3.0f64..3.0, bx in -300.0f64..300.0, by in -30.0f64..30.0,
+                                                bz in -300.0f64..300.0, kl in 0.5f64..2.0, kd in 0.5f64..2.0,
+                                                n in 1usize..60) {
+            let dr = 0.05 / n as f64;
+            let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
+            let c: Vec<f64> = r.iter().map(|x| 0.02 * (1.0 - 8.0 * x)).map(|x: f64| x.max(0.0)).collect();
+            let e: Vec<f64> = c.iter().map(|c| 0.3 * c).collect();
+            let tab = StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap();
+            let p = Plate::new(alpha);
+            let (a, b) = ([ax, ay, az], [bx, by, bz]);
+            let mut sc = Scratch::new(&tab);
+            let base = strip_sums_impl(&tab, a, b, &p, kl, kd, &mut sc);
+            let pro = profile_sums_impl(&tab, a, b, &mut sc);
+            let flat = |s: &Sums| [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth];
+            let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
+            #[cfg(target_arch = "x86_64")]
+            {
+                let mut got = Vec::new();
+                if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                    got.push(unsafe { (x86::strip_sums_avx2(&tab, a, b, &p, kl, kd), x86::profile_sums_avx2(&tab, a, b)) });
+                }
+                if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
+                    got.push(unsafe { (x86::strip_sums_512(&tab, a, b, &p, kl, kd), x86::profile_sums_512(&tab, a, b)) });
+                }
+                for (s, q) in got {
+                    let scale = flat(&base).iter().fold(1e-30f64, |m, v| m.max(v.abs()));
+                    for (x, y) in flat(&s).iter().zip(flat(&base).iter()) {
+                        prop_assert!(close(*x, *y, scale), "{x} vs {y}");
+                    }
+                    let pscale = pro.0.abs().max(pro.1.abs()).max(1e-30);
+                    prop_assert!(close(q.0, pro.0, pro.0.abs().max(1e-30)) && close(q.1, pro.1, pscale) && close(q.2, pro.2, pscale));
+                }
+            }
         }
     }
 
