@@ -1,0 +1,133 @@
+"""Benchmark of the trim search (issue 5): throughput, evaluations per zero, time to 10 zeros.
+
+One run, one moth (the example hawkmoth, 200 strips, the default samples per wingstroke):
+
+1. cost evaluations per second through the batch path (raw ``evaluate_batch`` and the trim's
+   own parameter-vector -> residual map), by batch size;
+2. for the default method (least squares) and for bounded Nelder-Mead, with 1 and 2 worker
+   threads: wall time to 10 zeros, kernel evaluations used, evaluations per zero;
+3. the closest-equilibrium mode against the multi-start pick.
+
+Usage: ``python benches/bench_trim.py [--strips 200] [--samples 256] [--repeats 3]``.
+The machine's load average is printed first: other processes on the two cores slow it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import statistics
+import time
+
+import numpy as np
+
+import mothbem as mb
+from mothbem import _core
+
+T = importlib.import_module("mothbem.trim")
+
+
+def batch_throughput(moth, kin, n_samples: int) -> None:
+    print("\n1. cost evaluations per second through the batch path")
+    table = kin.as_array()
+    for B in (1, 13, 24, 64, 256):
+        coeffs = np.repeat(table[None], B, axis=0)
+        n = np.full(B, kin.n)
+        br = np.full(B, kin.beta_r)
+        kw = dict(coeffs=coeffs, n=n, beta_r=br, k_L=1.0, k_D=1.0, n_samples=n_samples,
+                  with_power=False)
+        mb.evaluate_batch(moth, **kw)
+        reps = max(3, 1500 // B)
+        t = time.perf_counter()
+        for _ in range(reps):
+            mb.evaluate_batch(moth, **kw)
+        dt = time.perf_counter() - t
+        print(f"   evaluate_batch  B={B:4d}: {reps * B / dt:8.0f} evals/s "
+              f"({dt / reps * 1e3:7.2f} ms per call)")
+    # the trim's own map: normalised parameter vectors -> (B, 7, 7) tables -> residuals
+    b = T.default_bounds(kin)
+    free = [p for p in T.PARAMETERS if p not in T.DEFAULT_FIXED]
+    start = T._start_vector(kin, 1.0, 1.0)
+    idx = np.array([T.PARAMETERS.index(p) for p in free])
+    prob = T._Problem(moth, kin, start, idx, np.array([b[p][0] for p in free]),
+                      np.array([b[p][1] for p in free]), start, n_samples=n_samples,
+                      options=None, constants=None, body_drag=False, inertial=False,
+                      callback=None, max_evaluations=None)
+    rng = np.random.default_rng(0)
+    for B in (1, len(free), 64):
+        X = rng.random((B, len(free)))
+        prob.residuals(X)
+        reps = max(3, 1500 // B)
+        t = time.perf_counter()
+        for _ in range(reps):
+            prob.residuals(X)
+        dt = time.perf_counter() - t
+        print(f"   trim residuals  B={B:4d}: {reps * B / dt:8.0f} evals/s "
+              f"({dt / reps * 1e3:7.2f} ms per call)")
+
+
+def searches(moth, kin, n_samples: int, repeats: int) -> None:
+    print("\n2. time to 10 zeros (seed 0; median of repeats; evaluations are per run)")
+    print(f"   {'method':<15}{'workers':>8}{'wall s':>9}{'evals':>8}{'evals/zero':>12}"
+          f"{'evals/s':>9}{'starts':>8}{'zeros':>7}  best max|eps|, distance")
+    for method, workers, reps in (("least_squares", 1, repeats), ("least_squares", 2, repeats),
+                                  ("least_squares", 4, repeats), ("nelder-mead", 1, 1),
+                                  ("nelder-mead", 2, 1)):
+        runs = []
+        for _ in range(reps):
+            res = mb.trim(moth, kin, n_zeros=10, seed=0, method=method, n_samples=n_samples,
+                          progress=False, n_workers=workers)
+            runs.append(res)
+        wall = statistics.median(r.wall_time for r in runs)
+        r = runs[0]
+        per_zero = r.evaluations / max(1, len(r.zeros))
+        print(f"   {method:<15}{workers:>8}{wall:>9.2f}{r.evaluations:>8d}{per_zero:>12.0f}"
+              f"{r.evaluations / wall:>9.0f}{r.starts:>8d}{len(r.zeros):>7d}  "
+              f"{r.best.max_residual:.1e}, {r.best.distance:.4f}"
+              + ("" if r.trimmed else "  NOT TRIMMED"))
+
+
+def closest(moth, kin, n_samples: int) -> None:
+    print("\n3. closest equilibrium vs the multi-start pick (least squares, 10 zeros)")
+    res = mb.trim(moth, kin, n_zeros=10, seed=0, method="closest", n_samples=n_samples,
+                  progress=False)
+    c = res.comparison
+    ms = res.multistart
+    print(f"   wall {res.wall_time:.2f} s, {res.evaluations} evaluations in all")
+    if ms is not None:
+        print(f"   multi-start pick: distance {ms.distance:.4f}, max|eps| {ms.max_residual:.1e}")
+    print(f"   closest         : distance {res.best.distance:.4f}, max|eps| "
+          f"{res.best.max_residual:.1e} ({'found' if c['closest_found'] else 'NOT found'})")
+    for i, s in enumerate(c["solves"]):
+        print(f"     solve {i} ({'reference' if i == 0 else 'from a zero'}): distance "
+              f"{s['distance']:.4f}, max|eps| {s['max_residual']:.1e}")
+    if "normalised_difference" in c:
+        diff = c["normalised_difference"]
+        top = sorted(diff, key=lambda p: -abs(diff[p]))[:4]
+        print("   largest differences (closest - pick, in bound widths): "
+              + ", ".join(f"{p} {diff[p]:+.3f}" for p in top))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--strips", type=int, default=200)
+    ap.add_argument("--samples", type=int, default=mb.DEFAULT_N_SAMPLES)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    moth = mb.example_moth(n_strips=args.strips)
+    kin = mb.example_kinematics()
+    print(f"mothbem trim benchmark: {moth.name}, {args.strips} strips, {args.samples} samples "
+          f"per wingstroke, kernel threads {_core.num_threads()}, cpus {os.cpu_count()}, "
+          f"load average {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    start = mb.evaluate(moth, kin, n_samples=args.samples).residuals
+    print(f"untrimmed residuals (eps1, eps2, eps3) = ({start[0]:+.4f}, {start[1]:+.4f}, "
+          f"{start[2]:+.4f}); default bounds (DEFAULT_BOX), 12 free parameters")
+    batch_throughput(moth, kin, args.samples)
+    searches(moth, kin, args.samples, args.repeats)
+    closest(moth, kin, args.samples)
+    print(f"\nload average at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+if __name__ == "__main__":
+    main()
