@@ -2,9 +2,9 @@
 
 1. The example moth (published Manduca sexta numbers plus illustrative shape, wing mass and
    hinge: :mod:`mothbem.examples`) is written as a moth file.
-2. Three synthetic individuals fly variants of the example kinematics (illustrative: each
-   individual's frequency, sweep amplitude, mean feathering and body angle differ by a few per
-   cent); each is recorded as an XMALab-style landmark CSV at 2000 fps with 0.2 mm digitising
+2. Four synthetic individuals fly variants of the example kinematics (illustrative: each
+   individual's frequency differs by up to 7.5 %, beta_r by up to 4.5 deg, each angle's mean by
+   up to 6 deg and its peak-to-peak by up to 15 %, drawn with a fixed seed); each is recorded as an XMALab-style landmark CSV at 2000 fps with 0.2 mm digitising
    noise, dropped frames, a tilted plumb line and a 0.7 m/s tunnel wind
    (:func:`mothbem.synthetic.synthesize_tracks`).
 3. The CSVs are read back and turned into per-wingstroke Fourier kinematics, a species average
@@ -17,23 +17,32 @@
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-#: Illustrative per-individual variations: (relative n, d phi_pp rad, d alpha_mean rad,
-#: d chi_mean rad).
-INDIVIDUALS = ((1.00, 0.00, 0.00, 0.00), (1.04, 0.06, -0.04, 0.03), (0.96, -0.05, 0.05, -0.03))
+#: Number of synthetic individuals and the (illustrative) largest differences between them:
+#: relative frequency, beta_r (rad), each angle's mean (rad) and relative peak-to-peak.
+N_INDIVIDUALS = 4
+SPREAD = {"n": 0.075, "beta_r": np.radians(4.5), "mean": np.radians(6.0), "pp": 0.15}
 
 
-def _individual(kin: Any, var: tuple[float, float, float, float], i: int) -> Any:
-    dn, dphi, dalpha, dchi = var
-    k = kin.replace(n=kin.n * dn, name=f"individual {i + 1}")
-    k = k.with_mean_pp("phi", pp=k.pp("phi") + dphi)
-    k = k.with_mean_pp("alpha", mean=k.mean("alpha") + dalpha)
-    return k.with_mean_pp("chi", mean=k.mean("chi") + dchi)
+def individuals(kin: Any, seed: int = 1) -> list[Any]:
+    """Illustrative variants of ``kin``, one per synthetic individual (seeded)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(N_INDIVIDUALS):
+        u = lambda: rng.uniform(-1.0, 1.0)  # noqa: E731
+        k = kin.replace(n=kin.n * (1 + SPREAD["n"] * u()), beta_r=kin.beta_r + SPREAD["beta_r"] * u(),
+                        name=f"individual {i + 1}")
+        for v in ("chi", "beta", "phi", "alpha", "theta"):
+            k = k.with_mean_pp(v, mean=k.mean(v) + SPREAD["mean"] * u(),
+                               pp=k.pp(v) * (1 + SPREAD["pp"] * u()))
+        out.append(k)
+    return out
 
 
 def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
@@ -56,8 +65,8 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
     with _staged_dir(out_dir) as stage:
         write_moth(moth, stage / "moth.toml")
         sets = []
-        for i, var in enumerate(INDIVIDUALS):
-            rec = synthesize_tracks(_individual(truth, var, i), n_wingstrokes=6, noise=2e-4,
+        for i, ind in enumerate(individuals(truth)):
+            rec = synthesize_tracks(ind, n_wingstrokes=6, noise=2e-4,
                                     drop_fraction=0.02, max_drop_run=2, seed=seed + i)
             csv = stage / f"individual_{i + 1}_landmarks.csv"
             rec.to_csv(csv)
@@ -77,8 +86,8 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
         print("  power (W/kg): " + ", ".join(f"{k}={v:.2f}" for k, v in res.power.per_kg.items()))
         trims = {}
         for cond, label in (("recorded", "recorded speed"), (2.0, "2 m/s")):
-            t = trim(moth, kin, bounds=species.bounds, condition=cond,
-                     n_zeros=3 if quick else 10, seed=seed, progress=False)
+            t = trim(moth, kin, bounds=species.bounds, condition=cond, clip_start=True,
+                     n_zeros=3 if quick else 10, seed=seed, progress=sys.stderr.isatty())
             trims[label] = t
             print(f"trim at {label}: {t!r}")
         rows = [dict(r) for r in _rows(trim_table(trims))]

@@ -7,7 +7,8 @@ Palaoro et al., hemolymph-viscosity data set); wingbeat frequency 26.1 Hz (S; Na
 
 ILLUSTRATIVE, not measured: the planform's shape (a smooth beta-profile chord distribution with
 r2/R near 0.5, pitching axis at the quarter chord), the wing mass (2.5 % of the total mass per
-combined wing), the hinge position (5 mm ahead of and 3 mm dorsal to the COM), and the
+combined wing), the hinge position (10 mm ahead of and 3 mm dorsal to the COM, chosen to put the
+example near pitch equilibrium with its kinematics), and the
 kinematics (the hawkmoth Eumorpha achemon's pre-trim Table S6 series of Aiello et al. 2021, at
 M. sexta's 26.1 Hz, beta_r = 0). Use it to try mothbem, not as data on M. sexta.
 """
@@ -53,7 +54,7 @@ def example_moth(n_strips: int = 200) -> Moth:
     """The example hawkmoth (cited numbers plus illustrative wing mass, hinge and shape)."""
     m = MANDUCA["mass"][0]
     body = Body(mass=m, wing_mass=0.025 * m, length=MANDUCA["body_length"][0],
-                hinge=(5e-3, -3e-3))
+                hinge=(10e-3, -3e-3))
     return Moth(wing=example_wing(n_strips), body=body, name="example hawkmoth",
                 meta={"sources": {k: v[1] for k, v in MANDUCA.items()},
                       "illustrative": ["planform shape", "wing_mass", "hinge", "kinematics"]})
