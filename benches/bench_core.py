@@ -68,7 +68,6 @@ def _batch_inputs(size: int):
 
 
 def worker(kind: str, quick: bool) -> dict:
-    import numpy as np
     import mothbem as mb
     moth, kin = mb.example_moth(), mb.example_kinematics()
     N = mb.DEFAULT_N_SAMPLES

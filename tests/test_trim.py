@@ -326,33 +326,47 @@ def test_central_differences_and_lhs(equilibrium) -> None:
 # -------------------------------------------------------------------------------------------------
 # Other force terms
 # -------------------------------------------------------------------------------------------------
-def test_body_drag_and_inertial_match_the_kernel(equilibrium) -> None:
+def body_drag_by_hand(moth, kin, t):
+    """Parasite drag on the body, -1/2 rho C_D,b S_b |V_b| V_b (MODEL.md section 7), written
+    out here independently of the kernel: (N, 3) N."""
+    c = mb.Constants()
+    chi, u, w = kin("chi", t), kin("u", t), kin("w", t)
+    ce = chi + np.arctan2(w, u)
+    ce = np.where(ce > np.pi / 2, np.pi - ce, np.where(ce < -np.pi / 2, -np.pi - ce, ce))
+    body = moth.body
+    width = np.sqrt(6 * body.body_mass / (np.pi * body.length * c.rho_body))
+    sb = np.pi / 4.0 * body.length * width * np.cos(ce)
+    q = 0.5 * c.rho * (0.977 * ce**2 + 0.1) * sb * np.hypot(u, w)
+    return np.stack([-q * u, np.zeros_like(q), -q * w], axis=-1)
+
+
+def test_body_drag_and_inertial_terms(equilibrium) -> None:
     moth, kin = equilibrium
     kin = kin.replace(beta_r=0.05)
     e = mb.evaluate(moth, kin, n_samples=N)
-    F = T.body_drag_series(moth, kin.as_array(), N)[0]
+    F = body_drag_by_hand(moth, kin, e.t)
+    np.testing.assert_allclose(e.body_drag, F, rtol=1e-12, atol=1e-18)
     u, w = kin("u", e.t), kin("w", e.t)
     # its power -F . V_b is the kernel's parasite power, sample by sample
     np.testing.assert_allclose(-(F[:, 0] * u + F[:, 2] * w), e.parasite_power, rtol=1e-12,
                                atol=1e-18)
-    assert np.all(F[:, 1] == 0.0)
-    inr = T.inertial_force_series(moth, kin.as_array(), kin.n, kin.beta_r, N)[0]
+    batch = mb.evaluate_batch(moth, [kin], n_samples=N, with_power=False)
+    np.testing.assert_allclose(batch.body_drag_mean[0], F.mean(axis=0), rtol=1e-12)
     scale = np.abs(e.inertial_force).max()
-    np.testing.assert_allclose(inr, e.inertial_force, rtol=0, atol=1e-12 * scale)
-    assert np.all(np.abs(inr.mean(axis=0)) <= 1e-12 * scale)
+    assert np.all(np.abs(batch.inertial_force_mean[0]) <= 1e-12 * scale)
 
 
 def test_trim_with_body_drag(equilibrium) -> None:
     moth, kin = equilibrium
     res = mb.trim(moth, kin, body_drag=True, inertial=True, tol=1e-6, n_zeros=1, n_samples=N,
                   progress=False)
-    drag = T.body_drag_series(moth, kin.as_array(), N)[0].mean(axis=0)
+    drag = body_drag_by_hand(moth, kin, np.arange(N) / (kin.n * N)).mean(axis=0)
     g = mb.Constants().g
     assert res.start.residuals[0] == pytest.approx(drag[0] / (moth.body.mass * g), abs=1e-12)
     assert res.trimmed
     b = res.best
     e = mb.evaluate(moth, b.kinematics, k_L=b.k_L, k_D=b.k_D, n_samples=N)
-    d = T.body_drag_series(moth, b.kinematics.as_array(), N)[0].mean(axis=0)
+    d = body_drag_by_hand(moth, b.kinematics, np.arange(N) / (b.kinematics.n * N)).mean(axis=0)
     i = e.inertial_force.mean(axis=0)
     W = moth.body.mass * g
     check = e.residuals + np.array([(d[0] + i[0]) / W, (d[2] + i[2]) / W, 0.0])

@@ -50,4 +50,10 @@ __all__ = [
     "scale_to", "strips_from_polygon", "wing_from_outline", "wing_from_outlines",
     "with_shape_of", "read_moth", "read_moth_geometry", "write_moth", "plot_wing",
     "TrimResult", "TrimSolution", "TrimTable", "trim", "trim_table",
+    "plot_aero_inertial", "plot_configurations", "plot_forces", "plot_kinematics",
+    "LandmarkTracks", "list_landmarks", "read_landmarks", "tracks_from_arrays", "BOUND_NAMES",
+    "KinematicsSet", "PeriodicityTest", "Wingstroke", "average_kinematics",
+    "extract_kinematics", "MothGeometry", "SyntheticRecording", "synthesize_tracks",
+    "read_kinematics", "write_kinematics", "table_s4_kinematics", "PARTS", "Configuration",
+    "compare", "configure",
 ]

@@ -162,6 +162,7 @@ def evaluate(moth: Moth, kinematics: Kinematics | SampledKinematics, k_L: float 
         mean_abs_inertial_power=float(raw["mean_abs_inertial_power"]),
         profile_power=ser["profile_power"], parasite_power=ser["parasite_power"], power=power,
         alpha_e_r2=ser["alpha_e_r2"], speed_r2=ser["speed_r2"], chi_e=ser["chi_e"],
+        body_drag=ser["body_drag"],
         weight=moth.body.mass * c.g, r2=moth.wing.r2, k_L=k_L, k_D=k_D)
 
 
@@ -239,4 +240,5 @@ def evaluate_batch(moth: Moth, kinematics: Sequence[Kinematics] | None = None,
     return BatchMeans(force_mean=raw["force_mean"], moment_mean=raw["moment_mean"],
                       residuals=residuals(raw["force_mean"], raw["moment_mean"],
                                           moth.body.mass * c.g, moth.wing.r2),
-                      power=power)
+                      inertial_force_mean=raw["inertial_force_mean"],
+                      body_drag_mean=raw["body_drag_mean"], power=power)

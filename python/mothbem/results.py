@@ -115,6 +115,9 @@ class EvaluationResult:
         Angle of attack (rad) and airflow speed (m/s) at r = r2.
     chi_e : ndarray, shape (N,)
         Body angle of attack, rad.
+    body_drag : ndarray, shape (N, 3)
+        Parasite drag force on the body, ``-1/2 rho C_D,b S_b |V_b| V_b`` at the COM, N (not in
+        ``force``, which is the wings' aerodynamic force).
     weight : float
         m_t g, N; ``residuals`` are relative to it.
     r2 : float
@@ -136,6 +139,7 @@ class EvaluationResult:
     alpha_e_r2: Array
     speed_r2: Array
     chi_e: Array
+    body_drag: Array
     weight: float
     r2: float
     k_L: float = 1.0
@@ -179,12 +183,17 @@ class BatchMeans:
         ``profile``, ``induced``, ``parasite``, ``total`` and ``mean_abs_inertial`` (W) when
         asked for (``with_power=True``); NaN where undefined, with a warning.
     residuals : ndarray, shape (B, 3)
-        Trim residuals (eps1, eps2, eps3).
+        Trim residuals (eps1, eps2, eps3), aerodynamic forces only.
+    inertial_force_mean, body_drag_mean : ndarray, shape (B, 3)
+        Mean inertial force of the wings (zero to round-off) and mean parasite drag on the
+        body, N, for residuals that include them.
     """
 
     force_mean: Array
     moment_mean: Array
     residuals: Array
+    inertial_force_mean: Array
+    body_drag_mean: Array
     power: dict[str, Array] | None = None
 
     def __len__(self) -> int:

@@ -82,7 +82,7 @@ MODEL.md section 7 (the force whose power is the parasite power), acting at the 
 moment); body lift is not included. ``inertial=True`` adds the wings' inertial force of MODEL.md
 section 6 (both wings). Its wingstroke mean is zero by construction, so it changes the residuals
 by round-off only; MODEL.md defines no inertial moment, so none is added to ``eps3``. Both
-extra terms are computed here with numpy from the same formulas the kernel uses.
+extra terms are the kernel's (the batch returns their means).
 
 Interrupting
 ------------
@@ -578,9 +578,9 @@ class _Problem:
         if self.body_drag or self.inertial:
             extra = np.zeros((p.shape[0], 3))
             if self.body_drag:
-                extra += _body_drag(self.moth, t, self.constants, self.n_samples)
+                extra += out.body_drag_mean
             if self.inertial:
-                extra += _inertial_force(self.moth, t, p[:, 0], p[:, 1], self.n_samples)
+                extra += out.inertial_force_mean
             res[:, 0] += extra[:, 0] / self.weight
             res[:, 1] += extra[:, 2] / self.weight
         bad = ~np.isfinite(res).all(axis=1)
@@ -627,124 +627,6 @@ class _Problem:
                             evaluations=evaluations)
 
 
-def _series_at_phases(rows: Array, n_samples: int) -> Array:
-    """Values of (..., 7) series at ``n_samples`` equally spaced phases, (..., N)."""
-    ph = 2.0 * np.pi * np.arange(n_samples) / n_samples
-    k = np.arange(1, 4)
-    E = np.concatenate([np.ones((n_samples, 1)), np.cos(np.outer(ph, k)),
-                        np.sin(np.outer(ph, k))], axis=1)          # (N, 7)
-    return rows @ E.T
-
-
-def body_drag_series(moth: Moth, tables: Array, n_samples: int,
-                     constants: Constants | None = None) -> Array:
-    """Parasite drag force on the body at ``n_samples`` phases, (B, N, 3) N, body frame.
-
-    ``F = -1/2 rho C_D,b S_b |V_b| V_b`` with ``V_b = (u, 0, w)``, ``C_D,b = 0.977 chi_e^2 +
-    0.1``, ``S_b = pi/4 l_b w_b cos chi_e``, ``chi_e = chi + atan2(w, u)`` reflected into
-    (-pi/2, pi/2] (MODEL.md section 7): the force whose power ``-F . V_b`` is the parasite
-    power. Zero at zero body speed. It acts at the COM (no moment).
-
-    Parameters
-    ----------
-    tables : ndarray, shape (B, 7, 7) or (7, 7)
-        Fourier coefficient tables (rows :data:`~mothbem.VARIABLES`).
-    """
-    c = constants or Constants()
-    tables = np.asarray(tables, dtype=float).reshape(-1, 7, 7)
-    chi = _series_at_phases(tables[:, VARIABLES.index("chi")], n_samples)
-    u = _series_at_phases(tables[:, VARIABLES.index("u")], n_samples)
-    w = _series_at_phases(tables[:, VARIABLES.index("w")], n_samples)
-    ce = chi + np.arctan2(w, u)
-    ce = np.where(ce > np.pi / 2, np.pi - ce, np.where(ce < -np.pi / 2, -np.pi - ce, ce))
-    cd = 0.977 * ce**2 + 0.1
-    body = moth.body
-    sb = np.pi / 4.0 * body.length * body.width(c.rho_body) * np.cos(ce)
-    q = 0.5 * c.rho * cd * sb * np.hypot(u, w)                    # F = -q V_b
-    return np.stack([-q * u, np.zeros_like(q), -q * w], axis=-1)
-
-
-def _body_drag(moth: Moth, tables: Array, c: Constants, n_samples: int) -> Array:
-    """Wingstroke-mean body drag force, (B, 3) N."""
-    return body_drag_series(moth, tables, n_samples, c).mean(axis=1)
-
-
-def _jet_series(rows: Array, n: Array, n_samples: int) -> tuple[Array, Array, Array]:
-    """Value, first and second time derivative of (B, 7) series at N phases, each (B, N)."""
-    ph = 2.0 * np.pi * np.arange(n_samples) / n_samples
-    k = np.arange(1, 4)
-    cos, sin = np.cos(np.outer(ph, k)), np.sin(np.outer(ph, k))    # (N, 3)
-    a, b = rows[:, 1:4], rows[:, 4:7]
-    x = rows[:, :1] + a @ cos.T + b @ sin.T
-    om = 2.0 * np.pi * n[:, None] * k[None, :]                      # (B, 3)
-    dx = (b * om) @ cos.T - (a * om) @ sin.T
-    ddx = -((a * om**2) @ cos.T + (b * om**2) @ sin.T)
-    return x, dx, ddx
-
-
-def inertial_force_series(moth: Moth, tables: Array, n: Array | float,
-                          beta_r: Array | float, n_samples: int) -> Array:
-    """Inertial force of both wings on the body at ``n_samples`` phases, (B, N, 3) N.
-
-    MODEL.md section 6: per wing ``F = -(m_w / S) (sum c r dr) d^2/dt^2 (R_w^b y_hat)`` (the
-    hinge fixed in ``b``), derivatives exact by the chain rule; the left wing mirrored, so the
-    total is ``(2 F_x, 0, 2 F_z)``. Its wingstroke mean is zero up to round-off.
-    """
-    tables = np.asarray(tables, dtype=float).reshape(-1, 7, 7)
-    n = np.broadcast_to(np.asarray(n, dtype=float), (tables.shape[0],))
-    beta_r = np.broadcast_to(np.asarray(beta_r, dtype=float), (tables.shape[0],))
-    def jet(name: str) -> tuple[Array, Array, Array]:
-        return _jet_series(tables[:, VARIABLES.index(name)], n, n_samples)
-
-    def sin_j(j):
-        v, d, dd = j
-        s, c = np.sin(v), np.cos(v)
-        return s, c * d, -s * d**2 + c * dd
-
-    def cos_j(j):
-        v, d, dd = j
-        s, c = np.sin(v), np.cos(v)
-        return c, -s * d, -c * d**2 - s * dd
-
-    def mul(f, g):
-        return f[0] * g[0], f[1] * g[0] + f[0] * g[1], f[2] * g[0] + 2 * f[1] * g[1] + f[0] * g[2]
-
-    def add(f, g, sign=1.0):
-        return tuple(a + sign * b for a, b in zip(f, g))
-
-    beta, phi, theta = jet("beta"), jet("phi"), jet("theta")
-    sp, cp, st, ct = sin_j(phi), cos_j(phi), sin_j(theta), cos_j(theta)
-    s1 = mul(sp, ct)
-    s1 = tuple(-v for v in s1)                    # -sin(phi) cos(theta)
-    s2 = mul(cp, ct)                              # cos(phi) cos(theta)
-    s3 = st                                       # sin(theta)
-    sb, cb = sin_j(beta), cos_j(beta)
-    # Ry(-beta) s: (cb s1 - sb s3, s2, sb s1 + cb s3)
-    v1 = add(mul(cb, s1), mul(sb, s3), -1.0)
-    v2 = s2
-    v3 = add(mul(sb, s1), mul(cb, s3))
-    # Rx(beta_r): y' = c y - s z, z' = s y + c z
-    cr, sr = np.cos(beta_r)[:, None], np.sin(beta_r)[:, None]
-    acc = np.stack([v1[2], cr * v2[2] - sr * v3[2], sr * v2[2] + cr * v3[2]], axis=-1)
-    w = moth.wing
-    s1_area = float(np.sum(w.c * w.r * w.dr))
-    sigma = moth.body.wing_mass / w.area
-    f_right = -(sigma * s1_area) * acc                            # (B, N, 3)
-    out = np.zeros_like(f_right)
-    out[..., 0] = 2.0 * f_right[..., 0]
-    out[..., 2] = 2.0 * f_right[..., 2]
-    return out
-
-
-def _inertial_force(moth: Moth, tables: Array, n: Array, beta_r: Array,
-                    n_samples: int) -> Array:
-    """Wingstroke-mean inertial force of both wings, (B, 3) N."""
-    return inertial_force_series(moth, tables, n, beta_r, n_samples).mean(axis=1)
-
-
-# =================================================================================================
-# Input handling
-# =================================================================================================
 def _start_vector(kin: Kinematics, k_L: float, k_D: float) -> Array:
     s = np.empty(len(PARAMETERS))
     s[_IDX["n"]] = kin.n
@@ -1432,5 +1314,5 @@ def _progress_bar(progress: bool, total: int, method: str):
 
 __all__ = ["ANGULAR", "DEFAULT_BOX", "DEFAULT_FIXED", "DEFAULT_K_BOUNDS", "PARAMETERS",
            "TABLE_ROWS", "TrimResult", "TrimRun", "TrimSolution", "TrimTable",
-           "body_drag_series", "default_bounds", "inertial_force_series", "to_csv", "trim",
+           "default_bounds", "to_csv", "trim",
            "trim_table"]

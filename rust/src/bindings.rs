@@ -68,6 +68,7 @@ fn summary_dict<'py>(py: Python<'py>, m: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("moment_rotational", v(&m.m_rot))?;
     d.set_item("moment_added_mass", v(&m.m_adm))?;
     d.set_item("inertial_force", v(&m.f_inr))?;
+    d.set_item("body_drag", v(&m.f_body))?;
     for (k, x) in [
         ("inertial_power", m.p_inr),
         ("mean_abs_inertial_power", m.p_inr_abs),
@@ -95,7 +96,7 @@ fn series_dict<'py>(py: Python<'py>, s: Series, m: &Summary) -> PyResult<Bound<'
     let d = summary_dict(py, m)?;
     let n = s.n;
     let ser = PyDict::new(py);
-    for (k, x) in [("force_translational", s.f_tra), ("force_rotational", s.f_rot), ("force_added_mass", s.f_adm), ("moment_translational", s.m_tra), ("moment_rotational", s.m_rot), ("moment_added_mass", s.m_adm), ("inertial_force", s.f_inr)] {
+    for (k, x) in [("force_translational", s.f_tra), ("force_rotational", s.f_rot), ("force_added_mass", s.f_adm), ("moment_translational", s.m_tra), ("moment_rotational", s.m_rot), ("moment_added_mass", s.m_adm), ("inertial_force", s.f_inr), ("body_drag", s.f_body)] {
         ser.set_item(k, x.into_pyarray(py).reshape([n, 3])?)?;
     }
     for (k, x) in [("inertial_power", s.p_inr), ("profile_power", s.p_pro), ("parasite_power", s.p_par), ("chi_e", s.chi_e), ("speed_r2", s.v_r2), ("alpha_e_r2", s.alpha_e_r2)] {
@@ -200,14 +201,11 @@ fn evaluate_batch<'py>(
     let k = constants(consts);
     let out = py.detach(|| batch::evaluate_batch(&m, &params, n_samples, &k, &o, with_power)).map_err(err)?;
     let d = PyDict::new(py);
-    let mut force = Vec::with_capacity(3 * b);
-    let mut moment = Vec::with_capacity(3 * b);
-    for s in &out {
-        force.extend_from_slice(s.force().as_slice());
-        moment.extend_from_slice(s.moment().as_slice());
-    }
-    d.set_item("force_mean", force.into_pyarray(py).reshape([b, 3])?)?;
-    d.set_item("moment_mean", moment.into_pyarray(py).reshape([b, 3])?)?;
+    let vec3 = |f: fn(&Summary) -> nalgebra::Vector3<f64>| -> Vec<f64> { out.iter().flat_map(|s| f(s).as_slice().to_vec()).collect() };
+    d.set_item("force_mean", vec3(|s| s.force()).into_pyarray(py).reshape([b, 3])?)?;
+    d.set_item("moment_mean", vec3(|s| s.moment()).into_pyarray(py).reshape([b, 3])?)?;
+    d.set_item("inertial_force_mean", vec3(|s| s.f_inr).into_pyarray(py).reshape([b, 3])?)?;
+    d.set_item("body_drag_mean", vec3(|s| s.f_body).into_pyarray(py).reshape([b, 3])?)?;
     let col = |f: fn(&Summary) -> f64| out.iter().map(f).collect::<Vec<f64>>();
     d.set_item("profile", col(|s| s.p_pro).into_pyarray(py))?;
     d.set_item("induced", col(|s| s.p_ind).into_pyarray(py))?;

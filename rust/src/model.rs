@@ -126,6 +126,8 @@ pub struct SampleOut {
     /// z_b component of the profile-drag force per unit C_D,pro, both wings.
     pub f_pro_z_unit: f64,
     pub p_par: f64,
+    /// Body drag force (N, body frame, at the COM).
+    pub f_body: V3,
     pub chi_e: f64,
     /// |V| at r = r2 (m/s) and the angle of attack there (rad).
     pub v_r2: f64,
@@ -146,6 +148,7 @@ pub struct Summary {
     pub p_inr: f64,
     pub p_inr_abs: f64,
     pub p_par: f64,
+    pub f_body: V3,
     /// Undefined (NaN) where the induced speed is: see `induced_defined`.
     pub p_pro: f64,
     pub p_ind: f64,
@@ -277,8 +280,8 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     }
     // Parasite [41]-[46].
     let chi_e = power::body_angle_of_attack(s.chi, s.u, s.w);
-    let speed = (s.u * s.u + s.w * s.w).sqrt();
-    let p_par = power::parasite_power(rho, chi_e, bd.length, cx.width, speed);
+    let f_body = V3::from(power::body_drag(rho, chi_e, bd.length, cx.width, s.u, s.w));
+    let p_par = -(f_body.x * s.u + f_body.z * s.w);
 
     SampleOut {
         f_tra: both_wings_force(&(r * f_tra)),
@@ -292,6 +295,7 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
         p_pro_unit,
         f_pro_z_unit,
         p_par,
+        f_body,
         chi_e,
         v_r2,
         alpha_e_r2,
@@ -349,13 +353,14 @@ pub fn run(
         m.p_inr += out.p_inr;
         m.p_inr_abs += out.p_inr.abs();
         m.p_par += out.p_par;
+        m.f_body += out.f_body;
         pro += out.p_pro_unit;
         fz += out.f_pro_z_unit;
         vbar += out.v_r2;
         sink(i, &out);
     }
     let inv = 1.0 / st.n as f64;
-    for v in [&mut m.f_tra, &mut m.f_rot, &mut m.f_adm, &mut m.m_tra, &mut m.m_rot, &mut m.m_adm, &mut m.f_inr] {
+    for v in [&mut m.f_tra, &mut m.f_rot, &mut m.f_adm, &mut m.m_tra, &mut m.m_rot, &mut m.m_adm, &mut m.f_inr, &mut m.f_body] {
         *v *= inv;
     }
     m.p_inr *= inv;
@@ -404,6 +409,7 @@ pub struct Series {
     pub m_rot: Vec<f64>,
     pub m_adm: Vec<f64>,
     pub f_inr: Vec<f64>,
+    pub f_body: Vec<f64>,
     pub p_inr: Vec<f64>,
     /// Profile power (W), both wings (NaN where undefined).
     pub p_pro: Vec<f64>,
@@ -425,6 +431,7 @@ pub fn evaluate(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: 
         m_rot: vec![0.0; 3 * n],
         m_adm: vec![0.0; 3 * n],
         f_inr: vec![0.0; 3 * n],
+        f_body: vec![0.0; 3 * n],
         p_inr: vec![0.0; n],
         p_pro: vec![0.0; n],
         p_par: vec![0.0; n],
@@ -442,6 +449,7 @@ pub fn evaluate(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: 
         put(&mut s.m_rot, &out.m_rot);
         put(&mut s.m_adm, &out.m_adm);
         put(&mut s.f_inr, &out.f_inr);
+        put(&mut s.f_body, &out.f_body);
         s.p_inr[i] = out.p_inr;
         pro_unit[i] = out.p_pro_unit;
         s.p_par[i] = out.p_par;

@@ -52,10 +52,18 @@ pub fn body_width(body_mass: f64, length: f64, rho_body: f64) -> f64 {
     (6.0 * body_mass / (std::f64::consts::PI * length * rho_body)).sqrt()
 }
 
-/// Parasite power `1/2 rho C_D,b S_b |V_b|^3` with `S_b = pi/4 l_b w_b cos chi_e` [41]-[46].
-pub fn parasite_power(rho: f64, chi_e: f64, length: f64, width: f64, speed: f64) -> f64 {
+/// Body drag force `-1/2 rho C_D,b S_b |V_b| V_b` (N, body frame), `V_b = (u, 0, w)` the body's
+/// velocity relative to the air, `S_b = pi/4 l_b w_b cos chi_e` [42], [46]. It acts at the COM.
+pub fn body_drag(rho: f64, chi_e: f64, length: f64, width: f64, u: f64, w: f64) -> [f64; 3] {
     let sb = std::f64::consts::PI / 4.0 * length * width * chi_e.cos();
-    0.5 * rho * cd_body(chi_e) * sb * speed.powi(3)
+    let q = 0.5 * rho * cd_body(chi_e) * sb * (u * u + w * w).sqrt();
+    [-q * u, 0.0, -q * w]
+}
+
+/// Parasite power `F_D,b . V_b = 1/2 rho C_D,b S_b |V_b|^3` [41] (W), from [`body_drag`].
+pub fn parasite_power(rho: f64, chi_e: f64, length: f64, width: f64, u: f64, w: f64) -> f64 {
+    let f = body_drag(rho, chi_e, length, width, u, w);
+    -(f[0] * u + f[2] * w)
 }
 
 #[cfg(test)]
