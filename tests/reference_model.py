@@ -336,7 +336,7 @@ def strip_added_mass(n, r, c, e, dr, rho, al, dphi, ddphi, ahd, ahdd, option):
     ``potential_flow``: ``(pi rho/4)((phi'' sin a + phi' ah' cos a) r c^2 + h ah'' c^2) dr (-n)``;
     ``as_printed``: the last term is ``ah'' c^3 / 4`` instead.
     """
-
+    ns = r.shape[0]
     n = np.broadcast_to(n, (ns, 3))
     h = e - c / 2.0
     sweep = (ddphi * np.sin(al) + dphi * ahd * np.cos(al)) * r * c ** 2
@@ -455,7 +455,7 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
     c = np.asarray(c, dtype=float)
     e = np.asarray(e, dtype=float)
     dr = np.broadcast_to(np.asarray(dr, dtype=float), r.shape).astype(float)
-
+    ns = r.shape[0]
     N = _check_states(states)
     d = e - c / 4.0
     h = e - c / 2.0
@@ -678,7 +678,6 @@ def single_wing_body_frame(r, c, e, dr, *, hinge_xz, states, beta_r, mirror=Fals
     c = np.asarray(c, dtype=float)
     e = np.asarray(e, dtype=float)
     dr = np.broadcast_to(np.asarray(dr, dtype=float), r.shape).astype(float)
-
     N = _check_states(states)
     d = e - c / 4.0
     h = e - c / 2.0
