@@ -95,10 +95,8 @@ def _emit(args: argparse.Namespace, payload: Any, rows: Sequence[dict[str, Any]]
             print(f"wrote {out}")
 
 
-@contextmanager
-def _staged_dir(target: Path) -> Iterator[Path]:
-    """Write a folder's files into a temporary sibling, then move them in only on success."""
-    target = Path(target)
+def _check_dir_target(target: Path) -> Path:
+    """Raise CliError unless ``target`` can be made or filled as a folder; returns its parent."""
     parent = target.resolve().parent
     if not parent.is_dir():
         raise CliError(f"{target}: cannot write: folder {parent} does not exist")
@@ -106,6 +104,14 @@ def _staged_dir(target: Path) -> Iterator[Path]:
         raise CliError(f"{target}: cannot write: it exists and is not a folder")
     if not os.access(parent, os.W_OK) or (target.is_dir() and not os.access(target, os.W_OK)):
         raise CliError(f"{target}: cannot write: not writable")
+    return parent
+
+
+@contextmanager
+def _staged_dir(target: Path) -> Iterator[Path]:
+    """Write a folder's files into a temporary sibling, then move them in only on success."""
+    target = Path(target)
+    parent = _check_dir_target(target)
     stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
     try:
         yield stage
@@ -233,6 +239,8 @@ def cmd_trim(args: argparse.Namespace) -> int:
                        "--kinematics file(s): give one per moth")
     if args.species and len(args.moth) != 1:
         raise CliError("--species goes with one moth file")
+    if args.save_kinematics:
+        _check_dir_target(Path(args.save_kinematics))     # before the search and --out
     cases = []
     for i, mpath in enumerate(args.moth):
         moth = _moth(mpath)
@@ -516,7 +524,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="role=name,... (plumb=top;bottom) or a JSON/TOML file mapping roles")
     p.add_argument("--fps", type=float, required=True, help="frame rate, Hz")
     p.add_argument("--unit", default="mm", help="length unit of the files (default mm)")
-    p.add_argument("--wind", default="0,0,0", help="air velocity in the file frame, m/s: x,y,z")
+    p.add_argument("--wind", default="0,0,0",
+                   help="air velocity in the file frame, m/s: x,y,z (write a negative first "
+                        "component as --wind=-0.7,0,0)")
     p.add_argument("--gravity", help="gravity direction x,y,z (instead of a plumb line)")
     p.add_argument("--smoothing", type=int, default=10, help="moving-average window, frames")
     p.add_argument("--name", help="name of the species average")

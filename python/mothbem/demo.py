@@ -61,8 +61,8 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
     t_start = time.perf_counter()
     moth = example_moth()
     truth = example_kinematics()
-    print(f"moth: {moth!r}")
     with _staged_dir(out_dir) as stage:
+        print(f"moth: {moth!r}")
         write_moth(moth, stage / "moth.toml")
         sets = []
         for i, ind in enumerate(individuals(truth)):
