@@ -82,8 +82,8 @@ pub struct Sums {
     pub roth: f64,
 }
 
-/// The vector instruction set the strip loops use on this CPU: 2 = AVX-512VL (256-bit vectors
-/// with the 14-bit reciprocal-square-root estimate), 1 = AVX2 + FMA, 0 = the portable loops.
+/// The vector instruction set the strip loops use on this CPU: 2 = AVX-512 (8 lanes, 14-bit
+/// reciprocal-square-root estimate), 1 = AVX2 + FMA (4 lanes), 0 = the portable loops.
 /// `MOTHBEM_SIMD=0|1|2` caps it (for benchmarks and for checking that all levels agree).
 #[cfg(target_arch = "x86_64")]
 pub fn simd_level() -> u8 {
@@ -218,8 +218,8 @@ pub fn profile_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch
 
 /// The strip loops with x86 intrinsics: the same formulas as [`translational`] and the
 /// portable profile loop, with the strip sums accumulated in registers. Each `1/sqrt(x)` is a
-/// hardware estimate refined by Newton steps in double precision (AVX-512VL: 14-bit estimate,
-/// two steps; AVX2: single-precision estimate, three steps), which agrees with
+/// hardware estimate refined by Newton steps in double precision (AVX-512: 8 lanes, 14-bit
+/// estimate, two steps; AVX2: 4 lanes, single-precision estimate, three steps), which agrees with
 /// `1 / x.sqrt()` to a few ulp; a square root and a division per call would share one slow
 /// unit and bound the loop.
 #[cfg(target_arch = "x86_64")]
@@ -235,15 +235,6 @@ mod x86 {
         let xs = _mm256_blendv_pd(_mm256_set1_pd(1.0), x, mask);
         let y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(xs)));
         _mm256_and_pd(newton(newton(newton(y, xs), xs), xs), mask)
-    }
-
-    /// `1/sqrt(x)` where `mask`, else 0 (AVX-512VL: 14-bit estimate, two Newton steps).
-    #[inline]
-    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    unsafe fn rsqrt_512(x: __m256d, mask: __m256d) -> __m256d {
-        let xs = _mm256_blendv_pd(_mm256_set1_pd(1.0), x, mask);
-        let y = _mm256_rsqrt14_pd(xs);
-        _mm256_and_pd(newton(newton(y, xs), xs), mask)
     }
 
     /// One Newton step for `1/sqrt(x)`: `y (3/2 - x y^2 / 2)`.
@@ -355,7 +346,107 @@ mod x86 {
     }
 
     strip_loops!(strip_sums_avx2, profile_sums_avx2, "avx2,fma", rsqrt_avx2);
-    strip_loops!(strip_sums_512, profile_sums_512, "avx512f,avx512vl,avx2,fma", rsqrt_512);
+
+    /// `1/sqrt(x)` where `m`, else 0, on 8 lanes: 14-bit estimate and two Newton steps.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn rsqrt_z(x: __m512d, m: __mmask8) -> __m512d {
+        let xs = _mm512_mask_blend_pd(m, _mm512_set1_pd(1.0), x);
+        let hx = _mm512_mul_pd(_mm512_set1_pd(0.5), xs);
+        let th = _mm512_set1_pd(1.5);
+        let mut y = _mm512_rsqrt14_pd(xs);
+        for _ in 0..2 {
+            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hx, _mm512_mul_pd(y, y), th));
+        }
+        _mm512_maskz_mov_pd(m, y)
+    }
+
+    /// Translational and rotational strip sums on 8 lanes (AVX-512F).
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+    pub(super) unsafe fn strip_sums_512(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64) -> Sums {
+        const W: usize = 8;
+        let n = tab.n_padded;
+        let g = &tab.geo;
+        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &tab.d, &tab.h, &g.r2, &g.rd] {
+            assert!(col.len() >= n && n % W == 0);
+        }
+        let s = _mm512_set1_pd;
+        let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
+        let (pbx, pbz, pnx, pnz) = (s(p.bx), s(p.bz), s(p.nx), s(p.nz));
+        let (one, zero, tiny) = (s(1.0), _mm512_setzero_pd(), s(TINY));
+        let (kl, kd) = (s(k_l), s(k_d));
+        let (cl1, cl2, cd1, cd3) = (s(CL1), s(CL2), s(CD1), s(CD3));
+        let gt = |x: __m512d, y: __m512d| _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x, y);
+        let mut acc = [zero; 11];
+        let mut i = 0;
+        while i < n {
+            let ld = |c: &Vec<f64>| _mm512_loadu_pd(c.as_ptr().add(i));
+            let (rr, d, h, r2, rd) = (ld(&tab.r), ld(&tab.d), ld(&tab.h), ld(&g.r2), ld(&g.rd));
+            let vx = _mm512_fmadd_pd(bx, rr, ax);
+            let vy = _mm512_fmadd_pd(by, rr, ay);
+            let vz = _mm512_fmadd_pd(bz, rr, az);
+            let vv = _mm512_fmadd_pd(vx, vx, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vz, vz)));
+            let inv = rsqrt_z(vv, gt(vv, tiny));
+            let vmag = _mm512_mul_pd(vv, inv);
+            let bv = _mm512_mul_pd(_mm512_fmadd_pd(vx, pbx, _mm512_mul_pd(vz, pbz)), inv);
+            let nv = _mm512_mul_pd(_mm512_fmadd_pd(vx, pnx, _mm512_mul_pd(vz, pnz)), inv);
+            let ca = _mm512_abs_pd(bv);
+            let x1 = _mm512_fnmadd_pd(bv, bv, one);
+            let sa = _mm512_mul_pd(x1, rsqrt_z(x1, gt(x1, tiny)));
+            let cl = _mm512_mul_pd(_mm512_mul_pd(kl, _mm512_mul_pd(ca, sa)), _mm512_fmadd_pd(cl2, sa, cl1));
+            let cd = _mm512_mul_pd(_mm512_mul_pd(kd, sa), _mm512_fmadd_pd(cd3, _mm512_mul_pd(sa, sa), _mm512_mul_pd(cd1, ca)));
+            let s2 = _mm512_fnmadd_pd(nv, nv, one);
+            let linv = rsqrt_z(s2, gt(s2, tiny));
+            let sg = _mm512_sub_pd(_mm512_maskz_mov_pd(gt(nv, zero), one), _mm512_maskz_mov_pd(gt(zero, nv), one));
+            let gg = _mm512_mul_pd(_mm512_mul_pd(cl, vmag), linv);
+            let cdr = ld(&tab.c_dr);
+            let an = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(gg, vmag), sg), cdr);
+            let cvl = _mm512_mul_pd(gg, _mm512_abs_pd(nv));
+            let av = _mm512_mul_pd(_mm512_fmsub_pd(cd, vmag, cvl), cdr);
+            let ar = _mm512_mul_pd(vmag, ld(&tab.crot_dr));
+            acc[0] = _mm512_add_pd(acc[0], an);
+            acc[1] = _mm512_fmadd_pd(an, rr, acc[1]);
+            acc[2] = _mm512_fmadd_pd(an, d, acc[2]);
+            acc[3] = _mm512_add_pd(acc[3], av);
+            acc[4] = _mm512_fmadd_pd(av, rr, acc[4]);
+            acc[5] = _mm512_fmadd_pd(av, r2, acc[5]);
+            acc[6] = _mm512_fmadd_pd(av, d, acc[6]);
+            acc[7] = _mm512_fmadd_pd(av, rd, acc[7]);
+            acc[8] = _mm512_add_pd(acc[8], ar);
+            acc[9] = _mm512_fmadd_pd(ar, rr, acc[9]);
+            acc[10] = _mm512_fmadd_pd(ar, h, acc[10]);
+            i += W;
+        }
+        let t: [f64; 11] = std::array::from_fn(|k| _mm512_reduce_add_pd(acc[k]));
+        Sums { tn0: t[0], tn1: t[1], tnd: t[2], tv0: t[3], tv1: t[4], tv2: t[5], tvd: t[6], tvrd: t[7], rot0: t[8], rot1: t[9], roth: t[10] }
+    }
+
+    /// Profile sums on 8 lanes (AVX-512F).
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+    pub(super) unsafe fn profile_sums_512(tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> (f64, f64, f64) {
+        const W: usize = 8;
+        let n = tab.n_padded;
+        assert!(tab.r.len() >= n && tab.c_dr.len() >= n && n % W == 0);
+        let s = _mm512_set1_pd;
+        let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
+        let tiny = s(TINY);
+        let mut acc = [_mm512_setzero_pd(); 3];
+        let mut i = 0;
+        while i < n {
+            let rr = _mm512_loadu_pd(tab.r.as_ptr().add(i));
+            let vx = _mm512_fmadd_pd(bx, rr, ax);
+            let vy = _mm512_fmadd_pd(by, rr, ay);
+            let vz = _mm512_fmadd_pd(bz, rr, az);
+            let vv = _mm512_fmadd_pd(vx, vx, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vz, vz)));
+            let vm = _mm512_mul_pd(vv, rsqrt_z(vv, _mm512_cmp_pd_mask::<_CMP_GT_OQ>(vv, tiny)));
+            let q = _mm512_mul_pd(vm, _mm512_loadu_pd(tab.c_dr.as_ptr().add(i)));
+            acc[0] = _mm512_fmadd_pd(vv, q, acc[0]);
+            acc[1] = _mm512_add_pd(acc[1], q);
+            acc[2] = _mm512_fmadd_pd(q, rr, acc[2]);
+            i += W;
+        }
+        (_mm512_reduce_add_pd(acc[0]), _mm512_reduce_add_pd(acc[1]), _mm512_reduce_add_pd(acc[2]))
+    }
 }
 
 /// Which added-mass pitch term (MODEL.md section 4).

@@ -129,9 +129,9 @@ pub struct SampleOut {
     /// Body drag force (N, body frame, at the COM).
     pub f_body: V3,
     pub chi_e: f64,
-    /// |V| at r = r2 (m/s) and the angle of attack there (rad).
+    /// |V| at r = r2 (m/s) and the cosine of the angle of attack there.
     pub v_r2: f64,
-    pub alpha_e_r2: f64,
+    pub cos_alpha_e_r2: f64,
 }
 
 /// Wingstroke means and powers.
@@ -213,7 +213,8 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     let domega = dom_a_w + dom_b_w;
 
     // Relative airflow V = A + B r in w [2].
-    let l1_b = ry_sc(s.chi.sin_cos()) * V3::new(bd.hinge_x, 0.0, bd.hinge_z); // frames::r_lb
+    let sc_chi = s.chi.sin_cos();
+    let l1_b = ry_sc(sc_chi) * V3::new(bd.hinge_x, 0.0, bd.hinge_z); // frames::r_lb
     let l1_w = rt * l1_b;
     let vb_w = rt * V3::new(s.u, 0.0, s.w);
     let omb_w = rt * V3::new(0.0, s.dchi, 0.0);
@@ -265,7 +266,7 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     // |V| and angle of attack at r2 (full airflow).
     let v2 = a_full + b_full * tab.r2;
     let v_r2 = v2.norm();
-    let alpha_e_r2 = if v_r2 > 0.0 { (-b_w.dot(&v2) / v_r2).clamp(-1.0, 1.0).acos() } else { 0.0 };
+    let cos_alpha_e_r2 = if v_r2 > 0.0 { (-b_w.dot(&v2) / v_r2).clamp(-1.0, 1.0) } else { 1.0 };
 
     // Profile power per unit C_D,pro [32]-[35].
     let (mut p_pro_unit, mut f_pro_z_unit) = (0.0, 0.0);
@@ -280,7 +281,8 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     }
     // Parasite [41]-[46].
     let chi_e = power::body_angle_of_attack(s.chi, s.u, s.w);
-    let f_body = V3::from(power::body_drag(rho, chi_e, bd.length, cx.width, s.u, s.w));
+    let cos_chi_e = power::cos_body_angle_of_attack(sc_chi.0, sc_chi.1, s.u, s.w);
+    let f_body = V3::from(power::body_drag_with_cos(rho, chi_e, cos_chi_e, bd.length, cx.width, s.u, s.w));
     let p_par = -(f_body.x * s.u + f_body.z * s.w);
 
     SampleOut {
@@ -298,7 +300,7 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
         f_body,
         chi_e,
         v_r2,
-        alpha_e_r2,
+        cos_alpha_e_r2,
     }
 }
 
@@ -455,7 +457,7 @@ pub fn evaluate(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: 
         s.p_par[i] = out.p_par;
         s.chi_e[i] = out.chi_e;
         s.v_r2[i] = out.v_r2;
-        s.alpha_e_r2[i] = out.alpha_e_r2;
+        s.alpha_e_r2[i] = out.cos_alpha_e_r2.acos();
     })?;
     for (p, u) in s.p_pro.iter_mut().zip(&pro_unit) {
         *p = m.cd_pro * u;

@@ -37,6 +37,17 @@ pub fn body_angle_of_attack(chi: f64, u: f64, w: f64) -> f64 {
     }
 }
 
+/// `cos` of [`body_angle_of_attack`] from `sin chi`, `cos chi`: `|u cos chi - w sin chi| / |V_b|`
+/// (the reflection into (-pi/2, pi/2] makes it non-negative); 1 at zero speed.
+pub fn cos_body_angle_of_attack(sin_chi: f64, cos_chi: f64, u: f64, w: f64) -> f64 {
+    let speed = (u * u + w * w).sqrt();
+    if speed > 0.0 {
+        (u * cos_chi - w * sin_chi).abs() / speed
+    } else {
+        1.0
+    }
+}
+
 /// Body drag coefficient [43].
 pub fn cd_body(chi_e: f64) -> f64 {
     0.977 * chi_e * chi_e + 0.1
@@ -55,7 +66,13 @@ pub fn body_width(body_mass: f64, length: f64, rho_body: f64) -> f64 {
 /// Body drag force `-1/2 rho C_D,b S_b |V_b| V_b` (N, body frame), `V_b = (u, 0, w)` the body's
 /// velocity relative to the air, `S_b = pi/4 l_b w_b cos chi_e` [42], [46]. It acts at the COM.
 pub fn body_drag(rho: f64, chi_e: f64, length: f64, width: f64, u: f64, w: f64) -> [f64; 3] {
-    let sb = std::f64::consts::PI / 4.0 * length * width * chi_e.cos();
+    body_drag_with_cos(rho, chi_e, chi_e.cos(), length, width, u, w)
+}
+
+/// [`body_drag`] given `cos(chi_e)` as well (the kernel has it without a `cos` call:
+/// see [`cos_body_angle_of_attack`]).
+pub fn body_drag_with_cos(rho: f64, chi_e: f64, cos_chi_e: f64, length: f64, width: f64, u: f64, w: f64) -> [f64; 3] {
+    let sb = std::f64::consts::PI / 4.0 * length * width * cos_chi_e;
     let q = 0.5 * rho * cd_body(chi_e) * sb * (u * u + w * w).sqrt();
     [-q * u, 0.0, -q * w]
 }
@@ -80,6 +97,14 @@ mod tests {
         assert_relative_eq!(v, 1.0 / 100.0, epsilon = 1e-6);
         assert!(induced_speed_hover(1.0, 1.2, 0.0, 0.05, 0.3).is_none());
         assert!(induced_speed_hover(1.0, 1.2, 2.0, 0.05, std::f64::consts::FRAC_PI_2 + 0.1).is_none());
+    }
+
+    #[test]
+    fn cos_of_body_angle_without_cos() {
+        for (chi, u, w) in [(0.3, 2.0, 0.1), (1.2, 0.5, 1.5), (1.0, -1.0, 0.2), (-0.4, 0.1, -2.0)] {
+            let ce = body_angle_of_attack(chi, u, w);
+            assert_relative_eq!(cos_body_angle_of_attack(f64::sin(chi), f64::cos(chi), u, w), ce.cos(), epsilon = 1e-12);
+        }
     }
 
     #[test]

@@ -9,8 +9,11 @@ use crate::bail;
 use crate::error::{check_finite, ModelError};
 use std::f64::consts::PI;
 
-/// Strips processed together in the inner loop.
+/// Strips processed together in the inner loop (AVX2: 4 doubles; the arrays are padded to a
+/// multiple of 8 for the AVX-512 loop).
 pub const LANES: usize = 4;
+/// Padding of the strip arrays.
+pub const PAD: usize = 8;
 
 #[derive(Debug, Clone)]
 pub struct StripTable {
@@ -92,7 +95,7 @@ impl StripTable {
         if !(area > 0.0) {
             bail!("wing area must be > 0, got {area}");
         }
-        let np = n.div_ceil(LANES) * LANES;
+        let np = n.div_ceil(PAD) * PAD;
         let pad = |v: Vec<f64>| -> Vec<f64> {
             let mut v = v;
             v.resize(np, 0.0);
