@@ -135,7 +135,7 @@ def agreement() -> list[str]:
     N = mb.DEFAULT_N_SAMPLES
     ref = mb.evaluate(moth, kin, n_samples=N)
     lines = []
-    for mode in ("exact", "sampled"):
+    for mode in ("exact",):
         o = numpy_evaluate(moth, kin, n_samples=N, phi_pp=mode)
 
         def rel(a, b):
@@ -196,8 +196,8 @@ def main(quick: bool) -> None:
     print(f"\n  agreement with mb.evaluate at N = {N} (max relative difference):")
     for line in agreement():
         print(line)
-    print("  (phi_pp: numpy's default is the series' exact max - min, MODEL.md section 2; the "
-          "kernel takes it over the N samples)")
+    print("  (phi_pp in the induced speed: the series' exact max - min on both sides, MODEL.md "
+          "section 2)")
     load = os.getloadavg()
     print(f"\n  load average after: {', '.join(f'{x:.2f}' for x in load)} "
           "(includes this benchmark's own 2-thread runs)")
