@@ -62,7 +62,7 @@ def _check_writable(path: Path) -> None:
 
 
 def _atomic_text(path: Path, text: str) -> None:
-    from .moth_io import _atomic_write
+    from ._io import atomic_write_text as _atomic_write
     _check_writable(path)
     _atomic_write(path, text)
 

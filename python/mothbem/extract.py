@@ -68,7 +68,6 @@ from __future__ import annotations
 import csv
 import io
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
@@ -77,6 +76,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import fourier
+from ._io import atomic_write_text
 from ._validate import finite_scalar, positive_int
 from .kinematics import VARIABLES, Kinematics
 from .landmarks import (LandmarkTracks, moving_average, moving_average_gain,
@@ -525,19 +525,7 @@ class Table(list):
         wr.writeheader()
         for row in self:
             wr.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "w", newline="") as fh:
-                fh.write(buf.getvalue())
-            os.replace(tmp, path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
-        return path
+        return atomic_write_text(path, buf.getvalue(), parents=True)
 
     def __repr__(self) -> str:
         cols = ", ".join(self.columns[:8]) + (", ..." if len(self.columns) > 8 else "")

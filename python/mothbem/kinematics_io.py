@@ -37,7 +37,7 @@ import numpy as np
 import tomli_w
 
 from .kinematics import ANGLES, VARIABLES, Kinematics
-from .moth_io import _atomic_write
+from ._io import atomic_write_text as _atomic_write
 
 FORMAT = "mothbem-kinematics"
 _TOP = {"format", "name", "angle_unit", "n", "beta_r", "coeffs", "bounds", "meta"}

@@ -55,7 +55,6 @@ from __future__ import annotations
 import datetime as _dt
 import math
 import os
-import tempfile
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -63,6 +62,7 @@ from typing import Any
 import numpy as np
 
 from ._validate import finite_array, finite_scalar
+from ._io import atomic_write_text
 from .morphology import Body, Moth, Wing
 from .outline import (FAMILIES, Outline, WingGeometry, _parse_csv, _declared_point,
                       geometry_from_outlines, length_factor)
@@ -443,22 +443,6 @@ def write_moth(moth: Moth, path: str | os.PathLike[str], *,
     if moth.meta:
         doc["meta"] = _plain(dict(moth.meta), "meta")
     text = ("# mothbem moth description (SI units: m, kg, rad)\n" + tomli_w.dumps(doc))
-    _atomic_write(Path(path), text)
+    atomic_write_text(Path(path), text)
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary file beside ``path``, then rename it over ``path``."""
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise

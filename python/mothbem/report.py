@@ -17,7 +17,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from .kinematics import ANGLES, VARIABLES, Kinematics
-from .moth_io import _atomic_write
+from ._io import atomic_write_text as _atomic_write
 
 _MIME = {".png": "image/png", ".svg": "image/svg+xml"}
 

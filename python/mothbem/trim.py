@@ -97,7 +97,6 @@ import io
 import math
 import os
 import sys
-import tempfile
 import threading
 import time
 import warnings
@@ -115,6 +114,7 @@ from . import _core
 from ._validate import finite_scalar, positive_int
 from .constants import Constants
 from .kinematics import VARIABLES, Kinematics
+from ._io import atomic_write_text
 from .model import DEFAULT_N_SAMPLES, ModelOptions, evaluate_batch
 from .morphology import Moth
 
@@ -473,20 +473,7 @@ def to_csv(table: TrimTable | Mapping[str, TrimResult] | TrimResult,
 
 
 def _atomic_write(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    atomic_write_text(path, text, parents=True)
 
 
 # =================================================================================================
