@@ -197,8 +197,11 @@ def _check_result(result: Any) -> EvaluationResult:
     return result
 
 
-def _closed(t: np.ndarray, x: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
-    return np.append(t, t[0] + period) / period - t[0] / period, np.append(x, x[:1], axis=0)
+def _closed(res: EvaluationResult, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Phase t/T over one closed period (the first sample repeated at t/T = 1) and ``x``."""
+    t = res.t
+    period = (t[-1] - t[0]) * res.n_samples / (res.n_samples - 1) if res.n_samples > 1 else 1.0
+    return np.append(t - t[0], period) / period, np.append(x, x[:1], axis=0)
 
 
 def plot_forces(result: EvaluationResult, *, path: str | os.PathLike[str] | None = None,
@@ -207,13 +210,12 @@ def plot_forces(result: EvaluationResult, *, path: str | os.PathLike[str] | None
     res = _check_result(result)
     fmt = _format(path)
     fig, axes = _new(1, 2, (10.0, 3.8))
-    period = res.t[1] - res.t[0] + res.t[-1] - res.t[0] if res.n_samples > 1 else 1.0
     for j, (comp, lab) in enumerate(((0, "$F_x$ / mg (forward +)"), (2, "$F_z$ / mg (down +)"))):
         ax = axes[0, j]
         for name in COMPONENTS:
-            x, y = _closed(res.t, res.components[name].force[:, comp] / res.weight, period)
+            x, y = _closed(res, res.components[name].force[:, comp] / res.weight)
             ax.plot(x, y, color=COLOURS[name], lw=1.2, label=name.replace("_", " "))
-        x, y = _closed(res.t, res.force[:, comp] / res.weight, period)
+        x, y = _closed(res, res.force[:, comp] / res.weight)
         ax.plot(x, y, color=COLOURS["total"], lw=2.0, label="total")
         ax.axhline(res.force_mean[comp] / res.weight, color="k", ls=":", lw=0.8, label="mean")
         ax.set_xlabel("t / T")
@@ -231,12 +233,11 @@ def plot_aero_inertial(result: EvaluationResult, *,
     res = _check_result(result)
     fmt = _format(path)
     fig, axes = _new(1, 2, (10.0, 3.8))
-    period = res.t[1] - res.t[0] + res.t[-1] - res.t[0] if res.n_samples > 1 else 1.0
     for j, (comp, lab) in enumerate(((0, "$F_x$ / mg"), (2, "$F_z$ / mg"))):
         ax = axes[0, j]
-        x, y = _closed(res.t, res.force[:, comp] / res.weight, period)
+        x, y = _closed(res, res.force[:, comp] / res.weight)
         ax.plot(x, y, color="k", lw=1.8, label="aerodynamic")
-        x, y = _closed(res.t, res.inertial_force[:, comp] / res.weight, period)
+        x, y = _closed(res, res.inertial_force[:, comp] / res.weight)
         ax.plot(x, y, color="tab:red", ls="--", lw=1.5, label="inertial")
         ax.set_xlabel("t / T")
         ax.set_ylabel(lab)
@@ -257,9 +258,8 @@ def plot_configurations(results: dict[str, EvaluationResult], *,
     styles = ["-", "--", ":", "-."]
     for i, (label, res) in enumerate(results.items()):
         res = _check_result(res)
-        period = res.t[1] - res.t[0] + res.t[-1] - res.t[0] if res.n_samples > 1 else 1.0
         for j, comp in enumerate((0, 2)):
-            x, y = _closed(res.t, res.force[:, comp] / res.weight, period)
+            x, y = _closed(res, res.force[:, comp] / res.weight)
             axes[0, j].plot(x, y, ls=styles[i % len(styles)], lw=1.4, label=label)
     axes[0, 0].set_ylabel("$F_x$ / mg")
     axes[0, 1].set_ylabel("$F_z$ / mg")
