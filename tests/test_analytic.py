@@ -257,3 +257,35 @@ def test_no_sweep_leaves_induced_power_undefined_with_a_warning() -> None:
     with pytest.warns(mb.UndefinedPowerWarning):
         batch = mb.evaluate_batch(moth_with(wing), [kin, kin])
     assert np.isnan(batch.power["induced"]).all()
+
+
+@pytest.mark.parametrize("opts", [mb.ModelOptions(), mb.ModelOptions.as_printed(),
+                                  mb.ModelOptions(pitch_rate="exact", spanwise_flow="removed")])
+def test_strip_forces_sum_to_the_components(opts) -> None:
+    """Per-strip forces (right wing) summed over the strips, x and z doubled, are the both-wing
+    components; lift is perpendicular to drag strip by strip (drag lies along the airflow)."""
+    moth = mb.example_moth(n_strips=40)
+    kin = mb.table_s6_kinematics("HL")
+    sf = mb.strip_forces(moth, kin, k_L=0.9, k_D=1.3, n_samples=64, options=opts)
+    res = mb.evaluate(moth, kin, k_L=0.9, k_D=1.3, n_samples=64, options=opts)
+    both = np.array([2.0, 0.0, 2.0])
+    for name, per_strip in (("translational", sf.translational), ("rotational", sf.rotational),
+                            ("added_mass", sf.added_mass)):
+        total = per_strip.sum(axis=1) * both
+        scale = np.abs(res.components[name].force).max()
+        np.testing.assert_allclose(total, res.components[name].force, atol=1e-11 * scale)
+    dots = np.einsum("nsk,nsk->ns", sf.lift, sf.drag)
+    mags = np.linalg.norm(sf.lift, axis=2) * np.linalg.norm(sf.drag, axis=2)
+    assert np.all(np.abs(dots) <= 1e-9 * mags + 1e-30)
+    assert sf.alpha_e.shape == (64, 40) and np.all((sf.alpha_e >= 0) & (sf.alpha_e <= np.pi))
+
+
+def test_strip_forces_of_a_translating_plate() -> None:
+    """Each strip of the translating rectangle carries 1/2 rho C(alpha) U^2 c dr."""
+    wing = mb.Wing.rectangle(0.05, 0.02, n_strips=10)
+    alpha, U = 0.5, 2.0
+    sf = mb.strip_forces(moth_with(wing), constant_kinematics(alpha=alpha, u=U), n_samples=4)
+    q = 0.5 * RHO * U**2 * wing.c * wing.dr
+    np.testing.assert_allclose(sf.lift[0, :, 2], -q * c_l(alpha), rtol=1e-12)
+    np.testing.assert_allclose(sf.drag[0, :, 0], -q * c_d(alpha), rtol=1e-12)
+    np.testing.assert_allclose(sf.alpha_e, alpha, rtol=1e-12)

@@ -11,9 +11,9 @@ from __future__ import annotations
 from .constants import Constants
 from .kinematics import ANGLES, VARIABLES, Kinematics, SampledKinematics
 from .model import (DEFAULT_N_SAMPLES, ModelOptions, UndefinedPowerWarning, evaluate,
-                    evaluate_batch)
+                    evaluate_batch, strip_forces)
 from .morphology import Body, Moth, Wing
-from .results import BatchMeans, Component, EvaluationResult, Power, residuals
+from .results import BatchMeans, Component, EvaluationResult, Power, StripForces, residuals
 from .tables import species, table_s4, table_s5, table_s6, table_s6_kinematics
 from .examples import example_kinematics, example_moth
 from .trim import TrimResult, TrimSolution, TrimTable, trim, trim_table
@@ -55,5 +55,5 @@ __all__ = [
     "KinematicsSet", "PeriodicityTest", "Wingstroke", "average_kinematics",
     "extract_kinematics", "MothGeometry", "SyntheticRecording", "synthesize_tracks",
     "read_kinematics", "write_kinematics", "table_s4_kinematics", "PARTS", "Configuration",
-    "compare", "configure",
+    "compare", "configure", "strip_forces", "StripForces",
 ]

@@ -19,7 +19,8 @@ from ._validate import finite_array, finite_scalar, positive_int
 from .constants import Constants
 from .kinematics import Kinematics, SampledKinematics
 from .morphology import Moth
-from .results import COMPONENTS, BatchMeans, Component, EvaluationResult, Power, residuals
+from .results import (COMPONENTS, BatchMeans, Component, EvaluationResult, Power,
+                      StripForces, residuals)
 
 #: Default number of samples per wingstroke, chosen by the convergence study in
 #: ``benches/convergence.py`` (table in the README): on the ten Table S6 kinematics with the
@@ -242,3 +243,34 @@ def evaluate_batch(moth: Moth, kinematics: Sequence[Kinematics] | None = None,
                                           moth.body.mass * c.g, moth.wing.r2),
                       inertial_force_mean=raw["inertial_force_mean"],
                       body_drag_mean=raw["body_drag_mean"], power=power)
+
+
+def strip_forces(moth: Moth, kinematics: Kinematics | SampledKinematics, k_L: float = 1.0,
+                 k_D: float = 1.0, *, n_samples: int = DEFAULT_N_SAMPLES,
+                 options: ModelOptions | None = None, constants: Constants | None = None,
+                 rho: float | None = None) -> StripForces:
+    """Per-strip lift, drag, rotational and added-mass forces of the right wing.
+
+    The same model and arguments as :func:`evaluate`; the per-strip arrays are ``(N, S, 3)``
+    (N samples, S strips), so keep ``n_samples`` modest for large wings.
+    """
+    k_L = finite_scalar("k_L", k_L)
+    k_D = finite_scalar("k_D", k_D)
+    opts = options or ModelOptions()
+    _, cargs = _const_args(constants, rho)
+    margs = _moth_args(moth)
+    if isinstance(kinematics, Kinematics):
+        n_samples = positive_int("n_samples", n_samples)
+        states = _core.sample_fourier(np.ascontiguousarray(kinematics.as_array()), kinematics.n,
+                                      kinematics.beta_r, n_samples)
+        period, t = kinematics.period, np.arange(n_samples) * kinematics.period / n_samples
+    elif isinstance(kinematics, SampledKinematics):
+        states, period, t = np.ascontiguousarray(kinematics.states), kinematics.period, kinematics.t
+    else:
+        raise ValueError("kinematics must be a mothbem.Kinematics or SampledKinematics, got "
+                         f"{type(kinematics).__name__}")
+    raw = _core.strip_forces(*margs, states, period, kinematics.beta_r, k_L, k_D, cargs,
+                             *opts._args())
+    return StripForces(t=t, r=moth.wing.r, lift=raw["lift"], drag=raw["drag"],
+                       rotational=raw["rotational"], added_mass=raw["added_mass"],
+                       alpha_e=raw["alpha_e"])

@@ -207,3 +207,42 @@ class BatchMeans:
     def __repr__(self) -> str:
         cost = (self.residuals**2).sum(axis=1)
         return f"BatchMeans(B={len(self)}, min cost={cost.min():.3g}, max cost={cost.max():.3g})"
+
+
+@dataclass(frozen=True)
+class StripForces:
+    """Per-strip forces of the right wing over one wingstroke, body frame (MODEL.md section 4).
+
+    The left wing's are their mirror images in the sagittal plane (y negated); summing a
+    component over the strips and doubling its x and z gives the both-wing component of
+    :class:`EvaluationResult`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times, s.
+    r : ndarray, shape (S,)
+        Strip radii, m.
+    lift, drag : ndarray, shape (N, S, 3)
+        Translational lift (perpendicular to the strip's airflow) and drag (along it), N.
+    rotational, added_mass : ndarray, shape (N, S, 3)
+        Rotational [13] and added-mass [15] forces, N.
+    alpha_e : ndarray, shape (N, S)
+        Angle of attack of each strip, rad.
+    """
+
+    t: Array
+    r: Array
+    lift: Array
+    drag: Array
+    rotational: Array
+    added_mass: Array
+    alpha_e: Array
+
+    @property
+    def translational(self) -> Array:
+        """Lift plus drag, (N, S, 3) N."""
+        return self.lift + self.drag
+
+    def __repr__(self) -> str:
+        return f"StripForces(N={self.t.shape[0]}, strips={self.r.shape[0]}, right wing, body frame)"

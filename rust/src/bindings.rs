@@ -172,6 +172,33 @@ fn evaluate_states<'py>(
     series_dict(py, s, &sm)
 }
 
+/// Per-strip forces of the right wing from sampled states (7, 3, N).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn strip_forces<'py>(
+    py: Python<'py>, r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>,
+    body: (f64, f64, f64, f64, f64), states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
+    consts: (f64, f64, f64, f64, f64), added_mass: &str, pitch_rate: &str, spanwise: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = moth(r, c, e, dr, body)?;
+    let o = options(added_mass, pitch_rate, spanwise)?;
+    let shape = states.shape().to_vec();
+    if shape[0] != N_VARS || shape[1] != 3 {
+        return Err(PyValueError::new_err(format!("states must have shape (7, 3, N), got {shape:?}")));
+    }
+    let data = states.as_slice().map_err(|_| PyValueError::new_err("states must be contiguous"))?.to_vec();
+    let st = States::from_data(data, period, beta_r).map_err(err)?;
+    let k = constants(consts);
+    let out = py.detach(|| model::strip_series(&m, &st, k_l, k_d, &k, &o)).map_err(err)?;
+    let (n, ns) = (out.n, out.n_strips);
+    let d = PyDict::new(py);
+    for (name, v) in [("lift", out.lift), ("drag", out.drag), ("rotational", out.rotational), ("added_mass", out.added_mass)] {
+        d.set_item(name, v.into_pyarray(py).reshape([n, ns, 3])?)?;
+    }
+    d.set_item("alpha_e", out.alpha_e.into_pyarray(py).reshape([n, ns])?)?;
+    Ok(d)
+}
+
 /// Many evaluations (means only) for one moth, in parallel, GIL released.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
@@ -238,5 +265,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(rotation_wb, m)?)?;
+    m.add_function(wrap_pyfunction!(strip_forces, m)?)?;
     Ok(())
 }

@@ -181,6 +181,7 @@ struct Ctx<'a> {
     o: Options,
     k_l: f64,
     k_d: f64,
+    v_ind0: Option<f64>,
     v_ind: Option<f64>,
     width: f64,
     with_power: bool,
@@ -188,9 +189,58 @@ struct Ctx<'a> {
     rx_br_y: V3,
 }
 
-/// Compute one time step.
-fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
-    let tab = &cx.moth.strips;
+impl<'a> Ctx<'a> {
+    fn new(moth: &'a Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool) -> Result<Self, ModelError> {
+        check_scalar("k_L", k_l, false)?;
+        check_scalar("k_D", k_d, false)?;
+        c.check()?;
+        let bd = &moth.body;
+        let (um, wm) = (st.mean(U), st.mean(W));
+        let body_speed = (um * um + wm * wm).sqrt();
+        let v_ind0 = power::induced_speed_hover(bd.mass * c.g, c.rho, st.phi_pp(), moth.strips.length, st.mean(BETA));
+        Ok(Ctx {
+            moth,
+            c: *c,
+            o: *o,
+            k_l,
+            k_d,
+            v_ind0,
+            v_ind: v_ind0.map(|v0| power::induced_speed(v0, c.k_induced, body_speed)),
+            width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
+            with_power,
+            rx_br: rx(st.beta_r),
+            rx_br_y: rx(st.beta_r) * V3::new(0.0, 1.0, 0.0),
+        })
+    }
+}
+
+/// The wing's frame, motion and airflow at one instant (wing frame unless noted).
+struct WingState {
+    /// `R_w^b` and its transpose.
+    r: M3,
+    rt: M3,
+    /// Angular velocity of the wing frame relative to b, and its time derivative.
+    omega: V3,
+    domega: V3,
+    /// Hinge from the COM.
+    l1_w: V3,
+    /// Airflow `V = A + B r`: full, and as the forces see it (spanwise switch).
+    a_full: V3,
+    b_full: V3,
+    a: V3,
+    b: V3,
+    plate: Plate,
+    n_w: V3,
+    b_w: V3,
+    /// Pitching rate and its derivative; `sin`, `cos` of alpha and of chi.
+    ah1: f64,
+    ah2: f64,
+    sa: f64,
+    ca: f64,
+    sc_chi: (f64, f64),
+}
+
+fn wing_state(cx: &Ctx, s: &State) -> WingState {
     let bd = &cx.moth.body;
     let y = V3::new(0.0, 1.0, 0.0);
     // R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta) (frames::r_wb), from one sin_cos each.
@@ -235,6 +285,16 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
         PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
         PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
     };
+    WingState { r, rt, omega, domega, l1_w, a_full, b_full, a, b, plate, n_w, b_w, ah1, ah2, sa, ca, sc_chi }
+}
+
+/// Compute one time step.
+fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
+    let tab = &cx.moth.strips;
+    let bd = &cx.moth.body;
+    let y = V3::new(0.0, 1.0, 0.0);
+    let WingState { r, rt, omega, domega, l1_w, a_full, b_full, a, b, plate, n_w, b_w, ah1, ah2, sa, ca, sc_chi } =
+        wing_state(cx, s);
 
     let rho = cx.c.rho;
     // Translational and rotational [5]-[14].
@@ -317,29 +377,14 @@ pub fn run(
     with_power: bool,
     mut sink: impl FnMut(usize, &SampleOut),
 ) -> Result<Summary, ModelError> {
-    check_scalar("k_L", k_l, false)?;
-    check_scalar("k_D", k_d, false)?;
-    c.check()?;
+    let cx = Ctx::new(moth, st, k_l, k_d, c, o, with_power)?;
     let bd = &moth.body;
     let weight = bd.mass * c.g;
     let phi_pp = st.phi_pp();
     let beta_mean = st.mean(BETA);
     let (um, wm) = (st.mean(U), st.mean(W));
     let body_speed = (um * um + wm * wm).sqrt();
-    let v_ind0 = power::induced_speed_hover(weight, c.rho, phi_pp, moth.strips.length, beta_mean);
-    let v_ind = v_ind0.map(|v0| power::induced_speed(v0, c.k_induced, body_speed));
-    let cx = Ctx {
-        moth,
-        c: *c,
-        o: *o,
-        k_l,
-        k_d,
-        v_ind,
-        width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
-        with_power,
-        rx_br: rx(st.beta_r),
-        rx_br_y: rx(st.beta_r) * V3::new(0.0, 1.0, 0.0),
-    };
+    let (v_ind0, v_ind) = (cx.v_ind0, cx.v_ind);
     let mut m = Summary { n_samples: st.n, ..Default::default() };
     let (mut pro, mut fz, mut vbar) = (0.0, 0.0, 0.0);
     let mut sc = aero::Scratch::new(&moth.strips);
@@ -468,4 +513,68 @@ pub fn evaluate(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: 
         }
     }
     Ok((s, m))
+}
+
+/// Per-strip forces of the right wing over the wingstroke, body frame, `(N, n_strips, 3)`
+/// row-major (the left wing's are their mirror images, [`crate::frames::mirror_force`]).
+#[derive(Debug, Clone, Default)]
+pub struct StripSeries {
+    pub n: usize,
+    pub n_strips: usize,
+    pub lift: Vec<f64>,
+    pub drag: Vec<f64>,
+    pub rotational: Vec<f64>,
+    pub added_mass: Vec<f64>,
+    /// Angle of attack `alpha_e` per strip, rad, `(N, n_strips)`.
+    pub alpha_e: Vec<f64>,
+}
+
+/// Per-strip lift, drag, rotational and added-mass forces (a slow, explicit loop that uses the
+/// same per-strip formulas as the summed kernel: [`aero::translational`] and the factors of
+/// [`aero::added_mass_sums`]).
+pub fn strip_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options) -> Result<StripSeries, ModelError> {
+    let cx = Ctx::new(moth, st, k_l, k_d, c, o, false)?;
+    let tab = &moth.strips;
+    let (n, ns) = (st.n, tab.n_strips);
+    let mut out = StripSeries {
+        n,
+        n_strips: ns,
+        lift: vec![0.0; n * ns * 3],
+        drag: vec![0.0; n * ns * 3],
+        rotational: vec![0.0; n * ns * 3],
+        added_mass: vec![0.0; n * ns * 3],
+        alpha_e: vec![0.0; n * ns],
+    };
+    let rho = c.rho;
+    for i in 0..n {
+        let s = st.at(i);
+        let ws = wing_state(&cx, &s);
+        let pterm = s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca;
+        for j in 0..ns {
+            let rr = tab.r[j];
+            let v = ws.a + ws.b * rr;
+            let (vmag, cn, cvl, cvd) = aero::translational(v.x, v.y, v.z, &ws.plate, k_l, k_d);
+            let q = 0.5 * rho * tab.c_dr[j];
+            let lift = q * (ws.n_w * cn + v * cvl);
+            let drag = q * cvd * v;
+            let rot = ws.n_w * (rho * ws.ah1 * vmag * tab.crot_dr[j]);
+            let qterm = match o.added_mass {
+                AddedMassPitch::PotentialFlow => ws.ah2 * tab.h[j] * tab.c2_dr[j],
+                AddedMassPitch::AsPrinted => ws.ah2 * tab.c3_dr[j],
+            };
+            let adm = ws.n_w * (-PI * rho / 4.0 * (pterm * rr * tab.c2_dr[j] + qterm));
+            let k = (i * ns + j) * 3;
+            for (dst, f) in [(&mut out.lift, lift), (&mut out.drag, drag), (&mut out.rotational, rot), (&mut out.added_mass, adm)] {
+                dst[k..k + 3].copy_from_slice((ws.r * f).as_slice());
+            }
+            let cos_ae = if vmag > 0.0 { (-ws.b_w.dot(&v) / vmag).clamp(-1.0, 1.0) } else { 1.0 };
+            out.alpha_e[i * ns + j] = cos_ae.acos();
+        }
+    }
+    for (name, v) in [("lift", &out.lift), ("drag", &out.drag), ("rotational", &out.rotational), ("added_mass", &out.added_mass)] {
+        if v.iter().any(|x| !x.is_finite()) {
+            bail!("the model produced a non-finite {name} strip force; check the inputs' magnitudes");
+        }
+    }
+    Ok(out)
 }

@@ -31,6 +31,9 @@ pub struct StripTable {
     pub d: Vec<f64>,
     /// Half-chord line from the axis, `h = e - c/2`, m.
     pub h: Vec<f64>,
+    /// Added-mass factors per strip, `c^2 dr` (m^3) and `c^3/4 dr` (m^4).
+    pub c2_dr: Vec<f64>,
+    pub c3_dr: Vec<f64>,
     /// Wing area S = sum c dr, m^2.
     pub area: f64,
     /// Wing length R, m.
@@ -133,6 +136,8 @@ impl StripTable {
             crot_dr: pad(it().map(|(_, c, e, dr)| PI * (0.75 * c - e) * c * dr).collect()),
             d: pad(it().map(|(_, c, e, _)| e - c / 4.0).collect()),
             h: pad(it().map(|(_, c, e, _)| e - c / 2.0).collect()),
+            c2_dr: pad(it().map(|(_, c, _, dr)| c * c * dr).collect()),
+            c3_dr: pad(it().map(|(_, c, _, dr)| c * c * c / 4.0 * dr).collect()),
             area,
             length: r[n - 1] + dr[n - 1] / 2.0,
             r2: (s2 / area).sqrt(),
