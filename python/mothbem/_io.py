@@ -7,6 +7,12 @@ import tempfile
 from pathlib import Path
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write_text(path: str | os.PathLike[str], text: str, *, parents: bool = False) -> Path:
     """Write ``text`` (UTF-8, newlines as given) to a temporary file beside ``path``, then
     rename it over ``path``; on any failure the temporary file is removed and ``path`` is left
@@ -21,6 +27,7 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, *, parents: bool 
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())      # mkstemp makes the file private; undo that
         os.replace(tmp, p)
     except BaseException:
         try:

@@ -15,6 +15,8 @@ M. sexta's 26.1 Hz, beta_r = 0). Use it to try mothbem, not as data on M. sexta.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from .kinematics import Kinematics
@@ -58,3 +60,55 @@ def example_moth(n_strips: int = 200) -> Moth:
     return Moth(wing=example_wing(n_strips), body=body, name="example hawkmoth",
                 meta={"sources": {k: v[1] for k, v in MANDUCA.items()},
                       "illustrative": ["planform shape", "wing_mass", "hinge", "kinematics"]})
+
+
+#: Files of the example shipped as package data (``mothbem/data/example/``), written by
+#: :func:`write_example_files` (``python -m mothbem.examples DIR`` regenerates them).
+EXAMPLE_FILES = ("moth.toml", "kinematics.toml", "landmarks.csv", "columns.toml")
+
+
+def write_example_files(folder: str | Path) -> dict[str, Path]:
+    """Write the example moth, its kinematics and synthetic landmark tracks into ``folder``.
+
+    The tracks: the example kinematics flown for 6 wingstrokes at 2000 fps with 0.2 mm
+    digitising noise, 2 % dropped frames, a tilted plumb line and a 0.7 m/s tunnel wind, seed 0
+    (:func:`mothbem.synthesize_tracks`); ``columns.toml`` maps the roles to the file's landmark
+    names and holds the frame rate, unit and wind for :func:`mothbem.read_landmarks`.
+    """
+    import tomli_w
+
+    from ._io import atomic_write_text
+    from .kinematics_io import write_kinematics
+    from .moth_io import write_moth
+    from .synthetic import synthesize_tracks
+
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    kin = example_kinematics()
+    paths = {name: out / name for name in EXAMPLE_FILES}
+    write_moth(example_moth(), paths["moth.toml"])
+    write_kinematics(kin, paths["kinematics.toml"],
+                     meta={"illustrative": "Eumorpha achemon's Table S6 series (Aiello et al. "
+                                           "2021) at M. sexta's 26.1 Hz (Nakata & Liu 2012)"})
+    rec = synthesize_tracks(kin, n_wingstrokes=6, noise=2e-4, drop_fraction=0.02,
+                            max_drop_run=2, seed=0)
+    rec.to_csv(paths["landmarks.csv"])
+    doc = {"columns": rec.columns, "fps": rec.fps, "unit": rec.unit,
+           "wind": [float(x) for x in rec.wind],
+           "note": "synthetic tracks of the example hawkmoth (illustrative), made by "
+                   "mothbem.examples.write_example_files"}
+    atomic_write_text(paths["columns.toml"], tomli_w.dumps(doc))
+    return paths
+
+
+def example_files() -> dict[str, Path]:
+    """Paths of the shipped example files (see :data:`EXAMPLE_FILES`)."""
+    from importlib import resources
+    base = resources.files("mothbem").joinpath("data", "example")
+    return {name: Path(str(base.joinpath(name))) for name in EXAMPLE_FILES}
+
+
+if __name__ == "__main__":
+    import sys
+    for p in write_example_files(sys.argv[1] if len(sys.argv) > 1 else "."):
+        print(p)
