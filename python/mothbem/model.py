@@ -25,7 +25,7 @@ from .results import (COMPONENTS, BatchMeans, Component, EvaluationResult, Power
 #: Default number of samples per wingstroke, chosen by the convergence study in
 #: ``benches/convergence.py`` (table in the README): on the ten Table S6 kinematics with the
 #: example wing, every N >= 384 keeps the mean force within 0.1 % of its N = 4096 value (worst
-#: 5.9e-4 at 512, Actias luna). Convergence is only ~1/N, not spectral: the SI's lift
+#: 2.7e-4 at 512, Actias luna; 256 misses it at 1.4e-3). Convergence is only ~1/N, not spectral: the SI's lift
 #: direction flips sign where the airflow crosses the wing plane with spanwise flow present,
 #: and alpha_r folds at 90 deg. 512 is the first power of two past that threshold.
 DEFAULT_N_SAMPLES = 512
