@@ -31,7 +31,12 @@ SPREAD = {"n": 0.075, "beta_r": np.radians(4.5), "mean": np.radians(6.0), "pp": 
 
 
 def individuals(kin: Any, seed: int = 1) -> list[Any]:
-    """Illustrative variants of ``kin``, one per synthetic individual (seeded)."""
+    """Illustrative variants of ``kin``, one per synthetic individual (seeded), made
+    consistent with what a landmark extraction measures (stroke plane fixed to the body, the
+    least-squares stroke plane, a wingstroke starting at the maximum of phi:
+    :func:`mothbem.synthetic.extraction_consistent`), so that the demo's round trip recovers
+    them."""
+    from .synthetic import extraction_consistent
     rng = np.random.default_rng(seed)
     out = []
     for i in range(N_INDIVIDUALS):
@@ -41,7 +46,7 @@ def individuals(kin: Any, seed: int = 1) -> list[Any]:
         for v in ("chi", "beta", "phi", "alpha", "theta"):
             k = k.with_mean_pp(v, mean=k.mean(v) + SPREAD["mean"] * u(),
                                pp=k.pp(v) * (1 + SPREAD["pp"] * u()))
-        out.append(k)
+        out.append(extraction_consistent(k))
     return out
 
 

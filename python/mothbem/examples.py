@@ -70,7 +70,9 @@ EXAMPLE_FILES = ("moth.toml", "kinematics.toml", "landmarks.csv", "columns.toml"
 def write_example_files(folder: str | Path) -> dict[str, Path]:
     """Write the example moth, its kinematics and synthetic landmark tracks into ``folder``.
 
-    The tracks: the example kinematics flown for 6 wingstrokes at 2000 fps with 0.2 mm
+    The tracks: the example kinematics, made consistent with what a landmark extraction
+    measures (:func:`mothbem.synthetic.extraction_consistent`: stroke plane fixed to the body,
+    least-squares stroke plane, wingstroke starting at the maximum of phi), flown for 6 wingstrokes at 2000 fps with 0.2 mm
     digitising noise, 2 % dropped frames, a tilted plumb line and a 0.7 m/s tunnel wind, seed 0
     (:func:`mothbem.synthesize_tracks`); ``columns.toml`` maps the roles to the file's landmark
     names and holds the frame rate, unit and wind for :func:`mothbem.read_landmarks`.
@@ -80,7 +82,7 @@ def write_example_files(folder: str | Path) -> dict[str, Path]:
     from ._io import atomic_write_text
     from .kinematics_io import write_kinematics
     from .moth_io import write_moth
-    from .synthetic import synthesize_tracks
+    from .synthetic import extraction_consistent, synthesize_tracks
 
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
@@ -90,7 +92,7 @@ def write_example_files(folder: str | Path) -> dict[str, Path]:
     write_kinematics(kin, paths["kinematics.toml"],
                      meta={"illustrative": "Eumorpha achemon's Table S6 series (Aiello et al. "
                                            "2021) at M. sexta's 26.1 Hz (Nakata & Liu 2012)"})
-    rec = synthesize_tracks(kin, n_wingstrokes=6, noise=2e-4, drop_fraction=0.02,
+    rec = synthesize_tracks(extraction_consistent(kin), n_wingstrokes=6, noise=2e-4, drop_fraction=0.02,
                             max_drop_run=2, seed=0)
     rec.to_csv(paths["landmarks.csv"])
     doc = {"columns": rec.columns, "fps": rec.fps, "unit": rec.unit,
