@@ -421,7 +421,7 @@ def build_report(out: Path, moth: Any, kin: Any, res: Any, *, trims: dict | None
     """Figures into ``figure_dir`` and one HTML page at ``out``; returns the figures."""
     from . import figures, report
     from .model import evaluate
-    from .outline import morphometrics
+    from .outline import MORPHOMETRIC_UNITS, morphometrics
     figs = {"wing.png": lambda p: figures.plot_wing(moth.wing, path=p),
             "kinematics.png": lambda p: figures.plot_kinematics(kin, wingstrokes, path=p),
             "forces.png": lambda p: figures.plot_forces(res, path=p),
@@ -431,8 +431,8 @@ def build_report(out: Path, moth: Any, kin: Any, res: Any, *, trims: dict | None
         paths[name] = figure_dir / name
         draw(paths[name])
     morph = morphometrics(moth)
-    mrows = [{"quantity": k, "value": v, "unit": morph.get("units", {}).get(k, "")}
-             for k, v in morph.items() if k != "units" and not isinstance(v, dict)]
+    mrows = [{"quantity": k, "value": v, "unit": MORPHOMETRIC_UNITS.get(k, "")}
+             for k, v in morph.items() if not isinstance(v, dict)]
     sections = [("Morphometrics", report.table(mrows)),
                 ("Kinematics", report.table(report.kinematics_rows(kin),
                                             caption=f"{kin.name or ''}: n = {kin.n:.3f} Hz, "
