@@ -14,8 +14,8 @@ pub const CL2: f64 = 1.725;
 pub const CD1: f64 = 0.0596;
 pub const CD3: f64 = 3.598;
 
-/// Below this, `|V|^2` (m^2/s^2), `1 - (b . Vhat)^2` and `1 - (n . Vhat)^2` are treated as
-/// zero: no flow, a plate edge-on to the flow, or flow along the normal (no lift direction).
+/// Below this, `|V|^2` (m^2/s^2), `1 - (b . Vhat)^2` and `nv^2 (1 - nv^2)` (`nv = n . Vhat`) are
+/// treated as zero: no flow, a plate edge-on to the flow, or no defined lift direction.
 /// The error this makes is below 1e-15 of the force; it keeps the vector path's reciprocal
 /// square roots in the range where they are exact.
 pub const TINY: f64 = 1e-30;
@@ -42,24 +42,32 @@ impl Plate {
 /// Returns `(|V|, cn, cv_lift, cv_drag)`. With `Vhat . n = nv`, `cos(alpha_r) = |b . Vhat|`,
 /// `sin(alpha_r) = sqrt(1 - (b . Vhat)^2)`, the lift direction
 /// `Lhat = sign(nv) (n - nv Vhat) / sqrt(1 - nv^2)` is `q / |q|` of the SI's [11]; where `q` or
-/// `V` vanishes the force is zero.
+/// `V` vanishes the force is zero, and so is the lift where `nv^2 (1 - nv^2) <= TINY`: flow along
+/// the normal, or within 1e-15 rad of the plate's plane with a spanwise component, where the
+/// lift flips sides and its side is undefined.
 #[inline(always)]
 pub fn translational(vx: f64, vy: f64, vz: f64, p: &Plate, k_l: f64, k_d: f64) -> (f64, f64, f64, f64) {
-    let vv = vx * vx + vy * vy + vz * vz;
+    let vy2 = vy * vy;
+    let vv = vx * vx + vy2 + vz * vz;
     let inv = if vv > TINY { 1.0 / vv.sqrt() } else { 0.0 };
     let vmag = vv * inv;
-    let bv = (vx * p.bx + vz * p.bz) * inv;
-    let nv = (vx * p.nx + vz * p.nz) * inv;
-    let ca = bv.abs();
-    let x1 = 1.0 - bv * bv;
+    let inv2 = inv * inv;
+    // Components of V along b and n (b, n and the span y are orthonormal).
+    let bvr = vx * p.bx + vz * p.bz;
+    let nvr = vx * p.nx + vz * p.nz;
+    let ca = bvr.abs() * inv;
+    let nv = nvr * inv;
+    // 1 - (b . Vhat)^2 and 1 - nv^2 from the other two components: no cancellation near an
+    // edge-on plate or flow along the normal.
+    let x1 = (nvr * nvr + vy2) * inv2;
     let sa = if x1 > TINY { x1.sqrt() } else { 0.0 };
     let cl = k_l * ca * sa * (CL1 + CL2 * sa);
     let cd = k_d * sa * (CD1 * ca + CD3 * sa * sa);
-    let s2 = 1.0 - nv * nv;
-    let linv = if s2 > TINY { 1.0 / s2.sqrt() } else { 0.0 };
-    let sg = if nv > 0.0 { 1.0 } else if nv < 0.0 { -1.0 } else { 0.0 };
-    let g = cl * vmag * linv;
-    (vmag, g * vmag * sg, -g * nv.abs(), cd * vmag)
+    // sign(nv) / sqrt(1 - nv^2) as nv / sqrt(nv^2 (1 - nv^2)): one root, no branch on the sign.
+    let w = nv * nv * ((bvr * bvr + vy2) * inv2);
+    let q = if w > TINY { nv / w.sqrt() } else { 0.0 };
+    let g = cl * vmag * q;
+    (vmag, g * vmag, -g * nv, cd * vmag)
 }
 
 /// Strip sums of the translational and rotational forces at one time step.
@@ -232,9 +240,10 @@ mod x86 {
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn rsqrt_avx2(x: __m256d, mask: __m256d) -> __m256d {
-        let xs = _mm256_blendv_pd(_mm256_set1_pd(1.0), x, mask);
-        let y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(xs)));
-        _mm256_and_pd(newton(newton(newton(y, xs), xs), xs), mask)
+        // Lanes outside `mask` (x <= 0, tiny, or beyond f32 range) may turn to inf or NaN
+        // here; the mask zeroes them.
+        let y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(x)));
+        _mm256_and_pd(newton(newton(newton(y, x), x), x), mask)
     }
 
     /// One Newton step for `1/sqrt(x)`: `y (3/2 - x y^2 / 2)`.
@@ -269,9 +278,8 @@ mod x86 {
                 let s = _mm256_set1_pd;
                 let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
                 let (pbx, pbz, pnx, pnz) = (s(p.bx), s(p.bz), s(p.nx), s(p.nz));
-                let (one, zero, tiny) = (s(1.0), _mm256_setzero_pd(), s(TINY));
-                let (kl, kd) = (s(k_l), s(k_d));
-                let (cl1, cl2, cd1, cd3) = (s(CL1), s(CL2), s(CD1), s(CD3));
+                let (zero, tiny) = (_mm256_setzero_pd(), s(TINY));
+                let (cl1, cl2, cd1, cd3) = (s(k_l * CL1), s(k_l * CL2), s(k_d * CD1), s(k_d * CD3));
                 let abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
                 let mut acc = [zero; 11];
                 let mut i = 0;
@@ -281,24 +289,25 @@ mod x86 {
                     let vx = _mm256_fmadd_pd(bx, rr, ax);
                     let vy = _mm256_fmadd_pd(by, rr, ay);
                     let vz = _mm256_fmadd_pd(bz, rr, az);
-                    let vv = _mm256_fmadd_pd(vx, vx, _mm256_fmadd_pd(vy, vy, _mm256_mul_pd(vz, vz)));
+                    let vy2 = _mm256_mul_pd(vy, vy);
+                    let vv = _mm256_fmadd_pd(vx, vx, _mm256_fmadd_pd(vz, vz, vy2));
                     let inv = $rsqrt(vv, gt(vv, tiny));
                     let vmag = _mm256_mul_pd(vv, inv);
-                    let bv = _mm256_mul_pd(_mm256_fmadd_pd(vx, pbx, _mm256_mul_pd(vz, pbz)), inv);
-                    let nv = _mm256_mul_pd(_mm256_fmadd_pd(vx, pnx, _mm256_mul_pd(vz, pnz)), inv);
-                    let ca = _mm256_and_pd(bv, abs_mask);
-                    let x1 = _mm256_fnmadd_pd(bv, bv, one);
+                    let inv2 = _mm256_mul_pd(inv, inv);
+                    let bvr = _mm256_fmadd_pd(vx, pbx, _mm256_mul_pd(vz, pbz));
+                    let nvr = _mm256_fmadd_pd(vx, pnx, _mm256_mul_pd(vz, pnz));
+                    let ca = _mm256_mul_pd(_mm256_and_pd(bvr, abs_mask), inv);
+                    let nv = _mm256_mul_pd(nvr, inv);
+                    let x1 = _mm256_mul_pd(_mm256_fmadd_pd(nvr, nvr, vy2), inv2);
                     let sa = _mm256_mul_pd(x1, $rsqrt(x1, gt(x1, tiny)));
-                    let cl = _mm256_mul_pd(_mm256_mul_pd(kl, _mm256_mul_pd(ca, sa)), _mm256_fmadd_pd(cl2, sa, cl1));
-                    let cd = _mm256_mul_pd(_mm256_mul_pd(kd, sa), _mm256_fmadd_pd(cd3, _mm256_mul_pd(sa, sa), _mm256_mul_pd(cd1, ca)));
-                    let s2 = _mm256_fnmadd_pd(nv, nv, one);
-                    let linv = $rsqrt(s2, gt(s2, tiny));
-                    let sg = _mm256_sub_pd(_mm256_and_pd(gt(nv, zero), one), _mm256_and_pd(gt(zero, nv), one));
-                    let gg = _mm256_mul_pd(_mm256_mul_pd(cl, vmag), linv);
+                    let cl = _mm256_mul_pd(_mm256_mul_pd(ca, sa), _mm256_fmadd_pd(cl2, sa, cl1));
+                    let cd = _mm256_mul_pd(sa, _mm256_fmadd_pd(cd3, _mm256_mul_pd(sa, sa), _mm256_mul_pd(cd1, ca)));
+                    let w = _mm256_mul_pd(_mm256_mul_pd(nv, nv), _mm256_mul_pd(_mm256_fmadd_pd(bvr, bvr, vy2), inv2));
+                    let q = _mm256_mul_pd(nv, $rsqrt(w, gt(w, tiny)));
+                    let gg = _mm256_mul_pd(_mm256_mul_pd(cl, vmag), q);
                     let cdr = ld(&tab.c_dr);
-                    let an = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(gg, vmag), sg), cdr);
-                    let cvl = _mm256_mul_pd(gg, _mm256_and_pd(nv, abs_mask));
-                    let av = _mm256_mul_pd(_mm256_fmsub_pd(cd, vmag, cvl), cdr);
+                    let an = _mm256_mul_pd(_mm256_mul_pd(gg, vmag), cdr);
+                    let av = _mm256_mul_pd(_mm256_fmsub_pd(cd, vmag, _mm256_mul_pd(gg, nv)), cdr);
                     let ar = _mm256_mul_pd(vmag, ld(&tab.crot_dr));
                     acc[0] = _mm256_add_pd(acc[0], an);
                     acc[1] = _mm256_fmadd_pd(an, rr, acc[1]);
@@ -351,10 +360,10 @@ mod x86 {
     #[inline]
     #[target_feature(enable = "avx512f")]
     unsafe fn rsqrt_z(x: __m512d, m: __mmask8) -> __m512d {
-        let xs = _mm512_mask_blend_pd(m, _mm512_set1_pd(1.0), x);
-        let hx = _mm512_mul_pd(_mm512_set1_pd(0.5), xs);
+        // Lanes outside `m` (x <= 0 or tiny) may turn to inf or NaN here; the mask zeroes them.
+        let hx = _mm512_mul_pd(_mm512_set1_pd(0.5), x);
         let th = _mm512_set1_pd(1.5);
-        let mut y = _mm512_rsqrt14_pd(xs);
+        let mut y = _mm512_rsqrt14_pd(x);
         for _ in 0..2 {
             y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hx, _mm512_mul_pd(y, y), th));
         }
@@ -373,9 +382,8 @@ mod x86 {
         let s = _mm512_set1_pd;
         let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
         let (pbx, pbz, pnx, pnz) = (s(p.bx), s(p.bz), s(p.nx), s(p.nz));
-        let (one, zero, tiny) = (s(1.0), _mm512_setzero_pd(), s(TINY));
-        let (kl, kd) = (s(k_l), s(k_d));
-        let (cl1, cl2, cd1, cd3) = (s(CL1), s(CL2), s(CD1), s(CD3));
+        let (zero, tiny) = (_mm512_setzero_pd(), s(TINY));
+        let (cl1, cl2, cd1, cd3) = (s(k_l * CL1), s(k_l * CL2), s(k_d * CD1), s(k_d * CD3));
         let gt = |x: __m512d, y: __m512d| _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x, y);
         let mut acc = [zero; 11];
         let mut i = 0;
@@ -385,24 +393,25 @@ mod x86 {
             let vx = _mm512_fmadd_pd(bx, rr, ax);
             let vy = _mm512_fmadd_pd(by, rr, ay);
             let vz = _mm512_fmadd_pd(bz, rr, az);
-            let vv = _mm512_fmadd_pd(vx, vx, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vz, vz)));
+            let vy2 = _mm512_mul_pd(vy, vy);
+            let vv = _mm512_fmadd_pd(vx, vx, _mm512_fmadd_pd(vz, vz, vy2));
             let inv = rsqrt_z(vv, gt(vv, tiny));
             let vmag = _mm512_mul_pd(vv, inv);
-            let bv = _mm512_mul_pd(_mm512_fmadd_pd(vx, pbx, _mm512_mul_pd(vz, pbz)), inv);
-            let nv = _mm512_mul_pd(_mm512_fmadd_pd(vx, pnx, _mm512_mul_pd(vz, pnz)), inv);
-            let ca = _mm512_abs_pd(bv);
-            let x1 = _mm512_fnmadd_pd(bv, bv, one);
+            let inv2 = _mm512_mul_pd(inv, inv);
+            let bvr = _mm512_fmadd_pd(vx, pbx, _mm512_mul_pd(vz, pbz));
+            let nvr = _mm512_fmadd_pd(vx, pnx, _mm512_mul_pd(vz, pnz));
+            let ca = _mm512_mul_pd(_mm512_abs_pd(bvr), inv);
+            let nv = _mm512_mul_pd(nvr, inv);
+            let x1 = _mm512_mul_pd(_mm512_fmadd_pd(nvr, nvr, vy2), inv2);
             let sa = _mm512_mul_pd(x1, rsqrt_z(x1, gt(x1, tiny)));
-            let cl = _mm512_mul_pd(_mm512_mul_pd(kl, _mm512_mul_pd(ca, sa)), _mm512_fmadd_pd(cl2, sa, cl1));
-            let cd = _mm512_mul_pd(_mm512_mul_pd(kd, sa), _mm512_fmadd_pd(cd3, _mm512_mul_pd(sa, sa), _mm512_mul_pd(cd1, ca)));
-            let s2 = _mm512_fnmadd_pd(nv, nv, one);
-            let linv = rsqrt_z(s2, gt(s2, tiny));
-            let sg = _mm512_sub_pd(_mm512_maskz_mov_pd(gt(nv, zero), one), _mm512_maskz_mov_pd(gt(zero, nv), one));
-            let gg = _mm512_mul_pd(_mm512_mul_pd(cl, vmag), linv);
+            let cl = _mm512_mul_pd(_mm512_mul_pd(ca, sa), _mm512_fmadd_pd(cl2, sa, cl1));
+            let cd = _mm512_mul_pd(sa, _mm512_fmadd_pd(cd3, _mm512_mul_pd(sa, sa), _mm512_mul_pd(cd1, ca)));
+            let w = _mm512_mul_pd(_mm512_mul_pd(nv, nv), _mm512_mul_pd(_mm512_fmadd_pd(bvr, bvr, vy2), inv2));
+            let q = _mm512_mul_pd(nv, rsqrt_z(w, gt(w, tiny)));
+            let gg = _mm512_mul_pd(_mm512_mul_pd(cl, vmag), q);
             let cdr = ld(&tab.c_dr);
-            let an = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(gg, vmag), sg), cdr);
-            let cvl = _mm512_mul_pd(gg, _mm512_abs_pd(nv));
-            let av = _mm512_mul_pd(_mm512_fmsub_pd(cd, vmag, cvl), cdr);
+            let an = _mm512_mul_pd(_mm512_mul_pd(gg, vmag), cdr);
+            let av = _mm512_mul_pd(_mm512_fmsub_pd(cd, vmag, _mm512_mul_pd(gg, nv)), cdr);
             let ar = _mm512_mul_pd(vmag, ld(&tab.crot_dr));
             acc[0] = _mm512_add_pd(acc[0], an);
             acc[1] = _mm512_fmadd_pd(an, rr, acc[1]);
@@ -547,6 +556,55 @@ mod tests {
                     }
                     let pscale = pro.0.abs().max(pro.1.abs()).max(1e-30);
                     prop_assert!(close(q.0, pro.0, pro.0.abs().max(1e-30)) && close(q.1, pro.1, pscale) && close(q.2, pro.2, pscale));
+                }
+            }
+        }
+    }
+
+    /// Degenerate flows, where the vector loops' masked lanes meet inf and NaN: no flow, flow
+    /// along the plate normal (no lift direction), flow in the plate's plane with a spanwise
+    /// part (lift side undefined: zero by convention), purely spanwise flow. Every level gives
+    /// finite sums equal to the portable loop's, and the lift of the degenerate cases is zero.
+    #[test]
+    fn degenerate_flows_are_finite_and_agree() {
+        let n = 24;
+        let dr = 0.05 / n as f64;
+        let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
+        let c = vec![0.01; n];
+        let e = vec![0.0025; n];
+        let tab = StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap();
+        let alpha = 0.4f64;
+        let p = Plate::new(alpha);
+        let (nx, nz) = (p.nx, p.nz);
+        let (bx, bz) = (p.bx, p.bz);
+        let cases: [([f64; 3], [f64; 3]); 4] = [
+            ([0.0; 3], [0.0; 3]),
+            ([2.0 * nx, 0.0, 2.0 * nz], [30.0 * nx, 0.0, 30.0 * nz]),
+            ([2.0 * bx, 0.5, 2.0 * bz], [30.0 * bx, 3.0, 30.0 * bz]),
+            ([0.0, 1.0, 0.0], [0.0, 10.0, 0.0]),
+        ];
+        for (k, (a, b)) in cases.iter().enumerate() {
+            let mut sc = Scratch::new(&tab);
+            let base = strip_sums_impl(&tab, *a, *b, &p, 1.0, 1.0, &mut sc);
+            let flat = |s: &Sums| [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth];
+            let scale = flat(&base).iter().fold(1e-30f64, |m, v| m.max(v.abs()));
+            // No lift: the normal-force sums vanish (to rounding: n . Vhat is 1 only to an ulp).
+            for t in [base.tn0, base.tn1, base.tnd] {
+                assert!(t.abs() <= 1e-14 * scale, "case {k}: lift sum {t} against {scale}");
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                let mut got = Vec::new();
+                if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                    got.push(unsafe { x86::strip_sums_avx2(&tab, *a, *b, &p, 1.0, 1.0) });
+                }
+                if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
+                    got.push(unsafe { x86::strip_sums_512(&tab, *a, *b, &p, 1.0, 1.0) });
+                }
+                for s in got {
+                    for (x, y) in flat(&s).iter().zip(flat(&base).iter()) {
+                        assert!(x.is_finite() && (x - y).abs() <= 1e-12 * scale, "case {k}: {x} vs {y}");
+                    }
                 }
             }
         }
