@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Literal, Sequence
+from typing import Any, Literal, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -80,8 +80,19 @@ def _moth_args(moth: Moth) -> tuple:
     return (w.r, w.c, w.e, w.dr, (b.mass, b.wing_mass, b.length, b.hinge[0], b.hinge[1]))
 
 
+_DEFAULT_CONSTANTS = Constants()
+
+
+def _total(parts: list) -> Any:
+    """The sum of the three components' arrays (without ``sum``'s extra ``0 +`` copy)."""
+    total = parts[0] + parts[1]
+    for p in parts[2:]:
+        total += p
+    return total
+
+
 def _const_args(constants: Constants | None, rho: float | None) -> tuple[Constants, tuple]:
-    c = constants or Constants()
+    c = constants or _DEFAULT_CONSTANTS
     if rho is not None:
         c = Constants(rho=rho, mu=c.mu, g=c.g, rho_body=c.rho_body, k_induced=c.k_induced)
     return c, (c.rho, c.mu, c.g, c.rho_body, c.k_induced)
@@ -146,8 +157,8 @@ def evaluate(moth: Moth, kinematics: Kinematics | SampledKinematics, k_L: float 
     comps = {k: Component(force=ser[f"force_{k}"], moment=ser[f"moment_{k}"],
                           force_mean=raw[f"force_{k}"], moment_mean=raw[f"moment_{k}"])
              for k in COMPONENTS}
-    force = sum(comps[k].force for k in COMPONENTS)
-    moment = sum(comps[k].moment for k in COMPONENTS)
+    force = _total([comps[k].force for k in COMPONENTS])
+    moment = _total([comps[k].moment for k in COMPONENTS])
     power = Power(profile=raw["profile"], induced=raw["induced"], parasite=raw["parasite"],
                   total=raw["total"], mean_abs_inertial=raw["mean_abs_inertial_power"],
                   mass=moth.body.mass, induced_defined=bool(raw["induced_defined"]),
@@ -156,8 +167,8 @@ def evaluate(moth: Moth, kinematics: Kinematics | SampledKinematics, k_L: float 
                   cd_profile=raw["cd_profile"], profile_lift=raw["profile_lift"])
     return EvaluationResult(
         t=t, force=force, moment=moment,
-        force_mean=sum(comps[k].force_mean for k in COMPONENTS),
-        moment_mean=sum(comps[k].moment_mean for k in COMPONENTS),
+        force_mean=_total([comps[k].force_mean for k in COMPONENTS]),
+        moment_mean=_total([comps[k].moment_mean for k in COMPONENTS]),
         components=comps, inertial_force=ser["inertial_force"],
         inertial_power=ser["inertial_power"],
         mean_abs_inertial_power=float(raw["mean_abs_inertial_power"]),

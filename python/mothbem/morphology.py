@@ -45,7 +45,7 @@ class Wing:
         lines from the pitching axis, positive toward the leading edge, m.
     """
 
-    __slots__ = ("_r", "_c", "_e", "_dr", "name")
+    __slots__ = ("_r", "_c", "_e", "_dr", "_r2", "name")
 
     def __init__(self, r: ArrayLike, c: ArrayLike, e: ArrayLike,
                  dr: float | ArrayLike | None = None, *, name: str | None = None) -> None:
@@ -76,6 +76,7 @@ class Wing:
         for arr in (r_, c_, e_, dr_):
             arr.setflags(write=False)
         self._r, self._c, self._e, self._dr = r_, c_, e_, dr_
+        self._r2: float | None = None          # cached: the strip arrays are read-only
         self.name = name
 
     @classmethod
@@ -159,7 +160,9 @@ class Wing:
     @property
     def r2(self) -> float:
         """Radius of the second moment of area, m."""
-        return self.radius_of_moment(2)
+        if self._r2 is None:
+            self._r2 = self.radius_of_moment(2)
+        return self._r2
 
     @property
     def r3(self) -> float:

@@ -153,15 +153,12 @@ pub struct PhaseTable {
 }
 
 impl PhaseTable {
+    /// `cos` and `sin` of `2 pi k i / n`: one `sin_cos` per phase, the harmonics by reducing
+    /// `k i` modulo `n` (exact in integers, so harmonic k's values are harmonic 1's, reordered).
     pub fn new(n: usize) -> Self {
-        let mk = |k: usize, f: fn(f64) -> f64| -> Vec<f64> {
-            (0..n).map(|i| f(2.0 * PI * (k as f64) * (i as f64) / n as f64)).collect()
-        };
-        PhaseTable {
-            n,
-            cos: [mk(1, f64::cos), mk(2, f64::cos), mk(3, f64::cos)],
-            sin: [mk(1, f64::sin), mk(2, f64::sin), mk(3, f64::sin)],
-        }
+        let (s1, c1): (Vec<f64>, Vec<f64>) = (0..n).map(|m| (2.0 * PI * m as f64 / n as f64).sin_cos()).unzip();
+        let pick = |k: usize, t: &[f64]| -> Vec<f64> { (0..n).map(|i| t[(k * i) % n]).collect() };
+        PhaseTable { n, cos: [pick(1, &c1), pick(2, &c1), pick(3, &c1)], sin: [pick(1, &s1), pick(2, &s1), pick(3, &s1)] }
     }
 }
 
