@@ -205,7 +205,7 @@ def evaluate_batch(moth: Moth, kinematics: Sequence[Kinematics] | None = None,
     k_L, k_D : float or array_like (B,)
         Trim factors, one per item or one for all.
     with_power : bool
-        Also compute the powers (the profile loop costs about a third of the time).
+        Also compute the powers (the profile loop adds about 15 % to the time).
 
     Returns
     -------
