@@ -151,6 +151,16 @@ fn evaluate_fourier<'py>(
     series_dict(py, s, &sm)
 }
 
+/// Sampled states `(7, 3, N)` (angles and speeds with their first and second derivatives).
+fn states_arg(states: &PyReadonlyArray3<f64>, period: f64, beta_r: f64) -> PyResult<States> {
+    let shape = states.shape().to_vec();
+    if shape[0] != N_VARS || shape[1] != 3 {
+        return Err(PyValueError::new_err(format!("states must have shape (7, 3, N), got {shape:?}")));
+    }
+    let data = states.as_slice().map_err(|_| PyValueError::new_err("states must be contiguous"))?.to_vec();
+    States::from_data(data, period, beta_r).map_err(err)
+}
+
 /// One evaluation from sampled states (7, 3, N) over one period.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
@@ -161,12 +171,7 @@ fn evaluate_states<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = moth(r, c, e, dr, body)?;
     let o = options(added_mass, pitch_rate, spanwise)?;
-    let shape = states.shape().to_vec();
-    if shape[0] != N_VARS || shape[1] != 3 {
-        return Err(PyValueError::new_err(format!("states must have shape (7, 3, N), got {shape:?}")));
-    }
-    let data = states.as_slice().map_err(|_| PyValueError::new_err("states must be contiguous"))?.to_vec();
-    let st = States::from_data(data, period, beta_r).map_err(err)?;
+    let st = states_arg(&states, period, beta_r)?;
     let k = constants(consts);
     let (s, sm) = py.detach(|| model::evaluate(&m, &st, k_l, k_d, &k, &o)).map_err(err)?;
     series_dict(py, s, &sm)
@@ -182,12 +187,7 @@ fn strip_forces<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = moth(r, c, e, dr, body)?;
     let o = options(added_mass, pitch_rate, spanwise)?;
-    let shape = states.shape().to_vec();
-    if shape[0] != N_VARS || shape[1] != 3 {
-        return Err(PyValueError::new_err(format!("states must have shape (7, 3, N), got {shape:?}")));
-    }
-    let data = states.as_slice().map_err(|_| PyValueError::new_err("states must be contiguous"))?.to_vec();
-    let st = States::from_data(data, period, beta_r).map_err(err)?;
+    let st = states_arg(&states, period, beta_r)?;
     let k = constants(consts);
     let out = py.detach(|| model::strip_series(&m, &st, k_l, k_d, &k, &o)).map_err(err)?;
     let (n, ns) = (out.n, out.n_strips);
