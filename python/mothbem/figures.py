@@ -98,10 +98,13 @@ def plot_wing(wing_or_geometry: Wing | WingGeometry, ax: Any = None,
             ax.plot(y, x, color="k", lw=1.2, label="outline" if i == 0 else None)
 
     big_r = wing.length * mm
-    ax.plot([0.0, big_r], [0.0, 0.0], color="k", ls="--", lw=1.0, label="pitching axis (x = 0)")
+    # The quarter-chord line is drawn wide and pale under the dashed axis, so that both show
+    # where they coincide (a wing pitching about its quarter chord).
+    ax.plot([0.0, big_r], [0.0, 0.0], color="k", ls="--", lw=1.0, zorder=3,
+            label="pitching axis (x = 0)")
     on = c > 0
-    ax.plot(r[on], (e - c / 4.0)[on], color="tab:green", ls="--", lw=1.0,
-            label="quarter chord")
+    ax.plot(r[on], (e - c / 4.0)[on], color="tab:green", lw=3.5, alpha=0.55, zorder=2,
+            solid_capstyle="butt", label="quarter chord")
     ax.plot([0.0], [0.0], "o", color="tab:blue", ms=4, label="hinge")
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
