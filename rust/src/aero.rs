@@ -377,7 +377,7 @@ mod x86 {
         let n = tab.n_padded;
         let g = &tab.geo;
         for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &tab.d, &tab.h, &g.r2, &g.rd] {
-            assert!(col.len() >= n && n % W == 0);
+            assert!(col.len() >= n && n.is_multiple_of(W));
         }
         let s = _mm512_set1_pd;
         let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
@@ -435,7 +435,7 @@ mod x86 {
     pub(super) unsafe fn profile_sums_512(tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> (f64, f64, f64) {
         const W: usize = 8;
         let n = tab.n_padded;
-        assert!(tab.r.len() >= n && tab.c_dr.len() >= n && n % W == 0);
+        assert!(tab.r.len() >= n && tab.c_dr.len() >= n && n.is_multiple_of(W));
         let s = _mm512_set1_pd;
         let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
         let tiny = s(TINY);

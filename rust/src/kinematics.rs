@@ -49,7 +49,7 @@ impl States {
 
     /// Wrap a `(7, 3, n)` array, checking its size and values.
     pub fn from_data(data: Vec<f64>, period: f64, beta_r: f64) -> Result<Self, ModelError> {
-        if data.is_empty() || data.len() % (N_VARS * 3) != 0 {
+        if data.is_empty() || !data.len().is_multiple_of(N_VARS * 3) {
             bail!("states must have shape (7, 3, N) with N >= 1, got {} values", data.len());
         }
         check_scalar("period", period, true)?;

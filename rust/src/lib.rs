@@ -14,6 +14,9 @@
 //!
 //! [`bindings`] (feature `python`) is the only place that knows pyo3.
 
+// Checks are written `!(x > 0.0)` on purpose: NaN must fail them.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod aero;
 pub mod batch;
 pub mod error;
