@@ -95,6 +95,18 @@ def test_fit_recovers_coefficients() -> None:
     assert rms < 1e-12
 
 
+@settings(max_examples=40, deadline=None)
+@given(c=coef, shift=st.floats(-2.0, 2.0))
+def test_phase_shift_is_the_series_at_shifted_time(c, shift) -> None:
+    """phase_shift(c, s) evaluated at t equals the series of c evaluated at t + s T."""
+    n = 25.0
+    t = np.linspace(0.0, 1.0 / n, 17)
+    shifted = fourier.phase_shift(c, shift)
+    np.testing.assert_allclose(fourier.series(shifted, n, t), fourier.series(c, n, t + shift / n),
+                               atol=1e-12)
+    assert shifted[0] == c[0]
+
+
 def test_portable_and_vector_kernels_agree() -> None:
     """The strip loops run with AVX-512VL or AVX2 intrinsics where the CPU has them;
     MOTHBEM_SIMD=0|1 caps the level (0: portable loops). All must give the same means to

@@ -75,7 +75,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import fourier
+from . import fourier, frames
 from ._io import atomic_write_text
 from ._validate import finite_scalar, positive_int
 from .kinematics import VARIABLES, Kinematics
@@ -195,36 +195,33 @@ class StrokePlane:
 
     def normal(self, chi: ArrayLike) -> Array:
         """``z_s`` in ``b`` at body angles ``chi``: ``(-sin b, -sin br cos b, cos br cos b)``."""
-        be = self.beta(chi)
-        return np.stack([-np.sin(be), -np.sin(self.beta_r) * np.cos(be),
-                         np.cos(self.beta_r) * np.cos(be)], axis=-1)
+        return frames.r_sb(self.beta_r, self.beta(chi))[..., :, 2]
 
 
 def _fit_planes(d: Array, chi: Array, w: Array, iterations: int = 30) -> tuple[Array, Array,
                                                                                Array]:
     """Batched :func:`fit_stroke_plane`: d (K, L, 3), chi and w (K, L) -> beta_body, beta_r,
     rms (K,). Zero weights mark padding."""
-    dx, dy, dz = d[..., 0], d[..., 1], d[..., 2]
     wsum = w.sum(axis=-1)
     # start: ordinary least-squares plane through the origin in the pitch-corrected frame l
-    c, s = np.cos(chi), np.sin(chi)
-    e = np.stack([c * dx - s * dz, dy, s * dx + c * dz], axis=-1)    # Ry(-chi) d
+    e = _apply_t(frames.r_lb(chi), d)                                # d in l
     m = np.einsum("kl,kli,klj->kij", w, e, e)
     nl = np.linalg.eigh(m)[1][..., 0]                               # (K, 3)
     cm = (w * chi).sum(axis=-1) / wsum
-    nb = np.stack([np.cos(cm) * nl[:, 0] + np.sin(cm) * nl[:, 2], nl[:, 1],
-                   -np.sin(cm) * nl[:, 0] + np.cos(cm) * nl[:, 2]], axis=-1)  # Ry(chi_mean) n_l
+    nb = _apply(frames.r_lb(cm), nl)                                 # n_l in b at the mean chi
     nb = np.where(nb[:, 2:3] < 0, -nb, nb)
     bb = -np.arcsin(np.clip(nb[:, 0], -1.0, 1.0)) + cm
     br = np.arctan2(-nb[:, 1], nb[:, 2])
+    def along(rot: Array, k: int) -> Array:
+        return np.einsum("kli,kli->kl", rot[..., :, k], d)          # (column k of rot) . d
+
     for _ in range(iterations):
-        be = bb[:, None] - chi
-        cb, sb = np.cos(be), np.sin(be)
-        cr, sr = np.cos(br)[:, None], np.sin(br)[:, None]
-        ez = -sr * dy + cr * dz
-        r = -sb * dx + cb * ez                                      # z_s . d
-        j0 = -(cb * dx + sb * ez)                                   # dr/dbeta_body = -x_s . d
-        j1 = -(cr * dy + sr * dz) * cb                              # dr/dbeta_r
+        # s in b: R = Rx(beta_r) Ry(-beta), columns x_s, y_s, z_s; the residual z_s . d, and its
+        # derivatives -x_s . d (beta_body) and -cos(beta) y_s . d (beta_r; y_s = Rx(beta_r) y).
+        rot = frames.r_sb(br[:, None], bb[:, None] - chi)
+        r = along(rot, 2)
+        j0 = -along(rot, 0)
+        j1 = -rot[..., 0, 0] * along(rot, 1)
         h00, h01, h11 = (w * j0 * j0).sum(-1), (w * j0 * j1).sum(-1), (w * j1 * j1).sum(-1)
         g0, g1 = (w * j0 * r).sum(-1), (w * j1 * r).sum(-1)
         det = h00 * h11 - h01 * h01
@@ -234,8 +231,7 @@ def _fit_planes(d: Array, chi: Array, w: Array, iterations: int = 30) -> tuple[A
         bb, br = bb + s0, br + s1
         if max(np.max(np.abs(s0)), np.max(np.abs(s1))) < 1e-14:
             break
-    be = bb[:, None] - chi
-    r = -np.sin(be) * dx + np.cos(be) * (-np.sin(br)[:, None] * dy + np.cos(br)[:, None] * dz)
+    r = along(frames.r_sb(br[:, None], bb[:, None] - chi), 2)
     return bb, br, np.sqrt((w * r * r).sum(-1) / wsum)
 
 
@@ -269,11 +265,14 @@ def fit_stroke_plane(d: ArrayLike, chi: ArrayLike, weights: ArrayLike | None = N
     return StrokePlane(beta_body=float(bb[0]), beta_r=float(br[0]), rms=float(rms[0]))
 
 
-def _to_s(v: Array, cb: Array, sb: Array, cr: Array, sr: Array) -> Array:
-    """``Ry(beta) Rx(-beta_r) v`` for v (..., 3): a vector in b to the stroke-plane frame s."""
-    ey = cr * v[..., 1] + sr * v[..., 2]
-    ez = -sr * v[..., 1] + cr * v[..., 2]
-    return np.stack([cb * v[..., 0] + sb * ez, ey, -sb * v[..., 0] + cb * ez], axis=-1)
+def _apply(rot: Array, v: Array) -> Array:
+    """``rot @ v`` for stacks of matrices (..., 3, 3) and vectors (..., 3)."""
+    return np.einsum("...ij,...j->...i", rot, v)
+
+
+def _apply_t(rot: Array, v: Array) -> Array:
+    """``rot.T @ v`` (the inverse rotation) for stacks of matrices and vectors."""
+    return np.einsum("...ji,...j->...i", rot, v)
 
 
 def wing_angles(d: ArrayLike, te: ArrayLike | None, beta: ArrayLike,
@@ -303,19 +302,13 @@ def wing_angles(d: ArrayLike, te: ArrayLike | None, beta: ArrayLike,
     d = np.asarray(d, float)
     be = np.asarray(beta, float)
     brr = np.asarray(beta_r, float)
-    cb, sb, cr, sr = np.cos(be), np.sin(be), np.cos(brr), np.sin(brr)
-    ds = _to_s(d, cb, sb, cr, sr)
+    ds = _apply_t(frames.r_sb(brr, be), d)                          # tip in s
     phi = np.arctan2(-ds[..., 0], ds[..., 1])
     theta = np.arctan2(ds[..., 2], np.hypot(ds[..., 0], ds[..., 1]))
     if te is None:
         return phi, theta, None
-    q = _to_s(np.asarray(te, float), cb, sb, cr, sr)
-    cp, sp = np.cos(phi), np.sin(phi)
-    ct, st = np.cos(theta), np.sin(theta)
-    qa = cp * q[..., 0] + sp * q[..., 1]                           # Rz(-phi)
-    qb = -sp * q[..., 0] + cp * q[..., 1]
-    qz = -st * qb + ct * q[..., 2]                                 # Rx(-theta), z
-    alpha = np.arctan2(qz, -qa)
+    q = _apply_t(frames.r_wb(brr, be, phi, theta), np.asarray(te, float))   # trailing edge in w
+    alpha = np.arctan2(q[..., 2], -q[..., 0])
     return phi, theta, alpha
 
 
@@ -704,18 +697,6 @@ def _peak_to_peak(c: Array) -> Array:
     return _extremum(c, 1.0)[1] - _extremum(c, -1.0)[1]
 
 
-def _phase_shift(c: Array, s: ArrayLike) -> Array:
-    """Coefficients of ``x(t + s T)``: c (..., 7), s broadcast to c's leading shape."""
-    c = np.asarray(c, float)
-    ang = 2.0 * np.pi * np.multiply.outer(np.asarray(s, float), np.arange(1, 4))
-    ca, sa = np.cos(ang), np.sin(ang)
-    out = c.copy()
-    a, b = c[..., 1:4], c[..., 4:7]
-    out[..., 1:4] = a * ca + b * sa
-    out[..., 4:7] = b * ca - a * sa
-    return out
-
-
 def _onsets(phi: Array, valid: NDArray[np.bool_], *, hysteresis: float = 0.3) -> Array:
     """Sub-frame indices of the phi maxima that start wingstrokes (onsets of the downstroke).
 
@@ -810,9 +791,7 @@ def _in_b(q: Mapping[str, Array], idx: Array, rb: Array, hinge_l: Array) -> dict
     """chi, tip and trailing edge relative to the held hinge, u, v, w and the COM displacement,
     in each wingstroke's frame b: idx (K, L) frame indices, rb (K, 3, 3)."""
     chi = q["chi"][idx]
-    c, s = np.cos(chi), np.sin(chi)
-    hb = np.stack([c * hinge_l[0] + s * hinge_l[2], np.full_like(c, hinge_l[1]),
-                   -s * hinge_l[0] + c * hinge_l[2]], axis=-1)           # Ry(chi) h_l
+    hb = _apply(frames.r_lb(chi), np.broadcast_to(hinge_l, chi.shape + (3,)))   # hinge in b
 
     def rot(v: Array) -> Array:
         return np.einsum("kli,kij->klj", v, rb)
@@ -1092,7 +1071,7 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
     order = fourier.N_COEFFS
     coefs = fit["coef"]                                          # (K, 7 vars, 7 coeffs)
     s_star, _ = _extremum(coefs[:, _IX["phi"]], 1.0, -0.25, 0.25, samples=128)
-    coefs = _phase_shift(coefs, np.broadcast_to(s_star[:, None], coefs.shape[:2]))
+    coefs = fourier.phase_shift(coefs, np.broadcast_to(s_star[:, None], coefs.shape[:2]))
     pp = _peak_to_peak(coefs.reshape(-1, order)).reshape(coefs.shape[:2])
     out: list[Wingstroke] = []
     for k in range(a.size):

@@ -109,3 +109,28 @@ def set_mean_pp(coeffs: ArrayLike, mean: float, pp: float) -> Array:
     out = a * scale
     out[0] = mean
     return out
+
+
+def phase_shift(coeffs: ArrayLike, s: ArrayLike) -> Array:
+    """Coefficients of ``x(t + s T)``, the series advanced by ``s`` periods.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (..., 7)
+        Series coefficients ``[a0, a1, a2, a3, b1, b2, b3]``.
+    s : array_like
+        Shift in periods, broadcast to ``coeffs``' leading shape.
+
+    Returns
+    -------
+    ndarray, shape (..., 7)
+        ``a_k' = a_k cos(2 pi k s) + b_k sin(2 pi k s)``, ``b_k' = b_k cos - a_k sin``.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    ang = 2.0 * np.pi * np.multiply.outer(np.asarray(s, dtype=float), np.arange(1, ORDER + 1))
+    ca, sa = np.cos(ang), np.sin(ang)
+    out = c.copy()
+    a, b = c[..., 1:1 + ORDER], c[..., 1 + ORDER:]
+    out[..., 1:1 + ORDER] = a * ca + b * sa
+    out[..., 1 + ORDER:] = b * ca - a * sa
+    return out

@@ -477,10 +477,7 @@ def extraction_consistent(kinematics: "Kinematics", *, align: bool = True,
             if d2 >= 0:
                 break
             t -= d1 / d2
-        ang = 2 * np.pi * t * np.arange(1, 4)
-        a, b = tab[:, 1:4].copy(), tab[:, 4:7].copy()
-        tab[:, 1:4] = a * np.cos(ang) + b * np.sin(ang)
-        tab[:, 4:7] = b * np.cos(ang) - a * np.sin(ang)
+        tab = fourier.phase_shift(tab, t)
     return Kinematics.from_array(kinematics.n, kinematics.beta_r, tab, name=kinematics.name)
 
 
