@@ -65,3 +65,21 @@ def test_vectorised_shapes() -> None:
     a = np.linspace(0, 1, 5)
     assert frames.r_wb(0.1, a, a, a).shape == (5, 3, 3)
     np.testing.assert_allclose(frames.r_wb(0.1, a, a, a)[2], frames.r_wb(0.1, a[2], a[2], a[2]))
+
+
+def test_stack_rotation_helpers() -> None:
+    """rotate / rotate_back apply each matrix of a stack (and its transpose) to its vector,
+    against an explicit loop; r_ws is R_w^b with the stroke plane at the body's axes (Rust)."""
+    rng = np.random.default_rng(7)
+    a = rng.uniform(-3, 3, size=(4, 5))
+    rot = frames.r_wb(0.2, a, 0.5 * a, -a)
+    v = rng.normal(size=(4, 5, 3))
+    fwd, back = frames.rotate(rot, v), frames.rotate_back(rot, v)
+    for i in range(4):
+        for j in range(5):
+            np.testing.assert_allclose(fwd[i, j], rot[i, j] @ v[i, j], atol=1e-14)
+            np.testing.assert_allclose(back[i, j], rot[i, j].T @ v[i, j], atol=1e-14)
+    np.testing.assert_allclose(frames.rotate(rot[0, 0], [1.0, 2.0, 3.0]),
+                               rot[0, 0] @ [1.0, 2.0, 3.0], atol=1e-14)
+    np.testing.assert_allclose(frames.r_ws(0.7, -0.4), _core.rotation_wb(0.0, 0.0, 0.7, -0.4),
+                               atol=1e-14)

@@ -204,14 +204,15 @@ def _fit_planes(d: Array, chi: Array, w: Array, iterations: int = 30) -> tuple[A
     rms (K,). Zero weights mark padding."""
     wsum = w.sum(axis=-1)
     # start: ordinary least-squares plane through the origin in the pitch-corrected frame l
-    e = _apply_t(frames.r_lb(chi), d)                                # d in l
+    e = frames.rotate_back(frames.r_lb(chi), d)                     # d in l
     m = np.einsum("kl,kli,klj->kij", w, e, e)
     nl = np.linalg.eigh(m)[1][..., 0]                               # (K, 3)
     cm = (w * chi).sum(axis=-1) / wsum
-    nb = _apply(frames.r_lb(cm), nl)                                 # n_l in b at the mean chi
+    nb = frames.rotate(frames.r_lb(cm), nl)                         # n_l in b at the mean chi
     nb = np.where(nb[:, 2:3] < 0, -nb, nb)
     bb = -np.arcsin(np.clip(nb[:, 0], -1.0, 1.0)) + cm
     br = np.arctan2(-nb[:, 1], nb[:, 2])
+
     def along(rot: Array, k: int) -> Array:
         return np.einsum("kli,kli->kl", rot[..., :, k], d)          # (column k of rot) . d
 
@@ -265,16 +266,6 @@ def fit_stroke_plane(d: ArrayLike, chi: ArrayLike, weights: ArrayLike | None = N
     return StrokePlane(beta_body=float(bb[0]), beta_r=float(br[0]), rms=float(rms[0]))
 
 
-def _apply(rot: Array, v: Array) -> Array:
-    """``rot @ v`` for stacks of matrices (..., 3, 3) and vectors (..., 3)."""
-    return np.einsum("...ij,...j->...i", rot, v)
-
-
-def _apply_t(rot: Array, v: Array) -> Array:
-    """``rot.T @ v`` (the inverse rotation) for stacks of matrices and vectors."""
-    return np.einsum("...ji,...j->...i", rot, v)
-
-
 def wing_angles(d: ArrayLike, te: ArrayLike | None, beta: ArrayLike,
                 beta_r: ArrayLike) -> tuple[Array, Array, Array | None]:
     """Sweep phi, deviation theta and feathering alpha from tip and trailing-edge points.
@@ -302,12 +293,14 @@ def wing_angles(d: ArrayLike, te: ArrayLike | None, beta: ArrayLike,
     d = np.asarray(d, float)
     be = np.asarray(beta, float)
     brr = np.asarray(beta_r, float)
-    ds = _apply_t(frames.r_sb(brr, be), d)                          # tip in s
+    r_sb = frames.r_sb(brr, be)
+    ds = frames.rotate_back(r_sb, d)                                # tip in s
     phi = np.arctan2(-ds[..., 0], ds[..., 1])
     theta = np.arctan2(ds[..., 2], np.hypot(ds[..., 0], ds[..., 1]))
     if te is None:
         return phi, theta, None
-    q = _apply_t(frames.r_wb(brr, be, phi, theta), np.asarray(te, float))   # trailing edge in w
+    q_s = frames.rotate_back(r_sb, np.asarray(te, float))
+    q = frames.rotate_back(frames.r_ws(phi, theta), q_s)            # trailing edge in w
     alpha = np.arctan2(q[..., 2], -q[..., 0])
     return phi, theta, alpha
 
@@ -791,7 +784,7 @@ def _in_b(q: Mapping[str, Array], idx: Array, rb: Array, hinge_l: Array) -> dict
     """chi, tip and trailing edge relative to the held hinge, u, v, w and the COM displacement,
     in each wingstroke's frame b: idx (K, L) frame indices, rb (K, 3, 3)."""
     chi = q["chi"][idx]
-    hb = _apply(frames.r_lb(chi), np.broadcast_to(hinge_l, chi.shape + (3,)))   # hinge in b
+    hb = frames.rotate(frames.r_lb(chi), hinge_l)                   # hinge in b
 
     def rot(v: Array) -> Array:
         return np.einsum("kli,kij->klj", v, rb)

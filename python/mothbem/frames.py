@@ -60,9 +60,24 @@ def r_sb(beta_r: ArrayLike, beta: ArrayLike) -> Array:
     return rx(beta_r) @ ry(-np.asarray(beta, dtype=float))
 
 
+def r_ws(phi: ArrayLike, theta: ArrayLike) -> Array:
+    """Wing to stroke plane (right wing), ``Rz(phi) Rx(theta)``."""
+    return rz(phi) @ rx(theta)
+
+
 def r_wb(beta_r: ArrayLike, beta: ArrayLike, phi: ArrayLike, theta: ArrayLike) -> Array:
     """Wing to body (right wing), ``Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta)`` (SI [22])."""
-    return r_sb(beta_r, beta) @ rz(phi) @ rx(theta)
+    return r_sb(beta_r, beta) @ r_ws(phi, theta)
+
+
+def rotate(rot: ArrayLike, v: ArrayLike) -> Array:
+    """``rot @ v`` for stacks of matrices ``(..., 3, 3)`` and vectors ``(..., 3)``."""
+    return np.einsum("...ij,...j->...i", rot, v)
+
+
+def rotate_back(rot: ArrayLike, v: ArrayLike) -> Array:
+    """``rot.T @ v``, the inverse rotation, for stacks of matrices and vectors."""
+    return np.einsum("...ji,...j->...i", rot, v)
 
 
 def tip_direction_s(phi: ArrayLike, theta: ArrayLike) -> Array:

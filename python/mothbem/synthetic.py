@@ -322,7 +322,7 @@ def synthesize_tracks(kinematics: KinematicsLike, *, n_wingstrokes: float | None
     r_te, c_te = geo.trailing_edge
     a = val["alpha"]
     te_w = np.stack([-c_te * np.cos(a), np.full_like(a, r_te), c_te * np.sin(a)], axis=1)
-    te = hinge_r + np.einsum("nij,nj->ni", r_wb, te_w)
+    te = hinge_r + frames.rotate(r_wb, te_w)
     pts_w = {"head": body_point(geo.head), "thorax": com, "abdomen": body_point(geo.abdomen),
              "hinge_left": hinge_l, "hinge_right": hinge_r, "wingtip": tip, "trailing_edge": te}
 

@@ -240,8 +240,9 @@ mod x86 {
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn rsqrt_avx2(x: __m256d, mask: __m256d) -> __m256d {
-        // Lanes outside `mask` (x <= 0, tiny, or beyond f32 range) may turn to inf or NaN
-        // here; the mask zeroes them.
+        // Lanes outside `mask` (x <= TINY) may turn to inf or NaN here; the mask zeroes them.
+        // Lanes inside it must lie in f32 range: TINY = 1e-30 keeps the lower end, and every
+        // x here is below 1 or a |V|^2 far under 3e38 m^2/s^2.
         let y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(x)));
         _mm256_and_pd(newton(newton(newton(y, x), x), x), mask)
     }
