@@ -16,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from mothbem.extract import average_kinematics, extract_kinematics
-from mothbem.kinematics import Kinematics
-from mothbem.landmarks import read_landmarks
-from mothbem.synthetic import extraction_consistent, synthesize_tracks
+from mothbem.kinematics.extract import average_kinematics, extract_kinematics
+from mothbem.kinematics.series import Kinematics
+from mothbem.io.landmarks import read_landmarks
+from mothbem.kinematics.consistent import extraction_consistent
+from mothbem.tracks.synthetic import synthesize_tracks
 
 # Table S6 of the SI (Aiello, Sikandar et al. 2021), Hyles lineata, [a0, a1, a2, a3, b1, b2, b3].
 HL = {"chi": [0.5591, -0.0085, 0.0000, -0.0011, -0.0253, -0.0136, -0.0062],

@@ -25,7 +25,7 @@ import numpy as np
 import mothbem as mb
 from mothbem import _core
 
-T = importlib.import_module("mothbem.trim")
+T = importlib.import_module("mothbem.equilibrium.search")
 
 
 def batch_throughput(moth, kin, n_samples: int) -> None:

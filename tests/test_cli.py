@@ -2,7 +2,7 @@
 against the Python API, figures and the report, and bad input (one line on stderr, exit code 2,
 no traceback, nothing left behind).
 
-Most runs go through ``mothbem.cli.main`` in-process (fast); a few go through the installed
+Most runs go through ``mothbem.cli.main.main`` in-process (fast); a few go through the installed
 ``mothbem`` executable to prove the console script works, including the demo, which runs once
 per session (a module-scoped fixture) and whose outputs all tests of it share.
 """
@@ -27,11 +27,11 @@ import pytest
 import tomli_w
 
 import mothbem as mb
-from mothbem.cli import main
+from mothbem.cli.app import main
 
 PNG = b"\x89PNG\r\n\x1a\n"
 EXE = shutil.which("mothbem")
-TRIM = importlib.import_module("mothbem.trim")      # the module (mb.trim is the function)
+TRIM = importlib.import_module("mothbem.equilibrium.search")      # the module (mb.trim is the function)
 
 
 # -- helpers --------------------------------------------------------------------------------------
@@ -144,7 +144,7 @@ def inputs(tmp_path_factory):
     moth.to_toml(d / "moth.toml")
     mb.write_kinematics(kin, d / "kin.toml")
     # a donor for configure: another wing size and the HL Table S6 kinematics
-    donor = moth.replace(wing=mb.scale_to(moth.wing, length=0.9 * moth.wing.length,
+    donor = moth.replace(wing=mb.geometry.scale_to(moth.wing, length=0.9 * moth.wing.length,
                                           area=0.8 * moth.wing.area), name="donor")
     donor.to_toml(d / "donor_moth.toml")
     mb.write_kinematics(mb.table_s6_kinematics("HL"), d / "donor_kin.toml")
@@ -246,7 +246,7 @@ def test_console_script(tmp_path):
     assert_clean_error(p.returncode, p.stderr, "evaluate")
     assert "missing.toml" in p.stderr
     assert tree(tmp_path) == []
-    p = subprocess.run([sys.executable, "-m", "mothbem.cli", "--version"], capture_output=True,
+    p = subprocess.run([sys.executable, "-m", "mothbem.cli.app", "--version"], capture_output=True,
                        text=True, cwd=tmp_path)
     assert p.returncode == 0 and p.stdout.strip() == f"mothbem {mb.__version__}"
 
@@ -302,7 +302,7 @@ def test_evaluate_species_options(capsys, tmp_path, inputs):
                        "128", "--json")
     assert rc == 0, err
     got = json.loads(out)
-    kin = mb.table_s4_kinematics("HL").with_forward_speed(2.0)
+    kin = mb.reference.table_s4_kinematics("HL").with_forward_speed(2.0)
     res = mb.evaluate(mb.read_moth(inputs["moth"]), kin, k_L=0.843, k_D=1.696, n_samples=128)
     assert got["n_samples"] == 128 and got["k_L"] == 0.843 and got["k_D"] == 1.696
     np.testing.assert_allclose(got["force_over_weight"], res.force_mean / res.weight,
@@ -700,7 +700,7 @@ def test_demo_inputs_and_kinematics(demo):
     assert moth.name == ref.name and moth.body.mass == ref.body.mass
     np.testing.assert_array_equal(moth.wing.c, ref.wing.c)
     kin, bounds = mb.read_kinematics(d / "kinematics.toml")
-    assert bounds is not None and set(bounds) == set(mb.BOUND_NAMES)
+    assert bounds is not None and set(bounds) == set(mb.kinematics.BOUND_NAMES)
     for name, (lo, hi) in bounds.items():
         assert lo <= hi
     lo, hi = bounds["n"]

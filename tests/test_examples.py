@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import mothbem as mb
-from mothbem.examples import EXAMPLE_FILES, example_files, write_example_files
+from mothbem.reference.examples import EXAMPLE_FILES, example_files, write_example_files
 
 
 def _floats(path):

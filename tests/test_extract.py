@@ -1,7 +1,7 @@
 """Kinematics from landmark tracks (issue 4): round trip, frames, definitions, exclusion, errors.
 
-The round trip flies a synthetic moth (``mothbem.synthetic``: MODEL.md's rotation matrices,
-forward only, no code shared with ``mothbem.extract``) with Table S6 kinematics, writes its
+The round trip flies a synthetic moth (``mothbem.tracks.synthetic``: MODEL.md's rotation matrices,
+forward only, no code shared with ``mothbem.kinematics.extract``) with Table S6 kinematics, writes its
 landmarks as an XMALab or DLTdv CSV, reads them back and extracts the kinematics again.
 
 Tolerances come from a noise model (:func:`noise_sigma`) whose derivation is in its docstring;
@@ -18,13 +18,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from mothbem import fourier
-from mothbem.extract import (BOUND_NAMES, KinematicsSet, PeriodicityTest, average_kinematics,
-                             body_frames, extract_kinematics, fit_stroke_plane, wing_angles)
-from mothbem.kinematics import VARIABLES, Kinematics
-from mothbem.landmarks import read_landmarks, tracks_from_arrays
-from mothbem.synthetic import (MothGeometry, PerturbedKinematics, extraction_consistent, ramp,
-                               synthesize_tracks)
+from mothbem.conventions import fourier
+from mothbem.kinematics.extract import BOUND_NAMES, KinematicsSet, PeriodicityTest, average_kinematics, body_frames, extract_kinematics, fit_stroke_plane, wing_angles
+from mothbem.kinematics.series import VARIABLES, Kinematics
+from mothbem.io.landmarks import read_landmarks
+from mothbem.tracks.tracks import tracks_from_arrays
+from mothbem.tracks.synthetic import MothGeometry, synthesize_tracks
+from mothbem.kinematics.consistent import PerturbedKinematics, extraction_consistent, ramp
 
 # Table S6 of the SI (Aiello, Sikandar et al. 2021, J. R. Soc. Interface; "Fourier series
 # coefficients ... before the trim search"), copied from ../shared/data/table_s6_fourier_pretrim.csv
@@ -66,7 +66,7 @@ TUNNEL = 0.7          # m/s, the SI's wind speed
 
 def truth_of(code: str) -> Kinematics:
     """Table S6 kinematics made consistent with the extraction's definitions
-    (:func:`mothbem.synthetic.extraction_consistent`: stroke plane fixed to the body and the
+    (:func:`mothbem.kinematics.consistent.extraction_consistent`: stroke plane fixed to the body and the
     least-squares plane, time origin at the maximum of phi)."""
     sp = SPECIES[code]
     kin = Kinematics(sp["n"], sp["beta_r"], TABLE_S6[code], name=code)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mothbem.figures import plot_wing
-from mothbem.morphology import Wing
-from mothbem.outline import Outline, geometry_from_outlines
+from mothbem.output.figures import plot_wing
+from mothbem.geometry.morphology import Wing
+from mothbem.geometry.outline import Outline, geometry_from_outlines
 
 
 def geometry():

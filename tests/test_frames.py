@@ -7,7 +7,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mothbem import _core, frames
+from mothbem import _core
+from mothbem.conventions import frames
 
 ang = st.floats(-7.0, 7.0)
 

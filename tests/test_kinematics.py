@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mothbem as mb
-from mothbem import _core, fourier
+from mothbem import _core
+from mothbem.conventions import fourier
 
 coef = st.lists(st.floats(-1.0, 1.0), min_size=7, max_size=7)
 

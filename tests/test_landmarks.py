@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mothbem.kinematics import Kinematics
-from mothbem.landmarks import (LandmarkTracks, list_landmarks, moving_average,
-                               moving_average_gain, moving_average_weights, read_landmarks,
-                               tracks_from_arrays)
-from mothbem.synthetic import synthesize_tracks
+from mothbem.kinematics.series import Kinematics
+from mothbem.tracks.tracks import LandmarkTracks, tracks_from_arrays
+from mothbem.io.landmarks import list_landmarks, read_landmarks
+from mothbem.tracks.smoothing import moving_average, moving_average_gain, moving_average_weights
+from mothbem.tracks.synthetic import synthesize_tracks
 
 ROLES = ("head", "thorax", "abdomen", "hinge_left", "hinge_right", "wingtip", "trailing_edge")
 

@@ -9,9 +9,9 @@ import os
 import numpy as np
 import pytest
 
-from mothbem.morphology import Body, Moth, Wing
-from mothbem.moth_io import read_moth, read_moth_geometry, write_moth
-from mothbem.outline import Outline, geometry_from_outlines
+from mothbem.geometry.morphology import Body, Moth, Wing
+from mothbem.io.moth_file import read_moth, read_moth_geometry, write_moth
+from mothbem.geometry.outline import Outline, geometry_from_outlines
 
 MM = 1e-3
 
@@ -74,7 +74,7 @@ def test_outline_description_round_trips_the_strips(tmp_path):
 
 
 def test_single_outline_round_trip(tmp_path):
-    from mothbem.outline import geometry_from_outline
+    from mothbem.geometry.outline import geometry_from_outline
 
     t = np.linspace(0, 2 * np.pi, 50, endpoint=False)
     turn = np.array([[np.cos(0.8), -np.sin(0.8)], [np.sin(0.8), np.cos(0.8)]])

@@ -12,11 +12,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
-from mothbem.morphology import Body, Moth, Wing
-from mothbem.outline import (MORPHOMETRIC_UNITS, Outline, OutlineRepairWarning,
-                             geometry_from_outline, geometry_from_outlines, morphometrics,
-                             scale_to, strips_from_polygon, wing_from_outline,
-                             wing_from_outlines, with_shape_of)
+from mothbem.geometry.morphology import Body, Moth, Wing
+from mothbem.geometry.morphometrics import MORPHOMETRIC_UNITS, morphometrics
+from mothbem.geometry.outline import Outline, OutlineRepairWarning, geometry_from_outline, geometry_from_outlines, scale_to, strips_from_polygon, wing_from_outline, wing_from_outlines, with_shape_of
 
 MM = 1e-3
 HYP = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import mothbem as mb
-from mothbem import tables
+from mothbem.reference import tables
 
 CODES = ("AF", "AI", "AL", "AP", "EA", "EI", "HE", "HL", "PM", "SO")
 ROW = {v: i for i, v in enumerate(mb.VARIABLES)}          # chi, beta, phi, theta, alpha, u, w
@@ -136,7 +136,7 @@ def test_table_s5_cells(code, value):
 # -- unknown codes --------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("fn", [mb.table_s4, mb.table_s5, mb.table_s6, mb.table_s6_kinematics,
-                                mb.table_s4_kinematics])
+                                mb.reference.table_s4_kinematics])
 def test_unknown_code(fn):
     with pytest.raises(ValueError, match="unknown species code 'XX'"):
         fn("XX")
@@ -170,7 +170,7 @@ S4_KIN = {
 @pytest.mark.parametrize("code", sorted(S4_KIN))
 def test_table_s4_kinematics(code):
     ref = S4_KIN[code]
-    kin = mb.table_s4_kinematics(code)
+    kin = mb.reference.table_s4_kinematics(code)
     assert kin.n == ref["n"]
     assert kin.beta_r == pytest.approx(ref["beta_r"] * math.pi / 180, rel=1e-14, abs=1e-16)
     s6 = mb.table_s6(code)
@@ -193,7 +193,7 @@ def test_table_s4_kinematics(code):
 def test_table_s4_kinematics_all_species(code):
     """Every species: n, beta_r, means and p-p of the trimmed kinematics are Table S4's."""
     s4 = mb.table_s4(code)
-    kin = mb.table_s4_kinematics(code)
+    kin = mb.reference.table_s4_kinematics(code)
     assert kin.n == s4["n"]
     assert math.degrees(kin.beta_r) == pytest.approx(s4["beta_r"], abs=1e-12)
     for v in ("chi", "beta", "phi", "alpha", "theta"):
@@ -219,6 +219,6 @@ def test_s4_chi_and_beta_pp_are_the_s6_series_pp(code, chi_pp, beta_pp):
 
 def test_package_data_readme_states_no_morphology():
     from importlib import resources
-    text = " ".join(resources.files("mothbem").joinpath("data", "README.md").read_text().split())
+    text = " ".join(resources.files("mothbem.reference").joinpath("data", "README.md").read_text().split())
     assert "not bundled" in text and "S2" in text
     assert tables.COEFF_ORDER == ("a0", "a1", "a2", "a3", "b1", "b2", "b3")

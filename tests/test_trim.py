@@ -21,7 +21,7 @@ from scipy import optimize
 import mothbem as mb
 
 # ``mb.trim`` is the function; the module of the same name holds the rest.
-T = importlib.import_module("mothbem.trim")
+T = importlib.import_module("mothbem.equilibrium.search")
 
 N = 64
 STRIPS = 50
@@ -494,7 +494,7 @@ def test_bad_moth_and_kinematics(equilibrium) -> None:
 def test_table_layout_and_csv(default_trim, tmp_path) -> None:
     moth, _, res = default_trim
     shipped = tmp_path / "ref.csv"
-    ref_rows = list(csv.reader(open(mb.tables.resources.files("mothbem").joinpath(
+    ref_rows = list(csv.reader(open(mb.reference.tables.resources.files("mothbem.reference").joinpath(
         "data", "table_s4_trim_recorded_speed.csv"))))
     tab = T.trim_table({"EQ": res, "EQ2": res})
     assert [q for q, *_ in ref_rows[1:]] == list(tab.quantities)

@@ -1,0 +1,7 @@
+"""``python -m mothbem.cli``."""
+
+import sys
+
+from mothbem.cli.app import main
+
+sys.exit(main())

@@ -1,0 +1,59 @@
+"""Physical constants of the model, with the defaults of MODEL.md (SI K, I)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from mothbem._util.validate import finite_scalar
+
+#: Air density at 25 deg C, kg m^-3 (SI section K.1).
+RHO_AIR = 1.184
+
+
+#: Dynamic viscosity of air at 25 deg C, Pa s (SI section K.1).
+MU_AIR = 1.849e-5
+
+
+#: Gravitational acceleration, m s^-2.
+G = 9.81
+
+
+#: Body density, kg m^-3: "equal to water" (SI eq. [47]).
+RHO_BODY = 1000.0
+
+
+#: Induced-power correction factor k of the SI's eq. [38].
+K_INDUCED = 1.2
+
+
+@dataclass(frozen=True)
+class Constants:
+    """Constants of one evaluation.
+
+    Parameters
+    ----------
+    rho : float
+        Air density, kg m^-3.
+    mu : float
+        Dynamic viscosity of air, Pa s.
+    g : float
+        Gravitational acceleration, m s^-2.
+    rho_body : float
+        Body density for the body-width estimate [47], kg m^-3.
+    k_induced : float
+        Correction factor k of the induced speed [38], dimensionless.
+    """
+
+    rho: float = RHO_AIR
+    mu: float = MU_AIR
+    g: float = G
+    rho_body: float = RHO_BODY
+    k_induced: float = K_INDUCED
+
+    def __post_init__(self) -> None:
+        for name in ("rho", "mu", "g", "rho_body", "k_induced"):
+            object.__setattr__(self, name, finite_scalar(name, getattr(self, name), positive=True))
+
+
+
+__all__ = ['RHO_AIR', 'MU_AIR', 'G', 'RHO_BODY', 'K_INDUCED', 'Constants']

@@ -1,0 +1,145 @@
+"""Third-order Fourier series of the kinematic parameters (SI eq. [1], MODEL.md section 2).
+
+A series is held as seven coefficients ``[a0, a1, a2, a3, b1, b2, b3]``:
+
+``x(t) = a0 + sum_{k=1..3} a_k cos(2 pi k n t) + b_k sin(2 pi k n t)``
+
+with ``n`` the wingbeat frequency (Hz). Derivatives are analytic. Fitting is a linear
+least-squares problem because ``n`` is known.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize_scalar
+
+Array = NDArray[np.float64]
+
+
+ORDER = 3
+
+
+N_COEFFS = 2 * ORDER + 1
+
+
+COEFF_NAMES = ("a0", "a1", "a2", "a3", "b1", "b2", "b3")
+
+
+def series(coeffs: ArrayLike, n: float, t: ArrayLike, derivative: int = 0) -> Array:
+    """Evaluate a Fourier series (or its ``derivative``-th time derivative) at times ``t`` (s).
+
+    ``coeffs`` has shape (7,) or (..., 7); the result has shape ``coeffs.shape[:-1] + t.shape``.
+    """
+    a = np.asarray(coeffs, dtype=float)
+    t = np.asarray(t, dtype=float)
+    k = np.arange(1, ORDER + 1)
+    w = 2.0 * np.pi * n * k                      # (3,)
+    ph = np.multiply.outer(t, w)                 # t.shape + (3,)
+    cos, sin = np.cos(ph), np.sin(ph)
+    # d^m/dt^m of cos = w^m cos(. + m pi/2); of sin likewise.
+    if derivative == 0:
+        dc, ds = cos, sin
+    else:
+        wm = w**derivative
+        shift = derivative * np.pi / 2.0
+        dc = wm * np.cos(ph + shift)
+        ds = wm * np.sin(ph + shift)
+    ak, bk = a[..., 1:ORDER + 1], a[..., ORDER + 1:]
+    out = np.einsum("...k,tk->...t", ak, dc.reshape(-1, ORDER)) + \
+        np.einsum("...k,tk->...t", bk, ds.reshape(-1, ORDER))
+    if derivative == 0:
+        out = out + a[..., :1]
+    return out.reshape(a.shape[:-1] + t.shape)
+
+
+def design_matrix(t: ArrayLike, n: float) -> Array:
+    """The (len(t), 7) matrix whose product with ``[a0..a3, b1..b3]`` is the series at ``t``."""
+    t = np.asarray(t, dtype=float)
+    k = np.arange(1, ORDER + 1)
+    ph = np.multiply.outer(t, 2.0 * np.pi * n * k)
+    return np.column_stack([np.ones_like(t), np.cos(ph), np.sin(ph)])
+
+
+def fit_series(t: ArrayLike, x: ArrayLike, n: float) -> tuple[Array, float]:
+    """Least-squares third-order fit of samples ``x(t)`` at known frequency ``n``.
+
+    Returns the coefficients and the RMS residual (same unit as ``x``).
+    """
+    A = design_matrix(t, n)
+    x = np.asarray(x, dtype=float)
+    coef, *_ = np.linalg.lstsq(A, x, rcond=None)
+    resid = x - A @ coef
+    return coef, float(np.sqrt(np.mean(resid**2)))
+
+
+def extrema(coeffs: ArrayLike, n: float = 1.0, *, samples: int = 720) -> tuple[float, float]:
+    """Minimum and maximum of a series over one period, refined to ~1e-12 by Brent's method."""
+    a = np.asarray(coeffs, dtype=float)
+    period = 1.0 / n
+    t = np.arange(samples) * period / samples
+    x = series(a, n, t)
+    dt = period / samples
+    i_lo, i_hi = int(np.argmin(x)), int(np.argmax(x))
+
+    def refine(sign: float, i: int) -> float:
+        res = minimize_scalar(lambda s: sign * float(series(a, n, np.array([s]))[0]),
+                              bounds=(t[i] - dt, t[i] + dt), method="bounded",
+                              options={"xatol": 1e-12 * period})
+        return sign * min(float(res.fun), sign * float(x[i]))
+
+    out = (refine(1.0, i_lo), refine(-1.0, i_hi))
+    return float(out[0]), float(out[1])
+
+
+def peak_to_peak(coeffs: ArrayLike, n: float = 1.0) -> float:
+    """Peak-to-peak value ``max - min`` of a series over one period."""
+    lo, hi = extrema(coeffs, n)
+    return hi - lo
+
+
+def set_mean_pp(coeffs: ArrayLike, mean: float, pp: float) -> Array:
+    """Coefficients of ``x'(t) = mean + (pp / pp0) (x(t) - a0)`` (MODEL.md section 2).
+
+    A series with zero peak-to-peak can only be given ``pp = 0``.
+    """
+    a = np.array(coeffs, dtype=float)
+    pp0 = peak_to_peak(a)
+    if pp0 == 0.0:
+        if pp != 0.0:
+            raise ValueError("cannot set a peak-to-peak on a constant series")
+        scale = 0.0
+    else:
+        scale = pp / pp0
+    out = a * scale
+    out[0] = mean
+    return out
+
+
+def phase_shift(coeffs: ArrayLike, s: ArrayLike) -> Array:
+    """Coefficients of ``x(t + s T)``, the series advanced by ``s`` periods.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (..., 7)
+        Series coefficients ``[a0, a1, a2, a3, b1, b2, b3]``.
+    s : array_like
+        Shift in periods, broadcast to ``coeffs``' leading shape.
+
+    Returns
+    -------
+    ndarray, shape (..., 7)
+        ``a_k' = a_k cos(2 pi k s) + b_k sin(2 pi k s)``, ``b_k' = b_k cos - a_k sin``.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    ang = 2.0 * np.pi * np.multiply.outer(np.asarray(s, dtype=float), np.arange(1, ORDER + 1))
+    ca, sa = np.cos(ang), np.sin(ang)
+    out = c.copy()
+    a, b = c[..., 1:1 + ORDER], c[..., 1 + ORDER:]
+    out[..., 1:1 + ORDER] = a * ca + b * sa
+    out[..., 1 + ORDER:] = b * ca - a * sa
+    return out
+
+
+
+__all__ = ['ORDER', 'N_COEFFS', 'COEFF_NAMES', 'series', 'design_matrix', 'fit_series', 'extrema', 'peak_to_peak', 'set_mean_pp', 'phase_shift']

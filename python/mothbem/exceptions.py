@@ -1,0 +1,32 @@
+"""The errors and warnings mothbem raises, under one base class each.
+
+Catch :class:`MothbemError` for anything mothbem raises on purpose. Input errors are also
+:class:`ValueError` (and file-format errors also name the file and the line or key), so code
+written against plain ``ValueError`` keeps working. Warnings derive from
+:class:`MothbemWarning`, so ``warnings.simplefilter("error", mothbem.MothbemWarning)`` turns all
+of them into errors at once.
+"""
+
+from __future__ import annotations
+
+__all__ = ["FileFormatError", "InputError", "MothbemError", "MothbemWarning"]
+
+
+class MothbemError(Exception):
+    """Base class of every error mothbem raises on purpose."""
+
+
+class InputError(MothbemError, ValueError):
+    """An argument, a file's content or a combination of them is not valid.
+
+    The message names the parameter, the file (with the line or key) or the frame at fault.
+    """
+
+
+class FileFormatError(InputError):
+    """A file cannot be read as the format it should be: the message starts with the file's path
+    and names the line or key."""
+
+
+class MothbemWarning(UserWarning):
+    """Base class of every warning mothbem issues."""

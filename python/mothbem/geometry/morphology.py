@@ -1,0 +1,326 @@
+"""Wing, body and moth: the morphology the blade-element model consumes (MODEL.md section 3).
+
+A :class:`Wing` is one combined (fore + hind) wing discretised into blade-element strips along
+the span axis ``y_w`` through the hinge. A :class:`Body` holds the masses, the body length and the
+hinge position relative to the centre of mass (COM). A :class:`Moth` pairs them. All SI units.
+Outlines (digitised polygons) are turned into strips by :mod:`mothbem.geometry.outline`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from mothbem._util.validate import finite_array, finite_scalar
+from mothbem.conventions.constants import RHO_BODY
+
+Array = NDArray[np.float64]
+
+
+class Wing:
+    """One combined wing as blade-element strips (MODEL.md section 3).
+
+    Parameters
+    ----------
+    r : array_like, shape (n_strips,)
+        Radius of each strip's centre from the hinge along the span axis, m, increasing.
+    c : array_like, shape (n_strips,)
+        Chord of each strip (total length of the outline's cross-section), m, >= 0. A zero chord
+        (the membrane may start beyond the hinge) contributes nothing.
+    e : array_like, shape (n_strips,)
+        Distance from the leading edge back to the pitching axis, m (positive when the axis lies
+        behind the leading edge).
+    dr : float or array_like, optional
+        Strip width(s), m. By default inferred from equally spaced ``r`` starting at ``dr/2``
+        (MODEL.md's ``r_i = (i + 1/2) dr``).
+
+    Attributes
+    ----------
+    d, h : ndarray
+        Signed distance of the quarter-chord (``d = e - c/4``) and half-chord (``h = e - c/2``)
+        lines from the pitching axis, positive toward the leading edge, m.
+    """
+
+    __slots__ = ("_r", "_c", "_e", "_dr", "_r2", "name")
+
+    def __init__(self, r: ArrayLike, c: ArrayLike, e: ArrayLike,
+                 dr: float | ArrayLike | None = None, *, name: str | None = None) -> None:
+        r_ = finite_array("r", r, ndim=1, min_len=1)
+        c_ = finite_array("c", c, ndim=1, nonnegative=True)
+        e_ = finite_array("e", e, ndim=1)
+        n = r_.shape[0]
+        for label, arr in (("c", c_), ("e", e_)):
+            if arr.shape[0] != n:
+                raise ValueError(f"{label} has {arr.shape[0]} strips but r has {n}")
+        if not (r_ > 0).all():
+            raise ValueError(f"r must be > 0 (strip centres beyond the hinge); "
+                             f"entry {int(np.argmin(r_ > 0))} is {float(r_[np.argmin(r_ > 0)])!r}")
+        if n > 1 and not (np.diff(r_) > 0).all():
+            raise ValueError("r must increase strictly from the hinge to the tip")
+        if dr is None:
+            width = 2.0 * r_[0] if n == 1 else float(np.mean(np.diff(r_)))
+            if n > 1 and not np.allclose(np.diff(r_), width, rtol=1e-6, atol=0.0):
+                raise ValueError("r is not equally spaced: pass the strip widths as dr=")
+            if not math.isclose(float(r_[0]), width / 2.0, rel_tol=1e-6):
+                raise ValueError(f"r[0] = {float(r_[0])!r} is not half the strip width {width!r}: "
+                                 "pass the strip widths as dr=")
+            dr_ = np.full(n, width)
+        else:
+            dr_ = np.broadcast_to(finite_array("dr", dr, positive=True), (n,)).copy()
+        if not (c_ * dr_).sum() > 0:
+            raise ValueError("wing area is zero: every chord c is 0")
+        for arr in (r_, c_, e_, dr_):
+            arr.setflags(write=False)
+        self._r, self._c, self._e, self._dr = r_, c_, e_, dr_
+        self._r2: float | None = None          # cached: the strip arrays are read-only
+        self.name = name
+
+    @classmethod
+    def from_strips(cls, r: ArrayLike, c: ArrayLike, e: ArrayLike,
+                    dr: float | ArrayLike | None = None, *, name: str | None = None) -> "Wing":
+        """Build a wing from strip radii ``r``, chords ``c`` and LE-to-axis distances ``e`` (m)."""
+        return cls(r, c, e, dr, name=name)
+
+    @classmethod
+    def rectangle(cls, length: float, chord: float, *, e: float | None = None,
+                  n_strips: int = 200, name: str | None = None) -> "Wing":
+        """A flat rectangular wing of span ``length`` and ``chord`` (m), axis at ``e`` (default c/4)."""
+        length = finite_scalar("length", length, positive=True)
+        chord = finite_scalar("chord", chord, positive=True)
+        e_ = chord / 4.0 if e is None else finite_scalar("e", e)
+        dr = length / n_strips
+        r = (np.arange(n_strips) + 0.5) * dr
+        return cls(r, np.full(n_strips, chord), np.full(n_strips, e_), name=name)
+
+    @classmethod
+    def from_outline(cls, xy: Any, n_strips: int = 200, *, name: str | None = None,
+                     **kwargs: Any) -> Wing:
+        """A wing from one outline: :func:`mothbem.geometry.outline.wing_from_outline`.
+
+        (The outline code needs shapely, imported when this is called.)
+        """
+        from mothbem.geometry.outline import wing_from_outline
+        return wing_from_outline(xy, n_strips, name=name, **kwargs)
+
+    @classmethod
+    def from_outlines(cls, fore: Any, hind: Any = None, family: str = "hawkmoth",
+                      n_strips: int = 200, hind_angle: float | None = None,
+                      **kwargs: Any) -> Wing:
+        """A combined wing from fore- and hindwing outlines:
+        :func:`mothbem.geometry.outline.wing_from_outlines`."""
+        from mothbem.geometry.outline import wing_from_outlines
+        return wing_from_outlines(fore, hind, family=family, n_strips=n_strips,
+                                  hind_angle=hind_angle, **kwargs)
+
+    # -- strips -------------------------------------------------------------------------------
+    @property
+    def r(self) -> Array:
+        """Strip radii from the hinge, m."""
+        return self._r
+
+    @property
+    def c(self) -> Array:
+        """Strip chords, m."""
+        return self._c
+
+    @property
+    def e(self) -> Array:
+        """Leading-edge-to-pitching-axis distances, m."""
+        return self._e
+
+    @property
+    def dr(self) -> Array:
+        """Strip widths, m."""
+        return self._dr
+
+    @property
+    def d(self) -> Array:
+        """Quarter-chord line from the pitching axis, ``e - c/4``, m."""
+        return self._e - self._c / 4.0
+
+    @property
+    def h(self) -> Array:
+        """Half-chord line from the pitching axis, ``e - c/2``, m."""
+        return self._e - self._c / 2.0
+
+    @property
+    def n_strips(self) -> int:
+        """Number of strips."""
+        return int(self._r.shape[0])
+
+    # -- morphometrics (MODEL.md section 3) ---------------------------------------------------
+    @property
+    def length(self) -> float:
+        """Wing length R from hinge to tip, m."""
+        return float(self._r[-1] + self._dr[-1] / 2.0)
+
+    @property
+    def area(self) -> float:
+        """Area S of this one combined wing, ``sum c dr``, m^2."""
+        return float(np.sum(self._c * self._dr))
+
+    @property
+    def mean_chord(self) -> float:
+        """Mean chord ``S / R``, m."""
+        return self.area / self.length
+
+    @property
+    def aspect_ratio(self) -> float:
+        """Aspect ratio of both wings, ``2 R^2 / S`` (consistent with the SI's [39]-[40])."""
+        return 2.0 * self.length**2 / self.area
+
+    def radius_of_moment(self, k: int) -> float:
+        """Radius of the k-th moment of area, ``(sum c r^k dr / S)^(1/k)``, m (Ellington 1984)."""
+        return float((np.sum(self._c * self._r**k * self._dr) / self.area) ** (1.0 / k))
+
+    @property
+    def r2(self) -> float:
+        """Radius of the second moment of area, m."""
+        if self._r2 is None:
+            self._r2 = self.radius_of_moment(2)
+        return self._r2
+
+    @property
+    def r3(self) -> float:
+        """Radius of the third moment of area, m."""
+        return self.radius_of_moment(3)
+
+    def scaled(self, length: float | None = None, area: float | None = None) -> "Wing":
+        """This wing's shape at another wing length and/or area (m, m^2).
+
+        Spanwise lengths scale by ``length / R``, chordwise ones by the factor that then gives
+        ``area``; the non-dimensional shape (r2/R, c/c_bar profile) is kept.
+        """
+        sy = 1.0 if length is None else finite_scalar("length", length, positive=True) / self.length
+        s_area = self.area * sy if area is None else finite_scalar("area", area, positive=True)
+        sx = s_area / (self.area * sy)
+        return Wing(self._r * sy, self._c * sx, self._e * sx, self._dr * sy, name=self.name)
+
+    def __repr__(self) -> str:
+        label = f"{self.name!r}, " if self.name else ""
+        return (f"Wing({label}n_strips={self.n_strips}, R={self.length * 1e3:.2f} mm, "
+                f"S={self.area * 1e6:.1f} mm^2, c_bar={self.mean_chord * 1e3:.2f} mm, "
+                f"AR={self.aspect_ratio:.3f}, r2/R={self.r2 / self.length:.4f})")
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Wing):
+            return NotImplemented
+        return all(np.array_equal(a, b) for a, b in
+                   ((self._r, other._r), (self._c, other._c), (self._e, other._e),
+                    (self._dr, other._dr)))
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+@dataclass(frozen=True)
+class Body:
+    """Masses, body length and hinge position of a moth (MODEL.md section 3).
+
+    Parameters
+    ----------
+    mass : float
+        Total mass ``m_t`` (body and both wings), kg.
+    wing_mass : float
+        Mass ``m_w`` of one combined (fore + hind) wing, kg; ``mass - 2 wing_mass`` must be > 0.
+    length : float
+        Body length ``l_b``, head to abdomen tip, m.
+    hinge : (float, float)
+        Wing hinge relative to the COM in the body-long frame, ``(x_l, z_l)`` (x toward the head,
+        z ventral), m.
+    """
+
+    mass: float
+    wing_mass: float
+    length: float
+    hinge: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mass", finite_scalar("mass", self.mass, positive=True))
+        object.__setattr__(self, "wing_mass",
+                           finite_scalar("wing_mass", self.wing_mass, nonnegative=True))
+        object.__setattr__(self, "length", finite_scalar("length", self.length, positive=True))
+        hinge = finite_array("hinge", self.hinge, shape=(2,))
+        object.__setattr__(self, "hinge", (float(hinge[0]), float(hinge[1])))
+        if not self.mass - 2.0 * self.wing_mass > 0:
+            raise ValueError(f"body mass m_t - 2 m_w must be > 0: mass={self.mass!r} kg, "
+                             f"wing_mass={self.wing_mass!r} kg")
+
+    @property
+    def body_mass(self) -> float:
+        """Body mass without the wings, ``m_b = m_t - 2 m_w``, kg."""
+        return self.mass - 2.0 * self.wing_mass
+
+    def width(self, rho_body: float = RHO_BODY) -> float:
+        """Body width from mass and length, ``sqrt(6 m_b / (pi l_b rho_b))`` [47], m."""
+        return math.sqrt(6.0 * self.body_mass / (math.pi * self.length * rho_body))
+
+    def __repr__(self) -> str:
+        return (f"Body(mass={self.mass * 1e3:.4g} g, wing_mass={self.wing_mass * 1e3:.4g} g, "
+                f"length={self.length * 1e3:.4g} mm, hinge=({self.hinge[0] * 1e3:.3g}, "
+                f"{self.hinge[1] * 1e3:.3g}) mm)")
+
+
+@dataclass(frozen=True)
+class Moth:
+    """A wing pair (both wings identical, mirrored) on a body.
+
+    Parameters
+    ----------
+    wing : Wing
+        The right wing; the left is its mirror image in the sagittal plane.
+    body : Body
+        Masses, body length and hinge position.
+    name : str, optional
+        A label (species code, specimen id).
+    meta : dict, optional
+        Free-form provenance (sources, notes), carried through I/O.
+    """
+
+    wing: Wing
+    body: Body
+    name: str | None = None
+    meta: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.wing, Wing):
+            raise ValueError(f"wing must be a mothbem.Wing, got {type(self.wing).__name__}")
+        if not isinstance(self.body, Body):
+            raise ValueError(f"body must be a mothbem.Body, got {type(self.body).__name__}")
+
+    def weight(self, g: float = 9.81) -> float:
+        """Weight ``m_t g``, N."""
+        return self.body.mass * g
+
+    @property
+    def wing_loading(self) -> float:
+        """Wing loading ``W_s = m_t / (2 S)``, kg m^-2 (MODEL.md section 3)."""
+        return self.body.mass / (2.0 * self.wing.area)
+
+    def replace(self, **changes: Any) -> "Moth":
+        """A copy with ``wing``, ``body``, ``name`` or ``meta`` replaced (model configurations)."""
+        import dataclasses
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike[str]) -> Moth:
+        """Read a moth file: :func:`mothbem.io.moth_file.read_moth`."""
+        from mothbem.io.moth_file import read_moth
+        return read_moth(path)
+
+    def to_toml(self, path: str | os.PathLike[str], **kwargs: Any) -> None:
+        """Write this moth as a moth file: :func:`mothbem.io.moth_file.write_moth`."""
+        from mothbem.io.moth_file import write_moth
+        write_moth(self, path, **kwargs)
+
+    def __repr__(self) -> str:
+        label = f"{self.name!r}, " if self.name else ""
+        return f"Moth({label}{self.wing!r}, {self.body!r})"
+
+
+
+__all__ = ['Wing', 'Body', 'Moth']

@@ -1,0 +1,126 @@
+"""Kinematics description files (TOML): Fourier coefficients, n, beta_r, and trim bounds.
+
+Format::
+
+    format = "mothbem-kinematics"   # optional on reading
+    name = "HL species mean"        # optional
+    angle_unit = "rad"              # "rad" or "deg": applies to beta_r, the angle series and
+                                    # the angle bounds (speeds are m/s, n is Hz)
+    n = 38.97
+    beta_r = -0.004
+
+    [coeffs]                        # [a0, a1, a2, a3, b1, b2, b3] per parameter
+    chi = [0.559, -0.0085, 0.0, -0.0011, -0.0253, -0.0136, -0.0062]
+    beta = [...]
+    phi = [...]
+    theta = [...]
+    alpha = [...]
+    u = [...]                       # m/s
+    w = [...]                       # m/s
+
+    [bounds]                        # optional: trim bounds, name = [lo, hi]
+    n = [35.0, 42.0]
+    phi_pp = [1.9, 2.2]
+
+Writing is atomic (a temporary file renamed over the target).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import tomli_w
+
+from mothbem._util.files import atomic_write_text as _atomic_write
+from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics
+
+FORMAT = "mothbem-kinematics"
+
+
+_TOP = {"format", "name", "angle_unit", "n", "beta_r", "coeffs", "bounds", "meta"}
+
+
+#: Bound names whose values are angles (converted with angle_unit).
+ANGLE_BOUNDS = {"beta_r", "chi_mean", "chi_pp", "beta_mean", "beta_pp", "phi_mean", "phi_pp",
+                "alpha_mean", "alpha_pp", "theta_mean", "theta_pp"}
+
+
+def _angle_factor(unit: Any, where: str) -> float:
+    if unit == "rad":
+        return 1.0
+    if unit == "deg":
+        return math.pi / 180.0
+    raise ValueError(f"{where}: angle_unit must be 'rad' or 'deg', got {unit!r}")
+
+
+def read_kinematics(path: str | os.PathLike[str]
+                    ) -> tuple[Kinematics, dict[str, tuple[float, float]] | None]:
+    """Read a kinematics file: the :class:`Kinematics` and its trim bounds (or None), SI."""
+    p = Path(path)
+    where = str(p)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(f"{where}: no such kinematics file") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{where}: not a valid TOML file ({exc})") from None
+    unknown = sorted(set(data) - _TOP)
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {unknown}; expected {sorted(_TOP)}")
+    if data.get("format", FORMAT) != FORMAT:
+        raise ValueError(f"{where}: format is {data['format']!r}, expected {FORMAT!r}")
+    for key in ("n", "beta_r", "coeffs"):
+        if key not in data:
+            raise ValueError(f"{where}: missing key {key!r}")
+    k = _angle_factor(data.get("angle_unit", "rad"), where)
+    coeffs = data["coeffs"]
+    if not isinstance(coeffs, dict):
+        raise ValueError(f"{where}: [coeffs] must be a table of {list(VARIABLES)}")
+    try:
+        scaled = {v: np.asarray(c, dtype=float) * (k if v in ANGLES else 1.0)
+                  for v, c in coeffs.items()}
+        kin = Kinematics(n=data["n"], beta_r=float(data["beta_r"]) * k, coeffs=scaled,
+                         name=data.get("name"))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: {exc}") from None
+    bounds = None
+    if "bounds" in data:
+        bounds = {}
+        for name, pair in data["bounds"].items():
+            try:
+                lo, hi = (float(x) for x in pair)
+            except (TypeError, ValueError):
+                raise ValueError(f"{where}: bounds.{name} must be [lo, hi], got {pair!r}") from None
+            f = k if name in ANGLE_BOUNDS else 1.0
+            bounds[name] = (lo * f, hi * f)
+    return kin, bounds
+
+
+def write_kinematics(kin: Kinematics, path: str | os.PathLike[str], *,
+                     bounds: dict[str, tuple[float, float]] | None = None,
+                     meta: dict[str, Any] | None = None) -> Path:
+    """Write ``kin`` (and optional trim ``bounds``, SI) to ``path`` in rad, atomically."""
+    if not isinstance(kin, Kinematics):
+        raise ValueError(f"kin must be a mothbem.Kinematics, got {type(kin).__name__}")
+    doc: dict[str, Any] = {"format": FORMAT, "angle_unit": "rad"}
+    if kin.name:
+        doc["name"] = kin.name
+    doc["n"] = kin.n
+    doc["beta_r"] = kin.beta_r
+    doc["coeffs"] = {v: [float(x) for x in c] for v, c in kin.coeffs.items()}
+    if bounds:
+        doc["bounds"] = {k: [float(lo), float(hi)] for k, (lo, hi) in bounds.items()}
+    if meta:
+        doc["meta"] = meta
+    p = Path(path)
+    _atomic_write(p, tomli_w.dumps(doc))
+    return p
+
+
+
+__all__ = ['FORMAT', 'ANGLE_BOUNDS', 'read_kinematics', 'write_kinematics']

@@ -1,0 +1,241 @@
+"""3-D landmark tracks from XMALab / DLTdv exports (SI section D).
+
+:func:`read_landmarks` reads one CSV of digitised 3-D points (one row a frame) and maps the file's
+landmark names to the roles the kinematics extraction needs. Undigitised frames are linearly
+interpolated (up to a run of ``max_gap`` frames); smoothing is left to the extraction, which must
+know the window (see :func:`moving_average` and :func:`mothbem.kinematics.extract.extract_kinematics`).
+
+File layouts read
+-----------------
+* **XMALab**, "Export 3D points" (one file): header ``<name>_X , <name>_Y , <name>_Z , ...``
+  (separators ``" , "``), an optional first column ``Frame`` (1-based frame numbers), ``NaN``
+  where a marker was not tracked. Unnamed markers are ``marker001``, ``marker002``, ...; a filtered
+  export appends ``_<f>Hz`` to the name (``head_20Hz_X``), which is then part of the name.
+* **DLTdv** (5-8), ``*xyzpts.csv``: header ``pt1_X,pt1_Y,pt1_Z,pt2_X,...``, ``NaN`` for
+  undigitised, no frame column.
+* In general: a header cell ``<name><sep><axis>`` with ``<sep>`` one of ``_``, ``.``, ``-``, a
+  space, and ``<axis>`` one of ``X, Y, Z`` (any case), optionally followed by a unit in brackets
+  (``head_X (mm)``, ``head_X [mm]``); a column named ``frame`` (any case) gives frame numbers
+  (missing numbers become undigitised rows); other columns (``time``, residuals ...) are ignored.
+  Separators ``,``, ``;`` or tab; ``#`` lines are comments. Empty cells and ``NaN``, ``nan``,
+  ``NA``, ``N/A``, ``null`` are "not digitised". A file without a header row is read as DLTdv's
+  ``pt1, pt2, ...`` in column triplets.
+* DLTdv's and XMALab's 2-D files (``pt1_cam1_X, pt1_cam1_Y``) hold camera coordinates, not 3-D
+  points; they are recognised and refused with a message saying so.
+
+Roles (``columns`` maps role -> landmark name)
+----------------------------------------------
+``head`` (rostral tip of the head), ``thorax`` (thorax-abdomen junction, taken as the COM),
+``abdomen`` (caudal tip), ``hinge_left``, ``hinge_right`` (forewing hinges), ``wingtip`` (right
+wing tip), ``trailing_edge`` (a point on the right wing's trailing edge), and ``plumb``: a list of
+two or more names along a plumb line, top first. ``gravity=(gx, gy, gz)`` may replace ``plumb``.
+Required: ``head``, ``thorax``, ``hinge_right``, ``wingtip``, ``trailing_edge`` and one of
+``plumb`` / ``gravity``; ``abdomen`` and ``hinge_left`` are optional (the abdomen is read and
+carried along; the left hinge checks the file's handedness).
+
+Wind
+----
+``wind`` is the velocity of the **air** in the file's frame, m/s. The extraction's body velocity
+relative to the air is ``v_body - wind``. In a tunnel whose air flows toward the file's ``-X`` at
+0.7 m/s, ``wind=(-0.7, 0, 0)``; a moth holding station then flies at ``u = +0.7`` m/s.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from mothbem.tracks.tracks import MIN_PLUMB_SPAN, LandmarkTracks, landmark_names, tracks_from_arrays
+
+Array = NDArray[np.float64]
+
+
+_MISSING = {"", "nan", "na", "n/a", "null", "none", "-"}
+
+
+_HEADER_RE = re.compile(r"^(?P<name>.+?)[ _.\-](?P<axis>[xyzXYZ])"
+                        r"(?:\s*[\(\[][^\)\]]*[\)\]])?$")
+
+
+_CAM_RE = re.compile(r"[ _.\-]cam\d+$", re.IGNORECASE)
+
+
+# -- reading --------------------------------------------------------------------------------------
+def _split(line: str, delim: str) -> list[str]:
+    return [c.strip().strip('"').strip("'").strip() for c in line.split(delim)]
+
+
+def _is_number(cell: str) -> bool:
+    if cell.lower() in _MISSING:
+        return True
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
+def _parse_header(cells: Sequence[str], source: str) -> tuple[dict[str, dict[str, int]], int | None,
+                                                              list[str]]:
+    """Landmark name -> {axis: column}; the frame column; 2-D camera names found."""
+    groups: dict[str, dict[str, int]] = {}
+    frame_col: int | None = None
+    cams: list[str] = []
+    for j, cell in enumerate(cells):
+        if cell.lower() in ("frame", "frames", "frame number", "frame_number"):
+            frame_col = j
+            continue
+        m = _HEADER_RE.match(cell)
+        if not m:
+            continue
+        name, axis = m.group("name").strip(), m.group("axis").upper()
+        if _CAM_RE.search(name):
+            cams.append(name)
+        axes = groups.setdefault(name, {})
+        if axis in axes:
+            raise ValueError(f"{source}: column {cell!r} (column {j + 1}) repeats axis {axis} "
+                             f"of landmark {name!r}")
+        axes[axis] = j
+    return groups, frame_col, cams
+
+
+def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None, list[str]]:
+    """Parse a CSV into landmark name -> (N, 3) raw values (file units, NaN where missing)."""
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise ValueError(f"{source}: cannot read the file ({exc.strerror or exc})") from None
+    lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines())
+             if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise ValueError(f"{source}: the file is empty")
+    first = lines[0][1]
+    delim = max((",", ";", "\t"), key=first.count)
+    if first.count(delim) == 0:
+        raise ValueError(f"{source}: line {lines[0][0]} has no ',', ';' or tab separators")
+    cells = _split(first, delim)
+    has_header = not all(_is_number(c) for c in cells)
+    if has_header:
+        groups, frame_col, cams = _parse_header(cells, source)
+        body = lines[1:]
+    else:
+        if len(cells) % 3:
+            raise ValueError(f"{source}: no header row and {len(cells)} columns, not a multiple "
+                             "of 3, so the columns cannot be read as pt1_X, pt1_Y, pt1_Z, ...")
+        groups = {f"pt{k + 1}": {"X": 3 * k, "Y": 3 * k + 1, "Z": 3 * k + 2}
+                  for k in range(len(cells) // 3)}
+        frame_col, cams = None, []
+        body = lines
+    ncol = len(cells)
+    rows: list[list[float]] = []
+    for lineno, ln in body:
+        parts = _split(ln, delim)
+        if len(parts) != ncol:
+            raise ValueError(f"{source}: line {lineno} has {len(parts)} fields, expected {ncol}")
+        try:
+            rows.append([np.nan if c.lower() in _MISSING else float(c) for c in parts])
+        except ValueError:
+            bad = next(c for c in parts if c.lower() not in _MISSING and not _is_number(c))
+            raise ValueError(f"{source}: line {lineno}: {bad!r} is not a number") from None
+    data = np.array(rows, dtype=float).reshape(len(rows), ncol)
+    frames: NDArray[np.int64] | None = None
+    if frame_col is not None:
+        fr = data[:, frame_col]
+        if not np.isfinite(fr).all() or (fr != np.round(fr)).any():
+            raise ValueError(f"{source}: the frame column holds non-integer or missing values")
+        frames = fr.astype(np.int64)
+    out: dict[str, Array] = {}
+    for name, axes in groups.items():
+        if set(axes) == {"X", "Y", "Z"}:
+            out[name] = data[:, [axes["X"], axes["Y"], axes["Z"]]]
+    return out, frames, sorted(set(cams))
+
+
+def list_landmarks(path: str | os.PathLike[str]) -> list[str]:
+    """The 3-D landmark names found in a CSV's header (in file order)."""
+    table, _, _ = _read_table(Path(path))
+    return list(table)
+
+
+def read_landmarks(path: str | os.PathLike[str], columns: Mapping[str, str | Sequence[str]], *,
+                   fps: float, unit: str = "mm", wind: ArrayLike,
+                   gravity: ArrayLike | None = None, max_gap: int = 3,
+                   min_plumb_span: float = MIN_PLUMB_SPAN) -> LandmarkTracks:
+    """Read an XMALab / DLTdv 3-D points CSV into :class:`LandmarkTracks`.
+
+    Parameters
+    ----------
+    path : path-like
+        The CSV (layouts: see the module docstring).
+    columns : mapping
+        Role -> the file's landmark name (the part before ``_X``); ``plumb`` -> a list of two or
+        more names along the plumb line, top first. Roles: ``head``, ``thorax``, ``abdomen``,
+        ``hinge_left``, ``hinge_right``, ``wingtip``, ``trailing_edge``, ``plumb``.
+    fps : float
+        Frame rate, Hz.
+    unit : {"mm", "cm", "m"}
+        Length unit of the file.
+    wind : (3,) array_like
+        Velocity of the air in the file's frame, m/s (e.g. ``(-0.7, 0, 0)`` for a tunnel
+        blowing toward ``-X``). Body velocity relative to the air is ``v_body - wind``.
+    gravity : (3,) array_like, optional
+        Direction of gravity (down) in the file's frame, any length; replaces ``plumb``.
+    max_gap : int
+        Longest run of undigitised frames (per landmark) that is interpolated; a longer run
+        inside the digitised span is an error. Leading and trailing undigitised frames are
+        trimmed instead (to the span where every landmark has been digitised). The plumb
+        points are static: they are averaged over the frames where they were digitised.
+    min_plumb_span : float
+        Plumb points closer together than this (m) count as coincident.
+
+    Returns
+    -------
+    LandmarkTracks
+
+    Raises
+    ------
+    ValueError
+        Naming the file, the landmark and the frames: a role not mapped or mapped to a name
+        without ``_X, _Y, _Z`` columns, coincident plumb points, a gap longer than
+        ``max_gap``, too few frames.
+    """
+    p = Path(path)
+    table, frames, cams = _read_table(p)
+    source = str(p)
+    missing = sorted({nm for nm in landmark_names(columns) if nm not in table})
+    if missing:
+        found = ", ".join(list(table)[:20]) or "none"
+        hint = (f"; the file holds 2-D camera columns ({', '.join(cams[:4])}...), which are image "
+                "coordinates, not 3-D points: export the 3-D (xyz) points instead") if cams else ""
+        roles = [r for r, v in columns.items()
+                 if (v in missing if isinstance(v, str) else any(x in missing for x in v))]
+        raise ValueError(f"{source}: no columns {', '.join(f'{m}_X/_Y/_Z' for m in missing)} for "
+                         f"landmark(s) {missing} (role(s) {roles}); landmarks in the file: "
+                         f"{found}{hint}")
+    if frames is not None:
+        order = np.argsort(frames, kind="stable")
+        frames = frames[order]
+        dup = frames[1:][np.diff(frames) == 0]
+        if dup.size:
+            raise ValueError(f"{source}: frame number(s) {dup[:5].tolist()} appear twice")
+        full = np.arange(frames[0], frames[-1] + 1)
+        idx = frames - frames[0]
+        filled = {}
+        for nm, arr in table.items():
+            a = np.full((full.size, 3), np.nan)
+            a[idx] = arr[order]
+            filled[nm] = a
+        table, frames = filled, full
+    return tracks_from_arrays(table, columns, fps=fps, unit=unit, wind=wind, gravity=gravity,
+                              source=source, max_gap=max_gap, frames=frames,
+                              min_plumb_span=min_plumb_span)
+
+
+
+__all__ = ['list_landmarks', 'read_landmarks']

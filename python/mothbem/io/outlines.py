@@ -1,0 +1,94 @@
+"""Outline CSV files: ``x, y`` rows with ``# unit:``, ``# hinge:``, ``# tip:`` and ``# name:``
+declarations (read by :meth:`mothbem.geometry.Outline.from_csv`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+def parse_outline_csv(path: Path) -> tuple[Array, dict[str, str]]:
+    """Rows x, y of an outline CSV (see :meth:`Outline.from_csv`) and its declarations.
+
+    The declarations are the ``# key: value`` comments (``unit``, ``hinge``, ``tip``, ``name``),
+    with ``unit`` also taken from a unit column.
+    """
+    where = str(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise ValueError(f"{where}: cannot read outline: {exc.strerror or exc}") from None
+    declared: dict[str, str] = {}
+    rows: list[tuple[float, float]] = []
+    col_units: set[str] = set()
+    header_seen = False
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line:
+            continue
+        if line.startswith("#"):
+            key, sep, value = line.lstrip("#").partition(":")
+            key = key.strip().lower()
+            if sep and key in ("unit", "units", "hinge", "tip", "name"):
+                declared["unit" if key == "units" else key] = value.strip()
+            continue
+        cells = _split_row(line)
+        try:
+            x, y = float(cells[0]), float(cells[1])
+        except (ValueError, IndexError):
+            if not rows and not header_seen and not any(_is_number(c) for c in cells):
+                header_seen = True                   # a header row: x, y[, unit]
+                continue
+            raise ValueError(f"{where}: line {lineno}: expected x, y numbers, got "
+                             f"{raw.strip()!r}") from None
+        if len(cells) > 3 or (len(cells) == 3 and not cells[2]):
+            raise ValueError(f"{where}: line {lineno}: expected x, y[, unit], got "
+                             f"{raw.strip()!r}")
+        if len(cells) == 3:
+            col_units.add(cells[2])
+        rows.append((x, y))
+    if len(col_units) > 1:
+        raise ValueError(f"{where}: the unit column mixes units {sorted(col_units)}")
+    if col_units:
+        col = col_units.pop()
+        if declared.get("unit", col) != col:
+            raise ValueError(f"{where}: the unit comment says {declared['unit']!r} but the unit "
+                             f"column {col!r}")
+        declared["unit"] = col
+    return np.array(rows, dtype=float).reshape(-1, 2), declared
+
+
+def declared_point(declared: dict[str, str], key: str, where: str) -> list[float]:
+    if key not in declared:
+        raise ValueError(f"{where}: the {key} landmark is missing: pass {key}=(x, y) or declare "
+                         f"it in the file ('# {key}: x, y')")
+    try:
+        point = [float(v) for v in _split_row(declared[key])]
+    except ValueError:
+        point = []
+    if len(point) != 2:
+        raise ValueError(f"{where}: '# {key}:' must be two numbers x, y, got {declared[key]!r}")
+    return point
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _split_row(line: str) -> list[str]:
+    for sep in (",", ";", "\t"):
+        if sep in line:
+            return [c.strip() for c in line.split(sep)]
+    return line.split()
+
+
+
+__all__ = ['parse_outline_csv', 'declared_point']

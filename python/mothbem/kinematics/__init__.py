@@ -1,0 +1,25 @@
+"""Kinematics: Fourier and sampled kinematics, their extraction from landmark tracks into
+wingstroke sets, and species averages with trim bounds (docs/model.md, section 2)."""
+
+from __future__ import annotations
+
+from mothbem.kinematics.consistent import PerturbedKinematics, extraction_consistent, ramp
+from mothbem.kinematics.extract import (
+    BOUND_NAMES,
+    DEFAULT_FLOORS,
+    BodyFrames,
+    FitQuality,
+    KinematicsSet,
+    PeriodicityTest,
+    StrokePlane,
+    Table,
+    Wingstroke,
+    average_kinematics,
+    body_frames,
+    extract_kinematics,
+    fit_stroke_plane,
+    wing_angles,
+)
+from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics, SampledKinematics
+
+__all__ = ['VARIABLES', 'ANGLES', 'Kinematics', 'SampledKinematics', 'BOUND_NAMES', 'DEFAULT_FLOORS', 'BodyFrames', 'body_frames', 'StrokePlane', 'fit_stroke_plane', 'wing_angles', 'PeriodicityTest', 'FitQuality', 'Wingstroke', 'Table', 'KinematicsSet', 'extract_kinematics', 'average_kinematics', 'PerturbedKinematics', 'ramp', 'extraction_consistent']

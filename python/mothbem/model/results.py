@@ -1,0 +1,253 @@
+"""Result types of an evaluation: plain data, both wings, body-attached frame (x fwd, z down)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+COMPONENTS: tuple[str, ...] = ("translational", "rotational", "added_mass")
+
+
+@dataclass(frozen=True)
+class Component:
+    """One aerodynamic force component (translational, rotational or added mass).
+
+    Attributes
+    ----------
+    force, moment : ndarray, shape (N, 3)
+        Both wings, body frame; N and N m about the COM.
+    force_mean, moment_mean : ndarray, shape (3,)
+        Wingstroke means.
+    """
+
+    force: Array
+    moment: Array
+    force_mean: Array
+    moment_mean: Array
+
+
+@dataclass(frozen=True)
+class Power:
+    """Aerodynamic and inertial power of both wings, wingstroke means (MODEL.md sections 6-7).
+
+    Attributes
+    ----------
+    profile, induced, parasite, total : float
+        Profile [33], induced [37], parasite [41] and total aerodynamic power, W. ``profile``,
+        ``induced`` and ``total`` are NaN where the induced speed is undefined
+        (``induced_defined`` False: no sweep, or a stroke plane at or past vertical); a
+        :class:`UndefinedPowerWarning` is issued then.
+    mean_abs_inertial : float
+        Wingstroke mean of |P_inr|, W (Table S5 reports it per total mass).
+    mass : float
+        The total mass m_t the per-kg figures divide by, kg.
+    induced_speed, induced_speed_hover : float
+        V_ind [38] and the Rankine-Froude hover estimate V_ind0 [39], m/s.
+    reynolds, cd_profile : float
+        Re = rho c_bar V_bar / mu [36] and C_D,pro = 7/sqrt(Re) [34].
+    profile_lift : float
+        Wingstroke-mean upward component of the profile-drag force, N (F_up in [37]).
+    """
+
+    profile: float
+    induced: float
+    parasite: float
+    total: float
+    mean_abs_inertial: float
+    mass: float
+    induced_defined: bool
+    induced_speed: float
+    induced_speed_hover: float
+    reynolds: float
+    cd_profile: float
+    profile_lift: float
+
+    @property
+    def per_kg(self) -> dict[str, float]:
+        """Each power divided by the total mass m_t, W/kg."""
+        return {k: getattr(self, k) / self.mass for k in
+                ("profile", "induced", "parasite", "total", "mean_abs_inertial")}
+
+    def as_dict(self) -> dict[str, float]:
+        """Powers in W and W/kg, for tables and JSON."""
+        out = {k: getattr(self, k) for k in ("profile", "induced", "parasite", "total",
+                                             "mean_abs_inertial")}
+        out.update({f"{k}_per_kg": v for k, v in self.per_kg.items()})
+        return out
+
+    def __repr__(self) -> str:
+        def f(x: float) -> str:
+            return "undefined" if not np.isfinite(x) else f"{x * 1e3:.4g} mW"
+        return (f"Power(profile={f(self.profile)}, induced={f(self.induced)}, "
+                f"parasite={f(self.parasite)}, total={f(self.total)}, "
+                f"mean|inertial|={f(self.mean_abs_inertial)})")
+
+
+@dataclass(frozen=True)
+class EvaluationResult:
+    """Forces, moments and power of both wings over one wingstroke.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times over one period, s.
+    force, moment : ndarray, shape (N, 3)
+        Total aerodynamic force (N) and moment about the COM (N m), body frame.
+    force_mean, moment_mean : ndarray, shape (3,)
+        Their wingstroke means.
+    components : dict of str to Component
+        ``"translational"``, ``"rotational"``, ``"added_mass"``.
+    inertial_force : ndarray, shape (N, 3)
+        Force of the wings' inertia on the body, N (mean zero over a period).
+    inertial_power : ndarray, shape (N,)
+        Power the flight motor supplies to the wings' motion, W (mean zero over a period).
+    mean_abs_inertial_power : float
+        Wingstroke mean of |inertial_power|, W.
+    profile_power, parasite_power : ndarray, shape (N,)
+        Time series of the profile and parasite powers, W.
+    power : Power
+        Wingstroke-mean powers.
+    alpha_e_r2, speed_r2 : ndarray, shape (N,)
+        Angle of attack (rad) and airflow speed (m/s) at r = r2.
+    chi_e : ndarray, shape (N,)
+        Body angle of attack, rad.
+    body_drag : ndarray, shape (N, 3)
+        Parasite drag force on the body, ``-1/2 rho C_D,b S_b |V_b| V_b`` at the COM, N (not in
+        ``force``, which is the wings' aerodynamic force).
+    weight : float
+        m_t g, N; ``residuals`` are relative to it.
+    r2 : float
+        The wing's radius of the second moment of area, m.
+    """
+
+    t: Array
+    force: Array
+    moment: Array
+    force_mean: Array
+    moment_mean: Array
+    components: dict[str, Component]
+    inertial_force: Array
+    inertial_power: Array
+    mean_abs_inertial_power: float
+    profile_power: Array
+    parasite_power: Array
+    power: Power
+    alpha_e_r2: Array
+    speed_r2: Array
+    chi_e: Array
+    body_drag: Array
+    weight: float
+    r2: float
+    k_L: float = 1.0
+    k_D: float = 1.0
+    meta: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples N."""
+        return int(self.t.shape[0])
+
+    @property
+    def residuals(self) -> Array:
+        """``(eps1, eps2, eps3) = (F_x/(m g), F_z/(m g) + 1, M_y/(m g r2))`` (MODEL.md section 9)."""
+        return residuals(self.force_mean, self.moment_mean, self.weight, self.r2)
+
+    def __repr__(self) -> str:
+        f = self.force_mean / self.weight
+        e = self.residuals
+        return (f"EvaluationResult(N={self.n_samples}, force_mean/mg=({f[0]:+.4f}, {f[1]:+.4f}, "
+                f"{f[2]:+.4f}), My/(mg r2)={e[2]:+.4f}, {self.power!r})")
+
+
+def residuals(force_mean: Array, moment_mean: Array, weight: float, r2: float) -> Array:
+    """Trim residuals of MODEL.md section 9 from mean force(s) and moment(s), (..., 3) arrays."""
+    f = np.asarray(force_mean, dtype=float)
+    m = np.asarray(moment_mean, dtype=float)
+    return np.stack([f[..., 0] / weight, f[..., 2] / weight + 1.0,
+                     m[..., 1] / (weight * r2)], axis=-1)
+
+
+@dataclass(frozen=True)
+class BatchMeans:
+    """Wingstroke means of a batch of B evaluations of one moth.
+
+    Attributes
+    ----------
+    force_mean, moment_mean : ndarray, shape (B, 3)
+        Mean aerodynamic force (N) and moment (N m), both wings, body frame.
+    power : dict of str to ndarray (B,), or None
+        ``profile``, ``induced``, ``parasite``, ``total`` and ``mean_abs_inertial`` (W) when
+        asked for (``with_power=True``); NaN where undefined, with a warning.
+    residuals : ndarray, shape (B, 3)
+        Trim residuals (eps1, eps2, eps3), aerodynamic forces only.
+    inertial_force_mean, body_drag_mean : ndarray, shape (B, 3)
+        Mean inertial force of the wings (zero to round-off) and mean parasite drag on the
+        body, N, for residuals that include them.
+    """
+
+    force_mean: Array
+    moment_mean: Array
+    residuals: Array
+    inertial_force_mean: Array
+    body_drag_mean: Array
+    power: dict[str, Array] | None = None
+
+    def __len__(self) -> int:
+        return int(self.force_mean.shape[0])
+
+    def __array__(self, dtype=None, copy=None) -> Array:
+        """(B, 6): mean force then mean moment."""
+        out = np.hstack([self.force_mean, self.moment_mean])
+        return out if dtype is None else out.astype(dtype)
+
+    def __repr__(self) -> str:
+        cost = (self.residuals**2).sum(axis=1)
+        return f"BatchMeans(B={len(self)}, min cost={cost.min():.3g}, max cost={cost.max():.3g})"
+
+
+@dataclass(frozen=True)
+class StripForces:
+    """Per-strip forces of the right wing over one wingstroke, body frame (MODEL.md section 4).
+
+    The left wing's are their mirror images in the sagittal plane (y negated); summing a
+    component over the strips and doubling its x and z gives the both-wing component of
+    :class:`EvaluationResult`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times, s.
+    r : ndarray, shape (S,)
+        Strip radii, m.
+    lift, drag : ndarray, shape (N, S, 3)
+        Translational lift (perpendicular to the strip's airflow) and drag (along it), N.
+    rotational, added_mass : ndarray, shape (N, S, 3)
+        Rotational [13] and added-mass [15] forces, N.
+    alpha_e : ndarray, shape (N, S)
+        Angle of attack of each strip, rad.
+    """
+
+    t: Array
+    r: Array
+    lift: Array
+    drag: Array
+    rotational: Array
+    added_mass: Array
+    alpha_e: Array
+
+    @property
+    def translational(self) -> Array:
+        """Lift plus drag, (N, S, 3) N."""
+        return self.lift + self.drag
+
+    def __repr__(self) -> str:
+        return f"StripForces(N={self.t.shape[0]}, strips={self.r.shape[0]}, right wing, body frame)"
+
+
+
+__all__ = ['COMPONENTS', 'Component', 'Power', 'EvaluationResult', 'residuals', 'BatchMeans', 'StripForces']

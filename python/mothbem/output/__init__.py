@@ -1,0 +1,14 @@
+"""Figures (matplotlib) and the HTML report."""
+
+from __future__ import annotations
+
+from mothbem.output.figures import (
+    plot_aero_inertial,
+    plot_configurations,
+    plot_forces,
+    plot_kinematics,
+    plot_wing,
+)
+from mothbem.output.report import figure_html, kinematics_rows, table, write_report
+
+__all__ = ['plot_wing', 'plot_kinematics', 'plot_forces', 'plot_aero_inertial', 'plot_configurations', 'table', 'kinematics_rows', 'figure_html', 'write_report']
