@@ -29,9 +29,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 BATCH = 10_000
-TARGET_NS = 4.0          # ns per strip-sample, one evaluation
-TARGET_NUMPY = 50.0      # numpy / Rust
-TARGET_SPEEDUP = 1.8     # batch, 1 -> 2 threads
+TARGET_NS = 4.0  # ns per strip-sample, one evaluation
+TARGET_NUMPY = 50.0  # numpy / Rust
+TARGET_SPEEDUP = 1.8  # batch, 1 -> 2 threads
 
 
 # ---------------------------------------------------------------------------------------------
@@ -39,7 +39,7 @@ TARGET_SPEEDUP = 1.8     # batch, 1 -> 2 threads
 # ---------------------------------------------------------------------------------------------
 def _median_time(fn, number: int, repeat: int, warm=None) -> float:
     """Median over ``repeat`` runs of the mean time of ``number`` calls, s."""
-    (warm or fn)()                                   # warm-up
+    (warm or fn)()  # warm-up
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -53,7 +53,9 @@ def _median_time(fn, number: int, repeat: int, warm=None) -> float:
 def _batch_inputs(size: int):
     """``size`` distinct trim-like parameter sets around the example kinematics (fixed seed)."""
     import numpy as np
+
     import mothbem as mb
+
     kin = mb.example_kinematics()
     rng = np.random.default_rng(2021)
     table = np.repeat(kin.as_array()[None], size, axis=0).copy()
@@ -69,26 +71,39 @@ def _batch_inputs(size: int):
 
 def worker(kind: str, quick: bool) -> dict:
     import mothbem as mb
+
     moth, kin = mb.example_moth(), mb.example_kinematics()
     N = mb.DEFAULT_N_SAMPLES
     ns = moth.wing.n_strips
     out: dict = {"threads": mb._core.num_threads(), "N": N, "n_strips": ns}
     if kind == "single":
-        out["evaluate"] = _median_time(lambda: mb.evaluate(moth, kin), 20 if quick else 200,
-                                       3 if quick else 9)
+        out["evaluate"] = _median_time(
+            lambda: mb.evaluate(moth, kin), 20 if quick else 200, 3 if quick else 9
+        )
     elif kind == "numpy":
         sys.path.insert(0, str(HERE))
         from numpy_model import numpy_evaluate
-        out["numpy"] = _median_time(lambda: numpy_evaluate(moth, kin, n_samples=N),
-                                    2 if quick else 5, 3 if quick else 7)
+
+        out["numpy"] = _median_time(
+            lambda: numpy_evaluate(moth, kin, n_samples=N), 2 if quick else 5, 3 if quick else 7
+        )
     elif kind == "batch":
         size = 500 if quick else BATCH
         table, n, beta_r, k_L, k_D = _batch_inputs(size)
         out["size"] = size
         for wp in (True, False):
+
             def f(m=size):
-                return mb.evaluate_batch(moth, coeffs=table[:m], n=n[:m], beta_r=beta_r[:m],
-                                         k_L=k_L[:m], k_D=k_D[:m], with_power=wp)
+                return mb.evaluate_batch(
+                    moth,
+                    coeffs=table[:m],
+                    n=n[:m],
+                    beta_r=beta_r[:m],
+                    k_L=k_L[:m],
+                    k_D=k_D[:m],
+                    with_power=wp,
+                )
+
             out[f"with_power={wp}"] = _median_time(f, 1, 3, warm=lambda: f(200))
     else:
         raise SystemExit(f"unknown worker {kind!r}")
@@ -96,8 +111,13 @@ def worker(kind: str, quick: bool) -> dict:
 
 
 def run_worker(kind: str, threads: int, quick: bool) -> dict:
-    env = dict(os.environ, RAYON_NUM_THREADS=str(threads), OMP_NUM_THREADS="1",
-               OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    env = dict(
+        os.environ,
+        RAYON_NUM_THREADS=str(threads),
+        OMP_NUM_THREADS="1",
+        OPENBLAS_NUM_THREADS="1",
+        MKL_NUM_THREADS="1",
+    )
     cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", kind]
     if quick:
         cmd.append("--quick")
@@ -110,7 +130,9 @@ def run_worker(kind: str, threads: int, quick: bool) -> dict:
 # ---------------------------------------------------------------------------------------------
 def machine() -> list[str]:
     import numpy as np
+
     import mothbem as mb
+
     cpu = "unknown"
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -119,18 +141,23 @@ def machine() -> list[str]:
                 break
     except OSError:
         pass
-    return [f"CPU: {cpu}; {os.cpu_count()} logical cores (affinity: "
-            f"{len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else '?'})",
-            f"Python {platform.python_version()} ({platform.machine()}), numpy {np.__version__}, "
-            f"mothbem {mb.__version__}",
-            f"load average (1, 5, 15 min): {', '.join(f'{x:.2f}' for x in os.getloadavg())}"]
+    return [
+        f"CPU: {cpu}; {os.cpu_count()} logical cores (affinity: "
+        f"{len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else '?'})",
+        f"Python {platform.python_version()} ({platform.machine()}), numpy {np.__version__}, "
+        f"mothbem {mb.__version__}",
+        f"load average (1, 5, 15 min): {', '.join(f'{x:.2f}' for x in os.getloadavg())}",
+    ]
 
 
 def agreement() -> list[str]:
     import numpy as np
+
     import mothbem as mb
+
     sys.path.insert(0, str(HERE))
     from numpy_model import numpy_evaluate
+
     moth, kin = mb.example_moth(), mb.example_kinematics()
     N = mb.DEFAULT_N_SAMPLES
     ref = mb.evaluate(moth, kin, n_samples=N)
@@ -149,7 +176,8 @@ def agreement() -> list[str]:
             f"P_aer {rel(o['power']['total'], ref.power.total):.1e} "
             f"(P_ind {rel(o['power']['induced'], ref.power.induced):.1e}, "
             f"P_pro {rel(o['power']['profile'], ref.power.profile):.1e}, "
-            f"P_par {rel(o['power']['parasite'], ref.power.parasite):.1e})")
+            f"P_par {rel(o['power']['parasite'], ref.power.parasite):.1e})"
+        )
     return lines
 
 
@@ -166,25 +194,32 @@ def main(quick: bool) -> None:
     N, ns = single["N"], single["n_strips"]
     cells = N * ns
     size = b1["size"]
-    print(f"\nexample moth, example kinematics: {ns} strips x N = {N} samples "
-          f"= {cells} strip-samples")
+    print(
+        f"\nexample moth, example kinematics: {ns} strips x N = {N} samples = {cells} strip-samples"
+    )
 
     print("\n(a) one evaluation, single thread")
     t = single["evaluate"]
-    print(f"  mb.evaluate (series + means, Python call): {t * 1e3:8.3f} ms  "
-          f"{t / cells * 1e9:6.2f} ns/strip-sample   [target <= {TARGET_NS:g} ns]")
+    print(
+        f"  mb.evaluate (series + means, Python call): {t * 1e3:8.3f} ms  "
+        f"{t / cells * 1e9:6.2f} ns/strip-sample   [target <= {TARGET_NS:g} ns]"
+    )
     for wp in (True, False):
         tk = b1[f"with_power={wp}"] / size
-        print(f"  kernel, per item of a 1-thread batch, with_power={wp!s:5s}: {tk * 1e3:8.3f} ms  "
-              f"{tk / cells * 1e9:6.2f} ns/strip-sample")
+        print(
+            f"  kernel, per item of a 1-thread batch, with_power={wp!s:5s}: {tk * 1e3:8.3f} ms  "
+            f"{tk / cells * 1e9:6.2f} ns/strip-sample"
+        )
 
     print(f"\n(b) batch of {size} evaluations (mb.evaluate_batch, means)")
     all_label = f"{bn['threads']} threads"
     print(f"  {'':18s}{'1 thread':>12s}{all_label:>12s}{'speed-up':>10s}")
     for wp in (True, False):
         k = f"with_power={wp}"
-        print(f"  with_power={wp!s:5s}  {b1[k]:10.3f} s{bn[k]:10.3f} s{b1[k] / bn[k]:9.2f}x"
-              f"   [target >= {TARGET_SPEEDUP:g}x on 2 threads]")
+        print(
+            f"  with_power={wp!s:5s}  {b1[k]:10.3f} s{bn[k]:10.3f} s{b1[k] / bn[k]:9.2f}x"
+            f"   [target >= {TARGET_SPEEDUP:g}x on 2 threads]"
+        )
     print(f"  (rayon pools: {b1['threads']} and {bn['threads']} threads)")
 
     print("\n(c) the same single evaluation in numpy (benches/numpy_model.py), single thread")
@@ -196,14 +231,20 @@ def main(quick: bool) -> None:
     print(f"\n  agreement with mb.evaluate at N = {N} (max relative difference):")
     for line in agreement():
         print(line)
-    print("  (phi_pp in the induced speed: the series' exact max - min on both sides, MODEL.md "
-          "section 2)")
+    print(
+        "  (phi_pp in the induced speed: the series' exact max - min on both sides, docs/model.md "
+        "section 2)"
+    )
     load = os.getloadavg()
-    print(f"\n  load average after: {', '.join(f'{x:.2f}' for x in load)} "
-          "(includes this benchmark's own 2-thread runs)")
+    print(
+        f"\n  load average after: {', '.join(f'{x:.2f}' for x in load)} "
+        "(includes this benchmark's own 2-thread runs)"
+    )
     if load0 > 0.5:
-        print("  WARNING: the machine was busy at the start (load > 0.5): timings and the thread "
-              "speed-up are pessimistic")
+        print(
+            "  WARNING: the machine was busy at the start (load > 0.5): timings and the thread "
+            "speed-up are pessimistic"
+        )
 
 
 if __name__ == "__main__":

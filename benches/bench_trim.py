@@ -35,25 +35,40 @@ def batch_throughput(moth, kin, n_samples: int) -> None:
         coeffs = np.repeat(table[None], B, axis=0)
         n = np.full(B, kin.n)
         br = np.full(B, kin.beta_r)
-        kw = dict(coeffs=coeffs, n=n, beta_r=br, k_L=1.0, k_D=1.0, n_samples=n_samples,
-                  with_power=False)
+        kw = dict(
+            coeffs=coeffs, n=n, beta_r=br, k_L=1.0, k_D=1.0, n_samples=n_samples, with_power=False
+        )
         mb.evaluate_batch(moth, **kw)
         reps = max(3, 1500 // B)
         t = time.perf_counter()
         for _ in range(reps):
             mb.evaluate_batch(moth, **kw)
         dt = time.perf_counter() - t
-        print(f"   evaluate_batch  B={B:4d}: {reps * B / dt:8.0f} evals/s "
-              f"({dt / reps * 1e3:7.2f} ms per call)")
+        print(
+            f"   evaluate_batch  B={B:4d}: {reps * B / dt:8.0f} evals/s "
+            f"({dt / reps * 1e3:7.2f} ms per call)"
+        )
     # the trim's own map: normalised parameter vectors -> (B, 7, 7) tables -> residuals
     b = T.default_bounds(kin)
     free = [p for p in T.PARAMETERS if p not in T.DEFAULT_FIXED]
     start = T._start_vector(kin, 1.0, 1.0)
     idx = np.array([T.PARAMETERS.index(p) for p in free])
-    prob = T._Problem(moth, kin, start, idx, np.array([b[p][0] for p in free]),
-                      np.array([b[p][1] for p in free]), start, n_samples=n_samples,
-                      options=None, constants=None, body_drag=False, inertial=False,
-                      callback=None, max_evaluations=None)
+    prob = T._Problem(
+        moth,
+        kin,
+        start,
+        idx,
+        np.array([b[p][0] for p in free]),
+        np.array([b[p][1] for p in free]),
+        start,
+        n_samples=n_samples,
+        options=None,
+        constants=None,
+        body_drag=False,
+        inertial=False,
+        callback=None,
+        max_evaluations=None,
+    )
     rng = np.random.default_rng(0)
     for B in (1, len(free), 64):
         X = rng.random((B, len(free)))
@@ -63,50 +78,75 @@ def batch_throughput(moth, kin, n_samples: int) -> None:
         for _ in range(reps):
             prob.residuals(X)
         dt = time.perf_counter() - t
-        print(f"   trim residuals  B={B:4d}: {reps * B / dt:8.0f} evals/s "
-              f"({dt / reps * 1e3:7.2f} ms per call)")
+        print(
+            f"   trim residuals  B={B:4d}: {reps * B / dt:8.0f} evals/s "
+            f"({dt / reps * 1e3:7.2f} ms per call)"
+        )
 
 
 def searches(moth, kin, n_samples: int, repeats: int) -> None:
     print("\n2. time to 10 zeros (seed 0; median of repeats; evaluations are per run)")
-    print(f"   {'method':<15}{'workers':>8}{'wall s':>9}{'evals':>8}{'evals/zero':>12}"
-          f"{'evals/s':>9}{'starts':>8}{'zeros':>7}  best max|eps|, distance")
-    for method, workers, reps in (("least_squares", 1, repeats), ("least_squares", 2, repeats),
-                                  ("least_squares", 4, repeats), ("nelder-mead", 1, 1),
-                                  ("nelder-mead", 2, 1)):
+    print(
+        f"   {'method':<15}{'workers':>8}{'wall s':>9}{'evals':>8}{'evals/zero':>12}"
+        f"{'evals/s':>9}{'starts':>8}{'zeros':>7}  best max|eps|, distance"
+    )
+    for method, workers, reps in (
+        ("least_squares", 1, repeats),
+        ("least_squares", 2, repeats),
+        ("least_squares", 4, repeats),
+        ("nelder-mead", 1, 1),
+        ("nelder-mead", 2, 1),
+    ):
         runs = []
         for _ in range(reps):
-            res = mb.trim(moth, kin, n_zeros=10, seed=0, method=method, n_samples=n_samples,
-                          progress=False, n_workers=workers)
+            res = mb.trim(
+                moth,
+                kin,
+                n_zeros=10,
+                seed=0,
+                method=method,
+                n_samples=n_samples,
+                progress=False,
+                n_workers=workers,
+            )
             runs.append(res)
         wall = statistics.median(r.wall_time for r in runs)
         r = runs[0]
         per_zero = r.evaluations / max(1, len(r.zeros))
-        print(f"   {method:<15}{workers:>8}{wall:>9.2f}{r.evaluations:>8d}{per_zero:>12.0f}"
-              f"{r.evaluations / wall:>9.0f}{r.starts:>8d}{len(r.zeros):>7d}  "
-              f"{r.best.max_residual:.1e}, {r.best.distance:.4f}"
-              + ("" if r.trimmed else "  NOT TRIMMED"))
+        print(
+            f"   {method:<15}{workers:>8}{wall:>9.2f}{r.evaluations:>8d}{per_zero:>12.0f}"
+            f"{r.evaluations / wall:>9.0f}{r.starts:>8d}{len(r.zeros):>7d}  "
+            f"{r.best.max_residual:.1e}, {r.best.distance:.4f}"
+            + ("" if r.trimmed else "  NOT TRIMMED")
+        )
 
 
 def closest(moth, kin, n_samples: int) -> None:
     print("\n3. closest equilibrium vs the multi-start pick (least squares, 10 zeros)")
-    res = mb.trim(moth, kin, n_zeros=10, seed=0, method="closest", n_samples=n_samples,
-                  progress=False)
+    res = mb.trim(
+        moth, kin, n_zeros=10, seed=0, method="closest", n_samples=n_samples, progress=False
+    )
     c = res.comparison
     ms = res.multistart
     print(f"   wall {res.wall_time:.2f} s, {res.evaluations} evaluations in all")
     if ms is not None:
         print(f"   multi-start pick: distance {ms.distance:.4f}, max|eps| {ms.max_residual:.1e}")
-    print(f"   closest         : distance {res.best.distance:.4f}, max|eps| "
-          f"{res.best.max_residual:.1e} ({'found' if c['closest_found'] else 'NOT found'})")
+    print(
+        f"   closest         : distance {res.best.distance:.4f}, max|eps| "
+        f"{res.best.max_residual:.1e} ({'found' if c['closest_found'] else 'NOT found'})"
+    )
     for i, s in enumerate(c["solves"]):
-        print(f"     solve {i} ({'reference' if i == 0 else 'from a zero'}): distance "
-              f"{s['distance']:.4f}, max|eps| {s['max_residual']:.1e}")
+        print(
+            f"     solve {i} ({'reference' if i == 0 else 'from a zero'}): distance "
+            f"{s['distance']:.4f}, max|eps| {s['max_residual']:.1e}"
+        )
     if "normalised_difference" in c:
         diff = c["normalised_difference"]
         top = sorted(diff, key=lambda p: -abs(diff[p]))[:4]
-        print("   largest differences (closest - pick, in bound widths): "
-              + ", ".join(f"{p} {diff[p]:+.3f}" for p in top))
+        print(
+            "   largest differences (closest - pick, in bound widths): "
+            + ", ".join(f"{p} {diff[p]:+.3f}" for p in top)
+        )
 
 
 def main() -> None:
@@ -117,12 +157,16 @@ def main() -> None:
     args = ap.parse_args()
     moth = mb.example_moth(n_strips=args.strips)
     kin = mb.example_kinematics()
-    print(f"mothbem trim benchmark: {moth.name}, {args.strips} strips, {args.samples} samples "
-          f"per wingstroke, kernel threads {_core.num_threads()}, cpus {os.cpu_count()}, "
-          f"load average {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(
+        f"mothbem trim benchmark: {moth.name}, {args.strips} strips, {args.samples} samples "
+        f"per wingstroke, kernel threads {_core.num_threads()}, cpus {os.cpu_count()}, "
+        f"load average {', '.join(f'{x:.2f}' for x in os.getloadavg())}"
+    )
     start = mb.evaluate(moth, kin, n_samples=args.samples).residuals
-    print(f"untrimmed residuals (eps1, eps2, eps3) = ({start[0]:+.4f}, {start[1]:+.4f}, "
-          f"{start[2]:+.4f}); default bounds (DEFAULT_BOX), 12 free parameters")
+    print(
+        f"untrimmed residuals (eps1, eps2, eps3) = ({start[0]:+.4f}, {start[1]:+.4f}, "
+        f"{start[2]:+.4f}); default bounds (DEFAULT_BOX), 12 free parameters"
+    )
     batch_throughput(moth, kin, args.samples)
     searches(moth, kin, args.samples, args.repeats)
     closest(moth, kin, args.samples)

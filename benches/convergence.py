@@ -1,4 +1,4 @@
-"""Convergence of wingstroke means with the number of samples N (MODEL.md section 8).
+"""Convergence of wingstroke means with the number of samples N (docs/model.md section 8).
 
 For each of the ten Table S6 kinematics (Aiello et al. 2021; n and beta_r from Table S4) on the
 example moth's wing (200 strips), the change of the mean force vector relative to its N = 4096
@@ -31,8 +31,10 @@ def main() -> None:
             if df > worst[n][0]:
                 worst[n] = (df, code, worst[n][2])
             worst[n] = (worst[n][0], worst[n][1], max(worst[n][2], dm))
-    print("| N | worst species | worst relative change of mean force | "
-          "worst change of mean M_y / (m g r2) |")
+    print(
+        "| N | worst species | worst relative change of mean force | "
+        "worst change of mean M_y / (m g r2) |"
+    )
     print("|---|---|---|---|")
     for n in NS:
         df, code, dm = worst[n]

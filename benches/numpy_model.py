@@ -2,13 +2,13 @@
 
 This is the baseline of the performance benchmark (``bench_core.py``) and a second, independent
 check of the Rust kernel (``tests/test_numpy_model_agreement.py``). It is written from
-``MODEL.md`` sections 1-7 alone, the way one would write the model in numpy without Rust: the
+``docs/model.md`` sections 1-7 alone, the way one would write the model in numpy without Rust: the
 kinematics are sampled at N phases, every per-strip quantity is an ``(N, n_strips)`` array (or
 ``(N, n_strips, 3)`` for vectors, in the wing frame), and the wingstroke means are plain
 averages. It implements the default model only: potential-flow added mass, planar pitch rate
 ``alpha_h' = alpha' - beta'``, spanwise flow kept.
 
-What is computed, per MODEL.md section:
+What is computed, per docs/model.md section:
 
 1. Frames: ``R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta)`` as (N, 3, 3) stacks of the
    elementary rotations; its first and second time derivatives by the product rule (used for the
@@ -17,15 +17,15 @@ What is computed, per MODEL.md section:
 2. Kinematics: the third-order Fourier series and their analytic first and second derivatives.
 3. Morphology: strips ``r, c, e, dr`` of :class:`mothbem.Wing`; ``d = e - c/4``, ``h = e - c/2``.
 4. Strip forces in the wing frame: airflow ``V = -(V_b + omega_b x l1 + Omega x r yhat)``,
-   ``Omega`` from MODEL.md's closed form; translational (lift along ``q/|q|``, drag along
+   ``Omega`` from docs/model.md's closed form; translational (lift along ``q/|q|``, drag along
    ``Vhat``), rotational, added mass.
 5. Moments about the COM: ``(l1 + r yw + d b) x dF`` (``h`` for rotational and added mass),
-   taken from the three strip sums ``sum dF``, ``sum r dF``, ``sum d dF`` as MODEL.md section 5
+   taken from the three strip sums ``sum dF``, ``sum r dF``, ``sum d dF`` as docs/model.md section 5
    says.
 6. Inertial force and power of the wing mass spread over the area, from ``p = r R yhat``.
 7. Profile, induced and parasite power.
 
-Choices where MODEL.md leaves room (see also the benchmark report):
+Choices where docs/model.md leaves room (see also the benchmark report):
 
 * ``phi_pp`` (in V_ind0 [39]) is the exact max - min of the phi series over a period (dense grid
   refined by Newton steps on ``phi' = 0``), not the max - min of the N samples.
@@ -35,7 +35,7 @@ Choices where MODEL.md leaves room (see also the benchmark report):
 * Profile power: ``V_r = V + V_ind g_hat`` per strip (``g_hat = +z_b`` in ``w``), both wings.
   ``F_up`` = mean of ``-z_b`` component of the both-wing profile-drag force.
 * Parasite power: per sample ``|V_b| = sqrt(u^2 + w^2)`` and ``chi_e = chi + atan2(w, u)``,
-  reflected as MODEL.md says, then averaged.
+  reflected as docs/model.md says, then averaged.
 * Undefined induced speed (``phi_pp == 0`` or ``cos beta_bar <= 0``): induced, profile and total
   power are NaN.
 """
@@ -61,8 +61,8 @@ def fourier_samples(table: np.ndarray, n: float, t: np.ndarray) -> np.ndarray:
     ``x(t) = a0 + sum_k a_k cos(2 pi k n t) + b_k sin(2 pi k n t)``.
     """
     a0, a, b = table[:, 0], table[:, 1:4], table[:, 4:7]
-    om = 2.0 * np.pi * n * np.arange(1, 4)              # (3,)
-    ph = om[:, None] * t[None, :]                        # (3, N)
+    om = 2.0 * np.pi * n * np.arange(1, 4)  # (3,)
+    ph = om[:, None] * t[None, :]  # (3, N)
     cos, sin = np.cos(ph), np.sin(ph)
     x = a0[:, None] + a @ cos + b @ sin
     dx = a @ (-om[:, None] * sin) + b @ (om[:, None] * cos)
@@ -92,7 +92,7 @@ def series_peak_to_peak(row: np.ndarray, n: float = 1.0) -> float:
             ti -= step
             if abs(step) < 1e-15 * period:
                 break
-        ext.append(better(x[i], state(ti)[0]))   # a Newton step that wandered is not kept
+        ext.append(better(x[i], state(ti)[0]))  # a Newton step that wandered is not kept
     return float(ext[0] - ext[1])
 
 
@@ -102,8 +102,9 @@ def series_peak_to_peak(row: np.ndarray, n: float = 1.0) -> float:
 def _stack(rows) -> np.ndarray:
     """Build an (N, 3, 3) stack from nested lists of (N,) arrays / scalars."""
     n = max(np.size(x) for row in rows for x in row)
-    return np.stack([np.stack([np.broadcast_to(x, (n,)) for x in row], axis=-1) for row in rows],
-                    axis=-2)
+    return np.stack(
+        [np.stack([np.broadcast_to(x, (n,)) for x in row], axis=-1) for row in rows], axis=-2
+    )
 
 
 def rx(a, deriv: int = 0) -> np.ndarray:
@@ -146,17 +147,18 @@ def wing_rotation(beta_r: float, beta, phi, theta):
     # A = Ry(-beta), B = Rz(phi), C = Rx(theta) with chain-rule time derivatives
     A = ry(-b0)
     dA = -b1[:, None, None] * ry(-b0, 1)
-    ddA = -b2[:, None, None] * ry(-b0, 1) + (b1 ** 2)[:, None, None] * ry(-b0, 2)
+    ddA = -b2[:, None, None] * ry(-b0, 1) + (b1**2)[:, None, None] * ry(-b0, 2)
     B = rz(p0)
     dB = p1[:, None, None] * rz(p0, 1)
-    ddB = p2[:, None, None] * rz(p0, 1) + (p1 ** 2)[:, None, None] * rz(p0, 2)
+    ddB = p2[:, None, None] * rz(p0, 1) + (p1**2)[:, None, None] * rz(p0, 2)
     C = rx(q0)
     dC = q1[:, None, None] * rx(q0, 1)
-    ddC = q2[:, None, None] * rx(q0, 1) + (q1 ** 2)[:, None, None] * rx(q0, 2)
+    ddC = q2[:, None, None] * rx(q0, 1) + (q1**2)[:, None, None] * rx(q0, 2)
     R = X0 @ A @ B @ C
     dR = X0 @ (dA @ B @ C + A @ dB @ C + A @ B @ dC)
-    ddR = X0 @ (ddA @ B @ C + A @ ddB @ C + A @ B @ ddC
-                + 2.0 * (dA @ dB @ C + dA @ B @ dC + A @ dB @ dC))
+    ddR = X0 @ (
+        ddA @ B @ C + A @ ddB @ C + A @ B @ ddC + 2.0 * (dA @ dB @ C + dA @ B @ dC + A @ dB @ dC)
+    )
     return R, dR, ddR
 
 
@@ -175,9 +177,20 @@ def _unit(v: np.ndarray):
 # ---------------------------------------------------------------------------------------------
 # The model
 # ---------------------------------------------------------------------------------------------
-def numpy_evaluate(moth, kin, k_L: float = 1.0, k_D: float = 1.0, n_samples: int | None = None, *,
-                   rho: float = RHO, mu: float = MU, g: float = G, rho_body: float = RHO_BODY,
-                   k_induced: float = K_IND, phi_pp: str = "exact") -> dict:
+def numpy_evaluate(
+    moth,
+    kin,
+    k_L: float = 1.0,
+    k_D: float = 1.0,
+    n_samples: int | None = None,
+    *,
+    rho: float = RHO,
+    mu: float = MU,
+    g: float = G,
+    rho_body: float = RHO_BODY,
+    k_induced: float = K_IND,
+    phi_pp: str = "exact",
+) -> dict:
     """One wingstroke of both wings (default model switches), all in the body frame.
 
     Parameters
@@ -193,7 +206,7 @@ def numpy_evaluate(moth, kin, k_L: float = 1.0, k_D: float = 1.0, n_samples: int
         Air density (kg m^-3), viscosity (Pa s), g (m s^-2), body density (kg m^-3), induced-power
         factor k.
     phi_pp : {"exact", "sampled"}
-        The sweep amplitude in V_ind0 [39]: the series' exact max - min over a period (MODEL.md
+        The sweep amplitude in V_ind0 [39]: the series' exact max - min over a period (docs/model.md
         section 2's definition, default) or the max - min of the N samples (what the Rust kernel
         does, so its V_ind0 depends slightly on N).
 
@@ -208,11 +221,11 @@ def numpy_evaluate(moth, kin, k_L: float = 1.0, k_D: float = 1.0, n_samples: int
     """
     wing, body = moth.wing, moth.body
     r, c, e, dr = (np.asarray(x, dtype=float) for x in (wing.r, wing.c, wing.e, wing.dr))
-    d = e - c / 4.0                     # quarter chord from the axis (toward the LE > 0)
-    h = e - c / 2.0                     # half chord
+    d = e - c / 4.0  # quarter chord from the axis (toward the LE > 0)
+    h = e - c / 2.0  # half chord
     S = float(np.sum(c * dr))
     R_len = float(r[-1] + dr[-1] / 2.0)
-    r2 = math.sqrt(float(np.sum(c * r ** 2 * dr)) / S)
+    r2 = math.sqrt(float(np.sum(c * r**2 * dr)) / S)
     m_t, m_w = body.mass, body.wing_mass
     hx, hz = body.hinge
 
@@ -222,12 +235,12 @@ def numpy_evaluate(moth, kin, k_L: float = 1.0, k_D: float = 1.0, n_samples: int
         from mothbem import DEFAULT_N_SAMPLES as n_samples
     N = int(n_samples)
     t = np.arange(N) / (n * N)
-    X = fourier_samples(table, n, t)            # (3, 7, N)
+    X = fourier_samples(table, n, t)  # (3, 7, N)
     chi, beta, phi, theta, alpha, u, w = (X[:, i] for i in range(7))
 
     # -- frames --------------------------------------------------------------------------
     R, dR, ddR = wing_rotation(beta_r, beta, phi, theta)
-    Rt = np.transpose(R, (0, 2, 1))             # R_b^w
+    Rt = np.transpose(R, (0, 2, 1))  # R_b^w
     yhat = np.array([0.0, 1.0, 0.0])
     zeros = np.zeros(N)
 
@@ -242,45 +255,50 @@ def numpy_evaluate(moth, kin, k_L: float = 1.0, k_D: float = 1.0, n_samples: int
     # Omega: stroke-plane rotation plus sweep and deviation, in w
     sp_axis_b = -beta[1][:, None] * (rx(np.array([beta_r]))[0] @ yhat)[None, :]
     Omega = _apply(Rt, sp_axis_b) + np.stack(
-        [theta[1], phi[1] * np.sin(theta[0]), phi[1] * np.cos(theta[0])], axis=-1)
-    r_vec = r[:, None] * yhat[None, :]                                  # (ns, 3)
+        [theta[1], phi[1] * np.sin(theta[0]), phi[1] * np.cos(theta[0])], axis=-1
+    )
+    r_vec = r[:, None] * yhat[None, :]  # (ns, 3)
     V = -((Vb_w + hinge_vel_w)[:, None, :] + np.cross(Omega[:, None, :], r_vec[None, :, :]))
-    Vhat, speed = _unit(V)                                              # (N, ns, 3), (N, ns)
+    Vhat, speed = _unit(V)  # (N, ns, 3), (N, ns)
 
     sa, ca = np.sin(alpha[0]), np.cos(alpha[0])
-    bvec = np.stack([ca, zeros, -sa], axis=-1)                          # chord, TE -> LE
-    nvec = np.stack([-sa, zeros, -ca], axis=-1)                         # dorsal normal
+    bvec = np.stack([ca, zeros, -sa], axis=-1)  # chord, TE -> LE
+    nvec = np.stack([-sa, zeros, -ca], axis=-1)  # dorsal normal
 
     # angle of attack [3]-[4]
     cos_ae = np.clip(-np.sum(bvec[:, None, :] * Vhat, axis=-1), -1.0, 1.0)
     alpha_e = np.arccos(cos_ae)
     alpha_r = np.where(alpha_e <= np.pi / 2, alpha_e, np.pi - alpha_e)
     s_, c_ = np.sin(alpha_r), np.cos(alpha_r)
-    CL = k_L * (1.552 * s_ * c_ + 1.725 * s_ ** 2 * c_)
-    CD = k_D * (0.0596 * s_ * c_ + 3.598 * s_ ** 3)
+    CL = k_L * (1.552 * s_ * c_ + 1.725 * s_**2 * c_)
+    CD = k_D * (0.0596 * s_ * c_ + 3.598 * s_**3)
 
     # lift direction q = (Vhat . n)((Vhat x n) x Vhat)
     nb = np.broadcast_to(nvec[:, None, :], V.shape)
     q = np.sum(Vhat * nb, axis=-1)[..., None] * np.cross(np.cross(Vhat, nb), Vhat)
     Lhat, _ = _unit(q)
 
-    cdr = c * dr                                                        # (ns,)
-    dF_tra = (0.5 * rho * speed ** 2 * cdr)[..., None] * (CL[..., None] * Lhat
-                                                         + CD[..., None] * Vhat)
+    cdr = c * dr  # (ns,)
+    dF_tra = (0.5 * rho * speed**2 * cdr)[..., None] * (CL[..., None] * Lhat + CD[..., None] * Vhat)
     # rotational [13]-[14]: planar pitch rate
     ah1 = alpha[1] - beta[1]
     ah2 = alpha[2] - beta[2]
     CRc2 = np.pi * (0.75 * c - e) * c
     dF_rot = (rho * CRc2 * dr * speed * ah1[:, None])[..., None] * nvec[:, None, :]
     # added mass [15]-[16], potential-flow pitch term
-    coef = (np.pi * rho / 4.0) * (
-        (phi[2] * sa + phi[1] * ah1 * ca)[:, None] * (r * c ** 2)[None, :]
-        + ah2[:, None] * (h * c ** 2)[None, :]) * dr[None, :]
+    coef = (
+        (np.pi * rho / 4.0)
+        * (
+            (phi[2] * sa + phi[1] * ah1 * ca)[:, None] * (r * c**2)[None, :]
+            + ah2[:, None] * (h * c**2)[None, :]
+        )
+        * dr[None, :]
+    )
     dF_adm = coef[..., None] * (-nvec[:, None, :])
 
     # -- section 5: forces and moments, right wing, then both wings in b ---------------------
     def force_moment(dF: np.ndarray, arm: np.ndarray):
-        F = dF.sum(axis=1)                                              # (N, 3) in w
+        F = dF.sum(axis=1)  # (N, 3) in w
         Fr = np.einsum("s,nsk->nk", r, dF)
         Fa = np.einsum("s,nsk->nk", arm, dF)
         M = np.cross(l1_w, F) + np.cross(yhat[None, :], Fr) + np.cross(bvec, Fa)
@@ -289,18 +307,20 @@ def numpy_evaluate(moth, kin, k_L: float = 1.0, k_D: float = 1.0, n_samples: int
         both_M = np.stack([zeros, 2.0 * Mb[:, 1], zeros], axis=-1)
         return both_F, both_M
 
-    comps = {"translational": force_moment(dF_tra, d),
-             "rotational": force_moment(dF_rot, h),
-             "added_mass": force_moment(dF_adm, h)}
+    comps = {
+        "translational": force_moment(dF_tra, d),
+        "rotational": force_moment(dF_rot, h),
+        "added_mass": force_moment(dF_adm, h),
+    }
     force = sum(v[0] for v in comps.values())
     moment = sum(v[1] for v in comps.values())
 
     # -- section 6: inertial force and power ---------------------------------------------------
-    sigma = m_w / S                                                     # mass per unit area
-    vel_dir = dR @ yhat                                                 # (N, 3): v = r * this
+    sigma = m_w / S  # mass per unit area
+    vel_dir = dR @ yhat  # (N, 3): v = r * this
     acc_dir = ddR @ yhat
-    Fi = -sigma * np.sum(cdr * r) * acc_dir                             # force on the body
-    Pi = sigma * np.sum(cdr * r ** 2) * np.sum(acc_dir * vel_dir, axis=-1)
+    Fi = -sigma * np.sum(cdr * r) * acc_dir  # force on the body
+    Pi = sigma * np.sum(cdr * r**2) * np.sum(acc_dir * vel_dir, axis=-1)
     inertial_force = np.stack([2.0 * Fi[:, 0], zeros, 2.0 * Fi[:, 2]], axis=-1)
     inertial_power = 2.0 * Pi
 
@@ -316,25 +336,26 @@ def numpy_evaluate(moth, kin, k_L: float = 1.0, k_D: float = 1.0, n_samples: int
     Vb_mean = math.hypot(u_bar, w_bar)
     defined = pp > 0.0 and math.cos(beta_bar) > 0.0
     if defined:
-        V_ind0 = math.sqrt(m_t * g / (2.0 * rho * pp * R_len ** 2 * math.cos(beta_bar)))
-        V_ind = math.sqrt(-Vb_mean ** 2 / 2.0
-                          + math.sqrt((k_induced * V_ind0) ** 4 + Vb_mean ** 4 / 4.0))
+        V_ind0 = math.sqrt(m_t * g / (2.0 * rho * pp * R_len**2 * math.cos(beta_bar)))
+        V_ind = math.sqrt(
+            -(Vb_mean**2) / 2.0 + math.sqrt((k_induced * V_ind0) ** 4 + Vb_mean**4 / 4.0)
+        )
     else:
         V_ind0 = V_ind = float("nan")
     # Reynolds number from the mean airflow speed at r = r2
     V_r2 = -((Vb_w + hinge_vel_w) + np.cross(Omega, r2 * yhat[None, :]))
-    V_bar = float(np.mean(np.sqrt(np.sum(V_r2 ** 2, axis=-1))))
+    V_bar = float(np.mean(np.sqrt(np.sum(V_r2**2, axis=-1))))
     c_bar = S / R_len
     Re = rho * c_bar * V_bar / mu
     CD_pro = 7.0 / math.sqrt(Re)
     if defined:
-        ghat_w = Rt[:, :, 2]                                            # R_b^w z_b
+        ghat_w = Rt[:, :, 2]  # R_b^w z_b
         Vr = V + V_ind * ghat_w[:, None, :]
         Vr_hat, Vr_mag = _unit(Vr)
-        P_pro_t = 2.0 * np.sum(0.5 * rho * CD_pro * Vr_mag ** 3 * cdr, axis=1)
-        dF_pro = (0.5 * rho * CD_pro * Vr_mag ** 2 * cdr)[..., None] * Vr_hat
+        P_pro_t = 2.0 * np.sum(0.5 * rho * CD_pro * Vr_mag**3 * cdr, axis=1)
+        dF_pro = (0.5 * rho * CD_pro * Vr_mag**2 * cdr)[..., None] * Vr_hat
         F_pro_b = _apply(R, dF_pro.sum(axis=1))
-        F_up = float(np.mean(-2.0 * F_pro_b[:, 2]))                     # upward = -z_b
+        F_up = float(np.mean(-2.0 * F_pro_b[:, 2]))  # upward = -z_b
         P_pro = float(np.mean(P_pro_t))
         P_ind = V_ind * (m_t * g - F_up)
     else:
@@ -346,28 +367,42 @@ def numpy_evaluate(moth, kin, k_L: float = 1.0, k_D: float = 1.0, n_samples: int
     chi_e = chi[0] + np.arctan2(w[0], u[0])
     chi_e = np.where(chi_e > np.pi / 2, np.pi - chi_e, chi_e)
     chi_e = np.where(chi_e < -np.pi / 2, -np.pi - chi_e, chi_e)
-    CDb = 0.977 * chi_e ** 2 + 0.1
+    CDb = 0.977 * chi_e**2 + 0.1
     Sb = np.pi / 4.0 * body.length * w_b * np.cos(chi_e)
-    P_par_t = np.where(Vb_mag > 0.0, 0.5 * rho * CDb * Sb * Vb_mag ** 3, 0.0)
+    P_par_t = np.where(Vb_mag > 0.0, 0.5 * rho * CDb * Sb * Vb_mag**3, 0.0)
     P_par = float(np.mean(P_par_t))
 
     return {
         "t": t,
-        "force": force, "moment": moment,
-        "force_mean": force.mean(axis=0), "moment_mean": moment.mean(axis=0),
+        "force": force,
+        "moment": moment,
+        "force_mean": force.mean(axis=0),
+        "moment_mean": moment.mean(axis=0),
         "components": {k: (v[0].mean(axis=0), v[1].mean(axis=0)) for k, v in comps.items()},
-        "inertial_force": inertial_force, "inertial_power": inertial_power,
+        "inertial_force": inertial_force,
+        "inertial_power": inertial_power,
         "mean_abs_inertial_power": float(np.mean(np.abs(inertial_power))),
-        "power": {"profile": P_pro, "induced": P_ind, "parasite": P_par,
-                  "total": P_pro + P_ind + P_par, "induced_speed": V_ind,
-                  "induced_speed_hover": V_ind0, "reynolds": Re, "cd_profile": CD_pro,
-                  "profile_lift": F_up, "induced_defined": defined, "phi_pp": pp},
-        "profile_power": P_pro_t, "parasite_power": P_par_t,
+        "power": {
+            "profile": P_pro,
+            "induced": P_ind,
+            "parasite": P_par,
+            "total": P_pro + P_ind + P_par,
+            "induced_speed": V_ind,
+            "induced_speed_hover": V_ind0,
+            "reynolds": Re,
+            "cd_profile": CD_pro,
+            "profile_lift": F_up,
+            "induced_defined": defined,
+            "phi_pp": pp,
+        },
+        "profile_power": P_pro_t,
+        "parasite_power": P_par_t,
     }
 
 
 if __name__ == "__main__":
     import mothbem as mb
+
     moth, kin = mb.example_moth(), mb.example_kinematics()
     out = numpy_evaluate(moth, kin)
     ref = mb.evaluate(moth, kin)

@@ -27,12 +27,12 @@ from mothbem.io.moth_file import read_moth, write_moth
 from mothbem.kinematics.extract import KinematicsSet, average_kinematics, extract_kinematics
 from mothbem.kinematics.series import VARIABLES, Kinematics, SampledKinematics
 from mothbem.model.evaluation import (
-                                      DEFAULT_N_SAMPLES,
-                                      ModelOptions,
-                                      UndefinedPowerWarning,
-                                      evaluate,
-                                      evaluate_batch,
-                                      strip_forces,
+    DEFAULT_N_SAMPLES,
+    ModelOptions,
+    UndefinedPowerWarning,
+    evaluate,
+    evaluate_batch,
+    strip_forces,
 )
 from mothbem.model.results import EvaluationResult
 from mothbem.reference.examples import example_kinematics, example_moth
@@ -44,19 +44,51 @@ __version__ = "0.1.0"
 
 __all__ = [
     # morphology
-    "Wing", "Body", "Moth", "Outline", "morphometrics", "read_moth", "write_moth",
+    "Wing",
+    "Body",
+    "Moth",
+    "Outline",
+    "morphometrics",
+    "read_moth",
+    "write_moth",
     # kinematics
-    "VARIABLES", "Kinematics", "SampledKinematics", "read_kinematics", "write_kinematics",
-    "LandmarkTracks", "read_landmarks", "extract_kinematics", "average_kinematics",
-    "KinematicsSet", "synthesize_tracks",
+    "VARIABLES",
+    "Kinematics",
+    "SampledKinematics",
+    "read_kinematics",
+    "write_kinematics",
+    "LandmarkTracks",
+    "read_landmarks",
+    "extract_kinematics",
+    "average_kinematics",
+    "KinematicsSet",
+    "synthesize_tracks",
     # the model
-    "Constants", "ModelOptions", "DEFAULT_N_SAMPLES", "evaluate", "evaluate_batch",
-    "strip_forces", "EvaluationResult",
+    "Constants",
+    "ModelOptions",
+    "DEFAULT_N_SAMPLES",
+    "evaluate",
+    "evaluate_batch",
+    "strip_forces",
+    "EvaluationResult",
     # equilibrium and configurations
-    "trim", "TrimResult", "TrimTable", "trim_table", "compare", "configure",
+    "trim",
+    "TrimResult",
+    "TrimTable",
+    "trim_table",
+    "compare",
+    "configure",
     # reference data
-    "species", "table_s4", "table_s5", "table_s6", "table_s6_kinematics", "example_moth",
+    "species",
+    "table_s4",
+    "table_s5",
+    "table_s6",
+    "table_s6_kinematics",
+    "example_moth",
     "example_kinematics",
     # errors and warnings
-    "MothbemError", "InputError", "MothbemWarning", "UndefinedPowerWarning",
+    "MothbemError",
+    "InputError",
+    "MothbemWarning",
+    "UndefinedPowerWarning",
 ]

@@ -1,4 +1,4 @@
-"""Model configurations (MODEL.md section 10; SI Figs. S9-S10): swap parts between two moths.
+"""Model configurations (docs/model.md section 10; SI Figs. S9-S10): swap parts between two moths.
 
 A configuration takes a *base* moth and kinematics and replaces named parts with a *donor*'s,
 so that differences in force and power can be apportioned to wing shape, wing size,
@@ -20,17 +20,27 @@ part               what comes from the donor
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any, Iterable, Sequence
+from typing import Any
 
+from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.geometry.outline import scale_to, with_shape_of
 from mothbem.kinematics.series import ANGLES, Kinematics
 from mothbem.model.evaluation import evaluate
 from mothbem.model.results import EvaluationResult
 
-PARTS: tuple[str, ...] = ("wing_shape", "wing_size", "wing", "body", "kinematics", "frequency",
-                          "stroke_plane", "speed")
+PARTS: tuple[str, ...] = (
+    "wing_shape",
+    "wing_size",
+    "wing",
+    "body",
+    "kinematics",
+    "frequency",
+    "stroke_plane",
+    "speed",
+)
 
 
 @dataclass(frozen=True)
@@ -46,19 +56,24 @@ class Configuration:
         return f"Configuration({self.label!r}, swapped={list(self.swapped)})"
 
 
-def configure(base: tuple[Moth, Kinematics], donor: tuple[Moth, Kinematics],
-              swap: Iterable[str], *, label: str | None = None) -> Configuration:
+def configure(
+    base: tuple[Moth, Kinematics],
+    donor: tuple[Moth, Kinematics],
+    swap: Iterable[str],
+    *,
+    label: str | None = None,
+) -> Configuration:
     """The base moth and kinematics with the ``swap`` parts taken from the donor (see PARTS)."""
     parts = tuple(swap)
     unknown = sorted(set(parts) - set(PARTS))
     if unknown:
-        raise ValueError(f"unknown part(s) {unknown}; expected some of {list(PARTS)}")
+        raise InputError(f"unknown part(s) {unknown}; expected some of {list(PARTS)}")
     if "wing" in parts and ({"wing_shape", "wing_size"} & set(parts)):
-        raise ValueError("swap 'wing', or 'wing_shape' and/or 'wing_size', not both")
+        raise InputError("swap 'wing', or 'wing_shape' and/or 'wing_size', not both")
     (moth, kin), (dm, dk) = base, donor
     for name, (m, k) in (("base", base), ("donor", donor)):
         if not isinstance(m, Moth) or not isinstance(k, Kinematics):
-            raise ValueError(f"{name} must be a (Moth, Kinematics) pair")
+            raise InputError(f"{name} must be a (Moth, Kinematics) pair")
     wing = moth.wing
     if "wing" in parts or {"wing_shape", "wing_size"} <= set(parts):
         wing = dm.wing
@@ -74,23 +89,33 @@ def configure(base: tuple[Moth, Kinematics], donor: tuple[Moth, Kinematics],
         coeffs["beta"] = dk.coeffs["beta"]
     if "speed" in parts:
         coeffs.update(u=dk.coeffs["u"], w=dk.coeffs["w"])
-    new_kin = kin.replace(n=dk.n if "frequency" in parts else None,
-                          beta_r=dk.beta_r if "stroke_plane" in parts else None,
-                          coeffs=coeffs or None)
+    new_kin = kin.replace(
+        n=dk.n if "frequency" in parts else None,
+        beta_r=dk.beta_r if "stroke_plane" in parts else None,
+        coeffs=coeffs or None,
+    )
     text = label or ("base" if not parts else "donor " + " + ".join(parts))
     return Configuration(text, moth.replace(wing=wing, body=body, name=text), new_kin, parts)
 
 
-def compare(base: tuple[Moth, Kinematics], donor: tuple[Moth, Kinematics],
-            swaps: Sequence[Sequence[str]], *, k_L: float = 1.0, k_D: float = 1.0,
-            **kwargs: Any) -> tuple[dict[str, EvaluationResult], list[dict[str, Any]]]:
+def compare(
+    base: tuple[Moth, Kinematics],
+    donor: tuple[Moth, Kinematics],
+    swaps: Sequence[Sequence[str]],
+    *,
+    k_L: float = 1.0,
+    k_D: float = 1.0,
+    **kwargs: Any,
+) -> tuple[dict[str, EvaluationResult], list[dict[str, Any]]]:
     """Evaluate the base, the donor and each configuration in ``swaps``.
 
     Returns the results by label and one table row each (mean force over weight, pitching
     moment over m g r2, powers per kg). Keyword arguments go to :func:`mothbem.evaluate`.
     """
-    cases = [Configuration("base", base[0], base[1], ()),
-             Configuration("donor", donor[0], donor[1], tuple(PARTS))]
+    cases = [
+        Configuration("base", base[0], base[1], ()),
+        Configuration("donor", donor[0], donor[1], tuple(PARTS)),
+    ]
     cases += [configure(base, donor, s) for s in swaps]
     results: dict[str, EvaluationResult] = {}
     rows = []
@@ -98,12 +123,15 @@ def compare(base: tuple[Moth, Kinematics], donor: tuple[Moth, Kinematics],
         res = evaluate(case.moth, case.kinematics, k_L=k_L, k_D=k_D, **kwargs)
         results[case.label] = res
         eps = res.residuals
-        row: dict[str, Any] = {"configuration": case.label, "Fx_over_mg": eps[0],
-                               "Fz_over_mg": eps[1] - 1.0, "My_over_mgr2": eps[2]}
+        row: dict[str, Any] = {
+            "configuration": case.label,
+            "Fx_over_mg": eps[0],
+            "Fz_over_mg": eps[1] - 1.0,
+            "My_over_mgr2": eps[2],
+        }
         row.update({f"P_{k}_per_kg": v for k, v in res.power.per_kg.items()})
         rows.append(row)
     return results, rows
 
 
-
-__all__ = ['PARTS', 'Configuration', 'configure', 'compare']
+__all__ = ["PARTS", "Configuration", "configure", "compare"]

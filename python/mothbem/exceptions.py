@@ -9,7 +9,16 @@ of them into errors at once.
 
 from __future__ import annotations
 
-__all__ = ["FileFormatError", "InputError", "MothbemError", "MothbemWarning"]
+__all__ = [
+    "FileFormatError",
+    "InputError",
+    "MothbemError",
+    "MothbemWarning",
+    "GeometryWarning",
+    "OutlineRepairWarning",
+    "TrimWarning",
+    "UndefinedPowerWarning",
+]
 
 
 class MothbemError(Exception):
@@ -30,3 +39,21 @@ class FileFormatError(InputError):
 
 class MothbemWarning(UserWarning):
     """Base class of every warning mothbem issues."""
+
+
+class UndefinedPowerWarning(MothbemWarning, RuntimeWarning):
+    """Induced (and so profile) power is undefined for these kinematics: no sweep (phi_pp = 0)
+    or a mean stroke plane at or past vertical (docs/model.md, section 7). Forces are unaffected."""
+
+
+class GeometryWarning(MothbemWarning):
+    """A wing outline or placement is usable but doubtful (part of the wing behind the hinge
+    line, a weak guess of the leading side)."""
+
+
+class OutlineRepairWarning(GeometryWarning):
+    """An outline was not a simple polygon and was repaired (the message says how)."""
+
+
+class TrimWarning(MothbemWarning, RuntimeWarning):
+    """The trim search went on, but something about its input or evaluations needs a look."""

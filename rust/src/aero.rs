@@ -1,4 +1,4 @@
-//! Strip aerodynamics (MODEL.md section 4): translational (lift and drag), rotational and
+//! Strip aerodynamics (docs/model.md section 4): translational (lift and drag), rotational and
 //! added-mass forces, summed over strips in the wing frame.
 //!
 //! The relative airflow at strip radius r is linear in r, `V = A + B r`. Every strip force is a
@@ -459,7 +459,7 @@ mod x86 {
     }
 }
 
-/// Which added-mass pitch term (MODEL.md section 4).
+/// Which added-mass pitch term (docs/model.md section 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AddedMassPitch {
     /// `h alpha_h'' c^2`: potential-flow added mass of a plate pitching about its axis.

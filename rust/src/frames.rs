@@ -1,4 +1,4 @@
-//! Frames and rotations (MODEL.md section 1). One source of truth for the conventions.
+//! Frames and rotations (docs/model.md section 1). One source of truth for the conventions.
 //!
 //! - body-attached `b`: x forward (horizontal), z down (gravity), y = z x x (right wing);
 //! - body-long `l`: `v_b = Ry(chi) v_l`, chi > 0 nose up;

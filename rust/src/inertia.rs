@@ -1,4 +1,4 @@
-//! Inertial force and power of the wing's mass (MODEL.md section 6).
+//! Inertial force and power of the wing's mass (docs/model.md section 6).
 //!
 //! The wing mass is spread in proportion to area (`m_w / S` per unit area) on the pitching
 //! axis. A strip point `p = r R_w^b yhat` (hinge fixed in `b`) has velocity `R (Omega x r yhat)`

@@ -1,4 +1,4 @@
-//! Kinematic states over one wingstroke (MODEL.md section 2).
+//! Kinematic states over one wingstroke (docs/model.md section 2).
 //!
 //! Seven parameters, in this order: chi, beta, phi, theta, alpha (rad), u, w (m/s). For each,
 //! the value and its first and second time derivatives at `N` equally spaced phases of one
@@ -37,7 +37,7 @@ pub struct States {
     /// `[var][deriv][sample]`, length `7 * 3 * n`.
     pub data: Vec<f64>,
     /// The exact peak-to-peak of phi over the period, when the states come from a Fourier
-    /// series (MODEL.md section 2); `None` for sampled states, whose p-p is over the samples.
+    /// series (docs/model.md section 2); `None` for sampled states, whose p-p is over the samples.
     pub phi_pp_exact: Option<f64>,
 }
 

@@ -1,5 +1,5 @@
 //! mothbem: the quasi-steady blade-element model of moth flight (Aiello, Sikandar et al. 2021,
-//! supplementary text), as fixed by the project's MODEL.md.
+//! supplementary text), as fixed by the project's docs/model.md.
 //!
 //! The numerical modules know nothing of Python:
 //!

@@ -1,4 +1,4 @@
-//! One evaluation of the blade-element model over a wingstroke (MODEL.md sections 4-8).
+//! One evaluation of the blade-element model over a wingstroke (docs/model.md sections 4-8).
 //!
 //! Only the right wing is computed; both-wing totals follow from the mirror rule
 //! ([`crate::frames::both_wings_force`]). Everything returned is for both wings, in the
@@ -57,7 +57,7 @@ pub enum Spanwise {
     Removed,
 }
 
-/// The three model switches of MODEL.md section 4.
+/// The three model switches of docs/model.md section 4.
 #[derive(Debug, Clone, Copy)]
 pub struct Options {
     pub added_mass: AddedMassPitch,

@@ -1,4 +1,4 @@
-//! Aerodynamic power (MODEL.md section 7): induced (Rankine-Froude with the SI's forward-flight
+//! Aerodynamic power (docs/model.md section 7): induced (Rankine-Froude with the SI's forward-flight
 //! correction [38]-[39]), profile ([32]-[36]) and parasite ([41]-[47]).
 
 /// Profile drag coefficient `7 / sqrt(Re)` [34].

@@ -1,4 +1,4 @@
-//! The blade-element strip table (MODEL.md section 3), as a structure of arrays.
+//! The blade-element strip table (docs/model.md section 3), as a structure of arrays.
 //!
 //! Per-strip factors that do not change during a wingstroke are precomputed once, and the
 //! arrays are padded with zero-chord strips to a multiple of [`LANES`] so the inner loop over

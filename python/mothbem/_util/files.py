@@ -27,7 +27,7 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, *, parents: bool 
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())      # mkstemp makes the file private; undo that
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes the file private; undo that
         os.replace(tmp, p)
     except BaseException:
         try:
@@ -38,5 +38,4 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, *, parents: bool 
     return p
 
 
-
-__all__ = ['atomic_write_text']
+__all__ = ["atomic_write_text"]

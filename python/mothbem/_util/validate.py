@@ -11,66 +11,78 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mothbem.exceptions import InputError
+
 
 def _show(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def finite_scalar(name: str, value: Any, *, positive: bool = False,
-                  nonnegative: bool = False) -> float:
-    """Return ``value`` as a float, or raise ValueError naming ``name``."""
+def finite_scalar(
+    name: str, value: Any, *, positive: bool = False, nonnegative: bool = False
+) -> float:
+    """Return ``value`` as a float, or raise InputError naming ``name``."""
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {_show(value)}") from None
+        raise InputError(f"{name} must be a real number, got {_show(value)}") from None
     if not np.isfinite(x):
-        raise ValueError(f"{name} must be finite, got {x!r}")
+        raise InputError(f"{name} must be finite, got {x!r}")
     if positive and not x > 0.0:
-        raise ValueError(f"{name} must be > 0, got {x!r}")
+        raise InputError(f"{name} must be > 0, got {x!r}")
     if nonnegative and not x >= 0.0:
-        raise ValueError(f"{name} must be >= 0, got {x!r}")
+        raise InputError(f"{name} must be >= 0, got {x!r}")
     return x
 
 
-def finite_array(name: str, value: ArrayLike, *, ndim: int | None = None,
-                 shape: tuple[int | None, ...] | None = None, positive: bool = False,
-                 nonnegative: bool = False, min_len: int = 0) -> NDArray[np.float64]:
-    """Return ``value`` as a C-contiguous float64 array, or raise ValueError naming ``name``."""
+def finite_array(
+    name: str,
+    value: ArrayLike,
+    *,
+    ndim: int | None = None,
+    shape: tuple[int | None, ...] | None = None,
+    positive: bool = False,
+    nonnegative: bool = False,
+    min_len: int = 0,
+) -> NDArray[np.float64]:
+    """Return ``value`` as a C-contiguous float64 array, or raise InputError naming ``name``."""
     try:
         arr = np.array(value, dtype=np.float64, order="C")
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of real numbers, got {_show(value)}") from None
+        raise InputError(f"{name} must be an array of real numbers, got {_show(value)}") from None
     if ndim is not None and arr.ndim != ndim:
-        raise ValueError(f"{name} must be {ndim}-dimensional, got shape {arr.shape}")
+        raise InputError(f"{name} must be {ndim}-dimensional, got shape {arr.shape}")
     if shape is not None:
-        if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape)):
+        if arr.ndim != len(shape) or any(
+            s is not None and s != a for s, a in zip(shape, arr.shape)
+        ):
             want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
-            raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
+            raise InputError(f"{name} must have shape {want}, got {arr.shape}")
     if arr.ndim >= 1 and arr.shape[0] < min_len:
-        raise ValueError(f"{name} needs at least {min_len} entries, got {arr.shape[0]}")
+        raise InputError(f"{name} needs at least {min_len} entries, got {arr.shape[0]}")
     bad = ~np.isfinite(arr)
     if bad.any():
         idx = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(f"{name} must be finite; entry {idx if len(idx) > 1 else idx[0]} "
-                         f"is {float(arr[idx])!r}")
+        raise InputError(
+            f"{name} must be finite; entry {idx if len(idx) > 1 else idx[0]} is {float(arr[idx])!r}"
+        )
     if positive and arr.size and not (arr > 0).all():
         idx = int(np.flatnonzero(~(arr > 0).ravel())[0])
-        raise ValueError(f"{name} must be > 0; entry {idx} is {float(arr.ravel()[idx])!r}")
+        raise InputError(f"{name} must be > 0; entry {idx} is {float(arr.ravel()[idx])!r}")
     if nonnegative and arr.size and not (arr >= 0).all():
         idx = int(np.flatnonzero(~(arr >= 0).ravel())[0])
-        raise ValueError(f"{name} must be >= 0; entry {idx} is {float(arr.ravel()[idx])!r}")
+        raise InputError(f"{name} must be >= 0; entry {idx} is {float(arr.ravel()[idx])!r}")
     return arr
 
 
 def positive_int(name: str, value: Any, *, minimum: int = 1) -> int:
-    """Return ``value`` as an int >= ``minimum``, or raise ValueError naming ``name``."""
+    """Return ``value`` as an int >= ``minimum``, or raise InputError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer, got {_show(value)}")
+        raise InputError(f"{name} must be an integer, got {_show(value)}")
     if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
+        raise InputError(f"{name} must be >= {minimum}, got {value}")
     return int(value)
 
 
-
-__all__ = ['finite_scalar', 'finite_array', 'positive_int']
+__all__ = ["finite_scalar", "finite_array", "positive_int"]

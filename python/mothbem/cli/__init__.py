@@ -4,4 +4,4 @@ from __future__ import annotations
 
 from mothbem.cli.app import main
 
-__all__ = ['main']
+__all__ = ["main"]

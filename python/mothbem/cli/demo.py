@@ -39,15 +39,20 @@ def individuals(kin: Any, seed: int = 1) -> list[Any]:
     :func:`mothbem.kinematics.consistent.extraction_consistent`), so that the demo's round trip recovers
     them."""
     from mothbem.kinematics.consistent import extraction_consistent
+
     rng = np.random.default_rng(seed)
     out = []
     for i in range(N_INDIVIDUALS):
         u = lambda: rng.uniform(-1.0, 1.0)  # noqa: E731
-        k = kin.replace(n=kin.n * (1 + SPREAD["n"] * u()), beta_r=kin.beta_r + SPREAD["beta_r"] * u(),
-                        name=f"individual {i + 1}")
+        k = kin.replace(
+            n=kin.n * (1 + SPREAD["n"] * u()),
+            beta_r=kin.beta_r + SPREAD["beta_r"] * u(),
+            name=f"individual {i + 1}",
+        )
         for v in ("chi", "beta", "phi", "alpha", "theta"):
-            k = k.with_mean_pp(v, mean=k.mean(v) + SPREAD["mean"] * u(),
-                               pp=k.pp(v) * (1 + SPREAD["pp"] * u()))
+            k = k.with_mean_pp(
+                v, mean=k.mean(v) + SPREAD["mean"] * u(), pp=k.pp(v) * (1 + SPREAD["pp"] * u())
+            )
         out.append(extraction_consistent(k))
     return out
 
@@ -73,8 +78,9 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
         write_moth(moth, stage / "moth.toml")
         sets = []
         for i, ind in enumerate(individuals(truth)):
-            rec = synthesize_tracks(ind, n_wingstrokes=6, noise=2e-4,
-                                    drop_fraction=0.02, max_drop_run=2, seed=seed + i)
+            rec = synthesize_tracks(
+                ind, n_wingstrokes=6, noise=2e-4, drop_fraction=0.02, max_drop_run=2, seed=seed + i
+            )
             csv = stage / f"individual_{i + 1}_landmarks.csv"
             rec.to_csv(csv)
             tracks = read_landmarks(csv, rec.columns, fps=rec.fps, unit=rec.unit, wind=rec.wind)
@@ -84,47 +90,78 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
             print(f"  {ks!r}")
         species = average_kinematics(sets, name="example hawkmoth")
         kin = species.mean
-        write_kinematics(kin, stage / "kinematics.toml", bounds=species.bounds,
-                         meta={"note": "fitted from synthetic landmark tracks (illustrative)"})
+        write_kinematics(
+            kin,
+            stage / "kinematics.toml",
+            bounds=species.bounds,
+            meta={"note": "fitted from synthetic landmark tracks (illustrative)"},
+        )
         res = evaluate(moth, kin)
         f = res.force_mean / res.weight
-        print(f"evaluate (mean kinematics): Fx/mg={f[0]:+.4f} Fz/mg={f[2]:+.4f} "
-              f"My/(mg r2)={res.residuals[2]:+.4f}")
+        print(
+            f"evaluate (mean kinematics): Fx/mg={f[0]:+.4f} Fz/mg={f[2]:+.4f} "
+            f"My/(mg r2)={res.residuals[2]:+.4f}"
+        )
         print("  power (W/kg): " + ", ".join(f"{k}={v:.2f}" for k, v in res.power.per_kg.items()))
         trims = {}
         for cond, label in (("recorded", "recorded speed"), (2.0, "2 m/s")):
-            t = trim(moth, kin, bounds=species.bounds, condition=cond, clip_start=True,
-                     n_zeros=3 if quick else 10, seed=seed, progress=sys.stderr.isatty())
+            t = trim(
+                moth,
+                kin,
+                bounds=species.bounds,
+                condition=cond,
+                clip_start=True,
+                n_zeros=3 if quick else 10,
+                seed=seed,
+                progress=sys.stderr.isatty(),
+            )
             trims[label] = t
             print(f"trim at {label}: {t!r}")
         rows = [dict(r) for r in _rows(trim_table(trims))]
         from mothbem.cli.app import _write_rows_csv
+
         _write_rows_csv(stage / "trim_table.csv", rows)
         for label, t in trims.items():
             tag = "recorded" if label.startswith("recorded") else "2ms"
-            write_kinematics(t.best.kinematics, stage / f"trimmed_{tag}.toml",
-                             meta={"k_L": t.best.k_L, "k_D": t.best.k_D,
-                                   "trimmed": bool(t.trimmed)})
+            write_kinematics(
+                t.best.kinematics,
+                stage / f"trimmed_{tag}.toml",
+                meta={"k_L": t.best.k_L, "k_D": t.best.k_D, "trimmed": bool(t.trimmed)},
+            )
             tres = evaluate(moth, t.best.kinematics, k_L=t.best.k_L, k_D=t.best.k_D)
-            print(f"  trimmed at {label}: power (W/kg) "
-                  + ", ".join(f"{k}={v:.2f}" for k, v in tres.power.per_kg.items()))
-        figures.plot_kinematics(kin, [w.kinematics for s in sets for w in s.wingstrokes],
-                                path=stage / "kinematics.svg")
+            print(
+                f"  trimmed at {label}: power (W/kg) "
+                + ", ".join(f"{k}={v:.2f}" for k, v in tres.power.per_kg.items())
+            )
+        figures.plot_kinematics(
+            kin, [w.kinematics for s in sets for w in s.wingstrokes], path=stage / "kinematics.svg"
+        )
         figures.plot_forces(res, path=stage / "forces.svg")
-        build_report(stage / "report.html", moth, kin, res, trims=trims, figure_dir=stage,
-                     wingstrokes=[w.kinematics for s in sets for w in s.wingstrokes],
-                     notes=["The example moth is built on published Manduca sexta numbers; "
-                            "its planform shape, wing mass, hinge and kinematics are "
-                            "illustrative, and the landmark tracks are synthetic."])
-    print(f"wrote {out_dir}/ (moth.toml, landmark CSVs, kinematics.toml, trim_table.csv, "
-          f"figures, report.html) in {time.perf_counter() - t_start:.1f} s")
+        build_report(
+            stage / "report.html",
+            moth,
+            kin,
+            res,
+            trims=trims,
+            figure_dir=stage,
+            wingstrokes=[w.kinematics for s in sets for w in s.wingstrokes],
+            notes=[
+                "The example moth is built on published Manduca sexta numbers; "
+                "its planform shape, wing mass, hinge and kinematics are "
+                "illustrative, and the landmark tracks are synthetic."
+            ],
+        )
+    print(
+        f"wrote {out_dir}/ (moth.toml, landmark CSVs, kinematics.toml, trim_table.csv, "
+        f"figures, report.html) in {time.perf_counter() - t_start:.1f} s"
+    )
     return 0 if all(t.trimmed for t in trims.values()) else 1
 
 
 def _rows(table: Any) -> list[dict[str, Any]]:
     from mothbem.cli.app import _table_rows
+
     return _table_rows(table)
 
 
-
-__all__ = ['N_INDIVIDUALS', 'SPREAD', 'individuals', 'run_demo']
+__all__ = ["N_INDIVIDUALS", "SPREAD", "individuals", "run_demo"]

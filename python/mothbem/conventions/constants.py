@@ -1,4 +1,4 @@
-"""Physical constants of the model, with the defaults of MODEL.md (SI K, I)."""
+"""Physical constants of the model, with the defaults of docs/model.md (SI K, I)."""
 
 from __future__ import annotations
 
@@ -55,5 +55,4 @@ class Constants:
             object.__setattr__(self, name, finite_scalar(name, getattr(self, name), positive=True))
 
 
-
-__all__ = ['RHO_AIR', 'MU_AIR', 'G', 'RHO_BODY', 'K_INDUCED', 'Constants']
+__all__ = ["RHO_AIR", "MU_AIR", "G", "RHO_BODY", "K_INDUCED", "Constants"]

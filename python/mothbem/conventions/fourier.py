@@ -1,4 +1,4 @@
-"""Third-order Fourier series of the kinematic parameters (SI eq. [1], MODEL.md section 2).
+"""Third-order Fourier series of the kinematic parameters (SI eq. [1], docs/model.md section 2).
 
 A series is held as seven coefficients ``[a0, a1, a2, a3, b1, b2, b3]``:
 
@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
+
+from mothbem.exceptions import InputError
 
 Array = NDArray[np.float64]
 
@@ -34,8 +36,8 @@ def series(coeffs: ArrayLike, n: float, t: ArrayLike, derivative: int = 0) -> Ar
     a = np.asarray(coeffs, dtype=float)
     t = np.asarray(t, dtype=float)
     k = np.arange(1, ORDER + 1)
-    w = 2.0 * np.pi * n * k                      # (3,)
-    ph = np.multiply.outer(t, w)                 # t.shape + (3,)
+    w = 2.0 * np.pi * n * k  # (3,)
+    ph = np.multiply.outer(t, w)  # t.shape + (3,)
     cos, sin = np.cos(ph), np.sin(ph)
     # d^m/dt^m of cos = w^m cos(. + m pi/2); of sin likewise.
     if derivative == 0:
@@ -45,9 +47,10 @@ def series(coeffs: ArrayLike, n: float, t: ArrayLike, derivative: int = 0) -> Ar
         shift = derivative * np.pi / 2.0
         dc = wm * np.cos(ph + shift)
         ds = wm * np.sin(ph + shift)
-    ak, bk = a[..., 1:ORDER + 1], a[..., ORDER + 1:]
-    out = np.einsum("...k,tk->...t", ak, dc.reshape(-1, ORDER)) + \
-        np.einsum("...k,tk->...t", bk, ds.reshape(-1, ORDER))
+    ak, bk = a[..., 1 : ORDER + 1], a[..., ORDER + 1 :]
+    out = np.einsum("...k,tk->...t", ak, dc.reshape(-1, ORDER)) + np.einsum(
+        "...k,tk->...t", bk, ds.reshape(-1, ORDER)
+    )
     if derivative == 0:
         out = out + a[..., :1]
     return out.reshape(a.shape[:-1] + t.shape)
@@ -83,9 +86,12 @@ def extrema(coeffs: ArrayLike, n: float = 1.0, *, samples: int = 720) -> tuple[f
     i_lo, i_hi = int(np.argmin(x)), int(np.argmax(x))
 
     def refine(sign: float, i: int) -> float:
-        res = minimize_scalar(lambda s: sign * float(series(a, n, np.array([s]))[0]),
-                              bounds=(t[i] - dt, t[i] + dt), method="bounded",
-                              options={"xatol": 1e-12 * period})
+        res = minimize_scalar(
+            lambda s: sign * float(series(a, n, np.array([s]))[0]),
+            bounds=(t[i] - dt, t[i] + dt),
+            method="bounded",
+            options={"xatol": 1e-12 * period},
+        )
         return sign * min(float(res.fun), sign * float(x[i]))
 
     out = (refine(1.0, i_lo), refine(-1.0, i_hi))
@@ -99,7 +105,7 @@ def peak_to_peak(coeffs: ArrayLike, n: float = 1.0) -> float:
 
 
 def set_mean_pp(coeffs: ArrayLike, mean: float, pp: float) -> Array:
-    """Coefficients of ``x'(t) = mean + (pp / pp0) (x(t) - a0)`` (MODEL.md section 2).
+    """Coefficients of ``x'(t) = mean + (pp / pp0) (x(t) - a0)`` (docs/model.md section 2).
 
     A series with zero peak-to-peak can only be given ``pp = 0``.
     """
@@ -107,7 +113,7 @@ def set_mean_pp(coeffs: ArrayLike, mean: float, pp: float) -> Array:
     pp0 = peak_to_peak(a)
     if pp0 == 0.0:
         if pp != 0.0:
-            raise ValueError("cannot set a peak-to-peak on a constant series")
+            raise InputError("cannot set a peak-to-peak on a constant series")
         scale = 0.0
     else:
         scale = pp / pp0
@@ -135,11 +141,21 @@ def phase_shift(coeffs: ArrayLike, s: ArrayLike) -> Array:
     ang = 2.0 * np.pi * np.multiply.outer(np.asarray(s, dtype=float), np.arange(1, ORDER + 1))
     ca, sa = np.cos(ang), np.sin(ang)
     out = c.copy()
-    a, b = c[..., 1:1 + ORDER], c[..., 1 + ORDER:]
-    out[..., 1:1 + ORDER] = a * ca + b * sa
-    out[..., 1 + ORDER:] = b * ca - a * sa
+    a, b = c[..., 1 : 1 + ORDER], c[..., 1 + ORDER :]
+    out[..., 1 : 1 + ORDER] = a * ca + b * sa
+    out[..., 1 + ORDER :] = b * ca - a * sa
     return out
 
 
-
-__all__ = ['ORDER', 'N_COEFFS', 'COEFF_NAMES', 'series', 'design_matrix', 'fit_series', 'extrema', 'peak_to_peak', 'set_mean_pp', 'phase_shift']
+__all__ = [
+    "ORDER",
+    "N_COEFFS",
+    "COEFF_NAMES",
+    "series",
+    "design_matrix",
+    "fit_series",
+    "extrema",
+    "peak_to_peak",
+    "set_mean_pp",
+    "phase_shift",
+]

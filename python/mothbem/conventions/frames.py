@@ -1,4 +1,4 @@
-"""Frames and rotations on the Python side (MODEL.md section 1), vectorised with numpy.
+"""Frames and rotations on the Python side (docs/model.md section 1), vectorised with numpy.
 
 The same conventions as the Rust kernel's ``frames`` module (tested against it): right-handed
 frames; body-attached ``b`` (x forward horizontal, z down, y to the right wing); body-long ``l``
@@ -84,9 +84,21 @@ def rotate_back(rot: ArrayLike, v: ArrayLike) -> Array:
 def tip_direction_s(phi: ArrayLike, theta: ArrayLike) -> Array:
     """Span-axis (wing-tip) direction in the stroke-plane frame, ``(..., 3)``."""
     phi, theta = np.asarray(phi, dtype=float), np.asarray(theta, dtype=float)
-    return np.stack([-np.sin(phi) * np.cos(theta), np.cos(phi) * np.cos(theta),
-                     np.sin(theta)], axis=-1)
+    return np.stack(
+        [-np.sin(phi) * np.cos(theta), np.cos(phi) * np.cos(theta), np.sin(theta)], axis=-1
+    )
 
 
-
-__all__ = ['MIRROR', 'rx', 'ry', 'rz', 'r_lb', 'r_sb', 'r_ws', 'r_wb', 'rotate', 'rotate_back', 'tip_direction_s']
+__all__ = [
+    "MIRROR",
+    "rx",
+    "ry",
+    "rz",
+    "r_lb",
+    "r_sb",
+    "r_ws",
+    "r_wb",
+    "rotate",
+    "rotate_back",
+    "tip_direction_s",
+]

@@ -13,8 +13,14 @@ from mothbem.exceptions import InputError
 __all__ = ["LENGTH_UNITS", "length_factor"]
 
 #: Length units and their size in m (``um``, ``µm`` and ``μm`` are micrometres).
-LENGTH_UNITS: dict[str, float] = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6,
-                                  "\u00b5m": 1e-6, "\u03bcm": 1e-6}
+LENGTH_UNITS: dict[str, float] = {
+    "m": 1.0,
+    "cm": 1e-2,
+    "mm": 1e-3,
+    "um": 1e-6,
+    "\u00b5m": 1e-6,
+    "\u03bcm": 1e-6,
+}
 
 
 def length_factor(unit: Any, *, where: str = "unit") -> float:

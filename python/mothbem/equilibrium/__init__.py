@@ -20,4 +20,19 @@ from mothbem.equilibrium.search import (
     trim_table,
 )
 
-__all__ = ['PARAMETERS', 'DEFAULT_FIXED', 'DEFAULT_K_BOUNDS', 'DEFAULT_BOX', 'ANGULAR', 'TrimSolution', 'TrimRun', 'TrimResult', 'TABLE_ROWS', 'TrimTable', 'trim_table', 'to_csv', 'default_bounds', 'trim']
+__all__ = [
+    "PARAMETERS",
+    "DEFAULT_FIXED",
+    "DEFAULT_K_BOUNDS",
+    "DEFAULT_BOX",
+    "ANGULAR",
+    "TrimSolution",
+    "TrimRun",
+    "TrimResult",
+    "TABLE_ROWS",
+    "TrimTable",
+    "trim_table",
+    "to_csv",
+    "default_bounds",
+    "trim",
+]

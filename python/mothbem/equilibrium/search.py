@@ -1,8 +1,8 @@
-"""Trim search: bounded, multi-start search for force and moment equilibrium (MODEL.md section 9).
+"""Trim search: bounded, multi-start search for force and moment equilibrium (docs/model.md section 9).
 
 The model's wingstroke-mean forces from a species' averaged kinematics are close to, but not
 exactly in, equilibrium. The trim search adjusts the kinematics and the trim factors ``k_L``,
-``k_D`` within bounds until the three dimensionless residuals of MODEL.md section 9 vanish:
+``k_D`` within bounds until the three dimensionless residuals of docs/model.md section 9 vanish:
 
 ``eps1 = F_x/(m_t g)``, ``eps2 = F_z/(m_t g) + 1``, ``eps3 = M_y/(m_t g r2)``,
 
@@ -17,7 +17,7 @@ Fourteen named parameters (:data:`PARAMETERS`), Hz and rad:
 theta_mean, theta_pp, k_L, k_D``.
 
 ``*_mean`` and ``*_pp`` are the mean and peak-to-peak of a waveform. Setting them follows
-MODEL.md section 2: ``x'(t) = mean' + (pp'/pp0) (x(t) - a0)``, i.e. ``a0 = mean'`` and every
+docs/model.md section 2: ``x'(t) = mean' + (pp'/pp0) (x(t) - a0)``, i.e. ``a0 = mean'`` and every
 harmonic scaled by ``pp'/pp0``, with ``pp0`` the peak-to-peak of the start kinematics' series
 (computed once per trim). The waveform's shape and phase are kept. By default the twelve the SI
 trims are free and ``chi_pp``, ``beta_pp`` are held at their start values (``fixed=``).
@@ -76,12 +76,12 @@ that does not trim is reported with the lowest-cost point found, ``trimmed=False
 
 Force terms
 -----------
-Aerodynamic forces only by default (MODEL.md section 9). ``body_drag=True`` adds the body's
+Aerodynamic forces only by default (docs/model.md section 9). ``body_drag=True`` adds the body's
 parasite drag force, ``-1/2 rho C_D,b S_b |V_b| V_b`` with ``C_D,b``, ``S_b`` and ``chi_e`` of
-MODEL.md section 7 (the force whose power is the parasite power), acting at the COM (no
-moment); body lift is not included. ``inertial=True`` adds the wings' inertial force of MODEL.md
+docs/model.md section 7 (the force whose power is the parasite power), acting at the COM (no
+moment); body lift is not included. ``inertial=True`` adds the wings' inertial force of docs/model.md
 section 6 (both wings). Its wingstroke mean is zero by construction, so it changes the residuals
-by round-off only; MODEL.md defines no inertial moment, so none is added to ``eps3``. Both
+by round-off only; docs/model.md defines no inertial moment, so none is added to ``eps3``. Both
 extra terms are the kernel's (the batch returns their means).
 
 Interrupting
@@ -100,10 +100,11 @@ import sys
 import threading
 import time
 import warnings
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Literal, Mapping, Sequence
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -114,6 +115,7 @@ from mothbem import _core
 from mothbem._util.files import atomic_write_text
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.conventions.constants import Constants
+from mothbem.exceptions import InputError, TrimWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, evaluate_batch
@@ -122,17 +124,30 @@ Array = NDArray[np.float64]
 
 
 #: The trim unknowns, in the order of parameter vectors (Hz for ``n``, rad for angles).
-PARAMETERS: tuple[str, ...] = ("n", "beta_r", "chi_mean", "chi_pp", "beta_mean", "beta_pp",
-                               "phi_mean", "phi_pp", "alpha_mean", "alpha_pp", "theta_mean",
-                               "theta_pp", "k_L", "k_D")
+PARAMETERS: tuple[str, ...] = (
+    "n",
+    "beta_r",
+    "chi_mean",
+    "chi_pp",
+    "beta_mean",
+    "beta_pp",
+    "phi_mean",
+    "phi_pp",
+    "alpha_mean",
+    "alpha_pp",
+    "theta_mean",
+    "theta_pp",
+    "k_L",
+    "k_D",
+)
 
 
 #: Held at their start values unless freed: Table S4's chi_pp and beta_pp equal the recorded
-#: series' p-p for every species (MODEL.md section 9).
+#: series' p-p for every species (docs/model.md section 9).
 DEFAULT_FIXED: frozenset[str] = frozenset({"chi_pp", "beta_pp"})
 
 
-#: Trim-factor bounds, MODEL.md section 9. The SI's text gives k_D in [0.6, 1.4] and k_L in
+#: Trim-factor bounds, docs/model.md section 9. The SI's text gives k_D in [0.6, 1.4] and k_L in
 #: [0.5, 2], but five species in Table S4 have k_D > 1.4 (AF at 2.000) while every k_L lies in
 #: 0.604-1.152: the text's ranges are swapped. These defaults are consistent with the table.
 DEFAULT_K_BOUNDS: dict[str, tuple[float, float]] = {"k_L": (0.6, 1.4), "k_D": (0.5, 2.0)}
@@ -145,11 +160,16 @@ DEFAULT_K_BOUNDS: dict[str, tuple[float, float]] = {"k_L": (0.6, 1.4), "k_D": (0
 DEFAULT_BOX: dict[str, tuple[str, float]] = {
     "n": ("rel", 0.15),
     "beta_r": ("abs", math.radians(10.0)),
-    "chi_mean": ("abs", math.radians(10.0)), "chi_pp": ("rel", 0.25),
-    "beta_mean": ("abs", math.radians(10.0)), "beta_pp": ("rel", 0.25),
-    "phi_mean": ("abs", math.radians(10.0)), "phi_pp": ("rel", 0.25),
-    "alpha_mean": ("abs", math.radians(10.0)), "alpha_pp": ("rel", 0.25),
-    "theta_mean": ("abs", math.radians(5.0)), "theta_pp": ("rel", 0.25),
+    "chi_mean": ("abs", math.radians(10.0)),
+    "chi_pp": ("rel", 0.25),
+    "beta_mean": ("abs", math.radians(10.0)),
+    "beta_pp": ("rel", 0.25),
+    "phi_mean": ("abs", math.radians(10.0)),
+    "phi_pp": ("rel", 0.25),
+    "alpha_mean": ("abs", math.radians(10.0)),
+    "alpha_pp": ("rel", 0.25),
+    "theta_mean": ("abs", math.radians(5.0)),
+    "theta_pp": ("rel", 0.25),
 }
 
 
@@ -203,7 +223,7 @@ class TrimSolution:
     k_L, k_D : float
         Trim factors on the lift and drag coefficients.
     residuals : ndarray, shape (3,)
-        ``(eps1, eps2, eps3)`` of MODEL.md section 9, dimensionless.
+        ``(eps1, eps2, eps3)`` of docs/model.md section 9, dimensionless.
     cost : float
         ``G = sum(eps^2)``.
     distance : float
@@ -237,10 +257,12 @@ class TrimSolution:
         e = self.residuals
         p = self.params
         d = math.degrees
-        return (f"TrimSolution({'zero' if self.zero else 'NOT a zero'}, eps=({e[0]:+.2e}, "
-                f"{e[1]:+.2e}, {e[2]:+.2e}), distance={self.distance:.4f}, n={p['n']:.4g} Hz, "
-                f"phi_pp={d(p['phi_pp']):.4g} deg, alpha_mean={d(p['alpha_mean']):.4g} deg, "
-                f"k_L={self.k_L:.4f}, k_D={self.k_D:.4f}, start={self.start})")
+        return (
+            f"TrimSolution({'zero' if self.zero else 'NOT a zero'}, eps=({e[0]:+.2e}, "
+            f"{e[1]:+.2e}, {e[2]:+.2e}), distance={self.distance:.4f}, n={p['n']:.4g} Hz, "
+            f"phi_pp={d(p['phi_pp']):.4g} deg, alpha_mean={d(p['alpha_mean']):.4g} deg, "
+            f"k_L={self.k_L:.4f}, k_D={self.k_D:.4f}, start={self.start})"
+        )
 
 
 @dataclass(frozen=True)
@@ -348,7 +370,7 @@ class TrimResult:
         """Number of zeros found."""
         return len(self.zeros)
 
-    def table(self, *, degrees: bool = True, name: str | None = None) -> "TrimTable":
+    def table(self, *, degrees: bool = True, name: str | None = None) -> TrimTable:
         """Table S4-style rows for this moth (see :func:`trim_table`)."""
         return trim_table({name or self.name or "moth": self}, degrees=degrees)
 
@@ -357,11 +379,13 @@ class TrimResult:
         state = "TRIMMED" if self.trimmed else "NOT TRIMMED"
         cond = self.condition if isinstance(self.condition, str) else f"U={self.condition:g} m/s"
         extra = ", interrupted" if self.interrupted else ""
-        return (f"TrimResult({state}, method={self.method!r}, condition={cond}, "
-                f"best eps=({e[0]:+.2e}, {e[1]:+.2e}, {e[2]:+.2e}), "
-                f"distance={self.best.distance:.4f}, zeros={len(self.zeros)}, "
-                f"starts={self.starts}, evaluations={self.evaluations}, "
-                f"wall_time={self.wall_time:.2f} s, stop={self.stop_reason!r}{extra})")
+        return (
+            f"TrimResult({state}, method={self.method!r}, condition={cond}, "
+            f"best eps=({e[0]:+.2e}, {e[1]:+.2e}, {e[2]:+.2e}), "
+            f"distance={self.best.distance:.4f}, zeros={len(self.zeros)}, "
+            f"starts={self.starts}, evaluations={self.evaluations}, "
+            f"wall_time={self.wall_time:.2f} s, stop={self.stop_reason!r}{extra})"
+        )
 
 
 # =================================================================================================
@@ -369,12 +393,22 @@ class TrimResult:
 # =================================================================================================
 #: Table S4's rows: (quantity, unit in degrees mode, unit in SI mode).
 TABLE_ROWS: tuple[tuple[str, str, str], ...] = (
-    ("Fx_over_mg", "1", "1"), ("Fz_over_mg", "1", "1"), ("My_over_mgr2", "1", "1"),
+    ("Fx_over_mg", "1", "1"),
+    ("Fz_over_mg", "1", "1"),
+    ("My_over_mgr2", "1", "1"),
     ("n", "Hz", "Hz"),
-    ("chi_mean", "deg", "rad"), ("chi_pp", "deg", "rad"), ("beta_mean", "deg", "rad"),
-    ("beta_pp", "deg", "rad"), ("beta_r", "deg", "rad"), ("phi_mean", "deg", "rad"),
-    ("phi_pp", "deg", "rad"), ("alpha_mean", "deg", "rad"), ("alpha_pp", "deg", "rad"),
-    ("theta_mean", "deg", "rad"), ("theta_pp", "deg", "rad"), ("k_L", "1", "1"),
+    ("chi_mean", "deg", "rad"),
+    ("chi_pp", "deg", "rad"),
+    ("beta_mean", "deg", "rad"),
+    ("beta_pp", "deg", "rad"),
+    ("beta_r", "deg", "rad"),
+    ("phi_mean", "deg", "rad"),
+    ("phi_pp", "deg", "rad"),
+    ("alpha_mean", "deg", "rad"),
+    ("alpha_pp", "deg", "rad"),
+    ("theta_mean", "deg", "rad"),
+    ("theta_pp", "deg", "rad"),
+    ("k_L", "1", "1"),
     ("k_D", "1", "1"),
 )
 
@@ -402,8 +436,10 @@ class TrimTable:
 
     def rows(self) -> list[dict[str, Any]]:
         """The table as a list of dicts ``{"quantity", "unit", <moth>: value, ...}``."""
-        return [{"quantity": q, "unit": u, **{k: v[i] for k, v in self.columns.items()}}
-                for i, (q, u) in enumerate(zip(self.quantities, self.units))]
+        return [
+            {"quantity": q, "unit": u, **{k: v[i] for k, v in self.columns.items()}}
+            for i, (q, u) in enumerate(zip(self.quantities, self.units))
+        ]
 
     def __getitem__(self, key: tuple[str, str]) -> float:
         """``table[quantity, moth]``."""
@@ -424,8 +460,13 @@ class TrimTable:
         wr.writerow(["quantity", "unit", *names])
         for i, (q, u) in enumerate(zip(self.quantities, self.units)):
             vals = [self.columns[m][i] for m in names]
-            wr.writerow([q, u, *[(f"{v:.{digits}f}" if digits is not None else repr(float(v)))
-                                 for v in vals]])
+            wr.writerow(
+                [
+                    q,
+                    u,
+                    *[(f"{v:.{digits}f}" if digits is not None else repr(float(v))) for v in vals],
+                ]
+            )
         if not all(self.trimmed.values()):
             wr.writerow(["trimmed", "1", *[int(self.trimmed[m]) for m in names]])
         _atomic_write(path, buf.getvalue())
@@ -436,8 +477,9 @@ class TrimTable:
         width = max(12, *(len(n) + 2 for n in names))
         lines = [f"{'quantity':<14}{'unit':<6}" + "".join(f"{n:>{width}}" for n in names)]
         for i, (q, u) in enumerate(zip(self.quantities, self.units)):
-            lines.append(f"{q:<14}{u:<6}" + "".join(f"{self.columns[n][i]:>{width}.4f}"
-                                                     for n in names))
+            lines.append(
+                f"{q:<14}{u:<6}" + "".join(f"{self.columns[n][i]:>{width}.4f}" for n in names)
+            )
         bad = [n for n in names if not self.trimmed[n]]
         if bad:
             lines.append(f"NOT TRIMMED (best residuals shown): {', '.join(bad)}")
@@ -462,12 +504,12 @@ def trim_table(results: Mapping[str, TrimResult], *, degrees: bool = True) -> Tr
         of phi, alpha and theta, ``k_L``, ``k_D``: the values of each result's ``best``.
     """
     if not isinstance(results, Mapping) or not results:
-        raise ValueError("results must be a non-empty mapping of name -> TrimResult")
+        raise InputError("results must be a non-empty mapping of name -> TrimResult")
     cols: dict[str, list[float]] = {}
     trimmed: dict[str, bool] = {}
     for name, res in results.items():
         if not isinstance(res, TrimResult):
-            raise ValueError(f"results[{name!r}] must be a TrimResult, got {type(res).__name__}")
+            raise InputError(f"results[{name!r}] must be a TrimResult, got {type(res).__name__}")
         b = res.best
         e = b.residuals
         vals = {"Fx_over_mg": e[0], "Fz_over_mg": e[1] - 1.0, "My_over_mgr2": e[2], **b.params}
@@ -481,9 +523,13 @@ def trim_table(results: Mapping[str, TrimResult], *, degrees: bool = True) -> Tr
     return TrimTable(tuple(q for q, _, _ in TABLE_ROWS), units, cols, trimmed)
 
 
-def to_csv(table: TrimTable | Mapping[str, TrimResult] | TrimResult,
-           path: str | os.PathLike[str], *, degrees: bool = True,
-           digits: int | None = None) -> Path:
+def to_csv(
+    table: TrimTable | Mapping[str, TrimResult] | TrimResult,
+    path: str | os.PathLike[str],
+    *,
+    degrees: bool = True,
+    digits: int | None = None,
+) -> Path:
     """Write a :class:`TrimTable` (or the table of one or many results) to CSV, atomically."""
     if isinstance(table, TrimResult):
         table = table.table(degrees=degrees)
@@ -502,11 +548,25 @@ def _atomic_write(path: Path, text: str) -> None:
 class _Problem:
     """Maps normalised free-parameter vectors to residuals through one batched kernel call."""
 
-    def __init__(self, moth: Moth, kin: Kinematics, start: Array, free: np.ndarray,
-                 lo: Array, hi: Array, ref: Array, *, n_samples: int,
-                 options: ModelOptions | None, constants: Constants | None, body_drag: bool,
-                 inertial: bool, callback: Callable[[dict[str, int]], Any] | None,
-                 max_evaluations: int | None, deadline: float | None = None) -> None:
+    def __init__(
+        self,
+        moth: Moth,
+        kin: Kinematics,
+        start: Array,
+        free: np.ndarray,
+        lo: Array,
+        hi: Array,
+        ref: Array,
+        *,
+        n_samples: int,
+        options: ModelOptions | None,
+        constants: Constants | None,
+        body_drag: bool,
+        inertial: bool,
+        callback: Callable[[dict[str, int]], Any] | None,
+        max_evaluations: int | None,
+        deadline: float | None = None,
+    ) -> None:
         self.moth = moth
         self.table0 = np.array(kin.as_array(), dtype=float)
         self.name = kin.name
@@ -553,8 +613,8 @@ class _Problem:
         """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised)."""
         B = p.shape[0]
         t = np.broadcast_to(self.table0, (B, 7, 7)).copy()
-        scale = p[:, _PP_IDX] / self.scale_den                       # (B, 5)
-        scale = np.where(self.pp0 > 0, scale, 1.0)                   # constant series: kept
+        scale = p[:, _PP_IDX] / self.scale_den  # (B, 5)
+        scale = np.where(self.pp0 > 0, scale, 1.0)  # constant series: kept
         t[:, :5, 1:] = self.table0[None, :5, 1:] * scale[:, :, None]
         t[:, :5, 0] = p[:, _MEAN_IDX]
         return t
@@ -566,21 +626,31 @@ class _Problem:
         return np.sqrt(np.sum(d**2, axis=1))
 
     # -- evaluation -----------------------------------------------------------------------------
-    def residuals_full(self, p: Array, *, count: bool = True,
-                       check_stop: bool = True) -> Array:
+    def residuals_full(self, p: Array, *, count: bool = True, check_stop: bool = True) -> Array:
         """(B, 3) residuals at (B, 14) parameter vectors: one kernel call."""
         if check_stop and self.stop.is_set():
             raise _Abort
-        if (check_stop and self.max_evaluations is not None
-                and self.evaluations >= self.max_evaluations):
+        if (
+            check_stop
+            and self.max_evaluations is not None
+            and self.evaluations >= self.max_evaluations
+        ):
             raise _Abort
         if check_stop and self.deadline is not None and time.perf_counter() >= self.deadline:
             raise _Abort
         t = self.tables(p)
-        out = evaluate_batch(self.moth, coeffs=t, n=p[:, 0], beta_r=p[:, 1],
-                             k_L=p[:, _IDX["k_L"]], k_D=p[:, _IDX["k_D"]],
-                             n_samples=self.n_samples, options=self.options,
-                             constants=self.constants, with_power=False)
+        out = evaluate_batch(
+            self.moth,
+            coeffs=t,
+            n=p[:, 0],
+            beta_r=p[:, 1],
+            k_L=p[:, _IDX["k_L"]],
+            k_D=p[:, _IDX["k_D"]],
+            n_samples=self.n_samples,
+            options=self.options,
+            constants=self.constants,
+            with_power=False,
+        )
         res = np.array(out.residuals, dtype=float)
         if self.body_drag or self.inertial:
             extra = np.zeros((p.shape[0], 3))
@@ -596,8 +666,12 @@ class _Problem:
                 self.evaluations += p.shape[0]
                 self.calls += 1
                 self.nonfinite += int(bad.sum())
-                snap = {"evaluations": self.evaluations, "calls": self.calls,
-                        "starts": self.starts_done, "zeros": self.zeros_seen}
+                snap = {
+                    "evaluations": self.evaluations,
+                    "calls": self.calls,
+                    "starts": self.starts_done,
+                    "zeros": self.zeros_seen,
+                }
             if self.callback is not None and check_stop:
                 try:
                     self.callback(snap)
@@ -605,7 +679,7 @@ class _Problem:
                     self.interrupted = True
                     self.stop.set()
                     raise _Abort from None
-                except BaseException as exc:          # re-raised by the driver
+                except BaseException as exc:  # re-raised by the driver
                     self.callback_error = exc
                     self.stop.set()
                     raise _Abort from None
@@ -616,8 +690,9 @@ class _Problem:
     def residuals(self, x: Array, **kw: Any) -> Array:
         return self.residuals_full(self.full(x), **kw)
 
-    def solution(self, x: Array, *, tol: float, start: int = -1,
-                 evaluations: int = 0) -> TrimSolution:
+    def solution(
+        self, x: Array, *, tol: float, start: int = -1, evaluations: int = 0
+    ) -> TrimSolution:
         """A :class:`TrimSolution` at normalised point ``x``, re-evaluated (uncounted)."""
         p = self.full(np.asarray(x, dtype=float)[None])
         res = self.residuals_full(p, check_stop=False)[0]
@@ -625,13 +700,21 @@ class _Problem:
             raise FloatingPointError(f"the model returned non-finite residuals at {p[0]}")
         t = self.tables(p)[0]
         params = {name: float(v) for name, v in zip(PARAMETERS, p[0])}
-        kin = Kinematics.from_array(params["n"], params["beta_r"], t,
-                                    name=f"{self.name or 'kinematics'} (trimmed)")
-        return TrimSolution(params=params, kinematics=kin, k_L=params["k_L"], k_D=params["k_D"],
-                            residuals=res, cost=float(np.sum(res**2)),
-                            distance=float(self.distance(p)[0]),
-                            zero=bool(np.all(np.abs(res) <= tol)), start=start,
-                            evaluations=evaluations)
+        kin = Kinematics.from_array(
+            params["n"], params["beta_r"], t, name=f"{self.name or 'kinematics'} (trimmed)"
+        )
+        return TrimSolution(
+            params=params,
+            kinematics=kin,
+            k_L=params["k_L"],
+            k_D=params["k_D"],
+            residuals=res,
+            cost=float(np.sum(res**2)),
+            distance=float(self.distance(p)[0]),
+            zero=bool(np.all(np.abs(res) <= tol)),
+            start=start,
+            evaluations=evaluations,
+        )
 
 
 def _start_vector(kin: Kinematics, k_L: float, k_D: float) -> Array:
@@ -664,26 +747,29 @@ def _check_bounds(bounds: Mapping[str, Any] | None) -> dict[str, tuple[float, fl
     if bounds is None:
         return {}
     if not isinstance(bounds, Mapping):
-        raise ValueError(f"bounds must be a mapping of parameter name -> (lo, hi), got "
-                         f"{type(bounds).__name__}")
+        raise InputError(
+            f"bounds must be a mapping of parameter name -> (lo, hi), got {type(bounds).__name__}"
+        )
     out = {}
     for name, b in bounds.items():
         if name not in _IDX:
-            raise ValueError(f"bounds has unknown parameter {name!r}; expected some of "
-                             f"{list(PARAMETERS)}")
+            raise InputError(
+                f"bounds has unknown parameter {name!r}; expected some of {list(PARAMETERS)}"
+            )
         try:
             lo, hi = b
         except (TypeError, ValueError):
-            raise ValueError(f"bounds[{name!r}] must be a pair (lo, hi), got {b!r}") from None
+            raise InputError(f"bounds[{name!r}] must be a pair (lo, hi), got {b!r}") from None
         lo = finite_scalar(f"bounds[{name!r}] lower", lo)
         hi = finite_scalar(f"bounds[{name!r}] upper", hi)
         if lo > hi:
-            raise ValueError(f"bounds[{name!r}]: lower {lo!r} > upper {hi!r}")
+            raise InputError(f"bounds[{name!r}]: lower {lo!r} > upper {hi!r}")
         if name == "n" and not lo > 0:
-            raise ValueError(f"bounds['n']: the frequency's lower bound must be > 0, got {lo!r}")
+            raise InputError(f"bounds['n']: the frequency's lower bound must be > 0, got {lo!r}")
         if name.endswith("_pp") and lo < 0:
-            raise ValueError(f"bounds[{name!r}]: a peak-to-peak cannot be negative, lower "
-                             f"bound {lo!r}")
+            raise InputError(
+                f"bounds[{name!r}]: a peak-to-peak cannot be negative, lower bound {lo!r}"
+            )
         out[name] = (lo, hi)
     return out
 
@@ -694,8 +780,9 @@ def _check_bounds(bounds: Mapping[str, Any] | None) -> dict[str, tuple[float, fl
 class _Local:
     """State of one local solve: evaluation count, best point seen, early stop."""
 
-    def __init__(self, prob: _Problem, solve_tol: float, max_local: int,
-                 stop: threading.Event) -> None:
+    def __init__(
+        self, prob: _Problem, solve_tol: float, max_local: int, stop: threading.Event
+    ) -> None:
         self.prob = prob
         self.solve_tol = solve_tol
         self.max_local = max_local
@@ -712,7 +799,7 @@ class _Local:
         if self.stop.is_set():
             raise _Abort
         if self.evaluations >= self.max_local:
-            raise _Converged          # local budget: end with the best point so far
+            raise _Converged  # local budget: end with the best point so far
         R = self.prob.residuals(X)
         self.evaluations += X.shape[0]
         cost = np.sum(R**2, axis=1)
@@ -736,13 +823,14 @@ class _Local:
         if central:
             lo = np.clip(x - h, 0.0, 1.0)
             hi = np.clip(x + h, 0.0, 1.0)
-            X = np.concatenate([np.broadcast_to(x, (k, k)).copy(),
-                                np.broadcast_to(x, (k, k)).copy()])
+            X = np.concatenate(
+                [np.broadcast_to(x, (k, k)).copy(), np.broadcast_to(x, (k, k)).copy()]
+            )
             X[np.arange(k), np.arange(k)] = hi
             X[k + np.arange(k), np.arange(k)] = lo
             R = self.eval(X)
             return ((R[:k] - R[k:]) / (hi - lo)[:, None]).T
-        steps = np.where(x + h <= 1.0, h, -h)     # one-sided step that stays in bounds
+        steps = np.where(x + h <= 1.0, h, -h)  # one-sided step that stays in bounds
         X = np.broadcast_to(x, (k, k)).copy()
         X[np.arange(k), np.arange(k)] += steps
         if self._cache_x is not None and np.array_equal(self._cache_x, x):
@@ -755,9 +843,18 @@ class _Local:
 
 
 def _solve_least_squares(loc: _Local, x0: Array, *, central: bool, h: float) -> str:
-    optimize.least_squares(loc.fun, x0, jac=lambda x: loc.jac(x, central=central, h=h),
-                           bounds=(0.0, 1.0), method="dogbox", x_scale=1.0, ftol=1e-12,
-                           xtol=1e-12, gtol=1e-12, max_nfev=10_000)
+    optimize.least_squares(
+        loc.fun,
+        x0,
+        jac=lambda x: loc.jac(x, central=central, h=h),
+        bounds=(0.0, 1.0),
+        method="dogbox",
+        x_scale=1.0,
+        ftol=1e-12,
+        xtol=1e-12,
+        gtol=1e-12,
+        max_nfev=10_000,
+    )
     return "converged"
 
 
@@ -766,15 +863,34 @@ def _solve_nelder_mead(loc: _Local, x0: Array) -> str:
         r = loc.eval(np.clip(x, 0.0, 1.0)[None])[0]
         return float(np.sum(r**2))
 
-    optimize.minimize(cost, x0, method="Nelder-Mead", bounds=[(0.0, 1.0)] * x0.size,
-                      options={"adaptive": True, "xatol": 1e-10, "fatol": 1e-14,
-                               "maxfev": 10**9, "maxiter": 10**9})
+    optimize.minimize(
+        cost,
+        x0,
+        method="Nelder-Mead",
+        bounds=[(0.0, 1.0)] * x0.size,
+        options={
+            "adaptive": True,
+            "xatol": 1e-10,
+            "fatol": 1e-14,
+            "maxfev": 10**9,
+            "maxiter": 10**9,
+        },
+    )
     return "converged"
 
 
-def _run_start(prob: _Problem, index: int, x0: Array, method: str, *, solve_tol: float,
-               max_local: int, central: bool, h: float,
-               stop: threading.Event) -> TrimRun:
+def _run_start(
+    prob: _Problem,
+    index: int,
+    x0: Array,
+    method: str,
+    *,
+    solve_tol: float,
+    max_local: int,
+    central: bool,
+    h: float,
+    stop: threading.Event,
+) -> TrimRun:
     loc = _Local(prob, solve_tol, max_local, stop)
     status = "converged"
     try:
@@ -783,8 +899,11 @@ def _run_start(prob: _Problem, index: int, x0: Array, method: str, *, solve_tol:
         else:
             _solve_least_squares(loc, x0, central=central, h=h)
     except _Converged:
-        status = ("max_local" if loc.best_res is None or
-                  np.max(np.abs(loc.best_res)) > solve_tol else "zero")
+        status = (
+            "max_local"
+            if loc.best_res is None or np.max(np.abs(loc.best_res)) > solve_tol
+            else "zero"
+        )
     except _Abort:
         status = "aborted"
     except KeyboardInterrupt:
@@ -795,15 +914,22 @@ def _run_start(prob: _Problem, index: int, x0: Array, method: str, *, solve_tol:
         x, r = x0.copy(), np.full(3, np.inf)
     else:
         x, r = loc.best_x, loc.best_res
-    return TrimRun(index=index, x0=x0, x=x, residuals=r, evaluations=loc.evaluations,
-                   status=status)
+    return TrimRun(index=index, x0=x0, x=x, residuals=r, evaluations=loc.evaluations, status=status)
 
 
 # =================================================================================================
 # The closest equilibrium
 # =================================================================================================
-def _closest(prob: _Problem, x_starts: Sequence[Array], *, tol: float, solve_tol: float,
-             h: float, max_local: int, algorithm: str) -> list[tuple[Array, int]]:
+def _closest(
+    prob: _Problem,
+    x_starts: Sequence[Array],
+    *,
+    tol: float,
+    solve_tol: float,
+    h: float,
+    max_local: int,
+    algorithm: str,
+) -> list[tuple[Array, int]]:
     """Minimise the normalised distance subject to eps = 0 within the bounds, from each start.
 
     The constrained solver (SLSQP or trust-constr; constraint Jacobian from one batched kernel
@@ -844,23 +970,39 @@ def _closest(prob: _Problem, x_starts: Sequence[Array], *, tol: float, solve_tol
             x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
             last[0] = x
             hist.append(math.sqrt(obj(x)))
-            if (len(hist) >= 3 and abs(hist[-1] - hist[-2]) < 1e-8
-                    and abs(hist[-2] - hist[-3]) < 1e-8 and np.all(np.abs(cons(x)) <= tol)):
+            if (
+                len(hist) >= 3
+                and abs(hist[-1] - hist[-2]) < 1e-8
+                and abs(hist[-2] - hist[-3]) < 1e-8
+                and np.all(np.abs(cons(x)) <= tol)
+            ):
                 raise _Converged
 
         end = np.asarray(x0, dtype=float)
         try:
             if algorithm == "trust-constr":
                 con = optimize.NonlinearConstraint(cons, 0.0, 0.0, jac=cons_jac)
-                r = optimize.minimize(obj, x0, jac=obj_jac, method="trust-constr",
-                                      bounds=optimize.Bounds(np.zeros(k), np.ones(k)),
-                                      constraints=[con], callback=watch,
-                                      options={"maxiter": 300, "gtol": 1e-10, "xtol": 1e-12})
+                r = optimize.minimize(
+                    obj,
+                    x0,
+                    jac=obj_jac,
+                    method="trust-constr",
+                    bounds=optimize.Bounds(np.zeros(k), np.ones(k)),
+                    constraints=[con],
+                    callback=watch,
+                    options={"maxiter": 300, "gtol": 1e-10, "xtol": 1e-12},
+                )
             else:
-                r = optimize.minimize(obj, x0, jac=obj_jac, method="SLSQP",
-                                      bounds=[(0.0, 1.0)] * k, callback=watch,
-                                      constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}],
-                                      options={"maxiter": 300, "ftol": 1e-12})
+                r = optimize.minimize(
+                    obj,
+                    x0,
+                    jac=obj_jac,
+                    method="SLSQP",
+                    bounds=[(0.0, 1.0)] * k,
+                    callback=watch,
+                    constraints=[{"type": "eq", "fun": cons, "jac": cons_jac}],
+                    options={"maxiter": 300, "ftol": 1e-12},
+                )
             end = np.clip(r.x, 0.0, 1.0)
         except _Converged:
             end = last[0]
@@ -868,9 +1010,17 @@ def _closest(prob: _Problem, x_starts: Sequence[Array], *, tol: float, solve_tol
             end = last[0]
         used = loc.evaluations
         if not prob.stop.is_set():
-            pol = _run_start(prob, -1, end, "least_squares", solve_tol=solve_tol,
-                             max_local=max(max_local // 4, 4 * (k + 1)), central=False, h=h,
-                             stop=prob.stop)
+            pol = _run_start(
+                prob,
+                -1,
+                end,
+                "least_squares",
+                solve_tol=solve_tol,
+                max_local=max(max_local // 4, 4 * (k + 1)),
+                central=False,
+                h=h,
+                stop=prob.stop,
+            )
             used += pol.evaluations
             if np.all(np.isfinite(pol.residuals)):
                 end = pol.x
@@ -891,24 +1041,44 @@ def _sampler(kind: str, d: int, seed: int | None, count: int) -> Array:
         return qmc.Sobol(d, scramble=True, rng=seed).random_base2(m)[:count]
     if kind == "lhs":
         return qmc.LatinHypercube(d, rng=seed).random(count)
-    raise ValueError(f"sampler must be 'sobol' or 'lhs', got {kind!r}")
+    raise InputError(f"sampler must be 'sobol' or 'lhs', got {kind!r}")
 
 
-def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | None = None,
-         condition: str | float = "recorded", n_zeros: int = 10, seed: int | None = 0,
-         method: Literal["least_squares", "nelder-mead", "closest"] = "least_squares",
-         fixed: Iterable[str] | None = None, tol: float = 0.01, max_starts: int = 200,
-         progress: bool = True, n_samples: int = DEFAULT_N_SAMPLES, *,
-         max_evaluations: int | None = None, max_time: float | None = None,
-         k_L: float = 1.0, k_D: float = 1.0, solve_tol: float | None = None,
-         max_local_evaluations: int | None = None, jacobian: Literal["forward", "central"] =
-         "forward", step: float = 1e-6, sampler: Literal["sobol", "lhs"] = "sobol",
-         n_workers: int | None = None, body_drag: bool = False, inertial: bool = False,
-         options: ModelOptions | None = None, constants: Constants | None = None,
-         callback: Callable[[dict[str, int]], Any] | None = None,
-         closest_starts: int = 4, closest_algorithm: Literal["SLSQP", "trust-constr"] = "SLSQP",
-         clip_start: bool = False, name: str | None = None) -> TrimResult:
-    """Search for force and moment equilibrium (MODEL.md section 9; see the module docstring).
+def trim(
+    moth: Moth,
+    kin: Kinematics,
+    bounds: Mapping[str, Sequence[float]] | None = None,
+    condition: str | float = "recorded",
+    n_zeros: int = 10,
+    seed: int | None = 0,
+    method: Literal["least_squares", "nelder-mead", "closest"] = "least_squares",
+    fixed: Iterable[str] | None = None,
+    tol: float = 0.01,
+    max_starts: int = 200,
+    progress: bool = True,
+    n_samples: int = DEFAULT_N_SAMPLES,
+    *,
+    max_evaluations: int | None = None,
+    max_time: float | None = None,
+    k_L: float = 1.0,
+    k_D: float = 1.0,
+    solve_tol: float | None = None,
+    max_local_evaluations: int | None = None,
+    jacobian: Literal["forward", "central"] = "forward",
+    step: float = 1e-6,
+    sampler: Literal["sobol", "lhs"] = "sobol",
+    n_workers: int | None = None,
+    body_drag: bool = False,
+    inertial: bool = False,
+    options: ModelOptions | None = None,
+    constants: Constants | None = None,
+    callback: Callable[[dict[str, int]], Any] | None = None,
+    closest_starts: int = 4,
+    closest_algorithm: Literal["SLSQP", "trust-constr"] = "SLSQP",
+    clip_start: bool = False,
+    name: str | None = None,
+) -> TrimResult:
+    """Search for force and moment equilibrium (docs/model.md section 9; see the module docstring).
 
     Parameters
     ----------
@@ -995,22 +1165,24 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
     t_begin = time.perf_counter()
     # ---- validation -----------------------------------------------------------------------
     if not isinstance(moth, Moth):
-        raise ValueError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
     if not (isinstance(moth.body.mass, (int, float)) and moth.body.mass > 0):
-        raise ValueError(f"moth.body.mass must be > 0, got {moth.body.mass!r}")
+        raise InputError(f"moth.body.mass must be > 0, got {moth.body.mass!r}")
     if not isinstance(kin, Kinematics):
-        raise ValueError(f"kin must be a mothbem.Kinematics, got {type(kin).__name__}")
+        raise InputError(f"kin must be a mothbem.Kinematics, got {type(kin).__name__}")
     if method not in _METHODS:
-        raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {_METHODS}, got {method!r}")
     if isinstance(condition, str):
         if condition != "recorded":
-            raise ValueError(f"condition must be 'recorded' or a forward speed in m/s, got "
-                             f"{condition!r}")
+            raise InputError(
+                f"condition must be 'recorded' or a forward speed in m/s, got {condition!r}"
+            )
         kin0 = kin
     else:
         if isinstance(condition, bool):
-            raise ValueError(f"condition must be 'recorded' or a forward speed in m/s, got "
-                             f"{condition!r}")
+            raise InputError(
+                f"condition must be 'recorded' or a forward speed in m/s, got {condition!r}"
+            )
         condition = finite_scalar("condition (forward speed, m/s)", condition)
         kin0 = kin.with_forward_speed(condition)
     n_zeros = positive_int("n_zeros", n_zeros)
@@ -1020,30 +1192,31 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
     if max_time is not None:
         max_time = finite_scalar("max_time", max_time, positive=True)
     tol = finite_scalar("tol", tol, positive=True)
-    solve_tol = tol * 1e-3 if solve_tol is None else finite_scalar("solve_tol", solve_tol,
-                                                                   positive=True)
+    solve_tol = (
+        tol * 1e-3 if solve_tol is None else finite_scalar("solve_tol", solve_tol, positive=True)
+    )
     if solve_tol > tol:
-        raise ValueError(f"solve_tol ({solve_tol!r}) must be <= tol ({tol!r})")
+        raise InputError(f"solve_tol ({solve_tol!r}) must be <= tol ({tol!r})")
     n_samples = positive_int("n_samples", n_samples)
     k_L = finite_scalar("k_L", k_L, positive=True)
     k_D = finite_scalar("k_D", k_D, positive=True)
     step = finite_scalar("step", step, positive=True)
     if step >= 0.1:
-        raise ValueError(f"step must be < 0.1 (a fraction of each bound width), got {step!r}")
+        raise InputError(f"step must be < 0.1 (a fraction of each bound width), got {step!r}")
     if jacobian not in ("forward", "central"):
-        raise ValueError(f"jacobian must be 'forward' or 'central', got {jacobian!r}")
+        raise InputError(f"jacobian must be 'forward' or 'central', got {jacobian!r}")
     if sampler not in ("sobol", "lhs"):
-        raise ValueError(f"sampler must be 'sobol' or 'lhs', got {sampler!r}")
+        raise InputError(f"sampler must be 'sobol' or 'lhs', got {sampler!r}")
     if closest_algorithm not in ("SLSQP", "trust-constr"):
-        raise ValueError(f"closest_algorithm must be 'SLSQP' or 'trust-constr', got "
-                         f"{closest_algorithm!r}")
+        raise InputError(
+            f"closest_algorithm must be 'SLSQP' or 'trust-constr', got {closest_algorithm!r}"
+        )
     closest_starts = positive_int("closest_starts", closest_starts)
-    n_workers = _core.num_threads() if n_workers is None else positive_int("n_workers",
-                                                                           n_workers)
+    n_workers = _core.num_threads() if n_workers is None else positive_int("n_workers", n_workers)
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
-        raise ValueError(f"seed must be an integer or None, got {seed!r}")
+        raise InputError(f"seed must be an integer or None, got {seed!r}")
     if callback is not None and not callable(callback):
-        raise ValueError("callback must be callable")
+        raise InputError("callback must be callable")
     if fixed is None:
         fixed_set = set(DEFAULT_FIXED)
     else:
@@ -1052,19 +1225,22 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
         fixed_set = set(fixed)
         unknown = sorted(fixed_set - set(PARAMETERS))
         if unknown:
-            raise ValueError(f"fixed has unknown parameter(s) {unknown}; expected some of "
-                             f"{list(PARAMETERS)}")
+            raise InputError(
+                f"fixed has unknown parameter(s) {unknown}; expected some of {list(PARAMETERS)}"
+            )
     free_names = tuple(p for p in PARAMETERS if p not in fixed_set)
     if not free_names:
-        raise ValueError("every parameter is fixed: nothing to trim")
+        raise InputError("every parameter is fixed: nothing to trim")
     given = _check_bounds(bounds)
     start = _start_vector(kin0, k_L, k_D)
     pp0 = dict(zip((f"{v}_pp" for v in VARIABLES[:5]), start[_PP_IDX]))
     for pname, v in pp0.items():
         if pname in free_names and v == 0.0:
-            raise ValueError(f"{pname} is free but the start's {pname[:-3]} series is constant "
-                             f"(p-p 0): its p-p cannot be set by scaling; fix it or give the "
-                             f"series a waveform")
+            raise InputError(
+                f"{pname} is free but the start's {pname[:-3]} series is constant "
+                f"(p-p 0): its p-p cannot be set by scaling; fix it or give the "
+                f"series a waveform"
+            )
     box = default_bounds(kin0)
     clipped: list[str] = []
     all_bounds: dict[str, tuple[float, float]] = {}
@@ -1078,15 +1254,18 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
                 defaulted.add(pname)
         lo, hi = all_bounds[pname]
         if not hi > lo:
-            raise ValueError(f"bounds[{pname!r}] has zero width ({lo!r}, {hi!r}); add "
-                             f"{pname!r} to fixed instead")
+            raise InputError(
+                f"bounds[{pname!r}] has zero width ({lo!r}, {hi!r}); add {pname!r} to fixed instead"
+            )
         v = start[_IDX[pname]]
         if not lo <= v <= hi:
             unit = "Hz" if pname == "n" else ("" if pname.startswith("k_") else "rad")
             if not clip_start:
-                raise ValueError(f"start value of {pname!r} ({v!r} {unit}) is outside its "
-                                 f"bounds ({lo!r}, {hi!r}); widen the bounds, change the start, "
-                                 f"or pass clip_start=True")
+                raise InputError(
+                    f"start value of {pname!r} ({v!r} {unit}) is outside its "
+                    f"bounds ({lo!r}, {hi!r}); widen the bounds, change the start, "
+                    f"or pass clip_start=True"
+                )
             clipped.append(pname)
     free = np.array([_IDX[p] for p in free_names])
     lo = np.array([all_bounds[p][0] for p in free_names])
@@ -1100,24 +1279,41 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
     else:
         max_local = positive_int("max_local_evaluations", max_local_evaluations)
 
-    prob = _Problem(moth, kin0, start, free, lo, hi, ref, n_samples=n_samples, options=options,
-                    constants=constants, body_drag=body_drag, inertial=inertial,
-                    callback=callback, max_evaluations=max_evaluations,
-                    deadline=None if max_time is None else t_begin + max_time)
+    prob = _Problem(
+        moth,
+        kin0,
+        start,
+        free,
+        lo,
+        hi,
+        ref,
+        n_samples=n_samples,
+        options=options,
+        constants=constants,
+        body_drag=body_drag,
+        inertial=inertial,
+        callback=callback,
+        max_evaluations=max_evaluations,
+        deadline=None if max_time is None else t_begin + max_time,
+    )
     x_given = (start[free] - lo) / (hi - lo)
     start_sol = prob.solution(x_given, tol=tol, start=-1)
     x_start = np.clip(x_given, 0.0, 1.0)
     if clipped:
-        warnings.warn(f"trim: the start of {clipped} lies outside the bounds; the first start "
-                      "is moved onto the nearest bound (the distance is still measured from "
-                      "the given kinematics)", RuntimeWarning, stacklevel=2)
+        warnings.warn(
+            f"trim: the start of {clipped} lies outside the bounds; the first start "
+            "is moved onto the nearest bound (the distance is still measured from "
+            "the given kinematics)",
+            TrimWarning,
+            stacklevel=2,
+        )
 
     # ---- multi-start ----------------------------------------------------------------------
     local_method = "nelder-mead" if method == "nelder-mead" else "least_squares"
     X0 = np.vstack([x_start[None], _sampler(sampler, k, seed, max_starts - 1)])
     runs: dict[int, TrimRun] = {}
     stop_reason = "max_starts"
-    counted = 0            # runs 0..counted-1 are complete and counted
+    counted = 0  # runs 0..counted-1 are complete and counted
     zeros_idx: list[int] = []
     best_max = [np.inf]
     bar = _progress_bar(progress, max_starts, method)
@@ -1130,9 +1326,17 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
         return None
 
     def job(i: int, ev: threading.Event) -> TrimRun:
-        return _run_start(prob, i, X0[i], local_method, solve_tol=solve_tol,
-                          max_local=max_local, central=jacobian == "central", h=step,
-                          stop=_AnyEvent(prob.stop, ev))
+        return _run_start(
+            prob,
+            i,
+            X0[i],
+            local_method,
+            solve_tol=solve_tol,
+            max_local=max_local,
+            central=jacobian == "central",
+            h=step,
+            stop=_AnyEvent(prob.stop, ev),
+        )
 
     def absorb() -> bool:
         """Count finished runs in start order; True when enough zeros."""
@@ -1147,29 +1351,39 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
                 prob.starts_done = counted
                 prob.zeros_seen = len(zeros_idx)
             if bar is not None:
-                bar.set_postfix(zeros=f"{len(zeros_idx)}/{n_zeros}",
-                                best=f"{best_max[0]:.2e}", evals=prob.evaluations,
-                                refresh=False)
+                bar.set_postfix(
+                    zeros=f"{len(zeros_idx)}/{n_zeros}",
+                    best=f"{best_max[0]:.2e}",
+                    evals=prob.evaluations,
+                    refresh=False,
+                )
                 bar.update(1)
             if len(zeros_idx) >= n_zeros:
                 return True
         return False
 
-    pool = ThreadPoolExecutor(max_workers=n_workers, thread_name_prefix="mothbem-trim") \
-        if n_workers > 1 else None
+    pool = (
+        ThreadPoolExecutor(max_workers=n_workers, thread_name_prefix="mothbem-trim")
+        if n_workers > 1
+        else None
+    )
     pending: dict[Future, tuple[int, threading.Event]] = {}
     nxt = 0
     enough = False
     try:
         while True:
-            while (not enough and not prob.stop.is_set() and nxt < max_starts
-                   and len(pending) < n_workers):
+            while (
+                not enough
+                and not prob.stop.is_set()
+                and nxt < max_starts
+                and len(pending) < n_workers
+            ):
                 reason = budget_left()
                 if reason:
                     stop_reason = reason
                     break
                 ev = threading.Event()
-                if pool is None:                   # in the main thread: Ctrl-C lands inside
+                if pool is None:  # in the main thread: Ctrl-C lands inside
                     runs[nxt] = job(nxt, ev)
                 else:
                     pending[pool.submit(job, nxt, ev)] = (nxt, ev)
@@ -1186,10 +1400,11 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
             if not enough and absorb():
                 enough = True
                 stop_reason = "n_zeros"
-                for _i, ev in pending.values():      # later starts are not needed
+                for _i, ev in pending.values():  # later starts are not needed
                     ev.set()
-            if pool is None and (enough or prob.stop.is_set() or nxt >= max_starts
-                                 or stop_reason != "max_starts"):
+            if pool is None and (
+                enough or prob.stop.is_set() or nxt >= max_starts or stop_reason != "max_starts"
+            ):
                 break
     except KeyboardInterrupt:
         prob.interrupted = True
@@ -1216,14 +1431,16 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
         raise prob.callback_error
     if prob.interrupted:
         stop_reason = "interrupted"
-        counted_runs = [runs[i] for i in sorted(runs)]       # every run, cut short or not
+        counted_runs = [runs[i] for i in sorted(runs)]  # every run, cut short or not
         zeros_idx = [r.index for r in counted_runs if np.all(np.abs(r.residuals) <= tol)]
     else:
         counted_runs = [runs[i] for i in range(counted)]
         zeros_idx = zeros_idx[:n_zeros]
 
-    zeros = [prob.solution(runs[i].x, tol=tol, start=i, evaluations=runs[i].evaluations)
-             for i in zeros_idx]
+    zeros = [
+        prob.solution(runs[i].x, tol=tol, start=i, evaluations=runs[i].evaluations)
+        for i in zeros_idx
+    ]
     zeros = [z for z in zeros if z.zero]
     finite_runs = [r for r in counted_runs if np.isfinite(r.residuals).all()]
     if zeros:
@@ -1236,24 +1453,44 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
     else:
         best = start_sol
 
-    result = TrimResult(best=best, zeros=zeros, trimmed=bool(best.zero), start=start_sol,
-                        evaluations=prob.evaluations, wall_time=0.0, starts=len(counted_runs),
-                        interrupted=prob.interrupted, method=method, condition=condition,
-                        tol=tol, bounds={p: all_bounds[p] for p in free_names},
-                        default_bounds=defaulted, free=free_names,
-                        fixed=tuple(p for p in PARAMETERS if p in fixed_set), runs=counted_runs,
-                        stop_reason=stop_reason, name=name or moth.name,
-                        nonfinite_evaluations=prob.nonfinite)
+    result = TrimResult(
+        best=best,
+        zeros=zeros,
+        trimmed=bool(best.zero),
+        start=start_sol,
+        evaluations=prob.evaluations,
+        wall_time=0.0,
+        starts=len(counted_runs),
+        interrupted=prob.interrupted,
+        method=method,
+        condition=condition,
+        tol=tol,
+        bounds={p: all_bounds[p] for p in free_names},
+        default_bounds=defaulted,
+        free=free_names,
+        fixed=tuple(p for p in PARAMETERS if p in fixed_set),
+        runs=counted_runs,
+        stop_reason=stop_reason,
+        name=name or moth.name,
+        nonfinite_evaluations=prob.nonfinite,
+    )
 
     # ---- closest equilibrium --------------------------------------------------------------
     if method == "closest" and not prob.interrupted:
         ms_pick = best if best.zero else None
         starts_c = [prob.x_ref.clip(0.0, 1.0)]
-        for z in sorted(zeros, key=lambda z: z.distance)[:closest_starts - 1]:
+        for z in sorted(zeros, key=lambda z: z.distance)[: closest_starts - 1]:
             starts_c.append((np.array([z.params[p] for p in free_names]) - lo) / (hi - lo))
         try:
-            ends = _closest(prob, starts_c, tol=tol, solve_tol=solve_tol, h=step,
-                            max_local=max_local * 4, algorithm=closest_algorithm)
+            ends = _closest(
+                prob,
+                starts_c,
+                tol=tol,
+                solve_tol=solve_tol,
+                h=step,
+                max_local=max_local * 4,
+                algorithm=closest_algorithm,
+            )
         except KeyboardInterrupt:
             prob.interrupted = True
             ends = []
@@ -1265,16 +1502,21 @@ def trim(moth: Moth, kin: Kinematics, bounds: Mapping[str, Sequence[float]] | No
             result.best = cbest
             result.trimmed = True
         result.multistart = ms_pick
-        result.comparison = _compare(result.best if feasible else None, ms_pick, free_names,
-                                     all_bounds, sols)
+        result.comparison = _compare(
+            result.best if feasible else None, ms_pick, free_names, all_bounds, sols
+        )
         result.evaluations = prob.evaluations
         result.interrupted = prob.interrupted
         if prob.interrupted:
             result.stop_reason = "interrupted"
 
     if prob.nonfinite:
-        warnings.warn(f"trim: {prob.nonfinite} evaluations returned non-finite residuals; "
-                      "they were treated as far from equilibrium", RuntimeWarning, stacklevel=2)
+        warnings.warn(
+            f"trim: {prob.nonfinite} evaluations returned non-finite residuals; "
+            "they were treated as far from equilibrium",
+            TrimWarning,
+            stacklevel=2,
+        )
     result.wall_time = time.perf_counter() - t_begin
     return result
 
@@ -1289,22 +1531,27 @@ class _AnyEvent:
         return any(e.is_set() for e in self.events)
 
 
-def _compare(closest: TrimSolution | None, pick: TrimSolution | None,
-             free: Sequence[str], bounds: Mapping[str, tuple[float, float]],
-             solves: Sequence[TrimSolution]) -> dict[str, Any]:
+def _compare(
+    closest: TrimSolution | None,
+    pick: TrimSolution | None,
+    free: Sequence[str],
+    bounds: Mapping[str, tuple[float, float]],
+    solves: Sequence[TrimSolution],
+) -> dict[str, Any]:
     out: dict[str, Any] = {
         "closest_distance": None if closest is None else closest.distance,
         "multistart_distance": None if pick is None else pick.distance,
         "closest_found": closest is not None,
-        "solves": [{"distance": s.distance, "max_residual": s.max_residual, "zero": s.zero}
-                   for s in solves],
+        "solves": [
+            {"distance": s.distance, "max_residual": s.max_residual, "zero": s.zero} for s in solves
+        ],
     }
     if closest is not None and pick is not None:
         out["distance_ratio"] = closest.distance / pick.distance if pick.distance > 0 else None
         out["parameter_difference"] = {p: closest.params[p] - pick.params[p] for p in free}
         out["normalised_difference"] = {
-            p: (closest.params[p] - pick.params[p]) / (bounds[p][1] - bounds[p][0])
-            for p in free}
+            p: (closest.params[p] - pick.params[p]) / (bounds[p][1] - bounds[p][0]) for p in free
+        }
     return out
 
 
@@ -1313,11 +1560,31 @@ def _progress_bar(progress: bool, total: int, method: str):
         return None
     try:
         from tqdm.auto import tqdm
-    except ImportError:            # pragma: no cover - tqdm is a dependency
+    except ImportError:  # pragma: no cover - tqdm is a dependency
         return None
-    return tqdm(total=total, desc=f"trim ({method})", unit="start", disable=None,
-                file=sys.stderr, leave=True)
+    return tqdm(
+        total=total,
+        desc=f"trim ({method})",
+        unit="start",
+        disable=None,
+        file=sys.stderr,
+        leave=True,
+    )
 
 
-
-__all__ = ['PARAMETERS', 'DEFAULT_FIXED', 'DEFAULT_K_BOUNDS', 'DEFAULT_BOX', 'ANGULAR', 'TrimSolution', 'TrimRun', 'TrimResult', 'TABLE_ROWS', 'TrimTable', 'trim_table', 'to_csv', 'default_bounds', 'trim']
+__all__ = [
+    "PARAMETERS",
+    "DEFAULT_FIXED",
+    "DEFAULT_K_BOUNDS",
+    "DEFAULT_BOX",
+    "ANGULAR",
+    "TrimSolution",
+    "TrimRun",
+    "TrimResult",
+    "TABLE_ROWS",
+    "TrimTable",
+    "trim_table",
+    "to_csv",
+    "default_bounds",
+    "trim",
+]

@@ -18,4 +18,20 @@ from mothbem.geometry.outline import (
     with_shape_of,
 )
 
-__all__ = ['Wing', 'Body', 'Moth', 'OutlineRepairWarning', 'Outline', 'strips_from_polygon', 'WingGeometry', 'geometry_from_outline', 'wing_from_outline', 'geometry_from_outlines', 'wing_from_outlines', 'scale_to', 'with_shape_of', 'MORPHOMETRIC_UNITS', 'morphometrics']
+__all__ = [
+    "Wing",
+    "Body",
+    "Moth",
+    "OutlineRepairWarning",
+    "Outline",
+    "strips_from_polygon",
+    "WingGeometry",
+    "geometry_from_outline",
+    "wing_from_outline",
+    "geometry_from_outlines",
+    "wing_from_outlines",
+    "scale_to",
+    "with_shape_of",
+    "MORPHOMETRIC_UNITS",
+    "morphometrics",
+]

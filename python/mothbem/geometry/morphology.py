@@ -1,4 +1,4 @@
-"""Wing, body and moth: the morphology the blade-element model consumes (MODEL.md section 3).
+"""Wing, body and moth: the morphology the blade-element model consumes (docs/model.md section 3).
 
 A :class:`Wing` is one combined (fore + hind) wing discretised into blade-element strips along
 the span axis ``y_w`` through the hinge. A :class:`Body` holds the masses, the body length and the
@@ -18,12 +18,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from mothbem._util.validate import finite_array, finite_scalar
 from mothbem.conventions.constants import RHO_BODY
+from mothbem.exceptions import InputError
 
 Array = NDArray[np.float64]
 
 
 class Wing:
-    """One combined wing as blade-element strips (MODEL.md section 3).
+    """One combined wing as blade-element strips (docs/model.md section 3).
 
     Parameters
     ----------
@@ -37,7 +38,7 @@ class Wing:
         behind the leading edge).
     dr : float or array_like, optional
         Strip width(s), m. By default inferred from equally spaced ``r`` starting at ``dr/2``
-        (MODEL.md's ``r_i = (i + 1/2) dr``).
+        (docs/model.md's ``r_i = (i + 1/2) dr``).
 
     Attributes
     ----------
@@ -48,47 +49,72 @@ class Wing:
 
     __slots__ = ("_r", "_c", "_e", "_dr", "_r2", "name")
 
-    def __init__(self, r: ArrayLike, c: ArrayLike, e: ArrayLike,
-                 dr: float | ArrayLike | None = None, *, name: str | None = None) -> None:
+    def __init__(
+        self,
+        r: ArrayLike,
+        c: ArrayLike,
+        e: ArrayLike,
+        dr: float | ArrayLike | None = None,
+        *,
+        name: str | None = None,
+    ) -> None:
         r_ = finite_array("r", r, ndim=1, min_len=1)
         c_ = finite_array("c", c, ndim=1, nonnegative=True)
         e_ = finite_array("e", e, ndim=1)
         n = r_.shape[0]
         for label, arr in (("c", c_), ("e", e_)):
             if arr.shape[0] != n:
-                raise ValueError(f"{label} has {arr.shape[0]} strips but r has {n}")
+                raise InputError(f"{label} has {arr.shape[0]} strips but r has {n}")
         if not (r_ > 0).all():
-            raise ValueError(f"r must be > 0 (strip centres beyond the hinge); "
-                             f"entry {int(np.argmin(r_ > 0))} is {float(r_[np.argmin(r_ > 0)])!r}")
+            raise InputError(
+                f"r must be > 0 (strip centres beyond the hinge); "
+                f"entry {int(np.argmin(r_ > 0))} is {float(r_[np.argmin(r_ > 0)])!r}"
+            )
         if n > 1 and not (np.diff(r_) > 0).all():
-            raise ValueError("r must increase strictly from the hinge to the tip")
+            raise InputError("r must increase strictly from the hinge to the tip")
         if dr is None:
             width = 2.0 * r_[0] if n == 1 else float(np.mean(np.diff(r_)))
             if n > 1 and not np.allclose(np.diff(r_), width, rtol=1e-6, atol=0.0):
-                raise ValueError("r is not equally spaced: pass the strip widths as dr=")
+                raise InputError("r is not equally spaced: pass the strip widths as dr=")
             if not math.isclose(float(r_[0]), width / 2.0, rel_tol=1e-6):
-                raise ValueError(f"r[0] = {float(r_[0])!r} is not half the strip width {width!r}: "
-                                 "pass the strip widths as dr=")
+                raise InputError(
+                    f"r[0] = {float(r_[0])!r} is not half the strip width {width!r}: "
+                    "pass the strip widths as dr="
+                )
             dr_ = np.full(n, width)
         else:
             dr_ = np.broadcast_to(finite_array("dr", dr, positive=True), (n,)).copy()
         if not (c_ * dr_).sum() > 0:
-            raise ValueError("wing area is zero: every chord c is 0")
+            raise InputError("wing area is zero: every chord c is 0")
         for arr in (r_, c_, e_, dr_):
             arr.setflags(write=False)
         self._r, self._c, self._e, self._dr = r_, c_, e_, dr_
-        self._r2: float | None = None          # cached: the strip arrays are read-only
+        self._r2: float | None = None  # cached: the strip arrays are read-only
         self.name = name
 
     @classmethod
-    def from_strips(cls, r: ArrayLike, c: ArrayLike, e: ArrayLike,
-                    dr: float | ArrayLike | None = None, *, name: str | None = None) -> "Wing":
+    def from_strips(
+        cls,
+        r: ArrayLike,
+        c: ArrayLike,
+        e: ArrayLike,
+        dr: float | ArrayLike | None = None,
+        *,
+        name: str | None = None,
+    ) -> Wing:
         """Build a wing from strip radii ``r``, chords ``c`` and LE-to-axis distances ``e`` (m)."""
         return cls(r, c, e, dr, name=name)
 
     @classmethod
-    def rectangle(cls, length: float, chord: float, *, e: float | None = None,
-                  n_strips: int = 200, name: str | None = None) -> "Wing":
+    def rectangle(
+        cls,
+        length: float,
+        chord: float,
+        *,
+        e: float | None = None,
+        n_strips: int = 200,
+        name: str | None = None,
+    ) -> Wing:
         """A flat rectangular wing of span ``length`` and ``chord`` (m), axis at ``e`` (default c/4)."""
         length = finite_scalar("length", length, positive=True)
         chord = finite_scalar("chord", chord, positive=True)
@@ -98,24 +124,34 @@ class Wing:
         return cls(r, np.full(n_strips, chord), np.full(n_strips, e_), name=name)
 
     @classmethod
-    def from_outline(cls, xy: Any, n_strips: int = 200, *, name: str | None = None,
-                     **kwargs: Any) -> Wing:
+    def from_outline(
+        cls, xy: Any, n_strips: int = 200, *, name: str | None = None, **kwargs: Any
+    ) -> Wing:
         """A wing from one outline: :func:`mothbem.geometry.outline.wing_from_outline`.
 
         (The outline code needs shapely, imported when this is called.)
         """
         from mothbem.geometry.outline import wing_from_outline
+
         return wing_from_outline(xy, n_strips, name=name, **kwargs)
 
     @classmethod
-    def from_outlines(cls, fore: Any, hind: Any = None, family: str = "hawkmoth",
-                      n_strips: int = 200, hind_angle: float | None = None,
-                      **kwargs: Any) -> Wing:
+    def from_outlines(
+        cls,
+        fore: Any,
+        hind: Any = None,
+        family: str = "hawkmoth",
+        n_strips: int = 200,
+        hind_angle: float | None = None,
+        **kwargs: Any,
+    ) -> Wing:
         """A combined wing from fore- and hindwing outlines:
         :func:`mothbem.geometry.outline.wing_from_outlines`."""
         from mothbem.geometry.outline import wing_from_outlines
-        return wing_from_outlines(fore, hind, family=family, n_strips=n_strips,
-                                  hind_angle=hind_angle, **kwargs)
+
+        return wing_from_outlines(
+            fore, hind, family=family, n_strips=n_strips, hind_angle=hind_angle, **kwargs
+        )
 
     # -- strips -------------------------------------------------------------------------------
     @property
@@ -153,7 +189,7 @@ class Wing:
         """Number of strips."""
         return int(self._r.shape[0])
 
-    # -- morphometrics (MODEL.md section 3) ---------------------------------------------------
+    # -- morphometrics (docs/model.md section 3) ---------------------------------------------------
     @property
     def length(self) -> float:
         """Wing length R from hinge to tip, m."""
@@ -190,7 +226,7 @@ class Wing:
         """Radius of the third moment of area, m."""
         return self.radius_of_moment(3)
 
-    def scaled(self, length: float | None = None, area: float | None = None) -> "Wing":
+    def scaled(self, length: float | None = None, area: float | None = None) -> Wing:
         """This wing's shape at another wing length and/or area (m, m^2).
 
         Spanwise lengths scale by ``length / R``, chordwise ones by the factor that then gives
@@ -203,23 +239,31 @@ class Wing:
 
     def __repr__(self) -> str:
         label = f"{self.name!r}, " if self.name else ""
-        return (f"Wing({label}n_strips={self.n_strips}, R={self.length * 1e3:.2f} mm, "
-                f"S={self.area * 1e6:.1f} mm^2, c_bar={self.mean_chord * 1e3:.2f} mm, "
-                f"AR={self.aspect_ratio:.3f}, r2/R={self.r2 / self.length:.4f})")
+        return (
+            f"Wing({label}n_strips={self.n_strips}, R={self.length * 1e3:.2f} mm, "
+            f"S={self.area * 1e6:.1f} mm^2, c_bar={self.mean_chord * 1e3:.2f} mm, "
+            f"AR={self.aspect_ratio:.3f}, r2/R={self.r2 / self.length:.4f})"
+        )
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Wing):
             return NotImplemented
-        return all(np.array_equal(a, b) for a, b in
-                   ((self._r, other._r), (self._c, other._c), (self._e, other._e),
-                    (self._dr, other._dr)))
+        return all(
+            np.array_equal(a, b)
+            for a, b in (
+                (self._r, other._r),
+                (self._c, other._c),
+                (self._e, other._e),
+                (self._dr, other._dr),
+            )
+        )
 
     __hash__ = None  # type: ignore[assignment]
 
 
 @dataclass(frozen=True)
 class Body:
-    """Masses, body length and hinge position of a moth (MODEL.md section 3).
+    """Masses, body length and hinge position of a moth (docs/model.md section 3).
 
     Parameters
     ----------
@@ -241,14 +285,17 @@ class Body:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", finite_scalar("mass", self.mass, positive=True))
-        object.__setattr__(self, "wing_mass",
-                           finite_scalar("wing_mass", self.wing_mass, nonnegative=True))
+        object.__setattr__(
+            self, "wing_mass", finite_scalar("wing_mass", self.wing_mass, nonnegative=True)
+        )
         object.__setattr__(self, "length", finite_scalar("length", self.length, positive=True))
         hinge = finite_array("hinge", self.hinge, shape=(2,))
         object.__setattr__(self, "hinge", (float(hinge[0]), float(hinge[1])))
         if not self.mass - 2.0 * self.wing_mass > 0:
-            raise ValueError(f"body mass m_t - 2 m_w must be > 0: mass={self.mass!r} kg, "
-                             f"wing_mass={self.wing_mass!r} kg")
+            raise InputError(
+                f"body mass m_t - 2 m_w must be > 0: mass={self.mass!r} kg, "
+                f"wing_mass={self.wing_mass!r} kg"
+            )
 
     @property
     def body_mass(self) -> float:
@@ -260,9 +307,11 @@ class Body:
         return math.sqrt(6.0 * self.body_mass / (math.pi * self.length * rho_body))
 
     def __repr__(self) -> str:
-        return (f"Body(mass={self.mass * 1e3:.4g} g, wing_mass={self.wing_mass * 1e3:.4g} g, "
-                f"length={self.length * 1e3:.4g} mm, hinge=({self.hinge[0] * 1e3:.3g}, "
-                f"{self.hinge[1] * 1e3:.3g}) mm)")
+        return (
+            f"Body(mass={self.mass * 1e3:.4g} g, wing_mass={self.wing_mass * 1e3:.4g} g, "
+            f"length={self.length * 1e3:.4g} mm, hinge=({self.hinge[0] * 1e3:.3g}, "
+            f"{self.hinge[1] * 1e3:.3g}) mm)"
+        )
 
 
 @dataclass(frozen=True)
@@ -288,9 +337,9 @@ class Moth:
 
     def __post_init__(self) -> None:
         if not isinstance(self.wing, Wing):
-            raise ValueError(f"wing must be a mothbem.Wing, got {type(self.wing).__name__}")
+            raise InputError(f"wing must be a mothbem.Wing, got {type(self.wing).__name__}")
         if not isinstance(self.body, Body):
-            raise ValueError(f"body must be a mothbem.Body, got {type(self.body).__name__}")
+            raise InputError(f"body must be a mothbem.Body, got {type(self.body).__name__}")
 
     def weight(self, g: float = 9.81) -> float:
         """Weight ``m_t g``, N."""
@@ -298,23 +347,26 @@ class Moth:
 
     @property
     def wing_loading(self) -> float:
-        """Wing loading ``W_s = m_t / (2 S)``, kg m^-2 (MODEL.md section 3)."""
+        """Wing loading ``W_s = m_t / (2 S)``, kg m^-2 (docs/model.md section 3)."""
         return self.body.mass / (2.0 * self.wing.area)
 
-    def replace(self, **changes: Any) -> "Moth":
+    def replace(self, **changes: Any) -> Moth:
         """A copy with ``wing``, ``body``, ``name`` or ``meta`` replaced (model configurations)."""
         import dataclasses
+
         return dataclasses.replace(self, **changes)
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Moth:
         """Read a moth file: :func:`mothbem.io.moth_file.read_moth`."""
         from mothbem.io.moth_file import read_moth
+
         return read_moth(path)
 
     def to_toml(self, path: str | os.PathLike[str], **kwargs: Any) -> None:
         """Write this moth as a moth file: :func:`mothbem.io.moth_file.write_moth`."""
         from mothbem.io.moth_file import write_moth
+
         write_moth(self, path, **kwargs)
 
     def __repr__(self) -> str:
@@ -322,5 +374,4 @@ class Moth:
         return f"Moth({label}{self.wing!r}, {self.body!r})"
 
 
-
-__all__ = ['Wing', 'Body', 'Moth']
+__all__ = ["Wing", "Body", "Moth"]

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mothbem.conventions.constants import RHO_BODY
+from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 
 Array = NDArray[np.float64]
@@ -16,14 +17,26 @@ Array = NDArray[np.float64]
 
 #: Units of the entries of :func:`morphometrics`.
 MORPHOMETRIC_UNITS: dict[str, str] = {
-    "name": "", "S": "m^2", "R": "m", "c_bar": "m", "AR": "1", "r2": "m", "r3": "m",
-    "r2_hat": "1", "r3_hat": "1", "wing_loading": "kg m^-2", "mass": "kg", "wing_mass": "kg",
-    "body_mass": "kg", "body_length": "m", "body_width": "m",
+    "name": "",
+    "S": "m^2",
+    "R": "m",
+    "c_bar": "m",
+    "AR": "1",
+    "r2": "m",
+    "r3": "m",
+    "r2_hat": "1",
+    "r3_hat": "1",
+    "wing_loading": "kg m^-2",
+    "mass": "kg",
+    "wing_mass": "kg",
+    "body_mass": "kg",
+    "body_length": "m",
+    "body_width": "m",
 }
 
 
 def morphometrics(moth: Moth, rho_body: float = RHO_BODY) -> dict[str, Any]:
-    """The morphometrics of one moth, as one row of a table (MODEL.md section 3).
+    """The morphometrics of one moth, as one row of a table (docs/model.md section 3).
 
     Parameters
     ----------
@@ -42,16 +55,26 @@ def morphometrics(moth: Moth, rho_body: float = RHO_BODY) -> dict[str, Any]:
         Units in :data:`MORPHOMETRIC_UNITS`.
     """
     if not isinstance(moth, Moth):
-        raise ValueError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
     w, b = moth.wing, moth.body
     big_r, r2, r3 = w.length, w.r2, w.r3
     return {
-        "name": moth.name, "S": w.area, "R": big_r, "c_bar": w.mean_chord,
-        "AR": w.aspect_ratio, "r2": r2, "r3": r3, "r2_hat": r2 / big_r, "r3_hat": r3 / big_r,
-        "wing_loading": moth.wing_loading, "mass": b.mass, "wing_mass": b.wing_mass,
-        "body_mass": b.body_mass, "body_length": b.length, "body_width": b.width(rho_body),
+        "name": moth.name,
+        "S": w.area,
+        "R": big_r,
+        "c_bar": w.mean_chord,
+        "AR": w.aspect_ratio,
+        "r2": r2,
+        "r3": r3,
+        "r2_hat": r2 / big_r,
+        "r3_hat": r3 / big_r,
+        "wing_loading": moth.wing_loading,
+        "mass": b.mass,
+        "wing_mass": b.wing_mass,
+        "body_mass": b.body_mass,
+        "body_length": b.length,
+        "body_width": b.width(rho_body),
     }
 
 
-
-__all__ = ['MORPHOMETRIC_UNITS', 'morphometrics']
+__all__ = ["MORPHOMETRIC_UNITS", "morphometrics"]

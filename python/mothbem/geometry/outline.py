@@ -1,4 +1,4 @@
-"""Wings from digitised outlines: placement, union, strips and morphometrics (MODEL.md section 3).
+"""Wings from digitised outlines: placement, union, strips and morphometrics (docs/model.md section 3).
 
 A morphologist has a wing as two digitised polygons, the forewing and the hindwing outline, each
 with a *hinge* landmark (the wing base) and a *tip* landmark (the distal end of the long axis),
@@ -7,7 +7,7 @@ section B and cuts that into the blade-element strips of :class:`~mothbem.geomet
 
 Conventions
 -----------
-Wing frame (MODEL.md sections 3-4), in which every placed polygon is expressed:
+Wing frame (docs/model.md sections 3-4), in which every placed polygon is expressed:
 
 * origin at the hinge; ``y`` along the span axis, which is the pitching axis through the hinge,
   positive toward the tip; ``x`` along the chord, **positive toward the leading edge**. All in m.
@@ -59,14 +59,19 @@ from shapely.geometry.base import BaseGeometry
 
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.units import length_factor
+from mothbem.exceptions import GeometryWarning, InputError, OutlineRepairWarning
 from mothbem.geometry.morphology import Wing
 
 Array = NDArray[np.float64]
 
 
 #: Family names accepted for the hindwing rule, and what they mean.
-FAMILIES: dict[str, str] = {"hawkmoth": "hawkmoth", "sphingidae": "hawkmoth",
-                            "silkmoth": "silkmoth", "saturniidae": "silkmoth"}
+FAMILIES: dict[str, str] = {
+    "hawkmoth": "hawkmoth",
+    "sphingidae": "hawkmoth",
+    "silkmoth": "silkmoth",
+    "saturniidae": "silkmoth",
+}
 
 
 #: Default hinge / tip tolerance: the landmark may lie at most this fraction of the long-axis
@@ -80,38 +85,36 @@ LANDMARK_TOL = 0.1
 OPEN_GAP_FACTOR = 3.0
 
 
-class OutlineRepairWarning(UserWarning):
-    """An invalid outline was repaired with shapely (on request); the shape has changed."""
-
-
 def _ring(xy: ArrayLike, *, where: str, unit: str, implicit_close: bool) -> Array:
     """Validated ring vertices (M, 2), not repeating the first point, in the input unit."""
     pts = finite_array(f"{where}: outline", xy)
     if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"{where}: outline must be an (N, 2) array of x, y; got shape {pts.shape}")
+        raise InputError(f"{where}: outline must be an (N, 2) array of x, y; got shape {pts.shape}")
     if pts.shape[0] == 0:
-        raise ValueError(f"{where}: outline has no points")
+        raise InputError(f"{where}: outline has no points")
     keep = np.ones(len(pts), dtype=bool)
-    keep[1:] = np.any(np.diff(pts, axis=0) != 0.0, axis=1)   # drop repeated consecutive points
+    keep[1:] = np.any(np.diff(pts, axis=0) != 0.0, axis=1)  # drop repeated consecutive points
     pts = pts[keep]
     explicitly_closed = len(pts) > 1 and np.array_equal(pts[0], pts[-1])
     if explicitly_closed:
         pts = pts[:-1]
     if len(pts) < 3:
-        raise ValueError(f"{where}: outline has {len(pts)} distinct point(s); a polygon needs "
-                         "at least 3")
+        raise InputError(
+            f"{where}: outline has {len(pts)} distinct point(s); a polygon needs at least 3"
+        )
     spread = np.linalg.svd(pts - pts.mean(axis=0), compute_uv=False)
     if not spread[0] > 0 or not spread[1] > 1e-9 * spread[0]:
-        raise ValueError(f"{where}: outline has zero area (all its points lie on one line)")
+        raise InputError(f"{where}: outline has zero area (all its points lie on one line)")
     if not explicitly_closed and not implicit_close:
         seg = np.hypot(*np.diff(pts, axis=0).T)
         gap = float(np.hypot(*(pts[0] - pts[-1])))
         if gap > OPEN_GAP_FACTOR * float(seg.max()):
-            raise ValueError(
+            raise InputError(
                 f"{where}: outline looks open: its last point {_pt(pts[-1])} is {gap:.4g} "
                 f"{unit} from its first {_pt(pts[0])}, {gap / seg.max():.1f} times its longest "
                 "digitised segment. Close it by repeating the first point at the end (or pass "
-                "implicit_close=True if the straight closing edge is meant).")
+                "implicit_close=True if the straight closing edge is meant)."
+            )
     return pts
 
 
@@ -122,24 +125,29 @@ def _valid_polygon(pts: Array, *, where: str, unit: str, repair: bool) -> Polygo
         return poly
     reason = shapely.is_valid_reason(poly)
     if not repair:
-        raise ValueError(f"{where}: outline is not a simple polygon: {reason} (coordinates in "
-                         f"{unit}). Fix the digitisation, or pass repair=True to let shapely "
-                         "repair it (with a warning).")
+        raise InputError(
+            f"{where}: outline is not a simple polygon: {reason} (coordinates in "
+            f"{unit}). Fix the digitisation, or pass repair=True to let shapely "
+            "repair it (with a warning)."
+        )
     fixed = shapely.make_valid(poly)
     parts = [g for g in shapely.get_parts(fixed) if isinstance(g, Polygon) and g.area > 0]
     if not parts:
-        raise ValueError(f"{where}: outline is not a simple polygon ({reason}) and shapely's "
-                         "repair left no area")
+        raise InputError(
+            f"{where}: outline is not a simple polygon ({reason}) and shapely's repair left no area"
+        )
     largest = max(parts, key=lambda g: g.area)
-    repaired = Polygon(largest.exterior)            # an outline is one ring: holes are filled
+    repaired = Polygon(largest.exterior)  # an outline is one ring: holes are filled
     dropped = sum(g.area for g in parts) - largest.area
     filled = repaired.area - largest.area
     warnings.warn(
         f"{where}: outline was not a simple polygon ({reason}); repaired with "
         f"shapely.make_valid into {len(parts)} piece(s): kept the largest, area "
         f"{repaired.area:.6g} {unit}^2 (dropped {dropped:.3g} {unit}^2 in other pieces, filled "
-        f"{filled:.3g} {unit}^2 of holes). Check the digitisation.", OutlineRepairWarning,
-        stacklevel=4)
+        f"{filled:.3g} {unit}^2 of holes). Check the digitisation.",
+        OutlineRepairWarning,
+        stacklevel=4,
+    )
     return repaired
 
 
@@ -194,10 +202,19 @@ class Outline:
 
     __slots__ = ("_xy", "_hinge", "_tip", "_polygon", "name", "source")
 
-    def __init__(self, xy: ArrayLike, hinge: ArrayLike, tip: ArrayLike, *, unit: str = "m",
-                 name: str | None = None, source: str | os.PathLike[str] | None = None,
-                 repair: bool = False, implicit_close: bool = False,
-                 landmark_tol: float = LANDMARK_TOL) -> None:
+    def __init__(
+        self,
+        xy: ArrayLike,
+        hinge: ArrayLike,
+        tip: ArrayLike,
+        *,
+        unit: str = "m",
+        name: str | None = None,
+        source: str | os.PathLike[str] | None = None,
+        repair: bool = False,
+        implicit_close: bool = False,
+        landmark_tol: float = LANDMARK_TOL,
+    ) -> None:
         where = str(source) if source is not None else (name or "outline")
         k = length_factor(unit, where=where)
         pts = _ring(xy, where=where, unit=unit, implicit_close=implicit_close)
@@ -206,20 +223,27 @@ class Outline:
         t = _landmark("tip", tip, where=where)
         length = float(np.hypot(*(t - h)))
         if not length > 0:
-            raise ValueError(f"{where}: tip {_pt(t)} coincides with the hinge {_pt(h)}")
+            raise InputError(f"{where}: tip {_pt(t)} coincides with the hinge {_pt(h)}")
         tol = finite_scalar(f"{where}: landmark_tol", landmark_tol, positive=True)
         for label, p in (("hinge", h), ("tip", t)):
             dist = poly.distance(Point(p))
             if dist > tol * length:
-                raise ValueError(
+                raise InputError(
                     f"{where}: {label} {_pt(p)} {unit} lies {dist:.4g} {unit} outside the "
                     f"outline, more than {tol:g} of the hinge-tip distance {length:.4g} {unit} "
-                    f"(landmarks in the wrong unit or image?)")
-        self._init(np.asarray(poly.exterior.coords)[:-1] * k, h * k, t * k, name,
-                   None if source is None else str(source))
+                    f"(landmarks in the wrong unit or image?)"
+                )
+        self._init(
+            np.asarray(poly.exterior.coords)[:-1] * k,
+            h * k,
+            t * k,
+            name,
+            None if source is None else str(source),
+        )
 
-    def _init(self, xy: Array, hinge: Array, tip: Array, name: str | None,
-              source: str | None) -> None:
+    def _init(
+        self, xy: Array, hinge: Array, tip: Array, name: str | None, source: str | None
+    ) -> None:
         for arr in (xy, hinge, tip):
             arr.setflags(write=False)
         self._xy, self._hinge, self._tip = xy, hinge, tip
@@ -227,18 +251,31 @@ class Outline:
         self.name, self.source = name, source
 
     @classmethod
-    def _trusted(cls, xy: Array, hinge: Array, tip: Array, name: str | None,
-                 source: str | None) -> "Outline":
+    def _trusted(
+        cls, xy: Array, hinge: Array, tip: Array, name: str | None, source: str | None
+    ) -> Outline:
         out = cls.__new__(cls)
-        out._init(np.array(xy, dtype=float), np.array(hinge, dtype=float),
-                  np.array(tip, dtype=float), name, source)
+        out._init(
+            np.array(xy, dtype=float),
+            np.array(hinge, dtype=float),
+            np.array(tip, dtype=float),
+            name,
+            source,
+        )
         return out
 
     # -- readers ------------------------------------------------------------------------------
     @classmethod
-    def from_csv(cls, path: str | os.PathLike[str], unit: str | None = None,
-                 hinge: ArrayLike | None = None, tip: ArrayLike | None = None, *,
-                 name: str | None = None, **kwargs: Any) -> "Outline":
+    def from_csv(
+        cls,
+        path: str | os.PathLike[str],
+        unit: str | None = None,
+        hinge: ArrayLike | None = None,
+        tip: ArrayLike | None = None,
+        *,
+        name: str | None = None,
+        **kwargs: Any,
+    ) -> Outline:
         """Read an outline from a CSV file of ``x, y`` rows.
 
         Parameters
@@ -271,23 +308,28 @@ class Outline:
         xy, declared = parse_outline_csv(p)
         file_unit = declared.get("unit")
         if file_unit and unit and file_unit != unit:
-            raise ValueError(f"{where}: the file declares unit {file_unit!r} but "
-                             f"unit={unit!r} was given")
+            raise InputError(
+                f"{where}: the file declares unit {file_unit!r} but unit={unit!r} was given"
+            )
         use_unit = unit or file_unit
         if not use_unit:
-            raise ValueError(f"{where}: the length unit is missing: pass unit= (m, cm, mm, um) "
-                             "or declare it in the file ('# unit: mm' or a unit column)")
+            raise InputError(
+                f"{where}: the length unit is missing: pass unit= (m, cm, mm, um) "
+                "or declare it in the file ('# unit: mm' or a unit column)"
+            )
         length_factor(use_unit, where=where)
         marks = {}
         for key, given in (("hinge", hinge), ("tip", tip)):
             marks[key] = given if given is not None else declared_point(declared, key, where)
         label = name or declared.get("name") or p.stem
-        return cls(xy, marks["hinge"], marks["tip"], unit=use_unit, name=label, source=where,
-                   **kwargs)
+        return cls(
+            xy, marks["hinge"], marks["tip"], unit=use_unit, name=label, source=where, **kwargs
+        )
 
     @classmethod
-    def from_json(cls, path: str | os.PathLike[str], *, unit: str | None = None,
-                  **kwargs: Any) -> "Outline":
+    def from_json(
+        cls, path: str | os.PathLike[str], *, unit: str | None = None, **kwargs: Any
+    ) -> Outline:
         """Read an outline from a JSON object ``{"unit", "hinge", "tip", "xy"[, "name"]}``.
 
         ``xy`` is a list of ``[x, y]`` pairs; ``unit`` may instead be passed as an argument (if
@@ -298,25 +340,33 @@ class Outline:
         try:
             data = json.loads(p.read_text(encoding="utf-8"))
         except OSError as exc:
-            raise ValueError(f"{where}: cannot read outline: {exc.strerror or exc}") from None
+            raise InputError(f"{where}: cannot read outline: {exc.strerror or exc}") from None
         except json.JSONDecodeError as exc:
-            raise ValueError(f"{where}: not valid JSON: {exc}") from None
+            raise InputError(f"{where}: not valid JSON: {exc}") from None
         if not isinstance(data, dict):
-            raise ValueError(f"{where}: expected a JSON object with keys unit, hinge, tip, xy")
+            raise InputError(f"{where}: expected a JSON object with keys unit, hinge, tip, xy")
         unknown = set(data) - {"unit", "hinge", "tip", "xy", "name"}
         if unknown:
-            raise ValueError(f"{where}: unknown key(s) {sorted(unknown)}")
+            raise InputError(f"{where}: unknown key(s) {sorted(unknown)}")
         for key in ("hinge", "tip", "xy"):
             if key not in data:
-                raise ValueError(f"{where}: missing key {key!r}")
+                raise InputError(f"{where}: missing key {key!r}")
         if unit and data.get("unit") and data["unit"] != unit:
-            raise ValueError(f"{where}: the file declares unit {data['unit']!r} but "
-                             f"unit={unit!r} was given")
+            raise InputError(
+                f"{where}: the file declares unit {data['unit']!r} but unit={unit!r} was given"
+            )
         use_unit = unit or data.get("unit")
         if not use_unit:
-            raise ValueError(f"{where}: the length unit is missing: key 'unit' or unit=")
-        return cls(data["xy"], data["hinge"], data["tip"], unit=use_unit,
-                   name=data.get("name") or p.stem, source=where, **kwargs)
+            raise InputError(f"{where}: the length unit is missing: key 'unit' or unit=")
+        return cls(
+            data["xy"],
+            data["hinge"],
+            data["tip"],
+            unit=use_unit,
+            name=data.get("name") or p.stem,
+            source=where,
+            **kwargs,
+        )
 
     # -- properties ---------------------------------------------------------------------------
     @property
@@ -354,25 +404,28 @@ class Outline:
         """Unit vector of the long axis, hinge -> tip (image coordinates)."""
         return (self._tip - self._hinge) / self.length
 
-    def rotated(self, angle: float) -> "Outline":
+    def rotated(self, angle: float) -> Outline:
         """This outline rotated about its hinge by ``angle`` (rad, counter-clockwise in x, y)."""
         a = finite_scalar("angle", angle)
         rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
         h = self._hinge
-        return Outline._trusted((self._xy - h) @ rot.T + h, h, (self._tip - h) @ rot.T + h,
-                                self.name, self.source)
+        return Outline._trusted(
+            (self._xy - h) @ rot.T + h, h, (self._tip - h) @ rot.T + h, self.name, self.source
+        )
 
-    def rotated_to(self, direction: ArrayLike) -> "Outline":
+    def rotated_to(self, direction: ArrayLike) -> Outline:
         """This outline rotated about its hinge so that its long axis points along ``direction``."""
         d = finite_array("direction", direction, shape=(2,))
         if not np.hypot(*d) > 0:
-            raise ValueError("direction must be a non-zero vector")
+            raise InputError("direction must be a non-zero vector")
         return self.rotated(_angle_between(self.long_axis, d))
 
     def __repr__(self) -> str:
         label = f"{self.name!r}, " if self.name else ""
-        return (f"Outline({label}{len(self._xy)} points, length={self.length * 1e3:.3f} mm, "
-                f"area={self.area * 1e6:.2f} mm^2)")
+        return (
+            f"Outline({label}{len(self._xy)} points, length={self.length * 1e3:.3f} mm, "
+            f"area={self.area * 1e6:.2f} mm^2)"
+        )
 
 
 def _rot(angle: float) -> Array:
@@ -411,31 +464,39 @@ def _wing_axes(fore: Outline, body_axis: ArrayLike | None, flip: bool) -> tuple[
             warnings.warn(
                 f"{where}: the forewing's area is split {frac:.0%} / {1 - frac:.0%} about its "
                 "long axis, so which side is leading is a weak guess; pass body_axis= (tail to "
-                "head) or check the plot and use flip=", UserWarning, stacklevel=4)
+                "head) or check the plot and use flip=",
+                GeometryWarning,
+                stacklevel=4,
+            )
     else:
         b = finite_array("body_axis", body_axis, shape=(2,))
         nb = float(np.hypot(*b))
         if not nb > 0:
-            raise ValueError("body_axis must be a non-zero vector (tail -> head)")
+            raise InputError("body_axis must be a non-zero vector (tail -> head)")
         a = b / nb
         perp = np.array([-a[1], a[0]])
         side = float(fore.long_axis @ perp)
         if abs(side) < 1e-6:
-            raise ValueError(f"{where}: the forewing's long axis is parallel to the body axis; "
-                             "cannot tell which side the span axis is on")
+            raise InputError(
+                f"{where}: the forewing's long axis is parallel to the body axis; "
+                "cannot tell which side the span axis is on"
+            )
         s = perp if side > 0 else -perp
         if float(a @ a_geo) < 0 and frac < 0.3:
             warnings.warn(
                 f"{where}: {1 - frac:.0%} of the forewing lies anterior of its long axis with "
                 f"body_axis={_pt(b)}: is the body axis reversed (it points tail -> head)?",
-                UserWarning, stacklevel=4)
+                GeometryWarning,
+                stacklevel=4,
+            )
     if flip:
         a = -a
     return a, s
 
 
-def _place(outline: Outline, a: Array, s: Array, origin: Array,
-           target: Array | None) -> tuple[Polygon, Array, Array]:
+def _place(
+    outline: Outline, a: Array, s: Array, origin: Array, target: Array | None
+) -> tuple[Polygon, Array, Array]:
     """Outline in the wing frame: (x, y) = ((q - h) . a, (q - h) . s), rotated about its hinge so
     its long axis points along ``target`` (frame coordinates; None: not rotated), then shifted by
     the hinge's own frame position relative to ``origin``. Returns the polygon, its hinge and
@@ -451,9 +512,10 @@ def _place(outline: Outline, a: Array, s: Array, origin: Array,
     return Polygon(rel + shift), shift, tip + shift
 
 
-def strips_from_polygon(polygon: BaseGeometry, n_strips: int = 200
-                        ) -> tuple[Array, Array, Array, float]:
-    """Cut a wing-frame polygon into equal spanwise strips (MODEL.md section 3).
+def strips_from_polygon(
+    polygon: BaseGeometry, n_strips: int = 200
+) -> tuple[Array, Array, Array, float]:
+    """Cut a wing-frame polygon into equal spanwise strips (docs/model.md section 3).
 
     Parameters
     ----------
@@ -475,15 +537,19 @@ def strips_from_polygon(polygon: BaseGeometry, n_strips: int = 200
         Strip width ``R / n_strips``, m.
     """
     n = positive_int("n_strips", n_strips)
-    if not isinstance(polygon, BaseGeometry) or polygon.geom_type not in ("Polygon",
-                                                                          "MultiPolygon"):
-        raise ValueError(f"polygon must be a shapely Polygon, got {type(polygon).__name__}")
+    if not isinstance(polygon, BaseGeometry) or polygon.geom_type not in (
+        "Polygon",
+        "MultiPolygon",
+    ):
+        raise InputError(f"polygon must be a shapely Polygon, got {type(polygon).__name__}")
     if polygon.is_empty or not polygon.is_valid:
-        raise ValueError("polygon is empty or invalid: "
-                         f"{'empty' if polygon.is_empty else shapely.is_valid_reason(polygon)}")
+        raise InputError(
+            "polygon is empty or invalid: "
+            f"{'empty' if polygon.is_empty else shapely.is_valid_reason(polygon)}"
+        )
     minx, _, maxx, big_r = polygon.bounds
     if not big_r > 0:
-        raise ValueError(f"the outline lies behind the hinge line (max y = {big_r!r} m): no span")
+        raise InputError(f"the outline lies behind the hinge line (max y = {big_r!r} m): no span")
     dr = big_r / n
     r = (np.arange(n) + 0.5) * dr
     pad = (maxx - minx) + 1.0
@@ -494,7 +560,7 @@ def strips_from_polygon(polygon: BaseGeometry, n_strips: int = 200
     cuts = shapely.intersection(shapely.linestrings(ends), polygon)
     parts, idx = shapely.get_parts(cuts, return_index=True)
     plen = shapely.length(parts)
-    lines = plen > 0                             # ignore isolated points (tangent at a vertex)
+    lines = plen > 0  # ignore isolated points (tangent at a vertex)
     c = np.bincount(idx[lines], weights=plen[lines], minlength=n).astype(float)
     x_le = np.full(n, -np.inf)
     np.maximum.at(x_le, idx[lines], shapely.bounds(parts[lines])[:, 2])
@@ -539,39 +605,63 @@ class WingGeometry:
     settings: dict[str, Any] = field(default_factory=dict, compare=False)
 
 
-def _geometry(polygon: Polygon, n_strips: int, name: str | None, where: str,
-              **extra: Any) -> WingGeometry:
+def _geometry(
+    polygon: Polygon, n_strips: int, name: str | None, where: str, **extra: Any
+) -> WingGeometry:
     r, c, e, dr = strips_from_polygon(polygon, n_strips)
     minx, miny, maxx, _ = polygon.bounds
-    behind = float(polygon.intersection(shapely.box(minx - 1.0, miny - 1.0, maxx + 1.0, 0.0))
-                   .area) if miny < 0 else 0.0
+    behind = (
+        float(polygon.intersection(shapely.box(minx - 1.0, miny - 1.0, maxx + 1.0, 0.0)).area)
+        if miny < 0
+        else 0.0
+    )
     if behind > 0.01 * polygon.area:
-        warnings.warn(f"{where}: {behind / polygon.area:.1%} of the wing's area lies behind the "
-                      "hinge line (y < 0) and is not in the strips", UserWarning, stacklevel=3)
-    return WingGeometry(polygon=polygon, wing=Wing(r, c, e, dr, name=name),
-                        area_behind_hinge=behind, **extra)
+        warnings.warn(
+            f"{where}: {behind / polygon.area:.1%} of the wing's area lies behind the "
+            "hinge line (y < 0) and is not in the strips",
+            GeometryWarning,
+            stacklevel=3,
+        )
+    return WingGeometry(
+        polygon=polygon, wing=Wing(r, c, e, dr, name=name), area_behind_hinge=behind, **extra
+    )
 
 
-def geometry_from_outline(xy: ArrayLike | Polygon | Outline, n_strips: int = 200, *,
-                          name: str | None = None, body_axis: ArrayLike | None = None,
-                          flip: bool = False, repair: bool = False,
-                          implicit_close: bool = False) -> WingGeometry:
+def geometry_from_outline(
+    xy: ArrayLike | Polygon | Outline,
+    n_strips: int = 200,
+    *,
+    name: str | None = None,
+    body_axis: ArrayLike | None = None,
+    flip: bool = False,
+    repair: bool = False,
+    implicit_close: bool = False,
+) -> WingGeometry:
     """One outline as a wing, with its polygon (see :func:`wing_from_outline`)."""
     if isinstance(xy, Outline):
         a, s = _wing_axes(xy, body_axis, flip)
         poly, _, _ = _place(xy, a, s, xy.hinge, np.array([0.0, 1.0]))
         where = xy.source or xy.name or "outline"
-        return _geometry(poly, n_strips, name or xy.name, where, fore=poly, outlines=(xy,),
-                         settings={"n_strips": n_strips, "body_axis": body_axis, "flip": flip})
+        return _geometry(
+            poly,
+            n_strips,
+            name or xy.name,
+            where,
+            fore=poly,
+            outlines=(xy,),
+            settings={"n_strips": n_strips, "body_axis": body_axis, "flip": flip},
+        )
     if body_axis is not None or flip:
-        raise ValueError("body_axis= and flip= apply to an Outline; an array or polygon is "
-                         "already in the wing frame")
+        raise InputError(
+            "body_axis= and flip= apply to an Outline; an array or polygon is "
+            "already in the wing frame"
+        )
     where = name or "outline"
     poly: Polygon | None = None
     if isinstance(xy, Polygon):
-        if xy.interiors:                         # holes: used as it is, so it must be valid
+        if xy.interiors:  # holes: used as it is, so it must be valid
             if not xy.is_valid:
-                raise ValueError(f"{where}: polygon is invalid: {shapely.is_valid_reason(xy)}")
+                raise InputError(f"{where}: polygon is invalid: {shapely.is_valid_reason(xy)}")
             poly = xy
         else:
             xy = np.asarray(xy.exterior.coords)
@@ -581,14 +671,21 @@ def geometry_from_outline(xy: ArrayLike | Polygon | Outline, n_strips: int = 200
     big_r = poly.bounds[3]
     dist = poly.distance(Point(0.0, 0.0))
     if big_r > 0 and dist > LANDMARK_TOL * big_r:
-        raise ValueError(f"{where}: the hinge (0, 0) lies {dist:.4g} m outside the outline, "
-                         f"more than {LANDMARK_TOL:g} of its span {big_r:.4g} m: is the outline "
-                         "in the wing frame (hinge at the origin, m)?")
+        raise InputError(
+            f"{where}: the hinge (0, 0) lies {dist:.4g} m outside the outline, "
+            f"more than {LANDMARK_TOL:g} of its span {big_r:.4g} m: is the outline "
+            "in the wing frame (hinge at the origin, m)?"
+        )
     return _geometry(poly, n_strips, name, where, settings={"n_strips": n_strips})
 
 
-def wing_from_outline(xy: ArrayLike | Polygon | Outline, n_strips: int = 200, *,
-                      name: str | None = None, **kwargs: Any) -> Wing:
+def wing_from_outline(
+    xy: ArrayLike | Polygon | Outline,
+    n_strips: int = 200,
+    *,
+    name: str | None = None,
+    **kwargs: Any,
+) -> Wing:
     """A wing from one outline already in the wing frame.
 
     Parameters
@@ -617,12 +714,19 @@ def wing_from_outline(xy: ArrayLike | Polygon | Outline, n_strips: int = 200, *,
     return geometry_from_outline(xy, n_strips, name=name, **kwargs).wing
 
 
-def geometry_from_outlines(fore: Outline, hind: Outline | None = None, *,
-                           family: str = "hawkmoth", n_strips: int = 200,
-                           hind_angle: float | None = None, body_axis: ArrayLike | None = None,
-                           flip: bool = False,
-                           hinges: Literal["coincide", "anatomical"] = "coincide",
-                           name: str | None = None, where: str | None = None) -> WingGeometry:
+def geometry_from_outlines(
+    fore: Outline,
+    hind: Outline | None = None,
+    *,
+    family: str = "hawkmoth",
+    n_strips: int = 200,
+    hind_angle: float | None = None,
+    body_axis: ArrayLike | None = None,
+    flip: bool = False,
+    hinges: Literal["coincide", "anatomical"] = "coincide",
+    name: str | None = None,
+    where: str | None = None,
+) -> WingGeometry:
     """The combined fore + hind wing of SI section B, with its polygons and strips.
 
     Parameters
@@ -664,17 +768,25 @@ def geometry_from_outlines(fore: Outline, hind: Outline | None = None, *,
         that don't overlap after placement (the gap is given), n_strips < 1.
     """
     if not isinstance(fore, Outline) or not (hind is None or isinstance(hind, Outline)):
-        raise ValueError("fore and hind must be mothbem.Outline objects "
-                         "(Outline(xy, hinge, tip, unit=...) or Outline.from_csv)")
+        raise InputError(
+            "fore and hind must be mothbem.Outline objects "
+            "(Outline(xy, hinge, tip, unit=...) or Outline.from_csv)"
+        )
     fam = FAMILIES.get(str(family).strip().lower())
     if fam is None:
-        raise ValueError(f"family must be 'hawkmoth' or 'silkmoth', got {family!r}")
+        raise InputError(f"family must be 'hawkmoth' or 'silkmoth', got {family!r}")
     if hinges not in ("coincide", "anatomical"):
-        raise ValueError(f"hinges must be 'coincide' or 'anatomical', got {hinges!r}")
+        raise InputError(f"hinges must be 'coincide' or 'anatomical', got {hinges!r}")
     positive_int("n_strips", n_strips)
     psi_given = None if hind_angle is None else finite_scalar("hind_angle", hind_angle)
-    settings = {"family": fam, "hind_angle": psi_given, "body_axis": body_axis, "flip": flip,
-                "hinges": hinges, "n_strips": n_strips}
+    settings = {
+        "family": fam,
+        "hind_angle": psi_given,
+        "body_axis": body_axis,
+        "flip": flip,
+        "hinges": hinges,
+        "n_strips": n_strips,
+    }
     a, s = _wing_axes(fore, body_axis, flip)
     span = np.array([0.0, 1.0])
     if hind is None or hinges == "coincide":
@@ -684,47 +796,83 @@ def geometry_from_outlines(fore: Outline, hind: Outline | None = None, *,
         origin_f = origin_h = fore.hinge + (hind.hinge - fore.hinge) / 3.0
     fore_p, _, _ = _place(fore, a, s, origin_f, span)
     if where is None:
-        where = ", ".join(o.source or o.name or label for o, label in
-                          ((fore, "forewing"), (hind, "hindwing")) if o is not None)
+        where = ", ".join(
+            o.source or o.name or label
+            for o, label in ((fore, "forewing"), (hind, "hindwing"))
+            if o is not None
+        )
     if hind is None:
-        return _geometry(fore_p, n_strips, name, where, fore=fore_p, family=fam,
-                         outlines=(fore,), settings=settings)
+        return _geometry(
+            fore_p,
+            n_strips,
+            name,
+            where,
+            fore=fore_p,
+            family=fam,
+            outlines=(fore,),
+            settings=settings,
+        )
     if psi_given is not None:
         target: Array | None = np.array([-math.sin(psi_given), math.cos(psi_given)])
     elif fam == "hawkmoth":
         target = span
     else:
         if body_axis is None:
-            raise ValueError(f"{where}: a silkmoth's hindwing keeps its natural angle to the "
-                             "body, so body_axis= (tail -> head, in the outlines' coordinates) "
-                             "or hind_angle= is needed")
+            raise InputError(
+                f"{where}: a silkmoth's hindwing keeps its natural angle to the "
+                "body, so body_axis= (tail -> head, in the outlines' coordinates) "
+                "or hind_angle= is needed"
+            )
         target = None
     hind_p, hinge_h, tip_h = _place(hind, a, s, origin_h, target)
     axis = tip_h - hinge_h
-    psi = math.atan2(-axis[0], axis[1]) + 0.0          # no -0.0
+    psi = math.atan2(-axis[0], axis[1]) + 0.0  # no -0.0
     if not fore_p.intersects(hind_p):
         gap = fore_p.distance(hind_p)
-        raise ValueError(f"{where}: fore- and hindwing do not touch after placement (gap "
-                         f"{gap * 1e3:.4g} mm): check the hinge landmarks and the hindwing "
-                         "angle")
+        raise InputError(
+            f"{where}: fore- and hindwing do not touch after placement (gap "
+            f"{gap * 1e3:.4g} mm): check the hinge landmarks and the hindwing "
+            "angle"
+        )
     # GEOS may add zero-area debris (a degenerate line) where the outlines meet at the hinge:
     # keep the polygonal part, which is the whole area
-    pieces = [g for g in shapely.get_parts(shapely.union(fore_p, hind_p))
-              if isinstance(g, Polygon) and g.area > 0]
+    pieces = [
+        g
+        for g in shapely.get_parts(shapely.union(fore_p, hind_p))
+        if isinstance(g, Polygon) and g.area > 0
+    ]
     union = pieces[0] if len(pieces) == 1 else None
     if union is None:
-        raise ValueError(f"{where}: fore- and hindwing only touch (at a point or along a "
-                         "line) after placement; their union is not one wing")
-    return _geometry(union, n_strips, name, where, fore=fore_p, hind=hind_p, family=fam,
-                     hind_angle=psi, outlines=(fore, hind), settings=settings)
+        raise InputError(
+            f"{where}: fore- and hindwing only touch (at a point or along a "
+            "line) after placement; their union is not one wing"
+        )
+    return _geometry(
+        union,
+        n_strips,
+        name,
+        where,
+        fore=fore_p,
+        hind=hind_p,
+        family=fam,
+        hind_angle=psi,
+        outlines=(fore, hind),
+        settings=settings,
+    )
 
 
-def wing_from_outlines(fore: Outline, hind: Outline | None = None,
-                       family: str = "hawkmoth", n_strips: int = 200,
-                       hind_angle: float | None = None, **kwargs: Any) -> Wing:
+def wing_from_outlines(
+    fore: Outline,
+    hind: Outline | None = None,
+    family: str = "hawkmoth",
+    n_strips: int = 200,
+    hind_angle: float | None = None,
+    **kwargs: Any,
+) -> Wing:
     """The combined wing's strips (SI section B); see :func:`geometry_from_outlines`."""
-    return geometry_from_outlines(fore, hind, family=family, n_strips=n_strips,
-                                  hind_angle=hind_angle, **kwargs).wing
+    return geometry_from_outlines(
+        fore, hind, family=family, n_strips=n_strips, hind_angle=hind_angle, **kwargs
+    ).wing
 
 
 def scale_to(wing: Wing, length: float | None = None, area: float | None = None) -> Wing:
@@ -741,16 +889,29 @@ def with_shape_of(wing: Wing, other: Wing) -> Wing:
 
     The result has ``wing.length`` and ``wing.area``, and ``other``'s strips (count, chord
     profile c/c_bar over r/R, pitching-axis position e/c, r2/R, r3/R), for the SI's
-    configuration studies that apportion effects to shape and to size (MODEL.md section 10).
+    configuration studies that apportion effects to shape and to size (docs/model.md section 10).
     """
     for label, w in (("wing", wing), ("other", other)):
         if not isinstance(w, Wing):
-            raise ValueError(f"{label} must be a mothbem.Wing, got {type(w).__name__}")
+            raise InputError(f"{label} must be a mothbem.Wing, got {type(w).__name__}")
     s = other.scaled(length=wing.length, area=wing.area)
-    name = None if not (other.name or wing.name) else \
-        f"{other.name or 'other'} shape at {wing.name or 'wing'} size"
+    name = (
+        None
+        if not (other.name or wing.name)
+        else f"{other.name or 'other'} shape at {wing.name or 'wing'} size"
+    )
     return Wing(s.r, s.c, s.e, s.dr, name=name)
 
 
-
-__all__ = ['OutlineRepairWarning', 'Outline', 'strips_from_polygon', 'WingGeometry', 'geometry_from_outline', 'wing_from_outline', 'geometry_from_outlines', 'wing_from_outlines', 'scale_to', 'with_shape_of']
+__all__ = [
+    "OutlineRepairWarning",
+    "Outline",
+    "strips_from_polygon",
+    "WingGeometry",
+    "geometry_from_outline",
+    "wing_from_outline",
+    "geometry_from_outlines",
+    "wing_from_outlines",
+    "scale_to",
+    "with_shape_of",
+]

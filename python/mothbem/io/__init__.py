@@ -6,4 +6,12 @@ from mothbem.io.kinematics_file import read_kinematics, write_kinematics
 from mothbem.io.landmarks import list_landmarks, read_landmarks
 from mothbem.io.moth_file import read_moth, read_moth_geometry, write_moth
 
-__all__ = ['read_moth', 'read_moth_geometry', 'write_moth', 'read_kinematics', 'write_kinematics', 'list_landmarks', 'read_landmarks']
+__all__ = [
+    "read_moth",
+    "read_moth_geometry",
+    "write_moth",
+    "read_kinematics",
+    "write_kinematics",
+    "list_landmarks",
+    "read_landmarks",
+]

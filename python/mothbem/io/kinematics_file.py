@@ -37,6 +37,7 @@ import numpy as np
 import tomli_w
 
 from mothbem._util.files import atomic_write_text as _atomic_write
+from mothbem.exceptions import FileFormatError, InputError
 from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics
 
 FORMAT = "mothbem-kinematics"
@@ -46,8 +47,19 @@ _TOP = {"format", "name", "angle_unit", "n", "beta_r", "coeffs", "bounds", "meta
 
 
 #: Bound names whose values are angles (converted with angle_unit).
-ANGLE_BOUNDS = {"beta_r", "chi_mean", "chi_pp", "beta_mean", "beta_pp", "phi_mean", "phi_pp",
-                "alpha_mean", "alpha_pp", "theta_mean", "theta_pp"}
+ANGLE_BOUNDS = {
+    "beta_r",
+    "chi_mean",
+    "chi_pp",
+    "beta_mean",
+    "beta_pp",
+    "phi_mean",
+    "phi_pp",
+    "alpha_mean",
+    "alpha_pp",
+    "theta_mean",
+    "theta_pp",
+}
 
 
 def _angle_factor(unit: Any, where: str) -> float:
@@ -55,39 +67,42 @@ def _angle_factor(unit: Any, where: str) -> float:
         return 1.0
     if unit == "deg":
         return math.pi / 180.0
-    raise ValueError(f"{where}: angle_unit must be 'rad' or 'deg', got {unit!r}")
+    raise FileFormatError(f"{where}: angle_unit must be 'rad' or 'deg', got {unit!r}")
 
 
-def read_kinematics(path: str | os.PathLike[str]
-                    ) -> tuple[Kinematics, dict[str, tuple[float, float]] | None]:
+def read_kinematics(
+    path: str | os.PathLike[str],
+) -> tuple[Kinematics, dict[str, tuple[float, float]] | None]:
     """Read a kinematics file: the :class:`Kinematics` and its trim bounds (or None), SI."""
     p = Path(path)
     where = str(p)
     try:
         data = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise ValueError(f"{where}: no such kinematics file") from None
+        raise FileFormatError(f"{where}: no such kinematics file") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{where}: not a valid TOML file ({exc})") from None
+        raise FileFormatError(f"{where}: not a valid TOML file ({exc})") from None
     unknown = sorted(set(data) - _TOP)
     if unknown:
-        raise ValueError(f"{where}: unknown key(s) {unknown}; expected {sorted(_TOP)}")
+        raise FileFormatError(f"{where}: unknown key(s) {unknown}; expected {sorted(_TOP)}")
     if data.get("format", FORMAT) != FORMAT:
-        raise ValueError(f"{where}: format is {data['format']!r}, expected {FORMAT!r}")
+        raise FileFormatError(f"{where}: format is {data['format']!r}, expected {FORMAT!r}")
     for key in ("n", "beta_r", "coeffs"):
         if key not in data:
-            raise ValueError(f"{where}: missing key {key!r}")
+            raise FileFormatError(f"{where}: missing key {key!r}")
     k = _angle_factor(data.get("angle_unit", "rad"), where)
     coeffs = data["coeffs"]
     if not isinstance(coeffs, dict):
-        raise ValueError(f"{where}: [coeffs] must be a table of {list(VARIABLES)}")
+        raise FileFormatError(f"{where}: [coeffs] must be a table of {list(VARIABLES)}")
     try:
-        scaled = {v: np.asarray(c, dtype=float) * (k if v in ANGLES else 1.0)
-                  for v, c in coeffs.items()}
-        kin = Kinematics(n=data["n"], beta_r=float(data["beta_r"]) * k, coeffs=scaled,
-                         name=data.get("name"))
+        scaled = {
+            v: np.asarray(c, dtype=float) * (k if v in ANGLES else 1.0) for v, c in coeffs.items()
+        }
+        kin = Kinematics(
+            n=data["n"], beta_r=float(data["beta_r"]) * k, coeffs=scaled, name=data.get("name")
+        )
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: {exc}") from None
+        raise FileFormatError(f"{where}: {exc}") from None
     bounds = None
     if "bounds" in data:
         bounds = {}
@@ -95,18 +110,24 @@ def read_kinematics(path: str | os.PathLike[str]
             try:
                 lo, hi = (float(x) for x in pair)
             except (TypeError, ValueError):
-                raise ValueError(f"{where}: bounds.{name} must be [lo, hi], got {pair!r}") from None
+                raise FileFormatError(
+                    f"{where}: bounds.{name} must be [lo, hi], got {pair!r}"
+                ) from None
             f = k if name in ANGLE_BOUNDS else 1.0
             bounds[name] = (lo * f, hi * f)
     return kin, bounds
 
 
-def write_kinematics(kin: Kinematics, path: str | os.PathLike[str], *,
-                     bounds: dict[str, tuple[float, float]] | None = None,
-                     meta: dict[str, Any] | None = None) -> Path:
+def write_kinematics(
+    kin: Kinematics,
+    path: str | os.PathLike[str],
+    *,
+    bounds: dict[str, tuple[float, float]] | None = None,
+    meta: dict[str, Any] | None = None,
+) -> Path:
     """Write ``kin`` (and optional trim ``bounds``, SI) to ``path`` in rad, atomically."""
     if not isinstance(kin, Kinematics):
-        raise ValueError(f"kin must be a mothbem.Kinematics, got {type(kin).__name__}")
+        raise InputError(f"kin must be a mothbem.Kinematics, got {type(kin).__name__}")
     doc: dict[str, Any] = {"format": FORMAT, "angle_unit": "rad"}
     if kin.name:
         doc["name"] = kin.name
@@ -122,5 +143,4 @@ def write_kinematics(kin: Kinematics, path: str | os.PathLike[str], *,
     return p
 
 
-
-__all__ = ['FORMAT', 'ANGLE_BOUNDS', 'read_kinematics', 'write_kinematics']
+__all__ = ["FORMAT", "ANGLE_BOUNDS", "read_kinematics", "write_kinematics"]

@@ -44,12 +44,13 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mothbem.exceptions import FileFormatError
 from mothbem.tracks.tracks import MIN_PLUMB_SPAN, LandmarkTracks, landmark_names, tracks_from_arrays
 
 Array = NDArray[np.float64]
@@ -58,8 +59,10 @@ Array = NDArray[np.float64]
 _MISSING = {"", "nan", "na", "n/a", "null", "none", "-"}
 
 
-_HEADER_RE = re.compile(r"^(?P<name>.+?)[ _.\-](?P<axis>[xyzXYZ])"
-                        r"(?:\s*[\(\[][^\)\]]*[\)\]])?$")
+_HEADER_RE = re.compile(
+    r"^(?P<name>.+?)[ _.\-](?P<axis>[xyzXYZ])"
+    r"(?:\s*[\(\[][^\)\]]*[\)\]])?$"
+)
 
 
 _CAM_RE = re.compile(r"[ _.\-]cam\d+$", re.IGNORECASE)
@@ -80,8 +83,9 @@ def _is_number(cell: str) -> bool:
     return True
 
 
-def _parse_header(cells: Sequence[str], source: str) -> tuple[dict[str, dict[str, int]], int | None,
-                                                              list[str]]:
+def _parse_header(
+    cells: Sequence[str], source: str
+) -> tuple[dict[str, dict[str, int]], int | None, list[str]]:
     """Landmark name -> {axis: column}; the frame column; 2-D camera names found."""
     groups: dict[str, dict[str, int]] = {}
     frame_col: int | None = None
@@ -98,8 +102,10 @@ def _parse_header(cells: Sequence[str], source: str) -> tuple[dict[str, dict[str
             cams.append(name)
         axes = groups.setdefault(name, {})
         if axis in axes:
-            raise ValueError(f"{source}: column {cell!r} (column {j + 1}) repeats axis {axis} "
-                             f"of landmark {name!r}")
+            raise FileFormatError(
+                f"{source}: column {cell!r} (column {j + 1}) repeats axis {axis} "
+                f"of landmark {name!r}"
+            )
         axes[axis] = j
     return groups, frame_col, cams
 
@@ -110,15 +116,18 @@ def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None,
     try:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
-        raise ValueError(f"{source}: cannot read the file ({exc.strerror or exc})") from None
-    lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines())
-             if ln.strip() and not ln.lstrip().startswith("#")]
+        raise FileFormatError(f"{source}: cannot read the file ({exc.strerror or exc})") from None
+    lines = [
+        (i + 1, ln)
+        for i, ln in enumerate(text.splitlines())
+        if ln.strip() and not ln.lstrip().startswith("#")
+    ]
     if not lines:
-        raise ValueError(f"{source}: the file is empty")
+        raise FileFormatError(f"{source}: the file is empty")
     first = lines[0][1]
     delim = max((",", ";", "\t"), key=first.count)
     if first.count(delim) == 0:
-        raise ValueError(f"{source}: line {lines[0][0]} has no ',', ';' or tab separators")
+        raise FileFormatError(f"{source}: line {lines[0][0]} has no ',', ';' or tab separators")
     cells = _split(first, delim)
     has_header = not all(_is_number(c) for c in cells)
     if has_header:
@@ -126,10 +135,14 @@ def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None,
         body = lines[1:]
     else:
         if len(cells) % 3:
-            raise ValueError(f"{source}: no header row and {len(cells)} columns, not a multiple "
-                             "of 3, so the columns cannot be read as pt1_X, pt1_Y, pt1_Z, ...")
-        groups = {f"pt{k + 1}": {"X": 3 * k, "Y": 3 * k + 1, "Z": 3 * k + 2}
-                  for k in range(len(cells) // 3)}
+            raise FileFormatError(
+                f"{source}: no header row and {len(cells)} columns, not a multiple "
+                "of 3, so the columns cannot be read as pt1_X, pt1_Y, pt1_Z, ..."
+            )
+        groups = {
+            f"pt{k + 1}": {"X": 3 * k, "Y": 3 * k + 1, "Z": 3 * k + 2}
+            for k in range(len(cells) // 3)
+        }
         frame_col, cams = None, []
         body = lines
     ncol = len(cells)
@@ -137,18 +150,20 @@ def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None,
     for lineno, ln in body:
         parts = _split(ln, delim)
         if len(parts) != ncol:
-            raise ValueError(f"{source}: line {lineno} has {len(parts)} fields, expected {ncol}")
+            raise FileFormatError(
+                f"{source}: line {lineno} has {len(parts)} fields, expected {ncol}"
+            )
         try:
             rows.append([np.nan if c.lower() in _MISSING else float(c) for c in parts])
         except ValueError:
             bad = next(c for c in parts if c.lower() not in _MISSING and not _is_number(c))
-            raise ValueError(f"{source}: line {lineno}: {bad!r} is not a number") from None
+            raise FileFormatError(f"{source}: line {lineno}: {bad!r} is not a number") from None
     data = np.array(rows, dtype=float).reshape(len(rows), ncol)
     frames: NDArray[np.int64] | None = None
     if frame_col is not None:
         fr = data[:, frame_col]
         if not np.isfinite(fr).all() or (fr != np.round(fr)).any():
-            raise ValueError(f"{source}: the frame column holds non-integer or missing values")
+            raise FileFormatError(f"{source}: the frame column holds non-integer or missing values")
         frames = fr.astype(np.int64)
     out: dict[str, Array] = {}
     for name, axes in groups.items():
@@ -163,10 +178,17 @@ def list_landmarks(path: str | os.PathLike[str]) -> list[str]:
     return list(table)
 
 
-def read_landmarks(path: str | os.PathLike[str], columns: Mapping[str, str | Sequence[str]], *,
-                   fps: float, unit: str = "mm", wind: ArrayLike,
-                   gravity: ArrayLike | None = None, max_gap: int = 3,
-                   min_plumb_span: float = MIN_PLUMB_SPAN) -> LandmarkTracks:
+def read_landmarks(
+    path: str | os.PathLike[str],
+    columns: Mapping[str, str | Sequence[str]],
+    *,
+    fps: float,
+    unit: str = "mm",
+    wind: ArrayLike,
+    gravity: ArrayLike | None = None,
+    max_gap: int = 3,
+    min_plumb_span: float = MIN_PLUMB_SPAN,
+) -> LandmarkTracks:
     """Read an XMALab / DLTdv 3-D points CSV into :class:`LandmarkTracks`.
 
     Parameters
@@ -211,19 +233,30 @@ def read_landmarks(path: str | os.PathLike[str], columns: Mapping[str, str | Seq
     missing = sorted({nm for nm in landmark_names(columns) if nm not in table})
     if missing:
         found = ", ".join(list(table)[:20]) or "none"
-        hint = (f"; the file holds 2-D camera columns ({', '.join(cams[:4])}...), which are image "
-                "coordinates, not 3-D points: export the 3-D (xyz) points instead") if cams else ""
-        roles = [r for r, v in columns.items()
-                 if (v in missing if isinstance(v, str) else any(x in missing for x in v))]
-        raise ValueError(f"{source}: no columns {', '.join(f'{m}_X/_Y/_Z' for m in missing)} for "
-                         f"landmark(s) {missing} (role(s) {roles}); landmarks in the file: "
-                         f"{found}{hint}")
+        hint = (
+            (
+                f"; the file holds 2-D camera columns ({', '.join(cams[:4])}...), which are image "
+                "coordinates, not 3-D points: export the 3-D (xyz) points instead"
+            )
+            if cams
+            else ""
+        )
+        roles = [
+            r
+            for r, v in columns.items()
+            if (v in missing if isinstance(v, str) else any(x in missing for x in v))
+        ]
+        raise FileFormatError(
+            f"{source}: no columns {', '.join(f'{m}_X/_Y/_Z' for m in missing)} for "
+            f"landmark(s) {missing} (role(s) {roles}); landmarks in the file: "
+            f"{found}{hint}"
+        )
     if frames is not None:
         order = np.argsort(frames, kind="stable")
         frames = frames[order]
         dup = frames[1:][np.diff(frames) == 0]
         if dup.size:
-            raise ValueError(f"{source}: frame number(s) {dup[:5].tolist()} appear twice")
+            raise FileFormatError(f"{source}: frame number(s) {dup[:5].tolist()} appear twice")
         full = np.arange(frames[0], frames[-1] + 1)
         idx = frames - frames[0]
         filled = {}
@@ -232,10 +265,18 @@ def read_landmarks(path: str | os.PathLike[str], columns: Mapping[str, str | Seq
             a[idx] = arr[order]
             filled[nm] = a
         table, frames = filled, full
-    return tracks_from_arrays(table, columns, fps=fps, unit=unit, wind=wind, gravity=gravity,
-                              source=source, max_gap=max_gap, frames=frames,
-                              min_plumb_span=min_plumb_span)
+    return tracks_from_arrays(
+        table,
+        columns,
+        fps=fps,
+        unit=unit,
+        wind=wind,
+        gravity=gravity,
+        source=source,
+        max_gap=max_gap,
+        frames=frames,
+        min_plumb_span=min_plumb_span,
+    )
 
 
-
-__all__ = ['list_landmarks', 'read_landmarks']
+__all__ = ["list_landmarks", "read_landmarks"]

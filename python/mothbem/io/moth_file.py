@@ -33,7 +33,7 @@ Format (``version = 1``), every length in ``[units] length``, every mass in ``[u
     [wing.hind]
     ...
 
-    # ... or strips (the wing frame of MODEL.md section 3):
+    # ... or strips (the wing frame of docs/model.md section 3):
     # [wing.strips]
     # r = [...]; c = [...]; e = [...]; dr = [...] (dr optional)
 
@@ -64,6 +64,7 @@ import numpy as np
 from mothbem._util.files import atomic_write_text
 from mothbem._util.validate import finite_array, finite_scalar
 from mothbem.conventions.units import length_factor
+from mothbem.exceptions import FileFormatError, InputError
 from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.outline import (
     FAMILIES,
@@ -94,8 +95,17 @@ _UNITS = {"length", "mass", "angle"}
 _BODY = {"mass", "wing_mass", "length", "hinge"}
 
 
-_WING_OUTLINES = {"name", "fore", "hind", "family", "n_strips", "hind_angle", "body_axis", "flip",
-                  "hinges"}
+_WING_OUTLINES = {
+    "name",
+    "fore",
+    "hind",
+    "family",
+    "n_strips",
+    "hind_angle",
+    "body_axis",
+    "flip",
+    "hinges",
+}
 
 
 _WING_STRIPS = {"name", "strips"}
@@ -113,11 +123,14 @@ class _Reader:
     def __init__(self, path: Path) -> None:
         self.path = path
 
-    def fail(self, key: str, problem: str) -> ValueError:
-        return ValueError(f"{self.path}: {key}: {problem}" if key else f"{self.path}: {problem}")
+    def fail(self, key: str, problem: str) -> FileFormatError:
+        return FileFormatError(
+            f"{self.path}: {key}: {problem}" if key else f"{self.path}: {problem}"
+        )
 
-    def table(self, doc: dict[str, Any], key: str, dotted: str, allowed: set[str],
-              required: bool = True) -> dict[str, Any] | None:
+    def table(
+        self, doc: dict[str, Any], key: str, dotted: str, allowed: set[str], required: bool = True
+    ) -> dict[str, Any] | None:
         value = doc.get(key)
         if value is None:
             if required:
@@ -127,8 +140,9 @@ class _Reader:
             raise self.fail(dotted, f"must be a table, got {type(value).__name__}")
         unknown = sorted(set(value) - allowed)
         if unknown:
-            raise self.fail(f"{dotted}.{unknown[0]}",
-                            f"unknown key (known: {', '.join(sorted(allowed))})")
+            raise self.fail(
+                f"{dotted}.{unknown[0]}", f"unknown key (known: {', '.join(sorted(allowed))})"
+            )
         return value
 
     def number(self, doc: dict[str, Any], key: str, dotted: str, **checks: bool) -> float:
@@ -153,16 +167,25 @@ class _Reader:
         except ValueError as exc:
             raise self.fail(dotted, _bare(exc)) from None
 
-    def string(self, doc: dict[str, Any], key: str, dotted: str, choices: Any = None,
-               default: str | None = None) -> str | None:
+    def string(
+        self,
+        doc: dict[str, Any],
+        key: str,
+        dotted: str,
+        choices: Any = None,
+        default: str | None = None,
+    ) -> str | None:
         if key not in doc:
             return default
         value = doc[key]
         if not isinstance(value, str):
             raise self.fail(dotted, f"must be a string, got {value!r}")
         if choices is not None and value not in choices:
-            raise self.fail(dotted, f"unknown value {value!r}: use one of "
-                                    f"{', '.join(c for c in choices if c.isascii())}")
+            raise self.fail(
+                dotted,
+                f"unknown value {value!r}: use one of "
+                f"{', '.join(c for c in choices if c.isascii())}",
+            )
         return value
 
     def boolean(self, doc: dict[str, Any], key: str, dotted: str) -> bool:
@@ -182,7 +205,7 @@ def _not_numeric(value: Any) -> bool:
 def _bare(exc: ValueError) -> str:
     """A _validate message about "value" without the placeholder name."""
     text = str(exc)
-    return text[len("value "):] if text.startswith("value ") else text
+    return text[len("value ") :] if text.startswith("value ") else text
 
 
 def _short(value: Any) -> str:
@@ -245,18 +268,19 @@ def read_moth_geometry(path: str | os.PathLike[str]) -> tuple[Moth, WingGeometry
     if "mass" not in units:
         raise rd.fail("units.mass", "missing: the mass unit (kg, g, mg)")
     k_len = length_factor(units["length"], where=f"{p}: units.length")
-    k_mass = MASS_UNITS[rd.string(units, "mass", "units.mass", MASS_UNITS)]   # type: ignore[index]
+    k_mass = MASS_UNITS[rd.string(units, "mass", "units.mass", MASS_UNITS)]  # type: ignore[index]
     angle_unit = rd.string(units, "angle", "units.angle", ANGLE_UNITS)
 
     body_t = rd.table(doc, "body", "body", _BODY)
     assert body_t is not None
     hinge = rd.array(body_t, "hinge", "body.hinge", shape=(2,)) * k_len
     try:
-        body = Body(mass=rd.number(body_t, "mass", "body.mass", positive=True) * k_mass,
-                    wing_mass=rd.number(body_t, "wing_mass", "body.wing_mass",
-                                        nonnegative=True) * k_mass,
-                    length=rd.number(body_t, "length", "body.length", positive=True) * k_len,
-                    hinge=(float(hinge[0]), float(hinge[1])))
+        body = Body(
+            mass=rd.number(body_t, "mass", "body.mass", positive=True) * k_mass,
+            wing_mass=rd.number(body_t, "wing_mass", "body.wing_mass", nonnegative=True) * k_mass,
+            length=rd.number(body_t, "length", "body.length", positive=True) * k_len,
+            hinge=(float(hinge[0]), float(hinge[1])),
+        )
     except ValueError as exc:
         if str(exc).startswith(str(p)):
             raise
@@ -300,17 +324,20 @@ def _read_outline(rd: _Reader, t: dict[str, Any], key: str, k_len: float) -> Out
     where = f"{rd.path}: {dotted}"
     has_xy, has_csv = "xy" in t, "csv" in t
     if has_xy == has_csv:
-        raise rd.fail(dotted, "give the outline as either xy = [[x, y], ...] or csv = \"file\"")
+        raise rd.fail(dotted, 'give the outline as either xy = [[x, y], ...] or csv = "file"')
     marks: dict[str, Any] = {}
     declared: dict[str, str] = {}
     if has_csv:
         rel = rd.string(t, "csv", f"{dotted}.csv")
         assert rel is not None
-        csv_path = rd.path.parent / rel           # an absolute rel stays absolute
+        csv_path = rd.path.parent / rel  # an absolute rel stays absolute
         try:
             xy, declared = parse_outline_csv(csv_path)
-            k_csv = length_factor(declared["unit"], where=str(csv_path)) \
-                if "unit" in declared else k_len
+            k_csv = (
+                length_factor(declared["unit"], where=str(csv_path))
+                if "unit" in declared
+                else k_len
+            )
         except ValueError as exc:
             raise rd.fail(f"{dotted}.csv", str(exc)) from None
         xy = xy * k_csv
@@ -327,13 +354,21 @@ def _read_outline(rd: _Reader, t: dict[str, Any], key: str, k_len: float) -> Out
         else:
             raise rd.fail(f"{dotted}.{m}", "missing key: the landmark [x, y]")
     name = rd.string(t, "name", f"{dotted}.name", default=declared.get("name", key))
-    return Outline(xy, marks["hinge"], marks["tip"], unit="m", name=name, source=where,
-                   repair=rd.boolean(t, "repair", f"{dotted}.repair"),
-                   implicit_close=rd.boolean(t, "implicit_close", f"{dotted}.implicit_close"))
+    return Outline(
+        xy,
+        marks["hinge"],
+        marks["tip"],
+        unit="m",
+        name=name,
+        source=where,
+        repair=rd.boolean(t, "repair", f"{dotted}.repair"),
+        implicit_close=rd.boolean(t, "implicit_close", f"{dotted}.implicit_close"),
+    )
 
 
-def _read_geometry(rd: _Reader, w: dict[str, Any], k_len: float,
-                   angle_unit: str | None) -> WingGeometry:
+def _read_geometry(
+    rd: _Reader, w: dict[str, Any], k_len: float, angle_unit: str | None
+) -> WingGeometry:
     fore_t = rd.table(w, "fore", "wing.fore", _OUTLINE)
     hind_t = rd.table(w, "hind", "wing.hind", _OUTLINE, required=False)
     assert fore_t is not None
@@ -346,19 +381,23 @@ def _read_geometry(rd: _Reader, w: dict[str, Any], k_len: float,
     hind_angle = None
     if "hind_angle" in w:
         if angle_unit is None:
-            raise rd.fail("units.angle", "missing: wing.hind_angle needs the angle unit "
-                                         "(rad, deg)")
+            raise rd.fail("units.angle", "missing: wing.hind_angle needs the angle unit (rad, deg)")
         hind_angle = rd.number(w, "hind_angle", "wing.hind_angle") * ANGLE_UNITS[angle_unit]
-    body_axis = rd.array(w, "body_axis", "wing.body_axis", shape=(2,)) \
-        if "body_axis" in w else None
-    hinges = rd.string(w, "hinges", "wing.hinges", ("coincide", "anatomical"),
-                       default="coincide")
+    body_axis = rd.array(w, "body_axis", "wing.body_axis", shape=(2,)) if "body_axis" in w else None
+    hinges = rd.string(w, "hinges", "wing.hinges", ("coincide", "anatomical"), default="coincide")
     try:
         return geometry_from_outlines(
-            fore, hind, family=family or "hawkmoth", n_strips=n_strips, hind_angle=hind_angle,
-            body_axis=body_axis, flip=rd.boolean(w, "flip", "wing.flip"),
+            fore,
+            hind,
+            family=family or "hawkmoth",
+            n_strips=n_strips,
+            hind_angle=hind_angle,
+            body_axis=body_axis,
+            flip=rd.boolean(w, "flip", "wing.flip"),
             hinges=hinges,  # type: ignore[arg-type]
-            name=rd.string(w, "name", "wing.name"), where=f"{rd.path}: wing")
+            name=rd.string(w, "name", "wing.name"),
+            where=f"{rd.path}: wing",
+        )
     except ValueError as exc:
         if str(exc).startswith(str(rd.path)):
             raise
@@ -381,10 +420,10 @@ def _plain(value: Any, key: str) -> Any:
         out = {}
         for k, v in value.items():
             if not isinstance(k, str):
-                raise ValueError(f"{key}: TOML keys must be strings, got {k!r}")
+                raise InputError(f"{key}: TOML keys must be strings, got {k!r}")
             out[k] = _plain(v, f"{key}.{k}")
         return out
-    raise ValueError(f"{key}: cannot be written to TOML: {type(value).__name__} {_short(value)}")
+    raise InputError(f"{key}: cannot be written to TOML: {type(value).__name__} {_short(value)}")
 
 
 def _floats(arr: np.ndarray) -> list[Any]:
@@ -392,15 +431,16 @@ def _floats(arr: np.ndarray) -> list[Any]:
 
 
 def _outline_table(o: Outline) -> dict[str, Any]:
-    ring = np.vstack([o.xy, o.xy[:1]])             # explicitly closed, so it reads back the same
+    ring = np.vstack([o.xy, o.xy[:1]])  # explicitly closed, so it reads back the same
     t: dict[str, Any] = {"hinge": _floats(o.hinge), "tip": _floats(o.tip), "xy": _floats(ring)}
     if o.name:
         t["name"] = o.name
     return t
 
 
-def write_moth(moth: Moth, path: str | os.PathLike[str], *,
-               geometry: WingGeometry | None = None) -> None:
+def write_moth(
+    moth: Moth, path: str | os.PathLike[str], *, geometry: WingGeometry | None = None
+) -> None:
     """Write a moth description file (SI units), atomically.
 
     Parameters
@@ -425,29 +465,40 @@ def write_moth(moth: Moth, path: str | os.PathLike[str], *,
     import tomli_w
 
     if not isinstance(moth, Moth):
-        raise ValueError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
     b, w = moth.body, moth.wing
     doc: dict[str, Any] = {"format": FORMAT, "version": VERSION}
     if moth.name is not None:
         doc["name"] = moth.name
     doc["units"] = {"length": "m", "mass": "kg", "angle": "rad"}
-    doc["body"] = {"mass": b.mass, "wing_mass": b.wing_mass, "length": b.length,
-                   "hinge": [float(b.hinge[0]), float(b.hinge[1])]}
+    doc["body"] = {
+        "mass": b.mass,
+        "wing_mass": b.wing_mass,
+        "length": b.length,
+        "hinge": [float(b.hinge[0]), float(b.hinge[1])],
+    }
     wing: dict[str, Any] = {}
     if w.name is not None:
         wing["name"] = w.name
     if geometry is None:
-        wing["strips"] = {"r": _floats(w.r), "c": _floats(w.c), "e": _floats(w.e),
-                          "dr": _floats(w.dr)}
+        wing["strips"] = {
+            "r": _floats(w.r),
+            "c": _floats(w.c),
+            "e": _floats(w.e),
+            "dr": _floats(w.dr),
+        }
     else:
         if not isinstance(geometry, WingGeometry):
-            raise ValueError(f"geometry must be a WingGeometry, got {type(geometry).__name__}")
+            raise InputError(f"geometry must be a WingGeometry, got {type(geometry).__name__}")
         if not geometry.outlines:
-            raise ValueError("geometry has no source outlines (it was built from one wing-frame "
-                             "polygon); write the strips instead (geometry=None)")
+            raise InputError(
+                "geometry has no source outlines (it was built from one wing-frame "
+                "polygon); write the strips instead (geometry=None)"
+            )
         if geometry.wing != w:
-            raise ValueError("geometry's wing is not moth.wing: pass the geometry the wing was "
-                             "built from")
+            raise InputError(
+                "geometry's wing is not moth.wing: pass the geometry the wing was built from"
+            )
         st = geometry.settings
         wing["family"] = st.get("family") or "hawkmoth"
         wing["n_strips"] = int(st.get("n_strips", w.n_strips))
@@ -463,9 +514,8 @@ def write_moth(moth: Moth, path: str | os.PathLike[str], *,
     doc["wing"] = wing
     if moth.meta:
         doc["meta"] = _plain(dict(moth.meta), "meta")
-    text = ("# mothbem moth description (SI units: m, kg, rad)\n" + tomli_w.dumps(doc))
+    text = "# mothbem moth description (SI units: m, kg, rad)\n" + tomli_w.dumps(doc)
     atomic_write_text(Path(path), text)
 
 
-
-__all__ = ['FORMAT', 'VERSION', 'read_moth', 'read_moth_geometry', 'write_moth']
+__all__ = ["FORMAT", "VERSION", "read_moth", "read_moth_geometry", "write_moth"]

@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from mothbem.exceptions import FileFormatError
+
 Array = NDArray[np.float64]
 
 
@@ -21,7 +23,7 @@ def parse_outline_csv(path: Path) -> tuple[Array, dict[str, str]]:
     try:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
-        raise ValueError(f"{where}: cannot read outline: {exc.strerror or exc}") from None
+        raise FileFormatError(f"{where}: cannot read outline: {exc.strerror or exc}") from None
     declared: dict[str, str] = {}
     rows: list[tuple[float, float]] = []
     col_units: set[str] = set()
@@ -41,37 +43,44 @@ def parse_outline_csv(path: Path) -> tuple[Array, dict[str, str]]:
             x, y = float(cells[0]), float(cells[1])
         except (ValueError, IndexError):
             if not rows and not header_seen and not any(_is_number(c) for c in cells):
-                header_seen = True                   # a header row: x, y[, unit]
+                header_seen = True  # a header row: x, y[, unit]
                 continue
-            raise ValueError(f"{where}: line {lineno}: expected x, y numbers, got "
-                             f"{raw.strip()!r}") from None
+            raise FileFormatError(
+                f"{where}: line {lineno}: expected x, y numbers, got {raw.strip()!r}"
+            ) from None
         if len(cells) > 3 or (len(cells) == 3 and not cells[2]):
-            raise ValueError(f"{where}: line {lineno}: expected x, y[, unit], got "
-                             f"{raw.strip()!r}")
+            raise FileFormatError(
+                f"{where}: line {lineno}: expected x, y[, unit], got {raw.strip()!r}"
+            )
         if len(cells) == 3:
             col_units.add(cells[2])
         rows.append((x, y))
     if len(col_units) > 1:
-        raise ValueError(f"{where}: the unit column mixes units {sorted(col_units)}")
+        raise FileFormatError(f"{where}: the unit column mixes units {sorted(col_units)}")
     if col_units:
         col = col_units.pop()
         if declared.get("unit", col) != col:
-            raise ValueError(f"{where}: the unit comment says {declared['unit']!r} but the unit "
-                             f"column {col!r}")
+            raise FileFormatError(
+                f"{where}: the unit comment says {declared['unit']!r} but the unit column {col!r}"
+            )
         declared["unit"] = col
     return np.array(rows, dtype=float).reshape(-1, 2), declared
 
 
 def declared_point(declared: dict[str, str], key: str, where: str) -> list[float]:
     if key not in declared:
-        raise ValueError(f"{where}: the {key} landmark is missing: pass {key}=(x, y) or declare "
-                         f"it in the file ('# {key}: x, y')")
+        raise FileFormatError(
+            f"{where}: the {key} landmark is missing: pass {key}=(x, y) or declare "
+            f"it in the file ('# {key}: x, y')"
+        )
     try:
         point = [float(v) for v in _split_row(declared[key])]
     except ValueError:
         point = []
     if len(point) != 2:
-        raise ValueError(f"{where}: '# {key}:' must be two numbers x, y, got {declared[key]!r}")
+        raise FileFormatError(
+            f"{where}: '# {key}:' must be two numbers x, y, got {declared[key]!r}"
+        )
     return point
 
 
@@ -90,5 +99,4 @@ def _split_row(line: str) -> list[str]:
     return line.split()
 
 
-
-__all__ = ['parse_outline_csv', 'declared_point']
+__all__ = ["parse_outline_csv", "declared_point"]

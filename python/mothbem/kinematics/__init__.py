@@ -22,4 +22,26 @@ from mothbem.kinematics.extract import (
 )
 from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics, SampledKinematics
 
-__all__ = ['VARIABLES', 'ANGLES', 'Kinematics', 'SampledKinematics', 'BOUND_NAMES', 'DEFAULT_FLOORS', 'BodyFrames', 'body_frames', 'StrokePlane', 'fit_stroke_plane', 'wing_angles', 'PeriodicityTest', 'FitQuality', 'Wingstroke', 'Table', 'KinematicsSet', 'extract_kinematics', 'average_kinematics', 'PerturbedKinematics', 'ramp', 'extraction_consistent']
+__all__ = [
+    "VARIABLES",
+    "ANGLES",
+    "Kinematics",
+    "SampledKinematics",
+    "BOUND_NAMES",
+    "DEFAULT_FLOORS",
+    "BodyFrames",
+    "body_frames",
+    "StrokePlane",
+    "fit_stroke_plane",
+    "wing_angles",
+    "PeriodicityTest",
+    "FitQuality",
+    "Wingstroke",
+    "Table",
+    "KinematicsSet",
+    "extract_kinematics",
+    "average_kinematics",
+    "PerturbedKinematics",
+    "ramp",
+    "extraction_consistent",
+]

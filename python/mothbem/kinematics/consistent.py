@@ -3,7 +3,8 @@ of non-periodic recordings."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Callable, Mapping
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,8 +29,9 @@ class PerturbedKinematics:
         Parameter name -> ``f(t)`` added to it (same units), ``t`` in s of the kinematics time.
     """
 
-    def __init__(self, base: KinematicsLike,
-                 perturb: Mapping[str, Callable[[Array], Array]]) -> None:
+    def __init__(
+        self, base: KinematicsLike, perturb: Mapping[str, Callable[[Array], Array]]
+    ) -> None:
         self.base = base
         self.n = base.n
         self.beta_r = base.beta_r
@@ -47,16 +49,19 @@ class PerturbedKinematics:
 
 def ramp(t_start: float, t_end: float, size: float) -> Callable[[Array], Array]:
     """``f(t)``: 0 before ``t_start``, rising linearly to ``size`` at ``t_end``, then constant."""
+
     def f(t: Array) -> Array:
         return size * np.clip((np.asarray(t, float) - t_start) / (t_end - t_start), 0.0, 1.0)
+
     return f
 
 
-def extraction_consistent(kinematics: "Kinematics", *, align: bool = True,
-                          samples: int = 4096) -> "Kinematics":
+def extraction_consistent(
+    kinematics: Kinematics, *, align: bool = True, samples: int = 4096
+) -> Kinematics:
     """Fourier kinematics that a landmark extraction can recover exactly.
 
-    Kinematics measured from landmarks obey three definitions (SI G, MODEL.md 1-2) that
+    Kinematics measured from landmarks obey three definitions (SI G, docs/model.md 1-2) that
     arbitrary series (Table S6's among them) need not:
 
     1. the stroke plane is fixed to the body during a wingstroke, so ``beta + chi`` is
@@ -89,7 +94,7 @@ def extraction_consistent(kinematics: "Kinematics", *, align: bool = True,
     s = np.arange(samples) / samples
     phi = fourier.series(tab[2], 1.0, s)
     cbeta = np.cos(fourier.series(tab[1], 1.0, s))
-    basis = np.stack([np.ones_like(s), np.cos(2 * np.pi * s)], axis=1)   # d theta / d(a0, a1)
+    basis = np.stack([np.ones_like(s), np.cos(2 * np.pi * s)], axis=1)  # d theta / d(a0, a1)
 
     def resid(th: Array) -> Array:
         sc = 0.5 * np.sin(2 * th)
@@ -99,8 +104,12 @@ def extraction_consistent(kinematics: "Kinematics", *, align: bool = True,
         th = fourier.series(tab[3], 1.0, s)
         r = resid(th)
         c2 = np.cos(2 * th)
-        jac = np.stack([np.mean((c2 * np.sin(phi))[:, None] * basis, axis=0),
-                        np.mean((c2 * np.cos(phi) * cbeta)[:, None] * basis, axis=0)])
+        jac = np.stack(
+            [
+                np.mean((c2 * np.sin(phi))[:, None] * basis, axis=0),
+                np.mean((c2 * np.cos(phi) * cbeta)[:, None] * basis, axis=0),
+            ]
+        )
         step = np.linalg.solve(jac, -r)
         tab[3, 0] += step[0]
         tab[3, 1] += step[1]
@@ -119,5 +128,4 @@ def extraction_consistent(kinematics: "Kinematics", *, align: bool = True,
     return Kinematics.from_array(kinematics.n, kinematics.beta_r, tab, name=kinematics.name)
 
 
-
-__all__ = ['PerturbedKinematics', 'ramp', 'extraction_consistent']
+__all__ = ["PerturbedKinematics", "ramp", "extraction_consistent"]

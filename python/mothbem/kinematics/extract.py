@@ -1,4 +1,4 @@
-"""Kinematics from 3-D landmark tracks (SI sections D, G, H; MODEL.md sections 1-2).
+"""Kinematics from 3-D landmark tracks (SI sections D, G, H; docs/model.md sections 1-2).
 
 One job: :class:`~mothbem.tracks.tracks.LandmarkTracks` in, per-wingstroke and mean
 :class:`~mothbem.kinematics.series.Kinematics` out. The steps, in order:
@@ -12,7 +12,7 @@ One job: :class:`~mothbem.tracks.tracks.LandmarkTracks` in, per-wingstroke and m
    the 3rd harmonic of a 67 Hz one) while it rejects no noise *within* the fitted band, which
    is all the third-order least-squares fit retains anyway. ``fit_smoothed=True`` fits the
    smoothed tracks as the SI did, attenuation included.
-2. **Body frames** (MODEL.md 1). Per frame, ``x_l`` = unit(head - thorax), gravity ``g`` from
+2. **Body frames** (docs/model.md 1). Per frame, ``x_l`` = unit(head - thorax), gravity ``g`` from
    the plumb line, ``chi = atan2(-x_l . g, |x_l - (x_l . g) g|)`` (nose up > 0);
    ``z_l`` = unit(g - (g . x_l) x_l), i.e. the sagittal plane is vertical (the SI's "vertical
    sagittal plane"; body roll is not part of the model), ``y_l = z_l x x_l``. The body-attached
@@ -46,7 +46,7 @@ One job: :class:`~mothbem.tracks.tracks.LandmarkTracks` in, per-wingstroke and m
    O(beta_r x chi_pp), which a constant-``beta_r`` model cannot represent.) ``x_s`` points
    forward (``|beta| < 90 deg``) and ``y_s`` outward.
 7. **Wing angles**: the tip direction in ``s`` is ``(-sin phi cos theta, cos phi cos theta,
-   sin theta)`` (MODEL.md 1); the trailing-edge point in the wing frame ``w``
+   sin theta)`` (docs/model.md 1); the trailing-edge point in the wing frame ``w``
    (``v_s = Rz(phi) Rx(theta) v_w``) lies at ``-c b`` from the span axis, ``b = (cos alpha, 0,
    -sin alpha)``, so ``alpha = atan2(q_z, -q_x)``.
 8. **Fourier fit** per wingstroke and parameter at the known ``n`` (linear least squares,
@@ -68,9 +68,10 @@ from __future__ import annotations
 import csv
 import io
 import os
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -79,6 +80,7 @@ from mothbem._util.files import atomic_write_text
 from mothbem._util.text import frames_text
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.conventions import fourier, frames
+from mothbem.exceptions import InputError
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.tracks.smoothing import moving_average, moving_average_gain, moving_average_weights
 from mothbem.tracks.tracks import LandmarkTracks
@@ -86,19 +88,44 @@ from mothbem.tracks.tracks import LandmarkTracks
 Array = NDArray[np.float64]
 
 
-UNITS: dict[str, str] = {"chi": "rad", "beta": "rad", "phi": "rad", "theta": "rad",
-                         "alpha": "rad", "u": "m/s", "w": "m/s"}
+UNITS: dict[str, str] = {
+    "chi": "rad",
+    "beta": "rad",
+    "phi": "rad",
+    "theta": "rad",
+    "alpha": "rad",
+    "u": "m/s",
+    "w": "m/s",
+}
 
 
 #: Trim unknowns whose per-wingstroke min/max :attr:`KinematicsSet.bounds` reports.
-BOUND_NAMES: tuple[str, ...] = ("n", "beta_r", "chi_mean", "chi_pp", "beta_mean", "beta_pp",
-                                "phi_mean", "phi_pp", "alpha_mean", "alpha_pp", "theta_mean",
-                                "theta_pp")
+BOUND_NAMES: tuple[str, ...] = (
+    "n",
+    "beta_r",
+    "chi_mean",
+    "chi_pp",
+    "beta_mean",
+    "beta_pp",
+    "phi_mean",
+    "phi_pp",
+    "alpha_mean",
+    "alpha_pp",
+    "theta_mean",
+    "theta_pp",
+)
 
 
 #: Default amplitude floors of the periodicity test (rad for angles, m/s for speeds).
-DEFAULT_FLOORS: dict[str, float] = {"chi": 0.1, "beta": 0.1, "phi": 0.1, "theta": 0.1,
-                                    "alpha": 0.1, "u": 0.5, "w": 0.5}
+DEFAULT_FLOORS: dict[str, float] = {
+    "chi": 0.1,
+    "beta": 0.1,
+    "phi": 0.1,
+    "theta": 0.1,
+    "alpha": 0.1,
+    "u": 0.5,
+    "w": 0.5,
+}
 
 
 _IX = {v: i for i, v in enumerate(VARIABLES)}
@@ -115,7 +142,7 @@ def _unit(v: Array) -> tuple[Array, Array]:
 
 @dataclass(frozen=True, eq=False)
 class BodyFrames:
-    """Body-long and body-attached frames per frame (MODEL.md 1).
+    """Body-long and body-attached frames per frame (docs/model.md 1).
 
     Attributes
     ----------
@@ -155,31 +182,33 @@ def body_frames(head: ArrayLike, thorax: ArrayLike, gravity: ArrayLike) -> BodyF
     c = np.atleast_2d(np.asarray(thorax, float))
     g, gn = _unit(np.asarray(gravity, float))
     if not gn > 0:
-        raise ValueError("gravity must be a non-zero vector")
+        raise InputError("gravity must be a non-zero vector")
     xl, ln = _unit(h - c)
     bad = ~(ln > 1e-9 * max(1.0, float(np.nanmax(ln)) if ln.size else 1.0))
     if bad.any():
-        raise ValueError(f"head coincides with thorax in frame(s) "
-                         f"{np.flatnonzero(bad)[:8].tolist()}")
-    up = xl @ g                                      # = -sin(chi)
+        raise InputError(
+            f"head coincides with thorax in frame(s) {np.flatnonzero(bad)[:8].tolist()}"
+        )
+    up = xl @ g  # = -sin(chi)
     horiz = xl - up[:, None] * g
     xb, hn = _unit(horiz)
     vertical = ~(hn > 1e-6)
     if vertical.any():
-        raise ValueError(f"the body axis is vertical in frame(s) "
-                         f"{np.flatnonzero(vertical)[:8].tolist()}; x_b is undefined")
+        raise InputError(
+            f"the body axis is vertical in frame(s) "
+            f"{np.flatnonzero(vertical)[:8].tolist()}; x_b is undefined"
+        )
     zb = np.broadcast_to(g, xb.shape)
     yb = np.cross(zb, xb)
     zl, _ = _unit(g - up[:, None] * xl)
     yl = np.cross(zl, xl)
     chi = np.arctan2(-up, np.einsum("ni,ni->n", xl, xb))
-    return BodyFrames(l=np.stack([xl, yl, zl], axis=-1), b=np.stack([xb, yb, zb], axis=-1),
-                      chi=chi)
+    return BodyFrames(l=np.stack([xl, yl, zl], axis=-1), b=np.stack([xb, yb, zb], axis=-1), chi=chi)
 
 
 @dataclass(frozen=True)
 class StrokePlane:
-    """Stroke plane of one wingstroke, fixed to the body (MODEL.md 1, SI G).
+    """Stroke plane of one wingstroke, fixed to the body (docs/model.md 1, SI G).
 
     ``beta(t) = beta_body - chi(t)`` and ``R_s^b(t) = Rx(beta_r) Ry(-beta(t))``.
 
@@ -206,23 +235,22 @@ class StrokePlane:
         return frames.r_sb(self.beta_r, self.beta(chi))[..., :, 2]
 
 
-def _fit_planes(d: Array, chi: Array, w: Array, iterations: int = 30) -> tuple[Array, Array,
-                                                                               Array]:
+def _fit_planes(d: Array, chi: Array, w: Array, iterations: int = 30) -> tuple[Array, Array, Array]:
     """Batched :func:`fit_stroke_plane`: d (K, L, 3), chi and w (K, L) -> beta_body, beta_r,
     rms (K,). Zero weights mark padding."""
     wsum = w.sum(axis=-1)
     # start: ordinary least-squares plane through the origin in the pitch-corrected frame l
-    e = frames.rotate_back(frames.r_lb(chi), d)                     # d in l
+    e = frames.rotate_back(frames.r_lb(chi), d)  # d in l
     m = np.einsum("kl,kli,klj->kij", w, e, e)
-    nl = np.linalg.eigh(m)[1][..., 0]                               # (K, 3)
+    nl = np.linalg.eigh(m)[1][..., 0]  # (K, 3)
     cm = (w * chi).sum(axis=-1) / wsum
-    nb = frames.rotate(frames.r_lb(cm), nl)                         # n_l in b at the mean chi
+    nb = frames.rotate(frames.r_lb(cm), nl)  # n_l in b at the mean chi
     nb = np.where(nb[:, 2:3] < 0, -nb, nb)
     bb = -np.arcsin(np.clip(nb[:, 0], -1.0, 1.0)) + cm
     br = np.arctan2(-nb[:, 1], nb[:, 2])
 
     def along(rot: Array, k: int) -> Array:
-        return np.einsum("kli,kli->kl", rot[..., :, k], d)          # (column k of rot) . d
+        return np.einsum("kli,kli->kl", rot[..., :, k], d)  # (column k of rot) . d
 
     for _ in range(iterations):
         # s in b: R = Rx(beta_r) Ry(-beta), columns x_s, y_s, z_s; the residual z_s . d, and its
@@ -244,8 +272,7 @@ def _fit_planes(d: Array, chi: Array, w: Array, iterations: int = 30) -> tuple[A
     return bb, br, np.sqrt((w * r * r).sum(-1) / wsum)
 
 
-def fit_stroke_plane(d: ArrayLike, chi: ArrayLike, weights: ArrayLike | None = None
-                     ) -> StrokePlane:
+def fit_stroke_plane(d: ArrayLike, chi: ArrayLike, weights: ArrayLike | None = None) -> StrokePlane:
     """Least-squares stroke plane through the hinge, fixed to the body (see :class:`StrokePlane`).
 
     Parameters
@@ -267,15 +294,16 @@ def fit_stroke_plane(d: ArrayLike, chi: ArrayLike, weights: ArrayLike | None = N
     """
     d = np.asarray(d, float)
     if d.ndim != 2 or d.shape[1] != 3 or d.shape[0] < 3:
-        raise ValueError(f"d must be (N, 3) with N >= 3, got shape {d.shape}")
+        raise InputError(f"d must be (N, 3) with N >= 3, got shape {d.shape}")
     chi = np.broadcast_to(np.asarray(chi, float), d.shape[:1])
     w = np.ones(d.shape[0]) if weights is None else np.asarray(weights, float)
     bb, br, rms = _fit_planes(d[None], chi[None], w[None])
     return StrokePlane(beta_body=float(bb[0]), beta_r=float(br[0]), rms=float(rms[0]))
 
 
-def wing_angles(d: ArrayLike, te: ArrayLike | None, beta: ArrayLike,
-                beta_r: ArrayLike) -> tuple[Array, Array, Array | None]:
+def wing_angles(
+    d: ArrayLike, te: ArrayLike | None, beta: ArrayLike, beta_r: ArrayLike
+) -> tuple[Array, Array, Array | None]:
     """Sweep phi, deviation theta and feathering alpha from tip and trailing-edge points.
 
     Parameters
@@ -302,13 +330,13 @@ def wing_angles(d: ArrayLike, te: ArrayLike | None, beta: ArrayLike,
     be = np.asarray(beta, float)
     brr = np.asarray(beta_r, float)
     r_sb = frames.r_sb(brr, be)
-    ds = frames.rotate_back(r_sb, d)                                # tip in s
+    ds = frames.rotate_back(r_sb, d)  # tip in s
     phi = np.arctan2(-ds[..., 0], ds[..., 1])
     theta = np.arctan2(ds[..., 2], np.hypot(ds[..., 0], ds[..., 1]))
     if te is None:
         return phi, theta, None
     q_s = frames.rotate_back(r_sb, np.asarray(te, float))
-    q = frames.rotate_back(frames.r_ws(phi, theta), q_s)            # trailing edge in w
+    q = frames.rotate_back(frames.r_ws(phi, theta), q_s)  # trailing edge in w
     alpha = np.arctan2(q[..., 2], -q[..., 0])
     return phi, theta, alpha
 
@@ -367,17 +395,22 @@ class PeriodicityTest:
         finite_scalar("max_rms", self.max_rms, positive=True)
         w = finite_scalar("window", self.window, positive=True)
         if w > 0.25:
-            raise ValueError(f"window must be <= 0.25 (of a period), got {w!r}")
+            raise InputError(f"window must be <= 0.25 (of a period), got {w!r}")
         unknown = sorted(set(self.floors) - set(VARIABLES))
         if unknown:
-            raise ValueError(f"floors has unknown parameter(s) {unknown}; "
-                             f"expected some of {list(VARIABLES)}")
+            raise InputError(
+                f"floors has unknown parameter(s) {unknown}; expected some of {list(VARIABLES)}"
+            )
         for k, v in self.floors.items():
             finite_scalar(f"floors[{k!r}]", v, nonnegative=True)
 
-    def reasons(self, pp: Mapping[str, float], mismatch: Mapping[str, float],
-                rms: Mapping[str, float],
-                mismatch_se: Mapping[str, float] | None = None) -> tuple[str, ...]:
+    def reasons(
+        self,
+        pp: Mapping[str, float],
+        mismatch: Mapping[str, float],
+        rms: Mapping[str, float],
+        mismatch_se: Mapping[str, float] | None = None,
+    ) -> tuple[str, ...]:
         """Why a wingstroke with these figures is not periodic (empty: it is)."""
         out = []
         for v in VARIABLES:
@@ -387,13 +420,17 @@ class PeriodicityTest:
             mm = mismatch[v]
             if abs(mm) > self.max_mismatch * scale and abs(mm) > self.z * se:
                 nse = f"{abs(mm) / se:.1f}" if se > 0 else "inf"
-                out.append(f"{v} ends {mm:+.3g} {unit} from where it started ("
-                           f"{abs(mm) / scale:.2f} of its scale {scale:.3g} {unit}, limit "
-                           f"{self.max_mismatch:g}; {nse} standard errors)")
+                out.append(
+                    f"{v} ends {mm:+.3g} {unit} from where it started ("
+                    f"{abs(mm) / scale:.2f} of its scale {scale:.3g} {unit}, limit "
+                    f"{self.max_mismatch:g}; {nse} standard errors)"
+                )
             if rms[v] > self.max_rms * scale:
-                out.append(f"{v} misfits the 3rd-order series by {rms[v]:.3g} {unit} RMS ("
-                           f"{rms[v] / scale:.2f} of its scale {scale:.3g} {unit}, limit "
-                           f"{self.max_rms:g})")
+                out.append(
+                    f"{v} misfits the 3rd-order series by {rms[v]:.3g} {unit} RMS ("
+                    f"{rms[v] / scale:.2f} of its scale {scale:.3g} {unit}, limit "
+                    f"{self.max_rms:g})"
+                )
         return tuple(out)
 
 
@@ -436,11 +473,13 @@ class FitQuality:
 
     def __repr__(self) -> str:
         worst_r2 = min((v for v in self.r2.values() if np.isfinite(v)), default=np.nan)
-        return (f"FitQuality(n_samples={self.n_samples}, min R^2={worst_r2:.3f}, "
-                f"phi rms={np.degrees(self.rms['phi']):.2g} deg, "
-                f"alpha rms={np.degrees(self.rms['alpha']):.2g} deg, "
-                f"plane rms={1e3 * self.plane_rms:.2g} mm, "
-                f"interpolated={100 * self.interpolated:.0f} %)")
+        return (
+            f"FitQuality(n_samples={self.n_samples}, min R^2={worst_r2:.3f}, "
+            f"phi rms={np.degrees(self.rms['phi']):.2g} deg, "
+            f"alpha rms={np.degrees(self.rms['alpha']):.2g} deg, "
+            f"plane rms={1e3 * self.plane_rms:.2g} mm, "
+            f"interpolated={100 * self.interpolated:.0f} %)"
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -496,20 +535,24 @@ class Wingstroke:
 
     def __repr__(self) -> str:
         status = "kept" if self.kept else f"excluded: {self.reasons[0] if self.reasons else ''}"
-        return (f"Wingstroke({self.source!r} #{self.index}, t0={self.t0:.5f} s, "
-                f"frames {self.frames[0]}-{self.frames[1]}, n={self.n:.4g} Hz, "
-                f"beta_r={np.degrees(self.beta_r):.3g} deg, "
-                f"phi_pp={np.degrees(self.quality.pp['phi']):.4g} deg, {status})")
+        return (
+            f"Wingstroke({self.source!r} #{self.index}, t0={self.t0:.5f} s, "
+            f"frames {self.frames[0]}-{self.frames[1]}, n={self.n:.4g} Hz, "
+            f"beta_r={np.degrees(self.beta_r):.3g} deg, "
+            f"phi_pp={np.degrees(self.quality.pp['phi']):.4g} deg, {status})"
+        )
 
 
 class Table(list):
     """A tidy table: a list of dict rows with the same keys, and :meth:`to_csv`."""
 
-    def __init__(self, rows: Iterable[Mapping[str, Any]] = (),
-                 columns: Sequence[str] | None = None) -> None:
+    def __init__(
+        self, rows: Iterable[Mapping[str, Any]] = (), columns: Sequence[str] | None = None
+    ) -> None:
         super().__init__(dict(r) for r in rows)
-        self.columns: tuple[str, ...] = tuple(columns) if columns is not None else \
-            (tuple(self[0]) if self else ())
+        self.columns: tuple[str, ...] = (
+            tuple(columns) if columns is not None else (tuple(self[0]) if self else ())
+        )
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
         """Write the table as CSV, atomically (a temporary file renamed into place)."""
@@ -527,9 +570,26 @@ class Table(list):
 
 
 TABLE_COLUMNS: tuple[str, ...] = (
-    "source", "wingstroke", "t0_s", "n_Hz", "beta_r_rad", "beta_body_rad", "kept", "reason",
-    "variable", "unit", *fourier.COEFF_NAMES, "mean", "pp", "rms", "r2", "mismatch", "mismatch_se",
-    "n_samples", "interpolated")
+    "source",
+    "wingstroke",
+    "t0_s",
+    "n_Hz",
+    "beta_r_rad",
+    "beta_body_rad",
+    "kept",
+    "reason",
+    "variable",
+    "unit",
+    *fourier.COEFF_NAMES,
+    "mean",
+    "pp",
+    "rms",
+    "r2",
+    "mismatch",
+    "mismatch_se",
+    "n_samples",
+    "interpolated",
+)
 
 
 class KinematicsSet:
@@ -562,32 +622,47 @@ class KinematicsSet:
         :func:`average_kinematics`) equally.
     """
 
-    def __init__(self, wingstrokes: Sequence[Wingstroke], *, name: str,
-                 series: Mapping[str, Array] | None = None, weight: str = "wingstroke",
-                 sources: Sequence[str] | None = None, settings: Mapping[str, Any] | None = None,
-                 groups: Sequence[Sequence[Wingstroke]] | None = None) -> None:
+    def __init__(
+        self,
+        wingstrokes: Sequence[Wingstroke],
+        *,
+        name: str,
+        series: Mapping[str, Array] | None = None,
+        weight: str = "wingstroke",
+        sources: Sequence[str] | None = None,
+        settings: Mapping[str, Any] | None = None,
+        groups: Sequence[Sequence[Wingstroke]] | None = None,
+    ) -> None:
         if weight not in ("wingstroke", "individual"):
-            raise ValueError(f"weight must be 'wingstroke' or 'individual', got {weight!r}")
+            raise InputError(f"weight must be 'wingstroke' or 'individual', got {weight!r}")
         self.name = name
         self.all: list[Wingstroke] = list(wingstrokes)
         self.wingstrokes: list[Wingstroke] = [w for w in self.all if w.kept]
         self.excluded: list[Wingstroke] = [w for w in self.all if not w.kept]
         self.series = dict(series) if series is not None else None
         self.weight = weight
-        self.sources: tuple[str, ...] = tuple(sources) if sources is not None else \
-            tuple(dict.fromkeys(w.source for w in self.all))
+        self.sources: tuple[str, ...] = (
+            tuple(sources)
+            if sources is not None
+            else tuple(dict.fromkeys(w.source for w in self.all))
+        )
         self.settings = dict(settings or {})
-        self._groups = [list(g) for g in groups] if groups is not None else \
-            [[w for w in self.all if w.source == src] for src in self.sources]
+        self._groups = (
+            [list(g) for g in groups]
+            if groups is not None
+            else [[w for w in self.all if w.source == src] for src in self.sources]
+        )
         self._mean: Kinematics | None = None
         self._bounds: dict[str, tuple[float, float]] | None = None
 
     def _need_kept(self, what: str) -> None:
         if not self.wingstrokes:
             why = "; ".join(f"#{w.index} ({w.source}): {w.reasons[0]}" for w in self.excluded[:3])
-            raise ValueError(f"{self.name}: no wingstroke passed the periodicity test, so there "
-                             f"is no {what} ({len(self.excluded)} excluded"
-                             f"{': ' + why if why else ''})")
+            raise InputError(
+                f"{self.name}: no wingstroke passed the periodicity test, so there "
+                f"is no {what} ({len(self.excluded)} excluded"
+                f"{': ' + why if why else ''})"
+            )
 
     @property
     def mean(self) -> Kinematics:
@@ -602,8 +677,12 @@ class KinematicsSet:
             tabs = [np.mean([w.as_array() for w in g], axis=0) for g in groups]
             ns = [np.mean([w.n for w in g]) for g in groups]
             brs = [np.mean([w.beta_r for w in g]) for g in groups]
-            self._mean = Kinematics.from_array(float(np.mean(ns)), float(np.mean(brs)),
-                                               np.mean(tabs, axis=0), name=f"{self.name} mean")
+            self._mean = Kinematics.from_array(
+                float(np.mean(ns)),
+                float(np.mean(brs)),
+                np.mean(tabs, axis=0),
+                name=f"{self.name} mean",
+            )
         return self._mean
 
     @property
@@ -631,15 +710,30 @@ class KinematicsSet:
             q = w.quality
             for i, v in enumerate(VARIABLES):
                 row: dict[str, Any] = {
-                    "source": w.source, "wingstroke": w.index, "t0_s": w.t0, "n_Hz": w.n,
-                    "beta_r_rad": w.beta_r, "beta_body_rad": w.beta_body, "kept": w.kept,
-                    "reason": "; ".join(w.reasons), "variable": v, "unit": UNITS[v]}
+                    "source": w.source,
+                    "wingstroke": w.index,
+                    "t0_s": w.t0,
+                    "n_Hz": w.n,
+                    "beta_r_rad": w.beta_r,
+                    "beta_body_rad": w.beta_body,
+                    "kept": w.kept,
+                    "reason": "; ".join(w.reasons),
+                    "variable": v,
+                    "unit": UNITS[v],
+                }
                 row.update({c: float(tab[i, j]) for j, c in enumerate(fourier.COEFF_NAMES)})
-                row.update({"mean": float(tab[i, 0]), "pp": q.pp[v], "rms": q.rms[v],
-                            "r2": q.r2[v], "mismatch": q.mismatch[v],
-                            "mismatch_se": q.mismatch_se[v],
-                            "n_samples": q.n_samples,
-                            "interpolated": q.interpolated})
+                row.update(
+                    {
+                        "mean": float(tab[i, 0]),
+                        "pp": q.pp[v],
+                        "rms": q.rms[v],
+                        "r2": q.r2[v],
+                        "mismatch": q.mismatch[v],
+                        "mismatch_se": q.mismatch_se[v],
+                        "n_samples": q.n_samples,
+                        "interpolated": q.interpolated,
+                    }
+                )
                 rows.append(row)
         return Table(rows, TABLE_COLUMNS)
 
@@ -651,14 +745,18 @@ class KinematicsSet:
         return len(self.all)
 
     def __repr__(self) -> str:
-        head = (f"KinematicsSet({self.name!r}: {len(self.wingstrokes)} wingstroke(s) kept, "
-                f"{len(self.excluded)} excluded, {len(self.sources)} recording(s)")
+        head = (
+            f"KinematicsSet({self.name!r}: {len(self.wingstrokes)} wingstroke(s) kept, "
+            f"{len(self.excluded)} excluded, {len(self.sources)} recording(s)"
+        )
         if self.wingstrokes:
             lo, hi = self.bounds["n"]
             m = self.mean
-            head += (f"; n={m.n:.4g} Hz [{lo:.4g}, {hi:.4g}], "
-                     f"beta_r={np.degrees(m.beta_r):.3g} deg, "
-                     f"phi_pp={np.degrees(m.pp('phi')):.4g} deg")
+            head += (
+                f"; n={m.n:.4g} Hz [{lo:.4g}, {hi:.4g}], "
+                f"beta_r={np.degrees(m.beta_r):.3g} deg, "
+                f"phi_pp={np.degrees(m.pp('phi')):.4g} deg"
+            )
         return head + ")"
 
 
@@ -674,8 +772,9 @@ def _series_at(c: Array, s: Array, derivative: int = 0) -> Array:
     return out + (c[:, 0] if derivative == 0 else 0.0)
 
 
-def _extremum(c: Array, sign: float, lo: float = 0.0, hi: float = 1.0,
-              samples: int = 256) -> tuple[Array, Array]:
+def _extremum(
+    c: Array, sign: float, lo: float = 0.0, hi: float = 1.0, samples: int = 256
+) -> tuple[Array, Array]:
     """Phase and value of the max (sign=+1) or min (-1) of each row's series on [lo, hi)."""
     s = lo + (hi - lo) * np.arange(samples) / samples
     x = sign * fourier.series(c, 1.0, s)
@@ -725,12 +824,12 @@ def _onsets(phi: Array, valid: NDArray[np.bool_], *, hysteresis: float = 0.3) ->
     change = np.flatnonzero(np.diff(st)) + 1
     starts = np.concatenate([[0], change])
     seg_state = st[starts]
-    seg_begin = nz[starts]                                        # first sample of each run
+    seg_begin = nz[starts]  # first sample of each run
     peaks = []
     for j in range(1, len(starts) - 1):
         if seg_state[j] != 1:
             continue
-        a, b = seg_begin[j - 1], seg_begin[j + 1]                 # from the "down" run before
+        a, b = seg_begin[j - 1], seg_begin[j + 1]  # from the "down" run before
         peaks.append(a + int(np.argmax(x[a:b])))
     if len(peaks) < 2:
         return idx[np.array(peaks, dtype=int)].astype(float) if peaks else np.zeros(0)
@@ -740,10 +839,10 @@ def _onsets(phi: Array, valid: NDArray[np.bool_], *, hysteresis: float = 0.3) ->
     ok = (peaks_a - m >= 0) & (peaks_a + m < x.size)
     peaks_a = peaks_a[ok]
     k = np.arange(-m, m + 1, dtype=float) / m
-    pinv = np.linalg.pinv(np.vander(k, 5, increasing=True))         # quartic in k/m
+    pinv = np.linalg.pinv(np.vander(k, 5, increasing=True))  # quartic in k/m
     c = x[peaks_a[:, None] + np.arange(-m, m + 1)[None, :]] @ pinv.T
     s = np.zeros(peaks_a.size)
-    for _ in range(12):                                             # Newton on the slope
+    for _ in range(12):  # Newton on the slope
         d1 = c[:, 1] + s * (2 * c[:, 2] + s * (3 * c[:, 3] + s * 4 * c[:, 4]))
         d2 = 2 * c[:, 2] + s * (6 * c[:, 3] + s * 12 * c[:, 4])
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -772,10 +871,14 @@ def _per_frame(pos: Mapping[str, Array], g: Array, wind: Array, fps: float) -> d
     up = xl @ g
     chi = np.arctan2(-up, np.linalg.norm(xl - up[:, None] * g, axis=1))
     t = np.arange(xl.shape[0]) / fps
-    return {"xl": xl, "chi": chi, "tip": pos["wingtip"] - pos["thorax"],
-            "te": pos["trailing_edge"] - pos["thorax"],
-            "vel": _derivative(pos["thorax"], 1.0 / fps) - wind,
-            "com": pos["thorax"] - np.outer(t, wind)}
+    return {
+        "xl": xl,
+        "chi": chi,
+        "tip": pos["wingtip"] - pos["thorax"],
+        "te": pos["trailing_edge"] - pos["thorax"],
+        "vel": _derivative(pos["thorax"], 1.0 / fps) - wind,
+        "com": pos["thorax"] - np.outer(t, wind),
+    }
 
 
 def _heading_frames(xl: Array, g: Array, w: Array) -> Array:
@@ -792,14 +895,21 @@ def _in_b(q: Mapping[str, Array], idx: Array, rb: Array, hinge_l: Array) -> dict
     """chi, tip and trailing edge relative to the held hinge, u, v, w and the COM displacement,
     in each wingstroke's frame b: idx (K, L) frame indices, rb (K, 3, 3)."""
     chi = q["chi"][idx]
-    hb = frames.rotate(frames.r_lb(chi), hinge_l)                   # hinge in b
+    hb = frames.rotate(frames.r_lb(chi), hinge_l)  # hinge in b
 
     def rot(v: Array) -> Array:
         return np.einsum("kli,kij->klj", v, rb)
 
     vb = rot(q["vel"][idx])
-    return {"chi": chi, "d": rot(q["tip"][idx]) - hb, "te": rot(q["te"][idx]) - hb,
-            "u": vb[..., 0], "v": vb[..., 1], "w": vb[..., 2], "com": rot(q["com"][idx])}
+    return {
+        "chi": chi,
+        "d": rot(q["tip"][idx]) - hb,
+        "te": rot(q["te"][idx]) - hb,
+        "u": vb[..., 0],
+        "v": vb[..., 1],
+        "w": vb[..., 2],
+        "com": rot(q["com"][idx]),
+    }
 
 
 def _held(pos: Mapping[str, Array], rl: Array, role: str) -> Array:
@@ -821,8 +931,16 @@ def _wls(x: Array, y: Array, w: Array) -> tuple[Array, Array, Array]:
     return coef, resid, np.diagonal(inv, axis1=1, axis2=2)
 
 
-def _end_values(q: Mapping[str, Array], centre: Array, m: int, rb: Array, hinge_l: Array,
-                bb: Array, br: Array, ref: Array) -> tuple[Array, Array]:
+def _end_values(
+    q: Mapping[str, Array],
+    centre: Array,
+    m: int,
+    rb: Array,
+    hinge_l: Array,
+    bb: Array,
+    br: Array,
+    ref: Array,
+) -> tuple[Array, Array]:
     """Values of the five angles and slopes of the COM displacement (u, w) at sub-frame
     positions ``centre`` (K,), from least-squares quadratics through frames within +-m, in each
     wingstroke's frame and plane; and the factor (K, 7) that turns a per-frame noise variance
@@ -833,21 +951,31 @@ def _end_values(q: Mapping[str, Array], centre: Array, m: int, rb: Array, hinge_
     beta = bb[:, None] - qq["chi"]
     phi, theta, alpha = wing_angles(qq["d"], qq["te"], beta, br[:, None])
     ang = np.stack([qq["chi"], beta, phi, theta, alpha], axis=-1)
-    ang = ang - 2 * np.pi * np.round((ang - ref[:, None, :]) / (2 * np.pi)) * \
-        np.array([0.0, 0.0, 1.0, 0.0, 1.0])
+    ang = ang - 2 * np.pi * np.round((ang - ref[:, None, :]) / (2 * np.pi)) * np.array(
+        [0.0, 0.0, 1.0, 0.0, 1.0]
+    )
     x = (j - centre[:, None]).astype(float)
     design = np.stack([np.ones_like(x), x, x * x], axis=-1)
     y = np.concatenate([ang, qq["com"][..., [0, 2]]], axis=-1)
     c, r, dinv = _wls(design, y, np.ones_like(x))
-    value = np.concatenate([c[:, 0, :5], c[:, 1, 5:]], axis=-1)      # angles; slope per frame
-    factor = np.concatenate([np.repeat(dinv[:, :1], 5, axis=1), np.repeat(dinv[:, 1:2], 2, axis=1)],
-                            axis=-1)
+    value = np.concatenate([c[:, 0, :5], c[:, 1, 5:]], axis=-1)  # angles; slope per frame
+    factor = np.concatenate(
+        [np.repeat(dinv[:, :1], 5, axis=1), np.repeat(dinv[:, 1:2], 2, axis=1)], axis=-1
+    )
     return value, factor, (r**2).sum(axis=1)
 
 
-def _fit_wingstrokes(ph: Array, n: Array, w: Array, ang_raw: Array, ang_sm: Array,
-                     com_raw: Array, com_sm: Array, vel_sm: Array,
-                     fit_smoothed: bool) -> dict[str, Array]:
+def _fit_wingstrokes(
+    ph: Array,
+    n: Array,
+    w: Array,
+    ang_raw: Array,
+    ang_sm: Array,
+    com_raw: Array,
+    com_sm: Array,
+    vel_sm: Array,
+    fit_smoothed: bool,
+) -> dict[str, Array]:
     """Fourier fits and fit-quality figures of K wingstrokes at once.
 
     ``ph`` (K, L) is the phase ``(t - t_start) n`` of each sample, ``w`` its weight (0 for
@@ -861,19 +989,23 @@ def _fit_wingstrokes(ph: Array, n: Array, w: Array, ang_raw: Array, ang_sm: Arra
     COM) and their residuals.
     """
     k = 2.0 * np.pi * np.arange(1, 4)
-    arg = ph[..., None] * k                                          # (K, L, 3)
+    arg = ph[..., None] * k  # (K, L, 3)
     cos, sin = np.cos(arg), np.sin(arg)
     one = np.ones_like(ph)[..., None]
-    design = np.concatenate([one, cos, sin], axis=-1)                # (K, L, 7)
-    integ = np.concatenate([one, ph[..., None], sin / k, -cos / k], axis=-1)   # x n, see below
+    design = np.concatenate([one, cos, sin], axis=-1)  # (K, L, 7)
+    integ = np.concatenate([one, ph[..., None], sin / k, -cos / k], axis=-1)  # x n, see below
     c_ang = _wls(design, ang_sm if fit_smoothed else ang_raw, w)[0]  # (K, 7, 5)
     c_com = _wls(integ, com_sm if fit_smoothed else com_raw, w)[0][:, 1:] * n[:, None, None]
     # per-frame noise variance of the unsmoothed waveforms, from the fits' residuals
     wsum = w.sum(axis=-1)[:, None]
     dof = np.maximum(wsum - design.shape[-1], 1.0)
     noise_var = np.concatenate(
-        [np.einsum("kl,klm->km", w, _wls(design, ang_raw, w)[1] ** 2) / dof,
-         np.einsum("kl,klm->km", w, _wls(integ, com_raw, w)[1] ** 2) / (dof - 1.0)], axis=-1)
+        [
+            np.einsum("kl,klm->km", w, _wls(design, ang_raw, w)[1] ** 2) / dof,
+            np.einsum("kl,klm->km", w, _wls(integ, com_raw, w)[1] ** 2) / (dof - 1.0),
+        ],
+        axis=-1,
+    )
     coef = np.concatenate([c_ang, c_com], axis=-1).transpose(0, 2, 1)  # (K, 7 vars, 7 coeffs)
     y_sm = np.concatenate([ang_sm, vel_sm], axis=-1)
     _, resid, _ = _wls(design, y_sm, w)
@@ -886,10 +1018,14 @@ def _fit_wingstrokes(ph: Array, n: Array, w: Array, ang_raw: Array, ang_sm: Arra
     return {"coef": coef, "rms": rms, "r2": r2, "noise_var": noise_var}
 
 
-def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
-                       fit_smoothed: bool = False,
-                       periodicity: PeriodicityTest | None = None,
-                       name: str | None = None) -> KinematicsSet:
+def extract_kinematics(
+    tracks: LandmarkTracks,
+    *,
+    smoothing: int = 10,
+    fit_smoothed: bool = False,
+    periodicity: PeriodicityTest | None = None,
+    name: str | None = None,
+) -> KinematicsSet:
     """Wingstroke-by-wingstroke Fourier kinematics from landmark tracks.
 
     Parameters
@@ -926,14 +1062,15 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
     The steps and conventions are listed in the module docstring (:mod:`mothbem.kinematics.extract`).
     """
     if not isinstance(tracks, LandmarkTracks):
-        raise ValueError(f"tracks must be LandmarkTracks (from read_landmarks), got "
-                         f"{type(tracks).__name__}")
+        raise InputError(
+            f"tracks must be LandmarkTracks (from read_landmarks), got {type(tracks).__name__}"
+        )
     smoothing = positive_int("smoothing", smoothing)
     if not isinstance(fit_smoothed, (bool, np.bool_)):
-        raise ValueError(f"fit_smoothed must be True or False, got {fit_smoothed!r}")
+        raise InputError(f"fit_smoothed must be True or False, got {fit_smoothed!r}")
     test = periodicity if periodicity is not None else PeriodicityTest()
     if not isinstance(test, PeriodicityTest):
-        raise ValueError(f"periodicity must be a PeriodicityTest, got {type(test).__name__}")
+        raise InputError(f"periodicity must be a PeriodicityTest, got {type(test).__name__}")
     src = tracks.source
     pos = tracks.positions
     frames = tracks.frames
@@ -943,32 +1080,40 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
     names = tracks.names
     half = (moving_average_weights(smoothing).size - 1) // 2
     if nfr < 2 * half + 5:
-        raise ValueError(f"{src}: only {nfr} frames ({frames[0]}-{frames[-1]}), too few for a "
-                         f"{smoothing}-frame moving average and one wingstroke")
+        raise InputError(
+            f"{src}: only {nfr} frames ({frames[0]}-{frames[-1]}), too few for a "
+            f"{smoothing}-frame moving average and one wingstroke"
+        )
 
     # -- checks on the raw geometry -----------------------------------------------------------
     dist = np.linalg.norm(pos["wingtip"] - pos["hinge_right"], axis=1)
     med = float(np.median(dist))
     close = dist < 0.1 * med if med > 0 else np.ones(nfr, bool)
     if close.any():
-        raise ValueError(f"{src}: wing tip {names['wingtip']!r} coincides with the hinge "
-                         f"{names['hinge_right']!r} (closer than 10 % of the median hinge-tip "
-                         f"distance, {1e3 * med:.3g} mm) in frame(s) "
-                         f"{frames_text(frames[close].tolist())}")
+        raise InputError(
+            f"{src}: wing tip {names['wingtip']!r} coincides with the hinge "
+            f"{names['hinge_right']!r} (closer than 10 % of the median hinge-tip "
+            f"distance, {1e3 * med:.3g} mm) in frame(s) "
+            f"{frames_text(frames[close].tolist())}"
+        )
     body_len = np.linalg.norm(pos["head"] - pos["thorax"], axis=1)
     bmed = float(np.median(body_len))
     bad = body_len < 0.1 * bmed if bmed > 0 else np.ones(nfr, bool)
     if bad.any():
-        raise ValueError(f"{src}: head {names['head']!r} coincides with the thorax "
-                         f"{names['thorax']!r} in frame(s) {frames_text(frames[bad].tolist())}")
+        raise InputError(
+            f"{src}: head {names['head']!r} coincides with the thorax "
+            f"{names['thorax']!r} in frame(s) {frames_text(frames[bad].tolist())}"
+        )
     xl = pos["head"] - pos["thorax"]
     sin_up = np.abs(xl @ g) / body_len
     vertical = sin_up > np.cos(np.radians(1.0))
     if vertical.any():
-        raise ValueError(f"{src}: the body axis ({names['thorax']!r} -> {names['head']!r}) is "
-                         f"within 1 deg of vertical in frame(s) "
-                         f"{frames_text(frames[vertical].tolist())}; its horizontal "
-                         "direction x_b is undefined")
+        raise InputError(
+            f"{src}: the body axis ({names['thorax']!r} -> {names['head']!r}) is "
+            f"within 1 deg of vertical in frame(s) "
+            f"{frames_text(frames[vertical].tolist())}; its horizontal "
+            "direction x_b is undefined"
+        )
     fr_raw = body_frames(pos["head"], pos["thorax"], g)
 
     # -- body-fixed landmarks held at their mean position in l --------------------------------
@@ -977,22 +1122,25 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
     if "hinge_left" in pos:
         left_l = _held(pos, fr_raw.l, "hinge_left")
         if not hinge_l[1] > left_l[1]:
-            raise ValueError(f"{src}: the right hinge {names['hinge_right']!r} is not to the "
-                             f"right of the left hinge {names['hinge_left']!r} (y_l "
-                             f"{1e3 * hinge_l[1]:.3g} mm vs {1e3 * left_l[1]:.3g} mm): the "
-                             "file's frame is left-handed or the hinges are swapped")
+            raise InputError(
+                f"{src}: the right hinge {names['hinge_right']!r} is not to the "
+                f"right of the left hinge {names['hinge_left']!r} (y_l "
+                f"{1e3 * hinge_l[1]:.3g} mm vs {1e3 * left_l[1]:.3g} mm): the "
+                "file's frame is left-handed or the hinges are swapped"
+            )
 
     raw = _per_frame(pos, g, tracks.wind, fps)
     sl = slice(half, nfr - half)
-    sm_part = _per_frame({r: moving_average(p, smoothing)[sl] for r, p in pos.items()}, g,
-                         tracks.wind, fps)
+    sm_part = _per_frame(
+        {r: moving_average(p, smoothing)[sl] for r, p in pos.items()}, g, tracks.wind, fps
+    )
     sm: dict[str, Array] = {}
     for k, v in sm_part.items():
         full = np.full((nfr,) + v.shape[1:], np.nan)
         full[sl] = v
         sm[k] = full
     valid = np.zeros(nfr, bool)
-    valid[half + 2:nfr - half - 2] = True        # smoothed and a 5-point derivative inside
+    valid[half + 2 : nfr - half - 2] = True  # smoothed and a 5-point derivative inside
 
     # -- trailing edge on the span axis? (relative to the held hinge, whole recording) --------
     all_idx = np.arange(nfr)[None, :]
@@ -1003,10 +1151,12 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
     off_axis = np.linalg.norm(np.cross(q0["te"][0], q0["d"][0] / dn[:, None]), axis=1)
     on_axis = off_axis < 1e-3 * float(np.median(dn))
     if on_axis.any():
-        raise ValueError(f"{src}: the trailing-edge point {names['trailing_edge']!r} lies on the "
-                         f"span axis (the line from hinge {names['hinge_right']!r} to tip "
-                         f"{names['wingtip']!r}) in frame(s) "
-                         f"{frames_text(frames[on_axis].tolist())}; alpha is undefined")
+        raise InputError(
+            f"{src}: the trailing-edge point {names['trailing_edge']!r} lies on the "
+            f"span axis (the line from hinge {names['hinge_right']!r} to tip "
+            f"{names['wingtip']!r}) in frame(s) "
+            f"{frames_text(frames[on_axis].tolist())}; alpha is undefined"
+        )
 
     # -- preliminary plane over the whole recording, onsets of the downstroke ----------------
     bb0, br0, _ = _fit_planes(q0["d"], q0["chi"], all_w)
@@ -1015,23 +1165,26 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
     phi0[sl] = wing_angles(qs0["d"][0], None, bb0[0] - qs0["chi"][0], br0[0])[0]
     onsets = _onsets(phi0, valid)
     if onsets.size < 2:
-        raise ValueError(f"{src}: frames {frames[0]}-{frames[-1]} ({nfr} frames at {fps:g} fps) "
-                         f"hold no complete wingstroke: found {onsets.size} onset(s) of the "
-                         f"downstroke (maxima of phi, wing tip {names['wingtip']!r}); need at "
-                         "least two")
+        raise InputError(
+            f"{src}: frames {frames[0]}-{frames[-1]} ({nfr} frames at {fps:g} fps) "
+            f"hold no complete wingstroke: found {onsets.size} onset(s) of the "
+            f"downstroke (maxima of phi, wing tip {names['wingtip']!r}); need at "
+            "least two"
+        )
 
     # -- all wingstrokes at once: samples (K, L), zero weights pad the shorter ones -----------
-    a, b = onsets[:-1], onsets[1:]                               # sub-frame indices
+    a, b = onsets[:-1], onsets[1:]  # sub-frame indices
     i0 = np.ceil(a - 0.5).astype(int)
     i1 = np.floor(b + 0.5).astype(int)
     width = int(np.max(i1 - i0)) + 1
     raw_idx = i0[:, None] + np.arange(width)[None, :]
-    wgt = np.clip(np.minimum(raw_idx + 0.5, b[:, None]) - np.maximum(raw_idx - 0.5, a[:, None]),
-                  0.0, 1.0)
+    wgt = np.clip(
+        np.minimum(raw_idx + 0.5, b[:, None]) - np.maximum(raw_idx - 0.5, a[:, None]), 0.0, 1.0
+    )
     mask = wgt > 0
-    idx = np.where(mask, raw_idx, i0[:, None])                   # padding repeats a real frame
+    idx = np.where(mask, raw_idx, i0[:, None])  # padding repeats a real frame
     n = fps / (b - a)
-    ph = (idx - a[:, None]) / (b - a)[:, None]                   # phase in the wingstroke
+    ph = (idx - a[:, None]) / (b - a)[:, None]  # phase in the wingstroke
     rb = _heading_frames(raw["xl"][idx], g, wgt)
     qr = _in_b(raw, idx, rb, hinge_l)
     qs = _in_b(sm, idx, rb, hinge_l)
@@ -1042,19 +1195,28 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
         phi, theta, alpha = wing_angles(q["d"], q["te"], beta, br[:, None])
         phi = np.unwrap(phi, axis=1)
         alpha = np.unwrap(alpha, axis=1)
-        alpha = alpha - 2 * np.pi * np.round((wgt * alpha).sum(1, keepdims=True)
-                                             / wgt.sum(1, keepdims=True) / (2 * np.pi))
+        alpha = alpha - 2 * np.pi * np.round(
+            (wgt * alpha).sum(1, keepdims=True) / wgt.sum(1, keepdims=True) / (2 * np.pi)
+        )
         ang.append(np.stack([q["chi"], beta, phi, theta, alpha], axis=-1))
-    fit = _fit_wingstrokes(ph, n, wgt, ang[0], ang[1], qr["com"][..., [0, 2]],
-                           qs["com"][..., [0, 2]], np.stack([qs["u"], qs["w"]], axis=-1),
-                           fit_smoothed)
+    fit = _fit_wingstrokes(
+        ph,
+        n,
+        wgt,
+        ang[0],
+        ang[1],
+        qr["com"][..., [0, 2]],
+        qs["com"][..., [0, 2]],
+        np.stack([qs["u"], qs["w"]], axis=-1),
+        fit_smoothed,
+    )
     # end-minus-start mismatch of each waveform (PeriodicityTest)
     m_end = max(3, int(round(test.window * float(np.median(b - a)))))
     ref = (wgt[..., None] * ang[0]).sum(axis=1) / wgt.sum(axis=1)[:, None]
     v0, f0, ss0 = _end_values(raw, a, m_end, rb, hinge_l, bb, br, ref)
     v1, f1, ss1 = _end_values(raw, b, m_end, rb, hinge_l, bb, br, ref)
-    local_var = (ss0 + ss1) / (2 * (2 * m_end + 1) - 6)            # noise near the ends
-    speed = np.concatenate([np.ones(5), np.array([fps, fps])])     # slopes per frame -> m/s
+    local_var = (ss0 + ss1) / (2 * (2 * m_end + 1) - 6)  # noise near the ends
+    speed = np.concatenate([np.ones(5), np.array([fps, fps])])  # slopes per frame -> m/s
     mismatch = (v1 - v0) * speed
     mismatch_se = np.sqrt(np.maximum(fit["noise_var"], local_var) * (f0 + f1)) * speed
     interp = ~(tracks.digitised["wingtip"] & tracks.digitised["trailing_edge"])
@@ -1064,7 +1226,7 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
 
     # -- onset refinement (max of the fitted phi), p-p, periodicity tests -------------------
     order = fourier.N_COEFFS
-    coefs = fit["coef"]                                          # (K, 7 vars, 7 coeffs)
+    coefs = fit["coef"]  # (K, 7 vars, 7 coeffs)
     s_star, _ = _extremum(coefs[:, _IX["phi"]], 1.0, -0.25, 0.25, samples=128)
     coefs = fourier.phase_shift(coefs, np.broadcast_to(s_star[:, None], coefs.shape[:2]))
     pp = _peak_to_peak(coefs.reshape(-1, order)).reshape(coefs.shape[:2])
@@ -1076,21 +1238,47 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
         sed = dict(zip(VARIABLES, mismatch_se[k].tolist()))
         r2d = dict(zip(VARIABLES, fit["r2"][k].tolist()))
         reasons = test.reasons(ppd, mmd, rmsd, sed)
-        quality = FitQuality(rms=rmsd, r2=r2d, mismatch=mmd, mismatch_se=sed, pp=ppd,
-                             n_samples=int(mask[k].sum()), interpolated=float(interp_frac[k]),
-                             plane_rms=float(plane_rms[k]), sideslip=float(sideslip[k]))
+        quality = FitQuality(
+            rms=rmsd,
+            r2=r2d,
+            mismatch=mmd,
+            mismatch_se=sed,
+            pp=ppd,
+            n_samples=int(mask[k].sum()),
+            interpolated=float(interp_frac[k]),
+            plane_rms=float(plane_rms[k]),
+            sideslip=float(sideslip[k]),
+        )
         kin = Kinematics.from_array(float(n[k]), float(br[k]), coefs[k], name=f"{src} #{k}")
         used = idx[k][mask[k]]
-        out.append(Wingstroke(kinematics=kin, t0=float((frames[0] + a[k]) / fps + s_star[k] / n[k]),
-                              n=float(n[k]), beta_r=float(br[k]), beta_body=float(bb[k]),
-                              quality=quality, kept=not reasons, reasons=reasons, index=k,
-                              source=src, frames=(int(frames[used[0]]), int(frames[used[-1]]))))
+        out.append(
+            Wingstroke(
+                kinematics=kin,
+                t0=float((frames[0] + a[k]) / fps + s_star[k] / n[k]),
+                n=float(n[k]),
+                beta_r=float(br[k]),
+                beta_body=float(bb[k]),
+                quality=quality,
+                kept=not reasons,
+                reasons=reasons,
+                index=k,
+                source=src,
+                frames=(int(frames[used[0]]), int(frames[used[-1]])),
+            )
+        )
 
     # -- per-frame smoothed series -------------------------------------------------------------
     series: dict[str, Array] = {"t": tracks.t, "chi": sm["chi"]}
     sm_ang = ang[1]
-    per = {"beta": sm_ang[..., 1], "phi": sm_ang[..., 2], "theta": sm_ang[..., 3],
-           "alpha": sm_ang[..., 4], "u": qs["u"], "v": qs["v"], "w": qs["w"]}
+    per = {
+        "beta": sm_ang[..., 1],
+        "phi": sm_ang[..., 2],
+        "theta": sm_ang[..., 3],
+        "alpha": sm_ang[..., 4],
+        "u": qs["u"],
+        "v": qs["v"],
+        "w": qs["w"],
+    }
     for v, x in per.items():
         arr = np.full(nfr, np.nan)
         arr[idx[mask]] = x[mask]
@@ -1098,15 +1286,20 @@ def extract_kinematics(tracks: LandmarkTracks, *, smoothing: int = 10,
     ws_index = np.full(nfr, -1)
     ws_index[idx[mask]] = np.broadcast_to(np.arange(a.size)[:, None], idx.shape)[mask]
     series["wingstroke"] = ws_index
-    settings = {"smoothing": smoothing, "fit_smoothed": fit_smoothed, "periodicity": test,
-                "hinge_l": hinge_l, "head_l": head_l,
-                "smoothing_gain": moving_average_gain(float(np.mean(n)) * np.arange(1, 4),
-                                                      smoothing, fps)}
+    settings = {
+        "smoothing": smoothing,
+        "fit_smoothed": fit_smoothed,
+        "periodicity": test,
+        "hinge_l": hinge_l,
+        "head_l": head_l,
+        "smoothing_gain": moving_average_gain(float(np.mean(n)) * np.arange(1, 4), smoothing, fps),
+    }
     return KinematicsSet(out, name=name or src, series=series, sources=[src], settings=settings)
 
 
-def average_kinematics(sets: Sequence[KinematicsSet], *, name: str | None = None,
-                       weight: str = "wingstroke") -> KinematicsSet:
+def average_kinematics(
+    sets: Sequence[KinematicsSet], *, name: str | None = None, weight: str = "wingstroke"
+) -> KinematicsSet:
     """Pool the wingstrokes of several individuals (recordings) of a species.
 
     Parameters
@@ -1126,13 +1319,28 @@ def average_kinematics(sets: Sequence[KinematicsSet], *, name: str | None = None
     """
     sets = list(sets)
     if not sets or not all(isinstance(s, KinematicsSet) for s in sets):
-        raise ValueError("average_kinematics needs a non-empty sequence of KinematicsSet")
+        raise InputError("average_kinematics needs a non-empty sequence of KinematicsSet")
     strokes = [w for s in sets for w in s.all]
     sources = list(dict.fromkeys(src for s in sets for src in s.sources))
     label = name or " + ".join(s.name for s in sets)
-    return KinematicsSet(strokes, name=label, weight=weight, sources=sources,
-                         groups=[s.all for s in sets])
+    return KinematicsSet(
+        strokes, name=label, weight=weight, sources=sources, groups=[s.all for s in sets]
+    )
 
 
-
-__all__ = ['BOUND_NAMES', 'DEFAULT_FLOORS', 'BodyFrames', 'body_frames', 'StrokePlane', 'fit_stroke_plane', 'wing_angles', 'PeriodicityTest', 'FitQuality', 'Wingstroke', 'Table', 'KinematicsSet', 'extract_kinematics', 'average_kinematics']
+__all__ = [
+    "BOUND_NAMES",
+    "DEFAULT_FLOORS",
+    "BodyFrames",
+    "body_frames",
+    "StrokePlane",
+    "fit_stroke_plane",
+    "wing_angles",
+    "PeriodicityTest",
+    "FitQuality",
+    "Wingstroke",
+    "Table",
+    "KinematicsSet",
+    "extract_kinematics",
+    "average_kinematics",
+]

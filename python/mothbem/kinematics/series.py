@@ -1,4 +1,4 @@
-"""Wing and body kinematics over one wingstroke (MODEL.md section 2).
+"""Wing and body kinematics over one wingstroke (docs/model.md section 2).
 
 Seven time-varying parameters, in this order everywhere in mothbem:
 
@@ -22,13 +22,14 @@ for motions that are not such series.
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mothbem._util.validate import finite_array, finite_scalar
 from mothbem.conventions import fourier
+from mothbem.exceptions import InputError
 
 Array = NDArray[np.float64]
 
@@ -66,20 +67,29 @@ class Kinematics:
 
     __slots__ = ("_n", "_beta_r", "_c", "name")
 
-    def __init__(self, n: float, beta_r: float, coeffs: Mapping[str, ArrayLike | float],
-                 *, name: str | None = None) -> None:
+    def __init__(
+        self,
+        n: float,
+        beta_r: float,
+        coeffs: Mapping[str, ArrayLike | float],
+        *,
+        name: str | None = None,
+    ) -> None:
         self._n = finite_scalar("n", n, positive=True)
         self._beta_r = finite_scalar("beta_r", beta_r)
         if not isinstance(coeffs, Mapping):
-            raise ValueError(f"coeffs must be a mapping of {', '.join(VARIABLES)} to 7 "
-                             f"coefficients, got {type(coeffs).__name__}")
+            raise InputError(
+                f"coeffs must be a mapping of {', '.join(VARIABLES)} to 7 "
+                f"coefficients, got {type(coeffs).__name__}"
+            )
         unknown = sorted(set(coeffs) - set(VARIABLES))
         if unknown:
-            raise ValueError(f"coeffs has unknown parameter(s) {unknown}; "
-                             f"expected {list(VARIABLES)}")
+            raise InputError(
+                f"coeffs has unknown parameter(s) {unknown}; expected {list(VARIABLES)}"
+            )
         missing = [v for v in VARIABLES if v not in coeffs]
         if missing:
-            raise ValueError(f"coeffs is missing {missing}")
+            raise InputError(f"coeffs is missing {missing}")
         table = np.zeros((len(VARIABLES), fourier.N_COEFFS))
         for i, v in enumerate(VARIABLES):
             raw = coeffs[v]
@@ -92,8 +102,9 @@ class Kinematics:
         self.name = name
 
     @classmethod
-    def from_array(cls, n: float, beta_r: float, table: ArrayLike,
-                   *, name: str | None = None) -> "Kinematics":
+    def from_array(
+        cls, n: float, beta_r: float, table: ArrayLike, *, name: str | None = None
+    ) -> Kinematics:
         """Build from a (7, 7) array: rows in :data:`VARIABLES` order, columns a0..a3, b1..b3."""
         arr = finite_array("table", table, shape=(len(VARIABLES), fourier.N_COEFFS))
         return cls(n, beta_r, dict(zip(VARIABLES, arr)), name=name)
@@ -127,8 +138,9 @@ class Kinematics:
         try:
             return self._c[VARIABLES.index(name)]
         except ValueError:
-            raise ValueError(f"unknown kinematic parameter {name!r}; "
-                             f"expected one of {list(VARIABLES)}") from None
+            raise InputError(
+                f"unknown kinematic parameter {name!r}; expected one of {list(VARIABLES)}"
+            ) from None
 
     def __call__(self, name: str, t: ArrayLike, derivative: int = 0) -> Array:
         """Parameter ``name`` (or its time derivative) at times ``t`` (s)."""
@@ -143,31 +155,41 @@ class Kinematics:
         return fourier.peak_to_peak(self._row(name), self._n)
 
     # -- changes ------------------------------------------------------------------------------
-    def replace(self, *, n: float | None = None, beta_r: float | None = None,
-                coeffs: Mapping[str, ArrayLike | float] | None = None,
-                name: str | None = None) -> "Kinematics":
+    def replace(
+        self,
+        *,
+        n: float | None = None,
+        beta_r: float | None = None,
+        coeffs: Mapping[str, ArrayLike | float] | None = None,
+        name: str | None = None,
+    ) -> Kinematics:
         """A copy with ``n``, ``beta_r`` or some parameters' coefficients replaced."""
         new = self.coeffs
         if coeffs:
             new.update(coeffs)
-        return Kinematics(self._n if n is None else n, self._beta_r if beta_r is None else beta_r,
-                          new, name=self.name if name is None else name)
+        return Kinematics(
+            self._n if n is None else n,
+            self._beta_r if beta_r is None else beta_r,
+            new,
+            name=self.name if name is None else name,
+        )
 
-    def with_mean_pp(self, name: str, mean: float | None = None,
-                     pp: float | None = None) -> "Kinematics":
+    def with_mean_pp(
+        self, name: str, mean: float | None = None, pp: float | None = None
+    ) -> Kinematics:
         """Set the mean and/or peak-to-peak of ``name``: ``x' = mean' + (pp'/pp)(x - a0)``."""
         row = self._row(name)
         m = row[0] if mean is None else finite_scalar(f"{name} mean", mean)
         p = self.pp(name) if pp is None else finite_scalar(f"{name} pp", pp, nonnegative=True)
         return self.replace(coeffs={name: fourier.set_mean_pp(row, m, p)})
 
-    def with_forward_speed(self, speed: float) -> "Kinematics":
-        """Flight condition (2) of MODEL.md section 9: ``u`` gets a0 = speed, all else kept."""
+    def with_forward_speed(self, speed: float) -> Kinematics:
+        """Flight condition (2) of docs/model.md section 9: ``u`` gets a0 = speed, all else kept."""
         row = self._row("u").copy()
         row[0] = finite_scalar("speed", speed)
         return self.replace(coeffs={"u": row})
 
-    def sample(self, n_samples: int = 256) -> "SampledKinematics":
+    def sample(self, n_samples: int = 256) -> SampledKinematics:
         """States at ``n_samples`` equally spaced phases of one period (analytic derivatives)."""
         t = np.arange(n_samples) * self.period / n_samples
         states = {v: tuple(self(v, t, d) for d in range(3)) for v in VARIABLES}
@@ -176,18 +198,23 @@ class Kinematics:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Kinematics):
             return NotImplemented
-        return (self._n == other._n and self._beta_r == other._beta_r
-                and np.array_equal(self._c, other._c))
+        return (
+            self._n == other._n
+            and self._beta_r == other._beta_r
+            and np.array_equal(self._c, other._c)
+        )
 
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         label = f"{self.name!r}, " if self.name else ""
         deg = np.degrees
-        return (f"Kinematics({label}n={self._n:.4g} Hz, beta_r={deg(self._beta_r):.3g} deg, "
-                f"chi={deg(self.mean('chi')):.3g} deg, beta={deg(self.mean('beta')):.3g} deg, "
-                f"phi_pp={deg(self.pp('phi')):.4g} deg, alpha={deg(self.mean('alpha')):.3g} deg, "
-                f"u={self.mean('u'):.3g} m/s, w={self.mean('w'):.3g} m/s)")
+        return (
+            f"Kinematics({label}n={self._n:.4g} Hz, beta_r={deg(self._beta_r):.3g} deg, "
+            f"chi={deg(self.mean('chi')):.3g} deg, beta={deg(self.mean('beta')):.3g} deg, "
+            f"phi_pp={deg(self.pp('phi')):.4g} deg, alpha={deg(self.mean('alpha')):.3g} deg, "
+            f"u={self.mean('u'):.3g} m/s, w={self.mean('w'):.3g} m/s)"
+        )
 
 
 class SampledKinematics:
@@ -213,34 +240,43 @@ class SampledKinematics:
 
     __slots__ = ("t", "period", "beta_r", "states", "name")
 
-    def __init__(self, t: ArrayLike, period: float, beta_r: float,
-                 states: Mapping[str, Sequence[ArrayLike | float] | ArrayLike | float],
-                 *, name: str | None = None) -> None:
+    def __init__(
+        self,
+        t: ArrayLike,
+        period: float,
+        beta_r: float,
+        states: Mapping[str, Sequence[ArrayLike | float] | ArrayLike | float],
+        *,
+        name: str | None = None,
+    ) -> None:
         self.t = finite_array("t", t, ndim=1, min_len=1)
         self.period = finite_scalar("period", period, positive=True)
         self.beta_r = finite_scalar("beta_r", beta_r)
         unknown = sorted(set(states) - set(VARIABLES))
         if unknown:
-            raise ValueError(f"states has unknown parameter(s) {unknown}; "
-                             f"expected {list(VARIABLES)}")
+            raise InputError(
+                f"states has unknown parameter(s) {unknown}; expected {list(VARIABLES)}"
+            )
         missing = [v for v in VARIABLES if v not in states]
         if missing:
-            raise ValueError(f"states is missing {missing}")
+            raise InputError(f"states is missing {missing}")
         n = self.t.shape[0]
         arr = np.zeros((len(VARIABLES), 3, n))
         for i, v in enumerate(VARIABLES):
             raw = states[v]
             parts = tuple(raw) if isinstance(raw, (tuple, list)) else (raw,)
             if len(parts) > 3:
-                raise ValueError(f"states[{v!r}] has {len(parts)} entries; expected up to 3 "
-                                 "(value, first and second derivative)")
+                raise InputError(
+                    f"states[{v!r}] has {len(parts)} entries; expected up to 3 "
+                    "(value, first and second derivative)"
+                )
             for d, part in enumerate(parts):
                 label = f"states[{v!r}][{d}]"
                 a = finite_array(label, part)
                 if a.ndim == 0:
                     a = np.full(n, float(a))
                 if a.shape != (n,):
-                    raise ValueError(f"{label} has shape {a.shape}, expected ({n},) like t")
+                    raise InputError(f"{label} has shape {a.shape}, expected ({n},) like t")
                 arr[i, d] = a
         arr.setflags(write=False)
         self.states = arr
@@ -254,15 +290,17 @@ class SampledKinematics:
     def __call__(self, name: str, derivative: int = 0) -> Array:
         """Samples of parameter ``name`` (or its first or second derivative)."""
         if name not in VARIABLES:
-            raise ValueError(f"unknown kinematic parameter {name!r}; "
-                             f"expected one of {list(VARIABLES)}")
+            raise InputError(
+                f"unknown kinematic parameter {name!r}; expected one of {list(VARIABLES)}"
+            )
         return self.states[VARIABLES.index(name), derivative]
 
     def __repr__(self) -> str:
         label = f"{self.name!r}, " if self.name else ""
-        return (f"SampledKinematics({label}N={self.n_samples}, period={self.period:.4g} s, "
-                f"beta_r={np.degrees(self.beta_r):.3g} deg)")
+        return (
+            f"SampledKinematics({label}N={self.n_samples}, period={self.period:.4g} s, "
+            f"beta_r={np.degrees(self.beta_r):.3g} deg)"
+        )
 
 
-
-__all__ = ['VARIABLES', 'ANGLES', 'Kinematics', 'SampledKinematics']
+__all__ = ["VARIABLES", "ANGLES", "Kinematics", "SampledKinematics"]

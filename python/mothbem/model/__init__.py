@@ -22,4 +22,18 @@ from mothbem.model.results import (
     residuals,
 )
 
-__all__ = ['DEFAULT_N_SAMPLES', 'UndefinedPowerWarning', 'ModelOptions', 'evaluate', 'evaluate_batch', 'strip_forces', 'COMPONENTS', 'Component', 'Power', 'EvaluationResult', 'residuals', 'BatchMeans', 'StripForces']
+__all__ = [
+    "DEFAULT_N_SAMPLES",
+    "UndefinedPowerWarning",
+    "ModelOptions",
+    "evaluate",
+    "evaluate_batch",
+    "strip_forces",
+    "COMPONENTS",
+    "Component",
+    "Power",
+    "EvaluationResult",
+    "residuals",
+    "BatchMeans",
+    "StripForces",
+]

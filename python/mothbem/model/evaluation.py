@@ -1,4 +1,4 @@
-"""Evaluate the blade-element model (MODEL.md sections 4-8) through the Rust kernel.
+"""Evaluate the blade-element model (docs/model.md sections 4-8) through the Rust kernel.
 
 :func:`evaluate` runs one wingstroke and returns time series and means; :func:`evaluate_batch`
 runs many parameter sets for one moth in parallel (GIL released) and returns means only: the
@@ -8,8 +8,9 @@ trim search's fast path.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Literal, Sequence
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -17,6 +18,7 @@ from numpy.typing import ArrayLike
 from mothbem import _core
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.constants import Constants
+from mothbem.exceptions import InputError, UndefinedPowerWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics, SampledKinematics
 from mothbem.model.results import (
@@ -38,13 +40,9 @@ from mothbem.model.results import (
 DEFAULT_N_SAMPLES = 512
 
 
-class UndefinedPowerWarning(RuntimeWarning):
-    """A power term is undefined for this motion (reported as NaN)."""
-
-
 @dataclass(frozen=True)
 class ModelOptions:
-    """The three model switches of MODEL.md section 4.
+    """The three model switches of docs/model.md section 4.
 
     Parameters
     ----------
@@ -65,14 +63,16 @@ class ModelOptions:
     spanwise_flow: Literal["kept", "removed"] = "kept"
 
     def __post_init__(self) -> None:
-        for name, allowed in (("added_mass", ("potential_flow", "as_printed")),
-                              ("pitch_rate", ("planar", "exact")),
-                              ("spanwise_flow", ("kept", "removed"))):
+        for name, allowed in (
+            ("added_mass", ("potential_flow", "as_printed")),
+            ("pitch_rate", ("planar", "exact")),
+            ("spanwise_flow", ("kept", "removed")),
+        ):
             if getattr(self, name) not in allowed:
-                raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
+                raise InputError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
 
     @classmethod
-    def as_printed(cls) -> "ModelOptions":
+    def as_printed(cls) -> ModelOptions:
         """The SI as printed: printed added-mass term, planar pitch rate, spanwise flow kept."""
         return cls(added_mass="as_printed", pitch_rate="planar", spanwise_flow="kept")
 
@@ -82,7 +82,7 @@ class ModelOptions:
 
 def _moth_args(moth: Moth) -> tuple:
     if not isinstance(moth, Moth):
-        raise ValueError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
     w, b = moth.wing, moth.body
     return (w.r, w.c, w.e, w.dr, (b.mass, b.wing_mass, b.length, b.hinge[0], b.hinge[1]))
 
@@ -107,16 +107,26 @@ def _const_args(constants: Constants | None, rho: float | None) -> tuple[Constan
 
 def _warn_undefined(defined: bool | np.ndarray, what: str) -> None:
     if not np.all(defined):
-        warnings.warn(f"{what}: induced and profile power are undefined (no sweep, phi_pp = 0, "
-                      "or a stroke plane at or past vertical, cos(beta_mean) <= 0); they are "
-                      "reported as NaN. Forces, moments and the other powers are unaffected.",
-                      UndefinedPowerWarning, stacklevel=3)
+        warnings.warn(
+            f"{what}: induced and profile power are undefined (no sweep, phi_pp = 0, "
+            "or a stroke plane at or past vertical, cos(beta_mean) <= 0); they are "
+            "reported as NaN. Forces, moments and the other powers are unaffected.",
+            UndefinedPowerWarning,
+            stacklevel=3,
+        )
 
 
-def evaluate(moth: Moth, kinematics: Kinematics | SampledKinematics, k_L: float = 1.0,
-             k_D: float = 1.0, *, n_samples: int = DEFAULT_N_SAMPLES,
-             options: ModelOptions | None = None, constants: Constants | None = None,
-             rho: float | None = None) -> EvaluationResult:
+def evaluate(
+    moth: Moth,
+    kinematics: Kinematics | SampledKinematics,
+    k_L: float = 1.0,
+    k_D: float = 1.0,
+    *,
+    n_samples: int = DEFAULT_N_SAMPLES,
+    options: ModelOptions | None = None,
+    constants: Constants | None = None,
+    rho: float | None = None,
+) -> EvaluationResult:
     """Forces, moments and power of both wings over one wingstroke.
 
     Parameters
@@ -147,42 +157,84 @@ def evaluate(moth: Moth, kinematics: Kinematics | SampledKinematics, k_L: float 
     margs = _moth_args(moth)
     if isinstance(kinematics, Kinematics):
         n_samples = positive_int("n_samples", n_samples)
-        raw = _core.evaluate_fourier(*margs, np.ascontiguousarray(kinematics.as_array()),
-                                     kinematics.n, kinematics.beta_r, k_L, k_D, n_samples,
-                                     cargs, *opts._args())
+        raw = _core.evaluate_fourier(
+            *margs,
+            np.ascontiguousarray(kinematics.as_array()),
+            kinematics.n,
+            kinematics.beta_r,
+            k_L,
+            k_D,
+            n_samples,
+            cargs,
+            *opts._args(),
+        )
         t = np.arange(n_samples) * kinematics.period / n_samples
     elif isinstance(kinematics, SampledKinematics):
-        raw = _core.evaluate_states(*margs, np.ascontiguousarray(kinematics.states),
-                                    kinematics.period, kinematics.beta_r, k_L, k_D, cargs,
-                                    *opts._args())
+        raw = _core.evaluate_states(
+            *margs,
+            np.ascontiguousarray(kinematics.states),
+            kinematics.period,
+            kinematics.beta_r,
+            k_L,
+            k_D,
+            cargs,
+            *opts._args(),
+        )
         t = kinematics.t
     else:
-        raise ValueError("kinematics must be a mothbem.Kinematics or SampledKinematics, got "
-                         f"{type(kinematics).__name__}")
+        raise InputError(
+            "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
+            f"{type(kinematics).__name__}"
+        )
     _warn_undefined(raw["induced_defined"], "evaluate")
     ser = raw["series"]
-    comps = {k: Component(force=ser[f"force_{k}"], moment=ser[f"moment_{k}"],
-                          force_mean=raw[f"force_{k}"], moment_mean=raw[f"moment_{k}"])
-             for k in COMPONENTS}
+    comps = {
+        k: Component(
+            force=ser[f"force_{k}"],
+            moment=ser[f"moment_{k}"],
+            force_mean=raw[f"force_{k}"],
+            moment_mean=raw[f"moment_{k}"],
+        )
+        for k in COMPONENTS
+    }
     force = _total([comps[k].force for k in COMPONENTS])
     moment = _total([comps[k].moment for k in COMPONENTS])
-    power = Power(profile=raw["profile"], induced=raw["induced"], parasite=raw["parasite"],
-                  total=raw["total"], mean_abs_inertial=raw["mean_abs_inertial_power"],
-                  mass=moth.body.mass, induced_defined=bool(raw["induced_defined"]),
-                  induced_speed=raw["induced_speed"],
-                  induced_speed_hover=raw["induced_speed_hover"], reynolds=raw["reynolds"],
-                  cd_profile=raw["cd_profile"], profile_lift=raw["profile_lift"])
+    power = Power(
+        profile=raw["profile"],
+        induced=raw["induced"],
+        parasite=raw["parasite"],
+        total=raw["total"],
+        mean_abs_inertial=raw["mean_abs_inertial_power"],
+        mass=moth.body.mass,
+        induced_defined=bool(raw["induced_defined"]),
+        induced_speed=raw["induced_speed"],
+        induced_speed_hover=raw["induced_speed_hover"],
+        reynolds=raw["reynolds"],
+        cd_profile=raw["cd_profile"],
+        profile_lift=raw["profile_lift"],
+    )
     return EvaluationResult(
-        t=t, force=force, moment=moment,
+        t=t,
+        force=force,
+        moment=moment,
         force_mean=_total([comps[k].force_mean for k in COMPONENTS]),
         moment_mean=_total([comps[k].moment_mean for k in COMPONENTS]),
-        components=comps, inertial_force=ser["inertial_force"],
+        components=comps,
+        inertial_force=ser["inertial_force"],
         inertial_power=ser["inertial_power"],
         mean_abs_inertial_power=float(raw["mean_abs_inertial_power"]),
-        profile_power=ser["profile_power"], parasite_power=ser["parasite_power"], power=power,
-        alpha_e_r2=ser["alpha_e_r2"], speed_r2=ser["speed_r2"], chi_e=ser["chi_e"],
+        profile_power=ser["profile_power"],
+        parasite_power=ser["parasite_power"],
+        power=power,
+        alpha_e_r2=ser["alpha_e_r2"],
+        speed_r2=ser["speed_r2"],
+        chi_e=ser["chi_e"],
         body_drag=ser["body_drag"],
-        weight=moth.body.mass * c.g, r2=moth.wing.r2, k_L=k_L, k_D=k_D)
+        weight=moth.body.mass * c.g,
+        r2=moth.wing.r2,
+        k_L=k_L,
+        k_D=k_D,
+    )
 
 
 def _broadcast(name: str, value: float | ArrayLike, size: int) -> np.ndarray:
@@ -190,17 +242,27 @@ def _broadcast(name: str, value: float | ArrayLike, size: int) -> np.ndarray:
     if arr.ndim == 0:
         return np.full(size, float(arr))
     if arr.shape != (size,):
-        raise ValueError(f"{name} has shape {arr.shape}; expected a scalar or ({size},) "
-                         "like the batch")
+        raise InputError(
+            f"{name} has shape {arr.shape}; expected a scalar or ({size},) like the batch"
+        )
     return np.ascontiguousarray(arr)
 
 
-def evaluate_batch(moth: Moth, kinematics: Sequence[Kinematics] | None = None,
-                   k_L: float | ArrayLike = 1.0, k_D: float | ArrayLike = 1.0, *,
-                   coeffs: ArrayLike | None = None, n: ArrayLike | None = None,
-                   beta_r: ArrayLike | None = None, n_samples: int = DEFAULT_N_SAMPLES,
-                   options: ModelOptions | None = None, constants: Constants | None = None,
-                   rho: float | None = None, with_power: bool = True) -> BatchMeans:
+def evaluate_batch(
+    moth: Moth,
+    kinematics: Sequence[Kinematics] | None = None,
+    k_L: float | ArrayLike = 1.0,
+    k_D: float | ArrayLike = 1.0,
+    *,
+    coeffs: ArrayLike | None = None,
+    n: ArrayLike | None = None,
+    beta_r: ArrayLike | None = None,
+    n_samples: int = DEFAULT_N_SAMPLES,
+    options: ModelOptions | None = None,
+    constants: Constants | None = None,
+    rho: float | None = None,
+    with_power: bool = True,
+) -> BatchMeans:
     """Wingstroke means for many parameter sets of one moth, in parallel.
 
     Give either a sequence of :class:`Kinematics`, or the raw arrays ``coeffs`` (B, 7, 7),
@@ -223,50 +285,73 @@ def evaluate_batch(moth: Moth, kinematics: Sequence[Kinematics] | None = None,
     margs = _moth_args(moth)
     if kinematics is not None:
         if coeffs is not None or n is not None or beta_r is not None:
-            raise ValueError("give either kinematics or coeffs/n/beta_r, not both")
+            raise InputError("give either kinematics or coeffs/n/beta_r, not both")
         kin = list(kinematics)
         if not kin:
-            raise ValueError("kinematics is an empty batch")
+            raise InputError("kinematics is an empty batch")
         for i, k in enumerate(kin):
             if not isinstance(k, Kinematics):
-                raise ValueError(f"kinematics[{i}] must be a mothbem.Kinematics, got "
-                                 f"{type(k).__name__}")
+                raise InputError(
+                    f"kinematics[{i}] must be a mothbem.Kinematics, got {type(k).__name__}"
+                )
         table = np.stack([k.as_array() for k in kin])
         n_arr = np.array([k.n for k in kin])
         br_arr = np.array([k.beta_r for k in kin])
     else:
         if coeffs is None or n is None or beta_r is None:
-            raise ValueError("give kinematics, or all of coeffs, n and beta_r")
+            raise InputError("give kinematics, or all of coeffs, n and beta_r")
         table = finite_array("coeffs", coeffs, shape=(None, 7, 7))
         if table.shape[0] == 0:
-            raise ValueError("coeffs is an empty batch")
+            raise InputError("coeffs is an empty batch")
         n_arr = _broadcast("n", n, table.shape[0])
         if not (n_arr > 0).all():
             i = int(np.argmin(n_arr > 0))
-            raise ValueError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
+            raise InputError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
         br_arr = _broadcast("beta_r", beta_r, table.shape[0])
     size = table.shape[0]
     kl = _broadcast("k_L", k_L, size)
     kd = _broadcast("k_D", k_D, size)
     n_samples = positive_int("n_samples", n_samples)
-    raw = _core.evaluate_batch(*margs, np.ascontiguousarray(table), n_arr, br_arr, kl, kd,
-                               n_samples, cargs, *opts._args(), bool(with_power))
+    raw = _core.evaluate_batch(
+        *margs,
+        np.ascontiguousarray(table),
+        n_arr,
+        br_arr,
+        kl,
+        kd,
+        n_samples,
+        cargs,
+        *opts._args(),
+        bool(with_power),
+    )
     power = None
     if with_power:
         _warn_undefined(raw["induced_defined"], "evaluate_batch")
         power = {k: raw[k] for k in ("profile", "induced", "parasite", "total")}
         power["mean_abs_inertial"] = raw["mean_abs_inertial_power"]
-    return BatchMeans(force_mean=raw["force_mean"], moment_mean=raw["moment_mean"],
-                      residuals=residuals(raw["force_mean"], raw["moment_mean"],
-                                          moth.body.mass * c.g, moth.wing.r2),
-                      inertial_force_mean=raw["inertial_force_mean"],
-                      body_drag_mean=raw["body_drag_mean"], power=power)
+    return BatchMeans(
+        force_mean=raw["force_mean"],
+        moment_mean=raw["moment_mean"],
+        residuals=residuals(
+            raw["force_mean"], raw["moment_mean"], moth.body.mass * c.g, moth.wing.r2
+        ),
+        inertial_force_mean=raw["inertial_force_mean"],
+        body_drag_mean=raw["body_drag_mean"],
+        power=power,
+    )
 
 
-def strip_forces(moth: Moth, kinematics: Kinematics | SampledKinematics, k_L: float = 1.0,
-                 k_D: float = 1.0, *, n_samples: int = DEFAULT_N_SAMPLES,
-                 options: ModelOptions | None = None, constants: Constants | None = None,
-                 rho: float | None = None) -> StripForces:
+def strip_forces(
+    moth: Moth,
+    kinematics: Kinematics | SampledKinematics,
+    k_L: float = 1.0,
+    k_D: float = 1.0,
+    *,
+    n_samples: int = DEFAULT_N_SAMPLES,
+    options: ModelOptions | None = None,
+    constants: Constants | None = None,
+    rho: float | None = None,
+) -> StripForces:
     """Per-strip lift, drag, rotational and added-mass forces of the right wing.
 
     The same model and arguments as :func:`evaluate`; the per-strip arrays are ``(N, S, 3)``
@@ -279,20 +364,36 @@ def strip_forces(moth: Moth, kinematics: Kinematics | SampledKinematics, k_L: fl
     margs = _moth_args(moth)
     if isinstance(kinematics, Kinematics):
         n_samples = positive_int("n_samples", n_samples)
-        states = _core.sample_fourier(np.ascontiguousarray(kinematics.as_array()), kinematics.n,
-                                      kinematics.beta_r, n_samples)
+        states = _core.sample_fourier(
+            np.ascontiguousarray(kinematics.as_array()), kinematics.n, kinematics.beta_r, n_samples
+        )
         period, t = kinematics.period, np.arange(n_samples) * kinematics.period / n_samples
     elif isinstance(kinematics, SampledKinematics):
         states, period, t = np.ascontiguousarray(kinematics.states), kinematics.period, kinematics.t
     else:
-        raise ValueError("kinematics must be a mothbem.Kinematics or SampledKinematics, got "
-                         f"{type(kinematics).__name__}")
-    raw = _core.strip_forces(*margs, states, period, kinematics.beta_r, k_L, k_D, cargs,
-                             *opts._args())
-    return StripForces(t=t, r=moth.wing.r, lift=raw["lift"], drag=raw["drag"],
-                       rotational=raw["rotational"], added_mass=raw["added_mass"],
-                       alpha_e=raw["alpha_e"])
+        raise InputError(
+            "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
+            f"{type(kinematics).__name__}"
+        )
+    raw = _core.strip_forces(
+        *margs, states, period, kinematics.beta_r, k_L, k_D, cargs, *opts._args()
+    )
+    return StripForces(
+        t=t,
+        r=moth.wing.r,
+        lift=raw["lift"],
+        drag=raw["drag"],
+        rotational=raw["rotational"],
+        added_mass=raw["added_mass"],
+        alpha_e=raw["alpha_e"],
+    )
 
 
-
-__all__ = ['DEFAULT_N_SAMPLES', 'UndefinedPowerWarning', 'ModelOptions', 'evaluate', 'evaluate_batch', 'strip_forces']
+__all__ = [
+    "DEFAULT_N_SAMPLES",
+    "UndefinedPowerWarning",
+    "ModelOptions",
+    "evaluate",
+    "evaluate_batch",
+    "strip_forces",
+]

@@ -33,7 +33,7 @@ class Component:
 
 @dataclass(frozen=True)
 class Power:
-    """Aerodynamic and inertial power of both wings, wingstroke means (MODEL.md sections 6-7).
+    """Aerodynamic and inertial power of both wings, wingstroke means (docs/model.md sections 6-7).
 
     Attributes
     ----------
@@ -70,22 +70,29 @@ class Power:
     @property
     def per_kg(self) -> dict[str, float]:
         """Each power divided by the total mass m_t, W/kg."""
-        return {k: getattr(self, k) / self.mass for k in
-                ("profile", "induced", "parasite", "total", "mean_abs_inertial")}
+        return {
+            k: getattr(self, k) / self.mass
+            for k in ("profile", "induced", "parasite", "total", "mean_abs_inertial")
+        }
 
     def as_dict(self) -> dict[str, float]:
         """Powers in W and W/kg, for tables and JSON."""
-        out = {k: getattr(self, k) for k in ("profile", "induced", "parasite", "total",
-                                             "mean_abs_inertial")}
+        out = {
+            k: getattr(self, k)
+            for k in ("profile", "induced", "parasite", "total", "mean_abs_inertial")
+        }
         out.update({f"{k}_per_kg": v for k, v in self.per_kg.items()})
         return out
 
     def __repr__(self) -> str:
         def f(x: float) -> str:
             return "undefined" if not np.isfinite(x) else f"{x * 1e3:.4g} mW"
-        return (f"Power(profile={f(self.profile)}, induced={f(self.induced)}, "
-                f"parasite={f(self.parasite)}, total={f(self.total)}, "
-                f"mean|inertial|={f(self.mean_abs_inertial)})")
+
+        return (
+            f"Power(profile={f(self.profile)}, induced={f(self.induced)}, "
+            f"parasite={f(self.parasite)}, total={f(self.total)}, "
+            f"mean|inertial|={f(self.mean_abs_inertial)})"
+        )
 
 
 @dataclass(frozen=True)
@@ -154,22 +161,25 @@ class EvaluationResult:
 
     @property
     def residuals(self) -> Array:
-        """``(eps1, eps2, eps3) = (F_x/(m g), F_z/(m g) + 1, M_y/(m g r2))`` (MODEL.md section 9)."""
+        """``(eps1, eps2, eps3) = (F_x/(m g), F_z/(m g) + 1, M_y/(m g r2))`` (docs/model.md section 9)."""
         return residuals(self.force_mean, self.moment_mean, self.weight, self.r2)
 
     def __repr__(self) -> str:
         f = self.force_mean / self.weight
         e = self.residuals
-        return (f"EvaluationResult(N={self.n_samples}, force_mean/mg=({f[0]:+.4f}, {f[1]:+.4f}, "
-                f"{f[2]:+.4f}), My/(mg r2)={e[2]:+.4f}, {self.power!r})")
+        return (
+            f"EvaluationResult(N={self.n_samples}, force_mean/mg=({f[0]:+.4f}, {f[1]:+.4f}, "
+            f"{f[2]:+.4f}), My/(mg r2)={e[2]:+.4f}, {self.power!r})"
+        )
 
 
 def residuals(force_mean: Array, moment_mean: Array, weight: float, r2: float) -> Array:
-    """Trim residuals of MODEL.md section 9 from mean force(s) and moment(s), (..., 3) arrays."""
+    """Trim residuals of docs/model.md section 9 from mean force(s) and moment(s), (..., 3) arrays."""
     f = np.asarray(force_mean, dtype=float)
     m = np.asarray(moment_mean, dtype=float)
-    return np.stack([f[..., 0] / weight, f[..., 2] / weight + 1.0,
-                     m[..., 1] / (weight * r2)], axis=-1)
+    return np.stack(
+        [f[..., 0] / weight, f[..., 2] / weight + 1.0, m[..., 1] / (weight * r2)], axis=-1
+    )
 
 
 @dataclass(frozen=True)
@@ -212,7 +222,7 @@ class BatchMeans:
 
 @dataclass(frozen=True)
 class StripForces:
-    """Per-strip forces of the right wing over one wingstroke, body frame (MODEL.md section 4).
+    """Per-strip forces of the right wing over one wingstroke, body frame (docs/model.md section 4).
 
     The left wing's are their mirror images in the sagittal plane (y negated); summing a
     component over the strips and doubling its x and z gives the both-wing component of
@@ -249,5 +259,12 @@ class StripForces:
         return f"StripForces(N={self.t.shape[0]}, strips={self.r.shape[0]}, right wing, body frame)"
 
 
-
-__all__ = ['COMPONENTS', 'Component', 'Power', 'EvaluationResult', 'residuals', 'BatchMeans', 'StripForces']
+__all__ = [
+    "COMPONENTS",
+    "Component",
+    "Power",
+    "EvaluationResult",
+    "residuals",
+    "BatchMeans",
+    "StripForces",
+]

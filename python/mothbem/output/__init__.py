@@ -11,4 +11,14 @@ from mothbem.output.figures import (
 )
 from mothbem.output.report import figure_html, kinematics_rows, table, write_report
 
-__all__ = ['plot_wing', 'plot_kinematics', 'plot_forces', 'plot_aero_inertial', 'plot_configurations', 'table', 'kinematics_rows', 'figure_html', 'write_report']
+__all__ = [
+    "plot_wing",
+    "plot_kinematics",
+    "plot_forces",
+    "plot_aero_inertial",
+    "plot_configurations",
+    "table",
+    "kinematics_rows",
+    "figure_html",
+    "write_report",
+]

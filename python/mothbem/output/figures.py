@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Wing
 from mothbem.geometry.outline import WingGeometry
 from mothbem.kinematics.series import VARIABLES, Kinematics
@@ -19,9 +20,14 @@ from mothbem.model.results import COMPONENTS, EvaluationResult
 _FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 
 
-def plot_wing(wing_or_geometry: Wing | WingGeometry, ax: Any = None,
-              path: str | os.PathLike[str] | None = None, *, title: str | None = None,
-              strip_every: int = 1) -> Any:
+def plot_wing(
+    wing_or_geometry: Wing | WingGeometry,
+    ax: Any = None,
+    path: str | os.PathLike[str] | None = None,
+    *,
+    title: str | None = None,
+    strip_every: int = 1,
+) -> Any:
     """Draw a wing: outline, strips, pitching axis and quarter-chord line.
 
     The span (r, the wing frame's y) runs to the right and the chord axis (x, positive toward
@@ -60,33 +66,39 @@ def plot_wing(wing_or_geometry: Wing | WingGeometry, ax: Any = None,
     elif isinstance(wing_or_geometry, Wing):
         geom, wing = None, wing_or_geometry
     else:
-        raise ValueError("plot_wing needs a mothbem.Wing or a WingGeometry, got "
-                         f"{type(wing_or_geometry).__name__}")
+        raise InputError(
+            "plot_wing needs a mothbem.Wing or a WingGeometry, got "
+            f"{type(wing_or_geometry).__name__}"
+        )
     fmt = None
     if path is not None:
         fmt = _FORMATS.get(Path(path).suffix.lower())
         if fmt is None:
-            raise ValueError(f"{path}: unknown figure format {Path(path).suffix!r}: use "
-                             f"{', '.join(_FORMATS)}")
+            raise InputError(
+                f"{path}: unknown figure format {Path(path).suffix!r}: use {', '.join(_FORMATS)}"
+            )
     if isinstance(strip_every, bool) or not isinstance(strip_every, int) or strip_every < 1:
-        raise ValueError(f"strip_every must be an integer >= 1, got {strip_every!r}")
+        raise InputError(f"strip_every must be an integer >= 1, got {strip_every!r}")
 
     if ax is None:
         from matplotlib.figure import Figure
+
         fig = Figure(figsize=(8.0, 4.0), layout="constrained")
         ax = fig.add_subplot()
     mm = 1e3
     r, c, e = wing.r * mm, wing.c * mm, wing.e * mm
     sel = np.flatnonzero(c > 0)[::strip_every]
-    segs = np.stack([np.column_stack([r[sel], e[sel]]),
-                     np.column_stack([r[sel], e[sel] - c[sel]])], axis=1)
+    segs = np.stack(
+        [np.column_stack([r[sel], e[sel]]), np.column_stack([r[sel], e[sel] - c[sel]])], axis=1
+    )
     ax.add_collection(LineCollection(segs, colors="0.7", linewidths=0.6, label="strips"))
 
     if geom is not None:
-        for poly, style, label in ((geom.fore, dict(color="tab:blue", lw=0.8, ls=":"), "forewing"),
-                                   (geom.hind, dict(color="tab:purple", lw=0.8, ls=":"),
-                                    "hindwing")):
-            if poly is not None and geom.hind is not None:    # a lone forewing is the outline
+        for poly, style, label in (
+            (geom.fore, dict(color="tab:blue", lw=0.8, ls=":"), "forewing"),
+            (geom.hind, dict(color="tab:purple", lw=0.8, ls=":"), "hindwing"),
+        ):
+            if poly is not None and geom.hind is not None:  # a lone forewing is the outline
                 x, y = np.asarray(poly.exterior.coords).T * mm
                 ax.plot(y, x, label=label, **style)
         rings = [geom.polygon.exterior, *geom.polygon.interiors]
@@ -97,20 +109,37 @@ def plot_wing(wing_or_geometry: Wing | WingGeometry, ax: Any = None,
     big_r = wing.length * mm
     # The quarter-chord line is drawn wide and pale under the dashed axis, so that both show
     # where they coincide (a wing pitching about its quarter chord).
-    ax.plot([0.0, big_r], [0.0, 0.0], color="k", ls="--", lw=1.0, zorder=3,
-            label="pitching axis (x = 0)")
+    ax.plot(
+        [0.0, big_r],
+        [0.0, 0.0],
+        color="k",
+        ls="--",
+        lw=1.0,
+        zorder=3,
+        label="pitching axis (x = 0)",
+    )
     on = c > 0
-    ax.plot(r[on], (e - c / 4.0)[on], color="tab:green", lw=3.5, alpha=0.55, zorder=2,
-            solid_capstyle="butt", label="quarter chord")
+    ax.plot(
+        r[on],
+        (e - c / 4.0)[on],
+        color="tab:green",
+        lw=3.5,
+        alpha=0.55,
+        zorder=2,
+        solid_capstyle="butt",
+        label="quarter chord",
+    )
     ax.plot([0.0], [0.0], "o", color="tab:blue", ms=4, label="hinge")
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
     ax.set_xlabel("span r (mm)")
     ax.set_ylabel("chord axis x (mm), leading edge up")
     if title is None:
-        title = (f"{wing.name + ': ' if wing.name else ''}R = {big_r:.2f} mm, "
-                 f"S = {wing.area * mm**2:.1f} mm$^2$, AR = {wing.aspect_ratio:.2f}, "
-                 f"$r_2/R$ = {wing.r2 / wing.length:.3f}, {wing.n_strips} strips")
+        title = (
+            f"{wing.name + ': ' if wing.name else ''}R = {big_r:.2f} mm, "
+            f"S = {wing.area * mm**2:.1f} mm$^2$, AR = {wing.aspect_ratio:.2f}, "
+            f"$r_2/R$ = {wing.r2 / wing.length:.3f}, {wing.n_strips} strips"
+        )
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7, loc="best")
     if path is not None:
@@ -123,9 +152,15 @@ def plot_wing(wing_or_geometry: Wing | WingGeometry, ax: Any = None,
 COLOURS = {"total": "k", "translational": "c", "rotational": "goldenrod", "added_mass": "hotpink"}
 
 
-_LABELS = {"chi": r"$\chi$ (deg)", "beta": r"$\beta$ (deg)", "phi": r"$\phi$ (deg)",
-           "theta": r"$\theta$ (deg)", "alpha": r"$\alpha$ (deg)", "u": "u (m/s)",
-           "w": "w (m/s)"}
+_LABELS = {
+    "chi": r"$\chi$ (deg)",
+    "beta": r"$\beta$ (deg)",
+    "phi": r"$\phi$ (deg)",
+    "theta": r"$\theta$ (deg)",
+    "alpha": r"$\alpha$ (deg)",
+    "u": "u (m/s)",
+    "w": "w (m/s)",
+}
 
 
 def _format(path: str | os.PathLike[str] | None) -> str | None:
@@ -133,13 +168,15 @@ def _format(path: str | os.PathLike[str] | None) -> str | None:
         return None
     fmt = _FORMATS.get(Path(path).suffix.lower())
     if fmt is None:
-        raise ValueError(f"{path}: unknown figure format {Path(path).suffix!r}: use "
-                         f"{', '.join(_FORMATS)}")
+        raise InputError(
+            f"{path}: unknown figure format {Path(path).suffix!r}: use {', '.join(_FORMATS)}"
+        )
     return fmt
 
 
 def _new(nrows: int, ncols: int, size: tuple[float, float]) -> tuple[Any, Any]:
     from matplotlib.figure import Figure
+
     fig = Figure(figsize=size, layout="constrained")
     return fig, fig.subplots(nrows, ncols, squeeze=False)
 
@@ -153,9 +190,14 @@ def _phase(n: int) -> np.ndarray:
     return np.arange(n + 1) / n
 
 
-def plot_kinematics(mean: Kinematics, wingstrokes: Any = (), *,
-                    path: str | os.PathLike[str] | None = None, title: str | None = None,
-                    samples: int = 200) -> Any:
+def plot_kinematics(
+    mean: Kinematics,
+    wingstrokes: Any = (),
+    *,
+    path: str | os.PathLike[str] | None = None,
+    title: str | None = None,
+    samples: int = 200,
+) -> Any:
     """Kinematic traces over one normalised wingstroke (SI Figs. S4-S5).
 
     Parameters
@@ -169,7 +211,7 @@ def plot_kinematics(mean: Kinematics, wingstrokes: Any = (), *,
     """
     fmt = _format(path)
     if not isinstance(mean, Kinematics):
-        raise ValueError(f"mean must be a mothbem.Kinematics, got {type(mean).__name__}")
+        raise InputError(f"mean must be a mothbem.Kinematics, got {type(mean).__name__}")
     fig, axes = _new(2, 4, (11.0, 5.0))
     ph = _phase(samples)
     for i, v in enumerate(VARIABLES):
@@ -182,8 +224,14 @@ def plot_kinematics(mean: Kinematics, wingstrokes: Any = (), *,
         ax.set_xlabel("t / T")
     ax = axes.flat[7]
     ax.axis("off")
-    ax.text(0.0, 0.5, f"n = {mean.n:.2f} Hz\n$\\beta_r$ = {np.degrees(mean.beta_r):.2f} deg\n"
-            f"{len(wingstrokes)} wingstrokes", fontsize=10, va="center")
+    ax.text(
+        0.0,
+        0.5,
+        f"n = {mean.n:.2f} Hz\n$\\beta_r$ = {np.degrees(mean.beta_r):.2f} deg\n"
+        f"{len(wingstrokes)} wingstrokes",
+        fontsize=10,
+        va="center",
+    )
     fig.suptitle(title or (mean.name or "kinematics"), fontsize=10)
     _save(fig, path, fmt)
     return fig
@@ -191,8 +239,7 @@ def plot_kinematics(mean: Kinematics, wingstrokes: Any = (), *,
 
 def _check_result(result: Any) -> EvaluationResult:
     if not isinstance(result, EvaluationResult):
-        raise ValueError(f"result must be a mothbem EvaluationResult, got "
-                         f"{type(result).__name__}")
+        raise InputError(f"result must be a mothbem EvaluationResult, got {type(result).__name__}")
     return result
 
 
@@ -203,8 +250,12 @@ def _closed(res: EvaluationResult, x: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return np.append(t - t[0], period) / period, np.append(x, x[:1], axis=0)
 
 
-def plot_forces(result: EvaluationResult, *, path: str | os.PathLike[str] | None = None,
-                title: str | None = None) -> Any:
+def plot_forces(
+    result: EvaluationResult,
+    *,
+    path: str | os.PathLike[str] | None = None,
+    title: str | None = None,
+) -> Any:
     """Force components over the wingstroke, both wings, normalised by the weight (SI S6-S8)."""
     res = _check_result(result)
     fmt = _format(path)
@@ -225,9 +276,12 @@ def plot_forces(result: EvaluationResult, *, path: str | os.PathLike[str] | None
     return fig
 
 
-def plot_aero_inertial(result: EvaluationResult, *,
-                       path: str | os.PathLike[str] | None = None,
-                       title: str | None = None) -> Any:
+def plot_aero_inertial(
+    result: EvaluationResult,
+    *,
+    path: str | os.PathLike[str] | None = None,
+    title: str | None = None,
+) -> Any:
     """Total aerodynamic (solid) against inertial (dashed) force, normalised by weight (S10)."""
     res = _check_result(result)
     fmt = _format(path)
@@ -246,12 +300,15 @@ def plot_aero_inertial(result: EvaluationResult, *,
     return fig
 
 
-def plot_configurations(results: dict[str, EvaluationResult], *,
-                        path: str | os.PathLike[str] | None = None,
-                        title: str | None = None) -> Any:
+def plot_configurations(
+    results: dict[str, EvaluationResult],
+    *,
+    path: str | os.PathLike[str] | None = None,
+    title: str | None = None,
+) -> Any:
     """Total force over the wingstroke for several model configurations (SI Fig. S9)."""
     if not results:
-        raise ValueError("results is empty: nothing to compare")
+        raise InputError("results is empty: nothing to compare")
     fmt = _format(path)
     fig, axes = _new(1, 2, (10.0, 3.8))
     styles = ["-", "--", ":", "-."]
@@ -270,5 +327,10 @@ def plot_configurations(results: dict[str, EvaluationResult], *,
     return fig
 
 
-
-__all__ = ['plot_wing', 'plot_kinematics', 'plot_forces', 'plot_aero_inertial', 'plot_configurations']
+__all__ = [
+    "plot_wing",
+    "plot_kinematics",
+    "plot_forces",
+    "plot_aero_inertial",
+    "plot_configurations",
+]

@@ -11,12 +11,14 @@ import datetime as _dt
 import html
 import math
 import os
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from mothbem._util.files import atomic_write_text as _atomic_write
+from mothbem.exceptions import InputError
 from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics
 
 _MIME = {".png": "image/png", ".svg": "image/svg+xml"}
@@ -46,15 +48,19 @@ def _fmt(x: Any) -> str:
     return html.escape(str(x))
 
 
-def table(rows: Sequence[Mapping[str, Any]], columns: Sequence[str] | None = None,
-          caption: str | None = None) -> str:
+def table(
+    rows: Sequence[Mapping[str, Any]],
+    columns: Sequence[str] | None = None,
+    caption: str | None = None,
+) -> str:
     """An HTML table of ``rows`` (dicts), columns in ``columns`` order (default: first row's)."""
     if not rows:
         return "<p class='note'>(none)</p>"
     cols = list(columns or rows[0].keys())
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
-    body = "".join("<tr>" + "".join(f"<td>{_fmt(r.get(c, ''))}</td>" for c in cols) + "</tr>"
-                   for r in rows)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{_fmt(r.get(c, ''))}</td>" for c in cols) + "</tr>" for r in rows
+    )
     cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
     return f"<table>{cap}<tr>{head}</tr>{body}</table>"
 
@@ -65,8 +71,12 @@ def kinematics_rows(kin: Kinematics) -> list[dict[str, Any]]:
     for v in VARIABLES:
         k = math.degrees(1.0) if v in ANGLES else 1.0
         unit = "deg" if v in ANGLES else "m/s"
-        row: dict[str, Any] = {"parameter": v, "unit": unit, "mean": kin.mean(v) * k,
-                               "p-p": kin.pp(v) * k}
+        row: dict[str, Any] = {
+            "parameter": v,
+            "unit": unit,
+            "mean": kin.mean(v) * k,
+            "p-p": kin.pp(v) * k,
+        }
         row.update(dict(zip(("a0", "a1", "a2", "a3", "b1", "b2", "b3"), kin.coeffs[v])))
         rows.append(row)
     return rows
@@ -77,26 +87,35 @@ def figure_html(path: str | os.PathLike[str], caption: str = "") -> str:
     p = Path(path)
     mime = _MIME.get(p.suffix.lower())
     if mime is None:
-        raise ValueError(f"{p}: the report embeds PNG or SVG figures only")
+        raise InputError(f"{p}: the report embeds PNG or SVG figures only")
     data = base64.b64encode(p.read_bytes()).decode("ascii")
     name = html.escape(p.name)
-    return (f"<figure><img src='data:{mime};base64,{data}' alt='{name}' data-file='{name}'>"
-            f"<figcaption>{html.escape(caption or p.name)}</figcaption></figure>")
+    return (
+        f"<figure><img src='data:{mime};base64,{data}' alt='{name}' data-file='{name}'>"
+        f"<figcaption>{html.escape(caption or p.name)}</figcaption></figure>"
+    )
 
 
-def write_report(path: str | os.PathLike[str], *, title: str,
-                 sections: Iterable[tuple[str, str]], notes: Sequence[str] = ()) -> Path:
+def write_report(
+    path: str | os.PathLike[str],
+    *,
+    title: str,
+    sections: Iterable[tuple[str, str]],
+    notes: Sequence[str] = (),
+) -> Path:
     """Write the page: ``sections`` are (heading, HTML body) pairs, in order.
 
     Build the bodies with :func:`table`, :func:`kinematics_rows` and :func:`figure_html`.
     """
-    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
-             f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>",
-             f"<h1>{html.escape(title)}</h1>",
-             f"<p class='note'>Written by mothbem on {stamp}. Model: the quasi-steady "
-             "blade-element model of Aiello, Sikandar et al. (2021), J. R. Soc. Interface 18: "
-             "20210632 (supplementary text), as fixed by mothbem's model contract.</p>"]
+    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    parts = [
+        f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+        f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1>",
+        f"<p class='note'>Written by mothbem on {stamp}. Model: the quasi-steady "
+        "blade-element model of Aiello, Sikandar et al. (2021), J. R. Soc. Interface 18: "
+        "20210632 (supplementary text), as fixed by mothbem's model contract.</p>",
+    ]
     parts += [f"<p class='note'>{html.escape(n)}</p>" for n in notes]
     for heading, body in sections:
         parts.append(f"<h2>{html.escape(heading)}</h2>{body}")
@@ -106,5 +125,4 @@ def write_report(path: str | os.PathLike[str], *, title: str,
     return p
 
 
-
-__all__ = ['table', 'kinematics_rows', 'figure_html', 'write_report']
+__all__ = ["table", "kinematics_rows", "figure_html", "write_report"]

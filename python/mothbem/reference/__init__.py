@@ -22,4 +22,19 @@ from mothbem.reference.tables import (
     table_s6_kinematics,
 )
 
-__all__ = ['COEFF_ORDER', 'species', 'table_s6', 'table_s4', 'table_s5', 'table_s6_kinematics', 'table_s4_kinematics', 'MANDUCA', 'example_wing', 'example_kinematics', 'example_moth', 'EXAMPLE_FILES', 'write_example_files', 'example_files']
+__all__ = [
+    "COEFF_ORDER",
+    "species",
+    "table_s6",
+    "table_s4",
+    "table_s5",
+    "table_s6_kinematics",
+    "table_s4_kinematics",
+    "MANDUCA",
+    "example_wing",
+    "example_kinematics",
+    "example_moth",
+    "EXAMPLE_FILES",
+    "write_example_files",
+    "example_files",
+]

@@ -40,7 +40,7 @@ def example_wing(n_strips: int = 200) -> Wing:
     dr = R / n_strips
     r = (np.arange(n_strips) + 0.5) * dr
     x = r / R
-    shape = x**0.7 * (1.0 - x) ** 0.45      # illustrative: beta-like profile, r2/R ~ 0.5
+    shape = x**0.7 * (1.0 - x) ** 0.45  # illustrative: beta-like profile, r2/R ~ 0.5
     c = shape * S / np.sum(shape * dr)
     return Wing.from_strips(r, c, c / 4.0, name="example hawkmoth (illustrative shape)")
 
@@ -48,18 +48,24 @@ def example_wing(n_strips: int = 200) -> Wing:
 def example_kinematics() -> Kinematics:
     """Illustrative kinematics: Eumorpha achemon's Table S6 series at 26.1 Hz, beta_r = 0."""
     kin = table_s6_kinematics("EA")
-    return kin.replace(n=MANDUCA["frequency"][0], beta_r=0.0,
-                       name="EA Table S6 at 26.1 Hz (illustrative)")
+    return kin.replace(
+        n=MANDUCA["frequency"][0], beta_r=0.0, name="EA Table S6 at 26.1 Hz (illustrative)"
+    )
 
 
 def example_moth(n_strips: int = 200) -> Moth:
     """The example hawkmoth (cited numbers plus illustrative wing mass, hinge and shape)."""
     m = MANDUCA["mass"][0]
-    body = Body(mass=m, wing_mass=0.025 * m, length=MANDUCA["body_length"][0],
-                hinge=(10e-3, -3e-3))
-    return Moth(wing=example_wing(n_strips), body=body, name="example hawkmoth",
-                meta={"sources": {k: v[1] for k, v in MANDUCA.items()},
-                      "illustrative": ["planform shape", "wing_mass", "hinge", "kinematics"]})
+    body = Body(mass=m, wing_mass=0.025 * m, length=MANDUCA["body_length"][0], hinge=(10e-3, -3e-3))
+    return Moth(
+        wing=example_wing(n_strips),
+        body=body,
+        name="example hawkmoth",
+        meta={
+            "sources": {k: v[1] for k, v in MANDUCA.items()},
+            "illustrative": ["planform shape", "wing_mass", "hinge", "kinematics"],
+        },
+    )
 
 
 #: Files of the example shipped as package data (``mothbem/data/example/``), written by
@@ -90,16 +96,31 @@ def write_example_files(folder: str | Path) -> dict[str, Path]:
     kin = example_kinematics()
     paths = {name: out / name for name in EXAMPLE_FILES}
     write_moth(example_moth(), paths["moth.toml"])
-    write_kinematics(kin, paths["kinematics.toml"],
-                     meta={"illustrative": "Eumorpha achemon's Table S6 series (Aiello et al. "
-                                           "2021) at M. sexta's 26.1 Hz (Nakata & Liu 2012)"})
-    rec = synthesize_tracks(extraction_consistent(kin), n_wingstrokes=6, noise=2e-4, drop_fraction=0.02,
-                            max_drop_run=2, seed=0)
+    write_kinematics(
+        kin,
+        paths["kinematics.toml"],
+        meta={
+            "illustrative": "Eumorpha achemon's Table S6 series (Aiello et al. "
+            "2021) at M. sexta's 26.1 Hz (Nakata & Liu 2012)"
+        },
+    )
+    rec = synthesize_tracks(
+        extraction_consistent(kin),
+        n_wingstrokes=6,
+        noise=2e-4,
+        drop_fraction=0.02,
+        max_drop_run=2,
+        seed=0,
+    )
     rec.to_csv(paths["landmarks.csv"])
-    doc = {"columns": rec.columns, "fps": rec.fps, "unit": rec.unit,
-           "wind": [float(x) for x in rec.wind],
-           "note": "synthetic tracks of the example hawkmoth (illustrative), made by "
-                   "mothbem.reference.examples.write_example_files"}
+    doc = {
+        "columns": rec.columns,
+        "fps": rec.fps,
+        "unit": rec.unit,
+        "wind": [float(x) for x in rec.wind],
+        "note": "synthetic tracks of the example hawkmoth (illustrative), made by "
+        "mothbem.reference.examples.write_example_files",
+    }
     atomic_write_text(paths["columns.toml"], tomli_w.dumps(doc))
     return paths
 
@@ -107,15 +128,24 @@ def write_example_files(folder: str | Path) -> dict[str, Path]:
 def example_files() -> dict[str, Path]:
     """Paths of the shipped example files (see :data:`EXAMPLE_FILES`)."""
     from importlib import resources
+
     base = resources.files("mothbem.reference").joinpath("data", "example")
     return {name: Path(str(base.joinpath(name))) for name in EXAMPLE_FILES}
 
 
 if __name__ == "__main__":
     import sys
+
     for p in write_example_files(sys.argv[1] if len(sys.argv) > 1 else "."):
         print(p)
 
 
-
-__all__ = ['MANDUCA', 'example_wing', 'example_kinematics', 'example_moth', 'EXAMPLE_FILES', 'write_example_files', 'example_files']
+__all__ = [
+    "MANDUCA",
+    "example_wing",
+    "example_kinematics",
+    "example_moth",
+    "EXAMPLE_FILES",
+    "write_example_files",
+    "example_files",
+]

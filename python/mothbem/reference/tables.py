@@ -7,11 +7,12 @@ See ``data/README.md`` for provenance. Angles: Table S6 in rad, Table S4 in degr
 from __future__ import annotations
 
 import csv
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 
 import numpy as np
 
+from mothbem.exceptions import InputError
 from mothbem.kinematics.series import VARIABLES, Kinematics
 
 COEFF_ORDER = ("a0", "a1", "a2", "a3", "b1", "b2", "b3")
@@ -22,7 +23,7 @@ def _rows(name: str) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-@lru_cache(maxsize=None)
+@cache
 def species() -> dict[str, dict[str, str]]:
     """The ten species by code: ``{"AF": {"species": ..., "family": ..., ...}, ...}``."""
     return {r["code"]: r for r in _rows("species.csv")}
@@ -31,11 +32,11 @@ def species() -> dict[str, dict[str, str]]:
 def _check_code(code: str) -> str:
     codes = species()
     if code not in codes:
-        raise ValueError(f"unknown species code {code!r}; bundled: {', '.join(codes)}")
+        raise InputError(f"unknown species code {code!r}; bundled: {', '.join(codes)}")
     return code
 
 
-@lru_cache(maxsize=None)
+@cache
 def _table_s6() -> dict[str, np.ndarray]:
     rows = _rows("table_s6_fourier_pretrim.csv")
     out = {}
@@ -53,7 +54,7 @@ def table_s6(code: str) -> np.ndarray:
     return _table_s6()[_check_code(code)]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _table(name: str) -> dict[str, dict[str, float]]:
     rows = _rows(name)
     return {code: {r["quantity"]: float(r[code]) for r in rows} for code in species()}
@@ -66,8 +67,19 @@ def table_s4(code: str, *, si: bool = False) -> dict[str, float]:
     """
     row = dict(_table("table_s4_trim_recorded_speed.csv")[_check_code(code)])
     if si:
-        for k in ("chi_mean", "chi_pp", "beta_mean", "beta_pp", "beta_r", "phi_mean", "phi_pp",
-                  "alpha_mean", "alpha_pp", "theta_mean", "theta_pp"):
+        for k in (
+            "chi_mean",
+            "chi_pp",
+            "beta_mean",
+            "beta_pp",
+            "beta_r",
+            "phi_mean",
+            "phi_pp",
+            "alpha_mean",
+            "alpha_pp",
+            "theta_mean",
+            "theta_pp",
+        ):
             row[k] = float(np.radians(row[k]))
     return row
 
@@ -75,19 +87,25 @@ def table_s4(code: str, *, si: bool = False) -> dict[str, float]:
 def table_s5(code: str) -> float:
     """Table S5: mean |inertial power| per total body mass of ``code``, W/kg."""
     return _table("table_s5_inertial_power.csv")[_check_code(code)][
-        "mean_abs_inertial_power_per_body_mass"]
+        "mean_abs_inertial_power_per_body_mass"
+    ]
 
 
-def table_s6_kinematics(code: str, n: float | None = None, beta_r: float | None = None) -> Kinematics:
+def table_s6_kinematics(
+    code: str, n: float | None = None, beta_r: float | None = None
+) -> Kinematics:
     """Pre-trim kinematics of ``code`` from Table S6.
 
     Table S6 gives no frequency or stroke-plane roll: by default ``n`` and ``beta_r`` are taken
     from the trimmed Table S4 values (the only ones published), which the caller may override.
     """
     s4 = table_s4(code, si=True)
-    return Kinematics.from_array(s4["n"] if n is None else n,
-                                 s4["beta_r"] if beta_r is None else beta_r,
-                                 table_s6(code), name=f"{code} Table S6 (pre-trim)")
+    return Kinematics.from_array(
+        s4["n"] if n is None else n,
+        s4["beta_r"] if beta_r is None else beta_r,
+        table_s6(code),
+        name=f"{code} Table S6 (pre-trim)",
+    )
 
 
 #: Table S4 rows that set a mean and a peak-to-peak of a kinematic parameter.
@@ -98,7 +116,7 @@ def table_s4_kinematics(code: str) -> Kinematics:
     """Post-trim kinematics of ``code`` at its recorded speed (Table S4 applied to Table S6).
 
     Table S4 gives the trimmed n, beta_r and each angle's mean and peak-to-peak; the waveform
-    shapes are the Table S6 series rescaled as MODEL.md section 2 defines "setting" them:
+    shapes are the Table S6 series rescaled as docs/model.md section 2 defines "setting" them:
     ``x' = mean' + (pp'/pp) (x - a0)``. u and w stay as recorded. k_L and k_D are in
     :func:`table_s4`.
     """
@@ -109,5 +127,12 @@ def table_s4_kinematics(code: str) -> Kinematics:
     return kin.replace(name=f"{code} Table S4 (trimmed, recorded speed)")
 
 
-
-__all__ = ['COEFF_ORDER', 'species', 'table_s6', 'table_s4', 'table_s5', 'table_s6_kinematics', 'table_s4_kinematics']
+__all__ = [
+    "COEFF_ORDER",
+    "species",
+    "table_s6",
+    "table_s4",
+    "table_s5",
+    "table_s6_kinematics",
+    "table_s4_kinematics",
+]

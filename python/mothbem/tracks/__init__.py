@@ -12,4 +12,16 @@ from mothbem.tracks.synthetic import (
 )
 from mothbem.tracks.tracks import REQUIRED_ROLES, ROLES, LandmarkTracks, tracks_from_arrays
 
-__all__ = ['ROLES', 'REQUIRED_ROLES', 'LandmarkTracks', 'tracks_from_arrays', 'moving_average_weights', 'moving_average', 'moving_average_gain', 'MothGeometry', 'SyntheticRecording', 'file_rotation', 'synthesize_tracks']
+__all__ = [
+    "ROLES",
+    "REQUIRED_ROLES",
+    "LandmarkTracks",
+    "tracks_from_arrays",
+    "moving_average_weights",
+    "moving_average",
+    "moving_average_gain",
+    "MothGeometry",
+    "SyntheticRecording",
+    "file_rotation",
+    "synthesize_tracks",
+]

@@ -43,10 +43,10 @@ def moving_average(x: ArrayLike, window: int, axis: int = 0) -> Array:
     if n > 2 * h:
         cs = np.cumsum(np.concatenate([np.zeros((1,) + a.shape[1:]), a]), axis=0)
         if window % 2:
-            out[h:n - h] = (cs[2 * h + 1:] - cs[:n - 2 * h]) / window
+            out[h : n - h] = (cs[2 * h + 1 :] - cs[: n - 2 * h]) / window
         else:
-            inner = (cs[2 * h:n] - cs[1:n - 2 * h + 1])          # taps -h+1 .. h-1
-            out[h:n - h] = (inner + 0.5 * (a[:n - 2 * h] + a[2 * h:])) / window
+            inner = cs[2 * h : n] - cs[1 : n - 2 * h + 1]  # taps -h+1 .. h-1
+            out[h : n - h] = (inner + 0.5 * (a[: n - 2 * h] + a[2 * h :])) / window
     return np.moveaxis(out, 0, axis)
 
 
@@ -63,5 +63,4 @@ def moving_average_gain(frequency: ArrayLike, window: int, fps: float) -> Array:
     return np.tensordot(np.cos(np.multiply.outer(om, k)), w, axes=([-1], [0]))
 
 
-
-__all__ = ['moving_average_weights', 'moving_average', 'moving_average_gain']
+__all__ = ["moving_average_weights", "moving_average", "moving_average_gain"]

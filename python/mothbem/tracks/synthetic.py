@@ -1,11 +1,11 @@
-"""Synthetic landmark tracks of a moth flying known kinematics (MODEL.md sections 1-2).
+"""Synthetic landmark tracks of a moth flying known kinematics (docs/model.md sections 1-2).
 
 :func:`synthesize_tracks` flies a moth forward: it evaluates the kinematics, builds the
-body-attached, body-long, stroke-plane and wing frames with MODEL.md's rotation matrices, places
+body-attached, body-long, stroke-plane and wing frames with docs/model.md's rotation matrices, places
 the seven digitised landmarks and a plumb line in a "camera" frame that is rotated and tilted
 against gravity, and adds what digitising adds: Gaussian noise and undigitised frames. It is the
 forward model only; it shares no code with the extraction (:mod:`mothbem.kinematics.extract`), so a round
-trip through both tests the extraction against MODEL.md, not against itself.
+trip through both tests the extraction against docs/model.md, not against itself.
 
 Frames of the simulation
 ------------------------
@@ -33,6 +33,7 @@ from mothbem._util.files import atomic_write_text
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions import frames
 from mothbem.conventions.units import length_factor
+from mothbem.exceptions import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
     from mothbem.tracks.tracks import LandmarkTracks
@@ -41,10 +42,15 @@ if TYPE_CHECKING:  # pragma: no cover
     pass
 
 
-ROLES_SYNTH: tuple[str, ...] = ("head", "thorax", "abdomen", "hinge_left", "hinge_right",
-                                "wingtip", "trailing_edge")
-
-
+ROLES_SYNTH: tuple[str, ...] = (
+    "head",
+    "thorax",
+    "abdomen",
+    "hinge_left",
+    "hinge_right",
+    "wingtip",
+    "trailing_edge",
+)
 
 
 class KinematicsLike(Protocol):
@@ -56,7 +62,7 @@ class KinematicsLike(Protocol):
     def __call__(self, name: str, t: ArrayLike) -> Array: ...  # pragma: no cover
 
 
-# MODEL.md's rotation matrices come from mothbem.conventions.frames (defined once, tested against the kernel).
+# docs/model.md's rotation matrices come from mothbem.conventions.frames (defined once, tested against the kernel).
 _rx, _ry, _rz = frames.rx, frames.ry, frames.rz
 
 
@@ -97,8 +103,10 @@ class MothGeometry:
         finite_scalar("geometry.wing_length", self.wing_length, positive=True)
         te = finite_array("geometry.trailing_edge", self.trailing_edge, shape=(2,))
         if not te[1] > 0:
-            raise ValueError("geometry.trailing_edge[1] (distance behind the pitching axis) "
-                             f"must be > 0, got {te[1]!r}")
+            raise InputError(
+                "geometry.trailing_edge[1] (distance behind the pitching axis) "
+                f"must be > 0, got {te[1]!r}"
+            )
         finite_scalar("geometry.plumb_spacing", self.plumb_spacing, positive=True)
 
 
@@ -168,21 +176,32 @@ class SyntheticRecording:
         buf = io.StringIO()
         buf.write(sep.join(header) + "\n")
         for i, row in enumerate(data):
-            cells = ([str(i + 1)] if fc else []) + \
-                ["NaN" if not np.isfinite(v) else repr(float(v)) for v in row]
+            cells = ([str(i + 1)] if fc else []) + [
+                "NaN" if not np.isfinite(v) else repr(float(v)) for v in row
+            ]
             buf.write(sep.join(cells) + "\n")
         _atomic_write_text(path, buf.getvalue())
         return path
 
-    def tracks(self, *, max_gap: int = 3) -> "LandmarkTracks":
+    def tracks(self, *, max_gap: int = 3) -> LandmarkTracks:
         """The recording as :class:`~mothbem.tracks.tracks.LandmarkTracks` (no CSV round trip)."""
         from mothbem.tracks.tracks import tracks_from_arrays
-        return tracks_from_arrays(self.landmarks, self.columns, fps=self.fps, unit=self.unit,
-                                  wind=self.wind, source="<synthetic>", max_gap=max_gap)
+
+        return tracks_from_arrays(
+            self.landmarks,
+            self.columns,
+            fps=self.fps,
+            unit=self.unit,
+            wind=self.wind,
+            source="<synthetic>",
+            max_gap=max_gap,
+        )
 
     def __repr__(self) -> str:
-        return (f"SyntheticRecording({self.n_frames} frames at {self.fps:g} fps, "
-                f"{len(self.landmarks)} landmarks, unit={self.unit!r}, naming={self.naming!r})")
+        return (
+            f"SyntheticRecording({self.n_frames} frames at {self.fps:g} fps, "
+            f"{len(self.landmarks)} landmarks, unit={self.unit!r}, naming={self.naming!r})"
+        )
 
 
 def _atomic_write_text(path: Path, text: str) -> None:
@@ -192,14 +211,20 @@ def _atomic_write_text(path: Path, text: str) -> None:
 def _landmark_names(naming: str) -> dict[str, str | list[str]]:
     if naming == "xmalab":
         names: dict[str, str | list[str]] = {
-            "head": "head", "thorax": "thorax_abdomen", "abdomen": "abdomen_tip",
-            "hinge_left": "hinge_L", "hinge_right": "hinge_R", "wingtip": "wingtip_R",
-            "trailing_edge": "trailing_edge_R", "plumb": ["plumb_1", "plumb_2", "plumb_3"]}
+            "head": "head",
+            "thorax": "thorax_abdomen",
+            "abdomen": "abdomen_tip",
+            "hinge_left": "hinge_L",
+            "hinge_right": "hinge_R",
+            "wingtip": "wingtip_R",
+            "trailing_edge": "trailing_edge_R",
+            "plumb": ["plumb_1", "plumb_2", "plumb_3"],
+        }
     elif naming == "dltdv":
         names = {r: f"pt{i + 1}" for i, r in enumerate(ROLES_SYNTH)}
         names["plumb"] = [f"pt{len(ROLES_SYNTH) + k + 1}" for k in range(3)]
     else:
-        raise ValueError(f"naming must be 'xmalab' or 'dltdv', got {naming!r}")
+        raise InputError(f"naming must be 'xmalab' or 'dltdv', got {naming!r}")
     return names
 
 
@@ -209,22 +234,34 @@ def file_rotation(tilt: float, yaw: float, tilt_azimuth: float = 0.3) -> Array:
     ``tilt`` (rad) is the angle between gravity and the file's ``-Z``; the tilt axis is
     horizontal at azimuth ``tilt_azimuth`` (rad) from the file's X.
     """
-    up = _rx(np.array(np.pi))                                   # W (z down) -> Z up
+    up = _rx(np.array(np.pi))  # W (z down) -> Z up
     turn = _rz(np.array(float(yaw)))
     axis = np.array([np.cos(tilt_azimuth), np.sin(tilt_azimuth), 0.0])
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    tilt_m = np.eye(3) + np.sin(tilt) * k + (1 - np.cos(tilt)) * (k @ k)   # Rodrigues
+    tilt_m = np.eye(3) + np.sin(tilt) * k + (1 - np.cos(tilt)) * (k @ k)  # Rodrigues
     return tilt_m @ turn @ up
 
 
-def synthesize_tracks(kinematics: KinematicsLike, *, n_wingstrokes: float | None = 6,
-                      duration: float | None = None, fps: float = 2000.0,
-                      geometry: MothGeometry | None = None, noise: float = 0.0,
-                      drop_fraction: float = 0.0, max_drop_run: int = 1,
-                      tunnel_speed: float = 0.7, tilt: float = 0.1, yaw: float = 0.6,
-                      unit: str = "mm", naming: str = "xmalab", phase: float | None = None,
-                      plumb_frames: int | None = None, oversample: int = 16,
-                      seed: int | None = 0) -> SyntheticRecording:
+def synthesize_tracks(
+    kinematics: KinematicsLike,
+    *,
+    n_wingstrokes: float | None = 6,
+    duration: float | None = None,
+    fps: float = 2000.0,
+    geometry: MothGeometry | None = None,
+    noise: float = 0.0,
+    drop_fraction: float = 0.0,
+    max_drop_run: int = 1,
+    tunnel_speed: float = 0.7,
+    tilt: float = 0.1,
+    yaw: float = 0.6,
+    unit: str = "mm",
+    naming: str = "xmalab",
+    phase: float | None = None,
+    plumb_frames: int | None = None,
+    oversample: int = 16,
+    seed: int | None = 0,
+) -> SyntheticRecording:
     """Fly ``kinematics`` forward to digitised landmark tracks.
 
     Parameters
@@ -276,7 +313,7 @@ def synthesize_tracks(kinematics: KinematicsLike, *, n_wingstrokes: float | None
     noise = finite_scalar("noise", noise, nonnegative=True)
     drop_fraction = finite_scalar("drop_fraction", drop_fraction, nonnegative=True)
     if drop_fraction >= 0.5:
-        raise ValueError(f"drop_fraction must be < 0.5, got {drop_fraction!r}")
+        raise InputError(f"drop_fraction must be < 0.5, got {drop_fraction!r}")
     max_drop_run = positive_int("max_drop_run", max_drop_run)
     oversample = positive_int("oversample", oversample)
     unit_size = length_factor(unit, where="unit")
@@ -284,17 +321,17 @@ def synthesize_tracks(kinematics: KinematicsLike, *, n_wingstrokes: float | None
     beta_r = finite_scalar("kinematics.beta_r", kinematics.beta_r)
     if duration is None:
         if n_wingstrokes is None:
-            raise ValueError("give n_wingstrokes or duration")
+            raise InputError("give n_wingstrokes or duration")
         duration = finite_scalar("n_wingstrokes", n_wingstrokes, positive=True) / n
     duration = finite_scalar("duration", duration, positive=True)
     n_frames = int(round(duration * fps)) + 1
     if n_frames < 3:
-        raise ValueError(f"duration {duration!r} s at {fps!r} fps gives fewer than 3 frames")
+        raise InputError(f"duration {duration!r} s at {fps!r} fps gives fewer than 3 frames")
     # independent streams, so that recordings differing only in noise share phase and drops
     ss = np.random.SeedSequence(seed)
     rng_phase, rng_noise, rng_drop = (np.random.default_rng(c) for c in ss.spawn(3))
     ph = rng_phase.uniform() if phase is None else finite_scalar("phase", phase)
-    time_offset = -ph / n                       # kinematics time = t - time_offset
+    time_offset = -ph / n  # kinematics time = t - time_offset
 
     # Kinematics on the fine grid (for integrating the COM) and at the frames.
     dt = 1.0 / fps
@@ -302,19 +339,20 @@ def synthesize_tracks(kinematics: KinematicsLike, *, n_wingstrokes: float | None
     tk_fine = t_fine - time_offset
     u_f = np.asarray(kinematics("u", tk_fine), float)
     w_f = np.asarray(kinematics("w", tk_fine), float)
-    vx = u_f - tunnel_speed                     # ground velocity in W
+    vx = u_f - tunnel_speed  # ground velocity in W
     vz = w_f
     step = dt / oversample
     px = np.concatenate([[0.0], np.cumsum(0.5 * (vx[1:] + vx[:-1]) * step)])[::oversample]
     pz = np.concatenate([[0.0], np.cumsum(0.5 * (vz[1:] + vz[:-1]) * step)])[::oversample]
-    com = np.stack([px, np.zeros_like(px), pz], axis=1)          # (N, 3) in W, m
+    com = np.stack([px, np.zeros_like(px), pz], axis=1)  # (N, 3) in W, m
 
     t = np.arange(n_frames) * dt
     tk = t - time_offset
-    val = {v: np.asarray(kinematics(v, tk), float)
-           for v in ("chi", "beta", "phi", "theta", "alpha")}
-    r_lb = frames.r_lb(val["chi"])                               # v_b = Ry(chi) v_l
-    r_wb = frames.r_wb(beta_r, val["beta"], val["phi"], val["theta"])   # R_w^b [22]
+    val = {
+        v: np.asarray(kinematics(v, tk), float) for v in ("chi", "beta", "phi", "theta", "alpha")
+    }
+    r_lb = frames.r_lb(val["chi"])  # v_b = Ry(chi) v_l
+    r_wb = frames.r_wb(beta_r, val["beta"], val["phi"], val["theta"])  # R_w^b [22]
 
     def body_point(p_l: ArrayLike) -> Array:
         return com + r_lb @ np.asarray(p_l, float)
@@ -326,18 +364,28 @@ def synthesize_tracks(kinematics: KinematicsLike, *, n_wingstrokes: float | None
     a = val["alpha"]
     te_w = np.stack([-c_te * np.cos(a), np.full_like(a, r_te), c_te * np.sin(a)], axis=1)
     te = hinge_r + frames.rotate(r_wb, te_w)
-    pts_w = {"head": body_point(geo.head), "thorax": com, "abdomen": body_point(geo.abdomen),
-             "hinge_left": hinge_l, "hinge_right": hinge_r, "wingtip": tip, "trailing_edge": te}
+    pts_w = {
+        "head": body_point(geo.head),
+        "thorax": com,
+        "abdomen": body_point(geo.abdomen),
+        "hinge_left": hinge_l,
+        "hinge_right": hinge_r,
+        "wingtip": tip,
+        "trailing_edge": te,
+    }
 
     q = file_rotation(tilt, yaw)
-    origin = np.array([0.10, -0.05, 0.20])                       # somewhere in the tunnel, m
+    origin = np.array([0.10, -0.05, 0.20])  # somewhere in the tunnel, m
     g_file = q @ np.array([0.0, 0.0, 1.0])
     names = _landmark_names(naming)
     scale = 1.0 / unit_size
     out: dict[str, Array] = {}
-    truth: dict[str, Array] = {"t": t, **{k: v.copy() for k, v in val.items()},
-                               "u": np.asarray(kinematics("u", tk), float),
-                               "w": np.asarray(kinematics("w", tk), float)}
+    truth: dict[str, Array] = {
+        "t": t,
+        **{k: v.copy() for k, v in val.items()},
+        "u": np.asarray(kinematics("u", tk), float),
+        "w": np.asarray(kinematics("w", tk), float),
+    }
     for role in ROLES_SYNTH:
         p = pts_w[role] @ q.T + origin
         if noise:
@@ -345,22 +393,34 @@ def synthesize_tracks(kinematics: KinematicsLike, *, n_wingstrokes: float | None
         if drop_fraction:
             p[_drop_mask(n_frames, drop_fraction, max_drop_run, rng_drop)] = np.nan
         out[str(names[role])] = p * scale
-    top = origin + q @ np.array([0.03, 0.06, -0.05])             # plumb above the moth
+    top = origin + q @ np.array([0.03, 0.06, -0.05])  # plumb above the moth
     for k, nm in enumerate(names["plumb"]):
         p = np.tile(top + k * geo.plumb_spacing * g_file, (n_frames, 1))
         if noise:
             p = p + rng_noise.normal(scale=noise, size=p.shape)
         if plumb_frames is not None:
-            p[positive_int("plumb_frames", plumb_frames):] = np.nan
+            p[positive_int("plumb_frames", plumb_frames) :] = np.nan
         out[nm] = p * scale
     wind_file = q @ np.array([-tunnel_speed, 0.0, 0.0])
-    return SyntheticRecording(landmarks=out, columns=names, fps=fps, unit=unit, wind=wind_file,
-                              gravity=g_file, rotation=q, time_offset=time_offset,
-                              kinematics=kinematics, geometry=geo, naming=naming, truth=truth)
+    return SyntheticRecording(
+        landmarks=out,
+        columns=names,
+        fps=fps,
+        unit=unit,
+        wind=wind_file,
+        gravity=g_file,
+        rotation=q,
+        time_offset=time_offset,
+        kinematics=kinematics,
+        geometry=geo,
+        naming=naming,
+        truth=truth,
+    )
 
 
-def _drop_mask(n_frames: int, fraction: float, max_run: int,
-               rng: np.random.Generator) -> NDArray[np.bool_]:
+def _drop_mask(
+    n_frames: int, fraction: float, max_run: int, rng: np.random.Generator
+) -> NDArray[np.bool_]:
     """Random runs of 1..max_run frames, about ``fraction`` of all, never first/last frame."""
     mask = np.zeros(n_frames, bool)
     mean_run = (1 + max_run) / 2.0
@@ -370,7 +430,7 @@ def _drop_mask(n_frames: int, fraction: float, max_run: int,
     starts = rng.integers(1, max(2, n_frames - max_run - 1), size=n_runs)
     lengths = rng.integers(1, max_run + 1, size=n_runs)
     for s, ln in zip(starts, lengths):
-        mask[s:s + ln] = True
+        mask[s : s + ln] = True
     mask[0] = mask[-1] = False
     # never leave a run longer than max_run after merging neighbouring runs
     run = 0
@@ -382,5 +442,4 @@ def _drop_mask(n_frames: int, fraction: float, max_run: int,
     return mask
 
 
-
-__all__ = ['MothGeometry', 'SyntheticRecording', 'file_rotation', 'synthesize_tracks']
+__all__ = ["MothGeometry", "SyntheticRecording", "file_rotation", "synthesize_tracks"]

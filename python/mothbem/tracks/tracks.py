@@ -4,8 +4,8 @@ frames, plumb line or gravity, wind)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -13,20 +13,26 @@ from numpy.typing import ArrayLike, NDArray
 from mothbem._util.text import frames_text
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.units import length_factor
+from mothbem.exceptions import InputError
 from mothbem.tracks.smoothing import moving_average, moving_average_weights
 
 Array = NDArray[np.float64]
 
 
 #: All roles, in the order used for reports.
-ROLES: tuple[str, ...] = ("head", "thorax", "abdomen", "hinge_left", "hinge_right", "wingtip",
-                          "trailing_edge")
+ROLES: tuple[str, ...] = (
+    "head",
+    "thorax",
+    "abdomen",
+    "hinge_left",
+    "hinge_right",
+    "wingtip",
+    "trailing_edge",
+)
 
 
 #: Roles that must be mapped.
 REQUIRED_ROLES: tuple[str, ...] = ("head", "thorax", "hinge_right", "wingtip", "trailing_edge")
-
-
 
 
 #: Smallest span of the plumb points, m: closer points count as coincident.
@@ -87,19 +93,28 @@ class LandmarkTracks:
         """The roles present."""
         return tuple(r for r in ROLES if r in self.positions)
 
-    def smoothed(self, window: int = 10) -> "LandmarkTracks":
+    def smoothed(self, window: int = 10) -> LandmarkTracks:
         """The tracks smoothed by :func:`moving_average` of ``window`` frames, without the first
         and last ``window // 2`` frames (where the window does not fit)."""
         h = (moving_average_weights(window).size - 1) // 2
         if self.n_frames <= 2 * h:
-            raise ValueError(f"{self.source}: {self.n_frames} frames are too few for a "
-                             f"{window}-frame moving average")
+            raise InputError(
+                f"{self.source}: {self.n_frames} frames are too few for a "
+                f"{window}-frame moving average"
+            )
         sl = slice(h, self.n_frames - h)
         return LandmarkTracks(
-            source=self.source, fps=self.fps, frames=self.frames[sl],
+            source=self.source,
+            fps=self.fps,
+            frames=self.frames[sl],
             positions={r: moving_average(p, window)[sl] for r, p in self.positions.items()},
-            digitised={r: d[sl] for r, d in self.digitised.items()}, gravity=self.gravity,
-            wind=self.wind, names=self.names, plumb=self.plumb, unit=self.unit)
+            digitised={r: d[sl] for r, d in self.digitised.items()},
+            gravity=self.gravity,
+            wind=self.wind,
+            names=self.names,
+            plumb=self.plumb,
+            unit=self.unit,
+        )
 
     def interpolated_fraction(self, role: str) -> float:
         """Fraction of frames of ``role`` that were interpolated."""
@@ -108,10 +123,12 @@ class LandmarkTracks:
     def __repr__(self) -> str:
         interp = max((self.interpolated_fraction(r) for r in self.roles), default=0.0)
         grav = "plumb line" if self.plumb is not None else "given"
-        return (f"LandmarkTracks({self.source!r}, {self.n_frames} frames "
-                f"{int(self.frames[0])}-{int(self.frames[-1])} at {self.fps:g} fps, "
-                f"roles={list(self.roles)}, gravity {grav}, wind={np.round(self.wind, 3).tolist()}"
-                f" m/s, max interpolated {100 * interp:.1f} %)")
+        return (
+            f"LandmarkTracks({self.source!r}, {self.n_frames} frames "
+            f"{int(self.frames[0])}-{int(self.frames[-1])} at {self.fps:g} fps, "
+            f"roles={list(self.roles)}, gravity {grav}, wind={np.round(self.wind, 3).tolist()}"
+            f" m/s, max interpolated {100 * interp:.1f} %)"
+        )
 
 
 def landmark_names(columns: Mapping[str, str | Sequence[str]]) -> list[str]:
@@ -130,12 +147,19 @@ def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
 
 
-def tracks_from_arrays(landmarks: Mapping[str, ArrayLike],
-                       columns: Mapping[str, str | Sequence[str]], *, fps: float,
-                       unit: str = "mm", wind: ArrayLike, gravity: ArrayLike | None = None,
-                       source: str = "<arrays>", max_gap: int = 3,
-                       frames: ArrayLike | None = None,
-                       min_plumb_span: float = MIN_PLUMB_SPAN) -> LandmarkTracks:
+def tracks_from_arrays(
+    landmarks: Mapping[str, ArrayLike],
+    columns: Mapping[str, str | Sequence[str]],
+    *,
+    fps: float,
+    unit: str = "mm",
+    wind: ArrayLike,
+    gravity: ArrayLike | None = None,
+    source: str = "<arrays>",
+    max_gap: int = 3,
+    frames: ArrayLike | None = None,
+    min_plumb_span: float = MIN_PLUMB_SPAN,
+) -> LandmarkTracks:
     """Build :class:`LandmarkTracks` from arrays (name -> (N, 3) in ``unit``, NaN = missing).
 
     The checks, trimming and interpolation of :func:`read_landmarks`; ``source`` labels errors.
@@ -146,68 +170,81 @@ def tracks_from_arrays(landmarks: Mapping[str, ArrayLike],
     scale = length_factor(unit, where=f"{source}: unit")
     wind_v = finite_array("wind", wind, shape=(3,))
     if not isinstance(columns, Mapping):
-        raise ValueError(f"{source}: columns must be a mapping of role -> landmark name")
+        raise InputError(f"{source}: columns must be a mapping of role -> landmark name")
     unknown = sorted(set(columns) - set(ROLES) - {"plumb"})
     if unknown:
-        raise ValueError(f"{source}: unknown role(s) {unknown} in columns; roles are "
-                         f"{list(ROLES) + ['plumb']}")
+        raise InputError(
+            f"{source}: unknown role(s) {unknown} in columns; roles are {list(ROLES) + ['plumb']}"
+        )
     missing_roles = [r for r in REQUIRED_ROLES if r not in columns]
     if missing_roles:
-        raise ValueError(f"{source}: columns has no landmark for role(s) {missing_roles} "
-                         f"(required: {list(REQUIRED_ROLES)})")
+        raise InputError(
+            f"{source}: columns has no landmark for role(s) {missing_roles} "
+            f"(required: {list(REQUIRED_ROLES)})"
+        )
     has_plumb = "plumb" in columns and columns["plumb"] is not None
     if has_plumb == (gravity is not None):
-        raise ValueError(f"{source}: give exactly one of columns['plumb'] (a plumb line) and "
-                         "gravity=(gx, gy, gz)")
+        raise InputError(
+            f"{source}: give exactly one of columns['plumb'] (a plumb line) and "
+            "gravity=(gx, gy, gz)"
+        )
     for r in ROLES:
         if r in columns and not isinstance(columns[r], str):
-            raise ValueError(f"{source}: columns[{r!r}] must be a landmark name (str), "
-                             f"got {columns[r]!r}")
+            raise InputError(
+                f"{source}: columns[{r!r}] must be a landmark name (str), got {columns[r]!r}"
+            )
     if columns["wingtip"] == columns["hinge_right"]:
-        raise ValueError(f"{source}: roles 'wingtip' and 'hinge_right' are both mapped to "
-                         f"landmark {columns['wingtip']!r}; the hinge coincides with the tip in "
-                         "every frame")
+        raise InputError(
+            f"{source}: roles 'wingtip' and 'hinge_right' are both mapped to "
+            f"landmark {columns['wingtip']!r}; the hinge coincides with the tip in "
+            "every frame"
+        )
     arrays: dict[str, Array] = {}
     for nm, arr in landmarks.items():
         a = np.asarray(arr, dtype=float)
         if a.ndim != 2 or a.shape[1] != 3:
-            raise ValueError(f"{source}: landmark {nm!r} must be (N, 3), got {a.shape}")
+            raise InputError(f"{source}: landmark {nm!r} must be (N, 3), got {a.shape}")
         arrays[str(nm)] = a
     needed = landmark_names({k: v for k, v in columns.items() if v is not None})
     absent = [nm for nm in needed if nm not in arrays]
     if absent:
-        raise ValueError(f"{source}: no data for landmark(s) {absent}; have {list(arrays)}")
+        raise InputError(f"{source}: no data for landmark(s) {absent}; have {list(arrays)}")
     n_rows = {arrays[nm].shape[0] for nm in needed}
     if len(n_rows) != 1:
-        raise ValueError(f"{source}: landmarks have different numbers of frames {sorted(n_rows)}")
+        raise InputError(f"{source}: landmarks have different numbers of frames {sorted(n_rows)}")
     n_all = n_rows.pop()
-    fr_all = np.arange(n_all, dtype=np.int64) if frames is None else \
-        np.asarray(frames, dtype=np.int64)
+    fr_all = (
+        np.arange(n_all, dtype=np.int64) if frames is None else np.asarray(frames, dtype=np.int64)
+    )
     if fr_all.shape != (n_all,):
-        raise ValueError(f"{source}: frames has shape {fr_all.shape}, expected ({n_all},)")
+        raise InputError(f"{source}: frames has shape {fr_all.shape}, expected ({n_all},)")
 
     # gravity
     plumb_pts: Array | None = None
     if has_plumb:
         pl = columns["plumb"]
         if isinstance(pl, str) or len(pl) < 2:
-            raise ValueError(f"{source}: columns['plumb'] must list two or more landmark names "
-                             f"along the plumb line, top first; got {pl!r}")
+            raise InputError(
+                f"{source}: columns['plumb'] must list two or more landmark names "
+                f"along the plumb line, top first; got {pl!r}"
+            )
         means = []
         for nm in pl:
             a = arrays[nm]
             ok = np.isfinite(a).all(axis=1)
             if not ok.any():
-                raise ValueError(f"{source}: plumb landmark {nm!r} is not digitised in any frame")
+                raise InputError(f"{source}: plumb landmark {nm!r} is not digitised in any frame")
             means.append(a[ok].mean(axis=0) * scale)
         plumb_pts = np.array(means)
         span = max(float(np.linalg.norm(a - b)) for a in plumb_pts for b in plumb_pts)
         if span < min_plumb_span:
             used = np.flatnonzero(np.isfinite(arrays[pl[0]]).all(axis=1))
-            raise ValueError(f"{source}: plumb points {list(pl)} coincide: they span "
-                             f"{1e3 * span:.3f} mm (< {1e3 * min_plumb_span:g} mm), so they give "
-                             f"no direction of gravity (digitised in frames "
-                             f"{frames_text(fr_all[used].tolist(), 4)})")
+            raise InputError(
+                f"{source}: plumb points {list(pl)} coincide: they span "
+                f"{1e3 * span:.3f} mm (< {1e3 * min_plumb_span:g} mm), so they give "
+                f"no direction of gravity (digitised in frames "
+                f"{frames_text(fr_all[used].tolist(), 4)})"
+            )
         c = plumb_pts - plumb_pts.mean(axis=0)
         g = np.linalg.svd(c)[2][0]
         if g @ (plumb_pts[-1] - plumb_pts[0]) < 0:
@@ -216,7 +253,7 @@ def tracks_from_arrays(landmarks: Mapping[str, ArrayLike],
         gv = finite_array("gravity", gravity, shape=(3,))
         ng = float(np.linalg.norm(gv))
         if ng == 0.0:
-            raise ValueError(f"{source}: gravity must be a non-zero vector, got {gv.tolist()}")
+            raise InputError(f"{source}: gravity must be a non-zero vector, got {gv.tolist()}")
         g = gv / ng
 
     # trim to the span where every moving landmark has been digitised, check gaps, interpolate
@@ -224,14 +261,18 @@ def tracks_from_arrays(landmarks: Mapping[str, ArrayLike],
     ok = {r: np.isfinite(arrays[columns[r]]).all(axis=1) for r in roles}  # type: ignore[index]
     for r in roles:
         if ok[r].sum() < 2:
-            raise ValueError(f"{source}: landmark {columns[r]!r} (role {r!r}) is digitised in "
-                             f"{int(ok[r].sum())} frame(s); need at least 2")
+            raise InputError(
+                f"{source}: landmark {columns[r]!r} (role {r!r}) is digitised in "
+                f"{int(ok[r].sum())} frame(s); need at least 2"
+            )
     first = max(int(np.argmax(ok[r])) for r in roles)
     last = min(n_all - 1 - int(np.argmax(ok[r][::-1])) for r in roles)
     if last - first + 1 < 3:
-        raise ValueError(f"{source}: the landmarks are digitised together in fewer than 3 frames "
-                         f"(common span frames {fr_all[min(first, n_all - 1)]}-"
-                         f"{fr_all[max(last, 0)]})")
+        raise InputError(
+            f"{source}: the landmarks are digitised together in fewer than 3 frames "
+            f"(common span frames {fr_all[min(first, n_all - 1)]}-"
+            f"{fr_all[max(last, 0)]})"
+        )
     sl = slice(first, last + 1)
     fr = fr_all[sl]
     problems = []
@@ -243,23 +284,37 @@ def tracks_from_arrays(landmarks: Mapping[str, ArrayLike],
         good = ok[r][sl]
         for s, e in _runs(~good):
             if e - s > max_gap:
-                problems.append(f"landmark {name!r} (role {r!r}) is undigitised for {e - s} "
-                                f"consecutive frames, frames {fr[s]}-{fr[e - 1]} "
-                                f"(more than max_gap={max_gap})")
+                problems.append(
+                    f"landmark {name!r} (role {r!r}) is undigitised for {e - s} "
+                    f"consecutive frames, frames {fr[s]}-{fr[e - 1]} "
+                    f"(more than max_gap={max_gap})"
+                )
         if not good.all():
             idx = np.flatnonzero(good)
-            a = np.stack([np.interp(np.arange(a.shape[0]), idx, a[idx, k]) for k in range(3)],
-                         axis=1)
+            a = np.stack(
+                [np.interp(np.arange(a.shape[0]), idx, a[idx, k]) for k in range(3)], axis=1
+            )
         positions[r] = a
         digitised[r] = good
     if problems:
-        raise ValueError(f"{source}: " + "; ".join(problems[:6])
-                         + (f"; and {len(problems) - 6} more" if len(problems) > 6 else ""))
+        raise InputError(
+            f"{source}: "
+            + "; ".join(problems[:6])
+            + (f"; and {len(problems) - 6} more" if len(problems) > 6 else "")
+        )
     names = {r: str(columns[r]) for r in roles}
-    return LandmarkTracks(source=source, fps=fps, frames=fr, positions=positions,
-                          digitised=digitised, gravity=g, wind=wind_v, names=names,
-                          plumb=plumb_pts, unit=unit)
+    return LandmarkTracks(
+        source=source,
+        fps=fps,
+        frames=fr,
+        positions=positions,
+        digitised=digitised,
+        gravity=g,
+        wind=wind_v,
+        names=names,
+        plumb=plumb_pts,
+        unit=unit,
+    )
 
 
-
-__all__ = ['ROLES', 'REQUIRED_ROLES', 'LandmarkTracks', 'tracks_from_arrays']
+__all__ = ["ROLES", "REQUIRED_ROLES", "LandmarkTracks", "tracks_from_arrays"]

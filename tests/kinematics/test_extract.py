@@ -1,6 +1,6 @@
 """Kinematics from landmark tracks (issue 4): round trip, frames, definitions, exclusion, errors.
 
-The round trip flies a synthetic moth (``mothbem.tracks.synthetic``: MODEL.md's rotation matrices,
+The round trip flies a synthetic moth (``mothbem.tracks.synthetic``: docs/model.md's rotation matrices,
 forward only, no code shared with ``mothbem.kinematics.extract``) with Table S6 kinematics, writes its
 landmarks as an XMALab or DLTdv CSV, reads them back and extracts the kinematics again.
 
@@ -16,15 +16,25 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mothbem.conventions import fourier
-from mothbem.kinematics.extract import BOUND_NAMES, KinematicsSet, PeriodicityTest, average_kinematics, body_frames, extract_kinematics, fit_stroke_plane, wing_angles
-from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.io.landmarks import read_landmarks
-from mothbem.tracks.tracks import tracks_from_arrays
-from mothbem.tracks.synthetic import MothGeometry, synthesize_tracks
 from mothbem.kinematics.consistent import PerturbedKinematics, extraction_consistent, ramp
+from mothbem.kinematics.extract import (
+    BOUND_NAMES,
+    KinematicsSet,
+    PeriodicityTest,
+    average_kinematics,
+    body_frames,
+    extract_kinematics,
+    fit_stroke_plane,
+    wing_angles,
+)
+from mothbem.kinematics.series import VARIABLES, Kinematics
+from mothbem.tracks.synthetic import MothGeometry, synthesize_tracks
+from mothbem.tracks.tracks import tracks_from_arrays
 
 # Table S6 of the SI (Aiello, Sikandar et al. 2021, J. R. Soc. Interface; "Fourier series
 # coefficients ... before the trim search"), copied from ../shared/data/table_s6_fourier_pretrim.csv
@@ -55,13 +65,21 @@ TABLE_S6 = {
 # (-4.4 to +5.6 deg); plausible landmark geometry for each body size (m).
 SPECIES = {
     "HL": dict(n=38.968, fps=2000.0, beta_r=np.radians(-3.0), geometry=MothGeometry()),
-    "AL": dict(n=13.289, fps=1000.0, beta_r=np.radians(5.0), geometry=MothGeometry(
-        head=(0.012, 0.0, 0.0), hinge=(0.005, 0.005, -0.004), wing_length=0.055,
-        trailing_edge=(0.03, 0.025))),
+    "AL": dict(
+        n=13.289,
+        fps=1000.0,
+        beta_r=np.radians(5.0),
+        geometry=MothGeometry(
+            head=(0.012, 0.0, 0.0),
+            hinge=(0.005, 0.005, -0.004),
+            wing_length=0.055,
+            trailing_edge=(0.03, 0.025),
+        ),
+    ),
 }
-NOISE = 2e-4          # digitising noise, m per coordinate ("a few tenths of a millimetre")
-DROP = 0.03           # fraction of frames left undigitised, per landmark, single frames
-TUNNEL = 0.7          # m/s, the SI's wind speed
+NOISE = 2e-4  # digitising noise, m per coordinate ("a few tenths of a millimetre")
+DROP = 0.03  # fraction of frames left undigitised, per landmark, single frames
+TUNNEL = 0.7  # m/s, the SI's wind speed
 
 
 def truth_of(code: str) -> Kinematics:
@@ -73,8 +91,9 @@ def truth_of(code: str) -> Kinematics:
     return extraction_consistent(kin)
 
 
-def noise_sigma(truth: Kinematics, fps: float, sigma: float,
-                geo: MothGeometry) -> tuple[np.ndarray, float, float]:
+def noise_sigma(
+    truth: Kinematics, fps: float, sigma: float, geo: MothGeometry
+) -> tuple[np.ndarray, float, float]:
     """Standard errors of a wingstroke's fitted coefficients, beta_r and n for digitising noise.
 
     Every landmark coordinate carries independent noise ``sigma`` (m); a wingstroke has
@@ -133,8 +152,9 @@ def noise_sigma(truth: Kinematics, fps: float, sigma: float,
     phi, be = val["phi"], val["beta"]
     cos2 = np.mean(np.cos(phi) ** 2)
     s_theta = np.sqrt(s_tip**2 + s_chi**2 * np.mean(np.sin(phi) ** 2))
-    s_alpha = np.sqrt((2 * sigma**2 + (s_chi * h) ** 2) / c**2 + s_chi**2 * cos2
-                      + (s_tip * r_te / c) ** 2)
+    s_alpha = np.sqrt(
+        (2 * sigma**2 + (s_chi * h) ** 2) / c**2 + s_chi**2 * cos2 + (s_tip * r_te / c) ** 2
+    )
     out = np.zeros((7, 7))
     for i, sv in enumerate((s_chi, s_chi, s_tip, s_theta, s_alpha)):
         out[i, 0] = sv / np.sqrt(N)
@@ -157,8 +177,14 @@ def noise_sigma(truth: Kinematics, fps: float, sigma: float,
         out[i, 4:7] = np.hypot(out[i, 4:7], k * s_phase * amp)
     tau = np.arange(int(N)) / fps
     omk = om * k
-    x = np.column_stack([np.ones_like(tau), tau, np.sin(np.outer(tau, omk)) / omk,
-                         -np.cos(np.outer(tau, omk)) / omk])
+    x = np.column_stack(
+        [
+            np.ones_like(tau),
+            tau,
+            np.sin(np.outer(tau, omk)) / omk,
+            -np.cos(np.outer(tau, omk)) / omk,
+        ]
+    )
     sd = sigma * np.sqrt(np.diag(np.linalg.inv(x.T @ x)))[1:]
     out[5] = np.hypot(out[5], sd)
     out[6] = np.hypot(out[6], sd)
@@ -169,15 +195,33 @@ def noise_sigma(truth: Kinematics, fps: float, sigma: float,
     return out, s_br, s_n
 
 
-def fly(code: str, *, noise: float, drop: float, seed: int, naming: str = "xmalab",
-        tmp: Path | None = None, n_wingstrokes: float = 8.3, kin=None):
+def fly(
+    code: str,
+    *,
+    noise: float,
+    drop: float,
+    seed: int,
+    naming: str = "xmalab",
+    tmp: Path | None = None,
+    n_wingstrokes: float = 8.3,
+    kin=None,
+):
     """Synthetic recording of species ``code`` and its extraction (through a CSV if ``tmp``)."""
     sp = SPECIES[code]
-    rec = synthesize_tracks(kin if kin is not None else truth_of(code),
-                            n_wingstrokes=n_wingstrokes, fps=sp["fps"], geometry=sp["geometry"],
-                            noise=noise, drop_fraction=drop, max_drop_run=1,
-                            tunnel_speed=TUNNEL, tilt=np.radians(8.0), yaw=0.7, naming=naming,
-                            seed=seed)
+    rec = synthesize_tracks(
+        kin if kin is not None else truth_of(code),
+        n_wingstrokes=n_wingstrokes,
+        fps=sp["fps"],
+        geometry=sp["geometry"],
+        noise=noise,
+        drop_fraction=drop,
+        max_drop_run=1,
+        tunnel_speed=TUNNEL,
+        tilt=np.radians(8.0),
+        yaw=0.7,
+        naming=naming,
+        seed=seed,
+    )
     if tmp is None:
         tracks = rec.tracks()
     else:
@@ -208,7 +252,7 @@ def test_round_trip_noise_free_is_exact(tmp_path: Path, code: str, naming: str) 
     # t0 is the maximum of phi: consecutive onsets one period apart, on the truth's phase grid
     t0 = np.array([w.t0 for w in ks.wingstrokes])
     np.testing.assert_allclose(np.diff(t0), 1 / truth.n, rtol=1e-3)
-    first = 1 if naming == "xmalab" else 0                 # XMALab numbers frames from 1
+    first = 1 if naming == "xmalab" else 0  # XMALab numbers frames from 1
     phase = (t0 - first / rec.fps - rec.time_offset) * truth.n
     np.testing.assert_allclose(phase - np.round(phase), 0.0, atol=2e-4)
 
@@ -258,7 +302,7 @@ def test_round_trip_recovers_kinematics(tmp_path: Path, code: str, naming: str) 
     err_mean = np.abs(ks.mean.as_array() - truth.as_array())
     assert np.all(err_mean <= (5 / np.sqrt(k) + 1) * sig)
     assert abs(ks.mean.n - truth.n) <= (5 / np.sqrt(k) + 1) * s_n
-    assert worst > 0.3          # the noise did reach the fit (not trivially exact)
+    assert worst > 0.3  # the noise did reach the fit (not trivially exact)
 
 
 def test_noise_model_predicts_the_scatter() -> None:
@@ -293,12 +337,14 @@ def test_smoothing_attenuates_only_when_fitting_smoothed_tracks() -> None:
     smo = extract_kinematics(rec.tracks(), fit_smoothed=True)
     gain = smo.settings["smoothing_gain"]
     np.testing.assert_allclose(gain, [0.9375, 0.7644, 0.5196], atol=2e-3)
-    amp = lambda t, i: np.hypot(t[i, 1:4], t[i, 4:7])          # noqa: E731
-    for i, v in ((5, "u"), (6, "w")):                          # linear in the positions: exact
-        np.testing.assert_allclose(amp(smo.mean.as_array(), i) / amp(truth.as_array(), i), gain,
-                                   rtol=2e-3)
+    amp = lambda t, i: np.hypot(t[i, 1:4], t[i, 4:7])  # noqa: E731
+    for i, v in ((5, "u"), (6, "w")):  # linear in the positions: exact
+        np.testing.assert_allclose(
+            amp(smo.mean.as_array(), i) / amp(truth.as_array(), i), gain, rtol=2e-3
+        )
     assert amp(smo.mean.as_array(), 2)[0] / amp(truth.as_array(), 2)[0] == pytest.approx(
-        gain[0], abs=0.01)                                     # phi's fundamental
+        gain[0], abs=0.01
+    )  # phi's fundamental
     np.testing.assert_allclose(unb.mean.as_array(), truth.as_array(), atol=5e-4)
 
 
@@ -323,14 +369,14 @@ def test_body_frames_orthonormal_right_handed(x: list[float]) -> None:
     for r in (fr.l[0], fr.b[0]):
         np.testing.assert_allclose(r.T @ r, np.eye(3), atol=1e-12)
         assert np.linalg.det(r) == pytest.approx(1.0, abs=1e-12)
-    np.testing.assert_allclose(fr.l[0][:, 0], xl, atol=1e-12)             # x_l to the head
-    np.testing.assert_allclose(fr.b[0][:, 2], g, atol=1e-12)              # z_b down
-    assert abs(fr.b[0][:, 0] @ g) < 1e-12                                  # x_b horizontal
+    np.testing.assert_allclose(fr.l[0][:, 0], xl, atol=1e-12)  # x_l to the head
+    np.testing.assert_allclose(fr.b[0][:, 2], g, atol=1e-12)  # z_b down
+    assert abs(fr.b[0][:, 0] @ g) < 1e-12  # x_b horizontal
     np.testing.assert_allclose(fr.l[0][:, 1], fr.b[0][:, 1], atol=1e-12)  # no body roll
-    assert np.sin(fr.chi[0]) == pytest.approx(-(xl @ g), abs=1e-12)       # nose up > 0
+    assert np.sin(fr.chi[0]) == pytest.approx(-(xl @ g), abs=1e-12)  # nose up > 0
     c, s = np.cos(fr.chi[0]), np.sin(fr.chi[0])
     ry = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-    np.testing.assert_allclose(fr.l[0], fr.b[0] @ ry, atol=1e-12)         # v_b = Ry(chi) v_l
+    np.testing.assert_allclose(fr.l[0], fr.b[0] @ ry, atol=1e-12)  # v_b = Ry(chi) v_l
 
 
 def test_hand_made_frame_matches_definitions() -> None:
@@ -343,7 +389,7 @@ def test_hand_made_frame_matches_definitions() -> None:
     g = np.array([0.0, 0.0, -1.0])
     xb = np.array([np.cos(psi), np.sin(psi), 0.0])
     zb = g
-    yb = np.cross(zb, xb)                                  # to the right wing
+    yb = np.cross(zb, xb)  # to the right wing
     thorax = np.array([0.1, 0.2, 0.3])
     head = thorax + 0.013 * (np.cos(chi) * xb - np.sin(chi) * zb)
     fr = body_frames(head[None], thorax[None], g)
@@ -353,24 +399,26 @@ def test_hand_made_frame_matches_definitions() -> None:
     xs = np.cos(beta) * xb + np.sin(beta) * zb
     ys = yb
     zs = np.cross(xs, ys)
-    tip_dir = -np.sin(phi) * np.cos(theta) * xs + np.cos(phi) * np.cos(theta) * ys \
-        + np.sin(theta) * zs
+    tip_dir = (
+        -np.sin(phi) * np.cos(theta) * xs + np.cos(phi) * np.cos(theta) * ys + np.sin(theta) * zs
+    )
     # wing frame: y_w the span, x_w in the stroke plane along increasing -phi, z_w = x_w x y_w
     yw = tip_dir
     xw = np.cos(phi) * xs + np.sin(phi) * ys
     zw = np.cross(xw, yw)
-    chord_le = np.cos(alpha) * xw - np.sin(alpha) * zw    # trailing edge -> leading edge
+    chord_le = np.cos(alpha) * xw - np.sin(alpha) * zw  # trailing edge -> leading edge
     hinge = thorax + np.array([0.004, -0.003, 0.002])
     tip = hinge + 0.045 * tip_dir
     te = hinge + 0.028 * yw - 0.016 * chord_le
     to_b = fr.b[0].T
     p, t, a = wing_angles(to_b @ (tip - hinge), to_b @ (te - hinge), beta, 0.0)
     assert (p, t, a) == pytest.approx((phi, theta, alpha), abs=1e-12)
-    # the same with the pieces in b and beta_r != 0 via MODEL.md's R_s^b = Rx(beta_r) Ry(-beta)
+    # the same with the pieces in b and beta_r != 0 via docs/model.md's R_s^b = Rx(beta_r) Ry(-beta)
     br = np.radians(4.0)
     rx = np.array([[1, 0, 0], [0, np.cos(br), -np.sin(br)], [0, np.sin(br), np.cos(br)]])
-    rs = rx @ np.array([[np.cos(-beta), 0, np.sin(-beta)], [0, 1, 0],
-                        [-np.sin(-beta), 0, np.cos(-beta)]])
+    rs = rx @ np.array(
+        [[np.cos(-beta), 0, np.sin(-beta)], [0, 1, 0], [-np.sin(-beta), 0, np.cos(-beta)]]
+    )
     d_s = np.array([-np.sin(phi) * np.cos(theta), np.cos(phi) * np.cos(theta), np.sin(theta)])
     p2, t2, _ = wing_angles(rs @ d_s, None, beta, br)
     assert (p2, t2) == pytest.approx((phi, theta), abs=1e-12)
@@ -390,8 +438,9 @@ def test_stroke_plane_fit_recovers_a_body_fixed_plane() -> None:
     d = []
     for c, p in zip(chi, phi):
         b = bb - c
-        rs = np.array([[1, 0, 0], [0, np.cos(br), -np.sin(br)], [0, np.sin(br), np.cos(br)]]) \
-            @ np.array([[np.cos(b), 0, -np.sin(b)], [0, 1, 0], [np.sin(b), 0, np.cos(b)]])
+        rs = np.array(
+            [[1, 0, 0], [0, np.cos(br), -np.sin(br)], [0, np.sin(br), np.cos(br)]]
+        ) @ np.array([[np.cos(b), 0, -np.sin(b)], [0, 1, 0], [np.sin(b), 0, np.cos(b)]])
         d.append(0.04 * rs @ np.array([-np.sin(p), np.cos(p), 0.0]))
     plane = fit_stroke_plane(np.array(d), chi)
     assert plane.beta_body == pytest.approx(bb, abs=1e-10)
@@ -416,11 +465,12 @@ def test_non_periodic_wingstroke_excluded_and_reported(tmp_path: Path) -> None:
     assert len(ks.excluded) >= 1
     bad = ks.excluded[0]
     start = (bad.t0 - rec.time_offset) / period
-    assert 2.9 < start < 3.3                     # the wingstroke holding the ramp
+    assert 2.9 < start < 3.3  # the wingstroke holding the ramp
     assert any(r.startswith("u ends +") and "standard errors" in r for r in bad.reasons)
     assert bad in ks.all and bad not in ks.wingstrokes and not bad.kept
-    np.testing.assert_allclose(ks.mean.as_array(),
-                               np.mean([w.as_array() for w in ks.wingstrokes], axis=0))
+    np.testing.assert_allclose(
+        ks.mean.as_array(), np.mean([w.as_array() for w in ks.wingstrokes], axis=0)
+    )
     rows = [r for r in ks.table if r["wingstroke"] == bad.index]
     assert len(rows) == 7 and not rows[0]["kept"] and "u ends" in rows[0]["reason"]
     assert "excluded" in repr(ks) and "excluded: u ends" in repr(bad)
@@ -441,7 +491,7 @@ def test_bounds_table_and_csv(tmp_path: Path) -> None:
     ns = [w.n for w in ks.wingstrokes]
     assert b["n"] == (min(ns), max(ns))
     pps = [w.kinematics.pp("phi") for w in ks.wingstrokes]
-    assert b["phi_pp"] == pytest.approx((min(pps), max(pps)), abs=1e-9)   # batch p-p = Brent
+    assert b["phi_pp"] == pytest.approx((min(pps), max(pps)), abs=1e-9)  # batch p-p = Brent
     assert b["alpha_mean"][0] == min(w.kinematics.mean("alpha") for w in ks.wingstrokes)
     tab = ks.table
     assert len(tab) == 7 * len(ks.all) and tab.columns[0] == "source"
@@ -461,8 +511,9 @@ def test_bounds_table_and_csv(tmp_path: Path) -> None:
 def test_average_over_individuals() -> None:
     """Pooling two individuals: every kept wingstroke counts once (the SI's average)."""
     _, a = fly("HL", noise=NOISE, drop=0.0, seed=21)
-    _, b = fly("HL", noise=NOISE, drop=0.0, seed=22, kin=truth_of("HL").replace(n=40.5),
-               n_wingstrokes=5.3)
+    _, b = fly(
+        "HL", noise=NOISE, drop=0.0, seed=22, kin=truth_of("HL").replace(n=40.5), n_wingstrokes=5.3
+    )
     sp = average_kinematics([a, b], name="HL")
     assert isinstance(sp, KinematicsSet) and len(sp.all) == len(a.all) + len(b.all)
     kept = a.wingstrokes + b.wingstrokes
@@ -477,8 +528,9 @@ def test_average_over_individuals() -> None:
 def test_average_weighted_by_individual() -> None:
     """weight='individual': each input set (individual) counts once, whatever its length."""
     _, a = fly("HL", noise=0.0, drop=0.0, seed=31)
-    _, b = fly("HL", noise=0.0, drop=0.0, seed=32, kin=truth_of("HL").replace(n=41.0),
-               n_wingstrokes=4.3)
+    _, b = fly(
+        "HL", noise=0.0, drop=0.0, seed=32, kin=truth_of("HL").replace(n=41.0), n_wingstrokes=4.3
+    )
     assert len(a.wingstrokes) != len(b.wingstrokes)
     sp = average_kinematics([a, b], weight="individual")
     assert sp.mean.n == pytest.approx(0.5 * (a.mean.n + b.mean.n))
@@ -489,8 +541,10 @@ def test_average_weighted_by_individual() -> None:
 
 def test_no_kept_wingstroke_is_an_error_not_a_mean() -> None:
     _, ks = fly("HL", noise=0.0, drop=0.0, seed=1, n_wingstrokes=3.3)
-    strict = KinematicsSet([type(w)(**{**w.__dict__, "kept": False, "reasons": ("test",)})
-                            for w in ks.all], name="strict")
+    strict = KinematicsSet(
+        [type(w)(**{**w.__dict__, "kept": False, "reasons": ("test",)}) for w in ks.all],
+        name="strict",
+    )
     with pytest.raises(ValueError, match="strict: no wingstroke passed the periodicity test"):
         strict.mean
     with pytest.raises(ValueError, match="no wingstroke passed"):
@@ -508,7 +562,7 @@ def test_series_and_wingstroke_attributes() -> None:
     t0 = [w.t0 for w in ks.all]
     assert all(b > a for a, b in zip(t0, t0[1:]))
     for w in ks.all:
-        assert abs(w.t0 * rec.fps - w.frames[0]) <= 1.5          # onset within the first frames
+        assert abs(w.t0 * rec.fps - w.frames[0]) <= 1.5  # onset within the first frames
         assert w.quality.n_samples in (51, 52, 53)
         assert isinstance(w.kinematics, Kinematics)
         assert w.beta_body == pytest.approx(w.kinematics.mean("beta") + w.kinematics.mean("chi"))
@@ -521,8 +575,9 @@ def _arrays_tracks(rec, source="moth3.csv", **changes):
     arrays = {k: v.copy() for k, v in rec.landmarks.items()}
     for name, (rows, value) in changes.items():
         arrays[name][rows] = value if not callable(value) else value(arrays)
-    return tracks_from_arrays(arrays, rec.columns, fps=rec.fps, unit=rec.unit, wind=rec.wind,
-                              source=source)
+    return tracks_from_arrays(
+        arrays, rec.columns, fps=rec.fps, unit=rec.unit, wind=rec.wind, source=source
+    )
 
 
 def test_hinge_coinciding_with_tip_named() -> None:
@@ -530,16 +585,22 @@ def test_hinge_coinciding_with_tip_named() -> None:
     hinge = rec.landmarks["hinge_R"]
     tr = _arrays_tracks(rec, wingtip_R=(slice(30, 33), lambda a: a["hinge_R"][30:33]))
     assert np.allclose(tr.positions["wingtip"][30], hinge[30] * 1e-3)
-    with pytest.raises(ValueError, match=r"moth3\.csv: wing tip 'wingtip_R' coincides with the "
-                                         r"hinge 'hinge_R'.*frame\(s\) 30, 31, 32"):
+    with pytest.raises(
+        ValueError,
+        match=r"moth3\.csv: wing tip 'wingtip_R' coincides with the "
+        r"hinge 'hinge_R'.*frame\(s\) 30, 31, 32",
+    ):
         extract_kinematics(tr)
 
 
 def test_too_short_for_a_wingstroke_named() -> None:
     rec = synthesize_tracks(truth_of("HL"), n_wingstrokes=0.9, fps=2000, seed=1)
     tr = rec.tracks()
-    with pytest.raises(ValueError, match=r"<synthetic>: frames 0-\d+ .* hold no complete "
-                                         r"wingstroke.*'wingtip_R'"):
+    with pytest.raises(
+        ValueError,
+        match=r"<synthetic>: frames 0-\d+ .* hold no complete "
+        r"wingstroke.*'wingtip_R'",
+    ):
         extract_kinematics(tr)
     short = synthesize_tracks(truth_of("HL"), duration=0.004, fps=2000, seed=1)
     with pytest.raises(ValueError, match="too few"):
@@ -549,35 +610,46 @@ def test_too_short_for_a_wingstroke_named() -> None:
 def test_left_handed_file_or_swapped_hinges_named() -> None:
     rec = synthesize_tracks(truth_of("HL"), n_wingstrokes=3, fps=2000, seed=1)
     swapped = dict(rec.columns, hinge_left="hinge_R", hinge_right="hinge_L")
-    tr = tracks_from_arrays(rec.landmarks, swapped, fps=rec.fps, unit=rec.unit, wind=rec.wind,
-                            source="swap.csv")
-    with pytest.raises(ValueError, match=r"swap\.csv: the right hinge 'hinge_L' is not to the "
-                                         r"right.*left-handed or the hinges are swapped"):
+    tr = tracks_from_arrays(
+        rec.landmarks, swapped, fps=rec.fps, unit=rec.unit, wind=rec.wind, source="swap.csv"
+    )
+    with pytest.raises(
+        ValueError,
+        match=r"swap\.csv: the right hinge 'hinge_L' is not to the "
+        r"right.*left-handed or the hinges are swapped",
+    ):
         extract_kinematics(tr)
 
 
 def test_degenerate_body_and_trailing_edge_named() -> None:
     rec = synthesize_tracks(truth_of("HL"), n_wingstrokes=3, fps=2000, seed=1)
     tr = _arrays_tracks(rec, head=(slice(10, 12), lambda a: a["thorax_abdomen"][10:12]))
-    with pytest.raises(ValueError, match=r"moth3\.csv: head 'head' coincides with the thorax "
-                                         r"'thorax_abdomen' in frame\(s\) 10, 11"):
+    with pytest.raises(
+        ValueError,
+        match=r"moth3\.csv: head 'head' coincides with the thorax "
+        r"'thorax_abdomen' in frame\(s\) 10, 11",
+    ):
         extract_kinematics(tr)
-    mid = lambda a: 0.5 * (a["hinge_R"][20:22] + a["wingtip_R"][20:22])   # noqa: E731
+    mid = lambda a: 0.5 * (a["hinge_R"][20:22] + a["wingtip_R"][20:22])  # noqa: E731
     # the trailing edge on the hinge-tip line (with the hinge held, not exactly: use all frames)
     arrays = {k: v.copy() for k, v in rec.landmarks.items()}
     arrays["trailing_edge_R"] = 0.5 * (arrays["hinge_R"] + arrays["wingtip_R"])
-    tr2 = tracks_from_arrays(arrays, rec.columns, fps=rec.fps, unit=rec.unit, wind=rec.wind,
-                             source="te.csv")
+    tr2 = tracks_from_arrays(
+        arrays, rec.columns, fps=rec.fps, unit=rec.unit, wind=rec.wind, source="te.csv"
+    )
     assert mid(arrays).shape == (2, 3)
-    with pytest.raises(ValueError, match=r"te\.csv: the trailing-edge point 'trailing_edge_R' "
-                                         r"lies on the span axis"):
+    with pytest.raises(
+        ValueError,
+        match=r"te\.csv: the trailing-edge point 'trailing_edge_R' "
+        r"lies on the span axis",
+    ):
         extract_kinematics(tr2)
 
 
 def test_argument_checks() -> None:
     rec = synthesize_tracks(truth_of("HL"), n_wingstrokes=3, fps=2000, seed=1)
     with pytest.raises(ValueError, match="LandmarkTracks"):
-        extract_kinematics(rec.landmarks)                      # type: ignore[arg-type]
+        extract_kinematics(rec.landmarks)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="smoothing"):
         extract_kinematics(rec.tracks(), smoothing=0)
     with pytest.raises(ValueError, match="periodicity"):

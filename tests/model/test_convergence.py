@@ -1,4 +1,4 @@
-"""Means at the default N are within 0.1 % of N = 4096 (MODEL.md section 8; the issue's
+"""Means at the default N are within 0.1 % of N = 4096 (docs/model.md section 8; the issue's
 convergence criterion), on the ten Table S6 kinematics (Aiello et al. 2021) with the example
 wing at 200 strips."""
 

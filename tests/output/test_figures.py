@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mothbem.output.figures import plot_wing
 from mothbem.geometry.morphology import Wing
 from mothbem.geometry.outline import Outline, geometry_from_outlines
+from mothbem.output.figures import plot_wing
 
 
 def geometry():
@@ -26,7 +26,7 @@ def test_png_and_svg(tmp_path):
     quarter = next(line for line in ax.get_lines() if line.get_label() == "quarter chord")
     x, y = quarter.get_data()
     np.testing.assert_allclose(x, g.wing.r * 1e3)
-    np.testing.assert_allclose(y, (g.wing.e - g.wing.c / 4) * 1e3)      # 2 - c/4, in mm
+    np.testing.assert_allclose(y, (g.wing.e - g.wing.c / 4) * 1e3)  # 2 - c/4, in mm
     plot_wing(g.wing, path=tmp_path / "wing.svg")
     assert "<svg" in (tmp_path / "wing.svg").read_text()[:500]
 

@@ -17,8 +17,9 @@ coef = st.lists(st.floats(-1.0, 1.0), min_size=7, max_size=7)
 
 
 @settings(max_examples=40, deadline=None)
-@given(rows=st.lists(coef, min_size=7, max_size=7), n=st.floats(1.0, 80.0),
-       beta_r=st.floats(-0.2, 0.2))
+@given(
+    rows=st.lists(coef, min_size=7, max_size=7), n=st.floats(1.0, 80.0), beta_r=st.floats(-0.2, 0.2)
+)
 def test_rust_sampler_matches_direct_series(rows, n, beta_r) -> None:
     """States sampled in Rust equal x(t), x'(t), x''(t) written out term by term here."""
     table = np.array(rows)
@@ -27,7 +28,9 @@ def test_rust_sampler_matches_direct_series(rows, n, beta_r) -> None:
     t = np.arange(N) / (n * N)
     for v in range(7):
         a = table[v]
-        x = np.full(N, a[0]); dx = np.zeros(N); ddx = np.zeros(N)
+        x = np.full(N, a[0])
+        dx = np.zeros(N)
+        ddx = np.zeros(N)
         for k in (1, 2, 3):
             w = 2 * math.pi * k * n
             ak, bk = a[k], a[3 + k]
@@ -74,7 +77,8 @@ def test_peak_to_peak_and_setting_mean_pp() -> None:
     x = fourier.series(b, 1.0, t)
     assert fourier.peak_to_peak(b) == pytest.approx(x.max() - x.min(), abs=1e-9)
     assert mb.table_s6_kinematics("AF").pp("chi") == pytest.approx(
-        math.radians(mb.table_s4("AF")["chi_pp"]), abs=math.radians(0.01))
+        math.radians(mb.table_s4("AF")["chi_pp"]), abs=math.radians(0.01)
+    )
 
 
 def test_forward_speed_condition() -> None:
@@ -103,8 +107,9 @@ def test_phase_shift_is_the_series_at_shifted_time(c, shift) -> None:
     n = 25.0
     t = np.linspace(0.0, 1.0 / n, 17)
     shifted = fourier.phase_shift(c, shift)
-    np.testing.assert_allclose(fourier.series(shifted, n, t), fourier.series(c, n, t + shift / n),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        fourier.series(shifted, n, t), fourier.series(c, n, t + shift / n), atol=1e-12
+    )
     assert shifted[0] == c[0]
 
 
@@ -117,14 +122,17 @@ def test_portable_and_vector_kernels_agree() -> None:
     import subprocess
     import sys
 
-    code = ("import json, mothbem as mb; r = mb.evaluate(mb.example_moth(), "
-            "mb.table_s6_kinematics('PM')); print(json.dumps([*r.force_mean, *r.moment_mean, "
-            "r.power.total]))")
+    code = (
+        "import json, mothbem as mb; r = mb.evaluate(mb.example_moth(), "
+        "mb.table_s6_kinematics('PM')); print(json.dumps([*r.force_mean, *r.moment_mean, "
+        "r.power.total]))"
+    )
     out = {}
     for level in ("0", "1", "2"):
         env = {**os.environ, "MOTHBEM_SIMD": level}
-        proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                              text=True, check=True)
+        proc = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
         out[level] = np.array(json.loads(proc.stdout))
     np.testing.assert_allclose(out["0"], out["1"], rtol=1e-12, atol=1e-18)
     np.testing.assert_allclose(out["0"], out["2"], rtol=1e-12, atol=1e-18)

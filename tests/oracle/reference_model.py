@@ -1,15 +1,15 @@
 """Independent, slow, plain-numpy test oracle for the mothbem blade-element model.
 
-This module re-implements the quasi-steady blade-element model of ``MODEL.md`` (sections 1-8)
+This module re-implements the quasi-steady blade-element model of ``docs/model.md`` (sections 1-8)
 from the model text alone, without reference to the library's Rust kernel or its Python
 wrapper. It is written for transparency, not speed:
 
 * an explicit loop over the time samples;
 * rotation matrices built explicitly, their first and second time derivatives obtained by the
   product rule from the analytic derivatives of the elementary rotations (not from the
-  closed-form angular-velocity formula of ``MODEL.md``);
+  closed-form angular-velocity formula of ``docs/model.md``);
 * the wing angular velocity ``Omega`` read off the skew matrix ``R^T dR/dt``;
-* every strip force computed in the wing frame exactly as ``MODEL.md`` section 4 writes it
+* every strip force computed in the wing frame exactly as ``docs/model.md`` section 4 writes it
   (``q = (Vhat.n)((Vhat x n) x Vhat)`` with cross products, ``arccos`` for ``alpha_e``, ...),
   then rotated to the body frame strip by strip;
 * moments taken per strip with the full lever arm ``(l1 + r yw + d b) x dF`` in the body frame;
@@ -22,7 +22,7 @@ right one is included for the oracle's self-checks.
 
 Only numpy is used. Run ``python reference_model.py`` for a quick self-check.
 
-Choices where ``MODEL.md`` is silent (documented here so they can be compared)
+Choices where ``docs/model.md`` is silent (documented here so they can be compared)
 ------------------------------------------------------------------------------
 * Spanwise-flow switch, ``"removed"``: the ``y_w`` component of ``V`` is dropped for the
   aerodynamic forces (translational force, including ``|V|`` and ``alpha_e``, and the ``|V|``
@@ -59,6 +59,7 @@ ZHAT = np.array([0.0, 0.0, 1.0])
 # ---------------------------------------------------------------------------------------------
 # Fourier series
 # ---------------------------------------------------------------------------------------------
+
 
 def fourier_eval(coeffs, n, t):
     """Evaluate a third-order Fourier series and its first two time derivatives.
@@ -125,6 +126,7 @@ def fourier_states(coeffs, n, N):
 # ---------------------------------------------------------------------------------------------
 # Rotation matrices and their analytic derivatives with respect to the angle
 # ---------------------------------------------------------------------------------------------
+
 
 def Rx(a):
     """Active rotation about x by ``a`` (rad)."""
@@ -209,21 +211,28 @@ def wing_rotation(beta_r, beta, phi, theta):
     D, dD, ddD = _elementary_with_time_derivs(Rx, dRx, ddRx, theta[0], theta[1], theta[2])
     R = A @ B @ C @ D
     dR = A @ (dB @ C @ D + B @ dC @ D + B @ C @ dD)
-    ddR = A @ (ddB @ C @ D + B @ ddC @ D + B @ C @ ddD
-               + 2.0 * dB @ dC @ D + 2.0 * dB @ C @ dD + 2.0 * B @ dC @ dD)
+    ddR = A @ (
+        ddB @ C @ D
+        + B @ ddC @ D
+        + B @ C @ ddD
+        + 2.0 * dB @ dC @ D
+        + 2.0 * dB @ C @ dD
+        + 2.0 * B @ dC @ dD
+    )
     return R, dR, ddR
 
 
 def vee(S):
     """Vector of a (nearly) skew-symmetric matrix: ``S v = w x v`` -> ``w``."""
-    return np.array([0.5 * (S[2, 1] - S[1, 2]),
-                     0.5 * (S[0, 2] - S[2, 0]),
-                     0.5 * (S[1, 0] - S[0, 1])])
+    return np.array(
+        [0.5 * (S[2, 1] - S[1, 2]), 0.5 * (S[0, 2] - S[2, 0]), 0.5 * (S[1, 0] - S[0, 1])]
+    )
 
 
 # ---------------------------------------------------------------------------------------------
 # Chord and normal unit vectors in the wing frame, and their alpha derivatives
 # ---------------------------------------------------------------------------------------------
+
 
 def chord_vec(a):
     """``b = (cos a, 0, -sin a)``, trailing to leading edge, and its first two alpha-derivatives."""
@@ -269,6 +278,7 @@ def pitch_rates(option, beta_r, st):
 # ---------------------------------------------------------------------------------------------
 # Aerodynamic coefficients
 # ---------------------------------------------------------------------------------------------
+
 
 def lift_coefficient(ar, k_L=1.0):
     """``C_L = k_L (1.552 sin a cos a + 1.725 sin^2 a cos a)``."""
@@ -316,7 +326,7 @@ def strip_translational(V, b, n, c, dr, rho, k_L, k_D):
     Lhat = np.zeros_like(q)
     okq = qn > 1e-300
     Lhat[okq] = q[okq] / qn[okq, None]
-    dF = (0.5 * rho * speed ** 2 * c * dr)[:, None] * (CL[:, None] * Lhat + CD[:, None] * Vhat)
+    dF = (0.5 * rho * speed**2 * c * dr)[:, None] * (CL[:, None] * Lhat + CD[:, None] * Vhat)
     dF[~ok] = 0.0
     return dF, alpha_e
 
@@ -339,11 +349,11 @@ def strip_added_mass(n, r, c, e, dr, rho, al, dphi, ddphi, ahd, ahdd, option):
     ns = r.shape[0]
     n = np.broadcast_to(n, (ns, 3))
     h = e - c / 2.0
-    sweep = (ddphi * np.sin(al) + dphi * ahd * np.cos(al)) * r * c ** 2
+    sweep = (ddphi * np.sin(al) + dphi * ahd * np.cos(al)) * r * c**2
     if option == "potential_flow":
-        pitch = h * ahdd * c ** 2
+        pitch = h * ahdd * c**2
     elif option == "as_printed":
-        pitch = ahdd * c ** 3 / 4.0
+        pitch = ahdd * c**3 / 4.0
     else:
         raise ValueError(f"unknown added_mass option {option!r}")
     coef = (np.pi * rho / 4.0) * (sweep + pitch) * dr
@@ -354,9 +364,11 @@ def strip_added_mass(n, r, c, e, dr, rho, al, dphi, ddphi, ahd, ahdd, option):
 # Main oracle
 # ---------------------------------------------------------------------------------------------
 
+
 def _sample(states, i):
-    return {k: (float(states[k][0][i]), float(states[k][1][i]), float(states[k][2][i]))
-            for k in NAMES}
+    return {
+        k: (float(states[k][0][i]), float(states[k][1][i]), float(states[k][2][i])) for k in NAMES
+    }
 
 
 def _check_states(states):
@@ -374,7 +386,7 @@ def _check_states(states):
     return int(next(iter(Ns))[0])
 
 
-def exact_peak_to_peak(coeffs, n, grid=2 ** 18):
+def exact_peak_to_peak(coeffs, n, grid=2**18):
     """``max - min`` of a Fourier series over one period, by brute force on a fine grid with a
     parabolic refinement at the extreme grid points (error ~ (2 pi / grid)^4 of the amplitude):
     independent of the library's Newton refinement."""
@@ -390,11 +402,32 @@ def exact_peak_to_peak(coeffs, n, grid=2 ** 18):
     return out[0] - out[1]
 
 
-def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
-                       states, period, beta_r, k_L=1.0, k_D=1.0,
-                       rho=1.184, mu=1.849e-5, g=9.81, rho_body=1000.0, k_induced=1.2,
-                       added_mass="potential_flow", pitch_rate="planar",
-                       spanwise_flow="kept", power_airflow="full", phi_pp=None):
+def reference_evaluate(
+    r,
+    c,
+    e,
+    dr,
+    *,
+    mass,
+    wing_mass,
+    body_length,
+    hinge_xz,
+    states,
+    period,
+    beta_r,
+    k_L=1.0,
+    k_D=1.0,
+    rho=1.184,
+    mu=1.849e-5,
+    g=9.81,
+    rho_body=1000.0,
+    k_induced=1.2,
+    added_mass="potential_flow",
+    pitch_rate="planar",
+    spanwise_flow="kept",
+    power_airflow="full",
+    phi_pp=None,
+):
     """Evaluate the blade-element model over one sampled wingstroke, slowly and plainly.
 
     Parameters
@@ -464,16 +497,24 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
     S = float(np.sum(c * dr))
     R_span = float(r[-1] + dr[-1] / 2.0)
     c_bar = S / R_span
-    r2 = float(np.sqrt(np.sum(c * r ** 2 * dr) / S))
+    r2 = float(np.sqrt(np.sum(c * r**2 * dr) / S))
     m_b = mass - 2.0 * wing_mass
     w_body = np.sqrt(6.0 * m_b / (np.pi * body_length * rho_body))
-    sigma = wing_mass / S                            # wing mass per unit area
+    sigma = wing_mass / S  # wing mass per unit area
     l1_l = np.array([float(hinge_xz[0]), 0.0, float(hinge_xz[1])])
 
-    out = {k: np.zeros((N, 3)) for k in (
-        "force_translational", "force_rotational", "force_added_mass",
-        "moment_translational", "moment_rotational", "moment_added_mass",
-        "inertial_force")}
+    out = {
+        k: np.zeros((N, 3))
+        for k in (
+            "force_translational",
+            "force_rotational",
+            "force_added_mass",
+            "moment_translational",
+            "moment_rotational",
+            "moment_added_mass",
+            "inertial_force",
+        )
+    }
     inertial_power = np.zeros(N)
     # kept for the power pass
     V_store = np.zeros((N, ns, 3))
@@ -481,7 +522,7 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
     alpha_e_r2 = np.zeros(N)
     R_store = np.zeros((N, 3, 3))
 
-    rvec = r[:, None] * YHAT[None, :]                # r yhat in w, (ns, 3)
+    rvec = r[:, None] * YHAT[None, :]  # r yhat in w, (ns, 3)
 
     for i in range(N):
         st = _sample(states, i)
@@ -493,7 +534,7 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
 
         R, dR, ddR = wing_rotation(beta_r, st["beta"], st["phi"], st["theta"])
         R_store[i] = R
-        Omega = vee(R.T @ dR)                        # wing angular velocity, in w
+        Omega = vee(R.T @ dR)  # wing angular velocity, in w
 
         l1_b = Ry(chi) @ l1_l
         omega_b = np.array([0.0, dchi, 0.0])
@@ -515,7 +556,7 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
         else:
             V_store[i] = V
         Vr2_speed[i] = np.linalg.norm(Vr2)
-        V = V_force                                  # the airflow of the force model
+        V = V_force  # the airflow of the force model
 
         b_w = chord_vec(al)[0]
         n_w = normal_vec(al)[0]
@@ -525,17 +566,18 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
 
         dF_tra_w, _ = strip_translational(V, b_w, n_w, c, dr, rho, k_L, k_D)
         dF_rot_w = strip_rotational(V, n_w, c, e, dr, rho, ahd)
-        dF_adm_w = strip_added_mass(n_w, r, c, e, dr, rho, al, dphi, ddphi, ahd, ahdd,
-                                    added_mass)
+        dF_adm_w = strip_added_mass(n_w, r, c, e, dr, rho, al, dphi, ddphi, ahd, ahdd, added_mass)
 
         # body frame, strip by strip
         yw_b = R @ YHAT
         b_b = R @ b_w
-        for name, dFw, arm in (("translational", dF_tra_w, d),
-                               ("rotational", dF_rot_w, h),
-                               ("added_mass", dF_adm_w, h)):
+        for name, dFw, arm in (
+            ("translational", dF_tra_w, d),
+            ("rotational", dF_rot_w, h),
+            ("added_mass", dF_adm_w, h),
+        ):
             # row j of each (ns, 3) array is strip j (vectorised over strips)
-            dF_b = dFw @ R.T                                   # R @ dF_w for every strip
+            dF_b = dFw @ R.T  # R @ dF_w for every strip
             lever = l1_b[None, :] + r[:, None] * yw_b[None, :] + arm[:, None] * b_b[None, :]
             dM_b = np.cross(lever, dF_b)
             # explicitly reflected left wing: F_left = P F_right, M_left = -P M_right
@@ -560,7 +602,7 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
     force = out["force_translational"] + out["force_rotational"] + out["force_added_mass"]
     moment = out["moment_translational"] + out["moment_rotational"] + out["moment_added_mass"]
 
-    # -------------------------- power (MODEL.md section 7) --------------------------------
+    # -------------------------- power (docs/model.md section 7) --------------------------------
     beta_s = np.asarray(states["beta"][0], dtype=float)
     phi_s = np.asarray(states["phi"][0], dtype=float)
     chi_s = np.asarray(states["chi"][0], dtype=float)
@@ -571,11 +613,11 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
     beta_bar = float(np.mean(beta_s))
     u_bar = float(np.mean(u_s))
     w_bar = float(np.mean(w_s))
-    Vb2 = u_bar ** 2 + w_bar ** 2
+    Vb2 = u_bar**2 + w_bar**2
     W = mass * g
     if phi_pp > 0.0 and np.cos(beta_bar) > 0.0:
-        V_ind0 = float(np.sqrt(W / (2.0 * rho * phi_pp * R_span ** 2 * np.cos(beta_bar))))
-        V_ind = float(np.sqrt(-Vb2 / 2.0 + np.sqrt((k_induced * V_ind0) ** 4 + Vb2 ** 2 / 4.0)))
+        V_ind0 = float(np.sqrt(W / (2.0 * rho * phi_pp * R_span**2 * np.cos(beta_bar))))
+        V_ind = float(np.sqrt(-Vb2 / 2.0 + np.sqrt((k_induced * V_ind0) ** 4 + Vb2**2 / 4.0)))
     else:
         V_ind0 = float("nan")
         V_ind = float("nan")
@@ -592,8 +634,8 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
             g_w = R.T @ ZHAT
             Vr = V_store[i] + V_ind * g_w[None, :]
             Vr_mag = np.sqrt(np.sum(Vr * Vr, axis=1))
-            dP = 0.5 * rho * CD_pro * Vr_mag ** 3 * c * dr
-            dFpro_w = (0.5 * rho * CD_pro * Vr_mag * c * dr)[:, None] * Vr   # |Vr|^2 Vr_hat
+            dP = 0.5 * rho * CD_pro * Vr_mag**3 * c * dr
+            dFpro_w = (0.5 * rho * CD_pro * Vr_mag * c * dr)[:, None] * Vr  # |Vr|^2 Vr_hat
             Fpro_b = R @ dFpro_w.sum(axis=0)
             Fpro_b_both = Fpro_b + P_MIRROR @ Fpro_b
             profile_power[i] = 2.0 * dP.sum()
@@ -619,9 +661,9 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
         chi_e_s[i] = chi_e
         if Vbs == 0.0:
             continue
-        CDb = 0.977 * chi_e ** 2 + 0.1
+        CDb = 0.977 * chi_e**2 + 0.1
         Sb = np.pi / 4.0 * body_length * w_body * np.cos(chi_e)
-        parasite_power[i] = 0.5 * rho * CDb * Sb * Vbs ** 3
+        parasite_power[i] = 0.5 * rho * CDb * Sb * Vbs**3
     P_parasite = float(np.mean(parasite_power))
 
     res = dict(out)
@@ -646,7 +688,11 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
         alpha_e_r2=alpha_e_r2,
         chi_e=chi_e_s,
         body_speed=np.hypot(u_s, w_s),
-        S=S, R=R_span, r2=r2, c_bar=c_bar, phi_pp=phi_pp,
+        S=S,
+        R=R_span,
+        r2=r2,
+        c_bar=c_bar,
+        phi_pp=phi_pp,
     )
     return res
 
@@ -655,9 +701,24 @@ def reference_evaluate(r, c, e, dr, *, mass, wing_mass, body_length, hinge_xz,
 # Second formulation, for self-checks: one wing entirely in the body frame
 # ---------------------------------------------------------------------------------------------
 
-def single_wing_body_frame(r, c, e, dr, *, hinge_xz, states, beta_r, mirror=False,
-                           k_L=1.0, k_D=1.0, rho=1.184, added_mass="potential_flow",
-                           pitch_rate="planar", spanwise_flow="kept"):
+
+def single_wing_body_frame(
+    r,
+    c,
+    e,
+    dr,
+    *,
+    hinge_xz,
+    states,
+    beta_r,
+    mirror=False,
+    k_L=1.0,
+    k_D=1.0,
+    rho=1.184,
+    added_mass="potential_flow",
+    pitch_rate="planar",
+    spanwise_flow="kept",
+):
     """Aerodynamic force and moment of ONE wing, computed entirely in the body frame.
 
     The wing is described by the matrix ``M = R_w^b`` (right wing) or ``M = P R_w^b``
@@ -683,8 +744,11 @@ def single_wing_body_frame(r, c, e, dr, *, hinge_xz, states, beta_r, mirror=Fals
     h = e - c / 2.0
     Pm = P_MIRROR if mirror else np.eye(3)
     l1_l = np.array([float(hinge_xz[0]), 0.0, float(hinge_xz[1])])
-    out = {f"{q}_{k}": np.zeros((N, 3)) for q in ("force", "moment")
-           for k in ("translational", "rotational", "added_mass")}
+    out = {
+        f"{q}_{k}": np.zeros((N, 3))
+        for q in ("force", "moment")
+        for k in ("translational", "rotational", "added_mass")
+    }
     for i in range(N):
         st = _sample(states, i)
         chi, dchi, _ = st["chi"]
@@ -708,15 +772,16 @@ def single_wing_body_frame(r, c, e, dr, *, hinge_xz, states, beta_r, mirror=Fals
         else:
             ddM = Pm @ ddR
             db = dM @ b + M @ b_a * dal
-            ddb = ddM @ b + 2.0 * (dM @ b_a) * dal + M @ (b_aa * dal ** 2 + b_a * ddal)
+            ddb = ddM @ b + 2.0 * (dM @ b_a) * dal + M @ (b_aa * dal**2 + b_a * ddal)
             dn = dM @ nv + M @ n_a * dal
             ahd = float(db @ nb)
             ahdd = float(ddb @ nb + db @ dn)
         dF = {
             "translational": strip_translational(V, bb, nb, c, dr, rho, k_L, k_D)[0],
             "rotational": strip_rotational(V, nb, c, e, dr, rho, ahd),
-            "added_mass": strip_added_mass(nb, r, c, e, dr, rho, al, dphi, ddphi, ahd, ahdd,
-                                           added_mass),
+            "added_mass": strip_added_mass(
+                nb, r, c, e, dr, rho, al, dphi, ddphi, ahd, ahdd, added_mass
+            ),
         }
         arms = {"translational": d, "rotational": h, "added_mass": h}
         for k, f in dF.items():
@@ -729,6 +794,7 @@ def single_wing_body_frame(r, c, e, dr, *, hinge_xz, states, beta_r, mirror=Fals
 # ---------------------------------------------------------------------------------------------
 # Example inputs (also used by the self-check tests)
 # ---------------------------------------------------------------------------------------------
+
 
 def example_coeffs():
     """A Table-S6-like set of Fourier coefficients (rad, m/s)."""
@@ -748,7 +814,7 @@ def example_wing(ns=40, R=0.045):
     dr = R / ns
     r = (np.arange(ns) + 0.5) * dr
     x = r / R
-    c = 0.02 * (1.0 - 0.6 * x) * np.sqrt(np.clip(1.0 - x ** 8, 0.0, None)) + 0.002
+    c = 0.02 * (1.0 - 0.6 * x) * np.sqrt(np.clip(1.0 - x**8, 0.0, None)) + 0.002
     e = 0.3 * c + 0.001 * x
     return r, c, e, np.full(ns, dr)
 
@@ -768,20 +834,25 @@ def _selfcheck():  # pragma: no cover - run by hand
             assert np.allclose(Q.T @ Q, np.eye(3)) and np.isclose(np.linalg.det(Q), 1.0)
             assert np.allclose(Rf(a) @ Rf(b_), Rf(a + b_)) and np.allclose(Q.T, Rf(-a))
         beta, phi, theta = rng.uniform(-1, 1, 3)
-        tip = Ry(-beta) @ np.array([-np.sin(phi) * np.cos(theta), np.cos(phi) * np.cos(theta),
-                                    np.sin(theta)])
-        assert np.allclose(wing_rotation(0.0, (beta, 0, 0), (phi, 0, 0), (theta, 0, 0))[0]
-                           @ YHAT, tip)
+        tip = Ry(-beta) @ np.array(
+            [-np.sin(phi) * np.cos(theta), np.cos(phi) * np.cos(theta), np.sin(theta)]
+        )
+        assert np.allclose(
+            wing_rotation(0.0, (beta, 0, 0), (phi, 0, 0), (theta, 0, 0))[0] @ YHAT, tip
+        )
     print("rotations: ok")
 
     # time derivatives of R against central differences
     co = example_coeffs()
     n = 25.0
     t0, hstep = 0.0123, 1e-6
+
     def Rt(t):
         s = {k: fourier_eval(co[k], n, t) for k in ("beta", "phi", "theta")}
-        return wing_rotation(0.05, *(tuple(float(v) for v in s[k])
-                                     for k in ("beta", "phi", "theta")))
+        return wing_rotation(
+            0.05, *(tuple(float(v) for v in s[k]) for k in ("beta", "phi", "theta"))
+        )
+
     Rp, Rm, R0 = Rt(t0 + hstep), Rt(t0 - hstep), Rt(t0)
     fd1 = (Rp[0] - Rm[0]) / (2 * hstep)
     fd2 = (Rp[1] - Rm[1]) / (2 * hstep)
@@ -795,10 +866,11 @@ def _selfcheck():  # pragma: no cover - run by hand
     const = {k: [0.0] * 7 for k in NAMES}
     const["alpha"][0] = alpha
     const["u"][0] = U
-    res = reference_evaluate(r, c, e, dr, states=fourier_states(const, n, N), period=1 / n,
-                             beta_r=0.0, **example_body())
+    res = reference_evaluate(
+        r, c, e, dr, states=fourier_states(const, n, N), period=1 / n, beta_r=0.0, **example_body()
+    )
     S = np.sum(c * dr)
-    q = 0.5 * 1.184 * U ** 2 * 2 * S
+    q = 0.5 * 1.184 * U**2 * 2 * S
     expect = np.array([-q * drag_coefficient(alpha), 0.0, -q * lift_coefficient(alpha)])
     print("flat plate: force", res["force"][0], "expected", expect)
     assert np.allclose(res["force"], expect[None, :], rtol=1e-12, atol=1e-15)
@@ -806,29 +878,56 @@ def _selfcheck():  # pragma: no cover - run by hand
     # mirror rule vs explicitly reflected left wing, full kinematics
     N = 32
     states = fourier_states(co, n, N)
-    for opts in (dict(added_mass="potential_flow", pitch_rate="planar", spanwise_flow="kept"),
-                 dict(added_mass="as_printed", pitch_rate="exact", spanwise_flow="removed")):
-        res = reference_evaluate(r, c, e, dr, states=states, period=1 / n, beta_r=0.05,
-                                 **example_body(), **opts)
+    for opts in (
+        dict(added_mass="potential_flow", pitch_rate="planar", spanwise_flow="kept"),
+        dict(added_mass="as_printed", pitch_rate="exact", spanwise_flow="removed"),
+    ):
+        res = reference_evaluate(
+            r, c, e, dr, states=states, period=1 / n, beta_r=0.05, **example_body(), **opts
+        )
         kw = dict(hinge_xz=example_body()["hinge_xz"], states=states, beta_r=0.05, **opts)
         right = single_wing_body_frame(r, c, e, dr, mirror=False, **kw)
         left = single_wing_body_frame(r, c, e, dr, mirror=True, **kw)
-        for k in ("force_translational", "force_rotational", "force_added_mass",
-                  "moment_translational", "moment_rotational", "moment_added_mass"):
+        for k in (
+            "force_translational",
+            "force_rotational",
+            "force_added_mass",
+            "moment_translational",
+            "moment_rotational",
+            "moment_added_mass",
+        ):
             tot = right[k] + left[k]
             err = np.abs(tot - res[k]).max() / np.abs(res[k]).max()
             assert err < 1e-12, (k, err)
         print("mirror/body-frame cross-check ok for", opts)
 
-    res = reference_evaluate(r, c, e, dr, states=fourier_states(co, n, 256), period=1 / n,
-                             beta_r=0.05, **example_body())
-    print("mean inertial force / max:", np.abs(res["inertial_force"].mean(0)).max()
-          / np.abs(res["inertial_force"]).max())
-    print("mean inertial power / mean|P|:", res["inertial_power"].mean()
-          / res["mean_abs_inertial_power"])
+    res = reference_evaluate(
+        r, c, e, dr, states=fourier_states(co, n, 256), period=1 / n, beta_r=0.05, **example_body()
+    )
+    print(
+        "mean inertial force / max:",
+        np.abs(res["inertial_force"].mean(0)).max() / np.abs(res["inertial_force"]).max(),
+    )
+    print(
+        "mean inertial power / mean|P|:",
+        res["inertial_power"].mean() / res["mean_abs_inertial_power"],
+    )
     print("mean force", res["force"].mean(0), "mean moment", res["moment"].mean(0))
-    print({k: res[k] for k in ("P_profile", "P_induced", "P_parasite", "P_total", "V_ind",
-                               "V_ind0", "Re", "mean_abs_inertial_power")})
+    print(
+        {
+            k: res[k]
+            for k in (
+                "P_profile",
+                "P_induced",
+                "P_parasite",
+                "P_total",
+                "V_ind",
+                "V_ind0",
+                "Re",
+                "mean_abs_inertial_power",
+            )
+        }
+    )
     print("self-check passed")
 
 

@@ -1,4 +1,4 @@
-"""Frame conventions (MODEL.md section 1), property-based, and the same on both sides of the
+"""Frame conventions (docs/model.md section 1), property-based, and the same on both sides of the
 language boundary."""
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def test_rotations_are_proper_and_compose(a: float, b: float) -> None:
 
 
 def test_standard_active_matrices() -> None:
-    """Rx, Ry, Rz as MODEL.md writes them, at 90 degrees."""
+    """Rx, Ry, Rz as docs/model.md writes them, at 90 degrees."""
     h = np.pi / 2
     np.testing.assert_allclose(frames.rx(h), [[1, 0, 0], [0, 0, -1], [0, 1, 0]], atol=1e-15)
     np.testing.assert_allclose(frames.ry(h), [[0, 0, 1], [0, 1, 0], [-1, 0, 0]], atol=1e-15)
@@ -37,8 +37,9 @@ def test_standard_active_matrices() -> None:
 def test_wing_frame_on_both_sides(br: float, b: float, p: float, t: float) -> None:
     """R_w^b maps y_w to the tip direction; Python and Rust give the same matrix."""
     r = frames.r_wb(br, b, p, t)
-    np.testing.assert_allclose(r @ [0, 1, 0], frames.r_sb(br, b) @ frames.tip_direction_s(p, t),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        r @ [0, 1, 0], frames.r_sb(br, b) @ frames.tip_direction_s(p, t), atol=1e-12
+    )
     np.testing.assert_allclose(_core.rotation_wb(br, b, p, t), r, atol=1e-13)
     v = np.array([0.3, -1.2, 2.5])
     np.testing.assert_allclose(r @ (r.T @ v), v, atol=1e-12)
@@ -48,8 +49,9 @@ def test_downstroke_direction_and_body_angle() -> None:
     """x_s = (cos beta, 0, sin beta) in b (z down): the downstroke runs forward and down;
     chi > 0 raises the head (x_l has negative z in b)."""
     beta = 0.4
-    np.testing.assert_allclose(frames.r_sb(0.0, beta) @ [1, 0, 0],
-                               [np.cos(beta), 0, np.sin(beta)], atol=1e-15)
+    np.testing.assert_allclose(
+        frames.r_sb(0.0, beta) @ [1, 0, 0], [np.cos(beta), 0, np.sin(beta)], atol=1e-15
+    )
     xl = frames.r_lb(0.3) @ [1, 0, 0]
     assert xl[2] < 0 < xl[0]
 
@@ -80,7 +82,9 @@ def test_stack_rotation_helpers() -> None:
         for j in range(5):
             np.testing.assert_allclose(fwd[i, j], rot[i, j] @ v[i, j], atol=1e-14)
             np.testing.assert_allclose(back[i, j], rot[i, j].T @ v[i, j], atol=1e-14)
-    np.testing.assert_allclose(frames.rotate(rot[0, 0], [1.0, 2.0, 3.0]),
-                               rot[0, 0] @ [1.0, 2.0, 3.0], atol=1e-14)
-    np.testing.assert_allclose(frames.r_ws(0.7, -0.4), _core.rotation_wb(0.0, 0.0, 0.7, -0.4),
-                               atol=1e-14)
+    np.testing.assert_allclose(
+        frames.rotate(rot[0, 0], [1.0, 2.0, 3.0]), rot[0, 0] @ [1.0, 2.0, 3.0], atol=1e-14
+    )
+    np.testing.assert_allclose(
+        frames.r_ws(0.7, -0.4), _core.rotation_wb(0.0, 0.0, 0.7, -0.4), atol=1e-14
+    )

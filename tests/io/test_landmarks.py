@@ -7,24 +7,39 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mothbem.kinematics.series import Kinematics
-from mothbem.tracks.tracks import LandmarkTracks, tracks_from_arrays
 from mothbem.io.landmarks import list_landmarks, read_landmarks
+from mothbem.kinematics.series import Kinematics
 from mothbem.tracks.smoothing import moving_average, moving_average_gain, moving_average_weights
 from mothbem.tracks.synthetic import synthesize_tracks
+from mothbem.tracks.tracks import LandmarkTracks, tracks_from_arrays
 
 ROLES = ("head", "thorax", "abdomen", "hinge_left", "hinge_right", "wingtip", "trailing_edge")
 
 
 def _kin() -> Kinematics:
-    return Kinematics(n=40.0, beta_r=0.02, coeffs={
-        "chi": 0.5, "beta": 0.4, "phi": [0.3, 1.0, 0, 0, 0, 0, 0], "theta": 0.0,
-        "alpha": [1.3, 0, 0, 0, -0.5, 0, 0], "u": 2.0, "w": 0.0})
+    return Kinematics(
+        n=40.0,
+        beta_r=0.02,
+        coeffs={
+            "chi": 0.5,
+            "beta": 0.4,
+            "phi": [0.3, 1.0, 0, 0, 0, 0, 0],
+            "theta": 0.0,
+            "alpha": [1.3, 0, 0, 0, -0.5, 0, 0],
+            "u": 2.0,
+            "w": 0.0,
+        },
+    )
 
 
 def _simple_columns() -> dict:
-    return {"head": "head", "thorax": "thx", "hinge_right": "hr", "wingtip": "tip",
-            "trailing_edge": "te"}
+    return {
+        "head": "head",
+        "thorax": "thx",
+        "hinge_right": "hr",
+        "wingtip": "tip",
+        "trailing_edge": "te",
+    }
 
 
 def _write(path: Path, text: str) -> Path:
@@ -35,8 +50,9 @@ def _write(path: Path, text: str) -> Path:
 # -- formats -------------------------------------------------------------------------------------
 @pytest.mark.parametrize("naming", ["xmalab", "dltdv"])
 def test_csv_round_trip_both_tools(tmp_path: Path, naming: str) -> None:
-    rec = synthesize_tracks(_kin(), n_wingstrokes=3, fps=2000, noise=1e-4, drop_fraction=0.03,
-                            naming=naming, seed=4)
+    rec = synthesize_tracks(
+        _kin(), n_wingstrokes=3, fps=2000, noise=1e-4, drop_fraction=0.03, naming=naming, seed=4
+    )
     path = rec.to_csv(tmp_path / f"{naming}.csv")
     text = path.read_text().splitlines()
     if naming == "xmalab":
@@ -47,11 +63,10 @@ def test_csv_round_trip_both_tools(tmp_path: Path, naming: str) -> None:
     tr = read_landmarks(path, rec.columns, fps=rec.fps, unit="mm", wind=rec.wind)
     direct = rec.tracks()
     assert tr.n_frames == direct.n_frames == rec.n_frames
-    if naming == "xmalab":                       # XMALab's frame column is 1-based
+    if naming == "xmalab":  # XMALab's frame column is 1-based
         assert tr.frames[0] == 1
     for role in ROLES:
-        np.testing.assert_allclose(tr.positions[role], direct.positions[role], rtol=0,
-                                   atol=1e-12)
+        np.testing.assert_allclose(tr.positions[role], direct.positions[role], rtol=0, atol=1e-12)
         raw = rec.landmarks[rec.columns[role]] * 1e-3
         ok = np.isfinite(raw).all(axis=1)
         np.testing.assert_array_equal(tr.digitised[role], ok)
@@ -65,14 +80,16 @@ def test_csv_round_trip_both_tools(tmp_path: Path, naming: str) -> None:
 def test_header_variants_units_comments_delimiters(tmp_path: Path) -> None:
     # semicolon separated, quoted cells, units in brackets, '.', ' ' and '-' separators,
     # lower-case axes, a comment line, an ignored time column, empty cells.
-    lines = ['# exported by hand',
-             '"time";"head.x (cm)";"head.y (cm)";"head.z (cm)";thx X [cm];thx Y [cm];thx Z [cm];'
-             'hr-x;hr-y;hr-z;tip_x;tip_y;tip_z;te_X;te_Y;te_Z;p1_X;p1_Y;p1_Z;p2_X;p2_Y;p2_Z']
+    lines = [
+        "# exported by hand",
+        '"time";"head.x (cm)";"head.y (cm)";"head.z (cm)";thx X [cm];thx Y [cm];thx Z [cm];'
+        "hr-x;hr-y;hr-z;tip_x;tip_y;tip_z;te_X;te_Y;te_Z;p1_X;p1_Y;p1_Z;p2_X;p2_Y;p2_Z",
+    ]
     rng = np.random.default_rng(0)
     for i in range(6):
         row = [f"{i / 1000:.4f}"] + [f"{v:.5f}" for v in rng.normal(size=21)]
         if i == 2:
-            row[4:7] = ["", "", ""]            # thorax undigitised in one frame
+            row[4:7] = ["", "", ""]  # thorax undigitised in one frame
         lines.append(";".join(row))
     path = _write(tmp_path / "variants.csv", "\n".join(lines) + "\n")
     cols = dict(_simple_columns(), plumb=["p1", "p2"])
@@ -83,37 +100,46 @@ def test_header_variants_units_comments_delimiters(tmp_path: Path) -> None:
     np.testing.assert_allclose(tr.positions["head"], head)
     th = [[float(c) for c in r[4:7]] for r in data if r[4]]
     np.testing.assert_allclose(tr.positions["thorax"][[0, 1, 3, 4, 5]], np.array(th) * 1e-2)
-    np.testing.assert_allclose(tr.positions["thorax"][2],
-                               0.5 * (tr.positions["thorax"][1] + tr.positions["thorax"][3]))
+    np.testing.assert_allclose(
+        tr.positions["thorax"][2], 0.5 * (tr.positions["thorax"][1] + tr.positions["thorax"][3])
+    )
     assert tr.unit == "cm" and "variants.csv" in repr(tr)
 
 
 def test_headerless_file_reads_as_dltdv_points(tmp_path: Path) -> None:
     rng = np.random.default_rng(1)
     arr = rng.normal(size=(5, 18))
-    path = _write(tmp_path / "nohdr.csv",
-                  "\n".join(",".join(f"{v:.6f}" for v in r) for r in arr) + "\n")
+    path = _write(
+        tmp_path / "nohdr.csv", "\n".join(",".join(f"{v:.6f}" for v in r) for r in arr) + "\n"
+    )
     assert list_landmarks(path) == [f"pt{k}" for k in range(1, 7)]
-    cols = {"head": "pt1", "thorax": "pt2", "hinge_right": "pt3", "wingtip": "pt4",
-            "trailing_edge": "pt5"}
+    cols = {
+        "head": "pt1",
+        "thorax": "pt2",
+        "hinge_right": "pt3",
+        "wingtip": "pt4",
+        "trailing_edge": "pt5",
+    }
     tr = read_landmarks(path, cols, fps=100, unit="m", wind=(0, 0, 0), gravity=(0, 0, -9.81))
     np.testing.assert_allclose(tr.positions["wingtip"], arr[:, 9:12], atol=1e-6)  # 6 decimals
     np.testing.assert_allclose(tr.gravity, [0, 0, -1])
 
 
 def test_frame_column_with_missing_and_unsorted_rows(tmp_path: Path) -> None:
-    hdr = "Frame," + ",".join(f"{nm}_{ax}" for nm in ("head", "thx", "hr", "tip", "te")
-                              for ax in "XYZ")
+    hdr = "Frame," + ",".join(
+        f"{nm}_{ax}" for nm in ("head", "thx", "hr", "tip", "te") for ax in "XYZ"
+    )
     rows = []
-    for f in (5, 3, 4, 7):                       # frame 6 missing, rows out of order
+    for f in (5, 3, 4, 7):  # frame 6 missing, rows out of order
         rows.append(",".join([str(f)] + [str(float(f) + k) for k in range(15)]))
     path = _write(tmp_path / "frames.csv", hdr + "\n" + "\n".join(rows) + "\n")
-    tr = read_landmarks(path, _simple_columns(), fps=10, unit="m", wind=(0, 0, 0),
-                        gravity=(0, 0, 1))
+    tr = read_landmarks(
+        path, _simple_columns(), fps=10, unit="m", wind=(0, 0, 0), gravity=(0, 0, 1)
+    )
     np.testing.assert_array_equal(tr.frames, [3, 4, 5, 6, 7])
     np.testing.assert_allclose(tr.t, np.array([3, 4, 5, 6, 7]) / 10)
     assert not tr.digitised["head"][3]
-    np.testing.assert_allclose(tr.positions["head"][:, 0], [3, 4, 5, 6, 7])   # interpolated
+    np.testing.assert_allclose(tr.positions["head"][:, 0], [3, 4, 5, 6, 7])  # interpolated
     dup = _write(tmp_path / "dup.csv", hdr + "\n" + rows[0] + "\n" + rows[0] + "\n")
     with pytest.raises(ValueError, match=r"dup\.csv.*frame number\(s\) \[5\] appear twice"):
         read_landmarks(dup, _simple_columns(), fps=10, wind=(0, 0, 0), gravity=(0, 0, 1))
@@ -121,12 +147,21 @@ def test_frame_column_with_missing_and_unsorted_rows(tmp_path: Path) -> None:
 
 def test_leading_and_trailing_gaps_are_trimmed() -> None:
     n = 20
-    arrs = {nm: np.random.default_rng(k).normal(size=(n, 3)) for k, nm in
-            enumerate(["head", "thx", "hr", "tip", "te"])}
+    arrs = {
+        nm: np.random.default_rng(k).normal(size=(n, 3))
+        for k, nm in enumerate(["head", "thx", "hr", "tip", "te"])
+    }
     arrs["tip"][:3] = np.nan
     arrs["te"][-2:] = np.nan
-    tr = tracks_from_arrays(arrs, _simple_columns(), fps=100, unit="m", wind=(0, 0, 0),
-                            gravity=(0, 0, 1), frames=np.arange(100, 100 + n))
+    tr = tracks_from_arrays(
+        arrs,
+        _simple_columns(),
+        fps=100,
+        unit="m",
+        wind=(0, 0, 0),
+        gravity=(0, 0, 1),
+        frames=np.arange(100, 100 + n),
+    )
     np.testing.assert_array_equal(tr.frames, np.arange(103, 118))
     np.testing.assert_allclose(tr.positions["head"], arrs["head"][3:18])
 
@@ -141,23 +176,26 @@ def test_plumb_line_gives_gravity_top_to_bottom() -> None:
     top = np.array([50.0, 20.0, 300.0])
     for k in range(3):
         p = np.tile(top + 40.0 * k * g_true, (n, 1)) + rng.normal(scale=0.1, size=(n, 3))
-        p[k::3] = np.nan                         # plumb points digitised in some frames only
+        p[k::3] = np.nan  # plumb points digitised in some frames only
         arrs[f"p{k}"] = p
     cols = dict(_simple_columns(), plumb=["p0", "p1", "p2"])
     tr = tracks_from_arrays(arrs, cols, fps=100, unit="mm", wind=(0, 0, 0))
     # 0.1 mm noise, 20 frames per point averaged, 80 mm span: ~5e-4 rad
     assert np.arccos(tr.gravity @ g_true) < 3e-3
     assert tr.plumb is not None and tr.plumb.shape == (3, 3)
-    cols_rev = dict(_simple_columns(), plumb=["p2", "p1", "p0"])   # bottom first: points up
+    cols_rev = dict(_simple_columns(), plumb=["p2", "p1", "p0"])  # bottom first: points up
     tr2 = tracks_from_arrays(arrs, cols_rev, fps=100, unit="mm", wind=(0, 0, 0))
     assert tr2.gravity @ g_true < -0.999
 
 
 def test_gravity_vector_replaces_plumb() -> None:
-    arrs = {nm: np.random.default_rng(3).normal(size=(5, 3)) for nm in
-            ["head", "thx", "hr", "tip", "te"]}
-    tr = tracks_from_arrays(arrs, _simple_columns(), fps=100, unit="m", wind=(1, 2, 3),
-                            gravity=(0, 0, -9.81))
+    arrs = {
+        nm: np.random.default_rng(3).normal(size=(5, 3))
+        for nm in ["head", "thx", "hr", "tip", "te"]
+    }
+    tr = tracks_from_arrays(
+        arrs, _simple_columns(), fps=100, unit="m", wind=(1, 2, 3), gravity=(0, 0, -9.81)
+    )
     np.testing.assert_allclose(tr.gravity, [0, 0, -1])
     np.testing.assert_allclose(tr.wind, [1, 2, 3])
     assert tr.plumb is None and isinstance(tr, LandmarkTracks)
@@ -178,12 +216,23 @@ def test_missing_landmark_columns_named(xmalab_file) -> None:
 
 
 def test_two_d_camera_columns_refused(tmp_path: Path) -> None:
-    path = _write(tmp_path / "xypts.csv", "pt1_cam1_X,pt1_cam1_Y,pt1_cam2_X,pt1_cam2_Y\n"
-                                          "1,2,3,4\n5,6,7,8\n")
+    path = _write(
+        tmp_path / "xypts.csv", "pt1_cam1_X,pt1_cam1_Y,pt1_cam2_X,pt1_cam2_Y\n1,2,3,4\n5,6,7,8\n"
+    )
     with pytest.raises(ValueError, match=r"xypts\.csv.*2-D camera columns.*not 3-D"):
-        read_landmarks(path, {"head": "pt1", "thorax": "pt2", "hinge_right": "pt3",
-                              "wingtip": "pt4", "trailing_edge": "pt5"},
-                       fps=100, wind=(0, 0, 0), gravity=(0, 0, 1))
+        read_landmarks(
+            path,
+            {
+                "head": "pt1",
+                "thorax": "pt2",
+                "hinge_right": "pt3",
+                "wingtip": "pt4",
+                "trailing_edge": "pt5",
+            },
+            fps=100,
+            wind=(0, 0, 0),
+            gravity=(0, 0, 1),
+        )
 
 
 def test_required_and_unknown_roles(xmalab_file) -> None:
@@ -209,8 +258,11 @@ def test_required_and_unknown_roles(xmalab_file) -> None:
 def test_coincident_plumb_points_named(xmalab_file) -> None:
     rec, path = xmalab_file
     cols = dict(rec.columns, plumb=["plumb_1", "plumb_1"])
-    with pytest.raises(ValueError, match=r"moth07\.csv: plumb points \['plumb_1', 'plumb_1'\] "
-                                         r"coincide.*frames 1, 2, 3, 4"):
+    with pytest.raises(
+        ValueError,
+        match=r"moth07\.csv: plumb points \['plumb_1', 'plumb_1'\] "
+        r"coincide.*frames 1, 2, 3, 4",
+    ):
         read_landmarks(path, cols, fps=2000, wind=(0, 0, 0))
 
 
@@ -222,11 +274,14 @@ def test_tip_mapped_to_hinge_named(xmalab_file) -> None:
 
 def test_long_gap_named_with_frames(tmp_path: Path) -> None:
     rec = synthesize_tracks(_kin(), n_wingstrokes=2, fps=2000, seed=1)
-    rec.landmarks["wingtip_R"][40:45] = np.nan            # 5 frames, XMALab frames 41-45
+    rec.landmarks["wingtip_R"][40:45] = np.nan  # 5 frames, XMALab frames 41-45
     path = rec.to_csv(tmp_path / "gappy.csv")
-    with pytest.raises(ValueError, match=r"gappy\.csv: landmark 'wingtip_R' \(role 'wingtip'\) is "
-                                         r"undigitised for 5 consecutive frames, frames 41-45 "
-                                         r"\(more than max_gap=3\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"gappy\.csv: landmark 'wingtip_R' \(role 'wingtip'\) is "
+        r"undigitised for 5 consecutive frames, frames 41-45 "
+        r"\(more than max_gap=3\)",
+    ):
         read_landmarks(path, rec.columns, fps=2000, wind=(0, 0, 0))
     tr = read_landmarks(path, rec.columns, fps=2000, wind=(0, 0, 0), max_gap=5)
     assert (~tr.digitised["wingtip"]).sum() == 5
@@ -235,11 +290,21 @@ def test_long_gap_named_with_frames(tmp_path: Path) -> None:
 def test_bad_cells_and_ragged_rows(tmp_path: Path) -> None:
     hdr = "a_X,a_Y,a_Z\n"
     with pytest.raises(ValueError, match=r"bad\.csv: line 3: 'x1' is not a number"):
-        read_landmarks(_write(tmp_path / "bad.csv", hdr + "1,2,3\n1,x1,3\n"), {}, fps=1,
-                       wind=(0, 0, 0), gravity=(0, 0, 1))
+        read_landmarks(
+            _write(tmp_path / "bad.csv", hdr + "1,2,3\n1,x1,3\n"),
+            {},
+            fps=1,
+            wind=(0, 0, 0),
+            gravity=(0, 0, 1),
+        )
     with pytest.raises(ValueError, match=r"rag\.csv: line 2 has 2 fields, expected 3"):
-        read_landmarks(_write(tmp_path / "rag.csv", hdr + "1,2\n"), {}, fps=1, wind=(0, 0, 0),
-                       gravity=(0, 0, 1))
+        read_landmarks(
+            _write(tmp_path / "rag.csv", hdr + "1,2\n"),
+            {},
+            fps=1,
+            wind=(0, 0, 0),
+            gravity=(0, 0, 1),
+        )
     with pytest.raises(ValueError, match=r"nofile\.csv: cannot read"):
         read_landmarks(tmp_path / "nofile.csv", {}, fps=1, wind=(0, 0, 0), gravity=(0, 0, 1))
 
@@ -251,8 +316,8 @@ def test_moving_average_centred_preserves_lines(window: int) -> None:
     x = np.stack([3.0 + 0.5 * t, -2.0 * t], axis=1)
     y = moving_average(x, window)
     h = (moving_average_weights(window).size - 1) // 2
-    assert np.isnan(y[:h]).all() and np.isnan(y[len(t) - h:]).all()
-    np.testing.assert_allclose(y[h:len(t) - h], x[h:len(t) - h], atol=1e-12)   # no delay
+    assert np.isnan(y[:h]).all() and np.isnan(y[len(t) - h :]).all()
+    np.testing.assert_allclose(y[h : len(t) - h], x[h : len(t) - h], atol=1e-12)  # no delay
     assert moving_average_weights(window).sum() == pytest.approx(1.0)
 
 
@@ -265,8 +330,9 @@ def test_moving_average_gain_matches_filtering(window: int) -> None:
     gain = moving_average_gain(f, window, fps)
     np.testing.assert_allclose(y[h:-h], gain * np.cos(2 * np.pi * f * t[h:-h]), atol=1e-12)
     # the numbers quoted in the docs: 10 frames at 2000 fps, 25 Hz harmonics
-    np.testing.assert_allclose(moving_average_gain(np.array([25, 50, 75]), 10, 2000),
-                               [0.975, 0.90, 0.79], atol=0.01)
+    np.testing.assert_allclose(
+        moving_average_gain(np.array([25, 50, 75]), 10, 2000), [0.975, 0.90, 0.79], atol=0.01
+    )
 
 
 def test_smoothed_tracks_drop_the_edges() -> None:
@@ -274,7 +340,8 @@ def test_smoothed_tracks_drop_the_edges() -> None:
     tr = rec.tracks()
     sm = tr.smoothed(10)
     assert sm.n_frames == tr.n_frames - 10 and sm.frames[0] == tr.frames[5]
-    np.testing.assert_allclose(sm.positions["thorax"], moving_average(tr.positions["thorax"],
-                                                                      10)[5:-5])
+    np.testing.assert_allclose(
+        sm.positions["thorax"], moving_average(tr.positions["thorax"], 10)[5:-5]
+    )
     with pytest.raises(ValueError, match="too few"):
         tr.smoothed(10 * tr.n_frames)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from mothbem.geometry.morphology import Body, Moth, Wing
-from mothbem.io.moth_file import read_moth, read_moth_geometry, write_moth
 from mothbem.geometry.outline import Outline, geometry_from_outlines
+from mothbem.io.moth_file import read_moth, read_moth_geometry, write_moth
 
 MM = 1e-3
 
@@ -23,15 +23,24 @@ def rect(x0, x1, y0, y1):
 def awkward_moth():
     rng = np.random.default_rng(7)
     n = 37
-    dr = rng.uniform(0.5, 1.5, n) * 1e-3 / 3                  # unequal widths, no short decimals
+    dr = rng.uniform(0.5, 1.5, n) * 1e-3 / 3  # unequal widths, no short decimals
     r = np.cumsum(dr) - dr / 2
     c = rng.uniform(0, 0.02, n) * math.pi
     c[0] = 0.0
     e = rng.uniform(-0.003, 0.008, n) / 7
-    body = Body(mass=1.6e-3 / 3, wing_mass=math.e * 1e-5, length=0.0455 + 1e-17,
-                hinge=(1 / 300, -math.pi / 1000))
-    meta = {"citation": "Aiello, Sikandar et al. 2021", "sources": ["a", "b"],
-            "grade": {"R": "S", "n": 3}, "measured": dt.date(2021, 5, 3), "ok": True}
+    body = Body(
+        mass=1.6e-3 / 3,
+        wing_mass=math.e * 1e-5,
+        length=0.0455 + 1e-17,
+        hinge=(1 / 300, -math.pi / 1000),
+    )
+    meta = {
+        "citation": "Aiello, Sikandar et al. 2021",
+        "sources": ["a", "b"],
+        "grade": {"R": "S", "n": 3},
+        "measured": dt.date(2021, 5, 3),
+        "ok": True,
+    }
     return Moth(Wing(r, c, e, dr, name="random"), body, name="test moth", meta=meta)
 
 
@@ -40,7 +49,7 @@ def test_strips_round_trip_exactly(tmp_path):
     path = tmp_path / "moth.toml"
     write_moth(moth, path)
     back = read_moth(path)
-    assert back.wing == moth.wing                      # Wing.__eq__: exact array equality
+    assert back.wing == moth.wing  # Wing.__eq__: exact array equality
     for key in ("r", "c", "e", "dr"):
         assert np.array_equal(getattr(back.wing, key), getattr(moth.wing, key))
     assert back.body == moth.body and back.name == moth.name and back.wing.name == "random"
@@ -53,10 +62,16 @@ def test_strips_round_trip_exactly(tmp_path):
 def test_outline_description_round_trips_the_strips(tmp_path):
     fore = Outline(np.array(rect(-8.3, 2.1, 0, 48.7)) / 10, (0, 0), (0, 4.87), unit="cm")
     t = np.linspace(0, 2 * np.pi, 97, endpoint=False)
-    hind = Outline(np.column_stack([-6 + 9 * np.cos(t), 14 + 14.3 * np.sin(t)]),
-                   (-6, -0.3), (-6, 28.3), unit="mm", implicit_close=True)
-    geom = geometry_from_outlines(fore, hind, family="silkmoth", hind_angle=0.37,
-                                  body_axis=(1.0, 0.0), n_strips=150)
+    hind = Outline(
+        np.column_stack([-6 + 9 * np.cos(t), 14 + 14.3 * np.sin(t)]),
+        (-6, -0.3),
+        (-6, 28.3),
+        unit="mm",
+        implicit_close=True,
+    )
+    geom = geometry_from_outlines(
+        fore, hind, family="silkmoth", hind_angle=0.37, body_axis=(1.0, 0.0), n_strips=150
+    )
     moth = Moth(geom.wing, Body(2e-3, 6e-5, 0.04, (0.002, -0.001)), name="outlined")
     path = tmp_path / "outlined.toml"
     write_moth(moth, path, geometry=geom)
@@ -87,8 +102,10 @@ def test_single_outline_round_trip(tmp_path):
 
 
 def test_hand_written_file_in_mm_g_deg_with_a_csv(tmp_path):
-    (tmp_path / "hind.csv").write_text("# unit: cm\n# hinge: 0, 0\n# tip: 0, 3\nx,y\n"
-                                       + "".join(f"{x},{y}\n" for x, y in rect(-2, 0.1, 0, 3)))
+    (tmp_path / "hind.csv").write_text(
+        "# unit: cm\n# hinge: 0, 0\n# tip: 0, 3\nx,y\n"
+        + "".join(f"{x},{y}\n" for x, y in rect(-2, 0.1, 0, 3))
+    )
     path = tmp_path / "ms.toml"
     path.write_text(f"""
 name = "Manduca sexta, illustrative"
@@ -122,7 +139,7 @@ source = "Palaoro et al. (body length); outline made up"
     assert moth.body.length == pytest.approx(45.5e-3, rel=1e-12)
     assert moth.body.hinge == pytest.approx((3e-3, -1e-3), rel=1e-12)
     assert geom.hind_angle == pytest.approx(math.radians(30), rel=1e-12)
-    assert geom.hind.area == pytest.approx(21 * 30 * MM**2, rel=1e-12)          # cm -> m
+    assert geom.hind.area == pytest.approx(21 * 30 * MM**2, rel=1e-12)  # cm -> m
     assert moth.wing.length == pytest.approx(50 * MM, rel=1e-12)
     assert moth.meta["source"].startswith("Palaoro")
     assert moth.name == "Manduca sexta, illustrative"
@@ -166,26 +183,32 @@ e = [2, 2]
 """
 
 
-@pytest.mark.parametrize("edit, match", [
-    (lambda t: t.replace('mass = "g"\n', ""), r"units\.mass: missing"),
-    (lambda t: t.replace('length = "mm"\n', ""), r"units\.length: missing"),
-    (lambda t: t.replace('"g"', '"lb"'), r"units\.mass: unknown value 'lb'"),
-    (lambda t: t.replace('"mm"', '"inch"'), r"units\.length: unknown length unit 'inch'"),
-    (lambda t: t.replace("mass = 1.6\n", ""), r"body\.mass: missing key"),
-    (lambda t: t.replace("mass = 1.6", 'mass = "heavy"'), r"body\.mass: must be a number"),
-    (lambda t: t.replace("mass = 1.6", "mass = -1.6"), r"body\.mass: .*must be > 0"),
-    (lambda t: t.replace("mass = 1.6", "mas = 1.6"), r"body\.mas: unknown key"),
-    (lambda t: t.replace("wing_mass = 0.05", "wing_mass = 1.0"), r"body: body mass"),
-    (lambda t: t.replace("hinge = [0, 0]", "hinge = [0]"), r"body\.hinge: must have shape \(2\)"),
-    (lambda t: t.replace("c = [10, 8]", "c = [10, -8]"), r"wing\.strips: c must be >= 0"),
-    (lambda t: t.replace("r = [5, 15]", "r = [15, 5]"), r"wing\.strips: r must increase"),
-    (lambda t: t.replace("e = [2, 2]", ""), r"wing\.strips\.e: missing key"),
-    (lambda t: t.replace("[wing.strips]", "[wing.strip]"), r"wing: missing the wing"),
-    (lambda t: t + "[wing.fore]\nxy = [[0, 0], [1, 0], [0, 1]]\n", r"wing: give either"),
-    (lambda t: t.replace("[units]", "[unit]"), r"unit: unknown key"),
-    (lambda t: t.replace("[units]", "version = 2\n[units]"), r"version: .*version 1"),
-    (lambda t: t.replace("mass = 1.6", "mass = 1.6 g"), r"not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (lambda t: t.replace('mass = "g"\n', ""), r"units\.mass: missing"),
+        (lambda t: t.replace('length = "mm"\n', ""), r"units\.length: missing"),
+        (lambda t: t.replace('"g"', '"lb"'), r"units\.mass: unknown value 'lb'"),
+        (lambda t: t.replace('"mm"', '"inch"'), r"units\.length: unknown length unit 'inch'"),
+        (lambda t: t.replace("mass = 1.6\n", ""), r"body\.mass: missing key"),
+        (lambda t: t.replace("mass = 1.6", 'mass = "heavy"'), r"body\.mass: must be a number"),
+        (lambda t: t.replace("mass = 1.6", "mass = -1.6"), r"body\.mass: .*must be > 0"),
+        (lambda t: t.replace("mass = 1.6", "mas = 1.6"), r"body\.mas: unknown key"),
+        (lambda t: t.replace("wing_mass = 0.05", "wing_mass = 1.0"), r"body: body mass"),
+        (
+            lambda t: t.replace("hinge = [0, 0]", "hinge = [0]"),
+            r"body\.hinge: must have shape \(2\)",
+        ),
+        (lambda t: t.replace("c = [10, 8]", "c = [10, -8]"), r"wing\.strips: c must be >= 0"),
+        (lambda t: t.replace("r = [5, 15]", "r = [15, 5]"), r"wing\.strips: r must increase"),
+        (lambda t: t.replace("e = [2, 2]", ""), r"wing\.strips\.e: missing key"),
+        (lambda t: t.replace("[wing.strips]", "[wing.strip]"), r"wing: missing the wing"),
+        (lambda t: t + "[wing.fore]\nxy = [[0, 0], [1, 0], [0, 1]]\n", r"wing: give either"),
+        (lambda t: t.replace("[units]", "[unit]"), r"unit: unknown key"),
+        (lambda t: t.replace("[units]", "version = 2\n[units]"), r"version: .*version 1"),
+        (lambda t: t.replace("mass = 1.6", "mass = 1.6 g"), r"not valid TOML"),
+    ],
+)
 def test_bad_files_name_the_file_and_key(tmp_path, edit, match):
     path = tmp_path / "bad_moth.toml"
     path.write_text(edit(BASE))
@@ -193,7 +216,7 @@ def test_bad_files_name_the_file_and_key(tmp_path, edit, match):
     with pytest.raises(ValueError, match=match) as err:
         read_moth(path)
     assert str(err.value).startswith(str(path))
-    assert sorted(os.listdir(tmp_path)) == before            # reading writes nothing
+    assert sorted(os.listdir(tmp_path)) == before  # reading writes nothing
 
 
 OUTLINED = """
@@ -214,19 +237,33 @@ tip = [0, 50]
 """
 
 
-@pytest.mark.parametrize("edit, match", [
-    (lambda t: t.replace("[[-8, 0], [2, 0], [2, 50], [-8, 50]]", "[[0, 0], [2, 50], [2, 0], "
-                         "[0, 50]]"), r"wing\.fore: outline is not a simple polygon"),
-    (lambda t: t.replace("tip = [0, 50]", "tip = [0, 5000]"), r"wing\.fore: tip .* outside"),
-    (lambda t: t.replace("tip = [0, 50]\n", ""), r"wing\.fore\.tip: missing key"),
-    (lambda t: t.replace('"hawkmoth"', '"butterfly"'), r"wing\.family: unknown value"),
-    (lambda t: t.replace('family = "hawkmoth"', "hind_angle = 10"), r"units\.angle: missing"),
-    (lambda t: t.replace('family = "hawkmoth"', "n_strips = 0"), r"wing\.n_strips: must be"),
-    (lambda t: t.replace("xy = [[-8, 0], [2, 0], [2, 50], [-8, 50]]", 'csv = "nope.csv"'),
-     r"wing\.fore\.csv: .*nope\.csv: cannot read"),
-    (lambda t: t + "[wing.hind]\nxy = [[0, -40], [10, -40], [10, -30], [0, -30]]\n"
-     "hinge = [50, 50]\ntip = [10, -40]\n", r"wing\.hind: hinge .* outside"),
-])
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (
+            lambda t: t.replace(
+                "[[-8, 0], [2, 0], [2, 50], [-8, 50]]", "[[0, 0], [2, 50], [2, 0], [0, 50]]"
+            ),
+            r"wing\.fore: outline is not a simple polygon",
+        ),
+        (lambda t: t.replace("tip = [0, 50]", "tip = [0, 5000]"), r"wing\.fore: tip .* outside"),
+        (lambda t: t.replace("tip = [0, 50]\n", ""), r"wing\.fore\.tip: missing key"),
+        (lambda t: t.replace('"hawkmoth"', '"butterfly"'), r"wing\.family: unknown value"),
+        (lambda t: t.replace('family = "hawkmoth"', "hind_angle = 10"), r"units\.angle: missing"),
+        (lambda t: t.replace('family = "hawkmoth"', "n_strips = 0"), r"wing\.n_strips: must be"),
+        (
+            lambda t: t.replace("xy = [[-8, 0], [2, 0], [2, 50], [-8, 50]]", 'csv = "nope.csv"'),
+            r"wing\.fore\.csv: .*nope\.csv: cannot read",
+        ),
+        (
+            lambda t: (
+                t + "[wing.hind]\nxy = [[0, -40], [10, -40], [10, -30], [0, -30]]\n"
+                "hinge = [50, 50]\ntip = [10, -40]\n"
+            ),
+            r"wing\.hind: hinge .* outside",
+        ),
+    ],
+)
 def test_bad_outline_files(tmp_path, edit, match):
     path = tmp_path / "bad_outline.toml"
     path.write_text(edit(OUTLINED))
@@ -237,10 +274,11 @@ def test_bad_outline_files(tmp_path, edit, match):
 
 def test_fore_and_hind_that_do_not_touch_in_a_file(tmp_path):
     path = tmp_path / "apart.toml"
-    path.write_text(OUTLINED.replace('family = "hawkmoth"', 'hinges = "anatomical"\n'
-                                     "body_axis = [1, 0]")
-                    + "[wing.hind]\nxy = [[-70, -10], [-60, -10], [-60, 30], [-70, 30]]\n"
-                      "hinge = [-70, 0]\ntip = [-70, 30]\n")
+    path.write_text(
+        OUTLINED.replace('family = "hawkmoth"', 'hinges = "anatomical"\nbody_axis = [1, 0]')
+        + "[wing.hind]\nxy = [[-70, -10], [-60, -10], [-60, 30], [-70, 30]]\n"
+        "hinge = [-70, 0]\ntip = [-70, 30]\n"
+    )
     with pytest.raises(ValueError, match=r"apart\.toml: wing: .*do not touch"):
         read_moth(path)
 
@@ -263,4 +301,4 @@ def test_write_is_atomic(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="disk full"):
         write_moth(good.replace(name="changed"), path)
     assert path.read_bytes() == original
-    assert sorted(os.listdir(tmp_path)) == ["moth.toml"]              # temp file removed
+    assert sorted(os.listdir(tmp_path)) == ["moth.toml"]  # temp file removed

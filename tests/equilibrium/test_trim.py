@@ -1,4 +1,4 @@
-"""Trim search (MODEL.md section 9): equilibrium found and re-checked, bounds, fixed parameters,
+"""Trim search (docs/model.md section 9): equilibrium found and re-checked, bounds, fixed parameters,
 the documented distance, reproducibility, interruption, bad input, tables.
 
 Runs on a coarse wing (50 strips) and 64 samples per wingstroke to stay quick; nothing here
@@ -32,9 +32,14 @@ STRIPS = 50
 # -------------------------------------------------------------------------------------------------
 def _with_body(moth: mb.Moth, *, x_l: float | None = None, mass: float | None = None) -> mb.Moth:
     b = moth.body
-    return moth.replace(body=mb.Body(mass=b.mass if mass is None else mass,
-                                     wing_mass=b.wing_mass, length=b.length,
-                                     hinge=(b.hinge[0] if x_l is None else x_l, b.hinge[1])))
+    return moth.replace(
+        body=mb.Body(
+            mass=b.mass if mass is None else mass,
+            wing_mass=b.wing_mass,
+            length=b.length,
+            hinge=(b.hinge[0] if x_l is None else x_l, b.hinge[1]),
+        )
+    )
 
 
 @pytest.fixture(scope="module")
@@ -108,11 +113,21 @@ def test_recovers_known_parameters_with_three_unknowns(equilibrium) -> None:
     start = kin.with_mean_pp("phi", mean=kin.mean("phi") - d(3.0), pp=kin.pp("phi") * 1.05)
     start = start.with_mean_pp("alpha", mean=kin.mean("alpha") + d(3.0))
     free = {"phi_mean", "phi_pp", "alpha_mean"}
-    bounds = {"phi_mean": (kin.mean("phi") - d(10), kin.mean("phi") + d(10)),
-              "phi_pp": (kin.pp("phi") * 0.8, kin.pp("phi") * 1.2),
-              "alpha_mean": (kin.mean("alpha") - d(10), kin.mean("alpha") + d(10))}
-    res = mb.trim(moth, start, bounds=bounds, fixed=set(T.PARAMETERS) - free, tol=1e-6,
-                  n_zeros=1, n_samples=N, progress=False)
+    bounds = {
+        "phi_mean": (kin.mean("phi") - d(10), kin.mean("phi") + d(10)),
+        "phi_pp": (kin.pp("phi") * 0.8, kin.pp("phi") * 1.2),
+        "alpha_mean": (kin.mean("alpha") - d(10), kin.mean("alpha") + d(10)),
+    }
+    res = mb.trim(
+        moth,
+        start,
+        bounds=bounds,
+        fixed=set(T.PARAMETERS) - free,
+        tol=1e-6,
+        n_zeros=1,
+        n_samples=N,
+        progress=False,
+    )
     assert res.trimmed and res.best.start == 0
     assert np.all(np.abs(res.best.residuals) <= 1e-6)
     assert np.all(np.abs(_check(moth, res.best)) <= 1e-6)
@@ -132,7 +147,7 @@ def default_trim(equilibrium) -> tuple[mb.Moth, mb.Kinematics, T.TrimResult]:
 
 def test_trims_back_from_perturbed_start(default_trim) -> None:
     moth, start, res = default_trim
-    assert np.max(np.abs(res.start.residuals)) > 1e-2       # the start is really off
+    assert np.max(np.abs(res.start.residuals)) > 1e-2  # the start is really off
     assert res.trimmed and res.stop_reason == "n_zeros" and len(res.zeros) == 4
     assert res.evaluations > 0 and res.wall_time > 0 and res.starts >= 4
     for z in res.zeros:
@@ -170,13 +185,15 @@ def test_fixed_parameters_stay_fixed(default_trim, equilibrium) -> None:
         # flight condition and waveform shapes untouched
         np.testing.assert_array_equal(s.kinematics.coeffs["u"], start.coeffs["u"])
         np.testing.assert_array_equal(s.kinematics.coeffs["w"], start.coeffs["w"])
-        np.testing.assert_allclose(s.kinematics.coeffs["chi"][1:], start.coeffs["chi"][1:],
-                                   rtol=1e-12, atol=0)
+        np.testing.assert_allclose(
+            s.kinematics.coeffs["chi"][1:], start.coeffs["chi"][1:], rtol=1e-12, atol=0
+        )
     # a wider fixed set
     moth, kin = equilibrium
     fixed = {"n", "beta_r", "chi_pp", "beta_pp", "k_L"}
-    r2 = mb.trim(moth, start, fixed=fixed, tol=1e-6, n_zeros=1, n_samples=N, progress=False,
-                 k_L=1.1)
+    r2 = mb.trim(
+        moth, start, fixed=fixed, tol=1e-6, n_zeros=1, n_samples=N, progress=False, k_L=1.1
+    )
     assert r2.trimmed
     assert r2.best.params["n"] == start.n and r2.best.params["beta_r"] == start.beta_r
     assert r2.best.k_L == 1.1
@@ -198,14 +215,14 @@ def test_same_seed_same_answer(equilibrium) -> None:
     kw = dict(tol=1e-6, n_zeros=3, seed=11, n_samples=N, progress=False)
     a = mb.trim(moth, start, n_workers=2, **kw)
     b = mb.trim(moth, start, n_workers=2, **kw)
-    c = mb.trim(moth, start, n_workers=1, **kw)       # thread count does not matter either
+    c = mb.trim(moth, start, n_workers=1, **kw)  # thread count does not matter either
     for other in (b, c):
         assert other.best.params == a.best.params
         assert [z.params for z in other.zeros] == [z.params for z in a.zeros]
         np.testing.assert_array_equal(other.best.residuals, a.best.residuals)
     d = mb.trim(moth, start, n_workers=2, **{**kw, "seed": 12})
     assert not np.array_equal(d.runs[1].x0, a.runs[1].x0)
-    np.testing.assert_array_equal(d.runs[0].x0, a.runs[0].x0)     # first start: kin itself
+    np.testing.assert_array_equal(d.runs[0].x0, a.runs[0].x0)  # first start: kin itself
 
 
 def test_forward_speed_condition(equilibrium) -> None:
@@ -218,7 +235,7 @@ def test_forward_speed_condition(equilibrium) -> None:
         assert u[0] == 2.0
         np.testing.assert_array_equal(u[1:], u0[1:])
         np.testing.assert_array_equal(s.kinematics.coeffs["w"], kin.coeffs["w"])
-    assert np.max(np.abs(res.start.residuals)) > 1e-3       # 2 m/s is not the equilibrium
+    assert np.max(np.abs(res.start.residuals)) > 1e-3  # 2 m/s is not the equilibrium
     assert res.trimmed
     np.testing.assert_allclose(_check(moth, res.best), res.best.residuals, atol=1e-13)
 
@@ -229,9 +246,10 @@ def test_bounds_from_kinematics_pipeline_dict(equilibrium) -> None:
     moth, kin = equilibrium
     box = T.default_bounds(kin)
     observed = {k: v for k, v in box.items() if k not in ("k_L", "k_D")}
-    observed["chi_pp"] = (0.0, 0.01)          # would exclude the start, but chi_pp is fixed
-    res = mb.trim(moth, _perturbed(kin), bounds=observed, tol=1e-6, n_zeros=1, n_samples=N,
-                  progress=False)
+    observed["chi_pp"] = (0.0, 0.01)  # would exclude the start, but chi_pp is fixed
+    res = mb.trim(
+        moth, _perturbed(kin), bounds=observed, tol=1e-6, n_zeros=1, n_samples=N, progress=False
+    )
     assert res.trimmed and res.default_bounds == set()
     assert res.bounds["k_L"] == T.DEFAULT_K_BOUNDS["k_L"]
     r_default = mb.trim(moth, kin, n_zeros=1, n_samples=N, progress=False)
@@ -243,13 +261,22 @@ def test_parameter_map_matches_with_mean_pp(equilibrium) -> None:
     Kinematics.with_mean_pp for every angle, for a batch at once."""
     moth, kin = equilibrium
     res = mb.trim(moth, kin, n_zeros=1, max_starts=1, n_samples=N, progress=False)
-    prob = T._Problem(moth, kin, T._start_vector(kin, 1.0, 1.0),
-                      np.array([T.PARAMETERS.index(p) for p in res.free]),
-                      np.array([res.bounds[p][0] for p in res.free]),
-                      np.array([res.bounds[p][1] for p in res.free]),
-                      T._start_vector(kin, 1.0, 1.0), n_samples=N, options=None,
-                      constants=None, body_drag=False, inertial=False, callback=None,
-                      max_evaluations=None)
+    prob = T._Problem(
+        moth,
+        kin,
+        T._start_vector(kin, 1.0, 1.0),
+        np.array([T.PARAMETERS.index(p) for p in res.free]),
+        np.array([res.bounds[p][0] for p in res.free]),
+        np.array([res.bounds[p][1] for p in res.free]),
+        T._start_vector(kin, 1.0, 1.0),
+        n_samples=N,
+        options=None,
+        constants=None,
+        body_drag=False,
+        inertial=False,
+        callback=None,
+        max_evaluations=None,
+    )
     rng = np.random.default_rng(0)
     X = rng.random((5, len(res.free)))
     P = prob.full(X)
@@ -257,8 +284,11 @@ def test_parameter_map_matches_with_mean_pp(equilibrium) -> None:
     for b in range(5):
         ref = kin.replace(n=P[b, 0], beta_r=P[b, 1])
         for v in ("chi", "beta", "phi", "alpha", "theta"):
-            ref = ref.with_mean_pp(v, mean=P[b, T.PARAMETERS.index(f"{v}_mean")],
-                                   pp=P[b, T.PARAMETERS.index(f"{v}_pp")])
+            ref = ref.with_mean_pp(
+                v,
+                mean=P[b, T.PARAMETERS.index(f"{v}_mean")],
+                pp=P[b, T.PARAMETERS.index(f"{v}_pp")],
+            )
         np.testing.assert_allclose(tabs[b], ref.as_array(), rtol=1e-12, atol=1e-15)
 
 
@@ -269,8 +299,18 @@ def test_non_trimming_case_is_reported_plainly(equilibrium) -> None:
     """Only the trim factors free, and both held far too low to carry the weight."""
     moth, kin = equilibrium
     fixed = set(T.PARAMETERS) - {"k_L", "k_D"}
-    res = mb.trim(moth, kin, bounds={"k_L": (0.3, 0.4), "k_D": (0.3, 0.4)}, k_L=0.35,
-                  k_D=0.35, fixed=fixed, n_zeros=2, max_starts=4, n_samples=N, progress=False)
+    res = mb.trim(
+        moth,
+        kin,
+        bounds={"k_L": (0.3, 0.4), "k_D": (0.3, 0.4)},
+        k_L=0.35,
+        k_D=0.35,
+        fixed=fixed,
+        n_zeros=2,
+        max_starts=4,
+        n_samples=N,
+        progress=False,
+    )
     assert not res.trimmed and res.zeros == [] and not res.best.zero
     assert res.stop_reason == "max_starts" and res.starts == 4
     assert "NOT TRIMMED" in repr(res) and "NOT a zero" in repr(res.best)
@@ -290,8 +330,9 @@ def test_non_trimming_case_is_reported_plainly(equilibrium) -> None:
 def test_nelder_mead_finds_a_zero(equilibrium) -> None:
     moth, kin = equilibrium
     start = kin.with_mean_pp("alpha", mean=kin.mean("alpha") + math.radians(2.0))
-    res = mb.trim(moth, start, method="nelder-mead", n_zeros=1, max_starts=3, n_samples=N,
-                  progress=False)
+    res = mb.trim(
+        moth, start, method="nelder-mead", n_zeros=1, max_starts=3, n_samples=N, progress=False
+    )
     assert res.trimmed and res.method == "nelder-mead"
     assert np.all(np.abs(res.best.residuals) <= 0.01)
     np.testing.assert_allclose(_check(moth, res.best), res.best.residuals, atol=1e-13)
@@ -300,8 +341,7 @@ def test_nelder_mead_finds_a_zero(equilibrium) -> None:
 def test_closest_mode_is_no_farther_than_multistart_pick(equilibrium) -> None:
     moth, kin = equilibrium
     start = _perturbed(kin)
-    res = mb.trim(moth, start, method="closest", n_zeros=3, tol=1e-6, n_samples=N,
-                  progress=False)
+    res = mb.trim(moth, start, method="closest", n_zeros=3, tol=1e-6, n_samples=N, progress=False)
     assert res.trimmed and res.multistart is not None
     assert np.all(np.abs(res.best.residuals) <= 1e-6)
     np.testing.assert_allclose(_check(moth, res.best), res.best.residuals, atol=1e-13)
@@ -318,8 +358,16 @@ def test_closest_mode_is_no_farther_than_multistart_pick(equilibrium) -> None:
 
 def test_central_differences_and_lhs(equilibrium) -> None:
     moth, kin = equilibrium
-    res = mb.trim(moth, _perturbed(kin), jacobian="central", sampler="lhs", tol=1e-6,
-                  n_zeros=2, n_samples=N, progress=False)
+    res = mb.trim(
+        moth,
+        _perturbed(kin),
+        jacobian="central",
+        sampler="lhs",
+        tol=1e-6,
+        n_zeros=2,
+        n_samples=N,
+        progress=False,
+    )
     assert res.trimmed and len(res.zeros) == 2
 
 
@@ -327,7 +375,7 @@ def test_central_differences_and_lhs(equilibrium) -> None:
 # Other force terms
 # -------------------------------------------------------------------------------------------------
 def body_drag_by_hand(moth, kin, t):
-    """Parasite drag on the body, -1/2 rho C_D,b S_b |V_b| V_b (MODEL.md section 7), written
+    """Parasite drag on the body, -1/2 rho C_D,b S_b |V_b| V_b (docs/model.md section 7), written
     out here independently of the kernel: (N, 3) N."""
     c = mb.Constants()
     chi, u, w = kin("chi", t), kin("u", t), kin("w", t)
@@ -348,8 +396,9 @@ def test_body_drag_and_inertial_terms(equilibrium) -> None:
     np.testing.assert_allclose(e.body_drag, F, rtol=1e-12, atol=1e-18)
     u, w = kin("u", e.t), kin("w", e.t)
     # its power -F . V_b is the kernel's parasite power, sample by sample
-    np.testing.assert_allclose(-(F[:, 0] * u + F[:, 2] * w), e.parasite_power, rtol=1e-12,
-                               atol=1e-18)
+    np.testing.assert_allclose(
+        -(F[:, 0] * u + F[:, 2] * w), e.parasite_power, rtol=1e-12, atol=1e-18
+    )
     batch = mb.evaluate_batch(moth, [kin], n_samples=N, with_power=False)
     np.testing.assert_allclose(batch.body_drag_mean[0], F.mean(axis=0), rtol=1e-12)
     scale = np.abs(e.inertial_force).max()
@@ -358,8 +407,9 @@ def test_body_drag_and_inertial_terms(equilibrium) -> None:
 
 def test_trim_with_body_drag(equilibrium) -> None:
     moth, kin = equilibrium
-    res = mb.trim(moth, kin, body_drag=True, inertial=True, tol=1e-6, n_zeros=1, n_samples=N,
-                  progress=False)
+    res = mb.trim(
+        moth, kin, body_drag=True, inertial=True, tol=1e-6, n_zeros=1, n_samples=N, progress=False
+    )
     drag = body_drag_by_hand(moth, kin, np.arange(N) / (kin.n * N)).mean(axis=0)
     g = mb.Constants().g
     assert res.start.residuals[0] == pytest.approx(drag[0] / (moth.body.mass * g), abs=1e-12)
@@ -387,13 +437,22 @@ def test_interrupt_by_callback_returns_partial_results(equilibrium, workers) -> 
         if info["evaluations"] >= 400:
             raise KeyboardInterrupt
 
-    res = mb.trim(moth, kin, n_zeros=10_000, max_starts=10_000, tol=1e-6, n_samples=N,
-                  progress=False, callback=hook, n_workers=workers)
+    res = mb.trim(
+        moth,
+        kin,
+        n_zeros=10_000,
+        max_starts=10_000,
+        tol=1e-6,
+        n_samples=N,
+        progress=False,
+        callback=hook,
+        n_workers=workers,
+    )
     assert res.interrupted and res.stop_reason == "interrupted"
     assert 400 <= res.evaluations < 400 + 200
     assert res.starts >= 1 and len(res.runs) == res.starts
     assert all(z.zero for z in res.zeros)
-    assert len(res.zeros) >= 1                   # the first starts finished before
+    assert len(res.zeros) >= 1  # the first starts finished before
     np.testing.assert_allclose(_check(moth, res.best), res.best.residuals, atol=1e-13)
 
 
@@ -407,16 +466,32 @@ def test_real_ctrl_c_in_main_thread(equilibrium) -> None:
             fired.set()
             _thread.interrupt_main()
 
-    res = mb.trim(moth, kin, n_zeros=10_000, max_starts=10_000, n_samples=N, progress=False,
-                  callback=hook, n_workers=2)
+    res = mb.trim(
+        moth,
+        kin,
+        n_zeros=10_000,
+        max_starts=10_000,
+        n_samples=N,
+        progress=False,
+        callback=hook,
+        n_workers=2,
+    )
     assert fired.is_set() and res.interrupted
     assert res.starts >= 1
 
 
 def test_evaluation_budget(equilibrium) -> None:
     moth, kin = equilibrium
-    res = mb.trim(moth, kin, n_zeros=10_000, max_starts=10_000, max_evaluations=500,
-                  n_samples=N, progress=False, n_workers=1)
+    res = mb.trim(
+        moth,
+        kin,
+        n_zeros=10_000,
+        max_starts=10_000,
+        max_evaluations=500,
+        n_samples=N,
+        progress=False,
+        n_workers=1,
+    )
     assert res.stop_reason == "max_evaluations" and not res.interrupted
     k = len(res.free)
     # checked before each kernel call (at most k + 1 points), plus the final re-evaluations
@@ -436,35 +511,38 @@ def test_callback_error_propagates(equilibrium) -> None:
 # -------------------------------------------------------------------------------------------------
 # Bad input
 # -------------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("kwargs, match", [
-    ({"bounds": {"phi_pp": (2.5, 1.5)}}, r"phi_pp.*lower .* > upper"),
-    ({"bounds": {"alpha_mean": (0.0, 0.1)}}, r"start value of 'alpha_mean'.*outside"),
-    ({"bounds": {"wing_twist": (0.0, 1.0)}}, r"unknown parameter 'wing_twist'"),
-    ({"bounds": {"n": (0.0, 40.0)}}, r"bounds\['n'\].*> 0"),
-    ({"bounds": {"phi_pp": (1.0, 1.0)}}, r"zero width"),
-    ({"bounds": {"phi_pp": (1.0, float("nan"))}}, r"finite"),
-    ({"bounds": {"k_L": (1.2, 1.4)}}, r"start value of 'k_L'"),
-    ({"fixed": {"phi_pp", "bogus"}}, r"fixed has unknown parameter"),
-    ({"fixed": set(T.PARAMETERS)}, r"nothing to trim"),
-    ({"max_starts": 0}, r"max_starts must be >= 1"),
-    ({"n_zeros": 0}, r"n_zeros must be >= 1"),
-    ({"max_evaluations": -5}, r"max_evaluations must be >= 1"),
-    ({"max_time": 0.0}, r"max_time must be > 0"),
-    ({"tol": 0.0}, r"tol must be > 0"),
-    ({"tol": 1e-3, "solve_tol": 1e-2}, r"solve_tol"),
-    ({"condition": "hover"}, r"condition must be 'recorded'"),
-    ({"condition": float("inf")}, r"condition"),
-    ({"method": "bfgs"}, r"method must be one of"),
-    ({"n_samples": 0}, r"n_samples must be >= 1"),
-    ({"seed": 1.5}, r"seed must be an integer"),
-    ({"jacobian": "complex"}, r"jacobian"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"bounds": {"phi_pp": (2.5, 1.5)}}, r"phi_pp.*lower .* > upper"),
+        ({"bounds": {"alpha_mean": (0.0, 0.1)}}, r"start value of 'alpha_mean'.*outside"),
+        ({"bounds": {"wing_twist": (0.0, 1.0)}}, r"unknown parameter 'wing_twist'"),
+        ({"bounds": {"n": (0.0, 40.0)}}, r"bounds\['n'\].*> 0"),
+        ({"bounds": {"phi_pp": (1.0, 1.0)}}, r"zero width"),
+        ({"bounds": {"phi_pp": (1.0, float("nan"))}}, r"finite"),
+        ({"bounds": {"k_L": (1.2, 1.4)}}, r"start value of 'k_L'"),
+        ({"fixed": {"phi_pp", "bogus"}}, r"fixed has unknown parameter"),
+        ({"fixed": set(T.PARAMETERS)}, r"nothing to trim"),
+        ({"max_starts": 0}, r"max_starts must be >= 1"),
+        ({"n_zeros": 0}, r"n_zeros must be >= 1"),
+        ({"max_evaluations": -5}, r"max_evaluations must be >= 1"),
+        ({"max_time": 0.0}, r"max_time must be > 0"),
+        ({"tol": 0.0}, r"tol must be > 0"),
+        ({"tol": 1e-3, "solve_tol": 1e-2}, r"solve_tol"),
+        ({"condition": "hover"}, r"condition must be 'recorded'"),
+        ({"condition": float("inf")}, r"condition"),
+        ({"method": "bfgs"}, r"method must be one of"),
+        ({"n_samples": 0}, r"n_samples must be >= 1"),
+        ({"seed": 1.5}, r"seed must be an integer"),
+        ({"jacobian": "complex"}, r"jacobian"),
+    ],
+)
 def test_bad_input(equilibrium, kwargs, match) -> None:
     moth, kin = equilibrium
     calls = []
     with pytest.raises(ValueError, match=match):
         mb.trim(moth, kin, progress=False, callback=lambda i: calls.append(i), **kwargs)
-    assert calls == []                           # nothing was searched
+    assert calls == []  # nothing was searched
 
 
 def test_bad_moth_and_kinematics(equilibrium) -> None:
@@ -472,7 +550,7 @@ def test_bad_moth_and_kinematics(equilibrium) -> None:
     with pytest.raises(ValueError, match="mass must be > 0"):
         mb.Body(mass=0.0, wing_mass=0.0, length=0.04)
     bad = mb.Body(mass=moth.body.mass, wing_mass=0.0, length=moth.body.length)
-    object.__setattr__(bad, "mass", -1.0)        # bypass the Body's own check
+    object.__setattr__(bad, "mass", -1.0)  # bypass the Body's own check
     with pytest.raises(ValueError, match=r"moth.body.mass must be > 0"):
         mb.trim(moth.replace(body=bad), kin, progress=False)
     with pytest.raises(ValueError, match="moth must be a mothbem.Moth"):
@@ -482,8 +560,9 @@ def test_bad_moth_and_kinematics(equilibrium) -> None:
     flat = kin.replace(coeffs={"theta": 0.0})
     with pytest.raises(ValueError, match=r"theta_pp is free.*constant"):
         mb.trim(moth, flat, progress=False)
-    res = mb.trim(moth, flat, fixed={"chi_pp", "beta_pp", "theta_pp"}, n_zeros=1,
-                  n_samples=N, progress=False)           # fine when it is fixed
+    res = mb.trim(
+        moth, flat, fixed={"chi_pp", "beta_pp", "theta_pp"}, n_zeros=1, n_samples=N, progress=False
+    )  # fine when it is fixed
     assert res.best.params["theta_pp"] == 0.0
     assert np.all(res.best.kinematics.coeffs["theta"][1:] == 0.0)
 
@@ -494,8 +573,15 @@ def test_bad_moth_and_kinematics(equilibrium) -> None:
 def test_table_layout_and_csv(default_trim, tmp_path) -> None:
     moth, _, res = default_trim
     shipped = tmp_path / "ref.csv"
-    ref_rows = list(csv.reader(open(mb.reference.tables.resources.files("mothbem.reference").joinpath(
-        "data", "table_s4_trim_recorded_speed.csv"))))
+    ref_rows = list(
+        csv.reader(
+            open(
+                mb.reference.tables.resources.files("mothbem.reference").joinpath(
+                    "data", "table_s4_trim_recorded_speed.csv"
+                )
+            )
+        )
+    )
     tab = T.trim_table({"EQ": res, "EQ2": res})
     assert [q for q, *_ in ref_rows[1:]] == list(tab.quantities)
     assert [u for _, u, *_ in ref_rows[1:]] == list(tab.units)
@@ -511,8 +597,9 @@ def test_table_layout_and_csv(default_trim, tmp_path) -> None:
     rows = list(csv.reader(open(path)))
     assert rows[0] == ["quantity", "unit", "EQ", "EQ2"]
     assert rows[11][0] == "phi_pp" and float(rows[11][2]) == pytest.approx(
-        math.degrees(b.params["phi_pp"]), abs=5e-4)
-    assert len(rows) == 1 + len(T.TABLE_ROWS)              # all trimmed: no "trimmed" row
+        math.degrees(b.params["phi_pp"]), abs=5e-4
+    )
+    assert len(rows) == 1 + len(T.TABLE_ROWS)  # all trimmed: no "trimmed" row
     assert not list(tmp_path.glob(".*.tmp"))
     assert len(tab.rows()) == len(T.TABLE_ROWS) and tab.rows()[3]["quantity"] == "n"
     with pytest.raises(ValueError, match="non-empty"):
@@ -529,12 +616,20 @@ def test_reprs(default_trim) -> None:
 def test_clip_start_option(equilibrium) -> None:
     moth, kin = equilibrium
     pp = kin.pp("phi")
-    bounds = {"phi_pp": (pp * 1.01, pp * 1.2)}       # the start's p-p lies below the range
+    bounds = {"phi_pp": (pp * 1.01, pp * 1.2)}  # the start's p-p lies below the range
     with pytest.raises(ValueError, match="clip_start"):
         mb.trim(moth, kin, bounds=bounds, progress=False)
     with pytest.warns(RuntimeWarning, match="outside the bounds"):
-        res = mb.trim(moth, kin, bounds=bounds, clip_start=True, n_zeros=1, tol=1e-6,
-                      n_samples=N, progress=False)
+        res = mb.trim(
+            moth,
+            kin,
+            bounds=bounds,
+            clip_start=True,
+            n_zeros=1,
+            tol=1e-6,
+            n_samples=N,
+            progress=False,
+        )
     assert res.runs[0].x0[res.free.index("phi_pp")] == 0.0
     assert res.start.params["phi_pp"] == pp and res.start.distance == pytest.approx(0, abs=1e-12)
     assert res.trimmed and res.best.params["phi_pp"] >= pp * 1.01
@@ -556,7 +651,7 @@ def test_progress_bar(equilibrium, monkeypatch) -> None:
         mb.trim(moth, kin, n_zeros=2, n_samples=N, progress=progress)
         monkeypatch.undo()
         assert ("zeros=" in err.getvalue()) == shown
-    err = io.StringIO()                          # not a terminal: no bar
+    err = io.StringIO()  # not a terminal: no bar
     monkeypatch.setattr(sys, "stderr", err)
     mb.trim(moth, kin, n_zeros=2, n_samples=N, progress=True)
     monkeypatch.undo()
@@ -565,7 +660,8 @@ def test_progress_bar(equilibrium, monkeypatch) -> None:
 
 def test_time_budget(equilibrium) -> None:
     moth, kin = equilibrium
-    res = mb.trim(moth, kin, n_zeros=10_000, max_starts=10_000, max_time=0.3, n_samples=N,
-                  progress=False)
+    res = mb.trim(
+        moth, kin, n_zeros=10_000, max_starts=10_000, max_time=0.3, n_samples=N, progress=False
+    )
     assert res.stop_reason == "max_time" and res.trimmed and not res.interrupted
     assert res.wall_time < 2.0

@@ -14,7 +14,17 @@ from shapely.geometry import Polygon
 
 from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.morphometrics import MORPHOMETRIC_UNITS, morphometrics
-from mothbem.geometry.outline import Outline, OutlineRepairWarning, geometry_from_outline, geometry_from_outlines, scale_to, strips_from_polygon, wing_from_outline, wing_from_outlines, with_shape_of
+from mothbem.geometry.outline import (
+    Outline,
+    OutlineRepairWarning,
+    geometry_from_outline,
+    geometry_from_outlines,
+    scale_to,
+    strips_from_polygon,
+    wing_from_outline,
+    wing_from_outlines,
+    with_shape_of,
+)
 
 MM = 1e-3
 HYP = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -54,6 +64,7 @@ def slow_cross_section(xy, y):
 
 # -- analytic shapes ------------------------------------------------------------------------------
 
+
 def test_rectangle_strips_are_exact():
     R, c, le = 50 * MM, 10 * MM, 2 * MM
     wing = wing_from_outline(rect(le - c, le, 0.0, R), n_strips=200)
@@ -75,12 +86,12 @@ def test_rectangle_strips_are_exact():
 
 
 def test_ellipse_area_radii_and_chord_converge():
-    a, b, x0 = 10 * MM, 25 * MM, 1 * MM          # chordwise semi-axis a, spanwise b, R = 2b
+    a, b, x0 = 10 * MM, 25 * MM, 1 * MM  # chordwise semi-axis a, spanwise b, R = 2b
     n_vert = 4000
     xy = ellipse(a, b, xc=x0, yc=b, n=n_vert)
-    S = polygon_area_inscribed(a, b, n_vert)      # the polygon's own exact area (~ pi a b)
+    S = polygon_area_inscribed(a, b, n_vert)  # the polygon's own exact area (~ pi a b)
     assert S == pytest.approx(math.pi * a * b, rel=1e-5)
-    r2_exact = b * math.sqrt(5) / 2               # r2^2 = b^2 + b^2/4 for the ellipse
+    r2_exact = b * math.sqrt(5) / 2  # r2^2 = b^2 + b^2/4 for the ellipse
     r3_exact = b * (7 / 4) ** (1 / 3)
     errors = {}
     for n in (50, 400):
@@ -94,7 +105,7 @@ def test_ellipse_area_radii_and_chord_converge():
         np.testing.assert_allclose(w.c[inner], chord[inner], rtol=2e-5)
         np.testing.assert_allclose(w.e[inner], x0 + chord[inner] / 2, rtol=2e-5)
     for k in range(3):
-        assert errors[400][k] < errors[50][k] / 5      # midpoint error ~ n^-1.5 at the tips
+        assert errors[400][k] < errors[50][k] / 5  # midpoint error ~ n^-1.5 at the tips
     assert w.r2 / w.length == pytest.approx(math.sqrt(5) / 4, rel=1e-4)
 
 
@@ -102,11 +113,11 @@ def test_semi_ellipse_r2_is_half_the_length():
     a, b = 8 * MM, 40 * MM
     t = np.linspace(0.0, np.pi, 3001)
     xy = np.column_stack([a * np.cos(t), b * np.sin(t)])
-    xy = np.vstack([xy, xy[:1]])                   # closed explicitly across the base y = 0
+    xy = np.vstack([xy, xy[:1]])  # closed explicitly across the base y = 0
     w = wing_from_outline(xy, n_strips=400)
     assert w.length == pytest.approx(b, rel=1e-12)
     assert w.area == pytest.approx(math.pi * a * b / 2, rel=1e-4)
-    assert w.r2 == pytest.approx(b / 2, rel=1e-4)                  # r2^2 = b^2 / 4
+    assert w.r2 == pytest.approx(b / 2, rel=1e-4)  # r2^2 = b^2 / 4
     assert w.r3 == pytest.approx(b * (8 / (15 * math.pi)) ** (1 / 3), rel=1e-4)
 
 
@@ -117,7 +128,7 @@ def test_notched_outline_chord_is_total_length():
     low, high = w.r < 8 * MM, w.r > 8 * MM
     np.testing.assert_allclose(w.c[low], 2 * MM, rtol=1e-12)
     np.testing.assert_allclose(w.c[high], 3 * MM, rtol=1e-12)
-    np.testing.assert_allclose(w.e, 3 * MM, rtol=1e-12)           # most-leading point x = 3
+    np.testing.assert_allclose(w.e, 3 * MM, rtol=1e-12)  # most-leading point x = 3
     assert w.area == pytest.approx(2 * 8 * MM**2 + 3 * 2 * MM**2, rel=1e-12)
 
 
@@ -143,13 +154,19 @@ def test_strips_beyond_the_outline_have_zero_chord():
 @HYP
 @given(st.integers(5, 14), st.data())
 def test_strips_match_an_independent_scanline(n_vert, data):
-    angles = np.sort(np.array(data.draw(st.lists(st.floats(0, 2 * np.pi - 1e-3), min_size=n_vert,
-                                                 max_size=n_vert, unique=True))))
+    angles = np.sort(
+        np.array(
+            data.draw(
+                st.lists(
+                    st.floats(0, 2 * np.pi - 1e-3), min_size=n_vert, max_size=n_vert, unique=True
+                )
+            )
+        )
+    )
     gaps = np.diff(np.r_[angles, angles[0] + 2 * np.pi])
-    if gaps.min() < 1e-2 or gaps.max() > 2.5:        # keep the star simple around its centre
+    if gaps.min() < 1e-2 or gaps.max() > 2.5:  # keep the star simple around its centre
         return
-    radii = np.array(data.draw(st.lists(st.floats(0.3, 1.0), min_size=n_vert,
-                                        max_size=n_vert)))
+    radii = np.array(data.draw(st.lists(st.floats(0.3, 1.0), min_size=n_vert, max_size=n_vert)))
     star = np.column_stack([radii * np.cos(angles), 1.05 + radii * np.sin(angles)]) * 0.02
     r, c, e, dr = strips_from_polygon(Polygon(star), 37)
     for ri, ci, ei in zip(r, c, e):
@@ -161,11 +178,13 @@ def test_strips_match_an_independent_scanline(n_vert, data):
 
 # -- placement ------------------------------------------------------------------------------------
 
+
 def star_outline(data, scale=0.03):
     """A random star-shaped outline with the hinge on a vertex and the tip the farthest vertex."""
     n = data.draw(st.integers(5, 12))
     angles = np.linspace(0, 2 * np.pi, n, endpoint=False) + np.array(
-        data.draw(st.lists(st.floats(-0.2, 0.2), min_size=n, max_size=n)))
+        data.draw(st.lists(st.floats(-0.2, 0.2), min_size=n, max_size=n))
+    )
     radii = np.array(data.draw(st.lists(st.floats(0.4, 1.0), min_size=n, max_size=n)))
     xy = np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]) * scale
     xy += np.array(data.draw(st.tuples(st.floats(-1, 1), st.floats(-1, 1))))
@@ -198,7 +217,7 @@ def test_long_axis_rule_makes_long_axis_perpendicular_to_body(data, body_angle):
     q = np.asarray(g.fore.exterior.coords)[:-1]
     span = perp * np.sign(side)
     turn = math.atan2(o.long_axis[0] * span[1] - o.long_axis[1] * span[0], o.long_axis @ span)
-    moved = (xy - hinge) @ rotation(turn).T               # independent: rotate, then project
+    moved = (xy - hinge) @ rotation(turn).T  # independent: rotate, then project
     expected = np.column_stack([moved @ body, moved @ span])
     np.testing.assert_allclose(q, expected, atol=1e-12)
     tip_w = ((tip - hinge) @ rotation(turn).T) @ np.array([body, span]).T
@@ -208,20 +227,22 @@ def test_long_axis_rule_makes_long_axis_perpendicular_to_body(data, body_angle):
 @pytest.mark.filterwarnings("ignore:.*body axis reversed", "ignore:.*behind the hinge")
 @HYP
 @given(st.data(), st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi), st.booleans())
-def test_placement_is_independent_of_image_rotation_and_mirroring(data, body_angle, turn,
-                                                                  mirror):
+def test_placement_is_independent_of_image_rotation_and_mirroring(data, body_angle, turn, mirror):
     xy, hinge, tip = star_outline(data)
     body = np.array([math.cos(body_angle), math.sin(body_angle)])
     if abs((tip - hinge) @ body) > 0.999 * np.hypot(*(tip - hinge)):
         return
     m = np.diag([-1.0, 1.0]) if mirror else np.eye(2)
     t = rotation(turn) @ m
-    g0 = geometry_from_outline(Outline(xy, hinge, tip, implicit_close=True), n_strips=30,
-                               body_axis=body)
-    g1 = geometry_from_outline(Outline(xy @ t.T, t @ hinge, t @ tip, implicit_close=True),
-                               n_strips=30, body_axis=t @ body)
-    np.testing.assert_allclose(np.asarray(g1.fore.exterior.coords),
-                               np.asarray(g0.fore.exterior.coords), atol=1e-12)
+    g0 = geometry_from_outline(
+        Outline(xy, hinge, tip, implicit_close=True), n_strips=30, body_axis=body
+    )
+    g1 = geometry_from_outline(
+        Outline(xy @ t.T, t @ hinge, t @ tip, implicit_close=True), n_strips=30, body_axis=t @ body
+    )
+    np.testing.assert_allclose(
+        np.asarray(g1.fore.exterior.coords), np.asarray(g0.fore.exterior.coords), atol=1e-12
+    )
     np.testing.assert_allclose(g1.wing.c, g0.wing.c, atol=1e-12)
 
 
@@ -240,21 +261,23 @@ def test_leading_edge_is_the_forewings_anterior_margin(turn, mirror):
     o = Outline(xy @ m.T + 0.1, m @ h + 0.1, m @ t + 0.1)
     g = geometry_from_outline(o, n_strips=50)
     np.testing.assert_allclose(np.asarray(g.fore.exterior.coords)[:-1], xy, atol=1e-12)
-    assert g.wing.e.max() <= 1.5 * MM + 1e-12                    # LE close to the axis, at +x
+    assert g.wing.e.max() <= 1.5 * MM + 1e-12  # LE close to the axis, at +x
     flipped = geometry_from_outline(o, n_strips=50, flip=True)
-    np.testing.assert_allclose(np.asarray(flipped.fore.exterior.coords)[:-1],
-                               xy * [-1.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(
+        np.asarray(flipped.fore.exterior.coords)[:-1], xy * [-1.0, 1.0], atol=1e-12
+    )
 
 
 def test_reversed_body_axis_is_warned():
     xy, h, t = forewing_like()
     with pytest.warns(UserWarning, match="body axis reversed"):
         geometry_from_outline(Outline(xy, h, t), body_axis=(-1.0, 0.0))
-    with pytest.warns(UserWarning, match="weak guess"):               # a symmetric wing
+    with pytest.warns(UserWarning, match="weak guess"):  # a symmetric wing
         geometry_from_outline(Outline(rect(-5, 5, 0, 50), (0, 0), (0, 50), unit="mm"))
 
 
 # -- fore + hind ----------------------------------------------------------------------------------
+
 
 def test_union_of_rectangles_is_analytic():
     fore = Outline(rect(-8, 2, 0, 50), (0, 0), (0, 50), unit="mm", name="fore")
@@ -264,23 +287,32 @@ def test_union_of_rectangles_is_analytic():
     assert g.polygon.area == pytest.approx(area, rel=1e-12)
     assert g.polygon.area == pytest.approx(shapely.union(g.fore, g.hind).area, rel=1e-12)
     w = g.wing
-    assert w.area == pytest.approx(area, rel=1e-12)                # breaks on strip edges
+    assert w.area == pytest.approx(area, rel=1e-12)  # breaks on strip edges
     np.testing.assert_allclose(w.c, np.where(w.r < 30 * MM, 22 * MM, 10 * MM), rtol=1e-12)
     np.testing.assert_allclose(w.e, 2 * MM, rtol=1e-12)
     r2 = math.sqrt((22 * 30**3 / 3 + 10 * (50**3 - 30**3) / 3) / 860) * MM
-    errs = [abs(wing_from_outlines(fore, hind, n_strips=n, body_axis=(1, 0)).r2 - r2)
-            for n in (50, 400)]
+    errs = [
+        abs(wing_from_outlines(fore, hind, n_strips=n, body_axis=(1, 0)).r2 - r2) for n in (50, 400)
+    ]
     assert errs[0] < 1e-3 * r2 and errs[1] < errs[0] / 30
     assert w.r2 == pytest.approx(r2, rel=1e-5)
 
 
 @pytest.mark.filterwarnings("ignore:.*behind the hinge")
 @HYP
-@given(st.floats(20, 60), st.floats(5, 20), st.floats(10, 45), st.floats(5, 25),
-       st.floats(-0.4, 0.4), st.floats(-0.3, 1.2), st.floats(-math.pi, math.pi),
-       st.sampled_from(["hawkmoth", "silkmoth"]))
-def test_union_area_is_shapelys_and_at_most_the_sum(lf, cf, lh, ch, fore_turn, hind_back,
-                                                    image_turn, family):
+@given(
+    st.floats(20, 60),
+    st.floats(5, 20),
+    st.floats(10, 45),
+    st.floats(5, 25),
+    st.floats(-0.4, 0.4),
+    st.floats(-0.3, 1.2),
+    st.floats(-math.pi, math.pi),
+    st.sampled_from(["hawkmoth", "silkmoth"]),
+)
+def test_union_area_is_shapelys_and_at_most_the_sum(
+    lf, cf, lh, ch, fore_turn, hind_back, image_turn, family
+):
     # image: head toward rot @ +y, wings spread toward rot @ +x; each wing an ellipse with its
     # hinge and tip at the ends of its long axis, turned from the span direction (fore_turn
     # forward-or-back, the hindwing hind_back toward the tail)
@@ -292,12 +324,11 @@ def test_union_area_is_shapelys_and_at_most_the_sum(lf, cf, lh, ch, fore_turn, h
         return Outline(xy, (0.0, 0.0), m @ [L, 0.0], unit="mm", implicit_close=True)
 
     fore, hind = wing(lf, cf, fore_turn), wing(lh, ch, -hind_back)
-    g = geometry_from_outlines(fore, hind, family=family, body_axis=rot @ [0.0, 1.0],
-                               n_strips=40)
+    g = geometry_from_outlines(fore, hind, family=family, body_axis=rot @ [0.0, 1.0], n_strips=40)
     assert g.polygon.area == pytest.approx(shapely.union(g.fore, g.hind).area, rel=1e-12)
     assert g.polygon.area <= g.fore.area + g.hind.area + 1e-15
     assert g.polygon.area >= max(g.fore.area, g.hind.area) - 1e-15
-    assert g.fore.area == pytest.approx(fore.area, rel=1e-12)          # placement is rigid
+    assert g.fore.area == pytest.approx(fore.area, rel=1e-12)  # placement is rigid
     assert g.hind.area == pytest.approx(hind.area, rel=1e-12)
     assert g.hind_angle == pytest.approx(0.0 if family == "hawkmoth" else hind_back, abs=1e-12)
 
@@ -323,23 +354,27 @@ def test_hindwing_rule_by_family_and_override():
     with pytest.warns(UserWarning, match="behind the hinge"):
         silk = geometry_from_outlines(fore, hind, family="silkmoth", body_axis=(0, 1))
     assert silk.hind_angle == pytest.approx(psi, rel=1e-12)
-    np.testing.assert_allclose(hind_tip(silk), [-L * math.sin(psi) * MM, L * math.cos(psi) * MM],
-                               atol=1e-6 * MM)
+    np.testing.assert_allclose(
+        hind_tip(silk), [-L * math.sin(psi) * MM, L * math.cos(psi) * MM], atol=1e-6 * MM
+    )
     assert silk.area_behind_hinge > 0
     over = geometry_from_outlines(fore, hind, family="silkmoth", hind_angle=0.3)
     assert over.hind_angle == pytest.approx(0.3, rel=1e-12)
-    np.testing.assert_allclose(hind_tip(over), [-L * math.sin(0.3) * MM, L * math.cos(0.3) * MM],
-                               atol=1e-6 * MM)
+    np.testing.assert_allclose(
+        hind_tip(over), [-L * math.sin(0.3) * MM, L * math.cos(0.3) * MM], atol=1e-6 * MM
+    )
     # a different hindwing angle changes the wing but not the forewing
     assert over.wing != hawk.wing
-    np.testing.assert_allclose(np.asarray(over.fore.exterior.coords),
-                               np.asarray(hawk.fore.exterior.coords))
+    np.testing.assert_allclose(
+        np.asarray(over.fore.exterior.coords), np.asarray(hawk.fore.exterior.coords)
+    )
     with pytest.raises(ValueError, match="body_axis= .* or hind_angle= is needed"):
         geometry_from_outlines(fore, hind, family="silkmoth")
     with pytest.raises(ValueError, match="family"):
         geometry_from_outlines(fore, hind, family="butterfly")
-    assert geometry_from_outlines(fore, hind, family="Sphingidae", body_axis=(0, 1)).wing \
-        == hawk.wing
+    assert (
+        geometry_from_outlines(fore, hind, family="Sphingidae", body_axis=(0, 1)).wing == hawk.wing
+    )
 
 
 def test_anatomical_hinges_keep_the_digitised_offsets():
@@ -348,10 +383,12 @@ def test_anatomical_hinges_keep_the_digitised_offsets():
     hind = Outline(rect(0, 30, -20, -5), (0, -6), (30, -6), unit="mm")
     g = geometry_from_outlines(fore, hind, body_axis=(0, 1), hinges="anatomical")
     # origin one third of the way from the fore to the hind hinge: (0, -2); x = anterior
-    np.testing.assert_allclose(sorted(set(np.round(np.asarray(g.fore.exterior.coords)[:, 0] / MM,
-                                                   9))), [-6, 3])
-    np.testing.assert_allclose(sorted(set(np.round(np.asarray(g.hind.exterior.coords)[:, 0] / MM,
-                                                   9))), [-18, -3])
+    np.testing.assert_allclose(
+        sorted(set(np.round(np.asarray(g.fore.exterior.coords)[:, 0] / MM, 9))), [-6, 3]
+    )
+    np.testing.assert_allclose(
+        sorted(set(np.round(np.asarray(g.hind.exterior.coords)[:, 0] / MM, 9))), [-18, -3]
+    )
 
 
 def test_fore_and_hind_that_do_not_touch():
@@ -368,6 +405,7 @@ def test_fore_and_hind_that_do_not_touch():
 
 # -- bad input ------------------------------------------------------------------------------------
 
+
 def write_csv(path, xy, header="x,y\n"):
     path.write_text(header + "".join(f"{x},{y}\n" for x, y in xy))
     return path
@@ -380,8 +418,9 @@ def test_csv_units_and_declarations(tmp_path):
     np.testing.assert_allclose(o.xy, xy * MM)
     np.testing.assert_allclose(o.tip, [0, 50 * MM])
     assert o.name == "fore" and o.source == str(plain)
-    declared = write_csv(tmp_path / "d.csv", xy / 10,
-                         "# unit: cm\n# hinge: 0, 0\n# tip: 0, 5\n# name: FW\nx,y\n")
+    declared = write_csv(
+        tmp_path / "d.csv", xy / 10, "# unit: cm\n# hinge: 0, 0\n# tip: 0, 5\n# name: FW\nx,y\n"
+    )
     o2 = Outline.from_csv(declared)
     np.testing.assert_allclose(o2.xy, xy * MM, rtol=1e-12)
     assert o2.name == "FW"
@@ -395,8 +434,11 @@ def test_csv_units_and_declarations(tmp_path):
 
 def test_json_outline(tmp_path):
     p = tmp_path / "hind.json"
-    p.write_text(json.dumps({"unit": "mm", "hinge": [0, 0], "tip": [0, 30],
-                             "xy": rect(-20, 1, 0, 30).tolist()}))
+    p.write_text(
+        json.dumps(
+            {"unit": "mm", "hinge": [0, 0], "tip": [0, 30], "xy": rect(-20, 1, 0, 30).tolist()}
+        )
+    )
     o = Outline.from_json(p)
     assert o.area == pytest.approx(21 * 30 * MM**2)
     p.write_text(json.dumps({"hinge": [0, 0], "tip": [0, 30], "xy": rect(-20, 1, 0, 30).tolist()}))
@@ -404,16 +446,24 @@ def test_json_outline(tmp_path):
         Outline.from_json(p)
 
 
-@pytest.mark.parametrize("xy, hinge, tip, match", [
-    ([[0, 0], [10, 10], [10, 0], [0, 10]], (0, 0), (10, 5), "not a simple polygon.*Self-inters"),
-    ([[0, 0], [10, 0]], (0, 0), (10, 0), "at least 3"),
-    ([[0, 0], [10, 0], [0, 0]], (0, 0), (10, 0), "at least 3"),
-    ([[0, 0], [5, 0], [10, 0]], (0, 0), (10, 0), "zero area"),
-    (rect(0, 5, 0, 50), (30, 30), (2, 50), "hinge .* outside the outline"),
-    (rect(0, 5, 0, 50), (0, 0), (40, 90), "tip .* outside the outline"),
-    (rect(0, 5, 0, 50), (0, 0), (0, 0), "coincides with the hinge"),
-    ([[0, 0], [1, np.nan], [0, 1]], (0, 0), (0, 1), "finite"),
-])
+@pytest.mark.parametrize(
+    "xy, hinge, tip, match",
+    [
+        (
+            [[0, 0], [10, 10], [10, 0], [0, 10]],
+            (0, 0),
+            (10, 5),
+            "not a simple polygon.*Self-inters",
+        ),
+        ([[0, 0], [10, 0]], (0, 0), (10, 0), "at least 3"),
+        ([[0, 0], [10, 0], [0, 0]], (0, 0), (10, 0), "at least 3"),
+        ([[0, 0], [5, 0], [10, 0]], (0, 0), (10, 0), "zero area"),
+        (rect(0, 5, 0, 50), (30, 30), (2, 50), "hinge .* outside the outline"),
+        (rect(0, 5, 0, 50), (0, 0), (40, 90), "tip .* outside the outline"),
+        (rect(0, 5, 0, 50), (0, 0), (0, 0), "coincides with the hinge"),
+        ([[0, 0], [1, np.nan], [0, 1]], (0, 0), (0, 1), "finite"),
+    ],
+)
 def test_bad_outlines_are_rejected_naming_the_file(tmp_path, xy, hinge, tip, match):
     path = write_csv(tmp_path / "bad_wing.csv", xy)
     with pytest.raises(ValueError, match=match) as err:
@@ -423,14 +473,15 @@ def test_bad_outlines_are_rejected_naming_the_file(tmp_path, xy, hinge, tip, mat
 
 def test_open_outline(tmp_path):
     t = np.linspace(0.0, np.pi, 60)
-    arc = np.column_stack([10 * np.cos(t), 40 * np.sin(t)])       # the base edge is missing
+    arc = np.column_stack([10 * np.cos(t), 40 * np.sin(t)])  # the base edge is missing
     path = write_csv(tmp_path / "open.csv", arc)
     with pytest.raises(ValueError, match=r"open\.csv: outline looks open"):
         Outline.from_csv(path, unit="mm", hinge=(0, 0), tip=(0, 40))
     closed = write_csv(tmp_path / "closed.csv", np.vstack([arc, arc[:1]]))
     assert Outline.from_csv(closed, unit="mm", hinge=(0, 0), tip=(0, 40)).area > 0
-    assert Outline.from_csv(path, unit="mm", hinge=(0, 0), tip=(0, 40),
-                            implicit_close=True).area > 0
+    assert (
+        Outline.from_csv(path, unit="mm", hinge=(0, 0), tip=(0, 40), implicit_close=True).area > 0
+    )
 
 
 def test_units_missing_or_unknown(tmp_path):
@@ -457,8 +508,8 @@ def test_repair_only_with_a_warning():
     with pytest.warns(OutlineRepairWarning, match="make_valid"):
         o = Outline(twisted, (0, 0), (10, 50), unit="mm", repair=True)
     assert o.polygon.is_valid
-    x = 48 / 49.8                   # edges (10,50)-(0,48) and (1,50)-(0,0) cross at (x, 50 x)
-    main = Polygon([[0, 0], [10, 0], [10, 50], [x, 50 * x]]).area         # the loop cut off
+    x = 48 / 49.8  # edges (10,50)-(0,48) and (1,50)-(0,0) cross at (x, 50 x)
+    main = Polygon([[0, 0], [10, 0], [10, 50], [x, 50 * x]]).area  # the loop cut off
     assert o.area / MM**2 == pytest.approx(main, rel=1e-9)
     with pytest.raises(ValueError, match="not a simple polygon"):
         wing_from_outline(np.array(twisted, dtype=float) * MM)
@@ -477,19 +528,34 @@ def test_wing_frame_outline_checks():
 
 # -- morphometrics, size and shape ----------------------------------------------------------------
 
+
 def test_morphometrics_table_by_hand():
     R, c, n = 0.05, 0.02, 200
-    moth = Moth(wing_from_outline(rect(-0.015, 0.005, 0, R), n_strips=n),
-                Body(mass=1.6e-3, wing_mass=5e-5, length=0.045, hinge=(0.003, -0.001)),
-                name="rect")
+    moth = Moth(
+        wing_from_outline(rect(-0.015, 0.005, 0, R), n_strips=n),
+        Body(mass=1.6e-3, wing_mass=5e-5, length=0.045, hinge=(0.003, -0.001)),
+        name="rect",
+    )
     row = morphometrics(moth)
     assert set(row) == set(MORPHOMETRIC_UNITS)
     r2 = R * math.sqrt(1 / 3 - 1 / (12 * n * n))
-    r3 = R * (1 / 4 - 1 / (8 * n * n)) ** (1 / 3)   # midpoint sum of r^3 is R^4/4 - R^4/(8 n^2)
-    expect = {"S": 1e-3, "R": R, "c_bar": c, "AR": 5.0, "r2": r2, "r3": r3, "r2_hat": r2 / R,
-              "r3_hat": r3 / R, "wing_loading": 1.6e-3 / 2e-3, "mass": 1.6e-3,
-              "wing_mass": 5e-5, "body_mass": 1.5e-3, "body_length": 0.045,
-              "body_width": math.sqrt(6 * 1.5e-3 / (math.pi * 0.045 * 1000.0))}
+    r3 = R * (1 / 4 - 1 / (8 * n * n)) ** (1 / 3)  # midpoint sum of r^3 is R^4/4 - R^4/(8 n^2)
+    expect = {
+        "S": 1e-3,
+        "R": R,
+        "c_bar": c,
+        "AR": 5.0,
+        "r2": r2,
+        "r3": r3,
+        "r2_hat": r2 / R,
+        "r3_hat": r3 / R,
+        "wing_loading": 1.6e-3 / 2e-3,
+        "mass": 1.6e-3,
+        "wing_mass": 5e-5,
+        "body_mass": 1.5e-3,
+        "body_length": 0.045,
+        "body_width": math.sqrt(6 * 1.5e-3 / (math.pi * 0.045 * 1000.0)),
+    }
     for key, value in expect.items():
         assert row[key] == pytest.approx(value, rel=1e-12), key
     assert row["body_width"] == pytest.approx(7.97885e-3, rel=1e-5)
@@ -505,8 +571,7 @@ def test_scale_to_and_with_shape_of():
     mixed = with_shape_of(ell, box)
     assert mixed.length == pytest.approx(ell.length, rel=1e-12)
     assert mixed.area == pytest.approx(ell.area, rel=1e-12)
-    assert mixed.r2 / mixed.length == pytest.approx(math.sqrt(1 / 3 - 1 / (12 * 80**2)),
-                                                    rel=1e-12)
+    assert mixed.r2 / mixed.length == pytest.approx(math.sqrt(1 / 3 - 1 / (12 * 80**2)), rel=1e-12)
     np.testing.assert_allclose(mixed.c / mixed.mean_chord, 1.0, rtol=1e-12)
     np.testing.assert_allclose(mixed.e / mixed.c, 0.25, rtol=1e-12)
     assert mixed.n_strips == 80 and "box shape" in mixed.name

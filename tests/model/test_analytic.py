@@ -1,4 +1,4 @@
-"""The kernel against closed-form answers computed by hand in the tests (MODEL.md sections 4-7).
+"""The kernel against closed-form answers computed by hand in the tests (docs/model.md sections 4-7).
 
 Each expected value below is written from the SI's equations directly (coefficients [7]-[8],
 forces [5], [13], [15]), not from the library's output.
@@ -30,8 +30,9 @@ def c_d(a: float) -> float:
 
 
 def moth_with(wing: mb.Wing, hinge=(0.0, 0.0), mass=1.5e-3, wing_mass=0.0) -> mb.Moth:
-    return mb.Moth(wing=wing, body=mb.Body(mass=mass, wing_mass=wing_mass, length=0.04,
-                                           hinge=hinge))
+    return mb.Moth(
+        wing=wing, body=mb.Body(mass=mass, wing_mass=wing_mass, length=0.04, hinge=hinge)
+    )
 
 
 def snapshot(n: int = 4, **states) -> mb.SampledKinematics:
@@ -64,8 +65,12 @@ def test_translating_flat_plate(alpha: float, speed: float) -> None:
     drag = 2 * q * c_d(a_r)
     expect = np.array([-drag, 0.0, -lift_up])
     np.testing.assert_allclose(res.force_mean, expect, rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(res.components["translational"].force, np.tile(expect, (res.n_samples, 1)),
-                               rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        res.components["translational"].force,
+        np.tile(expect, (res.n_samples, 1)),
+        rtol=1e-12,
+        atol=1e-15,
+    )
     np.testing.assert_allclose(res.components["rotational"].force_mean, 0.0, atol=1e-18)
     np.testing.assert_allclose(res.components["added_mass"].force_mean, 0.0, atol=1e-18)
 
@@ -113,8 +118,11 @@ def test_pure_sweep_acceleration_added_mass(alpha: float, form: str) -> None:
     the acceleration toward -x_w). Both pitch-term forms agree when alpha_h'' = 0."""
     wing = mb.Wing.rectangle(0.05, 0.018, e=0.004, n_strips=60)
     acc = 3.0e4
-    res = mb.evaluate(moth_with(wing), snapshot(alpha=alpha, phi=(0.0, 0.0, acc)),
-                      options=mb.ModelOptions(added_mass=form))
+    res = mb.evaluate(
+        moth_with(wing),
+        snapshot(alpha=alpha, phi=(0.0, 0.0, acc)),
+        options=mb.ModelOptions(added_mass=form),
+    )
     src2 = np.sum(wing.r * wing.c**2 * wing.dr)
     mag = 2 * math.pi * RHO / 4 * acc * math.sin(alpha) * src2
     expect = mag * np.array([math.sin(alpha), 0.0, math.cos(alpha)])
@@ -132,13 +140,16 @@ def test_added_mass_pitch_term_forms() -> None:
     alpha = 0.7
     n_minus = np.array([math.sin(alpha), 0.0, math.cos(alpha)])
     pf = mb.evaluate(moth_with(wing), snapshot(alpha=(alpha, 0.0, q)))
-    pr = mb.evaluate(moth_with(wing), snapshot(alpha=(alpha, 0.0, q)),
-                     options=mb.ModelOptions.as_printed())
+    pr = mb.evaluate(
+        moth_with(wing), snapshot(alpha=(alpha, 0.0, q)), options=mb.ModelOptions.as_printed()
+    )
     s = wing.area
-    np.testing.assert_allclose(pf.force_mean, 2 * math.pi * RHO / 4 * q * (e - c / 2) * c**2 / c
-                               * s * n_minus, rtol=1e-12)
-    np.testing.assert_allclose(pr.force_mean, 2 * math.pi * RHO / 4 * q * c**3 / 4 / c * s
-                               * n_minus, rtol=1e-12)
+    np.testing.assert_allclose(
+        pf.force_mean, 2 * math.pi * RHO / 4 * q * (e - c / 2) * c**2 / c * s * n_minus, rtol=1e-12
+    )
+    np.testing.assert_allclose(
+        pr.force_mean, 2 * math.pi * RHO / 4 * q * c**3 / 4 / c * s * n_minus, rtol=1e-12
+    )
 
 
 def test_rotational_force() -> None:
@@ -210,8 +221,12 @@ def test_inertial_power_is_rate_of_kinetic_energy() -> None:
     w = 2 * math.pi * n
     dphi, ddphi = amp * w * np.cos(w * t), -amp * w * w * np.sin(w * t)
     inertia = m_w / wing.area * np.sum(wing.c * wing.r**2 * wing.dr)
-    np.testing.assert_allclose(res.inertial_power, 2 * inertia * dphi * ddphi, rtol=1e-10,
-                               atol=1e-12 * np.abs(res.inertial_power).max())
+    np.testing.assert_allclose(
+        res.inertial_power,
+        2 * inertia * dphi * ddphi,
+        rtol=1e-10,
+        atol=1e-12 * np.abs(res.inertial_power).max(),
+    )
     mean_abs = np.mean(np.abs(2 * inertia * dphi * ddphi))
     assert res.mean_abs_inertial_power == pytest.approx(mean_abs, rel=1e-10)
 
@@ -233,13 +248,15 @@ def test_parasite_and_induced_power_by_hand() -> None:
     assert res.power.parasite == pytest.approx(p_par, rel=1e-12)
     v0 = math.sqrt(1.6e-3 * 9.81 / (2 * RHO * 2.0 * 0.048**2 * math.cos(beta)))
     vb = math.hypot(u, w)
-    vind = math.sqrt(-vb**2 / 2 + math.sqrt((1.2 * v0) ** 4 + vb**4 / 4))
-    assert res.power.induced_speed_hover == pytest.approx(v0, rel=1e-6)   # phi_pp sampled
+    vind = math.sqrt(-(vb**2) / 2 + math.sqrt((1.2 * v0) ** 4 + vb**4 / 4))
+    assert res.power.induced_speed_hover == pytest.approx(v0, rel=1e-6)  # phi_pp sampled
     assert res.power.induced_speed == pytest.approx(vind, rel=1e-6)
     assert res.power.induced == pytest.approx(
-        vind * (1.6e-3 * 9.81 - res.power.profile_lift), rel=1e-6)
+        vind * (1.6e-3 * 9.81 - res.power.profile_lift), rel=1e-6
+    )
     assert res.power.total == pytest.approx(
-        res.power.induced + res.power.profile + res.power.parasite, rel=1e-12)
+        res.power.induced + res.power.profile + res.power.parasite, rel=1e-12
+    )
     assert res.power.per_kg["total"] == pytest.approx(res.power.total / 1.6e-3)
 
 
@@ -259,8 +276,14 @@ def test_no_sweep_leaves_induced_power_undefined_with_a_warning() -> None:
     assert np.isnan(batch.power["induced"]).all()
 
 
-@pytest.mark.parametrize("opts", [mb.ModelOptions(), mb.ModelOptions.as_printed(),
-                                  mb.ModelOptions(pitch_rate="exact", spanwise_flow="removed")])
+@pytest.mark.parametrize(
+    "opts",
+    [
+        mb.ModelOptions(),
+        mb.ModelOptions.as_printed(),
+        mb.ModelOptions(pitch_rate="exact", spanwise_flow="removed"),
+    ],
+)
 def test_strip_forces_sum_to_the_components(opts) -> None:
     """Per-strip forces (right wing) summed over the strips, x and z doubled, are the both-wing
     components; lift is perpendicular to drag strip by strip (drag lies along the airflow)."""
@@ -269,8 +292,11 @@ def test_strip_forces_sum_to_the_components(opts) -> None:
     sf = mb.strip_forces(moth, kin, k_L=0.9, k_D=1.3, n_samples=64, options=opts)
     res = mb.evaluate(moth, kin, k_L=0.9, k_D=1.3, n_samples=64, options=opts)
     both = np.array([2.0, 0.0, 2.0])
-    for name, per_strip in (("translational", sf.translational), ("rotational", sf.rotational),
-                            ("added_mass", sf.added_mass)):
+    for name, per_strip in (
+        ("translational", sf.translational),
+        ("rotational", sf.rotational),
+        ("added_mass", sf.added_mass),
+    ):
         total = per_strip.sum(axis=1) * both
         scale = np.abs(res.components[name].force).max()
         np.testing.assert_allclose(total, res.components[name].force, atol=1e-11 * scale)

@@ -31,10 +31,11 @@ from mothbem.cli.app import main
 
 PNG = b"\x89PNG\r\n\x1a\n"
 EXE = shutil.which("mothbem")
-TRIM = importlib.import_module("mothbem.equilibrium.search")      # the module (mb.trim is the function)
+TRIM = importlib.import_module("mothbem.equilibrium.search")  # the module (mb.trim is the function)
 
 
 # -- helpers --------------------------------------------------------------------------------------
+
 
 def run(capsys, *args):
     """``mothbem ARGS`` in-process: (exit code, stdout, stderr)."""
@@ -47,8 +48,9 @@ def run(capsys, *args):
 def run_exe(*args, cwd, timeout=300):
     """``mothbem ARGS`` through the installed console script."""
     assert EXE is not None, "the mothbem console script is not on PATH"
-    return subprocess.run([EXE, *map(str, args)], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run(
+        [EXE, *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=timeout
+    )
 
 
 def assert_clean_error(rc, err, command):
@@ -73,9 +75,10 @@ def check_png(path: Path) -> None:
     data = Path(path).read_bytes()
     assert data[:8] == PNG and len(data) > 1000
     import matplotlib.image
+
     img = matplotlib.image.imread(path)
     assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100
-    assert float(img[..., :3].std()) > 0.01                  # something is drawn
+    assert float(img[..., :3].std()) > 0.01  # something is drawn
 
 
 def check_svg(path: Path) -> None:
@@ -116,7 +119,7 @@ def report_images(path: Path) -> tuple[dict[str, bytes], Images]:
         assert name, f"an embedded figure without data-file: {str(img)[:200]}"
         assert img.get("alt") == name
         src = img["src"]
-        assert src.startswith("data:image/"), src[:60]           # embedded: readable offline
+        assert src.startswith("data:image/"), src[:60]  # embedded: readable offline
         head, b64 = src.split(",", 1)
         assert head.endswith(";base64")
         data = base64.b64decode(b64, validate=True)
@@ -136,6 +139,7 @@ def report_images(path: Path) -> tuple[dict[str, bytes], Images]:
 
 # -- inputs, made with the Python API -------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory):
     d = tmp_path_factory.mktemp("inputs")
@@ -144,8 +148,12 @@ def inputs(tmp_path_factory):
     moth.to_toml(d / "moth.toml")
     mb.write_kinematics(kin, d / "kin.toml")
     # a donor for configure: another wing size and the HL Table S6 kinematics
-    donor = moth.replace(wing=mb.geometry.scale_to(moth.wing, length=0.9 * moth.wing.length,
-                                          area=0.8 * moth.wing.area), name="donor")
+    donor = moth.replace(
+        wing=mb.geometry.scale_to(
+            moth.wing, length=0.9 * moth.wing.length, area=0.8 * moth.wing.area
+        ),
+        name="donor",
+    )
     donor.to_toml(d / "donor_moth.toml")
     mb.write_kinematics(mb.table_s6_kinematics("HL"), d / "donor_kin.toml")
     recs = []
@@ -160,16 +168,26 @@ def inputs(tmp_path_factory):
     (d / "nokey.toml").write_text(tomli_w.dumps(data))
     (d / "bad_kin.toml").write_text("n = 25.0\nbeta_r = \n")
     (d / "bad_tracks.csv").write_text("frame,a_X,a_Y\n1,2\nnonsense\n")
-    return {"dir": d, "moth": d / "moth.toml", "kin": d / "kin.toml",
-            "donor_moth": d / "donor_moth.toml", "donor_kin": d / "donor_kin.toml",
-            "tracks": [d / "tracks_a.csv", d / "tracks_b.csv"], "recs": recs,
-            "bad": d / "bad.toml", "nokey": d / "nokey.toml", "bad_kin": d / "bad_kin.toml",
-            "bad_tracks": d / "bad_tracks.csv"}
+    return {
+        "dir": d,
+        "moth": d / "moth.toml",
+        "kin": d / "kin.toml",
+        "donor_moth": d / "donor_moth.toml",
+        "donor_kin": d / "donor_kin.toml",
+        "tracks": [d / "tracks_a.csv", d / "tracks_b.csv"],
+        "recs": recs,
+        "bad": d / "bad.toml",
+        "nokey": d / "nokey.toml",
+        "bad_kin": d / "bad_kin.toml",
+        "bad_tracks": d / "bad_tracks.csv",
+    }
 
 
 def columns_arg(rec) -> str:
-    return ",".join(f"{role}={';'.join(name) if isinstance(name, list) else name}"
-                    for role, name in rec.columns.items())
+    return ",".join(
+        f"{role}={';'.join(name) if isinstance(name, list) else name}"
+        for role, name in rec.columns.items()
+    )
 
 
 def vector_arg(v) -> str:
@@ -214,6 +232,7 @@ def test_usage_errors_exit_2(capsys):
 
 # -- species --------------------------------------------------------------------------------------
 
+
 def test_species(capsys, tmp_path):
     rc, out, err = run(capsys, "species", "--json", "--out", tmp_path / "species.csv")
     assert rc == 0, err
@@ -226,10 +245,10 @@ def test_species(capsys, tmp_path):
         assert r["My_over_mgr2"] == s4["My_over_mgr2"]
         assert r["inertial_power_W_per_kg"] == mb.table_s5(r["code"])
     hl = next(r for r in rows if r["code"] == "HL")
-    assert hl["n_Hz"] == 38.968 and hl["inertial_power_W_per_kg"] == 29.26   # Tables S4, S5
+    assert hl["n_Hz"] == 38.968 and hl["inertial_power_W_per_kg"] == 29.26  # Tables S4, S5
     table = read_csv(tmp_path / "species.csv")
     assert [r["code"] for r in table] == list(mb.species())
-    assert float(table[0]["k_D"]) == 2.0                            # AF, Table S4
+    assert float(table[0]["k_D"]) == 2.0  # AF, Table S4
     assert tree(tmp_path) == ["species.csv"]
 
     rc, out, _ = run(capsys, "species")
@@ -246,17 +265,30 @@ def test_console_script(tmp_path):
     assert_clean_error(p.returncode, p.stderr, "evaluate")
     assert "missing.toml" in p.stderr
     assert tree(tmp_path) == []
-    p = subprocess.run([sys.executable, "-m", "mothbem.cli.app", "--version"], capture_output=True,
-                       text=True, cwd=tmp_path)
+    p = subprocess.run(
+        [sys.executable, "-m", "mothbem.cli.app", "--version"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert p.returncode == 0 and p.stdout.strip() == f"mothbem {mb.__version__}"
 
 
 # -- evaluate -------------------------------------------------------------------------------------
 
+
 def test_evaluate_json_and_csv(capsys, tmp_path, inputs):
     out_csv = tmp_path / "forces.csv"
-    rc, out, err = run(capsys, "evaluate", inputs["moth"], "--kinematics", inputs["kin"],
-                       "--json", "--out", out_csv)
+    rc, out, err = run(
+        capsys,
+        "evaluate",
+        inputs["moth"],
+        "--kinematics",
+        inputs["kin"],
+        "--json",
+        "--out",
+        out_csv,
+    )
     assert rc == 0, err
     got = json.loads(out)
     moth = mb.read_moth(inputs["moth"])
@@ -265,8 +297,9 @@ def test_evaluate_json_and_csv(capsys, tmp_path, inputs):
     assert got["moth"] == moth.name and got["kinematics"] == kin.name
     assert got["n_samples"] == res.n_samples == mb.DEFAULT_N_SAMPLES
     assert got["k_L"] == 1.0 and got["k_D"] == 1.0
-    np.testing.assert_allclose(got["force_over_weight"], res.force_mean / res.weight,
-                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        got["force_over_weight"], res.force_mean / res.weight, rtol=0, atol=1e-12
+    )
     np.testing.assert_allclose(got["force_mean_N"], res.force_mean, rtol=1e-12, atol=0)
     np.testing.assert_allclose(got["moment_mean_Nm"], res.moment_mean, rtol=1e-12, atol=0)
     np.testing.assert_allclose(got["residuals"], res.residuals, rtol=0, atol=1e-12)
@@ -275,18 +308,27 @@ def test_evaluate_json_and_csv(capsys, tmp_path, inputs):
         assert got["power_W"][k] == pytest.approx(v, rel=1e-12)
     assert got["induced_speed_m_s"] == pytest.approx(res.power.induced_speed, rel=1e-12)
     for name, comp in res.components.items():
-        np.testing.assert_allclose(got["components"][name]["force_mean_N"], comp.force_mean,
-                                   rtol=1e-12, atol=1e-18)
+        np.testing.assert_allclose(
+            got["components"][name]["force_mean_N"], comp.force_mean, rtol=1e-12, atol=1e-18
+        )
     # the same moth straight from the API (the file round trip loses nothing)
     res0 = mb.evaluate(mb.example_moth(), mb.example_kinematics())
-    np.testing.assert_allclose(got["force_over_weight"], res0.force_mean / res0.weight,
-                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        got["force_over_weight"], res0.force_mean / res0.weight, rtol=0, atol=1e-12
+    )
     # --out: one row per sample of the wingstroke
     rows = read_csv(out_csv)
     assert len(rows) == res.n_samples
-    assert list(rows[0]) == ["t_s", "Fx_N", "Fz_N", "My_Nm", "Fx_inertial_N", "Fz_inertial_N",
-                             "P_inertial_W"]
-    col = lambda k: np.array([float(r[k]) for r in rows])            # noqa: E731
+    assert list(rows[0]) == [
+        "t_s",
+        "Fx_N",
+        "Fz_N",
+        "My_Nm",
+        "Fx_inertial_N",
+        "Fz_inertial_N",
+        "P_inertial_W",
+    ]
+    col = lambda k: np.array([float(r[k]) for r in rows])  # noqa: E731
     np.testing.assert_allclose(col("t_s"), res.t, rtol=1e-15, atol=0)
     np.testing.assert_allclose(col("Fx_N"), res.force[:, 0], rtol=1e-15, atol=0)
     np.testing.assert_allclose(col("Fz_N"), res.force[:, 2], rtol=1e-15, atol=0)
@@ -297,54 +339,87 @@ def test_evaluate_json_and_csv(capsys, tmp_path, inputs):
 
 
 def test_evaluate_species_options(capsys, tmp_path, inputs):
-    rc, out, err = run(capsys, "evaluate", inputs["moth"], "--species", "HL", "--trimmed",
-                       "--k-L", "0.843", "--k-D", "1.696", "--speed", "2", "--n-samples",
-                       "128", "--json")
+    rc, out, err = run(
+        capsys,
+        "evaluate",
+        inputs["moth"],
+        "--species",
+        "HL",
+        "--trimmed",
+        "--k-L",
+        "0.843",
+        "--k-D",
+        "1.696",
+        "--speed",
+        "2",
+        "--n-samples",
+        "128",
+        "--json",
+    )
     assert rc == 0, err
     got = json.loads(out)
     kin = mb.reference.table_s4_kinematics("HL").with_forward_speed(2.0)
     res = mb.evaluate(mb.read_moth(inputs["moth"]), kin, k_L=0.843, k_D=1.696, n_samples=128)
     assert got["n_samples"] == 128 and got["k_L"] == 0.843 and got["k_D"] == 1.696
-    np.testing.assert_allclose(got["force_over_weight"], res.force_mean / res.weight,
-                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        got["force_over_weight"], res.force_mean / res.weight, rtol=0, atol=1e-12
+    )
     np.testing.assert_allclose(got["residuals"], res.residuals, rtol=0, atol=1e-12)
 
     rc, out, err = run(capsys, "evaluate", inputs["moth"], "--species", "HL")
     assert rc == 0, err
     res = mb.evaluate(mb.read_moth(inputs["moth"]), mb.table_s6_kinematics("HL"))
     f = res.force_mean / res.weight
-    assert f"Fz={f[2]:+.4f}" in out                                  # the text summary
-    assert tree(tmp_path) == []                                      # nothing written
+    assert f"Fz={f[2]:+.4f}" in out  # the text summary
+    assert tree(tmp_path) == []  # nothing written
 
 
 # -- kinematics -----------------------------------------------------------------------------------
 
+
 def test_kinematics(capsys, tmp_path, inputs):
     rec = inputs["recs"][0]
     out_dir = tmp_path / "kin_out"
-    rc, out, err = run(capsys, "kinematics", *inputs["tracks"], "--columns", columns_arg(rec),
-                       "--fps", rec.fps, "--unit", rec.unit, f"--wind={vector_arg(rec.wind)}",
-                       "--name", "two moths", "--out-dir", out_dir, "--json")
+    rc, out, err = run(
+        capsys,
+        "kinematics",
+        *inputs["tracks"],
+        "--columns",
+        columns_arg(rec),
+        "--fps",
+        rec.fps,
+        "--unit",
+        rec.unit,
+        f"--wind={vector_arg(rec.wind)}",
+        "--name",
+        "two moths",
+        "--out-dir",
+        out_dir,
+        "--json",
+    )
     assert rc == 0, err
     got = json.loads(out)
-    sets = [mb.extract_kinematics(mb.read_landmarks(p, r.columns, fps=r.fps, unit=r.unit,
-                                                    wind=r.wind))
-            for p, r in zip(inputs["tracks"], inputs["recs"])]
+    sets = [
+        mb.extract_kinematics(mb.read_landmarks(p, r.columns, fps=r.fps, unit=r.unit, wind=r.wind))
+        for p, r in zip(inputs["tracks"], inputs["recs"])
+    ]
     species = mb.average_kinematics(sets, name="two moths")
     assert got["kept"] == len(species.wingstrokes) >= 4
     assert got["n"] == pytest.approx(species.mean.n, rel=1e-12)
     assert got["beta_r"] == pytest.approx(species.mean.beta_r, rel=1e-12, abs=1e-15)
     for v in mb.VARIABLES:
-        np.testing.assert_allclose(got["mean"][v], species.mean.coeffs[v], rtol=1e-12,
-                                   atol=1e-15)
+        np.testing.assert_allclose(got["mean"][v], species.mean.coeffs[v], rtol=1e-12, atol=1e-15)
     assert set(got["bounds"]) == set(species.bounds)
     for k, (lo, hi) in species.bounds.items():
         assert got["bounds"][k] == pytest.approx([lo, hi], rel=1e-12, abs=1e-15)
     # the files it says it writes, and nothing else (no staging leftovers)
-    assert f"{out_dir}/kinematics.toml" not in out                   # --json: JSON only
-    assert tree(tmp_path) == ["kin_out", "kin_out/kinematics.toml",
-                              "kin_out/tracks_a_wingstrokes.csv",
-                              "kin_out/tracks_b_wingstrokes.csv"]
+    assert f"{out_dir}/kinematics.toml" not in out  # --json: JSON only
+    assert tree(tmp_path) == [
+        "kin_out",
+        "kin_out/kinematics.toml",
+        "kin_out/tracks_a_wingstrokes.csv",
+        "kin_out/tracks_b_wingstrokes.csv",
+    ]
     kin, bounds = mb.read_kinematics(out_dir / "kinematics.toml")
     np.testing.assert_allclose(kin.as_array(), species.mean.as_array(), rtol=1e-12, atol=1e-15)
     assert bounds is not None and set(bounds) == set(species.bounds)
@@ -365,8 +440,18 @@ def test_kinematics_one_file_text(capsys, tmp_path, inputs):
     spec = tmp_path / "columns.json"
     spec.write_text(json.dumps({"columns": rec.columns}))
     out_dir = tmp_path / "k"
-    rc, out, err = run(capsys, "kinematics", inputs["tracks"][0], "--columns", spec,
-                       "--fps", rec.fps, f"--wind={vector_arg(rec.wind)}", "--out-dir", out_dir)
+    rc, out, err = run(
+        capsys,
+        "kinematics",
+        inputs["tracks"][0],
+        "--columns",
+        spec,
+        "--fps",
+        rec.fps,
+        f"--wind={vector_arg(rec.wind)}",
+        "--out-dir",
+        out_dir,
+    )
     assert rc == 0, err
     assert isinstance(plumb, list)
     assert f"wrote {out_dir}/kinematics.toml" in out
@@ -375,19 +460,37 @@ def test_kinematics_one_file_text(capsys, tmp_path, inputs):
 
 # -- trim -----------------------------------------------------------------------------------------
 
+
 def test_trim(capsys, tmp_path, inputs):
     out_csv, save = tmp_path / "trim.csv", tmp_path / "trimmed"
-    rc, out, err = run(capsys, "trim", inputs["moth"], "--kinematics", inputs["kin"],
-                       "--condition", "recorded", "--condition", "2", "--n-zeros", "2",
-                       "--json", "--out", out_csv, "--save-kinematics", save)
+    rc, out, err = run(
+        capsys,
+        "trim",
+        inputs["moth"],
+        "--kinematics",
+        inputs["kin"],
+        "--condition",
+        "recorded",
+        "--condition",
+        "2",
+        "--n-zeros",
+        "2",
+        "--json",
+        "--out",
+        out_csv,
+        "--save-kinematics",
+        save,
+    )
     assert rc == 0, err
     got = json.loads(out)
     moth = mb.read_moth(inputs["moth"])
     kin, _ = mb.read_kinematics(inputs["kin"])
     keys = [f"{moth.name} (recorded)", f"{moth.name} (2 m/s)"]
     assert list(got) == keys
-    api = {k: mb.trim(moth, kin, condition=c, n_zeros=2, seed=0, progress=False)
-           for k, c in zip(keys, ("recorded", 2.0))}
+    api = {
+        k: mb.trim(moth, kin, condition=c, n_zeros=2, seed=0, progress=False)
+        for k, c in zip(keys, ("recorded", 2.0))
+    }
     for k in keys:
         g, r = got[k], api[k]
         assert g["trimmed"] is True and r.trimmed
@@ -411,8 +514,9 @@ def test_trim(capsys, tmp_path, inputs):
     assert by_q["phi_pp"]["unit"] == "deg"
     # --save-kinematics: the trimmed kinematics, which re-evaluate to the reported residuals
     files = sorted(p.name for p in save.iterdir())
-    assert len(files) == 2 and any("recorded" in f for f in files) and \
-        any("2_m_s" in f for f in files)
+    assert (
+        len(files) == 2 and any("recorded" in f for f in files) and any("2_m_s" in f for f in files)
+    )
     for f in files:
         k = keys[0] if "recorded" in f else keys[1]
         tk, _ = mb.read_kinematics(save / f)
@@ -427,8 +531,17 @@ def test_trim(capsys, tmp_path, inputs):
 
 def test_trim_text(capsys, tmp_path, inputs):
     """Without --json: the text summary, nothing written."""
-    rc, out, err = run(capsys, "trim", inputs["moth"], "--kinematics", inputs["kin"],
-                       "--n-zeros", "1", "--method", "least_squares")
+    rc, out, err = run(
+        capsys,
+        "trim",
+        inputs["moth"],
+        "--kinematics",
+        inputs["kin"],
+        "--n-zeros",
+        "1",
+        "--method",
+        "least_squares",
+    )
     assert rc == 0, err
     assert "TRIMMED" in out and "NOT TRIMMED" not in out
     assert tree(tmp_path) == []
@@ -438,12 +551,20 @@ def test_trim_negative_answer_exits_1(capsys, tmp_path, inputs, monkeypatch):
     """A search that finds no equilibrium is exit code 1, with its (untrimmed) answer written."""
     real = TRIM.trim
 
-    def hopeless(*args, **kwargs):                     # one start, cut short
+    def hopeless(*args, **kwargs):  # one start, cut short
         return real(*args, **{**kwargs, "max_starts": 1, "max_local_evaluations": 3})
 
     monkeypatch.setattr(TRIM, "trim", hopeless)
-    rc, out, err = run(capsys, "trim", inputs["moth"], "--kinematics", inputs["kin"],
-                       "--json", "--out", tmp_path / "t.csv")
+    rc, out, err = run(
+        capsys,
+        "trim",
+        inputs["moth"],
+        "--kinematics",
+        inputs["kin"],
+        "--json",
+        "--out",
+        tmp_path / "t.csv",
+    )
     assert rc == 1, err
     got = json.loads(out)
     assert [g["trimmed"] for g in got.values()] == [False]
@@ -452,20 +573,38 @@ def test_trim_negative_answer_exits_1(capsys, tmp_path, inputs, monkeypatch):
 
 # -- configure ------------------------------------------------------------------------------------
 
+
 def test_configure(capsys, tmp_path, inputs):
     fig, out_csv = tmp_path / "configs.png", tmp_path / "configs.csv"
-    rc, out, err = run(capsys, "configure", inputs["moth"], inputs["kin"], inputs["donor_moth"],
-                       inputs["donor_kin"], "--swap", "wing_size", "--swap",
-                       "kinematics+frequency", "--n-samples", "128", "--json",
-                       "--out", out_csv, "--plot", fig)
+    rc, out, err = run(
+        capsys,
+        "configure",
+        inputs["moth"],
+        inputs["kin"],
+        inputs["donor_moth"],
+        inputs["donor_kin"],
+        "--swap",
+        "wing_size",
+        "--swap",
+        "kinematics+frequency",
+        "--n-samples",
+        "128",
+        "--json",
+        "--out",
+        out_csv,
+        "--plot",
+        fig,
+    )
     assert rc == 0, err
     got = json.loads(out)
     base = (mb.read_moth(inputs["moth"]), mb.read_kinematics(inputs["kin"])[0])
     donor = (mb.read_moth(inputs["donor_moth"]), mb.read_kinematics(inputs["donor_kin"])[0])
-    _, rows = mb.compare(base, donor, [("wing_size",), ("kinematics", "frequency")],
-                         n_samples=128)
-    assert [g["configuration"] for g in got] == [r["configuration"] for r in rows] == \
-        ["base", "donor", "donor wing_size", "donor kinematics + frequency"]
+    _, rows = mb.compare(base, donor, [("wing_size",), ("kinematics", "frequency")], n_samples=128)
+    assert (
+        [g["configuration"] for g in got]
+        == [r["configuration"] for r in rows]
+        == ["base", "donor", "donor wing_size", "donor kinematics + frequency"]
+    )
     for g, r in zip(got, rows):
         assert set(g) == set(r)
         for k, v in r.items():
@@ -483,16 +622,20 @@ def test_configure(capsys, tmp_path, inputs):
 
 # -- plot -----------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("what, kin_args, suffix", [
-    ("wing", [], "png"),
-    ("wing", [], "svg"),
-    ("kinematics", ["--species", "HL"], "png"),
-    ("kinematics", ["--kinematics", "KIN"], "svg"),
-    ("forces", ["--kinematics", "KIN"], "png"),
-    ("forces", ["--species", "AF", "--trimmed", "--k-L", "0.915", "--k-D", "2"], "svg"),
-    ("inertial", ["--kinematics", "KIN", "--speed", "1.5"], "png"),
-    ("inertial", ["--species", "HL"], "svg"),
-])
+
+@pytest.mark.parametrize(
+    "what, kin_args, suffix",
+    [
+        ("wing", [], "png"),
+        ("wing", [], "svg"),
+        ("kinematics", ["--species", "HL"], "png"),
+        ("kinematics", ["--kinematics", "KIN"], "svg"),
+        ("forces", ["--kinematics", "KIN"], "png"),
+        ("forces", ["--species", "AF", "--trimmed", "--k-L", "0.915", "--k-D", "2"], "svg"),
+        ("inertial", ["--kinematics", "KIN", "--speed", "1.5"], "png"),
+        ("inertial", ["--species", "HL"], "svg"),
+    ],
+)
 def test_plot(capsys, tmp_path, inputs, what, kin_args, suffix):
     path = tmp_path / f"{what}.{suffix}"
     moth = [] if what == "kinematics" else [inputs["moth"]]
@@ -511,11 +654,12 @@ BASE_FIGURES = {"wing.png", "kinematics.png", "forces.png", "aero_inertial.png"}
 
 def test_report(capsys, tmp_path, inputs):
     path = tmp_path / "report.html"
-    rc, out, err = run(capsys, "report", inputs["moth"], "--kinematics", inputs["kin"],
-                       "--k-L", "0.9", "-o", path)
+    rc, out, err = run(
+        capsys, "report", inputs["moth"], "--kinematics", inputs["kin"], "--k-L", "0.9", "-o", path
+    )
     assert rc == 0, err
     assert out.strip() == f"wrote {path}"
-    assert tree(tmp_path) == ["report.html"]        # figures embedded, their folder removed
+    assert tree(tmp_path) == ["report.html"]  # figures embedded, their folder removed
     figs, page = report_images(path)
     assert set(figs) == BASE_FIGURES
     for data in figs.values():
@@ -526,20 +670,34 @@ def test_report(capsys, tmp_path, inputs):
     text = path.read_text()
     moth = mb.read_moth(inputs["moth"])
     res = mb.evaluate(moth, mb.read_kinematics(inputs["kin"])[0], k_L=0.9)
-    assert f"<td>{res.residuals[0]:.4g}</td>" in text              # Fx / mg
+    assert f"<td>{res.residuals[0]:.4g}</td>" in text  # Fx / mg
     assert f"<td>{res.power.per_kg['total']:.4g}</td>" in text
     assert moth.name in text
 
 
 def test_report_with_trim(capsys, tmp_path, inputs):
     path = tmp_path / "report.html"
-    rc, out, err = run(capsys, "report", inputs["moth"], "--kinematics", inputs["kin"],
-                       "--trim", "--condition", "recorded", "--condition", "2", "-o", path)
+    rc, out, err = run(
+        capsys,
+        "report",
+        inputs["moth"],
+        "--kinematics",
+        inputs["kin"],
+        "--trim",
+        "--condition",
+        "recorded",
+        "--condition",
+        "2",
+        "-o",
+        path,
+    )
     assert rc == 0, err
     assert tree(tmp_path) == ["report.html"]
     figs, page = report_images(path)
-    assert set(figs) == BASE_FIGURES | {"trimmed_forces_recorded_speed.png",
-                                        "trimmed_forces_2_m_s.png"}
+    assert set(figs) == BASE_FIGURES | {
+        "trimmed_forces_recorded_speed.png",
+        "trimmed_forces_2_m_s.png",
+    }
     assert "Trim search" in page.headings
     assert "Power, trimmed at recorded speed" in page.headings
     assert "Power, trimmed at 2 m/s" in page.headings
@@ -548,60 +706,197 @@ def test_report_with_trim(capsys, tmp_path, inputs):
 
 # -- bad input ------------------------------------------------------------------------------------
 
+
 def _bad_cases():
     """(id, command, argv with placeholders): W = the (empty) output folder, I:<key> = input."""
     cases = []
     for key in ("missing", "bad", "nokey"):
         cases += [
-            (f"evaluate-{key}", ["evaluate", f"I:{key}", "--kinematics", "I:kin",
-                                 "--out", "W/e.csv"]),
+            (
+                f"evaluate-{key}",
+                ["evaluate", f"I:{key}", "--kinematics", "I:kin", "--out", "W/e.csv"],
+            ),
             (f"report-{key}", ["report", f"I:{key}", "--species", "HL", "-o", "W/r.html"]),
             (f"plot-wing-{key}", ["plot", "wing", f"I:{key}", "-o", "W/w.png"]),
-            (f"trim-{key}", ["trim", f"I:{key}", "--kinematics", "I:kin", "--n-zeros", "2",
-                             "--out", "W/t.csv", "--save-kinematics", "W/tk"]),
-            (f"configure-{key}", ["configure", "I:moth", "I:kin", f"I:{key}", "I:kin",
-                                  "--out", "W/c.csv", "--plot", "W/c.png"]),
+            (
+                f"trim-{key}",
+                [
+                    "trim",
+                    f"I:{key}",
+                    "--kinematics",
+                    "I:kin",
+                    "--n-zeros",
+                    "2",
+                    "--out",
+                    "W/t.csv",
+                    "--save-kinematics",
+                    "W/tk",
+                ],
+            ),
+            (
+                f"configure-{key}",
+                [
+                    "configure",
+                    "I:moth",
+                    "I:kin",
+                    f"I:{key}",
+                    "I:kin",
+                    "--out",
+                    "W/c.csv",
+                    "--plot",
+                    "W/c.png",
+                ],
+            ),
         ]
     cases += [
-        ("evaluate-bad-kinematics", ["evaluate", "I:moth", "--kinematics", "I:bad_kin",
-                                     "--out", "W/e.csv"]),
-        ("evaluate-missing-kinematics", ["evaluate", "I:moth", "--kinematics", "I:missing",
-                                         "--json"]),
-        ("kinematics-missing-csv", ["kinematics", "I:missing", "--columns", "COLUMNS",
-                                    "--fps", "2000", "--out-dir", "W/k"]),
-        ("kinematics-bad-csv", ["kinematics", "I:bad_tracks", "--columns", "COLUMNS",
-                                "--fps", "2000", "--out-dir", "W/k"]),
-        ("kinematics-bad-columns", ["kinematics", "I:tracks", "--columns", "head",
-                                    "--fps", "2000", "--out-dir", "W/k"]),
-        ("kinematics-bad-wind", ["kinematics", "I:tracks", "--columns", "COLUMNS",
-                                 "--fps", "2000", "--wind", "1,2", "--out-dir", "W/k"]),
+        (
+            "evaluate-bad-kinematics",
+            ["evaluate", "I:moth", "--kinematics", "I:bad_kin", "--out", "W/e.csv"],
+        ),
+        (
+            "evaluate-missing-kinematics",
+            ["evaluate", "I:moth", "--kinematics", "I:missing", "--json"],
+        ),
+        (
+            "kinematics-missing-csv",
+            [
+                "kinematics",
+                "I:missing",
+                "--columns",
+                "COLUMNS",
+                "--fps",
+                "2000",
+                "--out-dir",
+                "W/k",
+            ],
+        ),
+        (
+            "kinematics-bad-csv",
+            [
+                "kinematics",
+                "I:bad_tracks",
+                "--columns",
+                "COLUMNS",
+                "--fps",
+                "2000",
+                "--out-dir",
+                "W/k",
+            ],
+        ),
+        (
+            "kinematics-bad-columns",
+            ["kinematics", "I:tracks", "--columns", "head", "--fps", "2000", "--out-dir", "W/k"],
+        ),
+        (
+            "kinematics-bad-wind",
+            [
+                "kinematics",
+                "I:tracks",
+                "--columns",
+                "COLUMNS",
+                "--fps",
+                "2000",
+                "--wind",
+                "1,2",
+                "--out-dir",
+                "W/k",
+            ],
+        ),
         # unknown species code
         ("evaluate-species", ["evaluate", "I:moth", "--species", "XX", "--out", "W/e.csv"]),
         ("plot-species", ["plot", "kinematics", "--species", "XX", "-o", "W/k.png"]),
         ("report-species", ["report", "I:moth", "--species", "XX", "-o", "W/r.html"]),
-        ("trim-species", ["trim", "I:moth", "--species", "XX", "--out", "W/t.csv",
-                          "--save-kinematics", "W/tk"]),
+        (
+            "trim-species",
+            ["trim", "I:moth", "--species", "XX", "--out", "W/t.csv", "--save-kinematics", "W/tk"],
+        ),
         ("evaluate-species-lowercase", ["evaluate", "I:moth", "--species", "hl"]),
         # output paths that cannot be written (a folder that does not exist)
         ("species-nodir", ["species", "--out", "W/nodir/s.csv"]),
         ("evaluate-nodir", ["evaluate", "I:moth", "--species", "HL", "--out", "W/nodir/e.csv"]),
-        ("kinematics-nodir", ["kinematics", "I:tracks", "--columns", "COLUMNS", "--fps", "2000",
-                              "--out-dir", "W/nodir/k"]),
-        ("trim-out-nodir", ["trim", "I:moth", "--kinematics", "I:kin", "--n-zeros", "2",
-                            "--out", "W/nodir/t.csv"]),
-        ("trim-save-nodir", ["trim", "I:moth", "--kinematics", "I:kin", "--n-zeros", "2",
-                             "--out", "W/t.csv", "--save-kinematics", "W/nodir/tk"]),
-        ("configure-plot-nodir", ["configure", "I:moth", "I:kin", "I:donor_moth", "I:donor_kin",
-                                  "--out", "W/c.csv", "--plot", "W/nodir/c.png"]),
-        ("configure-out-nodir", ["configure", "I:moth", "I:kin", "I:donor_moth", "I:donor_kin",
-                                 "--out", "W/nodir/c.csv", "--plot", "W/c.png"]),
-        ("configure-bad-swap", ["configure", "I:moth", "I:kin", "I:donor_moth", "I:donor_kin",
-                                "--swap", "wings", "--out", "W/c.csv", "--plot", "W/c.png"]),
+        (
+            "kinematics-nodir",
+            [
+                "kinematics",
+                "I:tracks",
+                "--columns",
+                "COLUMNS",
+                "--fps",
+                "2000",
+                "--out-dir",
+                "W/nodir/k",
+            ],
+        ),
+        (
+            "trim-out-nodir",
+            ["trim", "I:moth", "--kinematics", "I:kin", "--n-zeros", "2", "--out", "W/nodir/t.csv"],
+        ),
+        (
+            "trim-save-nodir",
+            [
+                "trim",
+                "I:moth",
+                "--kinematics",
+                "I:kin",
+                "--n-zeros",
+                "2",
+                "--out",
+                "W/t.csv",
+                "--save-kinematics",
+                "W/nodir/tk",
+            ],
+        ),
+        (
+            "configure-plot-nodir",
+            [
+                "configure",
+                "I:moth",
+                "I:kin",
+                "I:donor_moth",
+                "I:donor_kin",
+                "--out",
+                "W/c.csv",
+                "--plot",
+                "W/nodir/c.png",
+            ],
+        ),
+        (
+            "configure-out-nodir",
+            [
+                "configure",
+                "I:moth",
+                "I:kin",
+                "I:donor_moth",
+                "I:donor_kin",
+                "--out",
+                "W/nodir/c.csv",
+                "--plot",
+                "W/c.png",
+            ],
+        ),
+        (
+            "configure-bad-swap",
+            [
+                "configure",
+                "I:moth",
+                "I:kin",
+                "I:donor_moth",
+                "I:donor_kin",
+                "--swap",
+                "wings",
+                "--out",
+                "W/c.csv",
+                "--plot",
+                "W/c.png",
+            ],
+        ),
         ("plot-nodir", ["plot", "wing", "I:moth", "-o", "W/nodir/w.png"]),
         ("plot-bad-suffix", ["plot", "forces", "I:moth", "--species", "HL", "-o", "W/f.jpeg"]),
         ("report-nodir", ["report", "I:moth", "--species", "HL", "-o", "W/nodir/r.html"]),
-        ("report-trim-nodir", ["report", "I:moth", "--kinematics", "I:kin", "--trim",
-                               "-o", "W/nodir/r.html"]),
+        (
+            "report-trim-nodir",
+            ["report", "I:moth", "--kinematics", "I:kin", "--trim", "-o", "W/nodir/r.html"],
+        ),
         ("demo-nodir", ["demo", "--quick", "--out-dir", "W/nodir/demo"]),
         ("demo-file", ["demo", "--quick", "--out-dir", "I:moth"]),
         ("evaluate-out-is-folder", ["evaluate", "I:moth", "--species", "HL", "--out", "I:dir"]),
@@ -614,8 +909,12 @@ def test_bad_input(capsys, tmp_path, inputs, argv):
     work = tmp_path / "work"
     work.mkdir()
     before = tree(inputs["dir"])
-    subs = {"I:missing": str(inputs["dir"] / "missing.toml"), "I:dir": str(inputs["dir"]),
-            "I:tracks": str(inputs["tracks"][0]), "COLUMNS": columns_arg(inputs["recs"][0])}
+    subs = {
+        "I:missing": str(inputs["dir"] / "missing.toml"),
+        "I:dir": str(inputs["dir"]),
+        "I:tracks": str(inputs["tracks"][0]),
+        "COLUMNS": columns_arg(inputs["recs"][0]),
+    }
     args = []
     for a in argv:
         if a in subs:
@@ -627,9 +926,9 @@ def test_bad_input(capsys, tmp_path, inputs, argv):
         args.append(a)
     rc, out, err = run(capsys, *args)
     assert_clean_error(rc, err, argv[0])
-    assert tree(work) == []                                    # nothing written, no temp files
+    assert tree(work) == []  # nothing written, no temp files
     assert tree(tmp_path) == ["work"]
-    assert tree(inputs["dir"]) == before                       # nor next to the inputs
+    assert tree(inputs["dir"]) == before  # nor next to the inputs
     if "--json" in argv:
         assert out == ""
 
@@ -641,8 +940,10 @@ def test_bad_input_messages(capsys, inputs, tmp_path):
         (["evaluate", inputs["bad"], "--species", "HL"], "TOML"),
         (["evaluate", inputs["nokey"], "--species", "HL"], "mass"),
         (["evaluate", inputs["moth"], "--species", "XX"], "unknown species code 'XX'"),
-        (["evaluate", inputs["moth"], "--species", "HL", "--out", tmp_path / "no" / "e.csv"],
-         "does not exist"),
+        (
+            ["evaluate", inputs["moth"], "--species", "HL", "--out", tmp_path / "no" / "e.csv"],
+            "does not exist",
+        ),
     ]
     for argv, needle in cases:
         rc, _, err = run(capsys, *argv)
@@ -650,6 +951,7 @@ def test_bad_input_messages(capsys, inputs, tmp_path):
 
 
 # -- demo: one run per session, through the console script ----------------------------------------
+
 
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
@@ -667,22 +969,34 @@ def individuals(d: Path) -> list[int]:
 def test_demo_runs_and_trims(demo):
     proc = demo["proc"]
     assert "Traceback" not in proc.stderr
-    assert proc.returncode == 0, (f"demo exit code {proc.returncode} (1: a trim found no "
-                                  f"equilibrium)\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
+    assert proc.returncode == 0, (
+        f"demo exit code {proc.returncode} (1: a trim found no "
+        f"equilibrium)\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}"
+    )
     assert "wrote out/" in proc.stdout
 
 
 def test_demo_files(demo):
     assert demo["proc"].returncode in (0, 1), demo["proc"].stderr
     d = demo["dir"]
-    assert tree(demo["parent"]) == ["out", *(f"out/{n}" for n in tree(d))]   # no staging left
+    assert tree(demo["parent"]) == ["out", *(f"out/{n}" for n in tree(d))]  # no staging left
     n_ind = len(individuals(d))
-    assert n_ind >= 3                                    # several synthetic individuals
-    expected = {"moth.toml", "kinematics.toml", "trim_table.csv", "report.html",
-                "trimmed_recorded.toml", "trimmed_2ms.toml", "kinematics.svg", "forces.svg",
-                *BASE_FIGURES, "trimmed_forces_recorded_speed.png", "trimmed_forces_2_m_s.png",
-                *(f"individual_{i}_landmarks.csv" for i in range(1, n_ind + 1)),
-                *(f"individual_{i}_wingstrokes.csv" for i in range(1, n_ind + 1))}
+    assert n_ind >= 3  # several synthetic individuals
+    expected = {
+        "moth.toml",
+        "kinematics.toml",
+        "trim_table.csv",
+        "report.html",
+        "trimmed_recorded.toml",
+        "trimmed_2ms.toml",
+        "kinematics.svg",
+        "forces.svg",
+        *BASE_FIGURES,
+        "trimmed_forces_recorded_speed.png",
+        "trimmed_forces_2_m_s.png",
+        *(f"individual_{i}_landmarks.csv" for i in range(1, n_ind + 1)),
+        *(f"individual_{i}_wingstrokes.csv" for i in range(1, n_ind + 1)),
+    }
     assert set(tree(d)) == expected
     for name in expected:
         assert (d / name).stat().st_size > 0, name
@@ -704,7 +1018,7 @@ def test_demo_inputs_and_kinematics(demo):
     for name, (lo, hi) in bounds.items():
         assert lo <= hi
     lo, hi = bounds["n"]
-    assert lo < kin.n < hi                          # three individuals' frequencies differ
+    assert lo < kin.n < hi  # three individuals' frequencies differ
     truth = mb.example_kinematics()
     assert kin.n == pytest.approx(truth.n, rel=0.05)
     for i in individuals(d):
@@ -729,7 +1043,7 @@ def test_demo_trim_table_matches_trimmed_kinematics(demo):
         for q, e in zip(("Fx_over_mg", "Fz_over_mg", "My_over_mgr2"), res.residuals):
             table_value = float(by_q[q][col])
             if q == "Fz_over_mg":
-                table_value += 1.0                # Table S4 prints Fz / mg = eps2 - 1
+                table_value += 1.0  # Table S4 prints Fz / mg = eps2 - 1
             assert table_value == pytest.approx(e, abs=1e-9), (tag, q)
         if tag == "2ms":
             assert kin.mean("u") == 2.0
@@ -740,9 +1054,11 @@ def test_demo_trim_table_matches_trimmed_kinematics(demo):
 def test_demo_report(demo):
     d = demo["dir"]
     figs, page = report_images(d / "report.html")
-    assert set(figs) == BASE_FIGURES | {"trimmed_forces_recorded_speed.png",
-                                        "trimmed_forces_2_m_s.png"}
-    for name, data in figs.items():                 # the embedded figure is the file beside it
+    assert set(figs) == BASE_FIGURES | {
+        "trimmed_forces_recorded_speed.png",
+        "trimmed_forces_2_m_s.png",
+    }
+    for name, data in figs.items():  # the embedded figure is the file beside it
         assert (d / name).read_bytes() == data
     for h in ("Morphometrics", "Kinematics", "Trim search", "Figures"):
         assert h in page.headings

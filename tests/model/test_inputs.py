@@ -19,49 +19,60 @@ def good_kin(**over) -> mb.Kinematics:
 
 
 def good_moth() -> mb.Moth:
-    return mb.Moth(wing=mb.Wing.rectangle(0.05, 0.02, n_strips=10),
-                   body=mb.Body(mass=1e-3, wing_mass=2e-5, length=0.04))
+    return mb.Moth(
+        wing=mb.Wing.rectangle(0.05, 0.02, n_strips=10),
+        body=mb.Body(mass=1e-3, wing_mass=2e-5, length=0.04),
+    )
 
 
 R = (np.arange(4) + 0.5) * 0.01
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(r=R, c=[0.01, np.nan, 0.01, 0.01], e=[0.0] * 4), r"c must be finite; entry 1 is nan"),
-    (dict(r=R, c=[0.01, -0.01, 0.01, 0.01], e=[0.0] * 4), r"c must be >= 0; entry 1"),
-    (dict(r=R, c=[0.01] * 3, e=[0.0] * 4), r"c has 3 strips but r has 4"),
-    (dict(r=R, c=[0.0] * 4, e=[0.0] * 4), r"wing area is zero"),
-    (dict(r=R, c=[0.01] * 4, e=[0.0, np.inf, 0, 0]), r"e must be finite"),
-    (dict(r=[0.01, 0.02, 0.04], c=[0.01] * 3, e=[0.0] * 3), r"not equally spaced"),
-    (dict(r=-R, c=[0.01] * 4, e=[0.0] * 4), r"r must be > 0"),
-    (dict(r=[], c=[], e=[]), r"r needs at least 1"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(r=R, c=[0.01, np.nan, 0.01, 0.01], e=[0.0] * 4), r"c must be finite; entry 1 is nan"),
+        (dict(r=R, c=[0.01, -0.01, 0.01, 0.01], e=[0.0] * 4), r"c must be >= 0; entry 1"),
+        (dict(r=R, c=[0.01] * 3, e=[0.0] * 4), r"c has 3 strips but r has 4"),
+        (dict(r=R, c=[0.0] * 4, e=[0.0] * 4), r"wing area is zero"),
+        (dict(r=R, c=[0.01] * 4, e=[0.0, np.inf, 0, 0]), r"e must be finite"),
+        (dict(r=[0.01, 0.02, 0.04], c=[0.01] * 3, e=[0.0] * 3), r"not equally spaced"),
+        (dict(r=-R, c=[0.01] * 4, e=[0.0] * 4), r"r must be > 0"),
+        (dict(r=[], c=[], e=[]), r"r needs at least 1"),
+    ],
+)
 def test_wing_errors(kwargs, match) -> None:
     with pytest.raises(ValueError, match=match):
         mb.Wing.from_strips(**kwargs)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(mass=0.0, wing_mass=0.0, length=0.04), r"mass must be > 0, got 0.0"),
-    (dict(mass=-1e-3, wing_mass=0.0, length=0.04), r"mass must be > 0"),
-    (dict(mass=1e-3, wing_mass=6e-4, length=0.04), r"m_t - 2 m_w must be > 0"),
-    (dict(mass=1e-3, wing_mass=-1e-5, length=0.04), r"wing_mass must be >= 0"),
-    (dict(mass=1e-3, wing_mass=0.0, length=0.0), r"length must be > 0"),
-    (dict(mass=np.nan, wing_mass=0.0, length=0.04), r"mass must be finite"),
-    (dict(mass=1e-3, wing_mass=0.0, length=0.04, hinge=(0.0, np.nan)), r"hinge must be finite"),
-    (dict(mass=1e-3, wing_mass=0.0, length=0.04, hinge=(0.0,)), r"hinge must have shape \(2\)"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(mass=0.0, wing_mass=0.0, length=0.04), r"mass must be > 0, got 0.0"),
+        (dict(mass=-1e-3, wing_mass=0.0, length=0.04), r"mass must be > 0"),
+        (dict(mass=1e-3, wing_mass=6e-4, length=0.04), r"m_t - 2 m_w must be > 0"),
+        (dict(mass=1e-3, wing_mass=-1e-5, length=0.04), r"wing_mass must be >= 0"),
+        (dict(mass=1e-3, wing_mass=0.0, length=0.0), r"length must be > 0"),
+        (dict(mass=np.nan, wing_mass=0.0, length=0.04), r"mass must be finite"),
+        (dict(mass=1e-3, wing_mass=0.0, length=0.04, hinge=(0.0, np.nan)), r"hinge must be finite"),
+        (dict(mass=1e-3, wing_mass=0.0, length=0.04, hinge=(0.0,)), r"hinge must have shape \(2\)"),
+    ],
+)
 def test_body_errors(kwargs, match) -> None:
     with pytest.raises(ValueError, match=match):
         mb.Body(**kwargs)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(n=0.0), r"n must be > 0, got 0.0"),
-    (dict(n=-3.0), r"n must be > 0"),
-    (dict(n=np.inf), r"n must be finite"),
-    (dict(beta_r=np.nan), r"beta_r must be finite"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(n=0.0), r"n must be > 0, got 0.0"),
+        (dict(n=-3.0), r"n must be > 0"),
+        (dict(n=np.inf), r"n must be finite"),
+        (dict(beta_r=np.nan), r"beta_r must be finite"),
+    ],
+)
 def test_kinematics_scalar_errors(kwargs, match) -> None:
     base = dict(n=25.0, beta_r=0.0, coeffs=good_kin().coeffs)
     base.update(kwargs)
@@ -133,27 +144,98 @@ def test_the_kernel_validates_too() -> None:
     consts = (1.184, 1.849e-5, 9.81, 1000.0, 1.2)
     coeffs = np.ascontiguousarray(good_kin().as_array())
     with pytest.raises(ValueError, match=r"c must be >= 0; entry 1"):
-        _core.evaluate_fourier(r, np.array([0.01, -0.01]), np.zeros(2), np.full(2, 0.01), body,
-                               coeffs, 25.0, 0.0, 1.0, 1.0, 16, consts, "potential_flow",
-                               "planar", "kept")
+        _core.evaluate_fourier(
+            r,
+            np.array([0.01, -0.01]),
+            np.zeros(2),
+            np.full(2, 0.01),
+            body,
+            coeffs,
+            25.0,
+            0.0,
+            1.0,
+            1.0,
+            16,
+            consts,
+            "potential_flow",
+            "planar",
+            "kept",
+        )
     with pytest.raises(ValueError, match=r"c has 1 strips but r has 2"):
-        _core.evaluate_fourier(r, np.array([0.01]), np.zeros(2), np.full(2, 0.01), body,
-                               coeffs, 25.0, 0.0, 1.0, 1.0, 16, consts, "potential_flow",
-                               "planar", "kept")
+        _core.evaluate_fourier(
+            r,
+            np.array([0.01]),
+            np.zeros(2),
+            np.full(2, 0.01),
+            body,
+            coeffs,
+            25.0,
+            0.0,
+            1.0,
+            1.0,
+            16,
+            consts,
+            "potential_flow",
+            "planar",
+            "kept",
+        )
     with pytest.raises(ValueError, match=r"n must be > 0"):
-        _core.evaluate_fourier(r, np.full(2, 0.01), np.zeros(2), np.full(2, 0.01), body,
-                               coeffs, 0.0, 0.0, 1.0, 1.0, 16, consts, "potential_flow",
-                               "planar", "kept")
+        _core.evaluate_fourier(
+            r,
+            np.full(2, 0.01),
+            np.zeros(2),
+            np.full(2, 0.01),
+            body,
+            coeffs,
+            0.0,
+            0.0,
+            1.0,
+            1.0,
+            16,
+            consts,
+            "potential_flow",
+            "planar",
+            "kept",
+        )
     with pytest.raises(ValueError, match=r"batch item 1: coeffs\[\"phi\"\] must be finite"):
         bad = np.stack([coeffs, coeffs])
         bad[1, 2, 3] = np.nan
-        _core.evaluate_batch(r, np.full(2, 0.01), np.zeros(2), np.full(2, 0.01), body, bad,
-                             np.full(2, 25.0), np.zeros(2), np.ones(2), np.ones(2), 16, consts,
-                             "potential_flow", "planar", "kept", True)
+        _core.evaluate_batch(
+            r,
+            np.full(2, 0.01),
+            np.zeros(2),
+            np.full(2, 0.01),
+            body,
+            bad,
+            np.full(2, 25.0),
+            np.zeros(2),
+            np.ones(2),
+            np.ones(2),
+            16,
+            consts,
+            "potential_flow",
+            "planar",
+            "kept",
+            True,
+        )
     with pytest.raises(ValueError, match=r"mass must be > 0"):
-        _core.evaluate_fourier(r, np.full(2, 0.01), np.zeros(2), np.full(2, 0.01),
-                               (0.0, 0.0, 0.04, 0.0, 0.0), coeffs, 25.0, 0.0, 1.0, 1.0, 16,
-                               consts, "potential_flow", "planar", "kept")
+        _core.evaluate_fourier(
+            r,
+            np.full(2, 0.01),
+            np.zeros(2),
+            np.full(2, 0.01),
+            (0.0, 0.0, 0.04, 0.0, 0.0),
+            coeffs,
+            25.0,
+            0.0,
+            1.0,
+            1.0,
+            16,
+            consts,
+            "potential_flow",
+            "planar",
+            "kept",
+        )
 
 
 def test_constants_errors() -> None:

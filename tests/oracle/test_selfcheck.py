@@ -7,19 +7,19 @@ that :mod:`test_reference_agreement` can trust it.
 from __future__ import annotations
 
 import itertools
-import os
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, os.path.dirname(__file__))
-import reference_model as rm  # noqa: E402
+from tests.oracle import reference_model as rm
 
 RHO = 1.184
-OPTION_COMBOS = [dict(added_mass=a, pitch_rate=p, spanwise_flow=s)
-                 for a, p, s in itertools.product(("potential_flow", "as_printed"),
-                                                  ("planar", "exact"), ("kept", "removed"))]
+OPTION_COMBOS = [
+    dict(added_mass=a, pitch_rate=p, spanwise_flow=s)
+    for a, p, s in itertools.product(
+        ("potential_flow", "as_printed"), ("planar", "exact"), ("kept", "removed")
+    )
+]
 OPTION_IDS = ["-".join(o.values()) for o in OPTION_COMBOS]
 
 
@@ -42,6 +42,7 @@ BODY = dict(mass=1.2e-3, wing_mass=0.05e-3, body_length=0.03, hinge_xz=(0.0, 0.0
 
 # --------------------------------------------------------------------------- rotations
 
+
 def test_rotation_properties():
     rng = np.random.default_rng(1)
     for _ in range(50):
@@ -59,12 +60,12 @@ def test_wing_rotation_tip_direction_and_stroke_plane():
     for _ in range(50):
         beta, phi, theta = rng.uniform(-1.5, 1.5, 3)
         R = rm.wing_rotation(0.0, (beta, 0, 0), (phi, 0, 0), (theta, 0, 0))[0]
-        tip_s = np.array([-np.sin(phi) * np.cos(theta), np.cos(phi) * np.cos(theta),
-                          np.sin(theta)])
+        tip_s = np.array([-np.sin(phi) * np.cos(theta), np.cos(phi) * np.cos(theta), np.sin(theta)])
         np.testing.assert_allclose(R @ rm.YHAT, rm.Ry(-beta) @ tip_s, atol=1e-14)
         # x_s in b is (cos beta, 0, sin beta): forward and down
-        np.testing.assert_allclose(rm.Ry(-beta) @ np.array([1.0, 0, 0]),
-                                   [np.cos(beta), 0, np.sin(beta)], atol=1e-15)
+        np.testing.assert_allclose(
+            rm.Ry(-beta) @ np.array([1.0, 0, 0]), [np.cos(beta), 0, np.sin(beta)], atol=1e-15
+        )
 
 
 def test_rotation_derivatives_match_finite_differences():
@@ -72,24 +73,25 @@ def test_rotation_derivatives_match_finite_differences():
     n, beta_r = 30.0, 0.07
 
     def Rt(t):
-        s = {k: tuple(float(v) for v in rm.fourier_eval(co[k], n, t))
-             for k in ("beta", "phi", "theta")}
+        s = {
+            k: tuple(float(v) for v in rm.fourier_eval(co[k], n, t))
+            for k in ("beta", "phi", "theta")
+        }
         return rm.wing_rotation(beta_r, s["beta"], s["phi"], s["theta"])
 
     h = 1e-6
     for t0 in np.linspace(0, 1 / n, 7):
         R0, dR0, ddR0 = Rt(t0)
         Rp, Rm = Rt(t0 + h), Rt(t0 - h)
-        np.testing.assert_allclose((Rp[0] - Rm[0]) / (2 * h), dR0,
-                                   atol=1e-7 * np.abs(dR0).max())
-        np.testing.assert_allclose((Rp[1] - Rm[1]) / (2 * h), ddR0,
-                                   atol=1e-6 * np.abs(ddR0).max())
-        np.testing.assert_allclose((Rp[0] - 2 * R0 + Rm[0]) / h ** 2, ddR0,
-                                   atol=1e-3 * np.abs(ddR0).max())
+        np.testing.assert_allclose((Rp[0] - Rm[0]) / (2 * h), dR0, atol=1e-7 * np.abs(dR0).max())
+        np.testing.assert_allclose((Rp[1] - Rm[1]) / (2 * h), ddR0, atol=1e-6 * np.abs(ddR0).max())
+        np.testing.assert_allclose(
+            (Rp[0] - 2 * R0 + Rm[0]) / h**2, ddR0, atol=1e-3 * np.abs(ddR0).max()
+        )
 
 
 def test_omega_matches_model_closed_form():
-    """Omega from R^T dR equals MODEL.md's closed form (derived independently)."""
+    """Omega from R^T dR equals docs/model.md's closed form (derived independently)."""
     rng = np.random.default_rng(3)
     for _ in range(50):
         beta_r = rng.uniform(-0.2, 0.2)
@@ -97,8 +99,9 @@ def test_omega_matches_model_closed_form():
         R, dR, _ = rm.wing_rotation(beta_r, beta, phi, theta)
         Om = rm.vee(R.T @ dR)
         np.testing.assert_allclose(R.T @ dR + (R.T @ dR).T, 0, atol=1e-13)
-        closed = (R.T @ (-beta[1] * (rm.Rx(beta_r) @ rm.YHAT))
-                  + np.array([theta[1], phi[1] * np.sin(theta[0]), phi[1] * np.cos(theta[0])]))
+        closed = R.T @ (-beta[1] * (rm.Rx(beta_r) @ rm.YHAT)) + np.array(
+            [theta[1], phi[1] * np.sin(theta[0]), phi[1] * np.cos(theta[0])]
+        )
         np.testing.assert_allclose(Om, closed, atol=1e-13)
 
 
@@ -113,8 +116,11 @@ def test_exact_pitch_rate_matches_closed_form_and_its_derivative():
         s = st_at(t)
         R = rm.wing_rotation(beta_r, s["beta"], s["phi"], s["theta"])[0]
         yw_b = R @ rm.YHAT
-        return (s["alpha"][1] + s["phi"][1] * np.sin(s["theta"][0])
-                - s["beta"][1] * (rm.Rx(beta_r) @ rm.YHAT) @ yw_b)
+        return (
+            s["alpha"][1]
+            + s["phi"][1] * np.sin(s["theta"][0])
+            - s["beta"][1] * (rm.Rx(beta_r) @ rm.YHAT) @ yw_b
+        )
 
     h = 1e-6
     for t0 in np.linspace(0, 1 / n, 9):
@@ -146,6 +152,7 @@ def test_fourier_derivatives():
 
 # --------------------------------------------------------------------------- strip forces
 
+
 def test_translational_lift_perpendicular_drag_parallel():
     rng = np.random.default_rng(4)
     V = rng.normal(size=(200, 3))
@@ -157,15 +164,17 @@ def test_translational_lift_perpendicular_drag_parallel():
     speed = np.linalg.norm(V, axis=1)
     Vhat = V / speed[:, None]
     ar = np.where(ae <= np.pi / 2, ae, np.pi - ae)
-    q = 0.5 * RHO * speed ** 2 * c * dr
+    q = 0.5 * RHO * speed**2 * c * dr
     drag = np.sum(dF * Vhat, axis=1)
     lift_vec = dF - drag[:, None] * Vhat
     np.testing.assert_allclose(drag, q * rm.drag_coefficient(ar, 0.8), rtol=1e-12)
-    np.testing.assert_allclose(np.linalg.norm(lift_vec, axis=1),
-                               q * np.abs(rm.lift_coefficient(ar, 1.3)), rtol=1e-10)
+    np.testing.assert_allclose(
+        np.linalg.norm(lift_vec, axis=1), q * np.abs(rm.lift_coefficient(ar, 1.3)), rtol=1e-10
+    )
     # lift lies in the plane of V and n, on the side of n that V points to
-    np.testing.assert_allclose(np.einsum("ij,ij->i", lift_vec, np.cross(Vhat, n)), 0,
-                               atol=1e-12 * q.max())
+    np.testing.assert_allclose(
+        np.einsum("ij,ij->i", lift_vec, np.cross(Vhat, n)), 0, atol=1e-12 * q.max()
+    )
     assert np.all(np.sign(lift_vec @ n) * np.sign(Vhat @ n) >= 0)
     # alpha_e is the angle between -b and V
     np.testing.assert_allclose(np.cos(ae), -(Vhat @ b), atol=1e-14)
@@ -178,12 +187,12 @@ def test_zero_airflow_and_zero_chord_give_zero_force():
     c = np.array([0.01, 0.01, 0.0])
     dF, _ = rm.strip_translational(V, b, n, c, np.full(3, 1e-3), RHO, 1, 1)
     assert np.all(np.isfinite(dF)) and np.all(dF == 0)
-    dFr = rm.strip_rotational(V, n, c, np.array([0.002, 0.002, 0.0]), np.full(3, 1e-3), RHO,
-                              5.0)
+    dFr = rm.strip_rotational(V, n, c, np.array([0.002, 0.002, 0.0]), np.full(3, 1e-3), RHO, 5.0)
     assert np.all(dFr == 0)
 
 
 # --------------------------------------------------------------------------- whole model
+
 
 @pytest.mark.parametrize("opts", OPTION_COMBOS, ids=OPTION_IDS)
 def test_flat_plate_translating(opts):
@@ -192,10 +201,21 @@ def test_flat_plate_translating(opts):
     U, al, kL, kD, chi = 2.5, 0.5, 1.3, 0.7, 0.3
     co = const_coeffs(alpha=al, u=U, chi=chi)
     body = dict(BODY, hinge_xz=(0.004, -0.003))
-    res = rm.reference_evaluate(r, c, e, dr, states=rm.fourier_states(co, 25.0, 8),
-                                period=0.04, beta_r=0.0, k_L=kL, k_D=kD, **body, **opts)
+    res = rm.reference_evaluate(
+        r,
+        c,
+        e,
+        dr,
+        states=rm.fourier_states(co, 25.0, 8),
+        period=0.04,
+        beta_r=0.0,
+        k_L=kL,
+        k_D=kD,
+        **body,
+        **opts,
+    )
     S = np.sum(c * dr)
-    q = 0.5 * RHO * U ** 2 * S
+    q = 0.5 * RHO * U**2 * S
     F_R = q * np.array([-rm.drag_coefficient(al, kD), 0.0, -rm.lift_coefficient(al, kL)])
     np.testing.assert_allclose(res["force"], np.tile(2 * F_R, (8, 1)), rtol=1e-12, atol=1e-16)
     assert np.all(res["force_rotational"] == 0) and np.all(res["force_added_mass"] == 0)
@@ -203,8 +223,9 @@ def test_flat_plate_translating(opts):
     l1 = rm.Ry(chi) @ np.array([0.004, 0.0, -0.003])
     d = 0.005 - 0.012 / 4
     M_R = np.cross(l1 + d * rm.chord_vec(al)[0], F_R)
-    np.testing.assert_allclose(res["moment"], np.tile([0, 2 * M_R[1], 0], (8, 1)),
-                               rtol=1e-12, atol=1e-14 * abs(M_R[1]))
+    np.testing.assert_allclose(
+        res["moment"], np.tile([0, 2 * M_R[1], 0], (8, 1)), rtol=1e-12, atol=1e-14 * abs(M_R[1])
+    )
     # inertial: nothing moves
     assert np.all(res["inertial_force"] == 0) and np.all(res["inertial_power"] == 0)
 
@@ -214,8 +235,9 @@ def test_flat_plate_powers():
     r, c, e, dr = rect_wing()
     U, W_, chi, beta = 2.0, 0.2, 0.3, 0.5
     co = const_coeffs(alpha=0.7, u=U, w=W_, chi=chi, beta=beta)
-    res = rm.reference_evaluate(r, c, e, dr, states=rm.fourier_states(co, 25.0, 8),
-                                period=0.04, beta_r=0.0, **BODY)
+    res = rm.reference_evaluate(
+        r, c, e, dr, states=rm.fourier_states(co, 25.0, 8), period=0.04, beta_r=0.0, **BODY
+    )
     # phi_pp == 0: induced / profile undefined
     assert np.isnan(res["V_ind"]) and np.isnan(res["P_induced"]) and np.isnan(res["P_profile"])
     assert np.isnan(res["P_total"]) and np.isfinite(res["Re"])
@@ -224,8 +246,7 @@ def test_flat_plate_powers():
     wb = np.sqrt(6 * m_b / (np.pi * BODY["body_length"] * 1000.0))
     chi_e = chi + np.arctan2(W_, U)
     Vb = np.hypot(U, W_)
-    P_par = 0.5 * RHO * (0.977 * chi_e ** 2 + 0.1) * (np.pi / 4 * 0.03 * wb * np.cos(chi_e)) \
-        * Vb ** 3
+    P_par = 0.5 * RHO * (0.977 * chi_e**2 + 0.1) * (np.pi / 4 * 0.03 * wb * np.cos(chi_e)) * Vb**3
     assert res["P_parasite"] == pytest.approx(P_par, rel=1e-13)
     # Re: |V| is the body speed everywhere
     S = np.sum(c * dr)
@@ -247,20 +268,21 @@ def test_profile_and_induced_power_hand_calculation():
     mg = BODY["mass"] * 9.81
     S = np.sum(c * dr)
     Rspan = r[-1] + dr[-1] / 2
-    V0 = np.sqrt(mg / (2 * RHO * phi_pp * Rspan ** 2))
-    Vi = np.sqrt(-U ** 2 / 2 + np.sqrt((1.2 * V0) ** 4 + U ** 4 / 4))
+    V0 = np.sqrt(mg / (2 * RHO * phi_pp * Rspan**2))
+    Vi = np.sqrt(-(U**2) / 2 + np.sqrt((1.2 * V0) ** 4 + U**4 / 4))
     assert res["V_ind0"] == pytest.approx(V0, rel=1e-12)
     assert res["V_ind"] == pytest.approx(Vi, rel=1e-12)
     Re = RHO * (S / Rspan) * U / 1.849e-5
     CD = 7 / np.sqrt(Re)
     # R is not exactly I at sample 0 (phi = 1e-9), negligible; V_r = (-U, 0, V_ind)
     Vr = np.hypot(U, Vi)
-    P_pro = 2 * 0.5 * RHO * CD * Vr ** 3 * S
-    Fz = 2 * 0.5 * RHO * CD * Vr * S * Vi          # downward
+    P_pro = 2 * 0.5 * RHO * CD * Vr**3 * S
+    Fz = 2 * 0.5 * RHO * CD * Vr * S * Vi  # downward
     assert res["P_profile"] == pytest.approx(P_pro, rel=1e-9)
     assert res["P_induced"] == pytest.approx(Vi * (mg + Fz), rel=1e-9)
-    assert res["P_total"] == pytest.approx(res["P_profile"] + res["P_induced"]
-                                           + res["P_parasite"], rel=1e-14)
+    assert res["P_total"] == pytest.approx(
+        res["P_profile"] + res["P_induced"] + res["P_parasite"], rel=1e-14
+    )
 
 
 def test_hover_induced_speed_is_k_times_rankine_froude():
@@ -268,8 +290,16 @@ def test_hover_induced_speed_is_k_times_rankine_froude():
     co = rm.example_coeffs()
     co["u"] = [0.0] * 7
     co["w"] = [0.0] * 7
-    res = rm.reference_evaluate(r, c, e, dr, states=rm.fourier_states(co, 25.0, 32),
-                                period=0.04, beta_r=0.0, **rm.example_body())
+    res = rm.reference_evaluate(
+        r,
+        c,
+        e,
+        dr,
+        states=rm.fourier_states(co, 25.0, 32),
+        period=0.04,
+        beta_r=0.0,
+        **rm.example_body(),
+    )
     assert res["V_ind"] == pytest.approx(1.2 * res["V_ind0"], rel=1e-13)
     assert res["P_parasite"] == 0.0
 
@@ -278,8 +308,16 @@ def test_undefined_induced_when_stroke_plane_vertical_or_beyond():
     r, c, e, dr = rm.example_wing(10)
     co = rm.example_coeffs()
     co["beta"] = [np.pi / 2 + 0.1] + [0.0] * 6
-    res = rm.reference_evaluate(r, c, e, dr, states=rm.fourier_states(co, 25.0, 16),
-                                period=0.04, beta_r=0.0, **rm.example_body())
+    res = rm.reference_evaluate(
+        r,
+        c,
+        e,
+        dr,
+        states=rm.fourier_states(co, 25.0, 16),
+        period=0.04,
+        beta_r=0.0,
+        **rm.example_body(),
+    )
     assert np.isnan(res["V_ind"]) and np.isnan(res["P_profile"])
     assert np.all(np.isnan(res["profile_power"]))
     assert np.isfinite(res["P_parasite"])
@@ -294,14 +332,24 @@ def test_pure_spanwise_flow(spanwise):
     r, c, e, dr = rect_wing()
     U = 3.0
     co = const_coeffs(alpha=0.4, u=U, phi=np.pi / 2)
-    res = rm.reference_evaluate(r, c, e, dr, states=rm.fourier_states(co, 25.0, 4),
-                                period=0.04, beta_r=0.0, k_D=1.5, **BODY,
-                                spanwise_flow=spanwise)
+    res = rm.reference_evaluate(
+        r,
+        c,
+        e,
+        dr,
+        states=rm.fourier_states(co, 25.0, 4),
+        period=0.04,
+        beta_r=0.0,
+        k_D=1.5,
+        **BODY,
+        spanwise_flow=spanwise,
+    )
     S = np.sum(c * dr)
     if spanwise == "kept":
-        expect = np.array([-2 * 0.5 * RHO * U ** 2 * S * 3.598 * 1.5, 0, 0])
-        np.testing.assert_allclose(res["force"], np.tile(expect, (4, 1)), rtol=1e-12,
-                                   atol=1e-12 * abs(expect[0]))
+        expect = np.array([-2 * 0.5 * RHO * U**2 * S * 3.598 * 1.5, 0, 0])
+        np.testing.assert_allclose(
+            res["force"], np.tile(expect, (4, 1)), rtol=1e-12, atol=1e-12 * abs(expect[0])
+        )
     else:
         np.testing.assert_allclose(res["force"], 0, atol=1e-18)
 
@@ -324,8 +372,18 @@ def test_pure_pitching_in_uniform_stream(pitch, added):
     co = const_coeffs(u=U)
     co["alpha"] = [1.2, 0.2, 0.05, 0.0, -0.5, 0.0, 0.02]
     states = rm.fourier_states(co, n, N)
-    res = rm.reference_evaluate(r, c, e, dr, states=states, period=1 / n, beta_r=0.0, **BODY,
-                                pitch_rate=pitch, added_mass=added)
+    res = rm.reference_evaluate(
+        r,
+        c,
+        e,
+        dr,
+        states=states,
+        period=1 / n,
+        beta_r=0.0,
+        **BODY,
+        pitch_rate=pitch,
+        added_mass=added,
+    )
     al, dal, ddal = states["alpha"]
     sc_rot = np.abs(res["force_rotational"]).max()
     sc_adm = np.abs(res["force_added_mass"]).max()
@@ -333,13 +391,15 @@ def test_pure_pitching_in_uniform_stream(pitch, added):
         nv = rm.normal_vec(al[i])[0]
         Frot = RHO * np.pi * U * dal[i] * np.sum((0.75 * c - e) * c * dr) * nv
         if added == "potential_flow":
-            Fadm = np.pi * RHO / 4 * ddal[i] * np.sum((e - c / 2) * c ** 2 * dr) * (-nv)
+            Fadm = np.pi * RHO / 4 * ddal[i] * np.sum((e - c / 2) * c**2 * dr) * (-nv)
         else:
-            Fadm = np.pi * RHO / 4 * ddal[i] * np.sum(c ** 3 / 4 * dr) * (-nv)
-        np.testing.assert_allclose(res["force_rotational"][i], 2 * Frot, rtol=1e-12,
-                                   atol=1e-12 * sc_rot)
-        np.testing.assert_allclose(res["force_added_mass"][i], 2 * Fadm, rtol=1e-12,
-                                   atol=1e-12 * sc_adm)
+            Fadm = np.pi * RHO / 4 * ddal[i] * np.sum(c**3 / 4 * dr) * (-nv)
+        np.testing.assert_allclose(
+            res["force_rotational"][i], 2 * Frot, rtol=1e-12, atol=1e-12 * sc_rot
+        )
+        np.testing.assert_allclose(
+            res["force_added_mass"][i], 2 * Fadm, rtol=1e-12, atol=1e-12 * sc_adm
+        )
 
 
 def test_pure_sweep_in_still_air():
@@ -357,41 +417,54 @@ def test_pure_sweep_in_still_air():
     body = dict(rm.example_body(), hinge_xz=(0.0, 0.0))
     res = rm.reference_evaluate(r, c, e, dr, states=states, period=1 / n, beta_r=0.0, **body)
     phi, dphi, ddphi = states["phi"]
-    I2 = np.sum(r ** 2 * c * dr)
+    I2 = np.sum(r**2 * c * dr)
     S = np.sum(c * dr)
     b, nv = rm.chord_vec(al)[0], rm.normal_vec(al)[0]
     for i in range(1, N):
         if i == N // 2:
-            continue            # phi' = 0 at the reversals
+            continue  # phi' = 0 at the reversals
         Vhat = np.array([np.sign(dphi[i]), 0.0, 0.0])
         ae = np.arccos(-(b @ Vhat))
         ar = min(ae, np.pi - ae)
         nperp = nv - (Vhat @ nv) * Vhat
         Lhat = np.sign(Vhat @ nv) * nperp / np.linalg.norm(nperp)
-        Fw = 0.5 * RHO * dphi[i] ** 2 * I2 * (rm.drag_coefficient(ar) * Vhat
-                                               + rm.lift_coefficient(ar) * Lhat)
+        Fw = (
+            0.5
+            * RHO
+            * dphi[i] ** 2
+            * I2
+            * (rm.drag_coefficient(ar) * Vhat + rm.lift_coefficient(ar) * Lhat)
+        )
         Fb = rm.Rz(phi[i]) @ Fw
         expect = np.array([2 * Fb[0], 0.0, 2 * Fb[2]])
-        np.testing.assert_allclose(res["force_translational"][i], expect,
-                                   atol=1e-12 * np.abs(expect).max())
-        Fadm = np.pi * RHO / 4 * ddphi[i] * np.sin(al) * np.sum(r * c ** 2 * dr) * (-nv)
+        np.testing.assert_allclose(
+            res["force_translational"][i], expect, atol=1e-12 * np.abs(expect).max()
+        )
+        Fadm = np.pi * RHO / 4 * ddphi[i] * np.sin(al) * np.sum(r * c**2 * dr) * (-nv)
         Fb = rm.Rz(phi[i]) @ Fadm
-        np.testing.assert_allclose(res["force_added_mass"][i], [2 * Fb[0], 0, 2 * Fb[2]],
-                                   atol=1e-12 * np.abs(Fb).max())
+        np.testing.assert_allclose(
+            res["force_added_mass"][i], [2 * Fb[0], 0, 2 * Fb[2]], atol=1e-12 * np.abs(Fb).max()
+        )
     # the rotational force vanishes (alpha_h' = 0)
     assert np.all(res["force_rotational"] == 0)
     # inertial power and force
     m_w = body["wing_mass"]
     r2sq = I2 / S
-    np.testing.assert_allclose(res["inertial_power"], 2 * m_w * r2sq * dphi * ddphi,
-                               rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        res["inertial_power"], 2 * m_w * r2sq * dphi * ddphi, rtol=1e-12, atol=1e-15
+    )
     r1 = np.sum(r * c * dr) / S
-    acc = np.stack([-np.cos(phi) * ddphi + np.sin(phi) * dphi ** 2,
-                    -np.sin(phi) * ddphi - np.cos(phi) * dphi ** 2, 0 * phi], axis=1)
+    acc = np.stack(
+        [
+            -np.cos(phi) * ddphi + np.sin(phi) * dphi**2,
+            -np.sin(phi) * ddphi - np.cos(phi) * dphi**2,
+            0 * phi,
+        ],
+        axis=1,
+    )
     expect = -m_w * r1 * acc
     expect = np.stack([2 * expect[:, 0], 0 * phi, 0 * phi], axis=1)
-    np.testing.assert_allclose(res["inertial_force"], expect,
-                               atol=1e-12 * np.abs(expect).max())
+    np.testing.assert_allclose(res["inertial_force"], expect, atol=1e-12 * np.abs(expect).max())
 
 
 @pytest.mark.parametrize("opts", OPTION_COMBOS, ids=OPTION_IDS)
@@ -402,8 +475,9 @@ def test_mirror_rule_equals_explicit_left_wing(opts):
     co = rm.example_coeffs()
     states = rm.fourier_states(co, 35.0, 16)
     body = rm.example_body()
-    res = rm.reference_evaluate(r, c, e, dr, states=states, period=1 / 35.0, beta_r=0.06,
-                                k_L=1.2, k_D=0.9, **body, **opts)
+    res = rm.reference_evaluate(
+        r, c, e, dr, states=states, period=1 / 35.0, beta_r=0.06, k_L=1.2, k_D=0.9, **body, **opts
+    )
     kw = dict(hinge_xz=body["hinge_xz"], states=states, beta_r=0.06, k_L=1.2, k_D=0.9, **opts)
     right = rm.single_wing_body_frame(r, c, e, dr, mirror=False, **kw)
     left = rm.single_wing_body_frame(r, c, e, dr, mirror=True, **kw)
@@ -412,11 +486,13 @@ def test_mirror_rule_equals_explicit_left_wing(opts):
         np.testing.assert_allclose(res[k], tot, atol=1e-12 * np.abs(tot).max())
         # the explicit left wing is the mirror image of the right wing
         if k.startswith("force"):
-            np.testing.assert_allclose(left[k], right[k] * [1, -1, 1],
-                                       atol=1e-12 * np.abs(tot).max())
+            np.testing.assert_allclose(
+                left[k], right[k] * [1, -1, 1], atol=1e-12 * np.abs(tot).max()
+            )
         else:
-            np.testing.assert_allclose(left[k], right[k] * [-1, 1, -1],
-                                       atol=1e-12 * np.abs(tot).max())
+            np.testing.assert_allclose(
+                left[k], right[k] * [-1, 1, -1], atol=1e-12 * np.abs(tot).max()
+            )
     # both-wing totals: no side force, no roll or yaw moment
     assert np.all(res["force"][:, 1] == 0) and np.all(res["moment"][:, [0, 2]] == 0)
 
@@ -428,23 +504,29 @@ def test_totals_have_the_mirror_structure():
     n, N, beta_r = 25.0, 8, 0.04
     states = rm.fourier_states(co, n, N)
     body = rm.example_body()
-    res = rm.reference_evaluate(r, c, e, dr, states=states, period=1 / n, beta_r=beta_r,
-                                **body)
-    right = rm.single_wing_body_frame(r, c, e, dr, hinge_xz=body["hinge_xz"], states=states,
-                                      beta_r=beta_r)
+    res = rm.reference_evaluate(r, c, e, dr, states=states, period=1 / n, beta_r=beta_r, **body)
+    right = rm.single_wing_body_frame(
+        r, c, e, dr, hinge_xz=body["hinge_xz"], states=states, beta_r=beta_r
+    )
     for k in ("force_translational", "force_rotational", "force_added_mass"):
-        np.testing.assert_allclose(res[k], right[k] * [2, 0, 2],
-                                   atol=1e-12 * np.abs(res[k]).max())
+        np.testing.assert_allclose(res[k], right[k] * [2, 0, 2], atol=1e-12 * np.abs(res[k]).max())
     for k in ("moment_translational", "moment_rotational", "moment_added_mass"):
-        np.testing.assert_allclose(res[k], right[k] * [0, 2, 0],
-                                   atol=1e-12 * np.abs(res[k]).max())
+        np.testing.assert_allclose(res[k], right[k] * [0, 2, 0], atol=1e-12 * np.abs(res[k]).max())
 
 
 def test_inertial_force_and_power_average_to_zero():
     r, c, e, dr = rm.example_wing(20)
     co = rm.example_coeffs()
-    res = rm.reference_evaluate(r, c, e, dr, states=rm.fourier_states(co, 40.0, 128),
-                                period=1 / 40.0, beta_r=0.08, **rm.example_body())
+    res = rm.reference_evaluate(
+        r,
+        c,
+        e,
+        dr,
+        states=rm.fourier_states(co, 40.0, 128),
+        period=1 / 40.0,
+        beta_r=0.08,
+        **rm.example_body(),
+    )
     Fi = res["inertial_force"]
     assert np.abs(Fi.mean(axis=0)).max() < 1e-10 * np.abs(Fi).max()
     assert abs(res["inertial_power"].mean()) < 1e-10 * res["mean_abs_inertial_power"]
@@ -460,20 +542,29 @@ def test_inertial_power_is_rate_of_kinetic_energy():
     dm = m_w / np.sum(c * dr) * c * dr
 
     def ke(t):
-        s = {k: tuple(float(v) for v in rm.fourier_eval(co[k], n, t))
-             for k in ("beta", "phi", "theta")}
+        s = {
+            k: tuple(float(v) for v in rm.fourier_eval(co[k], n, t))
+            for k in ("beta", "phi", "theta")
+        }
         _, dR, _ = rm.wing_rotation(beta_r, s["beta"], s["phi"], s["theta"])
         v = r[:, None] * (dR @ rm.YHAT)[None, :]
         return 2 * 0.5 * np.sum(dm * np.sum(v * v, axis=1))
 
     N = 16
-    res = rm.reference_evaluate(r, c, e, dr, states=rm.fourier_states(co, n, N),
-                                period=1 / n, beta_r=beta_r, **rm.example_body())
+    res = rm.reference_evaluate(
+        r,
+        c,
+        e,
+        dr,
+        states=rm.fourier_states(co, n, N),
+        period=1 / n,
+        beta_r=beta_r,
+        **rm.example_body(),
+    )
     h = 1e-7
     t = np.arange(N) / (n * N)
     fd = np.array([(ke(ti + h) - ke(ti - h)) / (2 * h) for ti in t])
-    np.testing.assert_allclose(res["inertial_power"], fd,
-                               atol=1e-6 * np.abs(fd).max())
+    np.testing.assert_allclose(res["inertial_power"], fd, atol=1e-6 * np.abs(fd).max())
 
 
 def test_trim_factors_scale_only_translational_force():
@@ -483,9 +574,11 @@ def test_trim_factors_scale_only_translational_force():
     a = rm.reference_evaluate(r, c, e, dr, k_L=1.0, k_D=1.0, **kw)
     bL = rm.reference_evaluate(r, c, e, dr, k_L=2.0, k_D=0.0, **kw)
     bD = rm.reference_evaluate(r, c, e, dr, k_L=0.0, k_D=2.0, **kw)
-    np.testing.assert_allclose(bL["force_translational"] + bD["force_translational"],
-                               2 * a["force_translational"],
-                               atol=1e-14 * np.abs(a["force_translational"]).max())
+    np.testing.assert_allclose(
+        bL["force_translational"] + bD["force_translational"],
+        2 * a["force_translational"],
+        atol=1e-14 * np.abs(a["force_translational"]).max(),
+    )
     np.testing.assert_array_equal(a["force_rotational"], bL["force_rotational"])
     np.testing.assert_array_equal(a["force_added_mass"], bD["force_added_mass"])
 
@@ -497,8 +590,7 @@ def test_power_airflow_switch_only_matters_without_spanwise_flow():
     kw = dict(states=states, period=0.04, beta_r=0.03, **rm.example_body())
     for sw in ("kept", "removed"):
         full = rm.reference_evaluate(r, c, e, dr, spanwise_flow=sw, power_airflow="full", **kw)
-        model = rm.reference_evaluate(r, c, e, dr, spanwise_flow=sw, power_airflow="model",
-                                      **kw)
+        model = rm.reference_evaluate(r, c, e, dr, spanwise_flow=sw, power_airflow="model", **kw)
         for k in ("force", "moment", "inertial_force", "inertial_power", "parasite_power"):
             np.testing.assert_array_equal(full[k], model[k])
         same = np.array_equal(full["profile_power"], model["profile_power"])

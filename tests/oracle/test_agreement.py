@@ -1,7 +1,7 @@
 """Agreement of mothbem's public API with the independent numpy oracle.
 
 Every time series and wingstroke mean of :func:`mothbem.evaluate` is compared with
-:func:`reference_model.reference_evaluate` (written from MODEL.md alone) on random but
+:func:`reference_model.reference_evaluate` (written from docs/model.md alone) on random but
 physically sensible moths and kinematics, for all eight combinations of the three model
 switches and for both entry paths (Fourier :class:`mothbem.Kinematics` and
 :class:`mothbem.SampledKinematics`). Tolerances are relative to each signal's scale:
@@ -21,7 +21,6 @@ from __future__ import annotations
 import itertools
 import math
 import os
-import sys
 import warnings
 
 import numpy as np
@@ -29,8 +28,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-sys.path.insert(0, os.path.dirname(__file__))
-import reference_model as rm  # noqa: E402
+from tests.oracle import reference_model as rm
 
 mb = pytest.importorskip("mothbem")
 if not hasattr(mb, "evaluate"):  # pragma: no cover - library still being built
@@ -38,17 +36,23 @@ if not hasattr(mb, "evaluate"):  # pragma: no cover - library still being built
 
 TOL = 1e-9
 N_SAMPLES = 64
-OPTION_COMBOS = [dict(added_mass=a, pitch_rate=p, spanwise_flow=s)
-                 for a, p, s in itertools.product(("potential_flow", "as_printed"),
-                                                  ("planar", "exact"), ("kept", "removed"))]
+OPTION_COMBOS = [
+    dict(added_mass=a, pitch_rate=p, spanwise_flow=s)
+    for a, p, s in itertools.product(
+        ("potential_flow", "as_printed"), ("planar", "exact"), ("kept", "removed")
+    )
+]
 OPTION_IDS = ["-".join(o.values()) for o in OPTION_COMBOS]
 
 #: largest |lib - ref| / scale seen per quantity, printed at the end of the module
 MAX_REL: dict[str, float] = {}
 
 N_EXAMPLES = int(os.environ.get("MOTHBEM_ORACLE_EXAMPLES", "10"))
-SETTINGS = settings(max_examples=N_EXAMPLES, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+SETTINGS = settings(
+    max_examples=N_EXAMPLES,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -62,6 +66,7 @@ def _report_max_differences():
 
 
 # --------------------------------------------------------------------------- strategies
+
 
 def _f(lo, hi):
     return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
@@ -101,7 +106,7 @@ def wings(draw):
     bump = draw(_f(-0.004, 0.004))
     f0 = draw(_f(0.0, 1.0))
     f1 = draw(_f(-0.5, 0.5))
-    seed = draw(st.integers(0, 2 ** 32 - 1))
+    seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     dr = R / ns
     r = (np.arange(ns) + 0.5) * dr
@@ -139,11 +144,16 @@ def cases(draw):
 
 # --------------------------------------------------------------------------- helpers
 
+
 def build_moth(m):
     r, c, e, _ = m["wing"]
     wing = mb.Wing.from_strips(r, c, e)
-    body = mb.Body(mass=m["mass"], wing_mass=m["wing_mass"], length=m["body_length"],
-                   hinge=tuple(m["hinge_xz"]))
+    body = mb.Body(
+        mass=m["mass"],
+        wing_mass=m["wing_mass"],
+        length=m["body_length"],
+        hinge=tuple(m["hinge_xz"]),
+    )
     return mb.Moth(wing=wing, body=body)
 
 
@@ -151,9 +161,22 @@ def run_reference(case, states, period, opts, phi_pp=None):
     m = case["moth"]
     r, c, e, dr = m["wing"]
     return rm.reference_evaluate(
-        r, c, e, dr, mass=m["mass"], wing_mass=m["wing_mass"], body_length=m["body_length"],
-        hinge_xz=m["hinge_xz"], states=states, period=period, beta_r=case["beta_r"],
-        k_L=case["k_L"], k_D=case["k_D"], phi_pp=phi_pp, **opts)
+        r,
+        c,
+        e,
+        dr,
+        mass=m["mass"],
+        wing_mass=m["wing_mass"],
+        body_length=m["body_length"],
+        hinge_xz=m["hinge_xz"],
+        states=states,
+        period=period,
+        beta_r=case["beta_r"],
+        k_L=case["k_L"],
+        k_D=case["k_D"],
+        phi_pp=phi_pp,
+        **opts,
+    )
 
 
 def _record(name, value):
@@ -178,7 +201,8 @@ def check_array(name, lib, ref, scale=None, tol=TOL):
         _record(name + " (abs)", diff)
     assert diff <= tol * scale + 1e-300, (
         f"{name}: max |lib - ref| = {diff:.3e}, scale {scale:.3e}, "
-        f"relative {diff / scale if scale else float('inf'):.3e}")
+        f"relative {diff / scale if scale else float('inf'):.3e}"
+    )
 
 
 def check_scalar(name, lib, ref, scale=None, tol=TOL):
@@ -191,7 +215,8 @@ def check_scalar(name, lib, ref, scale=None, tol=TOL):
     diff = abs(lib - ref)
     _record(name, diff / scale if scale > 0 else diff)
     assert diff <= tol * scale + 1e-300, (
-        f"{name}: lib {lib!r} vs ref {ref!r}, relative {diff / scale if scale else diff:.3e}")
+        f"{name}: lib {lib!r} vs ref {ref!r}, relative {diff / scale if scale else diff:.3e}"
+    )
 
 
 def compare(res, ref, *, check_t=True):
@@ -200,30 +225,43 @@ def compare(res, ref, *, check_t=True):
         check_array("t", res.t, ref["t"])
     check_array("force", res.force, ref["force"])
     check_array("moment", res.moment, ref["moment"])
-    check_array("force_mean", res.force_mean, ref["force"].mean(axis=0),
-                scale=np.abs(ref["force"]).max())
-    check_array("moment_mean", res.moment_mean, ref["moment"].mean(axis=0),
-                scale=np.abs(ref["moment"]).max())
+    check_array(
+        "force_mean", res.force_mean, ref["force"].mean(axis=0), scale=np.abs(ref["force"]).max()
+    )
+    check_array(
+        "moment_mean",
+        res.moment_mean,
+        ref["moment"].mean(axis=0),
+        scale=np.abs(ref["moment"]).max(),
+    )
     for comp in ("translational", "rotational", "added_mass"):
         cres = res.components[comp]
         check_array(f"{comp}.force", cres.force, ref["force_" + comp])
         check_array(f"{comp}.moment", cres.moment, ref["moment_" + comp])
         if hasattr(cres, "force_mean"):
-            check_array(f"{comp}.force_mean", cres.force_mean,
-                        ref["force_" + comp].mean(axis=0),
-                        scale=np.abs(ref["force_" + comp]).max())
-            check_array(f"{comp}.moment_mean", cres.moment_mean,
-                        ref["moment_" + comp].mean(axis=0),
-                        scale=np.abs(ref["moment_" + comp]).max())
+            check_array(
+                f"{comp}.force_mean",
+                cres.force_mean,
+                ref["force_" + comp].mean(axis=0),
+                scale=np.abs(ref["force_" + comp]).max(),
+            )
+            check_array(
+                f"{comp}.moment_mean",
+                cres.moment_mean,
+                ref["moment_" + comp].mean(axis=0),
+                scale=np.abs(ref["moment_" + comp]).max(),
+            )
     check_array("inertial_force", res.inertial_force, ref["inertial_force"])
     check_array("inertial_power", res.inertial_power, ref["inertial_power"])
-    check_scalar("mean_abs_inertial_power", res.mean_abs_inertial_power,
-                 ref["mean_abs_inertial_power"])
+    check_scalar(
+        "mean_abs_inertial_power", res.mean_abs_inertial_power, ref["mean_abs_inertial_power"]
+    )
     p = res.power
     check_scalar("power.profile", p.profile, ref["P_profile"])
     check_scalar("power.induced", p.induced, ref["P_induced"])
-    check_scalar("power.parasite", p.parasite, ref["P_parasite"],
-                 scale=max(abs(ref["P_parasite"]), 1e-300))
+    check_scalar(
+        "power.parasite", p.parasite, ref["P_parasite"], scale=max(abs(ref["P_parasite"]), 1e-300)
+    )
     check_scalar("power.total", p.total, ref["P_total"])
     check_scalar("power.induced_speed", p.induced_speed, ref["V_ind"])
     check_scalar("power.reynolds", p.reynolds, ref["Re"])
@@ -235,19 +273,21 @@ def compare(res, ref, *, check_t=True):
     if hasattr(p, "profile_lift"):
         check_scalar("power.profile_lift", p.profile_lift, ref["F_up"])
     if hasattr(p, "mean_abs_inertial"):
-        check_scalar("power.mean_abs_inertial", p.mean_abs_inertial,
-                     ref["mean_abs_inertial_power"])
+        check_scalar("power.mean_abs_inertial", p.mean_abs_inertial, ref["mean_abs_inertial_power"])
     if hasattr(res, "profile_power"):
         check_array("profile_power", res.profile_power, ref["profile_power"])
     if hasattr(res, "parasite_power"):
-        check_array("parasite_power", res.parasite_power, ref["parasite_power"],
-                    scale=max(np.abs(ref["parasite_power"]).max(), 1e-300))
+        check_array(
+            "parasite_power",
+            res.parasite_power,
+            ref["parasite_power"],
+            scale=max(np.abs(ref["parasite_power"]).max(), 1e-300),
+        )
     if hasattr(res, "speed_r2"):
         check_array("speed_r2", res.speed_r2, ref["speed_r2"])
     if hasattr(res, "alpha_e_r2"):
         # arccos is ill-conditioned near 0 and pi: compare cosines instead of angles
-        check_array("cos(alpha_e_r2)", np.cos(res.alpha_e_r2), np.cos(ref["alpha_e_r2"]),
-                    scale=1.0)
+        check_array("cos(alpha_e_r2)", np.cos(res.alpha_e_r2), np.cos(ref["alpha_e_r2"]), scale=1.0)
     if hasattr(res, "chi_e"):
         # chi_e is compared only where the body moves (at zero speed it is a convention)
         mask = ref["body_speed"] > 0
@@ -256,17 +296,19 @@ def compare(res, ref, *, check_t=True):
 
 def evaluate_both_paths(case, opts, n_samples=N_SAMPLES):
     """Reference and library for one case: Fourier path (whose phi_pp is the series' exact
-    peak-to-peak, MODEL.md section 2) and sampled path (phi_pp over the samples)."""
+    peak-to-peak, docs/model.md section 2) and sampled path (phi_pp over the samples)."""
     moth = build_moth(case["moth"])
     n = case["n"]
     states = rm.fourier_states(case["coeffs"], n, n_samples)
     ref = run_reference(case, states, 1.0 / n, opts)
-    ref_f = run_reference(case, states, 1.0 / n, opts,
-                          phi_pp=rm.exact_peak_to_peak(case["coeffs"]["phi"], n))
+    ref_f = run_reference(
+        case, states, 1.0 / n, opts, phi_pp=rm.exact_peak_to_peak(case["coeffs"]["phi"], n)
+    )
     options = mb.ModelOptions(**opts)
     kin = mb.Kinematics(n=n, beta_r=case["beta_r"], coeffs=case["coeffs"])
-    res_f = mb.evaluate(moth, kin, k_L=case["k_L"], k_D=case["k_D"], n_samples=n_samples,
-                        options=options)
+    res_f = mb.evaluate(
+        moth, kin, k_L=case["k_L"], k_D=case["k_D"], n_samples=n_samples, options=options
+    )
     t = rm.fourier_times(n, n_samples)
     skin = mb.SampledKinematics(t, 1.0 / n, case["beta_r"], states)
     res_s = mb.evaluate(moth, skin, k_L=case["k_L"], k_D=case["k_D"], options=options)
@@ -274,6 +316,7 @@ def evaluate_both_paths(case, opts, n_samples=N_SAMPLES):
 
 
 # --------------------------------------------------------------------------- tests
+
 
 @pytest.mark.parametrize("opts", OPTION_COMBOS, ids=OPTION_IDS)
 @SETTINGS
@@ -292,27 +335,35 @@ def arbitrary_states(draw, N):
     (x, dx, ddx), so this exercises each term separately. The values stay in the sensible
     ranges; the rates are of wingbeat magnitude.
     """
-    seed = draw(st.integers(0, 2 ** 32 - 1))
+    seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     n = draw(_f(10.0, 70.0))
     om = 2 * np.pi * n
-    ranges = {"chi": (0.2, 0.8, 0.3), "beta": (0.3, 1.2, 0.3), "phi": (-0.8, 1.5, 1.0),
-              "theta": (-0.2, 0.2, 0.2), "alpha": (0.6, 2.5, 0.8), "u": (0.0, 3.0, 0.0),
-              "w": (-0.3, 0.3, 0.0)}
+    ranges = {
+        "chi": (0.2, 0.8, 0.3),
+        "beta": (0.3, 1.2, 0.3),
+        "phi": (-0.8, 1.5, 1.0),
+        "theta": (-0.2, 0.2, 0.2),
+        "alpha": (0.6, 2.5, 0.8),
+        "u": (0.0, 3.0, 0.0),
+        "w": (-0.3, 0.3, 0.0),
+    }
     states = {}
     for k, (lo, hi, rate) in ranges.items():
         x = rng.uniform(lo, hi, N)
         dx = rate * om * rng.uniform(-1, 1, N)
-        ddx = rate * om ** 2 * rng.uniform(-1, 1, N)
+        ddx = rate * om**2 * rng.uniform(-1, 1, N)
         states[k] = (x, dx, ddx)
     return n, states
 
 
 @pytest.mark.parametrize("opts", OPTION_COMBOS, ids=OPTION_IDS)
-@settings(max_examples=max(1, N_EXAMPLES // 2), deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(m=moths(), ns=arbitrary_states(32), beta_r=_f(-0.1, 0.1), k_L=_f(0.5, 2.0),
-       k_D=_f(0.5, 2.0))
+@settings(
+    max_examples=max(1, N_EXAMPLES // 2),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+@given(m=moths(), ns=arbitrary_states(32), beta_r=_f(-0.1, 0.1), k_L=_f(0.5, 2.0), k_D=_f(0.5, 2.0))
 def test_sampled_path_with_independent_derivatives(opts, m, ns, beta_r, k_L, k_D):
     n, states = ns
     case = dict(moth=m, beta_r=beta_r, k_L=k_L, k_D=k_D)
@@ -329,8 +380,9 @@ def test_default_options_are_potential_flow_planar_kept(case):
     moth = build_moth(case["moth"])
     n = case["n"]
     states = rm.fourier_states(case["coeffs"], n, N_SAMPLES)
-    ref = run_reference(case, states, 1.0 / n, {},
-                        phi_pp=rm.exact_peak_to_peak(case["coeffs"]["phi"], n))
+    ref = run_reference(
+        case, states, 1.0 / n, {}, phi_pp=rm.exact_peak_to_peak(case["coeffs"]["phi"], n)
+    )
     kin = mb.Kinematics(n=n, beta_r=case["beta_r"], coeffs=case["coeffs"])
     res = mb.evaluate(moth, kin, k_L=case["k_L"], k_D=case["k_D"], n_samples=N_SAMPLES)
     compare(res, ref)
@@ -338,8 +390,14 @@ def test_default_options_are_potential_flow_planar_kept(case):
 
 def _example_case(**over):
     r, c, e, dr = rm.example_wing(30)
-    case = dict(moth=dict(wing=(r, c, e, dr), **rm.example_body()),
-                coeffs=rm.example_coeffs(), n=30.0, beta_r=0.05, k_L=1.1, k_D=0.9)
+    case = dict(
+        moth=dict(wing=(r, c, e, dr), **rm.example_body()),
+        coeffs=rm.example_coeffs(),
+        n=30.0,
+        beta_r=0.05,
+        k_L=1.1,
+        k_D=0.9,
+    )
     case.update(over)
     return case
 

@@ -48,8 +48,9 @@ def test_shipped_tracks_give_back_the_kinematics() -> None:
     (0.2 mm noise: n to ~0.05 Hz, phi harmonics to a few 1e-3 rad)."""
     files = example_files()
     cfg = tomllib.loads(files["columns.toml"].read_text())
-    tracks = mb.read_landmarks(files["landmarks.csv"], cfg["columns"], fps=cfg["fps"],
-                               unit=cfg["unit"], wind=cfg["wind"])
+    tracks = mb.read_landmarks(
+        files["landmarks.csv"], cfg["columns"], fps=cfg["fps"], unit=cfg["unit"], wind=cfg["wind"]
+    )
     ks = mb.extract_kinematics(tracks)
     assert len(ks.wingstrokes) >= 3
     truth = mb.example_kinematics()
@@ -63,6 +64,7 @@ def test_shipped_tracks_give_back_the_kinematics() -> None:
 def test_written_files_are_not_private(tmp_path) -> None:
     """Atomic writes go through a temporary file; the result keeps the usual permissions."""
     import os
+
     p = write_example_files(tmp_path)["kinematics.toml"]
     mask = os.umask(0)
     os.umask(mask)

@@ -1,11 +1,11 @@
 """The plain-numpy baseline of the benchmark (benches/numpy_model.py) agrees with mb.evaluate.
 
-benches/numpy_model.py is written from MODEL.md sections 1-7 without the Rust kernel; here it
+benches/numpy_model.py is written from docs/model.md sections 1-7 without the Rust kernel; here it
 is compared with the kernel on Table S6 kinematics with the example moth, to ~1e-9 relative
 (in practice they agree to ~1e-15).
 
 Powers: the kernel takes phi_pp in the hover induced speed V_ind0 [39] as the series' exact
-max - min over the period for Fourier kinematics (MODEL.md section 2), as the numpy model does,
+max - min over the period for Fourier kinematics (docs/model.md section 2), as the numpy model does,
 so every power term agrees to rounding.
 """
 
@@ -19,12 +19,12 @@ import pytest
 
 import mothbem as mb
 
-_PATH = Path(__file__).resolve().parent.parent / "benches" / "numpy_model.py"
+_PATH = Path(__file__).resolve().parents[2] / "benches" / "numpy_model.py"
 _spec = importlib.util.spec_from_file_location("mothbem_bench_numpy_model", _PATH)
 numpy_model = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(numpy_model)
 
-CODES = ["EA", "AL", "HL", "SO"]      # two hawkmoths, two silkmoths
+CODES = ["EA", "AL", "HL", "SO"]  # two hawkmoths, two silkmoths
 RTOL = 1e-9
 POWERS = ("profile", "induced", "parasite", "total")
 
@@ -69,6 +69,6 @@ def test_powers_exact_phi_pp(moth, code):
     """With the series' exact phi_pp on both sides, every power term agrees to rounding."""
     kin = mb.table_s6_kinematics(code)
     ref = mb.evaluate(moth, kin, n_samples=256)
-    out = numpy_model.numpy_evaluate(moth, kin, n_samples=256)   # exact phi_pp of the series
+    out = numpy_model.numpy_evaluate(moth, kin, n_samples=256)  # exact phi_pp of the series
     for k in POWERS:
         _close(out["power"][k], getattr(ref.power, k), 0.0, f"{k} power")
