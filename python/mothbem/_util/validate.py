@@ -68,11 +68,11 @@ def finite_array(
             f"{name} must be finite; entry {idx if len(idx) > 1 else idx[0]} is {float(arr[idx])!r}"
         )
     if positive and arr.size and not (arr > 0).all():
-        idx = int(np.flatnonzero(~(arr > 0).ravel())[0])
-        raise InputError(f"{name} must be > 0; entry {idx} is {float(arr.ravel()[idx])!r}")
+        k = int(np.flatnonzero(~(arr > 0).ravel())[0])
+        raise InputError(f"{name} must be > 0; entry {k} is {float(arr.ravel()[k])!r}")
     if nonnegative and arr.size and not (arr >= 0).all():
-        idx = int(np.flatnonzero(~(arr >= 0).ravel())[0])
-        raise InputError(f"{name} must be >= 0; entry {idx} is {float(arr.ravel()[idx])!r}")
+        k = int(np.flatnonzero(~(arr >= 0).ravel())[0])
+        raise InputError(f"{name} must be >= 0; entry {k} is {float(arr.ravel()[k])!r}")
     return arr
 
 

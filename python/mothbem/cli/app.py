@@ -144,6 +144,7 @@ def _kinematics(args: argparse.Namespace) -> tuple[Any, dict | None]:
         raise CliError("give the kinematics as --kinematics FILE or --species CODE (one of them)")
     if kfile is not None:
         return read_kinematics(kfile)
+    assert code is not None  # exactly one of the two was given
     kin = (
         table_s4_kinematics(code) if getattr(args, "trimmed", False) else table_s6_kinematics(code)
     )

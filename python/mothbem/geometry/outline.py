@@ -640,14 +640,14 @@ def geometry_from_outline(
     """One outline as a wing, with its polygon (see :func:`wing_from_outline`)."""
     if isinstance(xy, Outline):
         a, s = _wing_axes(xy, body_axis, flip)
-        poly, _, _ = _place(xy, a, s, xy.hinge, np.array([0.0, 1.0]))
+        placed, _, _ = _place(xy, a, s, xy.hinge, np.array([0.0, 1.0]))
         where = xy.source or xy.name or "outline"
         return _geometry(
-            poly,
+            placed,
             n_strips,
             name or xy.name,
             where,
-            fore=poly,
+            fore=placed,
             outlines=(xy,),
             settings={"n_strips": n_strips, "body_axis": body_axis, "flip": flip},
         )

@@ -91,7 +91,7 @@ def plot_wing(
     segs = np.stack(
         [np.column_stack([r[sel], e[sel]]), np.column_stack([r[sel], e[sel] - c[sel]])], axis=1
     )
-    ax.add_collection(LineCollection(segs, colors="0.7", linewidths=0.6, label="strips"))
+    ax.add_collection(LineCollection(list(segs), colors="0.7", linewidths=0.6, label="strips"))
 
     if geom is not None:
         for poly, style, label in (

@@ -19,8 +19,8 @@ COEFF_ORDER = ("a0", "a1", "a2", "a3", "b1", "b2", "b3")
 
 
 def _rows(name: str) -> list[dict[str, str]]:
-    with resources.files("mothbem.reference").joinpath("data", name).open(newline="") as f:
-        return list(csv.DictReader(f))
+    text = resources.files("mothbem.reference").joinpath("data", name).read_text(encoding="utf-8")
+    return list(csv.DictReader(text.splitlines()))
 
 
 @cache
