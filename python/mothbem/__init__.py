@@ -19,7 +19,7 @@ from mothbem.conventions.constants import Constants
 from mothbem.equilibrium.search import TrimResult, TrimTable, trim, trim_table
 from mothbem.exceptions import InputError, MothbemError, MothbemWarning
 from mothbem.geometry.morphology import Body, Moth, Wing
-from mothbem.geometry.morphometrics import morphometrics
+from mothbem.geometry.measures import morphometrics
 from mothbem.geometry.outline import Outline
 from mothbem.io.kinematics_file import read_kinematics, write_kinematics
 from mothbem.io.landmarks import read_landmarks

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 from mothbem.geometry.morphology import Body, Moth, Wing
-from mothbem.geometry.morphometrics import MORPHOMETRIC_UNITS, morphometrics
+from mothbem.geometry.measures import MORPHOMETRIC_UNITS, morphometrics
 from mothbem.geometry.outline import (
     Outline,
     OutlineRepairWarning,

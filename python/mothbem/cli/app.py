@@ -520,7 +520,7 @@ def build_report(
     notes: Sequence[str] = (),
 ) -> dict[str, Path]:
     """Figures into ``figure_dir`` and one HTML page at ``out``; returns the figures."""
-    from mothbem.geometry.morphometrics import MORPHOMETRIC_UNITS, morphometrics
+    from mothbem.geometry.measures import MORPHOMETRIC_UNITS, morphometrics
     from mothbem.model.evaluation import evaluate
     from mothbem.output import figures, report
 

@@ -1,0 +1,218 @@
+"""The package's shape: no import cycles, no shadowed submodules, no private imports across
+modules, a curated top level, functions short enough to read at once.
+
+Every check reads the source with :mod:`ast` (an independent look at what the files say), so a
+regression fails here before it confuses a user.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import pkgutil
+from pathlib import Path
+
+import pytest
+
+import mothbem
+
+PKG_DIR = Path(mothbem.__file__).parent
+#: Constructors that import their file format or outline code when called (a heavy or optional
+#: dependency): the one kind of function-level import the layout allows to point back.
+LAZY_CONSTRUCTORS = {"from_outline", "from_outlines", "from_toml", "to_toml", "from_csv"}
+MAX_FUNCTION_LINES = 120
+MAX_TOP_LEVEL_NAMES = 45
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for path in PKG_DIR.rglob("*.py"):
+        rel = path.relative_to(PKG_DIR.parent).with_suffix("")
+        parts = list(rel.parts)
+        if parts[-1] == "__init__":
+            parts.pop()
+        out[".".join(parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _resolve(module: str, node: ast.ImportFrom) -> str:
+    if node.level == 0:
+        return node.module or ""
+    base = module.split(".")
+    if not MODULES[module].name == "__init__.py":
+        base = base[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def _imports(module: str) -> list[tuple[str, str, bool, str | None]]:
+    """(imported module, imported name or '', at module level, enclosing function)."""
+    tree = ast.parse(MODULES[module].read_text(encoding="utf-8"))
+    found: list[tuple[str, str, bool, str | None]] = []
+
+    def visit(node: ast.AST, func: str | None, top: bool) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                visit(child, child.name, False)
+            elif isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test):
+                continue  # annotations only: never executed
+            elif isinstance(child, ast.ImportFrom):
+                target = _resolve(module, child)
+                for alias in child.names:
+                    found.append((target, alias.name, top, func))
+            elif isinstance(child, ast.Import):
+                for alias in child.names:
+                    found.append((alias.name, "", top, func))
+            else:
+                visit(child, func, top)
+
+    visit(tree, None, True)
+    return found
+
+
+def _edges(include_lazy: bool) -> dict[str, set[str]]:
+    graph: dict[str, set[str]] = {m: set() for m in MODULES}
+    for mod in MODULES:
+        for target, name, top, func in _imports(mod):
+            if not target.startswith("mothbem") or (target, name) == ("mothbem", "_core"):
+                continue  # the compiled kernel imports nothing of the package
+            if not top and (not include_lazy or func in LAZY_CONSTRUCTORS):
+                continue
+            full = f"{target}.{name}" if f"{target}.{name}" in MODULES else target
+            if full in MODULES and full != mod:
+                graph[mod].add(full)
+    return graph
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def dfs(node: str) -> list[str] | None:
+        state[node] = 1
+        stack.append(node)
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == 1:
+                return stack[stack.index(nxt) :] + [nxt]
+            if nxt not in state and (found := dfs(nxt)):
+                return found
+        stack.pop()
+        state[node] = 2
+        return None
+
+    for node in sorted(graph):
+        if node not in state and (found := dfs(node)):
+            return found
+    return None
+
+
+def test_module_graph_has_no_cycle_lazy_imports_included():
+    assert _cycle(_edges(include_lazy=True)) is None
+
+
+def test_subpackage_graph_has_no_cycle():
+    """Stages depend one way: collapse modules to their subpackage and look again."""
+
+    def stage(m: str) -> str:
+        parts = m.split(".")
+        return ".".join(parts[:2])
+
+    graph: dict[str, set[str]] = {}
+    for mod, targets in _edges(include_lazy=False).items():
+        graph.setdefault(stage(mod), set())
+        for t in targets:
+            if stage(t) != stage(mod) and stage(mod) != "mothbem":
+                graph[stage(mod)].add(stage(t))
+                graph.setdefault(stage(t), set())
+    assert _cycle(graph) is None
+
+
+def test_no_private_names_imported_across_modules():
+    bad = []
+    for mod in MODULES:
+        for target, name, _, _ in _imports(mod):
+            if target.startswith("mothbem") and name.startswith("_") and name != "__version__":
+                if target in ("mothbem._core",) or name == "_core":
+                    continue
+                bad.append((mod, target, name))
+    assert bad == []
+
+
+@pytest.mark.parametrize(
+    "package", sorted(m for m, p in MODULES.items() if p.name == "__init__.py")
+)
+def test_no_submodule_is_shadowed(package):
+    pkg = importlib.import_module(package)
+    for info in pkgutil.iter_modules(pkg.__path__):
+        if info.name == "__main__":
+            continue  # running it is the command line
+        sub = importlib.import_module(f"{package}.{info.name}")
+        assert getattr(pkg, info.name, sub) is sub, f"{package}.{info.name} is not the module"
+
+
+def test_top_level_is_curated():
+    names = mothbem.__all__
+    assert len(names) == len(set(names))
+    assert len(names) <= MAX_TOP_LEVEL_NAMES
+    for name in names:
+        assert hasattr(mothbem, name), name
+    for stage in (
+        "conventions",
+        "geometry",
+        "io",
+        "tracks",
+        "kinematics",
+        "model",
+        "equilibrium",
+        "configurations",
+        "reference",
+        "output",
+        "cli",
+    ):
+        module = importlib.import_module(f"mothbem.{stage}")
+        assert getattr(mothbem, stage) is module
+
+
+def test_every_module_declares_all():
+    missing = []
+    for mod, path in MODULES.items():
+        if path.name in ("__main__.py",) or mod == "mothbem":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        names = {
+            t.id
+            for n in tree.body
+            if isinstance(n, ast.Assign)
+            for t in n.targets
+            if isinstance(t, ast.Name)
+        }
+        if "__all__" not in names:
+            missing.append(mod)
+    assert missing == []
+
+
+def test_no_attributes_set_on_classes_from_outside():
+    bad = []
+    for mod, path in MODULES.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in tree.body:
+            if isinstance(node, ast.Assign):
+                for t in node.targets:
+                    if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name):
+                        bad.append(f"{mod}: {ast.unparse(t)}")
+    assert bad == []
+
+
+def test_functions_are_short():
+    long = []
+    for mod, path in MODULES.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_FUNCTION_LINES:
+                    long.append(f"{mod}.{node.name}: {n} lines")
+    assert long == []
