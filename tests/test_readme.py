@@ -1,0 +1,90 @@
+"""The README's and the tutorials' Python code runs, and the numbers it shows are right.
+
+Every ```python block of README.md, and of each page under docs/tutorials/, is executed in
+order in one namespace per file, in a temporary working directory, with matplotlib's Agg
+backend. After each block the results it left behind are checked against the model's own
+definitions, computed here by hand: the trim residuals of docs/model.md section 9
+(``F_x/mg``, ``F_z/mg + 1``, ``M_y/(m g r2)``) from the mean force and moment, the mass and the
+wing's r2; a trim's best solution re-evaluated from its kinematics and trim factors.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", ROOT / "docs" / "index.md", *sorted((ROOT / "docs" / "tutorials").glob("*.md"))]
+FENCE = re.compile(r"^```python[^\n]*\n(.*?)^```\s*$", re.S | re.M)
+
+
+def python_blocks(path: Path) -> list[str]:
+    """The ```python blocks of a markdown file, in order."""
+    return FENCE.findall(path.read_text(encoding="utf-8"))
+
+
+def hand_residuals(force_mean, moment_mean, mass: float, g: float, r2: float) -> np.ndarray:
+    w = mass * g
+    return np.array([force_mean[0] / w, force_mean[2] / w + 1.0, moment_mean[1] / (w * r2)])
+
+
+def check_namespace(ns: dict, where: str) -> int:
+    """Check what a block left behind; returns how many checks ran."""
+    import mothbem as mb
+    from mothbem.model.results import EvaluationResult
+
+    checks = 0
+    moth = ns.get("moth")
+    res = ns.get("res")
+    if isinstance(moth, mb.Moth) and isinstance(res, EvaluationResult):
+        g = mb.Constants().g
+        assert res.weight == pytest.approx(moth.body.mass * g, rel=1e-12), where
+        expected = hand_residuals(res.force_mean, res.moment_mean, moth.body.mass, g, moth.wing.r2)
+        np.testing.assert_allclose(res.residuals, expected, rtol=1e-12, atol=1e-15, err_msg=where)
+        # both wings: the mirror rule leaves no side force, roll or yaw moment
+        assert abs(res.force_mean[1]) <= 1e-12 * res.weight, where
+        checks += 1
+    for name, value in list(ns.items()):
+        if isinstance(value, mb.TrimResult) and isinstance(moth, mb.Moth):
+            best = value.best
+            if value.trimmed:
+                assert np.max(np.abs(best.residuals)) <= 0.01, f"{where}: {name}"
+            again = mb.evaluate(moth, best.kinematics, k_L=best.k_L, k_D=best.k_D)
+            g = mb.Constants().g
+            expected = hand_residuals(
+                again.force_mean, again.moment_mean, moth.body.mass, g, moth.wing.r2
+            )
+            np.testing.assert_allclose(
+                best.residuals, expected, atol=2e-3, err_msg=f"{where}: {name} re-evaluated"
+            )
+            checks += 1
+    return checks
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_python_blocks_run(page: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    blocks = python_blocks(page)
+    assert blocks, f"{page.name} has no ```python block"
+    monkeypatch.chdir(tmp_path)
+    ns: dict = {"__name__": "__readme__"}
+    checks = 0
+    try:
+        for i, code in enumerate(blocks, start=1):
+            where = f"{page.relative_to(ROOT)}, python block {i}"
+            try:
+                exec(compile(code, where, "exec"), ns)
+            except Exception as exc:  # name the block in the failure
+                raise AssertionError(f"{where} failed: {exc!r}\n{code}") from exc
+            checks += check_namespace(ns, where)
+    finally:
+        plt.close("all")
+    if page.name == "README.md":
+        assert checks >= 2, "the README's evaluation and trim were not checked"
