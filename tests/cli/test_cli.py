@@ -31,7 +31,7 @@ from mothbem.cli.app import main
 
 PNG = b"\x89PNG\r\n\x1a\n"
 EXE = shutil.which("mothbem")
-TRIM = importlib.import_module("mothbem.equilibrium.search")  # the module (mb.trim is the function)
+TRIM = importlib.import_module("mothbem.equilibrium")  # the CLI looks trim up here at call time
 
 
 # -- helpers --------------------------------------------------------------------------------------
@@ -266,7 +266,7 @@ def test_console_script(tmp_path):
     assert "missing.toml" in p.stderr
     assert tree(tmp_path) == []
     p = subprocess.run(
-        [sys.executable, "-m", "mothbem.cli.app", "--version"],
+        [sys.executable, "-m", "mothbem.cli", "--version"],
         capture_output=True,
         text=True,
         cwd=tmp_path,

@@ -17,12 +17,16 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from mothbem._util.files import staged_dir, write_rows_csv
+from mothbem.cli.common import table_rows
 
 #: Number of synthetic individuals and the (illustrative) largest differences between them:
 #: relative frequency, beta_r (rad), each angle's mean (rad) and relative peak-to-peak.
@@ -59,21 +63,21 @@ def individuals(kin: Any, seed: int = 1) -> list[Any]:
 
 def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
     """Run the demo into ``out_dir``; returns the exit code (0, or 1 if a trim failed)."""
-    from mothbem.cli.app import _staged_dir, build_report
-    from mothbem.equilibrium.search import trim, trim_table
+    from mothbem.equilibrium import trim, trim_table
     from mothbem.io.kinematics_file import write_kinematics
     from mothbem.io.landmarks import read_landmarks
     from mothbem.io.moth_file import write_moth
     from mothbem.kinematics.extract import average_kinematics, extract_kinematics
     from mothbem.model.evaluation import evaluate
     from mothbem.output import figures
+    from mothbem.output.report import build_report
     from mothbem.reference.examples import example_kinematics, example_moth
     from mothbem.tracks.synthetic import synthesize_tracks
 
     t_start = time.perf_counter()
     moth = example_moth()
     truth = example_kinematics()
-    with _staged_dir(out_dir) as stage:
+    with staged_dir(out_dir) as stage:
         print(f"moth: {moth!r}")
         write_moth(moth, stage / "moth.toml")
         sets = []
@@ -117,10 +121,7 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
             )
             trims[label] = t
             print(f"trim at {label}: {t!r}")
-        rows = [dict(r) for r in _rows(trim_table(trims))]
-        from mothbem.cli.app import _write_rows_csv
-
-        _write_rows_csv(stage / "trim_table.csv", rows)
+        write_rows_csv(stage / "trim_table.csv", table_rows(trim_table(trims)))
         for label, t in trims.items():
             tag = "recorded" if label.startswith("recorded") else "2ms"
             write_kinematics(
@@ -158,10 +159,24 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
     return 0 if all(t.trimmed for t in trims.values()) else 1
 
 
-def _rows(table: Any) -> list[dict[str, Any]]:
-    from mothbem.cli.app import _table_rows
+def register(sub: Any) -> None:
+    """Add the ``demo`` subcommand."""
+    p = sub.add_parser(
+        "demo",
+        help="the whole analysis on the bundled example hawkmoth",
+        description="Synthetic landmark recordings of the example hawkmoth (illustrative) to "
+        "kinematics, evaluation, trim at the recorded speed and at 2 m/s, figures and an "
+        "HTML report, written into one folder.",
+    )
+    p.add_argument("--out-dir", default="mothbem-demo", help="folder for the outputs")
+    p.add_argument("--quick", action="store_true", help="fewer trim zeros (faster)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the recordings and the trim")
+    p.set_defaults(func=run)
 
-    return _table_rows(table)
+
+def run(args: argparse.Namespace) -> int:
+    """``mothbem demo``."""
+    return run_demo(Path(args.out_dir), quick=args.quick, seed=args.seed)
 
 
-__all__ = ["N_INDIVIDUALS", "SPREAD", "individuals", "run_demo"]
+__all__ = ["N_INDIVIDUALS", "SPREAD", "individuals", "register", "run", "run_demo"]

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from mothbem._util.files import atomic_write_text as _atomic_write
+from mothbem._util.files import atomic_write_text
 from mothbem.exceptions import InputError
 from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics
 
@@ -121,8 +121,137 @@ def write_report(
         parts.append(f"<h2>{html.escape(heading)}</h2>{body}")
     parts.append("</body></html>")
     p = Path(path)
-    _atomic_write(p, "\n".join(parts))
+    atomic_write_text(p, "\n".join(parts))
     return p
 
 
-__all__ = ["table", "kinematics_rows", "figure_html", "write_report"]
+#: Captions of the report's standard figures.
+CAPTIONS = {
+    "wing.png": "The combined wing, its strips, pitching axis and quarter chord",
+    "kinematics.png": "Kinematics over one wingstroke (bold: mean)",
+    "forces.png": "Aerodynamic force components, normalised by weight",
+    "aero_inertial.png": "Aerodynamic (solid) and inertial (dashed) force",
+}
+
+
+def _draw_figures(
+    moth: Any, kin: Kinematics, res: Any, figure_dir: Path, wingstrokes: Sequence[Any]
+) -> dict[str, Path]:
+    from mothbem.output import figures
+
+    figs = {
+        "wing.png": lambda p: figures.plot_wing(moth.wing, path=p),
+        "kinematics.png": lambda p: figures.plot_kinematics(kin, wingstrokes, path=p),
+        "forces.png": lambda p: figures.plot_forces(res, path=p),
+        "aero_inertial.png": lambda p: figures.plot_aero_inertial(res, path=p),
+    }
+    paths = {}
+    for name, draw in figs.items():
+        paths[name] = figure_dir / name
+        draw(paths[name])
+    return paths
+
+
+def _model_sections(moth: Any, kin: Kinematics, res: Any) -> list[tuple[str, str]]:
+    from mothbem.geometry.measures import MORPHOMETRIC_UNITS, morphometrics
+
+    mrows = [
+        {"quantity": k, "value": v, "unit": MORPHOMETRIC_UNITS.get(k, "")}
+        for k, v in morphometrics(moth).items()
+        if not isinstance(v, dict)
+    ]
+    caption = f"{kin.name or ''}: n = {kin.n:.3f} Hz, beta_r = {math.degrees(kin.beta_r):.3f} deg"
+    eval_rows = [
+        {"quantity": "Fx / mg", "value": res.residuals[0]},
+        {"quantity": "Fz / mg", "value": res.residuals[1] - 1.0},
+        {"quantity": "My / (mg r2)", "value": res.residuals[2]},
+    ]
+    eval_rows += [{"quantity": f"P {k} (W/kg)", "value": v} for k, v in res.power.per_kg.items()]
+    return [
+        ("Morphometrics", table(mrows)),
+        ("Kinematics", table(kinematics_rows(kin), caption=caption)),
+        (f"Evaluation (k_L = {res.k_L:.3f}, k_D = {res.k_D:.3f})", table(eval_rows)),
+    ]
+
+
+def _trim_sections(
+    moth: Any, trims: Mapping[str, Any], figure_dir: Path, paths: dict[str, Path]
+) -> tuple[list[tuple[str, str]], dict[str, str]]:
+    """The trim table, and per condition the trimmed power and a force figure (added to
+    ``paths``); returns the sections and the new figures' captions."""
+    from mothbem.equilibrium import trim_table
+    from mothbem.model.evaluation import evaluate
+    from mothbem.output import figures
+
+    rows = [dict(r) for r in trim_table(dict(trims)).rows()]
+    sections = [("Trim search", table(rows))]
+    captions = {}
+    for label, t in trims.items():
+        tres = evaluate(moth, t.best.kinematics, k_L=t.best.k_L, k_D=t.best.k_D)
+        name = "trimmed_forces_" + "".join(ch if ch.isalnum() else "_" for ch in label) + ".png"
+        paths[name] = figure_dir / name
+        figures.plot_forces(
+            tres,
+            path=paths[name],
+            title=f"trimmed at {label}" + ("" if t.trimmed else " (NOT trimmed)"),
+        )
+        captions[name] = f"Force components of the trimmed kinematics, {label}"
+        pr = [{"quantity": f"P {k} (W/kg)", "value": v} for k, v in tres.power.per_kg.items()]
+        sections.append((f"Power, trimmed at {label}", table(pr)))
+    return sections, captions
+
+
+def build_report(
+    out: Path,
+    moth: Any,
+    kin: Kinematics,
+    res: Any,
+    *,
+    trims: Mapping[str, Any] | None = None,
+    figure_dir: Path,
+    wingstrokes: Sequence[Any] = (),
+    notes: Sequence[str] = (),
+) -> dict[str, Path]:
+    """The whole report of one moth: figures into ``figure_dir``, one HTML page at ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        The HTML file (written atomically).
+    moth, kin, res
+        The moth, its kinematics and their :class:`~mothbem.model.results.EvaluationResult`.
+    trims : mapping of str to TrimResult, optional
+        Trim results by condition label ("recorded speed", "2 m/s").
+    figure_dir : Path
+        Where the figures are drawn (PNG) before they are embedded.
+    wingstrokes : sequence of Kinematics
+        Single wingstrokes drawn under the mean in the kinematics figure.
+    notes : sequence of str
+        Notes printed under the title.
+
+    Returns
+    -------
+    dict of str to Path
+        The figures, by file name.
+
+    Raises
+    ------
+    InputError
+        A figure cannot be embedded (not PNG or SVG).
+    """
+    paths = _draw_figures(moth, kin, res, figure_dir, wingstrokes)
+    sections = _model_sections(moth, kin, res)
+    captions = dict(CAPTIONS)
+    if trims:
+        trim_secs, trim_caps = _trim_sections(moth, trims, figure_dir, paths)
+        sections += trim_secs
+        captions.update(trim_caps)
+    figs = "".join(figure_html(p, captions.get(n, n)) for n, p in paths.items())
+    sections.append(("Figures", figs))
+    write_report(
+        out, title=f"mothbem report: {moth.name or 'moth'}", sections=sections, notes=notes
+    )
+    return paths
+
+
+__all__ = ["CAPTIONS", "build_report", "figure_html", "kinematics_rows", "table", "write_report"]

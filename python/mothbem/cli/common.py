@@ -1,0 +1,140 @@
+"""What every subcommand shares: exit codes, the user-error type, output (JSON, CSV, text),
+and the arguments several subcommands take (moth, kinematics, model factors, conditions)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from mothbem._util.files import jsonable, write_rows_csv
+from mothbem.exceptions import InputError
+
+#: Exit codes: success; the job ran but its answer is negative (a trim that found no
+#: equilibrium); bad input or usage; interrupted.
+EXIT_OK, EXIT_NEGATIVE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class CliError(InputError):
+    """A user error: reported as one line on stderr, exit code 2."""
+
+
+def emit(
+    args: argparse.Namespace, payload: Any, rows: Sequence[dict[str, Any]] | None, text: str
+) -> None:
+    """Print JSON (``--json``), write rows to ``--out`` CSV, or print the text summary."""
+    out = getattr(args, "out", None)
+    if out is not None and rows is not None:
+        write_rows_csv(Path(out), rows)
+    if getattr(args, "json", False):
+        print(json.dumps(jsonable(payload), indent=2))
+    else:
+        print(text)
+        if out is not None and rows is not None:
+            print(f"wrote {out}")
+
+
+def moth_arg(path: str) -> Any:
+    """The moth of a MOTH.toml argument."""
+    from mothbem.io.moth_file import read_moth
+
+    return read_moth(path)
+
+
+def kinematics_arg(args: argparse.Namespace) -> tuple[Any, dict[str, Any] | None]:
+    """The kinematics of ``--kinematics FILE`` or ``--species CODE`` [``--trimmed``], and the
+    file's bounds (None for a bundled species)."""
+    from mothbem.io.kinematics_file import read_kinematics
+    from mothbem.reference.tables import table_s4_kinematics, table_s6_kinematics
+
+    kfile = getattr(args, "kinematics", None)
+    code = getattr(args, "species", None)
+    if (kfile is None) == (code is None):
+        raise CliError("give the kinematics as --kinematics FILE or --species CODE (one of them)")
+    if kfile is not None:
+        return read_kinematics(kfile)
+    assert code is not None  # exactly one of the two was given
+    kin = (
+        table_s4_kinematics(code) if getattr(args, "trimmed", False) else table_s6_kinematics(code)
+    )
+    return kin, None
+
+
+def apply_speed(kin: Any, speed: float | None) -> Any:
+    """``kin`` with its mean forward speed set to ``speed`` (m/s), or as it is."""
+    return kin if speed is None else kin.with_forward_speed(speed)
+
+
+def conditions(args: argparse.Namespace) -> list[Any]:
+    """The flight conditions of repeated ``--condition``: "recorded" or speeds in m/s."""
+    out: list[Any] = []
+    for c in args.condition or ["recorded"]:
+        if c == "recorded":
+            out.append("recorded")
+        else:
+            try:
+                out.append(float(c))
+            except ValueError:
+                raise CliError(
+                    f"--condition must be 'recorded' or a speed in m/s, got {c!r}"
+                ) from None
+    return out
+
+
+def table_rows(table: Any) -> list[dict[str, Any]]:
+    """Rows of a trim table as dicts (one per moth and condition)."""
+    if hasattr(table, "rows"):
+        rows = table.rows() if callable(table.rows) else table.rows
+        return [dict(r) for r in rows]
+    return [dict(r) for r in table]
+
+
+def add_output(p: argparse.ArgumentParser, csv: bool = True) -> None:
+    """``--json`` and (``csv``) ``--out FILE.csv``."""
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    if csv:
+        p.add_argument("--out", metavar="FILE.csv", help="also write the table to a CSV file")
+
+
+def add_kinematics(p: argparse.ArgumentParser, trimmed: bool = True) -> None:
+    """``--kinematics FILE`` or ``--species CODE`` (and ``--trimmed``)."""
+    p.add_argument("--kinematics", metavar="FILE.toml", help="a kinematics file")
+    p.add_argument(
+        "--species",
+        metavar="CODE",
+        help="a bundled species' Table S6 kinematics (see `mothbem species`)",
+    )
+    if trimmed:
+        p.add_argument(
+            "--trimmed",
+            action="store_true",
+            help="with --species: the trimmed Table S4 kinematics instead",
+        )
+
+
+def add_model(p: argparse.ArgumentParser, speed: bool = True) -> None:
+    """``--k-L``, ``--k-D`` and (``speed``) ``--speed``."""
+    p.add_argument("--k-L", dest="k_L", type=float, default=1.0, help="lift factor (default 1)")
+    p.add_argument("--k-D", dest="k_D", type=float, default=1.0, help="drag factor (default 1)")
+    if speed:
+        p.add_argument("--speed", type=float, help="set the mean forward speed, m/s")
+
+
+__all__ = [
+    "EXIT_INPUT",
+    "EXIT_INTERRUPTED",
+    "EXIT_NEGATIVE",
+    "EXIT_OK",
+    "CliError",
+    "add_kinematics",
+    "add_model",
+    "add_output",
+    "apply_speed",
+    "conditions",
+    "emit",
+    "kinematics_arg",
+    "moth_arg",
+    "table_rows",
+]

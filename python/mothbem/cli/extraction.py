@@ -1,0 +1,138 @@
+"""``mothbem kinematics``: landmark CSVs to per-wingstroke and mean kinematics."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from mothbem._util.files import staged_dir
+from mothbem.cli.common import EXIT_OK, CliError, add_output, emit
+
+
+def register(sub: Any) -> None:
+    """Add the ``kinematics`` subcommand."""
+    p = sub.add_parser(
+        "kinematics",
+        help="landmark CSVs to per-wingstroke and mean kinematics",
+        description="Read XMALab/DLTdv 3-D landmark exports, split them into wingstrokes at "
+        "the maxima of phi, fit third-order Fourier series per wingstroke, and write the "
+        "species average with its trim bounds (kinematics.toml) and per-wingstroke tables.",
+    )
+    p.add_argument(
+        "csv",
+        nargs="+",
+        metavar="TRACKS.csv",
+        help="XMALab/DLTdv 3-D point exports, one per individual",
+    )
+    p.add_argument(
+        "--columns",
+        required=True,
+        help="role=name,... (plumb=top;bottom) or a JSON/TOML file mapping roles",
+    )
+    p.add_argument("--fps", type=float, required=True, help="frame rate, Hz")
+    p.add_argument("--unit", default="mm", help="length unit of the files (default mm)")
+    p.add_argument(
+        "--wind",
+        default="0,0,0",
+        help="air velocity in the file frame, m/s: x,y,z (write a negative first "
+        "component as --wind=-0.7,0,0)",
+    )
+    p.add_argument("--gravity", help="gravity direction x,y,z (instead of a plumb line)")
+    p.add_argument("--smoothing", type=int, default=10, help="moving-average window, frames")
+    p.add_argument("--name", help="name of the species average")
+    p.add_argument("--out-dir", required=True, help="folder for kinematics.toml and tables")
+    add_output(p, csv=False)
+    p.set_defaults(func=run)
+
+
+def vector_arg(flag: str, text: str) -> tuple[float, float, float]:
+    """Three numbers ``x,y,z`` of option ``flag``."""
+    try:
+        parts = [float(x) for x in text.split(",")]
+    except ValueError:
+        parts = []
+    if len(parts) != 3:
+        raise CliError(f"{flag} must be three numbers 'x,y,z', got {text!r}")
+    return parts[0], parts[1], parts[2]
+
+
+def columns_arg(spec: str) -> dict[str, Any]:
+    """--columns: a JSON/TOML file, or 'role=name,...' with plumb=name1;name2."""
+    p = Path(spec)
+    if p.suffix.lower() in (".json", ".toml"):
+        if not p.is_file():
+            raise CliError(f"{p}: no such columns file")
+        import tomllib
+
+        text = p.read_text(encoding="utf-8")
+        try:
+            data = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
+        except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise CliError(f"{p}: cannot parse the columns file ({exc})") from None
+        return dict(data.get("columns", data))
+    out: dict[str, Any] = {}
+    for item in spec.split(","):
+        if "=" not in item:
+            raise CliError(f"--columns: expected role=name, got {item!r}")
+        role, name = (s.strip() for s in item.split("=", 1))
+        out[role] = name.split(";") if role == "plumb" else name
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    """Extract the kinematics of the given recordings and write them."""
+    from mothbem.io.kinematics_file import write_kinematics
+    from mothbem.io.landmarks import read_landmarks
+    from mothbem.kinematics.extract import average_kinematics, extract_kinematics
+
+    columns = columns_arg(args.columns)
+    wind = vector_arg("--wind", args.wind)
+    gravity = vector_arg("--gravity", args.gravity) if args.gravity else None
+    sets = []
+    for path in args.csv:
+        tracks = read_landmarks(
+            path, columns, fps=args.fps, unit=args.unit, wind=wind, gravity=gravity
+        )
+        sets.append(extract_kinematics(tracks, smoothing=args.smoothing))
+    species = sets[0] if len(sets) == 1 else average_kinematics(sets, name=args.name)
+    with staged_dir(Path(args.out_dir)) as stage:
+        for s in sets:
+            s.to_csv(stage / f"{Path(s.name).stem}_wingstrokes.csv")
+        write_kinematics(
+            species.mean,
+            stage / "kinematics.toml",
+            bounds=species.bounds,
+            meta={
+                "sources": list(species.sources),
+                "wingstrokes_kept": len(species.wingstrokes),
+                "wingstrokes_excluded": len(species.excluded),
+            },
+        )
+    emit(args, _payload(species), None, _text(species, args.out_dir))
+    return EXIT_OK
+
+
+def _payload(species: Any) -> dict[str, Any]:
+    return {
+        "mean": species.mean.coeffs,
+        "n": species.mean.n,
+        "beta_r": species.mean.beta_r,
+        "bounds": species.bounds,
+        "kept": len(species.wingstrokes),
+        "excluded": [
+            {"wingstroke": w.index, "source": w.source, "reasons": w.reasons}
+            for w in species.excluded
+        ],
+    }
+
+
+def _text(species: Any, out_dir: str) -> str:
+    text = f"{species!r}\n" + "".join(
+        f"excluded #{w.index} ({w.source}): {'; '.join(w.reasons)}\n" for w in species.excluded
+    )
+    return text + f"wrote {out_dir}/kinematics.toml and the per-wingstroke tables"
+
+
+__all__ = ["columns_arg", "register", "run", "vector_arg"]

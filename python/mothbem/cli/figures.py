@@ -1,0 +1,115 @@
+"""``mothbem plot`` (one figure) and ``mothbem report`` (one self-contained HTML page)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from mothbem._util.files import check_writable
+from mothbem.cli.common import (
+    EXIT_OK,
+    add_kinematics,
+    add_model,
+    apply_speed,
+    conditions,
+    kinematics_arg,
+    moth_arg,
+)
+
+
+def register(sub: Any) -> None:
+    """Add the ``plot`` and ``report`` subcommands."""
+    p = sub.add_parser(
+        "plot",
+        help="draw a figure (PNG or SVG by the suffix)",
+        description="Draw the wing and its strips, the kinematics over a wingstroke, the "
+        "aerodynamic force components, or aerodynamic against inertial force.",
+    )
+    p.add_argument(
+        "what", choices=["wing", "kinematics", "forces", "inertial"], help="which figure"
+    )
+    p.add_argument("moth", nargs="?", metavar="MOTH.toml", help="a moth file (not for kinematics)")
+    p.add_argument("-o", "--output", required=True, metavar="FIG.png", help="the figure file")
+    add_kinematics(p)
+    add_model(p)
+    p.set_defaults(func=run_plot)
+
+    p = sub.add_parser(
+        "report",
+        help="one self-contained HTML page: tables and figures",
+        description="Morphometrics, kinematics, forces, powers and figures of one moth in one "
+        "HTML file with its figures embedded; --trim adds the trim search.",
+    )
+    p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
+    add_kinematics(p)
+    add_model(p, speed=False)
+    p.add_argument("--trim", action="store_true", help="also trim and report the result")
+    p.add_argument(
+        "--condition",
+        action="append",
+        metavar="recorded|SPEED",
+        help="flight condition of the trim; repeat for several (default: recorded)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the trim's start points")
+    p.add_argument("-o", "--output", required=True, metavar="REPORT.html", help="the HTML file")
+    p.set_defaults(func=run_report)
+
+
+def run_plot(args: argparse.Namespace) -> int:
+    """Draw one figure."""
+    from mothbem.model.evaluation import evaluate
+    from mothbem.output import figures
+
+    check_writable(Path(args.output))
+    if args.what == "wing":
+        from mothbem.io.moth_file import read_moth_geometry
+
+        moth, geom = read_moth_geometry(args.moth)
+        figures.plot_wing(geom if geom is not None else moth.wing, path=args.output)
+    elif args.what == "kinematics":
+        kin, _ = kinematics_arg(args)
+        figures.plot_kinematics(kin, path=args.output)
+    else:
+        moth = moth_arg(args.moth)
+        kin, _ = kinematics_arg(args)
+        res = evaluate(moth, apply_speed(kin, args.speed), k_L=args.k_L, k_D=args.k_D)
+        fn = figures.plot_forces if args.what == "forces" else figures.plot_aero_inertial
+        fn(res, path=args.output)
+    print(f"wrote {args.output}")
+    return EXIT_OK
+
+
+def run_report(args: argparse.Namespace) -> int:
+    """Write the HTML report (trimming first with ``--trim``)."""
+    from mothbem.model.evaluation import evaluate
+    from mothbem.output.report import build_report
+
+    moth = moth_arg(args.moth)
+    kin, bounds = kinematics_arg(args)
+    out = Path(args.output)
+    check_writable(out)
+    trims = {}
+    if args.trim:
+        from mothbem import equilibrium
+
+        for cond in conditions(args):
+            label = "recorded speed" if cond == "recorded" else f"{cond:g} m/s"
+            trims[label] = equilibrium.trim(
+                moth,
+                kin,
+                bounds=bounds,
+                condition=cond,
+                seed=args.seed,
+                progress=sys.stderr.isatty(),
+            )
+    res = evaluate(moth, kin, k_L=args.k_L, k_D=args.k_D)
+    with tempfile.TemporaryDirectory() as tmp:
+        build_report(out, moth, kin, res, trims=trims, figure_dir=Path(tmp))
+    print(f"wrote {out}")
+    return EXIT_OK
+
+
+__all__ = ["register", "run_plot", "run_report"]
