@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from mothbem.exceptions import InputError
+from mothbem.exceptions import FileFormatError, InputError
 
 
 def _umask() -> int:
@@ -48,6 +48,41 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, *, parents: bool 
             pass
         raise
     return p
+
+
+def read_text(path: str | os.PathLike[str], what: str) -> str:
+    """The text of a UTF-8 file (a byte-order mark is accepted and dropped).
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+    what : str
+        What the file should be ("moth file", "outline"), for the messages.
+
+    Raises
+    ------
+    FileFormatError
+        The file cannot be read (``PATH: cannot read WHAT: reason``), or is not UTF-8 text
+        (binary, UTF-16: ``not a UTF-8 text file: PATH``).
+    """
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise FileFormatError(f"{p}: cannot read {what}: no such file") from None
+    except IsADirectoryError:
+        raise FileFormatError(f"{p}: cannot read {what}: it is a folder") from None
+    except OSError as exc:
+        raise FileFormatError(f"{p}: cannot read {what}: {exc.strerror or exc}") from None
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in raw:
+        raise FileFormatError(f"not a UTF-8 text file: {p} (expected a {what})")
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise FileFormatError(
+            f"not a UTF-8 text file: {p} (expected a {what}; byte {exc.start} is not UTF-8)"
+        ) from None
 
 
 def check_writable(path: Path) -> None:
@@ -136,6 +171,7 @@ def write_rows_csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
 
 __all__ = [
     "atomic_write_text",
+    "read_text",
     "check_folder_target",
     "check_writable",
     "jsonable",

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from mothbem._util.files import staged_dir
+from mothbem._util.files import read_text, staged_dir
 from mothbem.cli.common import EXIT_OK, CliError, add_output, emit
 
 
@@ -62,11 +62,9 @@ def columns_arg(spec: str) -> dict[str, Any]:
     """--columns: a JSON/TOML file, or 'role=name,...' with plumb=name1;name2."""
     p = Path(spec)
     if p.suffix.lower() in (".json", ".toml"):
-        if not p.is_file():
-            raise CliError(f"{p}: no such columns file")
         import tomllib
 
-        text = p.read_text(encoding="utf-8")
+        text = read_text(p, "columns file")
         try:
             data = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
         except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:

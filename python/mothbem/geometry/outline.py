@@ -337,10 +337,11 @@ class Outline:
         """
         p = Path(path)
         where = str(p)
+        from mothbem._util.files import read_text
+
+        text = read_text(p, "outline")
         try:
-            data = json.loads(p.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise InputError(f"{where}: cannot read outline: {exc.strerror or exc}") from None
+            data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise InputError(f"{where}: not valid JSON: {exc}") from None
         if not isinstance(data, dict):

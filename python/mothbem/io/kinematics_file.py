@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from mothbem._util.files import atomic_write_text as _atomic_write
+from mothbem._util.files import atomic_write_text, read_text
 from mothbem.exceptions import FileFormatError, InputError
 from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics
 
@@ -76,11 +76,10 @@ def read_kinematics(
     """Read a kinematics file: the :class:`Kinematics` and its trim bounds (or None), SI."""
     p = Path(path)
     where = str(p)
+    text = read_text(p, "kinematics file")
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FileFormatError(f"{where}: no such kinematics file") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
         raise FileFormatError(f"{where}: not a valid TOML file ({exc})") from None
     unknown = sorted(set(data) - _TOP)
     if unknown:
@@ -139,7 +138,7 @@ def write_kinematics(
     if meta:
         doc["meta"] = meta
     p = Path(path)
-    _atomic_write(p, tomli_w.dumps(doc))
+    atomic_write_text(p, tomli_w.dumps(doc))
     return p
 
 

@@ -61,7 +61,7 @@ from typing import Any
 
 import numpy as np
 
-from mothbem._util.files import atomic_write_text
+from mothbem._util.files import atomic_write_text, read_text
 from mothbem._util.validate import finite_array, finite_scalar
 from mothbem.conventions.units import length_factor
 from mothbem.exceptions import FileFormatError, InputError
@@ -244,11 +244,9 @@ def read_moth_geometry(path: str | os.PathLike[str]) -> tuple[Moth, WingGeometry
     """
     p = Path(path)
     rd = _Reader(p)
+    text = read_text(p, "moth file")
     try:
-        with p.open("rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise rd.fail("", f"cannot read: {exc.strerror or exc}") from None
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise rd.fail("", f"not valid TOML: {exc}") from None
     unknown = sorted(set(doc) - _TOP)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from mothbem._util.files import read_text
 from mothbem.exceptions import FileFormatError
 
 Array = NDArray[np.float64]
@@ -20,10 +21,7 @@ def parse_outline_csv(path: Path) -> tuple[Array, dict[str, str]]:
     with ``unit`` also taken from a unit column.
     """
     where = str(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise FileFormatError(f"{where}: cannot read outline: {exc.strerror or exc}") from None
+    text = read_text(path, "outline")
     declared: dict[str, str] = {}
     rows: list[tuple[float, float]] = []
     col_units: set[str] = set()
