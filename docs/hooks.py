@@ -1,16 +1,23 @@
-"""MkDocs hook: render the command line's ``--help`` into docs/cli.md at build time.
+"""MkDocs hooks: the command line's ``--help`` in docs/cli.md; Sphinx roles in docstrings.
 
 The page holds the marker ``<!-- mothbem-cli-help -->``; the hook replaces it with the help of
 the top-level parser and of every subcommand, taken from the real parser
-(:func:`mothbem.cli.app.build_parser`), so the reference cannot drift from the code.
+(``mothbem.cli.app.build_parser``), so the reference cannot drift from the code.
+
+The package's docstrings are numpy style and name objects with Sphinx roles
+(``:func:`mothbem.evaluate```), which mkdocstrings leaves as literal text; the page-content
+hook drops the role prefix and keeps the code span.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import re
 
 MARKER = "<!-- mothbem-cli-help -->"
+ROLE = re.compile(r":(?:py:)?(?:func|class|meth|mod|data|attr|exc|obj|const):(?=<code>)")
+TILDE = re.compile(r"(?<=<code>)~")
 WIDTH = "100"
 
 
@@ -50,3 +57,7 @@ def on_page_markdown(markdown: str, page, config, files) -> str:  # noqa: ANN001
             raise ValueError(f"docs/cli.md lost its marker {MARKER}")
         markdown = markdown.replace(MARKER, render_cli_help())
     return markdown
+
+
+def on_page_content(html: str, page, config, files) -> str:  # noqa: ANN001
+    return TILDE.sub("", ROLE.sub("", html))

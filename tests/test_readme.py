@@ -88,3 +88,21 @@ def test_python_blocks_run(page: Path, tmp_path: Path, monkeypatch: pytest.Monke
         plt.close("all")
     if page.name == "README.md":
         assert checks >= 2, "the README's evaluation and trim were not checked"
+
+
+def test_cli_reference_is_generated_from_the_parser() -> None:
+    """docs/cli.md keeps the marker the docs hook fills with every subcommand's --help."""
+    import importlib.util
+
+    from mothbem.cli.app import build_parser
+
+    assert "<!-- mothbem-cli-help -->" in (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
+    spec = importlib.util.spec_from_file_location("docs_hooks", ROOT / "docs" / "hooks.py")
+    hooks = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(hooks)
+    text = hooks.render_cli_help()
+    names = list(hooks._subparsers(build_parser()))
+    assert names, "the parser has no subcommands"
+    for name in names:
+        assert f"## `mothbem {name}`" in text
+        assert f"usage: mothbem {name}" in text
