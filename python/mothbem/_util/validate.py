@@ -1,7 +1,9 @@
 """Input checks shared by the public types.
 
-Every check raises :class:`ValueError` naming the parameter and the offending value, before any
-work is done, so that nothing half-computed or NaN-laden leaves the library.
+Every check raises :class:`~mothbem.exceptions.InputError` (a :class:`ValueError`) naming the
+parameter and the offending value, before any work is done, so that nothing half-computed or
+NaN-laden leaves the library. A real number is an ``int`` or ``float`` (numpy's too): bools,
+strings, complex numbers and dates are refused, even where Python's ``float()`` would take them.
 """
 
 from __future__ import annotations
@@ -23,9 +25,14 @@ def finite_scalar(
     name: str, value: Any, *, positive: bool = False, nonnegative: bool = False
 ) -> float:
     """Return ``value`` as a float, or raise InputError naming ``name``."""
+    if isinstance(value, (bool, np.bool_, str, bytes)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        if not (isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf"):
+            raise InputError(f"{name} must be a real number, got {_show(value)}")
     try:
         x = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name} must be a real number, got {_show(value)}") from None
     if not np.isfinite(x):
         raise InputError(f"{name} must be finite, got {x!r}")
@@ -48,8 +55,13 @@ def finite_array(
 ) -> NDArray[np.float64]:
     """Return ``value`` as a C-contiguous float64 array, or raise InputError naming ``name``."""
     try:
-        arr = np.array(value, dtype=np.float64, order="C")
-    except (TypeError, ValueError):
+        raw = np.asarray(value)
+        if raw.dtype.kind == "O":  # a list mixing numbers and other things, or ragged
+            raw = np.array(value, dtype=np.float64)
+        if raw.dtype.kind not in "iuf":
+            raise TypeError(raw.dtype)
+        arr = np.array(raw, dtype=np.float64, order="C")
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name} must be an array of real numbers, got {_show(value)}") from None
     if ndim is not None and arr.ndim != ndim:
         raise InputError(f"{name} must be {ndim}-dimensional, got shape {arr.shape}")
@@ -76,12 +88,14 @@ def finite_array(
     return arr
 
 
-def positive_int(name: str, value: Any, *, minimum: int = 1) -> int:
+def positive_int(name: str, value: Any, *, minimum: int = 1, maximum: int | None = None) -> int:
     """Return ``value`` as an int >= ``minimum``, or raise InputError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise InputError(f"{name} must be an integer, got {_show(value)}")
     if value < minimum:
         raise InputError(f"{name} must be >= {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        raise InputError(f"{name} must be <= {maximum}, got {value}")
     return int(value)
 
 
