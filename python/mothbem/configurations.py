@@ -56,6 +56,17 @@ class Configuration:
         return f"Configuration({self.label!r}, swapped={list(self.swapped)})"
 
 
+def _check_pairs(base: Any, donor: Any) -> None:
+    for name, pair in (("base", base), ("donor", donor)):
+        if not (
+            isinstance(pair, tuple)
+            and len(pair) == 2
+            and isinstance(pair[0], Moth)
+            and isinstance(pair[1], Kinematics)
+        ):
+            raise InputError(f"{name} must be a (Moth, Kinematics) pair, got {pair!r:.80}")
+
+
 def configure(
     base: tuple[Moth, Kinematics],
     donor: tuple[Moth, Kinematics],
@@ -70,10 +81,8 @@ def configure(
         raise InputError(f"unknown part(s) {unknown}; expected some of {list(PARTS)}")
     if "wing" in parts and ({"wing_shape", "wing_size"} & set(parts)):
         raise InputError("swap 'wing', or 'wing_shape' and/or 'wing_size', not both")
+    _check_pairs(base, donor)
     (moth, kin), (dm, dk) = base, donor
-    for name, (m, k) in (("base", base), ("donor", donor)):
-        if not isinstance(m, Moth) or not isinstance(k, Kinematics):
-            raise InputError(f"{name} must be a (Moth, Kinematics) pair")
     wing = moth.wing
     if "wing" in parts or {"wing_shape", "wing_size"} <= set(parts):
         wing = dm.wing
@@ -112,6 +121,7 @@ def compare(
     Returns the results by label and one table row each (mean force over weight, pitching
     moment over m g r2, powers per kg). Keyword arguments go to :func:`mothbem.evaluate`.
     """
+    _check_pairs(base, donor)
     cases = [
         Configuration("base", base[0], base[1], ()),
         Configuration("donor", donor[0], donor[1], tuple(PARTS)),

@@ -33,10 +33,10 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import tomli_w
 
 from mothbem._util.files import atomic_write_text, read_text
+from mothbem._util.validate import finite_array, finite_scalar
 from mothbem.exceptions import FileFormatError, InputError
 from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics
 
@@ -81,6 +81,10 @@ def read_kinematics(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise FileFormatError(f"{where}: not a valid TOML file ({exc})") from None
+    if data.get("format") == "mothbem-moth" or {"body", "wing"} <= set(data):
+        raise FileFormatError(
+            f"{where}: this is a moth file (format 'mothbem-moth'), not a kinematics file"
+        )
     unknown = sorted(set(data) - _TOP)
     if unknown:
         raise FileFormatError(f"{where}: unknown key(s) {unknown}; expected {sorted(_TOP)}")
@@ -93,22 +97,25 @@ def read_kinematics(
     coeffs = data["coeffs"]
     if not isinstance(coeffs, dict):
         raise FileFormatError(f"{where}: [coeffs] must be a table of {list(VARIABLES)}")
+    name = data.get("name")
+    if name is not None and not isinstance(name, str):
+        raise FileFormatError(f"{where}: name must be a string, got {name!r}")
     try:
         scaled = {
-            v: np.asarray(c, dtype=float) * (k if v in ANGLES else 1.0) for v, c in coeffs.items()
+            v: finite_array(f"coeffs.{v}", c, ndim=1) * (k if v in ANGLES else 1.0)
+            for v, c in coeffs.items()
         }
-        kin = Kinematics(
-            n=data["n"], beta_r=float(data["beta_r"]) * k, coeffs=scaled, name=data.get("name")
-        )
-    except (TypeError, ValueError) as exc:
+        beta_r = finite_scalar("beta_r", data["beta_r"]) * k
+        kin = Kinematics(n=data["n"], beta_r=beta_r, coeffs=scaled, name=name)
+    except InputError as exc:
         raise FileFormatError(f"{where}: {exc}") from None
     bounds = None
     if "bounds" in data:
         bounds = {}
         for name, pair in data["bounds"].items():
             try:
-                lo, hi = (float(x) for x in pair)
-            except (TypeError, ValueError):
+                lo, hi = finite_array(f"bounds.{name}", pair, shape=(2,))
+            except InputError:
                 raise FileFormatError(
                     f"{where}: bounds.{name} must be [lo, hi], got {pair!r}"
                 ) from None

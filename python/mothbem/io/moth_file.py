@@ -249,6 +249,10 @@ def read_moth_geometry(path: str | os.PathLike[str]) -> tuple[Moth, WingGeometry
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise rd.fail("", f"not valid TOML: {exc}") from None
+    if doc.get("format") == "mothbem-kinematics" or "coeffs" in doc:
+        raise rd.fail(
+            "", "this is a kinematics file (format 'mothbem-kinematics'), not a moth file"
+        )
     unknown = sorted(set(doc) - _TOP)
     if unknown:
         raise rd.fail(unknown[0], f"unknown key (known: {', '.join(sorted(_TOP))})")
