@@ -104,21 +104,51 @@ def peak_to_peak(coeffs: ArrayLike, n: float = 1.0) -> float:
     return hi - lo
 
 
-def set_mean_pp(coeffs: ArrayLike, mean: float, pp: float) -> Array:
+def set_mean_pp(
+    coeffs: ArrayLike, mean: ArrayLike, pp: ArrayLike, *, pp0: ArrayLike | None = None
+) -> Array:
     """Coefficients of ``x'(t) = mean + (pp / pp0) (x(t) - a0)`` (docs/model.md section 2).
 
-    A series with zero peak-to-peak can only be given ``pp = 0``.
+    The waveform's shape and phase are kept: ``a0' = mean`` and every harmonic is scaled by
+    ``pp / pp0``. Vectorised: many series (rows, batches) are set at once.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (..., 7)
+        Series coefficients ``[a0, a1, a2, a3, b1, b2, b3]``.
+    mean, pp : array_like
+        The new mean (a0) and peak-to-peak.
+    pp0 : array_like, optional
+        The peak-to-peak of ``coeffs`` if already known; default computed by
+        :func:`peak_to_peak`, series by series.
+
+    Returns
+    -------
+    ndarray, shape (..., 7)
+        The new coefficients (a new array), with the leading shape of ``coeffs``, ``mean``,
+        ``pp`` and ``pp0`` broadcast together (e.g. one (5, 7) table of series and (B, 5) means
+        and p-p give (B, 5, 7)).
+
+    Raises
+    ------
+    InputError
+        ``pp`` is not 0 for a series whose ``pp0`` is 0 (a constant series has no waveform to
+        scale).
     """
-    a = np.array(coeffs, dtype=float)
-    pp0 = peak_to_peak(a)
-    if pp0 == 0.0:
-        if pp != 0.0:
-            raise InputError("cannot set a peak-to-peak on a constant series")
-        scale = 0.0
-    else:
-        scale = pp / pp0
-    out = a * scale
-    out[0] = mean
+    a = np.asarray(coeffs, dtype=float)
+    if pp0 is None:
+        rows = a.reshape(-1, a.shape[-1])
+        pp0 = np.array([peak_to_peak(r) for r in rows]).reshape(a.shape[:-1])
+    pp0_a = np.asarray(pp0, dtype=float)
+    pp_a = np.asarray(pp, dtype=float)
+    lead = np.broadcast_shapes(a.shape[:-1], np.shape(mean), pp_a.shape, pp0_a.shape)
+    pp0_b, pp_b = np.broadcast_to(pp0_a, lead), np.broadcast_to(pp_a, lead)
+    flat = pp0_b == 0.0
+    if np.any(flat & (pp_b != 0.0)):
+        raise InputError("pp: cannot set a peak-to-peak on a constant series (pp0 = 0)")
+    scale = np.divide(pp_b, pp0_b, out=np.zeros(lead), where=~flat)
+    out = a * scale[..., None]
+    out[..., 0] = mean
     return out
 
 
