@@ -15,7 +15,6 @@ The machine's load average is printed first: other processes on the two cores sl
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import statistics
 import time
@@ -24,8 +23,8 @@ import numpy as np
 
 import mothbem as mb
 from mothbem import _core
-
-T = importlib.import_module("mothbem.equilibrium.search")
+from mothbem.equilibrium.bounds import resolve_space
+from mothbem.equilibrium.problem import Problem
 
 
 def batch_throughput(moth, kin, n_samples: int) -> None:
@@ -49,26 +48,9 @@ def batch_throughput(moth, kin, n_samples: int) -> None:
             f"({dt / reps * 1e3:7.2f} ms per call)"
         )
     # the trim's own map: normalised parameter vectors -> (B, 7, 7) tables -> residuals
-    b = T.default_bounds(kin)
-    free = [p for p in T.PARAMETERS if p not in T.DEFAULT_FIXED]
-    start = T._start_vector(kin, 1.0, 1.0)
-    idx = np.array([T.PARAMETERS.index(p) for p in free])
-    prob = T._Problem(
-        moth,
-        kin,
-        start,
-        idx,
-        np.array([b[p][0] for p in free]),
-        np.array([b[p][1] for p in free]),
-        start,
-        n_samples=n_samples,
-        options=None,
-        constants=None,
-        body_drag=False,
-        inertial=False,
-        callback=None,
-        max_evaluations=None,
-    )
+    space = resolve_space(kin, bounds=None, fixed=None, k_L=1.0, k_D=1.0, clip_start=False)
+    free = space.free_names
+    prob = Problem(moth, kin, space, n_samples=n_samples)
     rng = np.random.default_rng(0)
     for B in (1, len(free), 64):
         X = rng.random((B, len(free)))

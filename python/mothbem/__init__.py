@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from mothbem.configurations import compare, configure
 from mothbem.conventions.constants import Constants
-from mothbem.equilibrium.search import TrimResult, TrimTable, trim, trim_table
+from mothbem.equilibrium import TrimResult, TrimTable, trim, trim_table
 from mothbem.exceptions import InputError, MothbemError, MothbemWarning
 from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.measures import morphometrics

@@ -552,7 +552,7 @@ def test_trim_negative_answer_exits_1(capsys, tmp_path, inputs, monkeypatch):
     real = TRIM.trim
 
     def hopeless(*args, **kwargs):  # one start, cut short
-        return real(*args, **{**kwargs, "max_starts": 1, "max_local_evaluations": 3})
+        return real(*args, **{**kwargs, "max_starts": 1, "options": {"max_local_evaluations": 3}})
 
     monkeypatch.setattr(TRIM, "trim", hopeless)
     rc, out, err = run(

@@ -1,5 +1,5 @@
-"""Trim search (docs/model.md section 9): equilibrium found and re-checked, bounds, fixed parameters,
-the documented distance, reproducibility, interruption, bad input, tables.
+"""Trim search (docs/model.md section 9): equilibrium found and re-checked, bounds, fixed
+parameters, the documented distance, reproducibility, interruption, bad input, tables.
 
 Runs on a coarse wing (50 strips) and 64 samples per wingstroke to stay quick; nothing here
 depends on the resolution, since every check compares the search with an independent
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import _thread
 import csv
-import importlib
+import dataclasses
 import math
 import threading
 
@@ -19,9 +19,9 @@ import pytest
 from scipy import optimize
 
 import mothbem as mb
-
-# ``mb.trim`` is the function; the module of the same name holds the rest.
-T = importlib.import_module("mothbem.equilibrium.search")
+from mothbem import equilibrium as T
+from mothbem.equilibrium.bounds import resolve_space, start_vector
+from mothbem.equilibrium.problem import Problem
 
 N = 64
 STRIPS = 50
@@ -87,7 +87,7 @@ def _perturbed(kin: mb.Kinematics) -> mb.Kinematics:
 def _distance(res: T.TrimResult, params: dict[str, float]) -> float:
     """The documented distance, recomputed from scratch: free parameters only, each
     difference from the start (kinematics) or from 1 (k_L, k_D) over its bound width."""
-    start = T._start_vector(res.start.kinematics, 1.0, 1.0)
+    start = start_vector(res.start.kinematics, 1.0, 1.0)
     total = 0.0
     for p in res.free:
         lo, hi = res.bounds[p]
@@ -261,25 +261,14 @@ def test_parameter_map_matches_with_mean_pp(equilibrium) -> None:
     Kinematics.with_mean_pp for every angle, for a batch at once."""
     moth, kin = equilibrium
     res = mb.trim(moth, kin, n_zeros=1, max_starts=1, n_samples=N, progress=False)
-    prob = T._Problem(
-        moth,
-        kin,
-        T._start_vector(kin, 1.0, 1.0),
-        np.array([T.PARAMETERS.index(p) for p in res.free]),
-        np.array([res.bounds[p][0] for p in res.free]),
-        np.array([res.bounds[p][1] for p in res.free]),
-        T._start_vector(kin, 1.0, 1.0),
-        n_samples=N,
-        options=None,
-        constants=None,
-        body_drag=False,
-        inertial=False,
-        callback=None,
-        max_evaluations=None,
+    space = resolve_space(
+        kin, bounds=res.bounds, fixed=res.fixed, k_L=1.0, k_D=1.0, clip_start=False
     )
+    assert space.free_names == res.free and space.bounds == res.bounds
+    prob = Problem(moth, kin, space, n_samples=N)
     rng = np.random.default_rng(0)
     X = rng.random((5, len(res.free)))
-    P = prob.full(X)
+    P = space.full(X)
     tabs = prob.tables(P)
     for b in range(5):
         ref = kin.replace(n=P[b, 0], beta_r=P[b, 1])
@@ -311,7 +300,7 @@ def test_non_trimming_case_is_reported_plainly(equilibrium) -> None:
         n_samples=N,
         progress=False,
     )
-    assert not res.trimmed and res.zeros == [] and not res.best.zero
+    assert not res.trimmed and res.zeros == () and not res.best.zero
     assert res.stop_reason == "max_starts" and res.starts == 4
     assert "NOT TRIMMED" in repr(res) and "NOT a zero" in repr(res.best)
     assert np.max(np.abs(res.best.residuals)) > 0.1
@@ -361,8 +350,7 @@ def test_central_differences_and_lhs(equilibrium) -> None:
     res = mb.trim(
         moth,
         _perturbed(kin),
-        jacobian="central",
-        sampler="lhs",
+        options={"jacobian": "central", "sampler": "lhs"},
         tol=1e-6,
         n_zeros=2,
         n_samples=N,
@@ -528,19 +516,21 @@ def test_callback_error_propagates(equilibrium) -> None:
         ({"max_evaluations": -5}, r"max_evaluations must be >= 1"),
         ({"max_time": 0.0}, r"max_time must be > 0"),
         ({"tol": 0.0}, r"tol must be > 0"),
-        ({"tol": 1e-3, "solve_tol": 1e-2}, r"solve_tol"),
+        ({"tol": 1e-3, "options": {"solve_tol": 1e-2}}, r"solve_tol"),
         ({"condition": "hover"}, r"condition must be 'recorded'"),
         ({"condition": float("inf")}, r"condition"),
         ({"method": "bfgs"}, r"method must be one of"),
         ({"n_samples": 0}, r"n_samples must be >= 1"),
         ({"seed": 1.5}, r"seed must be an integer"),
-        ({"jacobian": "complex"}, r"jacobian"),
+        ({"options": {"jacobian": "complex"}}, r"jacobian"),
+        ({"options": {"jacobain": "central"}}, r"options has unknown key.*'jacobain'.*jacobian"),
+        ({"options": "fast"}, r"options must be a TrimOptions"),
     ],
 )
 def test_bad_input(equilibrium, kwargs, match) -> None:
     moth, kin = equilibrium
     calls = []
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(mb.InputError, match=match):
         mb.trim(moth, kin, progress=False, callback=lambda i: calls.append(i), **kwargs)
     assert calls == []  # nothing was searched
 
@@ -555,7 +545,7 @@ def test_bad_moth_and_kinematics(equilibrium) -> None:
         mb.trim(moth.replace(body=bad), kin, progress=False)
     with pytest.raises(ValueError, match="moth must be a mothbem.Moth"):
         mb.trim("moth", kin, progress=False)
-    with pytest.raises(ValueError, match="kin must be a mothbem.Kinematics"):
+    with pytest.raises(ValueError, match="kinematics must be a mothbem.Kinematics"):
         mb.trim(moth, kin.as_array(), progress=False)
     flat = kin.replace(coeffs={"theta": 0.0})
     with pytest.raises(ValueError, match=r"theta_pp is free.*constant"):
@@ -665,3 +655,45 @@ def test_time_budget(equilibrium) -> None:
     )
     assert res.stop_reason == "max_time" and res.trimmed and not res.interrupted
     assert res.wall_time < 2.0
+
+
+# -------------------------------------------------------------------------------------------------
+# The result is frozen; solver settings go in options=
+# -------------------------------------------------------------------------------------------------
+def test_result_is_frozen(default_trim) -> None:
+    _, _, res = default_trim
+    for obj, attr, value in (
+        (res, "best", res.start),
+        (res, "trimmed", False),
+        (res, "wall_time", 0.0),
+        (res, "comparison", {}),
+        (res.best, "k_L", 2.0),
+        (res.runs[0], "status", "zero"),
+    ):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(obj, attr, value)
+    assert isinstance(res.zeros, tuple) and isinstance(res.runs, tuple)
+    with pytest.raises(ValueError, match="read-only"):
+        res.best.residuals[0] = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        res.runs[0].x[0] = 0.5
+    assert res.options == T.TrimOptions()
+
+
+def test_options_as_object_or_dict_give_the_same_search(equilibrium) -> None:
+    moth, kin = equilibrium
+    kw = dict(tol=1e-6, n_zeros=2, seed=5, n_samples=N, progress=False, n_workers=1)
+    opts = T.TrimOptions(jacobian="central", step=1e-5, max_local_evaluations=200)
+    a = mb.trim(moth, _perturbed(kin), options=opts, **kw)
+    b = mb.trim(
+        moth,
+        _perturbed(kin),
+        options={"jacobian": "central", "step": 1e-5, "max_local_evaluations": 200},
+        **kw,
+    )
+    assert a.options == b.options == opts
+    assert a.evaluations == b.evaluations and a.best.params == b.best.params
+    assert all(r.evaluations <= 200 + 2 * len(a.free) for r in a.runs)
+    # the settings are used: forward differences take other steps
+    c = mb.trim(moth, _perturbed(kin), **kw)
+    assert c.options == T.TrimOptions() and c.evaluations != a.evaluations

@@ -1,0 +1,249 @@
+"""The trim's residual problem: normalised parameter vectors to residuals, one batched kernel call.
+
+:class:`Problem` maps a batch of points of a :class:`~mothbem.equilibrium.bounds.ParameterSpace`
+to (7, 7) coefficient tables (each angle's mean and p-p set by
+:func:`mothbem.conventions.fourier.set_mean_pp`) and evaluates them in one
+:func:`~mothbem.model.evaluation.evaluate_batch` call. A :class:`Monitor`, shared by every
+local solve of a search, counts the evaluations, calls the user's callback, and stops the
+search (budget, interrupt, callback error) by raising :class:`Abort` before a kernel call.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mothbem.conventions.constants import Constants
+from mothbem.conventions.fourier import set_mean_pp
+from mothbem.equilibrium.bounds import INDEX, MEAN_INDEX, PARAMETERS, PP_INDEX, ParameterSpace
+from mothbem.equilibrium.result import TrimSolution
+from mothbem.geometry.morphology import Moth
+from mothbem.kinematics.series import VARIABLES, Kinematics
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, evaluate_batch
+
+Array = NDArray[np.float64]
+
+#: Residual value substituted inside the search for a non-finite model output (never reported
+#: as a solution: every reported point is re-evaluated and checked).
+PENALTY = 1e3
+
+
+class Abort(Exception):
+    """Stop the current local solve (interrupt, budget, or a later start not needed)."""
+
+
+class Converged(Exception):
+    """A local solve is done: a point with every |eps| <= solve_tol, or its budget ended."""
+
+
+class Monitor:
+    """Evaluation counts, the user's callback and the stop signal, shared by a search's threads.
+
+    Parameters
+    ----------
+    callback : callable, optional
+        ``callback(info)`` after every counted kernel call (see :func:`mothbem.trim`).
+    max_evaluations : int, optional
+        Kernel evaluations after which no further call is made.
+    deadline : float, optional
+        :func:`time.perf_counter` time after which no further call is made.
+    """
+
+    def __init__(
+        self,
+        callback: Callable[[dict[str, int]], Any] | None = None,
+        max_evaluations: int | None = None,
+        deadline: float | None = None,
+    ) -> None:
+        self.callback = callback
+        self.max_evaluations = max_evaluations
+        self.deadline = deadline
+        self.lock = threading.Lock()
+        self.stop = threading.Event()
+        self.evaluations = 0
+        self.calls = 0
+        self.nonfinite = 0
+        self.zeros_seen = 0
+        self.starts_done = 0
+        self.callback_error: BaseException | None = None
+        self.interrupted = False
+
+    def check(self) -> None:
+        """Raise :class:`Abort` if the search is stopped or a budget is spent."""
+        if self.stop.is_set():
+            raise Abort
+        if self.max_evaluations is not None and self.evaluations >= self.max_evaluations:
+            raise Abort
+        if self.deadline is not None and time.perf_counter() >= self.deadline:
+            raise Abort
+
+    def record(self, points: int, nonfinite: int, *, notify: bool) -> None:
+        """Count a kernel call of ``points`` items; with ``notify``, call the callback."""
+        with self.lock:
+            self.evaluations += points
+            self.calls += 1
+            self.nonfinite += nonfinite
+            snap = {
+                "evaluations": self.evaluations,
+                "calls": self.calls,
+                "starts": self.starts_done,
+                "zeros": self.zeros_seen,
+            }
+        if self.callback is None or not notify:
+            return
+        try:
+            self.callback(snap)
+        except KeyboardInterrupt:
+            self.interrupted = True
+            self.stop.set()
+            raise Abort from None
+        except BaseException as exc:  # re-raised by the driver
+            self.callback_error = exc
+            self.stop.set()
+            raise Abort from None
+
+    def progress(self, starts: int, zeros: int) -> None:
+        """Publish the finished starts and zeros (shown to the callback)."""
+        with self.lock:
+            self.starts_done = starts
+            self.zeros_seen = zeros
+
+
+class Problem:
+    """Residuals of normalised free-parameter vectors, through one batched kernel call.
+
+    Parameters
+    ----------
+    moth : Moth
+        The moth (its weight ``m g`` and ``r2`` scale the residuals).
+    kin : Kinematics
+        The start kinematics, flight condition applied: the waveforms every point keeps.
+    space : ParameterSpace
+        The free parameters and their bounds.
+    n_samples, model_options, constants
+        As for :func:`mothbem.evaluate_batch`.
+    body_drag, inertial : bool
+        Add the body's parasite drag / the wings' inertial force to the residuals.
+    monitor : Monitor, optional
+        Counts and stops (default: a new one without budgets).
+    """
+
+    def __init__(
+        self,
+        moth: Moth,
+        kin: Kinematics,
+        space: ParameterSpace,
+        *,
+        n_samples: int = DEFAULT_N_SAMPLES,
+        model_options: ModelOptions | None = None,
+        constants: Constants | None = None,
+        body_drag: bool = False,
+        inertial: bool = False,
+        monitor: Monitor | None = None,
+    ) -> None:
+        self.moth = moth
+        self.space = space
+        self.table0 = np.array(kin.as_array(), dtype=float)
+        self.name = kin.name
+        self.pp0 = np.array([kin.pp(v) for v in VARIABLES[:5]])
+        self.x_ref = space.normalise(space.ref)
+        self.n_samples = n_samples
+        self.model_options = model_options
+        self.constants = constants or Constants()
+        self.body_drag = body_drag
+        self.inertial = inertial
+        self.monitor = monitor or Monitor()
+        self.weight = moth.body.mass * self.constants.g
+
+    def tables(self, p: Array) -> Array:
+        """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised)."""
+        t = np.broadcast_to(self.table0, (p.shape[0], 7, 7)).copy()
+        t[:, :5] = set_mean_pp(self.table0[:5], p[:, MEAN_INDEX], p[:, PP_INDEX], pp0=self.pp0)
+        return t
+
+    def evaluate(self, p: Array) -> Array:
+        """(B, 3) residuals at (B, 14) parameter vectors, possibly non-finite: one kernel call."""
+        out = evaluate_batch(
+            self.moth,
+            coeffs=self.tables(p),
+            n=p[:, 0],
+            beta_r=p[:, 1],
+            k_L=p[:, INDEX["k_L"]],
+            k_D=p[:, INDEX["k_D"]],
+            n_samples=self.n_samples,
+            options=self.model_options,
+            constants=self.constants,
+            with_power=False,
+        )
+        res = np.array(out.residuals, dtype=float)
+        if self.body_drag or self.inertial:
+            extra = np.zeros((p.shape[0], 3))
+            if self.body_drag:
+                extra += out.body_drag_mean
+            if self.inertial:
+                extra += out.inertial_force_mean
+            res[:, 0] += extra[:, 0] / self.weight
+            res[:, 1] += extra[:, 2] / self.weight
+        return res
+
+    def residuals_full(self, p: Array, *, count: bool = True, check_stop: bool = True) -> Array:
+        """(B, 3) residuals at (B, 14) parameter vectors, non-finite rows set to :data:`PENALTY`.
+
+        With ``check_stop``, a stopped search or a spent budget raises :class:`Abort` first and
+        the callback is called after; with ``count``, the call is counted.
+        """
+        if check_stop:
+            self.monitor.check()
+        res = self.evaluate(p)
+        bad = ~np.isfinite(res).all(axis=1)
+        if count:
+            self.monitor.record(p.shape[0], int(bad.sum()), notify=check_stop)
+        if bad.any():
+            res[bad] = PENALTY
+        return res
+
+    def residuals(self, x: Array, **kw: Any) -> Array:
+        """(B, 3) residuals at (B, k) normalised points (see :meth:`residuals_full`)."""
+        return self.residuals_full(self.space.full(x), **kw)
+
+    def solution(
+        self, x: Array, *, tol: float, start: int = -1, evaluations: int = 0
+    ) -> TrimSolution:
+        """A :class:`TrimSolution` at normalised point ``x``, re-evaluated (counted, unstoppable).
+
+        Raises
+        ------
+        FloatingPointError
+            The model's residuals there are not finite.
+        """
+        p = self.space.full(np.asarray(x, dtype=float)[None])
+        res = self.residuals_full(p, check_stop=False)[0]
+        if np.any(res == PENALTY):
+            raise FloatingPointError(f"the model returned non-finite residuals at {p[0]}")
+        params = {name: float(v) for name, v in zip(PARAMETERS, p[0])}
+        kin = Kinematics.from_array(
+            params["n"],
+            params["beta_r"],
+            self.tables(p)[0],
+            name=f"{self.name or 'kinematics'} (trimmed)",
+        )
+        return TrimSolution(
+            params=params,
+            kinematics=kin,
+            k_L=params["k_L"],
+            k_D=params["k_D"],
+            residuals=res,
+            cost=float(np.sum(res**2)),
+            distance=float(self.space.distance(p)[0]),
+            zero=bool(np.all(np.abs(res) <= tol)),
+            start=start,
+            evaluations=evaluations,
+        )
+
+
+__all__ = ["PENALTY", "Abort", "Converged", "Monitor", "Problem"]
