@@ -29,17 +29,26 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--columns",
         required=True,
-        help="role=name,... (plumb=top;bottom) or a JSON/TOML file mapping roles",
+        help="which landmark plays which role: 'role=name,...' with plumb=top;bottom (quote it "
+        "in a shell: the ';' ends a command), or a TOML/JSON file with a [columns] table that may "
+        "also give fps, unit, wind, gravity and max_gap (options given here override it). Roles: "
+        "head, thorax, abdomen, hinge_left, hinge_right, wingtip, trailing_edge, plumb",
     )
-    p.add_argument("--fps", type=float, required=True, help="frame rate, Hz")
-    p.add_argument("--unit", default="mm", help="length unit of the files (default mm)")
-    p.add_argument(
+    p.add_argument("--fps", type=float, help="frame rate, Hz (or fps in the columns file)")
+    p.add_argument("--unit", help="length unit of the files: m, cm, mm, um (default mm)")
+    air = p.add_mutually_exclusive_group()
+    air.add_argument(
         "--wind",
-        default="0,0,0",
         help="air velocity in the file frame, m/s: x,y,z (write a negative first "
-        "component as --wind=-0.7,0,0)",
+        "component as --wind=-0.7,0,0); required unless --still-air or the columns file gives it",
     )
+    air.add_argument("--still-air", action="store_true", help="the air was still (wind 0,0,0)")
     p.add_argument("--gravity", help="gravity direction x,y,z (instead of a plumb line)")
+    p.add_argument(
+        "--max-gap",
+        type=int,
+        help="longest run of undigitised frames filled by interpolation (default 3)",
+    )
     p.add_argument("--smoothing", type=int, default=10, help="moving-average window, frames")
     p.add_argument("--name", help="name of the species average")
     p.add_argument("--out-dir", required=True, help="folder for kinematics.toml and tables")
@@ -58,8 +67,16 @@ def vector_arg(flag: str, text: str) -> tuple[float, float, float]:
     return parts[0], parts[1], parts[2]
 
 
-def columns_arg(spec: str) -> dict[str, Any]:
-    """--columns: a JSON/TOML file, or 'role=name,...' with plumb=name1;name2."""
+#: Settings a columns file may give besides its [columns] table.
+FILE_SETTINGS = ("fps", "unit", "wind", "gravity", "max_gap")
+
+
+def columns_arg(spec: str) -> tuple[dict[str, Any], dict[str, Any]]:
+    """--columns: the role mapping and the file's settings (fps, unit, wind, gravity, max_gap).
+
+    ``spec`` is a JSON/TOML file (a ``[columns]`` table and optional settings at the top
+    level, or the mapping itself), or ``'role=name,...'`` with ``plumb=name1;name2``.
+    """
     p = Path(spec)
     if p.suffix.lower() in (".json", ".toml"):
         import tomllib
@@ -69,14 +86,47 @@ def columns_arg(spec: str) -> dict[str, Any]:
             data = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
         except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
             raise CliError(f"{p}: cannot parse the columns file ({exc})") from None
-        return dict(data.get("columns", data))
+        if not isinstance(data, dict):
+            raise CliError(f"{p}: a columns file is a table of role = landmark name")
+        if "columns" not in data:
+            return dict(data), {}
+        if not isinstance(data["columns"], dict):
+            raise CliError(f"{p}: columns must be a table of role = landmark name")
+        settings = {k: data[k] for k in FILE_SETTINGS if k in data}
+        return dict(data["columns"]), settings
     out: dict[str, Any] = {}
     for item in spec.split(","):
         if "=" not in item:
             raise CliError(f"--columns: expected role=name, got {item!r}")
         role, name = (s.strip() for s in item.split("=", 1))
         out[role] = name.split(";") if role == "plumb" else name
-    return out
+    return out, {}
+
+
+def _settings(args: argparse.Namespace, from_file: dict[str, Any]) -> dict[str, Any]:
+    """fps, unit, wind, gravity and max_gap: the options, else the columns file's."""
+    got = dict(from_file)
+    if args.fps is not None:
+        got["fps"] = args.fps
+    if args.unit is not None:
+        got["unit"] = args.unit
+    if args.max_gap is not None:
+        got["max_gap"] = args.max_gap
+    if args.still_air:
+        got["wind"] = (0.0, 0.0, 0.0)
+    elif args.wind is not None:
+        got["wind"] = vector_arg("--wind", args.wind)
+    if args.gravity:
+        got["gravity"] = vector_arg("--gravity", args.gravity)
+    if "fps" not in got:
+        raise CliError("--fps is required (or fps in the columns file)")
+    if "wind" not in got:
+        raise CliError(
+            "give the air's velocity: --wind=x,y,z (m/s, in the file frame), or --still-air "
+            "(or wind in the columns file)"
+        )
+    got.setdefault("unit", "mm")
+    return got
 
 
 def run(args: argparse.Namespace) -> int:
@@ -85,14 +135,11 @@ def run(args: argparse.Namespace) -> int:
     from mothbem.io.landmarks import read_landmarks
     from mothbem.kinematics.extract import average_kinematics, extract_kinematics
 
-    columns = columns_arg(args.columns)
-    wind = vector_arg("--wind", args.wind)
-    gravity = vector_arg("--gravity", args.gravity) if args.gravity else None
+    columns, from_file = columns_arg(args.columns)
+    settings = _settings(args, from_file)
     sets = []
     for path in args.csv:
-        tracks = read_landmarks(
-            path, columns, fps=args.fps, unit=args.unit, wind=wind, gravity=gravity
-        )
+        tracks = read_landmarks(path, columns, **settings)
         sets.append(extract_kinematics(tracks, smoothing=args.smoothing))
     species = sets[0] if len(sets) == 1 else average_kinematics(sets, name=args.name)
     with staged_dir(Path(args.out_dir)) as stage:
