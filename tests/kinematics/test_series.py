@@ -81,6 +81,66 @@ def test_peak_to_peak_and_setting_mean_pp() -> None:
     )
 
 
+def _dense_extrema(c: np.ndarray, lo: float = 0.0, hi: float = 1.0, m: int = 1 << 20):
+    """Independent reference: min and max of each series (rows of ``c``) on a grid of ``m``
+    points, and the grid's worst error ``max|x''| (h / 2)^2 / 2`` (``h`` the spacing)."""
+    s = lo + (hi - lo) * np.arange(m + 1) / m
+    k = 2.0 * np.pi * np.arange(1, 4)
+    ph = np.multiply.outer(s, k)  # (m + 1, 3)
+    x = c[:, :1] + c[:, 1:4] @ np.cos(ph).T + c[:, 4:] @ np.sin(ph).T
+    curv = np.abs(c[:, 1:]) @ np.concatenate([k, k]) ** 2
+    return x.min(axis=1), x.max(axis=1), curv * ((hi - lo) / m / 2) ** 2 / 2
+
+
+def test_extremum_and_peak_to_peak_match_a_dense_grid() -> None:
+    """fourier.extremum is the one extremum (and p-p) of a series: against a 2^20-point grid it
+    is never below the grid's value and above it by no more than the grid's own error, also
+    for nearly tied peaks (a grid of 256 alone picks the lower one of the first row here) and
+    in a window of a quarter period either side of 0 (the extraction's onset refinement)."""
+    rng = np.random.default_rng(7)
+    c = np.vstack(
+        [
+            [0.41343496, -0.37402665, 1.16700311, 0.41312561, -0.78657141, -0.47118192, 0.22757962],
+            [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0],  # two equal maxima a half period apart
+            [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],  # constant: p-p exactly 0
+            rng.normal(size=(40, 7)),
+            rng.normal(size=(40, 7)) * [1, 1, 0.3, 0.1, 0.5, 0.2, 0.05],  # Table S6-like
+        ]
+    )
+    lo_ref, hi_ref, err = _dense_extrema(c)
+    s_min, lo = fourier.extremum(c, -1.0)
+    s_max, hi = fourier.extremum(c, 1.0)
+    tol = err + 1e-13
+    assert np.all(hi >= hi_ref - 1e-13) and np.all(hi <= hi_ref + tol)
+    assert np.all(lo <= lo_ref + 1e-13) and np.all(lo >= lo_ref - tol)
+    # the returned phase is where the value is
+    np.testing.assert_allclose(fourier.series_rows(c, s_max), hi, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(fourier.series_rows(c, s_min), lo, rtol=0, atol=1e-15)
+    pp = fourier.peak_to_peaks(c)
+    np.testing.assert_array_equal(pp, hi - lo)
+    assert pp[2] == 0.0
+    assert fourier.peak_to_peak(c[0]) == pp[0]  # the scalar form is the same definition
+    assert fourier.extrema(c[0]) == (lo[0], hi[0])
+    assert pp[0] == pytest.approx(hi_ref[0] - lo_ref[0], abs=1e-9)
+    # a window, as the onset refinement uses it: a maximum inside it (not at its ends, where
+    # the series need not have a maximum at all) is found as in a whole period
+    m = 1 << 16
+    s = -0.25 + 0.5 * np.arange(m + 1) / m
+    x = fourier.series(c, 1.0, s)
+    w_hi_ref, j = x.max(axis=1), np.argmax(x, axis=1)
+    interior = (j > m // 32) & (j < m - m // 32)
+    assert interior.sum() > 40
+    w_s, w_hi = fourier.extremum(c, 1.0, lo=-0.25, hi=0.25, samples=128)
+    err = _dense_extrema(c)[2] * (0.5 * (1 << 20) / m) ** 2  # the grid error at this spacing
+    assert np.all((w_hi >= w_hi_ref - 1e-13)[interior])
+    assert np.all((w_hi <= w_hi_ref + err + 1e-13)[interior])
+    np.testing.assert_allclose(w_s[interior], s[j[interior]], rtol=0, atol=1e-4)
+    with pytest.raises(mb.InputError, match="coeffs"):
+        fourier.extremum(np.zeros(6))
+    with pytest.raises(mb.InputError, match="sign"):
+        fourier.extremum(c, 0.5)
+
+
 def test_forward_speed_condition() -> None:
     """Flight condition (2): u gets a0 = U, its harmonics and w unchanged."""
     kin = mb.table_s6_kinematics("EA")

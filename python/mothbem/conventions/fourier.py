@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize_scalar
 
 from mothbem.exceptions import InputError
 
@@ -76,30 +75,140 @@ def fit_series(t: ArrayLike, x: ArrayLike, n: float) -> tuple[Array, float]:
     return coef, float(np.sqrt(np.mean(resid**2)))
 
 
-def extrema(coeffs: ArrayLike, n: float = 1.0, *, samples: int = 720) -> tuple[float, float]:
-    """Minimum and maximum of a series over one period, refined to ~1e-12 by Brent's method."""
+#: Grid local maxima that :func:`extremum` refines (a third-order series has at most three).
+_CANDIDATES = 4
+
+
+def series_rows(coeffs: ArrayLike, s: ArrayLike, derivative: int = 0) -> Array:
+    """Each row's series at its own phase: ``coeffs`` (M, 7) at ``s`` (M,) periods (``n = 1``).
+
+    The ``derivative``-th derivative with respect to the phase (per period**derivative). Unlike
+    :func:`series`, which evaluates every series at every time, this pairs row ``i`` with
+    ``s[i]``.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    k = np.arange(1, ORDER + 1)
+    om = 2.0 * np.pi * k
+    ph = np.multiply.outer(np.asarray(s, dtype=float), om) + derivative * np.pi / 2.0
+    cs, sn = c[:, 1 : ORDER + 1], c[:, ORDER + 1 :]
+    out = np.sum(om**derivative * (cs * np.cos(ph) + sn * np.sin(ph)), axis=-1)
+    return out + (c[:, 0] if derivative == 0 else 0.0)
+
+
+def extremum(
+    coeffs: ArrayLike,
+    sign: float = 1.0,
+    *,
+    lo: float = 0.0,
+    hi: float = 1.0,
+    samples: int = 256,
+) -> tuple[Array, Array]:
+    """Phase and value of the maximum (``sign=+1``) or minimum (``-1``) of each series.
+
+    The one definition of a series' extremum (and so of its peak-to-peak): the grid of
+    ``samples`` phases on ``[lo, hi)`` (in periods; periodic if it is one whole period), whose
+    best few local maxima (a window's ends included) are each refined by four Newton steps on
+    the analytic derivative, each step clipped to one grid spacing; a refined point replaces
+    its grid point only if it is at least as good, and the best candidate wins. Refining every
+    peak, not only the grid's best, matters when two peaks are nearly tied (a 2nd-harmonic
+    waveform such as theta): the grid's best may then be the lower one. Accurate to rounding
+    (~1e-15 of the amplitude) for any third-order series; independent of ``n``.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (..., 7)
+        Series coefficients ``[a0, a1, a2, a3, b1, b2, b3]``.
+    sign : {1.0, -1.0}
+        +1 for the maximum, -1 for the minimum.
+    lo, hi : float
+        The phase window, periods (default one whole period).
+    samples : int
+        Grid points on ``[lo, hi)``.
+
+    Returns
+    -------
+    phase, value : ndarray, shape (...)
+        Phase of the extremum in periods (``t = phase / n``; within a Newton step or so of
+        ``[lo, hi)``) and the series' value there.
+
+    Raises
+    ------
+    InputError
+        If ``coeffs`` is not (..., 7), ``sign`` is not +-1, ``hi <= lo`` or ``samples < 2``.
+    """
     a = np.asarray(coeffs, dtype=float)
-    period = 1.0 / n
-    t = np.arange(samples) * period / samples
-    x = series(a, n, t)
-    dt = period / samples
-    i_lo, i_hi = int(np.argmin(x)), int(np.argmax(x))
+    if a.ndim < 1 or a.shape[-1] != N_COEFFS:
+        raise InputError(f"coeffs must have shape (..., {N_COEFFS}), got {a.shape}")
+    if sign not in (1.0, -1.0):
+        raise InputError(f"sign must be +1 (maximum) or -1 (minimum), got {sign!r}")
+    if not hi > lo or samples < 2:
+        raise InputError(f"need hi > lo and samples >= 2, got {lo!r}, {hi!r}, {samples!r}")
+    c = a.reshape(-1, N_COEFFS)
+    s = lo + (hi - lo) * np.arange(samples) / samples
+    x = sign * series(c, 1.0, s)  # (M, samples)
+    # candidates: the grid's best local maxima (a third-order series has at most three per
+    # period; a window's ends count), best first, so near-tied peaks are all refined
+    if hi - lo == 1.0:
+        left, right = np.roll(x, 1, axis=1), np.roll(x, -1, axis=1)
+    else:
+        edge = np.full((x.shape[0], 1), -np.inf)
+        left = np.concatenate([edge, x[:, :-1]], axis=1)
+        right = np.concatenate([x[:, 1:], edge], axis=1)
+    score = np.where((x >= left) & (x >= right), x, -np.inf)
+    i = np.argsort(-score, axis=1, kind="stable")[:, : min(_CANDIDATES, samples)]  # (M, C)
+    s_grid = s[i]
+    best = np.take_along_axis(x, i, axis=1)
+    rows = np.repeat(c, i.shape[1], axis=0)
+    s0 = s_grid.reshape(-1).copy()
+    h = (hi - lo) / samples
+    for _ in range(4):
+        d1 = sign * series_rows(rows, s0, 1)
+        d2 = sign * series_rows(rows, s0, 2)
+        step = np.where(d2 < 0, -d1 / np.where(d2 < 0, d2, -1.0), 0.0)
+        s0 = s0 + np.clip(step, -h, h)
+    val = (sign * series_rows(rows, s0, 0)).reshape(i.shape)
+    better = val >= best
+    cand_s = np.where(better, s0.reshape(i.shape), s_grid)
+    cand_v = np.where(better, val, best)
+    j = np.argmax(cand_v, axis=1)[:, None]  # the first of equals: the grid's best
+    phase = np.take_along_axis(cand_s, j, axis=1)[:, 0]
+    value = sign * np.take_along_axis(cand_v, j, axis=1)[:, 0]
+    return phase.reshape(a.shape[:-1]), value.reshape(a.shape[:-1])
 
-    def refine(sign: float, i: int) -> float:
-        res = minimize_scalar(
-            lambda s: sign * float(series(a, n, np.array([s]))[0]),
-            bounds=(t[i] - dt, t[i] + dt),
-            method="bounded",
-            options={"xatol": 1e-12 * period},
-        )
-        return sign * min(float(res.fun), sign * float(x[i]))
 
-    out = (refine(1.0, i_lo), refine(-1.0, i_hi))
-    return float(out[0]), float(out[1])
+def peak_to_peaks(coeffs: ArrayLike) -> Array:
+    """Peak-to-peak ``max - min`` over one period of each series, shape (..., 7) -> (...).
+
+    Raises
+    ------
+    InputError
+        If ``coeffs`` is not (..., 7).
+    """
+    return extremum(coeffs, 1.0)[1] - extremum(coeffs, -1.0)[1]
+
+
+def extrema(coeffs: ArrayLike, n: float = 1.0) -> tuple[float, float]:
+    """Minimum and maximum of one series over a period (:func:`extremum`; ``n`` does not matter).
+
+    Raises
+    ------
+    InputError
+        If ``coeffs`` is not of shape (7,).
+    """
+    a = np.asarray(coeffs, dtype=float)
+    if a.shape != (N_COEFFS,):
+        raise InputError(f"coeffs must have shape ({N_COEFFS},), got {a.shape}")
+    return float(extremum(a, -1.0)[1]), float(extremum(a, 1.0)[1])
 
 
 def peak_to_peak(coeffs: ArrayLike, n: float = 1.0) -> float:
-    """Peak-to-peak value ``max - min`` of a series over one period."""
+    """Peak-to-peak value ``max - min`` of one series over a period (see :func:`peak_to_peaks`).
+
+    Raises
+    ------
+    InputError
+        If ``coeffs`` is not of shape (7,).
+    """
     lo, hi = extrema(coeffs, n)
     return hi - lo
 
@@ -184,8 +293,11 @@ __all__ = [
     "series",
     "design_matrix",
     "fit_series",
+    "series_rows",
+    "extremum",
     "extrema",
     "peak_to_peak",
+    "peak_to_peaks",
     "set_mean_pp",
     "phase_shift",
 ]
