@@ -14,17 +14,21 @@ section 1).
 
 from __future__ import annotations
 
+from mothbem._util.console import guard_startup
+
+guard_startup()  # the console script: Ctrl-C while the libraries load exits quietly (130)
+
 from mothbem.configurations import compare, configure
 from mothbem.conventions.constants import Constants
 from mothbem.equilibrium import TrimResult, TrimTable, trim, trim_table
 from mothbem.exceptions import InputError, MothbemError, MothbemWarning
-from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.measures import morphometrics
+from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.outline import Outline
 from mothbem.io.kinematics_file import read_kinematics, write_kinematics
 from mothbem.io.landmarks import read_landmarks
 from mothbem.io.moth_file import read_moth, write_moth
-from mothbem.kinematics.extract import KinematicsSet, average_kinematics, extract_kinematics
+from mothbem.kinematics import KinematicsSet, average_kinematics, extract_kinematics
 from mothbem.kinematics.series import VARIABLES, Kinematics, SampledKinematics
 from mothbem.model.evaluation import (
     DEFAULT_N_SAMPLES,

@@ -18,6 +18,7 @@ import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
+from mothbem._util.console import release_startup
 from mothbem._util.files import check_writable
 from mothbem.cli import data, demo, equilibrium, evaluation, extraction, figures
 from mothbem.cli.common import EXIT_INPUT, EXIT_INTERRUPTED
@@ -44,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mothbem`` console script; returns the exit code."""
+    release_startup()
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "what", None) in ("wing", "forces", "inertial") and not args.moth:
@@ -58,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"mothbem {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
-        print(f"mothbem {args.command}: interrupted", file=sys.stderr)
+        print(f"mothbem {args.command}: interrupted; nothing written", file=sys.stderr)
         return EXIT_INTERRUPTED
 
 

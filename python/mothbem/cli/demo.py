@@ -119,6 +119,8 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
                 seed=seed,
                 progress=sys.stderr.isatty(),
             )
+            if t.interrupted:  # Ctrl-C inside the search: write nothing
+                raise KeyboardInterrupt
             trims[label] = t
             print(f"trim at {label}: {t!r}")
         write_rows_csv(stage / "trim_table.csv", table_rows(trim_table(trims)))

@@ -136,6 +136,8 @@ def run(args: argparse.Namespace) -> int:
                 method=args.method,
                 progress=not args.json and sys.stderr.isatty(),
             )
+            if results[key].interrupted:  # Ctrl-C inside the search: stop every condition
+                raise KeyboardInterrupt
     rows = table_rows(equilibrium.trim_table(results))
     payload = {k: _payload(r) for k, r in results.items()}
     emit(args, payload, rows, "\n".join(repr(r) for r in results.values()))

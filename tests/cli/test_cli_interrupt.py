@@ -1,0 +1,77 @@
+"""Ctrl-C: the real console script in a subprocess, sent SIGINT while it loads and while it
+trims: exit code 130, one line on stderr, no traceback, nothing written."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mothbem.reference.examples import example_files
+
+EXE = shutil.which("mothbem")
+pytestmark = pytest.mark.skipif(
+    EXE is None or sys.platform == "win32", reason="needs the installed console script and POSIX"
+)
+
+
+def _interrupt(argv: list[str], after: float, cwd: Path) -> subprocess.CompletedProcess[str]:
+    proc = subprocess.Popen(
+        [EXE, *argv],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    time.sleep(after)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+@pytest.mark.parametrize("after", [0.02, 0.15])
+def test_interrupt_while_loading(tmp_path, after):
+    p = _interrupt(["species", "--out", "s.csv"], after, tmp_path)
+    if p.returncode == 0:
+        pytest.skip("the command finished before the signal arrived")
+    assert p.returncode == 130, p.stderr
+    assert "Traceback" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and "interrupted" in p.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_interrupt_during_trim_stops_every_condition(tmp_path):
+    files = example_files()
+    argv = [
+        "trim",
+        str(files["moth.toml"]),
+        "--kinematics",
+        str(files["kinematics.toml"]),
+        "--condition",
+        "recorded",
+        "--condition",
+        "2",
+        "--condition",
+        "3",
+        "--n-zeros",
+        "200",
+        "--out",
+        "t.csv",
+        "--save-kinematics",
+        "kin",
+    ]
+    start = time.perf_counter()
+    p = _interrupt(argv, 4.0, tmp_path)
+    assert p.returncode == 130, (p.returncode, p.stderr[-2000:])
+    assert "Traceback" not in p.stderr
+    lines = [x for x in p.stderr.splitlines() if x.strip() and "it/s" not in x]
+    assert lines[-1] == "mothbem trim: interrupted; nothing written", lines
+    assert time.perf_counter() - start < 30  # the remaining conditions did not run
+    assert list(tmp_path.iterdir()) == []
