@@ -36,14 +36,19 @@ def _interrupt(argv: list[str], after: float, cwd: Path) -> subprocess.Completed
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
-@pytest.mark.parametrize("after", [0.02, 0.15])
+@pytest.mark.parametrize("after", [0.02, 0.1, 0.25])
 def test_interrupt_while_loading(tmp_path, after):
     p = _interrupt(["species", "--out", "s.csv"], after, tmp_path)
     if p.returncode == 0:
         pytest.skip("the command finished before the signal arrived")
-    assert p.returncode == 130, p.stderr
     assert "Traceback" not in p.stderr
-    assert len(p.stderr.strip().splitlines()) == 1 and "interrupted" in p.stderr
+    if p.returncode == -signal.SIGINT:
+        # before the interpreter installs its handler the signal ends the process itself,
+        # silently
+        assert p.stderr == ""
+    else:
+        assert p.returncode == 130, p.stderr
+        assert p.stderr.strip().splitlines() == ["mothbem: interrupted"]
     assert list(tmp_path.iterdir()) == []
 
 
