@@ -4,23 +4,25 @@ wingstroke sets, and species averages with trim bounds (docs/model.md, section 2
 from __future__ import annotations
 
 from mothbem.kinematics.consistent import PerturbedKinematics, extraction_consistent, ramp
-from mothbem.kinematics.extract import (
-    BOUND_NAMES,
-    DEFAULT_FLOORS,
+from mothbem.kinematics.extract import extract_kinematics
+from mothbem.kinematics.frames_fit import (
     BodyFrames,
-    FitQuality,
-    KinematicsSet,
-    PeriodicityTest,
     StrokePlane,
-    Table,
-    Wingstroke,
-    average_kinematics,
     body_frames,
-    extract_kinematics,
     fit_stroke_plane,
     wing_angles,
 )
 from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics, SampledKinematics
+from mothbem.kinematics.wingstrokes import (
+    BOUND_NAMES,
+    DEFAULT_FLOORS,
+    FitQuality,
+    KinematicsSet,
+    PeriodicityTest,
+    Table,
+    Wingstroke,
+    average_kinematics,
+)
 
 __all__ = [
     "VARIABLES",

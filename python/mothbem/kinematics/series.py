@@ -164,7 +164,7 @@ class Kinematics:
         name: str | None = None,
     ) -> Kinematics:
         """A copy with ``n``, ``beta_r`` or some parameters' coefficients replaced."""
-        new = self.coeffs
+        new: dict[str, ArrayLike | float] = dict(self.coeffs)
         if coeffs:
             new.update(coeffs)
         return Kinematics(
