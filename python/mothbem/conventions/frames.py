@@ -73,12 +73,12 @@ def r_wb(beta_r: ArrayLike, beta: ArrayLike, phi: ArrayLike, theta: ArrayLike) -
 
 def rotate(rot: ArrayLike, v: ArrayLike) -> Array:
     """``rot @ v`` for stacks of matrices ``(..., 3, 3)`` and vectors ``(..., 3)``."""
-    return np.einsum("...ij,...j->...i", rot, v)
+    return np.einsum("...ij,...j->...i", np.asarray(rot, dtype=float), np.asarray(v, dtype=float))
 
 
 def rotate_back(rot: ArrayLike, v: ArrayLike) -> Array:
     """``rot.T @ v``, the inverse rotation, for stacks of matrices and vectors."""
-    return np.einsum("...ji,...j->...i", rot, v)
+    return np.einsum("...ji,...j->...i", np.asarray(rot, dtype=float), np.asarray(v, dtype=float))
 
 
 def tip_direction_s(phi: ArrayLike, theta: ArrayLike) -> Array:
