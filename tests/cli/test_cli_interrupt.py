@@ -36,7 +36,23 @@ def _interrupt(argv: list[str], after: float, cwd: Path) -> subprocess.Completed
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
-@pytest.mark.parametrize("after", [0.02, 0.1, 0.25])
+def test_guard_turns_sigint_into_one_line():
+    """The guard itself, deterministically: a SIGINT after it is installed."""
+    code = (
+        "import os, signal, sys, time\n"
+        "sys.argv[0] = 'mothbem'\n"
+        "from mothbem._util.console import guard_startup\n"
+        "guard_startup()\n"
+        "os.kill(os.getpid(), signal.SIGINT)\n"
+        "time.sleep(10)\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 130 and p.stderr == "mothbem: interrupted\n", p.stderr
+
+
+# (a signal in the first ~30 ms lands in the interpreter's own start-up, before any of
+# mothbem's code runs; these times fall in the libraries' loading)
+@pytest.mark.parametrize("after", [0.12, 0.3])
 def test_interrupt_while_loading(tmp_path, after):
     p = _interrupt(["species", "--out", "s.csv"], after, tmp_path)
     if p.returncode == 0:
