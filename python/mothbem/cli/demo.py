@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -88,6 +89,8 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
             csv = stage / f"individual_{i + 1}_landmarks.csv"
             rec.to_csv(csv)
             tracks = read_landmarks(csv, rec.columns, fps=rec.fps, unit=rec.unit, wind=rec.wind)
+            # name the file where it will be, not the staging folder that is gone afterwards
+            tracks = dataclasses.replace(tracks, source=str(out_dir / csv.name))
             ks = extract_kinematics(tracks, name=f"individual {i + 1}")
             ks.to_csv(stage / f"individual_{i + 1}_wingstrokes.csv")
             sets.append(ks)
