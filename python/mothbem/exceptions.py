@@ -57,3 +57,8 @@ class OutlineRepairWarning(GeometryWarning):
 
 class TrimWarning(MothbemWarning, RuntimeWarning):
     """The trim search went on, but something about its input or evaluations needs a look."""
+
+
+class PlausibilityWarning(MothbemWarning):
+    """A value is valid but far outside what flying insects do (a unit mix-up is the usual
+    cause): the message gives the value and the usual range."""
