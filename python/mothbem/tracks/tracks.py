@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -147,28 +148,12 @@ def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
 
 
-def tracks_from_arrays(
-    landmarks: Mapping[str, ArrayLike],
-    columns: Mapping[str, str | Sequence[str]],
-    *,
-    fps: float,
-    unit: str = "mm",
-    wind: ArrayLike,
-    gravity: ArrayLike | None = None,
-    source: str = "<arrays>",
-    max_gap: int = 3,
-    frames: ArrayLike | None = None,
-    min_plumb_span: float = MIN_PLUMB_SPAN,
-) -> LandmarkTracks:
-    """Build :class:`LandmarkTracks` from arrays (name -> (N, 3) in ``unit``, NaN = missing).
-
-    The checks, trimming and interpolation of :func:`read_landmarks`; ``source`` labels errors.
-    ``frames`` are the frame numbers of the rows (default 0, 1, ...).
-    """
-    fps = finite_scalar("fps", fps, positive=True)
-    max_gap = positive_int("max_gap", max_gap, minimum=0)
-    scale = length_factor(unit, where=f"{source}: unit")
-    wind_v = finite_array("wind", wind, shape=(3,))
+def _check_columns(
+    columns: Mapping[str, str | Sequence[str]], gravity: ArrayLike | None, source: str
+) -> dict[str, str]:
+    """The role -> landmark name mapping, checked: known roles, the required ones, exactly one
+    of a plumb line and ``gravity``, one name per role, a tip apart from the hinge. Returns the
+    moving landmarks' names (every role but ``plumb``), in :data:`ROLES` order."""
     if not isinstance(columns, Mapping):
         raise InputError(f"{source}: columns must be a mapping of role -> landmark name")
     unknown = sorted(set(columns) - set(ROLES) - {"plumb"})
@@ -188,17 +173,32 @@ def tracks_from_arrays(
             f"{source}: give exactly one of columns['plumb'] (a plumb line) and "
             "gravity=(gx, gy, gz)"
         )
+    names: dict[str, str] = {}
     for r in ROLES:
-        if r in columns and not isinstance(columns[r], str):
-            raise InputError(
-                f"{source}: columns[{r!r}] must be a landmark name (str), got {columns[r]!r}"
-            )
-    if columns["wingtip"] == columns["hinge_right"]:
+        if r in columns:
+            name = columns[r]
+            if not isinstance(name, str):
+                raise InputError(
+                    f"{source}: columns[{r!r}] must be a landmark name (str), got {name!r}"
+                )
+            names[r] = name
+    if names["wingtip"] == names["hinge_right"]:
         raise InputError(
             f"{source}: roles 'wingtip' and 'hinge_right' are both mapped to "
-            f"landmark {columns['wingtip']!r}; the hinge coincides with the tip in "
+            f"landmark {names['wingtip']!r}; the hinge coincides with the tip in "
             "every frame"
         )
+    return names
+
+
+def _landmark_arrays(
+    landmarks: Mapping[str, ArrayLike],
+    columns: Mapping[str, str | Sequence[str]],
+    frames: ArrayLike | None,
+    source: str,
+) -> tuple[dict[str, Array], NDArray[np.int64]]:
+    """The landmarks as (N, 3) float arrays (every name ``columns`` uses present, all with the
+    same N) and the frame number of each row."""
     arrays: dict[str, Array] = {}
     for nm, arr in landmarks.items():
         a = np.asarray(arr, dtype=float)
@@ -218,69 +218,105 @@ def tracks_from_arrays(
     )
     if fr_all.shape != (n_all,):
         raise InputError(f"{source}: frames has shape {fr_all.shape}, expected ({n_all},)")
+    return arrays, fr_all
 
-    # gravity
-    plumb_pts: Array | None = None
-    if has_plumb:
-        pl = columns["plumb"]
-        if isinstance(pl, str) or len(pl) < 2:
-            raise InputError(
-                f"{source}: columns['plumb'] must list two or more landmark names "
-                f"along the plumb line, top first; got {pl!r}"
-            )
-        means = []
-        for nm in pl:
-            a = arrays[nm]
-            ok = np.isfinite(a).all(axis=1)
-            if not ok.any():
-                raise InputError(f"{source}: plumb landmark {nm!r} is not digitised in any frame")
-            means.append(a[ok].mean(axis=0) * scale)
-        plumb_pts = np.array(means)
-        span = max(float(np.linalg.norm(a - b)) for a in plumb_pts for b in plumb_pts)
-        if span < min_plumb_span:
-            used = np.flatnonzero(np.isfinite(arrays[pl[0]]).all(axis=1))
-            raise InputError(
-                f"{source}: plumb points {list(pl)} coincide: they span "
-                f"{1e3 * span:.3f} mm (< {1e3 * min_plumb_span:g} mm), so they give "
-                f"no direction of gravity (digitised in frames "
-                f"{frames_text(fr_all[used].tolist(), 4)})"
-            )
-        c = plumb_pts - plumb_pts.mean(axis=0)
-        g = np.linalg.svd(c)[2][0]
-        if g @ (plumb_pts[-1] - plumb_pts[0]) < 0:
-            g = -g
-    else:
-        gv = finite_array("gravity", gravity, shape=(3,))
-        ng = float(np.linalg.norm(gv))
-        if ng == 0.0:
-            raise InputError(f"{source}: gravity must be a non-zero vector, got {gv.tolist()}")
-        g = gv / ng
 
-    # trim to the span where every moving landmark has been digitised, check gaps, interpolate
-    roles = [r for r in ROLES if r in columns]
-    ok = {r: np.isfinite(arrays[columns[r]]).all(axis=1) for r in roles}  # type: ignore[index]
-    for r in roles:
-        if ok[r].sum() < 2:
+def _gravity_from_plumb(
+    arrays: Mapping[str, Array],
+    plumb: str | Sequence[str],
+    scale: float,
+    fr_all: NDArray[np.int64],
+    min_plumb_span: float,
+    source: str,
+) -> tuple[Array, Array]:
+    """Gravity (unit vector, down) along the plumb points' principal axis, pointing from the
+    first (top) to the last, and the points' mean positions, m."""
+    if isinstance(plumb, str) or len(plumb) < 2:
+        raise InputError(
+            f"{source}: columns['plumb'] must list two or more landmark names "
+            f"along the plumb line, top first; got {plumb!r}"
+        )
+    means = []
+    for nm in plumb:
+        a = arrays[nm]
+        ok = np.isfinite(a).all(axis=1)
+        if not ok.any():
+            raise InputError(f"{source}: plumb landmark {nm!r} is not digitised in any frame")
+        means.append(a[ok].mean(axis=0) * scale)
+    plumb_pts = np.array(means)
+    span = max(float(np.linalg.norm(a - b)) for a in plumb_pts for b in plumb_pts)
+    if span < min_plumb_span:
+        used = np.flatnonzero(np.isfinite(arrays[plumb[0]]).all(axis=1))
+        raise InputError(
+            f"{source}: plumb points {list(plumb)} coincide: they span "
+            f"{1e3 * span:.3f} mm (< {1e3 * min_plumb_span:g} mm), so they give "
+            f"no direction of gravity (digitised in frames "
+            f"{frames_text(fr_all[used].tolist(), 4)})"
+        )
+    c = plumb_pts - plumb_pts.mean(axis=0)
+    g: Array = np.linalg.svd(c)[2][0]
+    if g @ (plumb_pts[-1] - plumb_pts[0]) < 0:
+        g = -g
+    return g, plumb_pts
+
+
+def _gravity_given(gravity: ArrayLike, source: str) -> Array:
+    """``gravity`` as a unit vector."""
+    gv = finite_array("gravity", gravity, shape=(3,))
+    ng = float(np.linalg.norm(gv))
+    if ng == 0.0:
+        raise InputError(f"{source}: gravity must be a non-zero vector, got {gv.tolist()}")
+    return gv / ng
+
+
+def _digitised(a: Array) -> NDArray[np.bool_]:
+    """Rows of an (N, 3) array with all three coordinates finite."""
+    return cast("NDArray[np.bool_]", np.isfinite(a).all(axis=1))
+
+
+def _common_span(
+    ok: Mapping[str, NDArray[np.bool_]],
+    names: Mapping[str, str],
+    fr_all: NDArray[np.int64],
+    source: str,
+) -> slice:
+    """The rows from the first where every moving landmark has been digitised to the last."""
+    n_all = fr_all.shape[0]
+    for r, good in ok.items():
+        if good.sum() < 2:
             raise InputError(
-                f"{source}: landmark {columns[r]!r} (role {r!r}) is digitised in "
-                f"{int(ok[r].sum())} frame(s); need at least 2"
+                f"{source}: landmark {names[r]!r} (role {r!r}) is digitised in "
+                f"{int(good.sum())} frame(s); need at least 2"
             )
-    first = max(int(np.argmax(ok[r])) for r in roles)
-    last = min(n_all - 1 - int(np.argmax(ok[r][::-1])) for r in roles)
+    first = max(int(np.argmax(good)) for good in ok.values())
+    last = min(n_all - 1 - int(np.argmax(good[::-1])) for good in ok.values())
     if last - first + 1 < 3:
         raise InputError(
             f"{source}: the landmarks are digitised together in fewer than 3 frames "
             f"(common span frames {fr_all[min(first, n_all - 1)]}-"
             f"{fr_all[max(last, 0)]})"
         )
-    sl = slice(first, last + 1)
+    return slice(first, last + 1)
+
+
+def _fill_gaps(
+    arrays: Mapping[str, Array],
+    names: Mapping[str, str],
+    scale: float,
+    fr_all: NDArray[np.int64],
+    max_gap: int,
+    source: str,
+) -> tuple[NDArray[np.int64], dict[str, Array], dict[str, NDArray[np.bool_]]]:
+    """Trim to the common span (:func:`_common_span`) and interpolate the undigitised frames
+    linearly; a run longer than ``max_gap`` is an error (all such runs are listed)."""
+    ok = {r: _digitised(arrays[nm]) for r, nm in names.items()}
+    sl = _common_span(ok, names, fr_all, source)
     fr = fr_all[sl]
     problems = []
     positions: dict[str, Array] = {}
     digitised: dict[str, NDArray[np.bool_]] = {}
-    for r in roles:
-        name = columns[r]
-        a = arrays[name][sl] * scale  # type: ignore[index]
+    for r, name in names.items():
+        a = arrays[name][sl] * scale
         good = ok[r][sl]
         for s, e in _runs(~good):
             if e - s > max_gap:
@@ -302,7 +338,67 @@ def tracks_from_arrays(
             + "; ".join(problems[:6])
             + (f"; and {len(problems) - 6} more" if len(problems) > 6 else "")
         )
-    names = {r: str(columns[r]) for r in roles}
+    return fr, positions, digitised
+
+
+def tracks_from_arrays(
+    landmarks: Mapping[str, ArrayLike],
+    columns: Mapping[str, str | Sequence[str]],
+    *,
+    fps: float,
+    unit: str = "mm",
+    wind: ArrayLike,
+    gravity: ArrayLike | None = None,
+    source: str = "<arrays>",
+    max_gap: int = 3,
+    frames: ArrayLike | None = None,
+    min_plumb_span: float = MIN_PLUMB_SPAN,
+) -> LandmarkTracks:
+    """Build :class:`LandmarkTracks` from arrays (name -> (N, 3) in ``unit``, NaN = missing).
+
+    The checks, trimming and interpolation of :func:`mothbem.io.landmarks.read_landmarks`
+    (whose parameters these are); ``source`` labels errors. ``frames`` are the frame numbers of
+    the rows (default 0, 1, ...).
+
+    Parameters
+    ----------
+    landmarks : mapping
+        Landmark name -> (N, 3) array_like of positions in ``unit``, NaN where undigitised.
+    columns : mapping
+        Role -> landmark name; ``plumb`` -> two or more names, top first.
+    fps, unit, wind, gravity, max_gap, min_plumb_span
+        As for :func:`mothbem.io.landmarks.read_landmarks`.
+    source : str
+        What to call the data in errors.
+    frames : (N,) array_like of int, optional
+        Frame number of each row.
+
+    Returns
+    -------
+    LandmarkTracks
+
+    Raises
+    ------
+    InputError
+        Naming ``source``, the role, the landmark and the frames: an unknown, missing or
+        doubly mapped role, both or neither of a plumb line and ``gravity``, arrays that are not
+        (N, 3) or differ in N, coincident plumb points, a gap longer than ``max_gap``, fewer
+        than 3 frames digitised together; or a bad ``fps``, ``unit``, ``wind``, ``max_gap``.
+    """
+    fps = finite_scalar("fps", fps, positive=True)
+    max_gap = positive_int("max_gap", max_gap, minimum=0)
+    scale = length_factor(unit, where=f"{source}: unit")
+    wind_v = finite_array("wind", wind, shape=(3,))
+    names = _check_columns(columns, gravity, source)
+    arrays, fr_all = _landmark_arrays(landmarks, columns, frames, source)
+    plumb_pts: Array | None = None
+    if gravity is None:
+        g, plumb_pts = _gravity_from_plumb(
+            arrays, columns["plumb"], scale, fr_all, min_plumb_span, source
+        )
+    else:
+        g = _gravity_given(gravity, source)
+    fr, positions, digitised = _fill_gaps(arrays, names, scale, fr_all, max_gap, source)
     return LandmarkTracks(
         source=source,
         fps=fps,
