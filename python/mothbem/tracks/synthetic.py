@@ -1,11 +1,12 @@
 """Synthetic landmark tracks of a moth flying known kinematics (docs/model.md sections 1-2).
 
 :func:`synthesize_tracks` flies a moth forward: it evaluates the kinematics, builds the
-body-attached, body-long, stroke-plane and wing frames with docs/model.md's rotation matrices, places
-the seven digitised landmarks and a plumb line in a "camera" frame that is rotated and tilted
-against gravity, and adds what digitising adds: Gaussian noise and undigitised frames. It is the
-forward model only; it shares no code with the extraction (:mod:`mothbem.kinematics.extract`), so a round
-trip through both tests the extraction against docs/model.md, not against itself.
+body-attached, body-long, stroke-plane and wing frames with docs/model.md's rotation matrices
+(:mod:`mothbem.conventions.frames`), places the seven digitised landmarks and a plumb line in a
+"camera" frame that is rotated and tilted against gravity, and adds what digitising adds:
+Gaussian noise and undigitised frames. It is the forward model only; it shares no code with the
+extraction (:mod:`mothbem.kinematics.extract`), so a round trip through both tests the
+extraction against docs/model.md, not against itself.
 
 Frames of the simulation
 ------------------------
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import io
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
@@ -37,9 +39,8 @@ from mothbem.exceptions import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
     from mothbem.tracks.tracks import LandmarkTracks
+
 Array = NDArray[np.float64]
-if TYPE_CHECKING:  # pragma: no cover
-    pass
 
 
 ROLES_SYNTH: tuple[str, ...] = (
@@ -60,10 +61,6 @@ class KinematicsLike(Protocol):
     beta_r: float
 
     def __call__(self, name: str, t: ArrayLike) -> Array: ...  # pragma: no cover
-
-
-# docs/model.md's rotation matrices come from mothbem.conventions.frames (defined once, tested against the kernel).
-_rx, _ry, _rz = frames.rx, frames.ry, frames.rz
 
 
 @dataclass(frozen=True)
@@ -234,12 +231,144 @@ def file_rotation(tilt: float, yaw: float, tilt_azimuth: float = 0.3) -> Array:
     ``tilt`` (rad) is the angle between gravity and the file's ``-Z``; the tilt axis is
     horizontal at azimuth ``tilt_azimuth`` (rad) from the file's X.
     """
-    up = _rx(np.array(np.pi))  # W (z down) -> Z up
-    turn = _rz(np.array(float(yaw)))
+    up = frames.rx(np.array(np.pi))  # W (z down) -> Z up
+    turn = frames.rz(np.array(float(yaw)))
     axis = np.array([np.cos(tilt_azimuth), np.sin(tilt_azimuth), 0.0])
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     tilt_m = np.eye(3) + np.sin(tilt) * k + (1 - np.cos(tilt)) * (k @ k)  # Rodrigues
     return tilt_m @ turn @ up
+
+
+def _check_digitising(
+    noise: float, drop_fraction: float, max_drop_run: int
+) -> tuple[float, float, int]:
+    """The digitising settings of :func:`synthesize_tracks`, checked."""
+    noise = finite_scalar("noise", noise, nonnegative=True)
+    drop_fraction = finite_scalar("drop_fraction", drop_fraction, nonnegative=True)
+    if drop_fraction >= 0.5:
+        raise InputError(f"drop_fraction must be < 0.5, got {drop_fraction!r}")
+    return noise, drop_fraction, positive_int("max_drop_run", max_drop_run)
+
+
+def _frame_count(n: float, n_wingstrokes: float | None, duration: float | None, fps: float) -> int:
+    """Frames in a recording of ``duration`` s (default ``n_wingstrokes / n``) at ``fps``."""
+    if duration is None:
+        if n_wingstrokes is None:
+            raise InputError("give n_wingstrokes or duration")
+        duration = finite_scalar("n_wingstrokes", n_wingstrokes, positive=True) / n
+    duration = finite_scalar("duration", duration, positive=True)
+    n_frames = int(round(duration * fps)) + 1
+    if n_frames < 3:
+        raise InputError(f"duration {duration!r} s at {fps!r} fps gives fewer than 3 frames")
+    return n_frames
+
+
+def _com_path(
+    kinematics: KinematicsLike,
+    time_offset: float,
+    n_frames: int,
+    fps: float,
+    oversample: int,
+    tunnel_speed: float,
+) -> Array:
+    """The COM at the frames in ``W`` (N, 3), m, from 0: the ground velocity ``(u -
+    tunnel_speed, 0, w)`` integrated by the trapezoid rule on ``oversample`` steps a frame."""
+    dt = 1.0 / fps
+    t_fine = np.arange((n_frames - 1) * oversample + 1) * (dt / oversample)
+    tk_fine = t_fine - time_offset
+    u_f = np.asarray(kinematics("u", tk_fine), float)
+    w_f = np.asarray(kinematics("w", tk_fine), float)
+    vx = u_f - tunnel_speed  # ground velocity in W
+    vz = w_f
+    step = dt / oversample
+    px = np.concatenate([[0.0], np.cumsum(0.5 * (vx[1:] + vx[:-1]) * step)])[::oversample]
+    pz = np.concatenate([[0.0], np.cumsum(0.5 * (vz[1:] + vz[:-1]) * step)])[::oversample]
+    return np.stack([px, np.zeros_like(px), pz], axis=1)
+
+
+def _truth(kinematics: KinematicsLike, t: ArrayLike, time_offset: float) -> dict[str, Array]:
+    """The frames' times ``t`` (s, file time base) and the kinematics flown at them
+    (kinematics time ``t - time_offset``): chi, beta, phi, theta, alpha (rad), u, w (m/s)."""
+    t = np.asarray(t, dtype=float)
+    tk = t - time_offset
+    out: dict[str, Array] = {"t": t}
+    for v in ("chi", "beta", "phi", "theta", "alpha", "u", "w"):
+        out[v] = np.asarray(kinematics(v, tk), float)
+    return out
+
+
+def _landmarks_in_tunnel(
+    val: Mapping[str, Array], beta_r: float, geo: MothGeometry, com: Array
+) -> dict[str, Array]:
+    """The seven landmarks in ``W`` (N, 3), m, from the angles ``val`` at the frames: the body
+    points through ``R_l^b``, the tip and trailing edge through ``R_w^b`` (docs/model.md 1)."""
+    r_lb = frames.r_lb(val["chi"])  # v_b = Ry(chi) v_l
+    r_wb = frames.r_wb(beta_r, val["beta"], val["phi"], val["theta"])  # R_w^b [22]
+
+    def body_point(p_l: ArrayLike) -> Array:
+        return com + r_lb @ np.asarray(p_l, float)
+
+    hinge_r = body_point(geo.hinge)
+    hinge_l = body_point(np.asarray(geo.hinge, float) * np.array([1.0, -1.0, 1.0]))
+    tip = hinge_r + r_wb @ np.array([0.0, geo.wing_length, 0.0])
+    r_te, c_te = geo.trailing_edge
+    a = val["alpha"]
+    te_w = np.stack([-c_te * np.cos(a), np.full_like(a, r_te), c_te * np.sin(a)], axis=1)
+    return {
+        "head": body_point(geo.head),
+        "thorax": com,
+        "abdomen": body_point(geo.abdomen),
+        "hinge_left": hinge_l,
+        "hinge_right": hinge_r,
+        "wingtip": tip,
+        "trailing_edge": hinge_r + frames.rotate(r_wb, te_w),
+    }
+
+
+@dataclass(frozen=True)
+class _Digitising:
+    """How the landmarks are "digitised": the file frame (``p_F = q p_W + origin``), the unit's
+    ``scale`` (per metre), the noise (m) and drops, and the two random streams."""
+
+    q: Array
+    origin: Array
+    scale: float
+    noise: float
+    drop_fraction: float
+    max_drop_run: int
+    rng_noise: np.random.Generator
+    rng_drop: np.random.Generator
+
+
+def _digitise(
+    pts_w: Mapping[str, Array],
+    names: Mapping[str, str | list[str]],
+    dig: _Digitising,
+    plumb_spacing: float,
+    plumb_frames: int | None,
+) -> dict[str, Array]:
+    """The landmarks and the plumb points in the file frame and unit, noisy, with undigitised
+    frames NaN, under the file's names (the noise stream draws the landmarks in
+    :data:`ROLES_SYNTH` order, then the plumb points)."""
+    n_frames = next(iter(pts_w.values())).shape[0]
+    out: dict[str, Array] = {}
+    for role in ROLES_SYNTH:
+        p = pts_w[role] @ dig.q.T + dig.origin
+        if dig.noise:
+            p = p + dig.rng_noise.normal(scale=dig.noise, size=p.shape)
+        if dig.drop_fraction:
+            p[_drop_mask(n_frames, dig.drop_fraction, dig.max_drop_run, dig.rng_drop)] = np.nan
+        out[str(names[role])] = p * dig.scale
+    top = dig.origin + dig.q @ np.array([0.03, 0.06, -0.05])  # plumb above the moth
+    g_file = dig.q @ np.array([0.0, 0.0, 1.0])
+    for k, nm in enumerate(names["plumb"]):
+        p = np.tile(top + k * plumb_spacing * g_file, (n_frames, 1))
+        if dig.noise:
+            p = p + dig.rng_noise.normal(scale=dig.noise, size=p.shape)
+        if plumb_frames is not None:
+            p[positive_int("plumb_frames", plumb_frames) :] = np.nan
+        out[nm] = p * dig.scale
+    return out
 
 
 def synthesize_tracks(
@@ -307,108 +436,50 @@ def synthesize_tracks(
     Returns
     -------
     SyntheticRecording
+
+    Raises
+    ------
+    InputError
+        Naming the parameter: a negative ``noise``, ``drop_fraction`` outside [0, 0.5), a
+        non-positive ``fps``, ``max_drop_run``, ``oversample``, ``n_wingstrokes`` or
+        ``duration`` (or neither given), fewer than 3 frames, an unknown ``unit`` or
+        ``naming``, kinematics without a finite positive ``n`` or finite ``beta_r``.
     """
     geo = geometry if geometry is not None else MothGeometry()
     fps = finite_scalar("fps", fps, positive=True)
-    noise = finite_scalar("noise", noise, nonnegative=True)
-    drop_fraction = finite_scalar("drop_fraction", drop_fraction, nonnegative=True)
-    if drop_fraction >= 0.5:
-        raise InputError(f"drop_fraction must be < 0.5, got {drop_fraction!r}")
-    max_drop_run = positive_int("max_drop_run", max_drop_run)
+    noise, drop_fraction, max_drop_run = _check_digitising(noise, drop_fraction, max_drop_run)
     oversample = positive_int("oversample", oversample)
     unit_size = length_factor(unit, where="unit")
     n = finite_scalar("kinematics.n", kinematics.n, positive=True)
     beta_r = finite_scalar("kinematics.beta_r", kinematics.beta_r)
-    if duration is None:
-        if n_wingstrokes is None:
-            raise InputError("give n_wingstrokes or duration")
-        duration = finite_scalar("n_wingstrokes", n_wingstrokes, positive=True) / n
-    duration = finite_scalar("duration", duration, positive=True)
-    n_frames = int(round(duration * fps)) + 1
-    if n_frames < 3:
-        raise InputError(f"duration {duration!r} s at {fps!r} fps gives fewer than 3 frames")
+    n_frames = _frame_count(n, n_wingstrokes, duration, fps)
     # independent streams, so that recordings differing only in noise share phase and drops
     ss = np.random.SeedSequence(seed)
     rng_phase, rng_noise, rng_drop = (np.random.default_rng(c) for c in ss.spawn(3))
     ph = rng_phase.uniform() if phase is None else finite_scalar("phase", phase)
     time_offset = -ph / n  # kinematics time = t - time_offset
-
-    # Kinematics on the fine grid (for integrating the COM) and at the frames.
-    dt = 1.0 / fps
-    t_fine = np.arange((n_frames - 1) * oversample + 1) * (dt / oversample)
-    tk_fine = t_fine - time_offset
-    u_f = np.asarray(kinematics("u", tk_fine), float)
-    w_f = np.asarray(kinematics("w", tk_fine), float)
-    vx = u_f - tunnel_speed  # ground velocity in W
-    vz = w_f
-    step = dt / oversample
-    px = np.concatenate([[0.0], np.cumsum(0.5 * (vx[1:] + vx[:-1]) * step)])[::oversample]
-    pz = np.concatenate([[0.0], np.cumsum(0.5 * (vz[1:] + vz[:-1]) * step)])[::oversample]
-    com = np.stack([px, np.zeros_like(px), pz], axis=1)  # (N, 3) in W, m
-
-    t = np.arange(n_frames) * dt
-    tk = t - time_offset
-    val = {
-        v: np.asarray(kinematics(v, tk), float) for v in ("chi", "beta", "phi", "theta", "alpha")
-    }
-    r_lb = frames.r_lb(val["chi"])  # v_b = Ry(chi) v_l
-    r_wb = frames.r_wb(beta_r, val["beta"], val["phi"], val["theta"])  # R_w^b [22]
-
-    def body_point(p_l: ArrayLike) -> Array:
-        return com + r_lb @ np.asarray(p_l, float)
-
-    hinge_r = body_point(geo.hinge)
-    hinge_l = body_point(np.asarray(geo.hinge, float) * np.array([1.0, -1.0, 1.0]))
-    tip = hinge_r + r_wb @ np.array([0.0, geo.wing_length, 0.0])
-    r_te, c_te = geo.trailing_edge
-    a = val["alpha"]
-    te_w = np.stack([-c_te * np.cos(a), np.full_like(a, r_te), c_te * np.sin(a)], axis=1)
-    te = hinge_r + frames.rotate(r_wb, te_w)
-    pts_w = {
-        "head": body_point(geo.head),
-        "thorax": com,
-        "abdomen": body_point(geo.abdomen),
-        "hinge_left": hinge_l,
-        "hinge_right": hinge_r,
-        "wingtip": tip,
-        "trailing_edge": te,
-    }
-
+    com = _com_path(kinematics, time_offset, n_frames, fps, oversample, tunnel_speed)
+    truth = _truth(kinematics, np.arange(n_frames) * (1.0 / fps), time_offset)
     q = file_rotation(tilt, yaw)
-    origin = np.array([0.10, -0.05, 0.20])  # somewhere in the tunnel, m
-    g_file = q @ np.array([0.0, 0.0, 1.0])
     names = _landmark_names(naming)
-    scale = 1.0 / unit_size
-    out: dict[str, Array] = {}
-    truth: dict[str, Array] = {
-        "t": t,
-        **{k: v.copy() for k, v in val.items()},
-        "u": np.asarray(kinematics("u", tk), float),
-        "w": np.asarray(kinematics("w", tk), float),
-    }
-    for role in ROLES_SYNTH:
-        p = pts_w[role] @ q.T + origin
-        if noise:
-            p = p + rng_noise.normal(scale=noise, size=p.shape)
-        if drop_fraction:
-            p[_drop_mask(n_frames, drop_fraction, max_drop_run, rng_drop)] = np.nan
-        out[str(names[role])] = p * scale
-    top = origin + q @ np.array([0.03, 0.06, -0.05])  # plumb above the moth
-    for k, nm in enumerate(names["plumb"]):
-        p = np.tile(top + k * geo.plumb_spacing * g_file, (n_frames, 1))
-        if noise:
-            p = p + rng_noise.normal(scale=noise, size=p.shape)
-        if plumb_frames is not None:
-            p[positive_int("plumb_frames", plumb_frames) :] = np.nan
-        out[nm] = p * scale
-    wind_file = q @ np.array([-tunnel_speed, 0.0, 0.0])
+    dig = _Digitising(
+        q=q,
+        origin=np.array([0.10, -0.05, 0.20]),  # somewhere in the tunnel, m
+        scale=1.0 / unit_size,
+        noise=noise,
+        drop_fraction=drop_fraction,
+        max_drop_run=max_drop_run,
+        rng_noise=rng_noise,
+        rng_drop=rng_drop,
+    )
+    pts_w = _landmarks_in_tunnel(truth, beta_r, geo, com)
     return SyntheticRecording(
-        landmarks=out,
+        landmarks=_digitise(pts_w, names, dig, geo.plumb_spacing, plumb_frames),
         columns=names,
         fps=fps,
         unit=unit,
-        wind=wind_file,
-        gravity=g_file,
+        wind=q @ np.array([-tunnel_speed, 0.0, 0.0]),
+        gravity=q @ np.array([0.0, 0.0, 1.0]),
         rotation=q,
         time_offset=time_offset,
         kinematics=kinematics,
