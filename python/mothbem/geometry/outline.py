@@ -715,6 +715,81 @@ def wing_from_outline(
     return geometry_from_outline(xy, n_strips, name=name, **kwargs).wing
 
 
+def _check_pair(
+    fore: Outline,
+    hind: Outline | None,
+    family: str,
+    hinges: str,
+    n_strips: int,
+    hind_angle: float | None,
+) -> tuple[str, float | None]:
+    """The arguments of :func:`geometry_from_outlines`, checked: the family's canonical name and
+    the given hindwing angle (rad) or None."""
+    if not isinstance(fore, Outline) or not (hind is None or isinstance(hind, Outline)):
+        raise InputError(
+            "fore and hind must be mothbem.Outline objects "
+            "(Outline(xy, hinge, tip, unit=...) or Outline.from_csv)"
+        )
+    fam = FAMILIES.get(str(family).strip().lower())
+    if fam is None:
+        raise InputError(f"family must be 'hawkmoth' or 'silkmoth', got {family!r}")
+    if hinges not in ("coincide", "anatomical"):
+        raise InputError(f"hinges must be 'coincide' or 'anatomical', got {hinges!r}")
+    positive_int("n_strips", n_strips)
+    return fam, None if hind_angle is None else finite_scalar("hind_angle", hind_angle)
+
+
+def _pair_label(fore: Outline, hind: Outline | None) -> str:
+    """What to call the outlines in messages: their sources (files) or names."""
+    return ", ".join(
+        o.source or o.name or label
+        for o, label in ((fore, "forewing"), (hind, "hindwing"))
+        if o is not None
+    )
+
+
+def _hind_target(
+    psi_given: float | None, fam: str, body_axis: ArrayLike | None, where: str
+) -> Array | None:
+    """Direction (wing frame) the hindwing's long axis is turned to: at ``psi_given`` from the
+    span axis, along it (hawkmoth), or None, its natural angle (silkmoth; needs a body axis)."""
+    if psi_given is not None:
+        return np.array([-math.sin(psi_given), math.cos(psi_given)])
+    if fam == "hawkmoth":
+        return np.array([0.0, 1.0])
+    if body_axis is None:
+        raise InputError(
+            f"{where}: a silkmoth's hindwing keeps its natural angle to the "
+            "body, so body_axis= (tail -> head, in the outlines' coordinates) "
+            "or hind_angle= is needed"
+        )
+    return None
+
+
+def _union(fore_p: Polygon, hind_p: Polygon, where: str) -> Polygon:
+    """The placed fore- and hindwing as one polygon; they must overlap (the gap is given)."""
+    if not fore_p.intersects(hind_p):
+        gap = fore_p.distance(hind_p)
+        raise InputError(
+            f"{where}: fore- and hindwing do not touch after placement (gap "
+            f"{gap * 1e3:.4g} mm): check the hinge landmarks and the hindwing "
+            "angle"
+        )
+    # GEOS may add zero-area debris (a degenerate line) where the outlines meet at the hinge:
+    # keep the polygonal part, which is the whole area
+    pieces = [
+        g
+        for g in shapely.get_parts(shapely.union(fore_p, hind_p))
+        if isinstance(g, Polygon) and g.area > 0
+    ]
+    if len(pieces) != 1:
+        raise InputError(
+            f"{where}: fore- and hindwing only touch (at a point or along a "
+            "line) after placement; their union is not one wing"
+        )
+    return pieces[0]
+
+
 def geometry_from_outlines(
     fore: Outline,
     hind: Outline | None = None,
@@ -764,22 +839,12 @@ def geometry_from_outlines(
 
     Raises
     ------
-    ValueError
-        Unknown family, a silkmoth without ``body_axis`` or ``hind_angle``, fore- and hindwing
-        that don't overlap after placement (the gap is given), n_strips < 1.
+    InputError
+        Not Outline objects, an unknown family or ``hinges``, a silkmoth without ``body_axis``
+        or ``hind_angle``, fore- and hindwing that don't overlap after placement (the gap is
+        given) or only touch, n_strips < 1, a zero or reversed-looking ``body_axis``.
     """
-    if not isinstance(fore, Outline) or not (hind is None or isinstance(hind, Outline)):
-        raise InputError(
-            "fore and hind must be mothbem.Outline objects "
-            "(Outline(xy, hinge, tip, unit=...) or Outline.from_csv)"
-        )
-    fam = FAMILIES.get(str(family).strip().lower())
-    if fam is None:
-        raise InputError(f"family must be 'hawkmoth' or 'silkmoth', got {family!r}")
-    if hinges not in ("coincide", "anatomical"):
-        raise InputError(f"hinges must be 'coincide' or 'anatomical', got {hinges!r}")
-    positive_int("n_strips", n_strips)
-    psi_given = None if hind_angle is None else finite_scalar("hind_angle", hind_angle)
+    fam, psi_given = _check_pair(fore, hind, family, hinges, n_strips, hind_angle)
     settings = {
         "family": fam,
         "hind_angle": psi_given,
@@ -788,21 +853,11 @@ def geometry_from_outlines(
         "hinges": hinges,
         "n_strips": n_strips,
     }
-    a, s = _wing_axes(fore, body_axis, flip)
+    a, s = _wing_axes(fore, body_axis, flip)  # called from here: its warnings' stacklevel
     span = np.array([0.0, 1.0])
-    if hind is None or hinges == "coincide":
-        origin_f = fore.hinge
-        origin_h = None if hind is None else hind.hinge
-    else:
-        origin_f = origin_h = fore.hinge + (hind.hinge - fore.hinge) / 3.0
-    fore_p, _, _ = _place(fore, a, s, origin_f, span)
-    if where is None:
-        where = ", ".join(
-            o.source or o.name or label
-            for o, label in ((fore, "forewing"), (hind, "hindwing"))
-            if o is not None
-        )
+    where = _pair_label(fore, hind) if where is None else where
     if hind is None:
+        fore_p, _, _ = _place(fore, a, s, fore.hinge, span)
         return _geometry(
             fore_p,
             n_strips,
@@ -813,50 +868,24 @@ def geometry_from_outlines(
             outlines=(fore,),
             settings=settings,
         )
-    if psi_given is not None:
-        target: Array | None = np.array([-math.sin(psi_given), math.cos(psi_given)])
-    elif fam == "hawkmoth":
-        target = span
+    if hinges == "coincide":
+        origin_f, origin_h = fore.hinge, hind.hinge
     else:
-        if body_axis is None:
-            raise InputError(
-                f"{where}: a silkmoth's hindwing keeps its natural angle to the "
-                "body, so body_axis= (tail -> head, in the outlines' coordinates) "
-                "or hind_angle= is needed"
-            )
-        target = None
-    hind_p, hinge_h, tip_h = _place(hind, a, s, origin_h, target)
+        origin_f = origin_h = fore.hinge + (hind.hinge - fore.hinge) / 3.0
+    fore_p, _, _ = _place(fore, a, s, origin_f, span)
+    hind_p, hinge_h, tip_h = _place(
+        hind, a, s, origin_h, _hind_target(psi_given, fam, body_axis, where)
+    )
     axis = tip_h - hinge_h
-    psi = math.atan2(-axis[0], axis[1]) + 0.0  # no -0.0
-    if not fore_p.intersects(hind_p):
-        gap = fore_p.distance(hind_p)
-        raise InputError(
-            f"{where}: fore- and hindwing do not touch after placement (gap "
-            f"{gap * 1e3:.4g} mm): check the hinge landmarks and the hindwing "
-            "angle"
-        )
-    # GEOS may add zero-area debris (a degenerate line) where the outlines meet at the hinge:
-    # keep the polygonal part, which is the whole area
-    pieces = [
-        g
-        for g in shapely.get_parts(shapely.union(fore_p, hind_p))
-        if isinstance(g, Polygon) and g.area > 0
-    ]
-    union = pieces[0] if len(pieces) == 1 else None
-    if union is None:
-        raise InputError(
-            f"{where}: fore- and hindwing only touch (at a point or along a "
-            "line) after placement; their union is not one wing"
-        )
     return _geometry(
-        union,
+        _union(fore_p, hind_p, where),
         n_strips,
         name,
         where,
         fore=fore_p,
         hind=hind_p,
         family=fam,
-        hind_angle=psi,
+        hind_angle=math.atan2(-axis[0], axis[1]) + 0.0,  # no -0.0
         outlines=(fore, hind),
         settings=settings,
     )
