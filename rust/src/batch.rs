@@ -26,12 +26,8 @@ pub fn evaluate_batch(
     o: &Options,
     with_power: bool,
 ) -> Result<Vec<Summary>, ModelError> {
-    if params.is_empty() {
-        crate::bail!("the batch is empty");
-    }
-    if n_samples == 0 {
-        crate::bail!("n_samples must be >= 1");
-    }
+    crate::limits::check_batch(params.len())?;
+    crate::limits::check_n_samples(n_samples)?;
     c.check()?;
     for (i, p) in params.iter().enumerate() {
         check_fourier(&p.coeffs, p.n, p.beta_r)

@@ -1,15 +1,20 @@
 //! The Python bindings: every pyo3 type of the crate lives here. Converts numpy arrays in,
-//! `ModelError` to `ValueError`, results to dicts of numpy arrays; releases the GIL around the
-//! numerical work.
+//! `ModelError` to `ValueError`, a panic to `RuntimeError` (every entry runs under [`guard`]),
+//! results to dicts of numpy arrays; releases the GIL around the numerical work.
+//!
+//! The arguments every evaluation shares (strips, body, constants, model switches) cross the
+//! boundary once, as a [`PyModel`] built by keyword (`mothbem._core.Model`): their layout is
+//! defined here and in `mothbem.model.evaluation._kernel_model`, and nowhere else.
 
 use crate::aero::AddedMassPitch;
 use crate::batch::{self, Params};
-use crate::error::ModelError;
+use crate::error::{catch_panic, ModelError};
 use crate::kinematics::{self, Coeffs, States, N_COEFFS, N_VARS};
+use crate::limits;
 use crate::model::{self, BodyParams, Constants, Moth, Options, PitchRate, Series, Spanwise, Summary};
 use crate::strips::StripTable;
 use numpy::{IntoPyArray, PyArrayMethods, PyUntypedArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -17,18 +22,14 @@ fn err(e: ModelError) -> PyErr {
     PyValueError::new_err(e.0)
 }
 
+/// Run a binding's body; a panic becomes a `RuntimeError` with its message instead of reaching
+/// the interpreter as pyo3's `PanicException`.
+fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    catch_panic(f).unwrap_or_else(|msg| Err(PyRuntimeError::new_err(msg)))
+}
+
 fn slice<'a>(name: &str, a: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
     a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
-}
-
-fn moth(r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>, body: (f64, f64, f64, f64, f64)) -> PyResult<Moth> {
-    let tab = StripTable::new(slice("r", &r)?, slice("c", &c)?, slice("e", &e)?, slice("dr", &dr)?).map_err(err)?;
-    let (mass, wing_mass, length, hinge_x, hinge_z) = body;
-    Moth::new(tab, BodyParams { mass, wing_mass, length, hinge_x, hinge_z }).map_err(err)
-}
-
-fn constants(c: (f64, f64, f64, f64, f64)) -> Constants {
-    Constants { rho: c.0, mu: c.1, g: c.2, rho_body: c.3, k_induced: c.4 }
 }
 
 fn options(added_mass: &str, pitch_rate: &str, spanwise: &str) -> PyResult<Options> {
@@ -48,6 +49,81 @@ fn options(added_mass: &str, pitch_rate: &str, spanwise: &str) -> PyResult<Optio
         x => return Err(PyValueError::new_err(format!("spanwise_flow must be 'kept' or 'removed', got {x:?}"))),
     };
     Ok(Options { added_mass, pitch_rate, spanwise })
+}
+
+/// A validated blade-element strip table (`mothbem._core.StripTable`): what `mothbem.Wing`
+/// hands the kernel, and where it reads its radius of the second moment of area.
+#[pyclass(frozen, module = "mothbem._core", name = "StripTable")]
+struct PyStripTable {
+    inner: StripTable,
+}
+
+#[pymethods]
+impl PyStripTable {
+    #[new]
+    fn new(r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>) -> PyResult<Self> {
+        guard(|| {
+            let inner = StripTable::new(slice("r", &r)?, slice("c", &c)?, slice("e", &e)?, slice("dr", &dr)?).map_err(err)?;
+            Ok(PyStripTable { inner })
+        })
+    }
+
+    /// Number of strips.
+    #[getter]
+    fn n_strips(&self) -> usize {
+        self.inner.n_strips
+    }
+
+    /// Wing area `sum c dr`, m^2.
+    #[getter]
+    fn area(&self) -> f64 {
+        self.inner.area
+    }
+
+    /// Wing length `r[-1] + dr[-1] / 2`, m.
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.length
+    }
+
+    /// Radius of the second moment of area `sqrt(sum c r^2 dr / S)`, m.
+    #[getter]
+    fn r2(&self) -> f64 {
+        self.inner.r2
+    }
+}
+
+/// Everything an evaluation needs but the kinematics and trim factors (`mothbem._core.Model`):
+/// the strips, the body, the constants and the model switches, validated once.
+#[pyclass(frozen, module = "mothbem._core", name = "Model")]
+struct PyModel {
+    moth: Moth,
+    consts: Constants,
+    opts: Options,
+}
+
+#[pymethods]
+impl PyModel {
+    #[new]
+    #[pyo3(signature = (strips, *, mass, wing_mass, length, hinge_x, hinge_z, rho, mu, g, rho_body, k_induced, added_mass, pitch_rate, spanwise_flow))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        strips: &Bound<'_, PyStripTable>, mass: f64, wing_mass: f64, length: f64, hinge_x: f64, hinge_z: f64,
+        rho: f64, mu: f64, g: f64, rho_body: f64, k_induced: f64, added_mass: &str, pitch_rate: &str, spanwise_flow: &str,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let moth = Moth::new(strips.get().inner.clone(), BodyParams { mass, wing_mass, length, hinge_x, hinge_z }).map_err(err)?;
+            let consts = Constants { rho, mu, g, rho_body, k_induced };
+            consts.check().map_err(err)?;
+            Ok(PyModel { moth, consts, opts: options(added_mass, pitch_rate, spanwise_flow)? })
+        })
+    }
+
+    /// Number of strips of the wing.
+    #[getter]
+    fn n_strips(&self) -> usize {
+        self.moth.strips.n_strips
+    }
 }
 
 fn coeffs_from(a: &[f64]) -> Coeffs {
@@ -106,49 +182,44 @@ fn series_dict<'py>(py: Python<'py>, s: Series, m: &Summary) -> PyResult<Bound<'
     Ok(d)
 }
 
+/// The `(7, 7)` coefficient table as `Coeffs`.
+fn coeffs_arg(coeffs: &PyReadonlyArray2<f64>) -> PyResult<Coeffs> {
+    let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be a contiguous (7, 7) array"))?;
+    if a.len() != N_VARS * N_COEFFS || coeffs.shape()[0] != N_VARS {
+        return Err(PyValueError::new_err(format!("coeffs must have shape (7, 7), got {:?}", coeffs.shape())));
+    }
+    Ok(coeffs_from(a))
+}
+
 /// Sample Fourier kinematics: (7, 7) coefficients -> (7, 3, N) states.
 #[pyfunction]
 fn sample_fourier<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, n_samples: usize) -> PyResult<Bound<'py, PyAny>> {
-    let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be a contiguous (7, 7) array"))?;
-    if a.len() != N_VARS * N_COEFFS {
-        return Err(PyValueError::new_err("coeffs must have shape (7, 7)"));
-    }
-    if n_samples == 0 {
-        return Err(PyValueError::new_err("n_samples must be >= 1"));
-    }
-    let c = coeffs_from(a);
-    kinematics::check_fourier(&c, n, beta_r).map_err(err)?;
-    let s = kinematics::sample_fourier(&c, n, beta_r, n_samples);
-    Ok(s.data.into_pyarray(py).reshape([N_VARS, 3, n_samples])?.into_any())
+    guard(|| {
+        let c = coeffs_arg(&coeffs)?;
+        let s = kinematics::try_sample_fourier(&c, n, beta_r, n_samples).map_err(err)?;
+        Ok(s.data.into_pyarray(py).reshape([N_VARS, 3, n_samples])?.into_any())
+    })
 }
 
 /// One evaluation from Fourier coefficients; time series and means.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_fourier<'py>(
-    py: Python<'py>, r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>,
-    body: (f64, f64, f64, f64, f64), coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, k_l: f64, k_d: f64,
-    n_samples: usize, consts: (f64, f64, f64, f64, f64), added_mass: &str, pitch_rate: &str, spanwise: &str,
+    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, k_l: f64, k_d: f64, n_samples: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = moth(r, c, e, dr, body)?;
-    let o = options(added_mass, pitch_rate, spanwise)?;
-    let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be a contiguous (7, 7) array"))?;
-    if a.len() != N_VARS * N_COEFFS {
-        return Err(PyValueError::new_err("coeffs must have shape (7, 7)"));
-    }
-    if n_samples == 0 {
-        return Err(PyValueError::new_err("n_samples must be >= 1"));
-    }
-    let cf = coeffs_from(a);
-    kinematics::check_fourier(&cf, n, beta_r).map_err(err)?;
-    let k = constants(consts);
-    let (s, sm) = py
-        .detach(|| {
-            let st = kinematics::sample_fourier(&cf, n, beta_r, n_samples);
-            model::evaluate(&m, &st, k_l, k_d, &k, &o)
-        })
-        .map_err(err)?;
-    series_dict(py, s, &sm)
+    guard(|| {
+        let m = model.get();
+        let cf = coeffs_arg(&coeffs)?;
+        limits::check_n_samples(n_samples).map_err(err)?;
+        kinematics::check_fourier(&cf, n, beta_r).map_err(err)?;
+        let (s, sm) = py
+            .detach(|| {
+                let st = kinematics::sample_fourier(&cf, n, beta_r, n_samples);
+                model::evaluate(&m.moth, &st, k_l, k_d, &m.consts, &m.opts)
+            })
+            .map_err(err)?;
+        series_dict(py, s, &sm)
+    })
 }
 
 /// Sampled states `(7, 3, N)` (angles and speeds with their first and second derivatives).
@@ -157,76 +228,77 @@ fn states_arg(states: &PyReadonlyArray3<f64>, period: f64, beta_r: f64) -> PyRes
     if shape[0] != N_VARS || shape[1] != 3 {
         return Err(PyValueError::new_err(format!("states must have shape (7, 3, N), got {shape:?}")));
     }
+    limits::check_n_samples(shape[2]).map_err(err)?;
     let data = states.as_slice().map_err(|_| PyValueError::new_err("states must be contiguous"))?.to_vec();
     States::from_data(data, period, beta_r).map_err(err)
 }
 
 /// One evaluation from sampled states (7, 3, N) over one period.
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
 fn evaluate_states<'py>(
-    py: Python<'py>, r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>,
-    body: (f64, f64, f64, f64, f64), states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
-    consts: (f64, f64, f64, f64, f64), added_mass: &str, pitch_rate: &str, spanwise: &str,
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = moth(r, c, e, dr, body)?;
-    let o = options(added_mass, pitch_rate, spanwise)?;
-    let st = states_arg(&states, period, beta_r)?;
-    let k = constants(consts);
-    let (s, sm) = py.detach(|| model::evaluate(&m, &st, k_l, k_d, &k, &o)).map_err(err)?;
-    series_dict(py, s, &sm)
+    guard(|| {
+        let m = model.get();
+        let st = states_arg(&states, period, beta_r)?;
+        let (s, sm) = py.detach(|| model::evaluate(&m.moth, &st, k_l, k_d, &m.consts, &m.opts)).map_err(err)?;
+        series_dict(py, s, &sm)
+    })
 }
 
 /// Per-strip forces of the right wing from sampled states (7, 3, N).
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
 fn strip_forces<'py>(
-    py: Python<'py>, r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>,
-    body: (f64, f64, f64, f64, f64), states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
-    consts: (f64, f64, f64, f64, f64), added_mass: &str, pitch_rate: &str, spanwise: &str,
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = moth(r, c, e, dr, body)?;
-    let o = options(added_mass, pitch_rate, spanwise)?;
-    let st = states_arg(&states, period, beta_r)?;
-    let k = constants(consts);
-    let out = py.detach(|| model::strip_series(&m, &st, k_l, k_d, &k, &o)).map_err(err)?;
-    let (n, ns) = (out.n, out.n_strips);
-    let d = PyDict::new(py);
-    for (name, v) in [("lift", out.lift), ("drag", out.drag), ("rotational", out.rotational), ("added_mass", out.added_mass)] {
-        d.set_item(name, v.into_pyarray(py).reshape([n, ns, 3])?)?;
-    }
-    d.set_item("alpha_e", out.alpha_e.into_pyarray(py).reshape([n, ns])?)?;
-    Ok(d)
+    guard(|| {
+        let m = model.get();
+        limits::check_strip_samples(states.shape()[2], m.moth.strips.n_strips).map_err(err)?;
+        let st = states_arg(&states, period, beta_r)?;
+        let out = py.detach(|| model::strip_series(&m.moth, &st, k_l, k_d, &m.consts, &m.opts)).map_err(err)?;
+        let (n, ns) = (out.n, out.n_strips);
+        let d = PyDict::new(py);
+        for (name, v) in [("lift", out.lift), ("drag", out.drag), ("rotational", out.rotational), ("added_mass", out.added_mass)] {
+            d.set_item(name, v.into_pyarray(py).reshape([n, ns, 3])?)?;
+        }
+        d.set_item("alpha_e", out.alpha_e.into_pyarray(py).reshape([n, ns])?)?;
+        Ok(d)
+    })
 }
 
 /// Many evaluations (means only) for one moth, in parallel, GIL released.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_batch<'py>(
-    py: Python<'py>, r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>,
-    body: (f64, f64, f64, f64, f64), coeffs: PyReadonlyArray3<f64>, n: PyReadonlyArray1<f64>, beta_r: PyReadonlyArray1<f64>,
-    k_l: PyReadonlyArray1<f64>, k_d: PyReadonlyArray1<f64>, n_samples: usize, consts: (f64, f64, f64, f64, f64),
-    added_mass: &str, pitch_rate: &str, spanwise: &str, with_power: bool,
+    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray3<f64>, n: PyReadonlyArray1<f64>, beta_r: PyReadonlyArray1<f64>,
+    k_l: PyReadonlyArray1<f64>, k_d: PyReadonlyArray1<f64>, n_samples: usize, with_power: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = moth(r, c, e, dr, body)?;
-    let o = options(added_mass, pitch_rate, spanwise)?;
-    let shape = coeffs.shape().to_vec();
-    if shape[1] != N_VARS || shape[2] != N_COEFFS {
-        return Err(PyValueError::new_err(format!("coeffs must have shape (B, 7, 7), got {shape:?}")));
-    }
-    let b = shape[0];
-    let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be contiguous"))?;
-    let (n, beta_r, k_l, k_d) = (slice("n", &n)?, slice("beta_r", &beta_r)?, slice("k_L", &k_l)?, slice("k_D", &k_d)?);
-    for (name, x) in [("n", n), ("beta_r", beta_r), ("k_L", k_l), ("k_D", k_d)] {
-        if x.len() != b {
-            return Err(PyValueError::new_err(format!("{name} has {} entries but the batch has {b}", x.len())));
+    guard(|| {
+        let m = model.get();
+        let shape = coeffs.shape().to_vec();
+        if shape[1] != N_VARS || shape[2] != N_COEFFS {
+            return Err(PyValueError::new_err(format!("coeffs must have shape (B, 7, 7), got {shape:?}")));
         }
-    }
-    let params: Vec<Params> = (0..b)
-        .map(|i| Params { coeffs: coeffs_from(&a[i * N_VARS * N_COEFFS..(i + 1) * N_VARS * N_COEFFS]), n: n[i], beta_r: beta_r[i], k_l: k_l[i], k_d: k_d[i] })
-        .collect();
-    let k = constants(consts);
-    let out = py.detach(|| batch::evaluate_batch(&m, &params, n_samples, &k, &o, with_power)).map_err(err)?;
+        let b = shape[0];
+        limits::check_batch(b).map_err(err)?;
+        limits::check_n_samples(n_samples).map_err(err)?;
+        let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be contiguous"))?;
+        let (n, beta_r, k_l, k_d) = (slice("n", &n)?, slice("beta_r", &beta_r)?, slice("k_L", &k_l)?, slice("k_D", &k_d)?);
+        for (name, x) in [("n", n), ("beta_r", beta_r), ("k_L", k_l), ("k_D", k_d)] {
+            if x.len() != b {
+                return Err(PyValueError::new_err(format!("{name} has {} entries but the batch has {b}", x.len())));
+            }
+        }
+        let params: Vec<Params> = (0..b)
+            .map(|i| Params { coeffs: coeffs_from(&a[i * N_VARS * N_COEFFS..(i + 1) * N_VARS * N_COEFFS]), n: n[i], beta_r: beta_r[i], k_l: k_l[i], k_d: k_d[i] })
+            .collect();
+        let out = py.detach(|| batch::evaluate_batch(&m.moth, &params, n_samples, &m.consts, &m.opts, with_power)).map_err(err)?;
+        batch_dict(py, &out)
+    })
+}
+
+fn batch_dict<'py>(py: Python<'py>, out: &[Summary]) -> PyResult<Bound<'py, PyDict>> {
+    let b = out.len();
     let d = PyDict::new(py);
     let vec3 = |f: fn(&Summary) -> nalgebra::Vector3<f64>| -> Vec<f64> { out.iter().flat_map(|s| f(s).as_slice().to_vec()).collect() };
     d.set_item("force_mean", vec3(|s| s.force()).into_pyarray(py).reshape([b, 3])?)?;
@@ -246,19 +318,41 @@ fn evaluate_batch<'py>(
 /// The kernel's wing-to-body rotation `R_w^b` (for checking the conventions from Python).
 #[pyfunction]
 fn rotation_wb<'py>(py: Python<'py>, beta_r: f64, beta: f64, phi: f64, theta: f64) -> PyResult<Bound<'py, PyAny>> {
-    let r = crate::frames::r_wb(beta_r, beta, phi, theta);
-    let rows: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])).collect();
-    Ok(rows.into_pyarray(py).reshape([3, 3])?.into_any())
+    guard(|| {
+        let r = crate::frames::r_wb(beta_r, beta, phi, theta);
+        let rows: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])).collect();
+        Ok(rows.into_pyarray(py).reshape([3, 3])?.into_any())
+    })
+}
+
+/// Body width `sqrt(6 m_b / (pi l_b rho_b))` [47] (m), from the body mass without the wings
+/// (kg), the body length (m) and the body density (kg m^-3).
+#[pyfunction]
+fn body_width(body_mass: f64, length: f64, rho_body: f64) -> PyResult<f64> {
+    guard(|| {
+        for (name, x) in [("body_mass", body_mass), ("length", length), ("rho_body", rho_body)] {
+            crate::error::check_scalar(name, x, true).map_err(err)?;
+        }
+        Ok(crate::power::body_width(body_mass, length, rho_body))
+    })
 }
 
 /// Number of threads rayon uses for batches.
 #[pyfunction]
-fn num_threads() -> usize {
-    rayon::current_num_threads()
+fn num_threads() -> PyResult<usize> {
+    guard(|| Ok(rayon::current_num_threads()))
+}
+
+/// Panic inside the guard, for testing that a panic reaches Python as a `RuntimeError`.
+#[pyfunction]
+fn _panic_for_test(message: &str) -> PyResult<()> {
+    guard(|| panic!("{message}"))
 }
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyStripTable>()?;
+    m.add_class::<PyModel>()?;
     m.add_function(wrap_pyfunction!(sample_fourier, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_fourier, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_states, m)?)?;
@@ -266,5 +360,16 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(rotation_wb, m)?)?;
     m.add_function(wrap_pyfunction!(strip_forces, m)?)?;
+    m.add_function(wrap_pyfunction!(body_width, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
+    let defaults = PyDict::new(m.py());
+    for (name, x) in Constants::default().fields() {
+        defaults.set_item(name, x)?;
+    }
+    m.add("DEFAULT_CONSTANTS", defaults)?;
+    m.add("MAX_SAMPLES", limits::MAX_SAMPLES)?;
+    m.add("MAX_STRIPS", limits::MAX_STRIPS)?;
+    m.add("MAX_BATCH", limits::MAX_BATCH)?;
+    m.add("MAX_STRIP_SAMPLES", limits::MAX_STRIP_SAMPLES)?;
     Ok(())
 }

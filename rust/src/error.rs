@@ -38,3 +38,36 @@ pub fn check_scalar(name: &str, x: f64, positive: bool) -> Result<(), ModelError
     }
     Ok(())
 }
+
+/// Run `f`, turning a panic into `Err(message)` (the bindings' guard: no panic reaches Python).
+///
+/// The kernel has no known panic; this is defence in depth, so a bug surfaces as an error
+/// with a message instead of unwinding into the interpreter.
+pub fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|p| {
+        let msg = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "(no message)".to_string());
+        format!("internal error in the mothbem kernel (a Rust panic): {msg}; please report it")
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn catch_panic_returns_the_value_or_the_message() {
+        assert_eq!(catch_panic(|| 2 + 2), Ok(4));
+        let e = catch_panic(|| -> i32 { panic!("boom {}", 7) }).unwrap_err();
+        assert!(e.contains("boom 7") && e.contains("Rust panic"), "{e}");
+        let e = catch_panic(|| -> i32 { panic!("static") }).unwrap_err();
+        assert!(e.contains(": static;"), "{e}");
+        // A panic on a rayon worker is resumed on the caller, and caught there too.
+        use rayon::prelude::*;
+        let e = catch_panic(|| (0..64).into_par_iter().map(|i| if i == 40 { panic!("item {i}") } else { i }).sum::<i32>()).unwrap_err();
+        assert!(e.contains("item 40"), "{e}");
+    }
+}

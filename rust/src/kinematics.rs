@@ -52,6 +52,7 @@ impl States {
         if data.is_empty() || !data.len().is_multiple_of(N_VARS * 3) {
             bail!("states must have shape (7, 3, N) with N >= 1, got {} values", data.len());
         }
+        crate::limits::check_n_samples(data.len() / (N_VARS * 3))?;
         check_scalar("period", period, true)?;
         check_scalar("beta_r", beta_r, false)?;
         let n = data.len() / (N_VARS * 3);
@@ -262,6 +263,13 @@ pub fn peak_to_peak_exact(c: &[f64; N_COEFFS], n_hz: f64, x: &[f64]) -> f64 {
         }
     }
     hi - lo
+}
+
+/// [`sample_fourier`] after checking the parameters and `n_samples` (before allocating).
+pub fn try_sample_fourier(coeffs: &Coeffs, n_hz: f64, beta_r: f64, n_samples: usize) -> Result<States, ModelError> {
+    crate::limits::check_n_samples(n_samples)?;
+    check_fourier(coeffs, n_hz, beta_r)?;
+    Ok(sample_fourier(coeffs, n_hz, beta_r, n_samples))
 }
 
 /// Sample Fourier series at `n_samples` phases (allocating).

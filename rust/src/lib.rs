@@ -10,7 +10,8 @@
 //! - [`inertia`]: inertial force and power of the wing's mass;
 //! - [`power`]: induced, profile and parasite power;
 //! - [`model`]: one evaluation over a wingstroke (time series or means only);
-//! - [`batch`]: many evaluations for one moth, in parallel with rayon.
+//! - [`batch`]: many evaluations for one moth, in parallel with rayon;
+//! - [`limits`]: the largest sizes accepted, checked before any allocation.
 //!
 //! [`bindings`] (feature `python`) is the only place that knows pyo3.
 
@@ -23,6 +24,7 @@ pub mod error;
 pub mod frames;
 pub mod inertia;
 pub mod kinematics;
+pub mod limits;
 pub mod model;
 pub mod power;
 pub mod strips;

@@ -35,6 +35,9 @@ pub struct Constants {
     pub k_induced: f64,
 }
 
+/// The project's defaults, defined here only (Python's `mothbem.conventions.constants` reads
+/// them as `_core.DEFAULT_CONSTANTS`): air at 25 deg C (SI section K.1), g, body density "equal
+/// to water" [47], induced-power factor k [38].
 impl Default for Constants {
     fn default() -> Self {
         Constants { rho: 1.184, mu: 1.849e-5, g: 9.81, rho_body: 1000.0, k_induced: 1.2 }
@@ -87,6 +90,7 @@ pub struct Moth {
 
 impl Moth {
     pub fn new(strips: StripTable, body: BodyParams) -> Result<Self, ModelError> {
+        crate::limits::check_n_strips(strips.n_strips)?;
         check_scalar("mass", body.mass, true)?;
         check_scalar("length", body.length, true)?;
         check_scalar("hinge x_l", body.hinge_x, false)?;
@@ -102,8 +106,13 @@ impl Moth {
 }
 
 impl Constants {
+    /// The field names (as Python spells them) and values, in declaration order.
+    pub fn fields(&self) -> [(&'static str, f64); 5] {
+        [("rho", self.rho), ("mu", self.mu), ("g", self.g), ("rho_body", self.rho_body), ("k_induced", self.k_induced)]
+    }
+
     pub fn check(&self) -> Result<(), ModelError> {
-        for (name, x) in [("rho", self.rho), ("mu", self.mu), ("g", self.g), ("rho_body", self.rho_body), ("k_induced", self.k_induced)] {
+        for (name, x) in self.fields() {
             check_scalar(name, x, true)?;
         }
         Ok(())
@@ -533,6 +542,7 @@ pub struct StripSeries {
 /// same per-strip formulas as the summed kernel: [`aero::translational`] and the factors of
 /// [`aero::added_mass_sums`]).
 pub fn strip_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options) -> Result<StripSeries, ModelError> {
+    crate::limits::check_strip_samples(st.n, moth.strips.n_strips)?;
     let cx = Ctx::new(moth, st, k_l, k_d, c, o, false)?;
     let tab = &moth.strips;
     let (n, ns) = (st.n, tab.n_strips);
