@@ -136,105 +136,67 @@ def test_sampled_kinematics_errors() -> None:
         mb.SampledKinematics(t, 0.0, 0.0, states)
 
 
+def _kernel_model(strips, mass: float = 1e-3) -> _core.Model:
+    return _core.Model(
+        strips,
+        mass=mass,
+        wing_mass=0.0,
+        length=0.04,
+        hinge_x=0.0,
+        hinge_z=0.0,
+        **_core.DEFAULT_CONSTANTS,
+        added_mass="potential_flow",
+        pitch_rate="planar",
+        spanwise_flow="kept",
+    )
+
+
 def test_the_kernel_validates_too() -> None:
     """The Rust layer refuses bad arrays itself (no panic reaches Python) when bypassing the
     Python checks."""
     r = np.array([0.005, 0.015])
-    body = (1e-3, 0.0, 0.04, 0.0, 0.0)
-    consts = (1.184, 1.849e-5, 9.81, 1000.0, 1.2)
     coeffs = np.ascontiguousarray(good_kin().as_array())
     with pytest.raises(ValueError, match=r"c must be >= 0; entry 1"):
-        _core.evaluate_fourier(
-            r,
-            np.array([0.01, -0.01]),
-            np.zeros(2),
-            np.full(2, 0.01),
-            body,
-            coeffs,
-            25.0,
-            0.0,
-            1.0,
-            1.0,
-            16,
-            consts,
-            "potential_flow",
-            "planar",
-            "kept",
-        )
+        _core.StripTable(r, np.array([0.01, -0.01]), np.zeros(2), np.full(2, 0.01))
     with pytest.raises(ValueError, match=r"c has 1 strips but r has 2"):
-        _core.evaluate_fourier(
-            r,
-            np.array([0.01]),
-            np.zeros(2),
-            np.full(2, 0.01),
-            body,
-            coeffs,
-            25.0,
-            0.0,
-            1.0,
-            1.0,
-            16,
-            consts,
-            "potential_flow",
-            "planar",
-            "kept",
-        )
+        _core.StripTable(r, np.array([0.01]), np.zeros(2), np.full(2, 0.01))
+    table = _core.StripTable(r, np.full(2, 0.01), np.zeros(2), np.full(2, 0.01))
+    model = _kernel_model(table)
     with pytest.raises(ValueError, match=r"n must be > 0"):
-        _core.evaluate_fourier(
-            r,
-            np.full(2, 0.01),
-            np.zeros(2),
-            np.full(2, 0.01),
-            body,
-            coeffs,
-            0.0,
-            0.0,
-            1.0,
-            1.0,
-            16,
-            consts,
-            "potential_flow",
-            "planar",
-            "kept",
-        )
+        _core.evaluate_fourier(model, coeffs, 0.0, 0.0, 1.0, 1.0, 16)
     with pytest.raises(ValueError, match=r"batch item 1: coeffs\[\"phi\"\] must be finite"):
         bad = np.stack([coeffs, coeffs])
         bad[1, 2, 3] = np.nan
         _core.evaluate_batch(
-            r,
-            np.full(2, 0.01),
-            np.zeros(2),
-            np.full(2, 0.01),
-            body,
-            bad,
-            np.full(2, 25.0),
-            np.zeros(2),
-            np.ones(2),
-            np.ones(2),
-            16,
-            consts,
-            "potential_flow",
-            "planar",
-            "kept",
-            True,
+            model, bad, np.full(2, 25.0), np.zeros(2), np.ones(2), np.ones(2), 16, True
         )
     with pytest.raises(ValueError, match=r"mass must be > 0"):
-        _core.evaluate_fourier(
-            r,
-            np.full(2, 0.01),
-            np.zeros(2),
-            np.full(2, 0.01),
-            (0.0, 0.0, 0.04, 0.0, 0.0),
-            coeffs,
-            25.0,
-            0.0,
-            1.0,
-            1.0,
-            16,
-            consts,
-            "potential_flow",
-            "planar",
-            "kept",
+        _kernel_model(table, mass=0.0)
+    with pytest.raises(ValueError, match=r"rho must be > 0, got -1"):
+        _core.Model(
+            table,
+            mass=1e-3,
+            wing_mass=0.0,
+            length=0.04,
+            hinge_x=0.0,
+            hinge_z=0.0,
+            **{**_core.DEFAULT_CONSTANTS, "rho": -1.0},
+            added_mass="potential_flow",
+            pitch_rate="planar",
+            spanwise_flow="kept",
+        )
+    with pytest.raises(ValueError, match=r"spanwise_flow must be 'kept' or 'removed'"):
+        _core.Model(
+            table,
+            mass=1e-3,
+            wing_mass=0.0,
+            length=0.04,
+            hinge_x=0.0,
+            hinge_z=0.0,
+            **_core.DEFAULT_CONSTANTS,
+            added_mass="potential_flow",
+            pitch_rate="planar",
+            spanwise_flow="sideways",
         )
 
 

@@ -1,29 +1,37 @@
-"""Physical constants of the model, with the defaults of docs/model.md (SI K, I)."""
+"""Physical constants of the model, with the defaults of docs/model.md (SI K, I).
+
+The defaults are the Rust kernel's, read from ``mothbem._core.DEFAULT_CONSTANTS``.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mothbem import _core
 from mothbem._util.validate import finite_scalar
 
+# The defaults are the kernel's (rust/src/model.rs, ``impl Default for Constants``): defined
+# there once and read here, so the two sides cannot drift apart.
+_KERNEL_DEFAULTS = _core.DEFAULT_CONSTANTS
+
 #: Air density at 25 deg C, kg m^-3 (SI section K.1).
-RHO_AIR = 1.184
+RHO_AIR: float = _KERNEL_DEFAULTS["rho"]
 
 
 #: Dynamic viscosity of air at 25 deg C, Pa s (SI section K.1).
-MU_AIR = 1.849e-5
+MU_AIR: float = _KERNEL_DEFAULTS["mu"]
 
 
 #: Gravitational acceleration, m s^-2.
-G = 9.81
+G: float = _KERNEL_DEFAULTS["g"]
 
 
 #: Body density, kg m^-3: "equal to water" (SI eq. [47]).
-RHO_BODY = 1000.0
+RHO_BODY: float = _KERNEL_DEFAULTS["rho_body"]
 
 
 #: Induced-power correction factor k of the SI's eq. [38].
-K_INDUCED = 1.2
+K_INDUCED: float = _KERNEL_DEFAULTS["k_induced"]
 
 
 @dataclass(frozen=True)
@@ -42,6 +50,11 @@ class Constants:
         Body density for the body-width estimate [47], kg m^-3.
     k_induced : float
         Correction factor k of the induced speed [38], dimensionless.
+
+    Raises
+    ------
+    InputError
+        If a constant is not finite and > 0 (the message names it).
     """
 
     rho: float = RHO_AIR

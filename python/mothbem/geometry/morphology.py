@@ -16,8 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mothbem import _core
 from mothbem._util.validate import finite_array, finite_scalar
-from mothbem.conventions.constants import RHO_BODY
+from mothbem.conventions.constants import RHO_BODY, G
 from mothbem.exceptions import InputError
 
 Array = NDArray[np.float64]
@@ -47,7 +48,7 @@ class Wing:
         lines from the pitching axis, positive toward the leading edge, m.
     """
 
-    __slots__ = ("_r", "_c", "_e", "_dr", "_r2", "name")
+    __slots__ = ("_r", "_c", "_e", "_dr", "_table", "name")
 
     def __init__(
         self,
@@ -89,8 +90,17 @@ class Wing:
         for arr in (r_, c_, e_, dr_):
             arr.setflags(write=False)
         self._r, self._c, self._e, self._dr = r_, c_, e_, dr_
-        self._r2: float | None = None  # cached: the strip arrays are read-only
+        self._table: _core.StripTable | None = None  # cached: the strip arrays are read-only
         self.name = name
+
+    def __getstate__(self) -> tuple[Array, Array, Array, Array, str | None]:
+        return (self._r, self._c, self._e, self._dr, self.name)
+
+    def __setstate__(self, state: tuple[Array, Array, Array, Array, str | None]) -> None:
+        self._r, self._c, self._e, self._dr, self.name = state
+        for arr in (self._r, self._c, self._e, self._dr):
+            arr.setflags(write=False)
+        self._table = None
 
     @classmethod
     def from_strips(
@@ -215,11 +225,26 @@ class Wing:
         return float((np.sum(self._c * self._r**k * self._dr) / self.area) ** (1.0 / k))
 
     @property
+    def strip_table(self) -> _core.StripTable:
+        """The kernel's strip table for this wing (built once, on first use).
+
+        Raises
+        ------
+        ValueError
+            If the kernel refuses the strips (it repeats the checks of the constructor, so
+            not for a wing built by it).
+        """
+        if self._table is None:
+            self._table = _core.StripTable(self._r, self._c, self._e, self._dr)
+        return self._table
+
+    @property
     def r2(self) -> float:
-        """Radius of the second moment of area, m."""
-        if self._r2 is None:
-            self._r2 = self.radius_of_moment(2)
-        return self._r2
+        """Radius of the second moment of area ``sqrt(sum c r^2 dr / S)``, m.
+
+        The kernel's own value (:attr:`strip_table`), the one its airflow at ``r2`` uses.
+        """
+        return self.strip_table.r2
 
     @property
     def r3(self) -> float:
@@ -303,8 +328,18 @@ class Body:
         return self.mass - 2.0 * self.wing_mass
 
     def width(self, rho_body: float = RHO_BODY) -> float:
-        """Body width from mass and length, ``sqrt(6 m_b / (pi l_b rho_b))`` [47], m."""
-        return math.sqrt(6.0 * self.body_mass / (math.pi * self.length * rho_body))
+        """Body width from mass and length, ``sqrt(6 m_b / (pi l_b rho_b))`` [47], m.
+
+        Computed by the kernel (``mothbem._core.body_width``), the same function its parasite
+        drag uses.
+
+        Raises
+        ------
+        InputError
+            If ``rho_body`` is not finite and > 0.
+        """
+        rho_body = finite_scalar("rho_body", rho_body, positive=True)
+        return _core.body_width(self.body_mass, self.length, rho_body)
 
     def __repr__(self) -> str:
         return (
@@ -341,7 +376,7 @@ class Moth:
         if not isinstance(self.body, Body):
             raise InputError(f"body must be a mothbem.Body, got {type(self.body).__name__}")
 
-    def weight(self, g: float = 9.81) -> float:
+    def weight(self, g: float = G) -> float:
         """Weight ``m_t g``, N."""
         return self.body.mass * g
 

@@ -7,13 +7,14 @@ trim search's fast path.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from mothbem import _core
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
@@ -76,21 +77,90 @@ class ModelOptions:
         """The SI as printed: printed added-mass term, planar pitch rate, spanwise flow kept."""
         return cls(added_mass="as_printed", pitch_rate="planar", spanwise_flow="kept")
 
-    def _args(self) -> tuple[str, str, str]:
-        return (self.added_mass, self.pitch_rate, self.spanwise_flow)
 
-
-def _moth_args(moth: Moth) -> tuple:
-    if not isinstance(moth, Moth):
-        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
-    w, b = moth.wing, moth.body
-    return (w.r, w.c, w.e, w.dr, (b.mass, b.wing_mass, b.length, b.hinge[0], b.hinge[1]))
-
+#: The largest sizes the kernel accepts (its own limits, read from it): samples per wingstroke,
+#: strips per wing, items per batch, and samples x strips for :func:`strip_forces`. They keep
+#: every allocation under about 1 GB; the kernel checks them again.
+MAX_SAMPLES: int = _core.MAX_SAMPLES
+MAX_STRIPS: int = _core.MAX_STRIPS
+MAX_BATCH: int = _core.MAX_BATCH
+MAX_STRIP_SAMPLES: int = _core.MAX_STRIP_SAMPLES
 
 _DEFAULT_CONSTANTS = Constants()
 
 
-def _total(parts: list) -> Any:
+def _at_most(name: str, value: int, limit: int, what: str = "") -> None:
+    """Raise InputError naming ``name`` when ``value > limit``."""
+    if value > limit:
+        raise InputError(f"{name} must be <= {limit}, got {value}{what}")
+
+
+def _n_samples(n_samples: Any) -> int:
+    """``n_samples`` as an int in ``[1, MAX_SAMPLES]``, or InputError."""
+    n = positive_int("n_samples", n_samples)
+    _at_most("n_samples", n, MAX_SAMPLES)
+    return n
+
+
+def _kernel_model(
+    moth: Moth,
+    constants: Constants | None,
+    rho: float | None,
+    options: ModelOptions | None,
+) -> tuple[Constants, _core.Model]:
+    """The one conversion of a moth, constants and switches into the kernel's arguments.
+
+    Parameters
+    ----------
+    moth : Moth
+    constants : Constants or None
+        ``None`` for the defaults.
+    rho : float or None
+        Overrides ``constants.rho`` when given.
+    options : ModelOptions or None
+        ``None`` for the defaults.
+
+    Returns
+    -------
+    Constants
+        The constants used (with ``rho`` applied).
+    mothbem._core.Model
+        The validated kernel input.
+
+    Raises
+    ------
+    InputError
+        If ``moth`` is not a :class:`Moth`, has more than ``MAX_STRIPS`` strips, or ``rho`` is
+        not finite and > 0.
+    """
+    if not isinstance(moth, Moth):
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+    _at_most("n_strips", moth.wing.n_strips, MAX_STRIPS, " (the wing's strips)")
+    c = constants or _DEFAULT_CONSTANTS
+    if rho is not None:
+        c = dataclasses.replace(c, rho=rho)
+    o = options or ModelOptions()
+    b = moth.body
+    model = _core.Model(
+        moth.wing.strip_table,
+        mass=b.mass,
+        wing_mass=b.wing_mass,
+        length=b.length,
+        hinge_x=b.hinge[0],
+        hinge_z=b.hinge[1],
+        rho=c.rho,
+        mu=c.mu,
+        g=c.g,
+        rho_body=c.rho_body,
+        k_induced=c.k_induced,
+        added_mass=o.added_mass,
+        pitch_rate=o.pitch_rate,
+        spanwise_flow=o.spanwise_flow,
+    )
+    return c, model
+
+
+def _total(parts: list[NDArray[np.float64]]) -> NDArray[np.float64]:
     """The sum of the three components' arrays (without ``sum``'s extra ``0 +`` copy)."""
     total = parts[0] + parts[1]
     for p in parts[2:]:
@@ -98,14 +168,7 @@ def _total(parts: list) -> Any:
     return total
 
 
-def _const_args(constants: Constants | None, rho: float | None) -> tuple[Constants, tuple]:
-    c = constants or _DEFAULT_CONSTANTS
-    if rho is not None:
-        c = Constants(rho=rho, mu=c.mu, g=c.g, rho_body=c.rho_body, k_induced=c.k_induced)
-    return c, (c.rho, c.mu, c.g, c.rho_body, c.k_induced)
-
-
-def _warn_undefined(defined: bool | np.ndarray, what: str) -> None:
+def _warn_undefined(defined: bool | NDArray[np.bool_], what: str) -> None:
     if not np.all(defined):
         warnings.warn(
             f"{what}: induced and profile power are undefined (no sweep, phi_pp = 0, "
@@ -114,6 +177,39 @@ def _warn_undefined(defined: bool | np.ndarray, what: str) -> None:
             UndefinedPowerWarning,
             stacklevel=3,
         )
+
+
+def _components(raw: _core._Evaluation) -> dict[str, Component]:
+    """The three force components of a kernel evaluation, keyed as ``COMPONENTS``."""
+    ser = raw["series"]
+    comps = {
+        "translational": Component(
+            force=ser["force_translational"],
+            moment=ser["moment_translational"],
+            force_mean=raw["force_translational"],
+            moment_mean=raw["moment_translational"],
+        ),
+        "rotational": Component(
+            force=ser["force_rotational"],
+            moment=ser["moment_rotational"],
+            force_mean=raw["force_rotational"],
+            moment_mean=raw["moment_rotational"],
+        ),
+        "added_mass": Component(
+            force=ser["force_added_mass"],
+            moment=ser["moment_added_mass"],
+            force_mean=raw["force_added_mass"],
+            moment_mean=raw["moment_added_mass"],
+        ),
+    }
+    return {k: comps[k] for k in COMPONENTS}
+
+
+def _sampled_states(kinematics: SampledKinematics) -> NDArray[np.float64]:
+    """The ``(7, 3, N)`` states of sampled kinematics, contiguous, with ``N <= MAX_SAMPLES``."""
+    states = np.ascontiguousarray(kinematics.states, dtype=np.float64)
+    _at_most("n_samples", states.shape[-1], MAX_SAMPLES, " (the samples of the kinematics)")
+    return states
 
 
 def evaluate(
@@ -149,37 +245,34 @@ def evaluate(
     Returns
     -------
     EvaluationResult
+
+    Raises
+    ------
+    InputError
+        If an argument is invalid, or a size is above its limit: ``n_samples`` above
+        ``MAX_SAMPLES`` (also the samples of sampled kinematics) or more than ``MAX_STRIPS``
+        strips.
+    RuntimeError
+        On an internal error of the kernel (a bug: please report it).
     """
     k_L = finite_scalar("k_L", k_L)
     k_D = finite_scalar("k_D", k_D)
-    opts = options or ModelOptions()
-    c, cargs = _const_args(constants, rho)
-    margs = _moth_args(moth)
+    c, model = _kernel_model(moth, constants, rho, options)
     if isinstance(kinematics, Kinematics):
-        n_samples = positive_int("n_samples", n_samples)
+        n_samples = _n_samples(n_samples)
         raw = _core.evaluate_fourier(
-            *margs,
+            model,
             np.ascontiguousarray(kinematics.as_array()),
             kinematics.n,
             kinematics.beta_r,
             k_L,
             k_D,
             n_samples,
-            cargs,
-            *opts._args(),
         )
         t = np.arange(n_samples) * kinematics.period / n_samples
     elif isinstance(kinematics, SampledKinematics):
-        raw = _core.evaluate_states(
-            *margs,
-            np.ascontiguousarray(kinematics.states),
-            kinematics.period,
-            kinematics.beta_r,
-            k_L,
-            k_D,
-            cargs,
-            *opts._args(),
-        )
+        states = _sampled_states(kinematics)
+        raw = _core.evaluate_states(model, states, kinematics.period, kinematics.beta_r, k_L, k_D)
         t = kinematics.t
     else:
         raise InputError(
@@ -188,15 +281,7 @@ def evaluate(
         )
     _warn_undefined(raw["induced_defined"], "evaluate")
     ser = raw["series"]
-    comps = {
-        k: Component(
-            force=ser[f"force_{k}"],
-            moment=ser[f"moment_{k}"],
-            force_mean=raw[f"force_{k}"],
-            moment_mean=raw[f"moment_{k}"],
-        )
-        for k in COMPONENTS
-    }
+    comps = _components(raw)
     force = _total([comps[k].force for k in COMPONENTS])
     moment = _total([comps[k].moment for k in COMPONENTS])
     power = Power(
@@ -279,16 +364,24 @@ def evaluate_batch(
     Returns
     -------
     BatchMeans
+
+    Raises
+    ------
+    InputError
+        If an argument is invalid, or a size is above its limit: more than ``MAX_BATCH`` items,
+        ``n_samples`` above ``MAX_SAMPLES`` or more than ``MAX_STRIPS`` strips.
+    RuntimeError
+        On an internal error of the kernel (a bug: please report it).
     """
-    opts = options or ModelOptions()
-    c, cargs = _const_args(constants, rho)
-    margs = _moth_args(moth)
+    c, model = _kernel_model(moth, constants, rho, options)
+    n_samples = _n_samples(n_samples)
     if kinematics is not None:
         if coeffs is not None or n is not None or beta_r is not None:
             raise InputError("give either kinematics or coeffs/n/beta_r, not both")
         kin = list(kinematics)
         if not kin:
             raise InputError("kinematics is an empty batch")
+        _at_most("len(kinematics)", len(kin), MAX_BATCH, " (the batch size)")
         for i, k in enumerate(kin):
             if not isinstance(k, Kinematics):
                 raise InputError(
@@ -303,6 +396,7 @@ def evaluate_batch(
         table = finite_array("coeffs", coeffs, shape=(None, 7, 7))
         if table.shape[0] == 0:
             raise InputError("coeffs is an empty batch")
+        _at_most("len(coeffs)", table.shape[0], MAX_BATCH, " (the batch size)")
         n_arr = _broadcast("n", n, table.shape[0])
         if not (n_arr > 0).all():
             i = int(np.argmin(n_arr > 0))
@@ -311,20 +405,17 @@ def evaluate_batch(
     size = table.shape[0]
     kl = _broadcast("k_L", k_L, size)
     kd = _broadcast("k_D", k_D, size)
-    n_samples = positive_int("n_samples", n_samples)
     raw = _core.evaluate_batch(
-        *margs,
-        np.ascontiguousarray(table),
-        n_arr,
-        br_arr,
+        model,
+        np.ascontiguousarray(table, dtype=np.float64),
+        np.ascontiguousarray(n_arr, dtype=np.float64),
+        np.ascontiguousarray(br_arr, dtype=np.float64),
         kl,
         kd,
         n_samples,
-        cargs,
-        *opts._args(),
         bool(with_power),
     )
-    power = None
+    power: dict[str, NDArray[np.float64]] | None = None
     if with_power:
         _warn_undefined(raw["induced_defined"], "evaluate_batch")
         power = {k: raw[k] for k in ("profile", "induced", "parasite", "total")}
@@ -339,6 +430,15 @@ def evaluate_batch(
         body_drag_mean=raw["body_drag_mean"],
         power=power,
     )
+
+
+def _strip_samples(n_samples: int, n_strips: int) -> None:
+    """Raise InputError when the per-strip arrays would exceed ``MAX_STRIP_SAMPLES`` entries."""
+    if n_samples * n_strips > MAX_STRIP_SAMPLES:
+        raise InputError(
+            f"n_samples x n_strips must be <= {MAX_STRIP_SAMPLES} for per-strip forces, got "
+            f"{n_samples} x {n_strips} = {n_samples * n_strips}: lower n_samples"
+        )
 
 
 def strip_forces(
@@ -356,28 +456,35 @@ def strip_forces(
 
     The same model and arguments as :func:`evaluate`; the per-strip arrays are ``(N, S, 3)``
     (N samples, S strips), so keep ``n_samples`` modest for large wings.
+
+    Raises
+    ------
+    InputError
+        If an argument is invalid, or a size is above its limit: ``n_samples`` above
+        ``MAX_SAMPLES``, more than ``MAX_STRIPS`` strips, or samples x strips above
+        ``MAX_STRIP_SAMPLES``.
+    RuntimeError
+        On an internal error of the kernel (a bug: please report it).
     """
     k_L = finite_scalar("k_L", k_L)
     k_D = finite_scalar("k_D", k_D)
-    opts = options or ModelOptions()
-    _, cargs = _const_args(constants, rho)
-    margs = _moth_args(moth)
+    _, model = _kernel_model(moth, constants, rho, options)
     if isinstance(kinematics, Kinematics):
-        n_samples = positive_int("n_samples", n_samples)
+        n_samples = _n_samples(n_samples)
+        _strip_samples(n_samples, moth.wing.n_strips)
         states = _core.sample_fourier(
             np.ascontiguousarray(kinematics.as_array()), kinematics.n, kinematics.beta_r, n_samples
         )
         period, t = kinematics.period, np.arange(n_samples) * kinematics.period / n_samples
     elif isinstance(kinematics, SampledKinematics):
-        states, period, t = np.ascontiguousarray(kinematics.states), kinematics.period, kinematics.t
+        states, period, t = _sampled_states(kinematics), kinematics.period, kinematics.t
+        _strip_samples(states.shape[-1], moth.wing.n_strips)
     else:
         raise InputError(
             "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
             f"{type(kinematics).__name__}"
         )
-    raw = _core.strip_forces(
-        *margs, states, period, kinematics.beta_r, k_L, k_D, cargs, *opts._args()
-    )
+    raw = _core.strip_forces(model, states, period, kinematics.beta_r, k_L, k_D)
     return StripForces(
         t=t,
         r=moth.wing.r,
@@ -391,6 +498,10 @@ def strip_forces(
 
 __all__ = [
     "DEFAULT_N_SAMPLES",
+    "MAX_BATCH",
+    "MAX_SAMPLES",
+    "MAX_STRIPS",
+    "MAX_STRIP_SAMPLES",
     "UndefinedPowerWarning",
     "ModelOptions",
     "evaluate",
