@@ -3,7 +3,8 @@
 :func:`read_landmarks` reads one CSV of digitised 3-D points (one row a frame) and maps the file's
 landmark names to the roles the kinematics extraction needs. Undigitised frames are linearly
 interpolated (up to a run of ``max_gap`` frames); smoothing is left to the extraction, which must
-know the window (see :func:`moving_average` and :func:`mothbem.kinematics.extract.extract_kinematics`).
+know the window (see :func:`mothbem.tracks.smoothing.moving_average` and
+:func:`mothbem.kinematics.extract.extract_kinematics`).
 
 File layouts read
 -----------------
@@ -110,8 +111,8 @@ def _parse_header(
     return groups, frame_col, cams
 
 
-def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None, list[str]]:
-    """Parse a CSV into landmark name -> (N, 3) raw values (file units, NaN where missing)."""
+def _lines(path: Path) -> list[tuple[int, str]]:
+    """The file's non-blank, non-comment lines with their 1-based numbers."""
     source = str(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
@@ -124,27 +125,39 @@ def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None,
     ]
     if not lines:
         raise FileFormatError(f"{source}: the file is empty")
+    return lines
+
+
+def _layout(
+    cells: Sequence[str], source: str
+) -> tuple[bool, dict[str, dict[str, int]], int | None, list[str]]:
+    """From the first line's cells: whether it is a header; landmark name -> {axis: column}
+    (DLTdv's ``pt1, pt2, ...`` in column triplets without a header); the frame column; 2-D
+    camera names."""
+    if not all(_is_number(c) for c in cells):
+        return (True, *_parse_header(cells, source))
+    if len(cells) % 3:
+        raise FileFormatError(
+            f"{source}: no header row and {len(cells)} columns, not a multiple "
+            "of 3, so the columns cannot be read as pt1_X, pt1_Y, pt1_Z, ..."
+        )
+    groups = {
+        f"pt{k + 1}": {"X": 3 * k, "Y": 3 * k + 1, "Z": 3 * k + 2} for k in range(len(cells) // 3)
+    }
+    return False, groups, None, []
+
+
+def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None, list[str]]:
+    """Parse a CSV into landmark name -> (N, 3) raw values (file units, NaN where missing)."""
+    source = str(path)
+    lines = _lines(path)
     first = lines[0][1]
     delim = max((",", ";", "\t"), key=first.count)
     if first.count(delim) == 0:
         raise FileFormatError(f"{source}: line {lines[0][0]} has no ',', ';' or tab separators")
     cells = _split(first, delim)
-    has_header = not all(_is_number(c) for c in cells)
-    if has_header:
-        groups, frame_col, cams = _parse_header(cells, source)
-        body = lines[1:]
-    else:
-        if len(cells) % 3:
-            raise FileFormatError(
-                f"{source}: no header row and {len(cells)} columns, not a multiple "
-                "of 3, so the columns cannot be read as pt1_X, pt1_Y, pt1_Z, ..."
-            )
-        groups = {
-            f"pt{k + 1}": {"X": 3 * k, "Y": 3 * k + 1, "Z": 3 * k + 2}
-            for k in range(len(cells) // 3)
-        }
-        frame_col, cams = None, []
-        body = lines
+    has_header, groups, frame_col, cams = _layout(cells, source)
+    body = lines[1:] if has_header else lines
     ncol = len(cells)
     rows: list[list[float]] = []
     for lineno, ln in body:
@@ -222,14 +235,43 @@ def read_landmarks(
 
     Raises
     ------
-    ValueError
-        Naming the file, the landmark and the frames: a role not mapped or mapped to a name
-        without ``_X, _Y, _Z`` columns, coincident plumb points, a gap longer than
-        ``max_gap``, too few frames.
+    FileFormatError
+        Naming the file and the line: unreadable or empty, no separators, a field count or a
+        value that is not a number, a repeated axis, a bad or repeated frame number, a mapped
+        landmark without ``_X, _Y, _Z`` columns (2-D camera files are named as such).
+    InputError
+        Naming the file, the landmark and the frames: a role not mapped, coincident plumb
+        points, a gap longer than ``max_gap``, too few frames (see
+        :func:`mothbem.tracks.tracks.tracks_from_arrays`); a bad ``fps``, ``unit``, ``wind``.
     """
     p = Path(path)
     table, frames, cams = _read_table(p)
     source = str(p)
+    _check_names(table, columns, cams, source)
+    if frames is not None:
+        table, frames = _fill_frames(table, frames, source)
+    return tracks_from_arrays(
+        table,
+        columns,
+        fps=fps,
+        unit=unit,
+        wind=wind,
+        gravity=gravity,
+        source=source,
+        max_gap=max_gap,
+        frames=frames,
+        min_plumb_span=min_plumb_span,
+    )
+
+
+def _check_names(
+    table: Mapping[str, Array],
+    columns: Mapping[str, str | Sequence[str]],
+    cams: Sequence[str],
+    source: str,
+) -> None:
+    """Every landmark ``columns`` names has X, Y, Z columns in the file (the error lists the
+    roles, the landmarks found, and says so if the file holds 2-D camera columns instead)."""
     missing = sorted({nm for nm in landmark_names(columns) if nm not in table})
     if missing:
         found = ", ".join(list(table)[:20]) or "none"
@@ -251,32 +293,26 @@ def read_landmarks(
             f"landmark(s) {missing} (role(s) {roles}); landmarks in the file: "
             f"{found}{hint}"
         )
-    if frames is not None:
-        order = np.argsort(frames, kind="stable")
-        frames = frames[order]
-        dup = frames[1:][np.diff(frames) == 0]
-        if dup.size:
-            raise FileFormatError(f"{source}: frame number(s) {dup[:5].tolist()} appear twice")
-        full = np.arange(frames[0], frames[-1] + 1)
-        idx = frames - frames[0]
-        filled = {}
-        for nm, arr in table.items():
-            a = np.full((full.size, 3), np.nan)
-            a[idx] = arr[order]
-            filled[nm] = a
-        table, frames = filled, full
-    return tracks_from_arrays(
-        table,
-        columns,
-        fps=fps,
-        unit=unit,
-        wind=wind,
-        gravity=gravity,
-        source=source,
-        max_gap=max_gap,
-        frames=frames,
-        min_plumb_span=min_plumb_span,
-    )
+
+
+def _fill_frames(
+    table: Mapping[str, Array], frames: NDArray[np.int64], source: str
+) -> tuple[dict[str, Array], NDArray[np.int64]]:
+    """Rows sorted by frame number, and missing frame numbers added as undigitised (NaN) rows;
+    a frame number given twice is an error."""
+    order = np.argsort(frames, kind="stable")
+    frames = frames[order]
+    dup = frames[1:][np.diff(frames) == 0]
+    if dup.size:
+        raise FileFormatError(f"{source}: frame number(s) {dup[:5].tolist()} appear twice")
+    full = np.arange(frames[0], frames[-1] + 1)
+    idx = frames - frames[0]
+    filled = {}
+    for nm, arr in table.items():
+        a = np.full((full.size, 3), np.nan)
+        a[idx] = arr[order]
+        filled[nm] = a
+    return filled, full
 
 
 __all__ = ["list_landmarks", "read_landmarks"]
