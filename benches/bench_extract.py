@@ -65,8 +65,7 @@ def main() -> None:
             best["extract"] = min(best["extract"], time.perf_counter() - t)
             t = time.perf_counter()
             species = average_kinematics(sets, name="HL")
-            species.bounds
-            species.table
+            _ = (species.bounds, species.table)
             best["average"] = min(best["average"], time.perf_counter() - t)
     n_ws = sum(len(s.all) for s in sets)
     print(

@@ -1,8 +1,9 @@
 """Kinematics from landmark tracks (issue 4): round trip, frames, definitions, exclusion, errors.
 
-The round trip flies a synthetic moth (``mothbem.tracks.synthetic``: docs/model.md's rotation matrices,
-forward only, no code shared with ``mothbem.kinematics.extract``) with Table S6 kinematics, writes its
-landmarks as an XMALab or DLTdv CSV, reads them back and extracts the kinematics again.
+The round trip flies a synthetic moth (``mothbem.tracks.synthetic``: docs/model.md's rotation
+matrices, forward only, no code shared with ``mothbem.kinematics.extract``) with Table S6
+kinematics, writes its landmarks as an XMALab or DLTdv CSV, reads them back and extracts the
+kinematics again.
 
 Tolerances come from a noise model (:func:`noise_sigma`) whose derivation is in its docstring;
 :func:`test_noise_model_predicts_the_scatter` checks it against a Monte Carlo, so the stated
@@ -20,6 +21,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mothbem.conventions import fourier
+from mothbem.exceptions import InputError
 from mothbem.io.landmarks import read_landmarks
 from mothbem.kinematics.consistent import PerturbedKinematics, extraction_consistent, ramp
 from mothbem.kinematics.extract import (
@@ -84,8 +86,8 @@ TUNNEL = 0.7  # m/s, the SI's wind speed
 
 def truth_of(code: str) -> Kinematics:
     """Table S6 kinematics made consistent with the extraction's definitions
-    (:func:`mothbem.kinematics.consistent.extraction_consistent`: stroke plane fixed to the body and the
-    least-squares plane, time origin at the maximum of phi)."""
+    (:func:`mothbem.kinematics.consistent.extraction_consistent`: stroke plane fixed to the body
+    and the least-squares plane, time origin at the maximum of phi)."""
     sp = SPECIES[code]
     kin = Kinematics(sp["n"], sp["beta_r"], TABLE_S6[code], name=code)
     return extraction_consistent(kin)
@@ -338,7 +340,7 @@ def test_smoothing_attenuates_only_when_fitting_smoothed_tracks() -> None:
     gain = smo.settings["smoothing_gain"]
     np.testing.assert_allclose(gain, [0.9375, 0.7644, 0.5196], atol=2e-3)
     amp = lambda t, i: np.hypot(t[i, 1:4], t[i, 4:7])  # noqa: E731
-    for i, v in ((5, "u"), (6, "w")):  # linear in the positions: exact
+    for i in (5, 6):  # u, w: linear in the positions, so exact
         np.testing.assert_allclose(
             amp(smo.mean.as_array(), i) / amp(truth.as_array(), i), gain, rtol=2e-3
         )
@@ -545,10 +547,10 @@ def test_no_kept_wingstroke_is_an_error_not_a_mean() -> None:
         [type(w)(**{**w.__dict__, "kept": False, "reasons": ("test",)}) for w in ks.all],
         name="strict",
     )
-    with pytest.raises(ValueError, match="strict: no wingstroke passed the periodicity test"):
-        strict.mean
-    with pytest.raises(ValueError, match="no wingstroke passed"):
-        strict.bounds
+    with pytest.raises(InputError, match="strict: no wingstroke passed the periodicity test"):
+        _ = strict.mean
+    with pytest.raises(InputError, match="no wingstroke passed"):
+        _ = strict.bounds
     assert len(strict.table) == 7 * len(ks.all)
 
 
@@ -654,3 +656,21 @@ def test_argument_checks() -> None:
         extract_kinematics(rec.tracks(), smoothing=0)
     with pytest.raises(ValueError, match="periodicity"):
         extract_kinematics(rec.tracks(), periodicity="strict")  # type: ignore[arg-type]
+
+
+def test_split_modules_keep_every_name() -> None:
+    """extract.py was split into frames_fit, wingstrokes and the pipeline: every public name is
+    still importable from mothbem.kinematics and from mothbem.kinematics.extract, as the same
+    object, and the top level's are those."""
+    import mothbem
+    import mothbem.kinematics as kin
+    import mothbem.kinematics.extract as ext
+    from mothbem.kinematics import frames_fit, wingstrokes
+
+    for nm in ext.__all__:
+        assert getattr(kin, nm) is getattr(ext, nm), nm
+    for mod in (frames_fit, wingstrokes):
+        for nm in mod.__all__:
+            assert nm.isupper() or getattr(mod, nm).__module__ == mod.__name__, nm
+    for nm in ("KinematicsSet", "average_kinematics", "extract_kinematics"):
+        assert getattr(mothbem, nm) is getattr(ext, nm)
