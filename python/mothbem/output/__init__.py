@@ -7,6 +7,9 @@ from mothbem.output.figures import (
     plot_configurations,
     plot_forces,
     plot_kinematics,
+    plot_kinematics_comparison,
+    plot_moment_power,
+    plot_segmentation,
     plot_wing,
 )
 from mothbem.output.report import figure_html, kinematics_rows, table, write_report
@@ -14,7 +17,10 @@ from mothbem.output.report import figure_html, kinematics_rows, table, write_rep
 __all__ = [
     "plot_wing",
     "plot_kinematics",
+    "plot_kinematics_comparison",
+    "plot_segmentation",
     "plot_forces",
+    "plot_moment_power",
     "plot_aero_inertial",
     "plot_configurations",
     "table",
