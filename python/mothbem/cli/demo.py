@@ -151,6 +151,8 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
             trims=trims,
             figure_dir=stage,
             wingstrokes=[w.kinematics for s in sets for w in s.wingstrokes],
+            recordings=sets,
+            excluded=[w for s in sets for w in s.excluded],
             notes=[
                 "The example moth is built on published Manduca sexta numbers; "
                 "its planform shape, wing mass, hinge and kinematics are "

@@ -10,6 +10,8 @@ from typing import Any
 
 from mothbem._util.files import check_writable
 from mothbem.cli.common import (
+    EXIT_INTERRUPTED,
+    EXIT_NEGATIVE,
     EXIT_OK,
     add_kinematics,
     add_model,
@@ -41,7 +43,10 @@ def register(sub: Any) -> None:
         "report",
         help="one self-contained HTML page: tables and figures",
         description="Morphometrics, kinematics, forces, powers and figures of one moth in one "
-        "HTML file with its figures embedded; --trim adds the trim search.",
+        "HTML file with its figures embedded, and the provenance (mothbem version, input files "
+        "and their sha256, settings); --trim adds the trim search. Exit code 1 when a trim "
+        "finds no equilibrium (the report opens with a NOT TRIMMED banner), 130 when it is "
+        "interrupted.",
     )
     p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
     add_kinematics(p)
@@ -54,6 +59,16 @@ def register(sub: Any) -> None:
         help="flight condition of the trim; repeat for several (default: recorded)",
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the trim's start points")
+    p.add_argument("--n-zeros", type=int, default=10, help="zeros the trim finds (default 10)")
+    p.add_argument(
+        "--max-starts", type=int, default=200, help="start points of the trim (default 200)"
+    )
+    p.add_argument(
+        "--max-evaluations",
+        type=int,
+        metavar="N",
+        help="evaluation budget of each trim (default: none)",
+    )
     p.add_argument("-o", "--output", required=True, metavar="REPORT.html", help="the HTML file")
     p.set_defaults(func=run_report)
 
@@ -82,15 +97,31 @@ def run_plot(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _report_provenance(args: argparse.Namespace) -> Any:
+    """The inputs of ``mothbem report`` (moth file, kinematics file, with their sha256) and the
+    kinematics' origin."""
+    from mothbem.provenance import Provenance
+
+    files = [args.moth] + ([args.kinematics] if args.kinematics else [])
+    origin = (
+        {"kinematics_file": args.kinematics}
+        if args.kinematics
+        else {"species": args.species, "species_table": "S4" if args.trimmed else "S6"}
+    )
+    return Provenance.of(files, command="mothbem report", **origin)
+
+
 def run_report(args: argparse.Namespace) -> int:
-    """Write the HTML report (trimming first with ``--trim``)."""
+    """Write the HTML report (trimming first with ``--trim``); exit 1 when a trim found no
+    equilibrium, 130 when one was interrupted."""
     from mothbem.model.evaluation import evaluate
-    from mothbem.output.report import build_report
+    from mothbem.output.report import build_report, trim_state
 
     moth = moth_arg(args.moth)
     kin, bounds = kinematics_arg(args)
     out = Path(args.output)
     check_writable(out)
+    prov = _report_provenance(args)
     trims = {}
     if args.trim:
         from mothbem import equilibrium
@@ -102,13 +133,28 @@ def run_report(args: argparse.Namespace) -> int:
                 kin,
                 bounds=bounds,
                 condition=cond,
+                n_zeros=args.n_zeros,
+                max_starts=args.max_starts,
+                max_evaluations=args.max_evaluations,
                 seed=args.seed,
                 progress=sys.stderr.isatty(),
             )
     res = evaluate(moth, kin, k_L=args.k_L, k_D=args.k_D)
     with tempfile.TemporaryDirectory() as tmp:
-        build_report(out, moth, kin, res, trims=trims, figure_dir=Path(tmp))
+        build_report(out, moth, kin, res, trims=trims, figure_dir=Path(tmp), provenance=prov)
     print(f"wrote {out}")
+    for label, t in trims.items():
+        if trim_state(t) != "TRIMMED":
+            e = t.best.residuals
+            print(
+                f"{trim_state(t)} at {label}: best eps = ({e[0]:+.2e}, {e[1]:+.2e}, "
+                f"{e[2]:+.2e}), stopped: {t.stop_reason}",
+                file=sys.stderr,
+            )
+    if not all(t.trimmed for t in trims.values()):
+        return EXIT_NEGATIVE
+    if any(t.interrupted for t in trims.values()):
+        return EXIT_INTERRUPTED
     return EXIT_OK
 
 
