@@ -206,3 +206,11 @@ def test_constants_errors() -> None:
     with pytest.raises(ValueError, match=r"rho must be > 0"):
         mb.evaluate(good_moth(), good_kin(), rho=-1.0)
     assert math.isclose(mb.Constants().mu, 1.849e-5)
+
+
+@pytest.mark.parametrize("bad", ["moth.toml", 3, {"rho": 1.0}])
+def test_options_and_constants_must_be_their_types(bad) -> None:
+    with pytest.raises(mb.InputError, match=r"constants must be a mothbem.Constants, got"):
+        mb.evaluate(good_moth(), good_kin(), constants=bad)
+    with pytest.raises(mb.InputError, match=r"options must be a mothbem.ModelOptions, got"):
+        mb.evaluate_batch(good_moth(), [good_kin()], options=bad)

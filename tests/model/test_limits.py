@@ -32,36 +32,33 @@ def small_moth(n_strips: int = 10) -> mb.Moth:
 KIN = mb.Kinematics(n=25.0, beta_r=0.0, coeffs=COEFFS)
 
 
-def run_isolated(code: str) -> str:
-    """Run ``code`` (with mb, _core, m, k, model defined) in a fresh interpreter; its stdout."""
-    script = (
-        textwrap.dedent(
-            """
-        import numpy as np
-        import mothbem as mb
-        from mothbem import _core
-        from mothbem.model.evaluation import _kernel_model
-        m = mb.Moth(
-            wing=mb.Wing.rectangle(0.05, 0.02, n_strips=10),
-            body=mb.Body(mass=1e-3, wing_mass=2e-5, length=0.04),
-        )
-        k = mb.example_kinematics()
-        model = _kernel_model(m, None, None, None)[1]
-        coeffs = np.ascontiguousarray(k.as_array())
-        try:
-        """
-        )
-        + textwrap.indent(textwrap.dedent(code), "    ")
-        + textwrap.dedent(
-            """
-        except BaseException as exc:
-            print(type(exc).__name__ + ":", exc)
-        """
-        )
-    )
-    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+_PRELUDE = """
+import numpy as np
+import mothbem as mb
+from mothbem import _core
+from mothbem.model.evaluation import _kernel_model
+m = mb.Moth(
+    wing=mb.Wing.rectangle(0.05, 0.02, n_strips=10),
+    body=mb.Body(mass=1e-3, wing_mass=2e-5, length=0.04),
+)
+k = mb.example_kinematics()
+model = _kernel_model(m, None, None, None)[1]
+coeffs = np.ascontiguousarray(k.as_array())
+"""
+
+
+def run_isolated(*codes: str) -> list[str]:
+    """Run each snippet (with mb, _core, m, k, model, coeffs defined) in one fresh interpreter;
+    one line per snippet: the exception it raised as ``Type: message``, or ``ok``."""
+    script = _PRELUDE
+    for code in codes:
+        script += "try:\n" + textwrap.indent(textwrap.dedent(code), "    ") + "\n"
+        script += "    print('ok')\n"
+        script += "except BaseException as exc:\n"
+        script += "    print(type(exc).__name__ + ':', str(exc).replace(chr(10), ' '))\n"
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
-    return p.stdout.strip()
+    return p.stdout.strip().splitlines()
 
 
 def test_the_stated_limits() -> None:
@@ -72,39 +69,37 @@ def test_the_stated_limits() -> None:
     assert mb.model.evaluation.MAX_STRIP_SAMPLES == 10**7
 
 
-@pytest.mark.parametrize(
-    "call",
-    [
+SIZES = ["10**10", "2**63", "2**64", "1_000_001"]
+
+
+def test_python_refuses_n_samples_above_the_limit() -> None:
+    calls = [
         "mb.evaluate(m, k, n_samples={n})",
         "mb.evaluate_batch(m, [k], n_samples={n})",
         "mb.strip_forces(m, k, n_samples={n})",
-    ],
-)
-@pytest.mark.parametrize("n", ["10**10", "2**63", "2**64", "1_000_001"])
-def test_python_refuses_n_samples_above_the_limit(call: str, n: str) -> None:
-    out = run_isolated(call.format(n=n))
-    assert out == f"InputError: n_samples must be <= 1000000, got {eval(n)}"
+    ]
+    cases = [(c.format(n=n), eval(n)) for c in calls for n in SIZES]
+    out = run_isolated(*(code for code, _ in cases))
+    assert out == [f"InputError: n_samples must be <= 1000000, got {n}" for _, n in cases]
 
 
-@pytest.mark.parametrize(
-    "call",
-    [
+def test_the_kernel_refuses_n_samples_above_the_limit() -> None:
+    """Bypassing the Python checks: the kernel's own (ValueError, never an abort or a panic)."""
+    calls = [
         "_core.sample_fourier(coeffs, 25.0, 0.0, {n})",
         "_core.evaluate_fourier(model, coeffs, 25.0, 0.0, 1.0, 1.0, {n})",
         "_core.evaluate_batch(model, coeffs[None], np.full(1, 25.0), np.zeros(1), np.ones(1),"
         " np.ones(1), {n}, True)",
-    ],
-)
-@pytest.mark.parametrize("n", ["10**10", "2**63", "1_000_001"])
-def test_the_kernel_refuses_n_samples_above_the_limit(call: str, n: str) -> None:
-    """Bypassing the Python checks: the kernel's own (ValueError, never an abort or a panic)."""
-    out = run_isolated(call.format(n=n))
-    assert out == f"ValueError: n_samples must be <= 1000000, got {eval(n)}"
+    ]
+    cases = [(c.format(n=n), eval(n)) for c in calls for n in SIZES]
+    cases = [(code, n) for code, n in cases if n < 2**64]  # 2**64 is not a usize: OverflowError
+    out = run_isolated(*(code for code, _ in cases))
+    assert out == [f"ValueError: n_samples must be <= 1000000, got {n}" for _, n in cases]
 
 
 def test_sampled_states_above_the_limit() -> None:
     states = np.zeros((7, 3, 1_000_001))
-    out = run_isolated(
+    [out] = run_isolated(
         "states = np.zeros((7, 3, 1_000_001))\n"
         "_core.evaluate_states(model, states, 0.04, 0.0, 1.0, 1.0)"
     )
@@ -121,7 +116,10 @@ def test_sampled_states_above_the_limit() -> None:
 
 
 def test_strips_above_the_limit() -> None:
-    moth = small_moth(100_001)
+    n = 100_001
+    r = (np.arange(n) + 0.5) * (0.05 / n)
+    wing = mb.Wing(r, np.full(n, 0.02), np.full(n, 0.005))
+    moth = mb.Moth(wing=wing, body=small_moth().body)
     with pytest.raises(mb.InputError, match=r"n_strips must be <= 100000, got 100001"):
         mb.evaluate(moth, KIN, n_samples=4)
     with pytest.raises(mb.InputError, match=r"n_strips must be <= 100000"):
@@ -155,7 +153,7 @@ def test_strip_forces_bound_samples_times_strips() -> None:
         mb.strip_forces(small_moth(11), KIN, n_samples=1_000_000)
     sf = mb.strip_forces(moth, KIN, n_samples=8)
     assert sf.lift.shape == (8, 10, 3)
-    out = run_isolated(
+    [out] = run_isolated(
         "states = _core.sample_fourier(coeffs, 25.0, 0.0, 1_000_000)\n"
         "_core.strip_forces(_kernel_model(mb.Moth(wing=mb.Wing.rectangle(0.05, 0.02, n_strips=11),"
         " body=m.body), None, None, None)[1], states, 0.04, 0.0, 1.0, 1.0)"
@@ -166,5 +164,14 @@ def test_strip_forces_bound_samples_times_strips() -> None:
 def test_a_panic_becomes_a_runtime_error() -> None:
     with pytest.raises(RuntimeError, match=r"a Rust panic\): boom 42; please report it"):
         _core._panic_for_test("boom 42")
-    out = run_isolated("_core._panic_for_test('x')")
+    [out] = run_isolated("_core._panic_for_test('x')")
     assert out.startswith("RuntimeError: internal error in the mothbem kernel")
+
+
+def test_rectangle_refuses_strips_above_the_limit_before_allocating() -> None:
+    [out] = run_isolated("mb.Wing.rectangle(0.05, 0.01, n_strips=10**8)")
+    assert out == "InputError: n_strips must be <= 100000, got 100000000"
+    assert mb.Wing.rectangle(0.05, 0.01, n_strips=100_000).n_strips == 100_000
+    for bad in (0, -3, 2.5, True):
+        with pytest.raises(mb.InputError, match=r"n_strips must be"):
+            mb.Wing.rectangle(0.05, 0.01, n_strips=bad)

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mothbem import _core
-from mothbem._util.validate import finite_array, finite_scalar
+from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.constants import RHO_BODY, G
 from mothbem.exceptions import InputError
 
@@ -125,7 +125,18 @@ class Wing:
         n_strips: int = 200,
         name: str | None = None,
     ) -> Wing:
-        """A flat rectangular wing of span ``length`` and ``chord`` (m), axis at ``e`` (default c/4)."""
+        """A flat rectangular wing of span ``length`` and ``chord`` (m), axis at ``e`` (c/4).
+
+        Raises
+        ------
+        InputError
+            If ``length`` or ``chord`` is not finite and > 0, ``e`` is not finite, or
+            ``n_strips`` is not an integer in ``[1, mothbem._core.MAX_STRIPS]`` (checked before
+            the strips are allocated).
+        """
+        n_strips = positive_int("n_strips", n_strips)
+        if n_strips > _core.MAX_STRIPS:
+            raise InputError(f"n_strips must be <= {_core.MAX_STRIPS}, got {n_strips}")
         length = finite_scalar("length", length, positive=True)
         chord = finite_scalar("chord", chord, positive=True)
         e_ = chord / 4.0 if e is None else finite_scalar("e", e)

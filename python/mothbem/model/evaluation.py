@@ -130,12 +130,16 @@ def _kernel_model(
     Raises
     ------
     InputError
-        If ``moth`` is not a :class:`Moth`, has more than ``MAX_STRIPS`` strips, or ``rho`` is
-        not finite and > 0.
+        If ``moth``, ``constants`` or ``options`` is not of its type, the wing has more than
+        ``MAX_STRIPS`` strips, or ``rho`` is not finite and > 0.
     """
     if not isinstance(moth, Moth):
         raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
     _at_most("n_strips", moth.wing.n_strips, MAX_STRIPS, " (the wing's strips)")
+    if constants is not None and not isinstance(constants, Constants):
+        raise InputError(f"constants must be a mothbem.Constants, got {type(constants).__name__}")
+    if options is not None and not isinstance(options, ModelOptions):
+        raise InputError(f"options must be a mothbem.ModelOptions, got {type(options).__name__}")
     c = constants or _DEFAULT_CONSTANTS
     if rho is not None:
         c = dataclasses.replace(c, rho=rho)
