@@ -20,7 +20,7 @@ guard_startup()  # the console script: Ctrl-C while the libraries load exits qui
 
 from mothbem.configurations import compare, configure
 from mothbem.conventions.constants import Constants
-from mothbem.equilibrium import TrimResult, TrimTable, trim, trim_table
+from mothbem.equilibrium import TrimOptions, TrimResult, TrimTable, trim, trim_table
 from mothbem.exceptions import InputError, MothbemError, MothbemWarning
 from mothbem.geometry.measures import morphometrics
 from mothbem.geometry.morphology import Body, Moth, Wing
