@@ -77,6 +77,7 @@ __all__ = [
     "EvaluationResult",
     # equilibrium and configurations
     "trim",
+    "TrimOptions",
     "TrimResult",
     "TrimTable",
     "trim_table",
