@@ -67,8 +67,9 @@ def tree(folder: Path) -> list[str]:
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:
+    """The rows of a CSV written by mothbem, skipping its ``#`` provenance lines."""
     with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+        return list(csv.DictReader(line for line in f if not line.startswith("#")))
 
 
 def check_png(path: Path) -> None:
@@ -1063,3 +1064,43 @@ def test_demo_report(demo):
     for h in ("Morphometrics", "Kinematics", "Trim search", "Figures"):
         assert h in page.headings
     assert "illustrative" in (d / "report.html").read_text()
+
+
+def test_evaluate_outputs_carry_provenance(capsys, tmp_path, inputs):
+    """--out's CSV starts with the provenance lines and --json has the same record: version,
+    input files with their sha256 (checked with hashlib here), the model's settings."""
+    import hashlib
+
+    out_csv = tmp_path / "forces.csv"
+    rc, out, err = run(
+        capsys,
+        "evaluate",
+        inputs["moth"],
+        "--kinematics",
+        inputs["kin"],
+        "--k-L",
+        "0.9",
+        "--json",
+        "--out",
+        out_csv,
+    )
+    assert rc == 0, err
+    prov = json.loads(out)["provenance"]
+    assert prov["mothbem"] == mb.__version__ and prov["status"] == "complete"
+    digests = {d["path"]: d["sha256"] for d in prov["inputs"]}
+    for key in ("moth", "kin"):
+        want = hashlib.sha256(Path(inputs[key]).read_bytes()).hexdigest()
+        assert digests[str(inputs[key])] == want
+    st = prov["settings"]
+    assert st["k_L"] == 0.9 and st["k_D"] == 1.0 and st["n_samples"] == mb.DEFAULT_N_SAMPLES
+    assert st["n_strips"] == len(mb.read_moth(inputs["moth"]).wing.r)
+    assert st["constants"] == {"rho": 1.184, "mu": 1.849e-5, "g": 9.81}
+    assert st["model_options"] == {
+        "added_mass": "potential_flow",
+        "pitch_rate": "planar",
+        "spanwise_flow": "kept",
+    }
+    head = [x for x in out_csv.read_text().splitlines() if x.startswith("#")]
+    assert head[0].startswith(f"# mothbem {mb.__version__}")
+    assert any(x.startswith("# input: ") and digests[str(inputs["moth"])] in x for x in head)
+    assert "# k_L: 0.9" in head

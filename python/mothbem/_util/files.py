@@ -163,10 +163,11 @@ def rows_csv_text(rows: Sequence[Mapping[str, Any]]) -> str:
     return buf.getvalue()
 
 
-def write_rows_csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
-    """Write rows of dicts as one CSV file, atomically (see :func:`rows_csv_text`)."""
+def write_rows_csv(path: Path, rows: Sequence[Mapping[str, Any]], *, header: str = "") -> None:
+    """Write rows of dicts as one CSV file, atomically (see :func:`rows_csv_text`), after the
+    ``header`` text (``#`` comment lines: a provenance record's ``csv_header()``)."""
     check_writable(path)
-    atomic_write_text(path, rows_csv_text(rows))
+    atomic_write_text(path, header + rows_csv_text(rows))
 
 
 __all__ = [

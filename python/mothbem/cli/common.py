@@ -11,6 +11,7 @@ from typing import Any
 
 from mothbem._util.files import jsonable, write_rows_csv
 from mothbem.exceptions import InputError
+from mothbem.provenance import Provenance
 
 #: Exit codes: success; the job ran but its answer is negative (a trim that found no
 #: equilibrium); bad input or usage; interrupted.
@@ -22,18 +23,40 @@ class CliError(InputError):
 
 
 def emit(
-    args: argparse.Namespace, payload: Any, rows: Sequence[dict[str, Any]] | None, text: str
+    args: argparse.Namespace,
+    payload: Any,
+    rows: Sequence[dict[str, Any]] | None,
+    text: str,
+    provenance: Provenance | None = None,
 ) -> None:
-    """Print JSON (``--json``), write rows to ``--out`` CSV, or print the text summary."""
+    """Print JSON (``--json``), write rows to ``--out`` CSV, or print the text summary.
+
+    With ``provenance``, the CSV starts with its ``#`` lines and a JSON object payload gets a
+    ``provenance`` member.
+    """
     out = getattr(args, "out", None)
     if out is not None and rows is not None:
-        write_rows_csv(Path(out), rows)
+        header = provenance.csv_header() if provenance is not None else ""
+        write_rows_csv(Path(out), rows, header=header)
     if getattr(args, "json", False):
+        if provenance is not None and isinstance(payload, dict):
+            payload = {**payload, "provenance": provenance.as_dict()}
         print(json.dumps(jsonable(payload), indent=2))
     else:
         print(text)
         if out is not None and rows is not None:
             print(f"wrote {out}")
+
+
+def input_files(args: argparse.Namespace, *names: str) -> list[str]:
+    """The files among ``args``' attributes ``names`` (each a path, a list of paths or None)."""
+    out: list[str] = []
+    for name in names:
+        value = getattr(args, name, None)
+        if value is None:
+            continue
+        out += [str(v) for v in value] if isinstance(value, list) else [str(value)]
+    return out
 
 
 def moth_arg(path: str) -> Any:
@@ -134,6 +157,7 @@ __all__ = [
     "apply_speed",
     "conditions",
     "emit",
+    "input_files",
     "kinematics_arg",
     "moth_arg",
     "table_rows",

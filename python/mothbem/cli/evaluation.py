@@ -16,9 +16,13 @@ from mothbem.cli.common import (
     add_output,
     apply_speed,
     emit,
+    input_files,
     kinematics_arg,
     moth_arg,
 )
+from mothbem.conventions.constants import Constants
+from mothbem.model.evaluation import ModelOptions
+from mothbem.provenance import Provenance, model_settings
 
 
 def register(sub: Any, n_samples: int) -> None:
@@ -121,7 +125,21 @@ def run_evaluate(args: argparse.Namespace) -> int:
             res.t, res.force, res.moment, res.inertial_force, res.inertial_power
         )
     ]
-    emit(args, _payload(moth, kin, res), rows, f"{moth!r}\n{kin!r}\n{_text(res)}")
+    prov = Provenance.of(
+        input_files(args, "moth", "kinematics"),
+        species=getattr(args, "species", None),
+        **model_settings(
+            moth,
+            ModelOptions(),
+            Constants(),
+            n_samples=args.n_samples,
+            k_L=args.k_L,
+            k_D=args.k_D,
+            flight_speed="recorded" if args.speed is None else args.speed,
+        ),
+    )
+    text = f"{moth!r}\n{kin!r}\n{_text(res)}"
+    emit(args, _payload(moth, kin, res), rows, text, provenance=prov)
     return EXIT_OK
 
 
@@ -149,7 +167,12 @@ def run_configure(args: argparse.Namespace) -> int:
         f"P_total={r['P_total_per_kg']:.2f} W/kg"
         for r in rows
     )
-    emit(args, rows, rows, text)
+    prov = Provenance.of(
+        input_files(args, "base_moth", "base_kinematics", "donor_moth", "donor_kinematics"),
+        swaps=[list(s) for s in swaps],
+        n_samples=args.n_samples,
+    )
+    emit(args, rows, rows, text, provenance=prov)
     return EXIT_OK
 
 
