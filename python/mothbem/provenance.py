@@ -129,6 +129,18 @@ class Provenance:
             "settings": dict(self.settings),
         }
 
+    def toml_dict(self) -> dict[str, Any]:
+        """:meth:`as_dict` without None values (TOML has no null)."""
+
+        def drop(x: Any) -> Any:
+            if isinstance(x, dict):
+                return {k: drop(v) for k, v in x.items() if v is not None}
+            if isinstance(x, list):
+                return [drop(v) for v in x if v is not None]
+            return x
+
+        return dict(drop(self.as_dict()))
+
     def csv_header(self) -> str:
         """``#`` comment lines for the top of a CSV file (one setting a line, JSON values)."""
         lines = [f"# mothbem {self.version}, {self.created}, status: {self.status}"]

@@ -134,3 +134,33 @@ def test_max_gap_option_reaches_the_reader(tmp_path, capsys):
         tmp_path / "b",
     )
     assert rc == 0, err
+
+
+def test_kinematics_file_records_provenance_and_exclusions(tmp_path, capsys):
+    import hashlib
+    import tomllib
+
+    rc, out, err = _run(
+        capsys,
+        "kinematics",
+        FILES["landmarks.csv"],
+        "--columns",
+        FILES["columns.toml"],
+        "--out-dir",
+        tmp_path / "k",
+        "--json",
+    )
+    assert rc == 0, err
+    doc = tomllib.loads((tmp_path / "k" / "kinematics.toml").read_text(encoding="utf-8"))
+    meta = doc["meta"]
+    prov = meta["provenance"]
+    digests = {d["path"]: d["sha256"] for d in prov["inputs"]}
+    for key in ("landmarks.csv", "columns.toml"):
+        assert digests[str(FILES[key])] == hashlib.sha256(FILES[key].read_bytes()).hexdigest()
+    cfg = tomllib.loads(FILES["columns.toml"].read_text(encoding="utf-8"))
+    assert prov["settings"]["fps"] == cfg["fps"] and prov["settings"]["smoothing"] == 10
+    assert prov["settings"]["wind"] == cfg["wind"]
+    got = json.loads(out)
+    assert meta["wingstrokes_excluded"] == len(got["excluded"]) == len(meta.get("excluded", []))
+    for a, b in zip(meta.get("excluded", []), got["excluded"]):
+        assert a["wingstroke"] == b["wingstroke"] and a["reasons"] == b["reasons"]

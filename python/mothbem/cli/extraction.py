@@ -9,6 +9,7 @@ from typing import Any
 
 from mothbem._util.files import read_text, staged_dir
 from mothbem.cli.common import EXIT_OK, CliError, add_output, emit
+from mothbem.provenance import Provenance
 
 
 def register(sub: Any) -> None:
@@ -153,10 +154,24 @@ def run(args: argparse.Namespace) -> int:
                 "sources": list(species.sources),
                 "wingstrokes_kept": len(species.wingstrokes),
                 "wingstrokes_excluded": len(species.excluded),
+                "excluded": [
+                    {"wingstroke": w.index, "source": w.source, "reasons": list(w.reasons)}
+                    for w in species.excluded
+                ],
+                "provenance": _provenance(args, settings).toml_dict(),
             },
         )
     emit(args, _payload(species), None, _text(species, args.out_dir))
     return EXIT_OK
+
+
+def _provenance(args: argparse.Namespace, settings: dict[str, Any]) -> Provenance:
+    return Provenance.of(
+        [*args.csv, *([args.columns] if Path(args.columns).is_file() else [])],
+        columns=args.columns if not Path(args.columns).is_file() else None,
+        smoothing=args.smoothing,
+        **settings,
+    )
 
 
 def _payload(species: Any) -> dict[str, Any]:
