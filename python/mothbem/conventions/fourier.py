@@ -75,10 +75,6 @@ def fit_series(t: ArrayLike, x: ArrayLike, n: float) -> tuple[Array, float]:
     return coef, float(np.sqrt(np.mean(resid**2)))
 
 
-#: Grid local maxima that :func:`extremum` refines (a third-order series has at most three).
-_CANDIDATES = 4
-
-
 def series_rows(coeffs: ArrayLike, s: ArrayLike, derivative: int = 0) -> Array:
     """Each row's series at its own phase: ``coeffs`` (M, 7) at ``s`` (M,) periods (``n = 1``).
 
@@ -107,9 +103,10 @@ def extremum(
 
     The one definition of a series' extremum (and so of its peak-to-peak): the grid of
     ``samples`` phases on ``[lo, hi)`` (in periods; periodic if it is one whole period), whose
-    best few local maxima (a window's ends included) are each refined by four Newton steps on
-    the analytic derivative, each step clipped to one grid spacing; a refined point replaces
-    its grid point only if it is at least as good, and the best candidate wins. Refining every
+    best point and other local maxima (a window's ends included) are each refined by four
+    Newton steps on the analytic derivative, each step clipped to one grid spacing; a refined
+    point replaces its grid point only if it is at least as good, and the best candidate wins
+    (the grid's best on a tie). Refining every
     peak, not only the grid's best, matters when two peaks are nearly tied (a 2nd-harmonic
     waveform such as theta): the grid's best may then be the lower one. Accurate to rounding
     (~1e-15 of the amplitude) for any third-order series; independent of ``n``.
@@ -146,33 +143,49 @@ def extremum(
     c = a.reshape(-1, N_COEFFS)
     s = lo + (hi - lo) * np.arange(samples) / samples
     x = sign * series(c, 1.0, s)  # (M, samples)
-    # candidates: the grid's best local maxima (a third-order series has at most three per
-    # period; a window's ends count), best first, so near-tied peaks are all refined
-    if hi - lo == 1.0:
-        left, right = np.roll(x, 1, axis=1), np.roll(x, -1, axis=1)
-    else:
-        edge = np.full((x.shape[0], 1), -np.inf)
-        left = np.concatenate([edge, x[:, :-1]], axis=1)
-        right = np.concatenate([x[:, 1:], edge], axis=1)
-    score = np.where((x >= left) & (x >= right), x, -np.inf)
-    i = np.argsort(-score, axis=1, kind="stable")[:, : min(_CANDIDATES, samples)]  # (M, C)
-    s_grid = s[i]
-    best = np.take_along_axis(x, i, axis=1)
-    rows = np.repeat(c, i.shape[1], axis=0)
-    s0 = s_grid.reshape(-1).copy()
+    m = x.shape[0]
+    i = np.argmax(x, axis=1)
     h = (hi - lo) / samples
+    # Other candidates: the grid's other local maxima (a third-order series has at most three a
+    # period; a window's ends count) that could beat the best: a grid point within h of a peak
+    # is below it by at most max|x''| h^2 / 2, so a peak lower than that is left out.
+    k2 = (2.0 * np.pi * np.arange(1, ORDER + 1)) ** 2
+    curv = np.abs(c[:, 1 : ORDER + 1]) @ k2 + np.abs(c[:, ORDER + 1 :]) @ k2
+    reach = x[np.arange(m), i] - (0.5 * curv * h * h + 1e-12 * np.abs(c).sum(axis=1))
+    peak = np.zeros(x.shape, dtype=bool)
+    peak[:, 1:-1] = (x[:, 1:-1] > x[:, :-2]) & (x[:, 1:-1] >= x[:, 2:])
+    if hi - lo == 1.0:  # periodic: the ends are neighbours
+        peak[:, 0] = (x[:, 0] > x[:, -1]) & (x[:, 0] >= x[:, 1])
+        peak[:, -1] = (x[:, -1] > x[:, -2]) & (x[:, -1] >= x[:, 0])
+    else:
+        peak[:, 0] = x[:, 0] >= x[:, 1]
+        peak[:, -1] = x[:, -1] > x[:, -2]
+    peak &= x >= reach[:, None]
+    peak[np.arange(m), i] = False
+    pr, pc = np.nonzero(peak)
+    row = np.concatenate([np.arange(m), pr])
+    col = np.concatenate([i, pc])
+    s_grid, best = s[col], x[row, col]
+    rows = c[row]
+    s0 = s_grid.copy()
     for _ in range(4):
         d1 = sign * series_rows(rows, s0, 1)
         d2 = sign * series_rows(rows, s0, 2)
         step = np.where(d2 < 0, -d1 / np.where(d2 < 0, d2, -1.0), 0.0)
         s0 = s0 + np.clip(step, -h, h)
-    val = (sign * series_rows(rows, s0, 0)).reshape(i.shape)
+    val = sign * series_rows(rows, s0, 0)
     better = val >= best
-    cand_s = np.where(better, s0.reshape(i.shape), s_grid)
+    cand_s = np.where(better, s0, s_grid)
     cand_v = np.where(better, val, best)
-    j = np.argmax(cand_v, axis=1)[:, None]  # the first of equals: the grid's best
-    phase = np.take_along_axis(cand_s, j, axis=1)[:, 0]
-    value = sign * np.take_along_axis(cand_v, j, axis=1)[:, 0]
+    phase, value = cand_s[:m], cand_v[:m]  # the grid's best, unless another peak beats it
+    if pr.size:
+        top = np.full(m, -np.inf)
+        np.maximum.at(top, pr, cand_v[m:])
+        wins = (cand_v[m:] == top[pr]) & (top[pr] > value[pr])
+        won, first = np.unique(pr[wins], return_index=True)
+        phase[won] = cand_s[m:][wins][first]
+        value[won] = cand_v[m:][wins][first]
+    value = sign * value
     return phase.reshape(a.shape[:-1]), value.reshape(a.shape[:-1])
 
 
