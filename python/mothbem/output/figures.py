@@ -70,13 +70,7 @@ def plot_wing(
             "plot_wing needs a mothbem.Wing or a WingGeometry, got "
             f"{type(wing_or_geometry).__name__}"
         )
-    fmt = None
-    if path is not None:
-        fmt = _FORMATS.get(Path(path).suffix.lower())
-        if fmt is None:
-            raise InputError(
-                f"{path}: unknown figure format {Path(path).suffix!r}: use {', '.join(_FORMATS)}"
-            )
+    fmt = _format(path)
     if isinstance(strip_every, bool) or not isinstance(strip_every, int) or strip_every < 1:
         raise InputError(f"strip_every must be an integer >= 1, got {strip_every!r}")
 
