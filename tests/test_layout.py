@@ -216,3 +216,12 @@ def test_functions_are_short():
                 if n > MAX_FUNCTION_LINES:
                     long.append(f"{mod}.{node.name}: {n} lines")
     assert long == []
+
+
+def test_version_is_defined_once():
+    import tomllib
+
+    from mothbem._version import __version__
+
+    meta = tomllib.loads((PKG_DIR.parents[1] / "pyproject.toml").read_text(encoding="utf-8"))
+    assert meta["project"]["version"] == __version__ == mothbem.__version__

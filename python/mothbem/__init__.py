@@ -18,6 +18,7 @@ from mothbem._util.console import guard_startup
 
 guard_startup()  # the console script: Ctrl-C while the libraries load exits quietly (130)
 
+from mothbem._version import __version__
 from mothbem.configurations import compare, configure
 from mothbem.conventions.constants import Constants
 from mothbem.equilibrium import TrimOptions, TrimResult, TrimTable, trim, trim_table
@@ -44,7 +45,6 @@ from mothbem.reference.tables import species, table_s4, table_s5, table_s6, tabl
 from mothbem.tracks.synthetic import synthesize_tracks
 from mothbem.tracks.tracks import LandmarkTracks
 
-__version__ = "0.1.0"
 
 __all__ = [
     # morphology

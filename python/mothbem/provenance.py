@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from mothbem._version import __version__
+
 __all__ = ["STATUSES", "Provenance", "file_sha256", "model_settings"]
 
 #: What a job's status may be: it ran to the end; it was stopped by Ctrl-C (its outputs hold
@@ -61,8 +63,6 @@ def _plain(x: Any) -> Any:
 
 
 def _version() -> str:
-    from mothbem import __version__
-
     return __version__
 
 

@@ -650,7 +650,13 @@ def test_plot(capsys, tmp_path, inputs, what, kin_args, suffix):
 
 # -- report ---------------------------------------------------------------------------------------
 
-BASE_FIGURES = {"wing.png", "kinematics.png", "forces.png", "aero_inertial.png"}
+BASE_FIGURES = {"wing.png", "kinematics.png", "forces.png", "aero_inertial.png", "moment_power.png"}
+
+
+def trim_figures(*labels: str) -> set[str]:
+    """The figures the report adds per trim condition."""
+    kinds = ("trimmed_forces", "trimmed_moment_power", "kinematics_comparison")
+    return {f"{k}_{label}.png" for k in kinds for label in labels}
 
 
 def test_report(capsys, tmp_path, inputs):
@@ -695,10 +701,7 @@ def test_report_with_trim(capsys, tmp_path, inputs):
     assert rc == 0, err
     assert tree(tmp_path) == ["report.html"]
     figs, page = report_images(path)
-    assert set(figs) == BASE_FIGURES | {
-        "trimmed_forces_recorded_speed.png",
-        "trimmed_forces_2_m_s.png",
-    }
+    assert set(figs) == BASE_FIGURES | trim_figures("recorded_speed", "2_m_s")
     assert "Trim search" in page.headings
     assert "Power, trimmed at recorded speed" in page.headings
     assert "Power, trimmed at 2 m/s" in page.headings
@@ -993,8 +996,8 @@ def test_demo_files(demo):
         "kinematics.svg",
         "forces.svg",
         *BASE_FIGURES,
-        "trimmed_forces_recorded_speed.png",
-        "trimmed_forces_2_m_s.png",
+        *trim_figures("recorded_speed", "2_m_s"),
+        "segmentation.png",
         *(f"individual_{i}_landmarks.csv" for i in range(1, n_ind + 1)),
         *(f"individual_{i}_wingstrokes.csv" for i in range(1, n_ind + 1)),
     }
@@ -1055,9 +1058,8 @@ def test_demo_trim_table_matches_trimmed_kinematics(demo):
 def test_demo_report(demo):
     d = demo["dir"]
     figs, page = report_images(d / "report.html")
-    assert set(figs) == BASE_FIGURES | {
-        "trimmed_forces_recorded_speed.png",
-        "trimmed_forces_2_m_s.png",
+    assert set(figs) == BASE_FIGURES | trim_figures("recorded_speed", "2_m_s") | {
+        "segmentation.png"
     }
     for name, data in figs.items():  # the embedded figure is the file beside it
         assert (d / name).read_bytes() == data

@@ -26,7 +26,7 @@ from mothbem.cli.common import EXIT_INPUT, EXIT_INTERRUPTED
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``mothbem`` argument parser, one subparser per subcommand."""
-    from mothbem import __version__
+    from mothbem._version import __version__
     from mothbem.model.evaluation import DEFAULT_N_SAMPLES
 
     parser = argparse.ArgumentParser(
