@@ -17,7 +17,11 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PAGES = [ROOT / "README.md", ROOT / "docs" / "index.md", *sorted((ROOT / "docs" / "tutorials").glob("*.md"))]
+PAGES = [
+    ROOT / "README.md",
+    ROOT / "docs" / "index.md",
+    *sorted((ROOT / "docs" / "tutorials").glob("*.md")),
+]
 FENCE = re.compile(r"^```python[^\n]*\n(.*?)^```\s*$", re.S | re.M)
 
 
@@ -106,3 +110,34 @@ def test_cli_reference_is_generated_from_the_parser() -> None:
     for name in names:
         assert f"## `mothbem {name}`" in text
         assert f"usage: mothbem {name}" in text
+
+
+SH_FENCE = re.compile(r"^```sh[^\n]*\n(.*?)^```\s*$", re.S | re.M)
+
+
+def test_readme_command_lines_run(tmp_path: Path) -> None:
+    """Each line of the README's ```sh blocks, pasted into a shell in an empty folder, runs and
+    exits 0 (the commands share the folder, in order)."""
+    import os
+    import shlex
+    import shutil
+    import subprocess
+    import sys
+
+    exe = shutil.which("mothbem")
+    if exe is None:
+        pytest.skip("the mothbem console script is not installed")
+    lines = [
+        line.split("  #")[0].strip()
+        for block in SH_FENCE.findall((ROOT / "README.md").read_text(encoding="utf-8"))
+        for line in block.splitlines()
+        if line.strip() and not line.lstrip().startswith("#")
+    ]
+    assert any(x.startswith("mothbem trim") for x in lines)
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    for line in lines:
+        argv = shlex.split(line)  # the shell's own word splitting, quotes included
+        argv[0] = {"mothbem": exe, "python": sys.executable}[argv[0]]
+        p = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, env=env, timeout=300)
+        assert p.returncode == 0, (line, p.stderr[-1500:])
+    assert (tmp_path / "report.html").is_file() and (tmp_path / "kin" / "kinematics.toml").is_file()
