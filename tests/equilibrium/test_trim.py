@@ -584,14 +584,22 @@ def test_table_layout_and_csv(default_trim, tmp_path) -> None:
     rad = res.table(degrees=False, name="EQ")
     assert rad["phi_pp", "EQ"] == b.params["phi_pp"] and "rad" in rad.units
     path = T.to_csv(tab, shipped, digits=3)
-    rows = list(csv.reader(open(path)))
+    lines = open(path).read().splitlines()
+    header = [ln for ln in lines if ln.startswith("#")]
+    assert lines[: len(header)] == header and header[0].startswith("# mothbem ")
+    assert "status: complete" in header[0]
+    rows = list(csv.reader(lines[len(header) :]))
     assert rows[0] == ["quantity", "unit", "EQ", "EQ2"]
     assert rows[11][0] == "phi_pp" and float(rows[11][2]) == pytest.approx(
         math.degrees(b.params["phi_pp"]), abs=5e-4
     )
-    assert len(rows) == 1 + len(T.TABLE_ROWS)  # all trimmed: no "trimmed" row
+    # Table S4's rows, then always a trimmed and a max_abs_eps row (no interrupted row)
+    assert [r[0] for r in rows[1:]] == [*tab.quantities, "trimmed", "max_abs_eps"]
+    assert rows[-2] == ["trimmed", "1", "1", "1"]
+    assert float(rows[-1][2]) == float(np.max(np.abs(b.residuals)))  # full precision
     assert not list(tmp_path.glob(".*.tmp"))
-    assert len(tab.rows()) == len(T.TABLE_ROWS) and tab.rows()[3]["quantity"] == "n"
+    assert len(tab.rows()) == len(T.TABLE_ROWS) + 3 and tab.rows()[3]["quantity"] == "n"
+    assert [r["quantity"] for r in tab.rows()[-3:]] == ["trimmed", "max_abs_eps", "interrupted"]
     with pytest.raises(ValueError, match="non-empty"):
         T.trim_table({})
 

@@ -5,8 +5,9 @@
 :class:`TrimOptions`. The parts, in the order a search uses them: :mod:`.bounds` (the unknowns
 and their bounds), :mod:`.problem` (parameter vectors to residuals, batched), :mod:`.local` (one
 local solve), :mod:`.multistart` (the driver), :mod:`.pick` (choosing the zero),
-:mod:`.closest` (the closest-equilibrium refinement), :mod:`.result` (what it returns, and
-:func:`trim_table` of results) and :mod:`.table` (the :class:`TrimTable` type).
+:mod:`.closest` (the closest-equilibrium refinement), :mod:`.result` (what it returns, its
+diagnosis and provenance, and :func:`trim_table` of results) and :mod:`.table` (the
+:class:`TrimTable` type).
 """
 
 from __future__ import annotations
@@ -20,9 +21,17 @@ from mothbem.equilibrium.bounds import (
     default_bounds,
 )
 from mothbem.equilibrium.options import TrimOptions
-from mothbem.equilibrium.result import TrimResult, TrimRun, TrimSolution, to_csv, trim_table
+from mothbem.equilibrium.result import (
+    AT_BOUND,
+    TrimResult,
+    TrimRun,
+    TrimSolution,
+    to_csv,
+    trim_provenance,
+    trim_table,
+)
 from mothbem.equilibrium.search import trim
-from mothbem.equilibrium.table import TABLE_ROWS, TrimTable
+from mothbem.equilibrium.table import STATUS_ROWS, TABLE_ROWS, TrimTable
 
 __all__ = [
     "PARAMETERS",
@@ -35,8 +44,11 @@ __all__ = [
     "TrimRun",
     "TrimResult",
     "TABLE_ROWS",
+    "STATUS_ROWS",
+    "AT_BOUND",
     "TrimTable",
     "trim_table",
+    "trim_provenance",
     "to_csv",
     "default_bounds",
     "trim",

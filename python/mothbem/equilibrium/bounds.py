@@ -187,6 +187,54 @@ def check_fixed(fixed: Iterable[str] | str | None) -> tuple[tuple[str, ...], tup
     return free, tuple(p for p in PARAMETERS if p in fixed_set)
 
 
+#: Bounds observed over fewer wingstrokes than this are likely too narrow for a trim: ``trim``
+#: warns (``bounds_count=``) and suggests a ``bounds_margin``.
+MIN_BOUND_WINGSTROKES = 10
+
+
+def widen_bounds(
+    bounds: Mapping[str, tuple[float, float]], margin: float
+) -> dict[str, tuple[float, float]]:
+    """``bounds`` widened by ``margin`` times each bound's width on both sides.
+
+    ``(lo, hi)`` becomes ``(lo - margin (hi - lo), hi + margin (hi - lo))``; a peak-to-peak's
+    lower bound stops at 0 (a p-p cannot be negative). A zero-width bound stays as it is.
+
+    Parameters
+    ----------
+    bounds : mapping of str to (float, float)
+        Checked bounds (:func:`check_bounds`).
+    margin : float
+        A fraction of each width, >= 0 (0: unchanged).
+
+    Returns
+    -------
+    dict of str to (float, float)
+
+    Raises
+    ------
+    InputError
+        ``margin`` negative or not finite; the frequency's widened lower bound not above 0 (the
+        message gives the largest margin that keeps it positive).
+    """
+    margin = finite_scalar("bounds_margin", margin)
+    if margin < 0:
+        raise InputError(f"bounds_margin must be >= 0 (a fraction of each width), got {margin!r}")
+    out = {}
+    for name, (lo, hi) in bounds.items():
+        d = margin * (hi - lo)
+        new_lo, new_hi = lo - d, hi + d
+        if name.endswith("_pp"):
+            new_lo = max(new_lo, 0.0)
+        if name == "n" and not new_lo > 0:
+            raise InputError(
+                f"bounds_margin={margin!r} takes the frequency's lower bound to {new_lo!r} Hz "
+                f"(<= 0); use bounds_margin < {lo / (hi - lo):.4g}"
+            )
+        out[name] = (new_lo, new_hi)
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class ParameterSpace:
     """The free parameters, their bounds, and the start and reference points.
@@ -326,7 +374,9 @@ __all__ = [
     "DEFAULT_K_BOUNDS",
     "DEFAULT_BOX",
     "ANGULAR",
+    "MIN_BOUND_WINGSTROKES",
     "ParameterSpace",
     "default_bounds",
+    "widen_bounds",
     "resolve_space",
 ]

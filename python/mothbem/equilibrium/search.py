@@ -102,14 +102,20 @@ from __future__ import annotations
 import time
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from mothbem import _core  # type: ignore[attr-defined, unused-ignore]  # no stub yet
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.conventions.constants import Constants
-from mothbem.equilibrium.bounds import ParameterSpace, resolve_space
+from mothbem.equilibrium.bounds import (
+    MIN_BOUND_WINGSTROKES,
+    ParameterSpace,
+    check_bounds,
+    resolve_space,
+    widen_bounds,
+)
 from mothbem.equilibrium.closest import ClosestOutcome, refine_closest
 from mothbem.equilibrium.local import LocalSettings
 from mothbem.equilibrium.multistart import (
@@ -126,6 +132,10 @@ from mothbem.exceptions import InputError, TrimWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
 from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions
+from mothbem.provenance import model_settings
+
+if TYPE_CHECKING:
+    from mothbem.kinematics.wingstrokes import KinematicsSet
 
 METHODS = ("least_squares", "nelder-mead", "closest")
 
@@ -134,7 +144,9 @@ def trim(
     moth: Moth,
     kinematics: Kinematics,
     *,
-    bounds: Mapping[str, Sequence[float]] | None = None,
+    bounds: Mapping[str, Sequence[float]] | KinematicsSet | None = None,
+    bounds_margin: float = 0.0,
+    bounds_count: int | None = None,
     condition: str | float = "recorded",
     method: Literal["least_squares", "nelder-mead", "closest"] = "least_squares",
     fixed: Iterable[str] | None = None,
@@ -166,10 +178,23 @@ def trim(
         The moth (``body.mass`` > 0 sets the weight the residuals are relative to).
     kinematics : Kinematics
         Start kinematics: the species' mean; the reference of the distance and the first start.
-    bounds : mapping of str to (float, float), optional
-        ``name -> (lo, hi)``, Hz / rad (e.g. ``KinematicsSet.bounds``). Free parameters not
-        given get :data:`DEFAULT_BOX` around the start (listed in ``TrimResult.default_bounds``)
-        or, for ``k_L``, ``k_D``, :data:`DEFAULT_K_BOUNDS`.
+    bounds : mapping of str to (float, float), or KinematicsSet, optional
+        ``name -> (lo, hi)``, Hz / rad (e.g. ``KinematicsSet.bounds``), or a
+        :class:`~mothbem.kinematics.KinematicsSet` itself (its ``bounds``, and its kept
+        wingstrokes as ``bounds_count``). Free parameters not given get :data:`DEFAULT_BOX`
+        around the start (listed in ``TrimResult.default_bounds``) or, for ``k_L``, ``k_D``,
+        :data:`DEFAULT_K_BOUNDS`.
+    bounds_margin : float
+        Widen every given bound by this fraction of its width on both sides:
+        ``(lo - m (hi - lo), hi + m (hi - lo))``, a p-p's lower bound stopping at 0 (default 0:
+        the bounds as given). Bounds observed over few wingstrokes are narrow; a margin of
+        0.1-0.5 lets the search leave them a little. The result records the margin and the
+        given bounds (``TrimResult.settings``); ``TrimResult.bounds`` are the widened ones.
+    bounds_count : int, optional
+        How many wingstrokes the given bounds were observed over. Fewer than
+        :data:`~mothbem.equilibrium.bounds.MIN_BOUND_WINGSTROKES` (10) with no
+        ``bounds_margin`` gives a :class:`~mothbem.exceptions.TrimWarning` (the bounds are not
+        widened unless asked).
     condition : "recorded" or float
         Flight condition: the kinematics' own u(t), w(t), or a mean forward speed U, m/s.
     method : {"least_squares", "nelder-mead", "closest"}
@@ -211,7 +236,15 @@ def trim(
     Raises
     ------
     InputError
-        Before any search, for any invalid input (the message names the parameter).
+        Before any search, for any invalid input (the message names the parameter), e.g. a
+        negative or non-finite ``bounds_margin``, ``bounds_count`` not an integer >= 1 or
+        given without bounds, ``max_time <= 0``, ``n_workers < 1``.
+
+    Warns
+    -----
+    TrimWarning
+        Bounds from fewer than 10 wingstrokes (``bounds_count``) and no ``bounds_margin``; a
+        start outside its bounds moved onto them (``clip_start``); non-finite evaluations.
     """
     t_begin = time.perf_counter()
     kin0, condition = _check_problem(moth, kinematics, method, condition)
@@ -225,7 +258,14 @@ def trim(
     k_D = finite_scalar("k_D", k_D, positive=True)
     n_workers = _core.num_threads() if n_workers is None else positive_int("n_workers", n_workers)
     _check_seed_and_callback(seed, callback)
-    space = resolve_space(kin0, bounds=bounds, fixed=fixed, k_L=k_L, k_D=k_D, clip_start=clip_start)
+    given, bounds_count = _given_bounds(bounds, bounds_count)
+    widened = widen_bounds(given, bounds_margin)
+    margin = float(bounds_margin)
+    space = resolve_space(
+        kin0, bounds=widened, fixed=fixed, k_L=k_L, k_D=k_D, clip_start=clip_start
+    )
+    if bounds_count is not None and bounds_count < MIN_BOUND_WINGSTROKES and margin == 0:
+        _warn_few_wingstrokes(bounds_count)
     prob = Problem(
         moth,
         kin0,
@@ -241,8 +281,53 @@ def trim(
     if space.clipped:
         _warn_clipped(space)
     search = _Search(prob, method, condition, opts, tol=tol, solve_tol=solve_tol, t_begin=t_begin)
+    search.settings = {
+        **model_settings(
+            moth,
+            model_options if model_options is not None else ModelOptions(),
+            constants if constants is not None else Constants(),
+            n_samples=n_samples,
+            flight_speed=condition,
+        ),
+        "body_drag": bool(body_drag),
+        "inertial": bool(inertial),
+        "k_L_start": k_L,
+        "k_D_start": k_D,
+        "n_zeros": n_zeros,
+        "max_starts": budget.max_starts,
+        "max_evaluations": budget.max_evaluations,
+        "max_time_s": budget.max_time,
+        "n_workers": n_workers,
+        "seed": None if seed is None else int(seed),
+        "bounds_margin": margin,
+        "bounds_count": bounds_count,
+    }
+    if margin > 0:  # the bounds before the margin (TrimResult.bounds are the widened ones)
+        search.settings["bounds_given"] = {k: [lo, hi] for k, (lo, hi) in given.items()}
     found = search.multistart(budget, seed, n_zeros, n_workers, progress)
     return search.finish(found, start, name=name or moth.name)
+
+
+def _given_bounds(bounds: Any, count: Any) -> tuple[dict[str, tuple[float, float]], int | None]:
+    """The caller's bounds, checked, and the number of wingstrokes behind them.
+
+    Raises
+    ------
+    InputError
+        Bad bounds (:func:`~mothbem.equilibrium.bounds.check_bounds`); ``bounds_count`` not an
+        integer >= 1, or given without bounds.
+    """
+    from mothbem.kinematics.wingstrokes import KinematicsSet
+
+    if isinstance(bounds, KinematicsSet):
+        if count is None:
+            count = len(bounds.wingstrokes)
+        bounds = bounds.bounds
+    if count is not None:
+        count = positive_int("bounds_count", count)
+        if bounds is None:
+            raise InputError("bounds_count is the wingstrokes behind bounds=, but no bounds given")
+    return check_bounds(bounds), count
 
 
 class _Search:
@@ -266,6 +351,7 @@ class _Search:
         self.tol = tol
         self.solve_tol = solve_tol
         self.t_begin = t_begin
+        self.settings: dict[str, Any] = {}
 
     def multistart(
         self,
@@ -343,6 +429,7 @@ class _Search:
             name=name,
             nonfinite_evaluations=nonfinite,
             options=self.opts,
+            settings=self.settings,
         )
 
 
@@ -382,6 +469,18 @@ def _check_seed_and_callback(seed: Any, callback: Any) -> None:
         raise InputError(f"seed must be an integer or None, got {seed!r}")
     if callback is not None and not callable(callback):
         raise InputError("callback must be callable")
+
+
+def _warn_few_wingstrokes(count: int) -> None:
+    warnings.warn(
+        f"trim: the bounds come from {count} wingstroke(s) (fewer than "
+        f"{MIN_BOUND_WINGSTROKES}): an observed range of so few is narrow and the search may "
+        "end at a bound without a zero; they are NOT widened unless you ask: pass "
+        "bounds_margin (e.g. 0.1 adds 10 % of each bound's width on both sides; CLI "
+        "--bounds-margin) or bounds from more wingstrokes",
+        TrimWarning,
+        stacklevel=3,
+    )
 
 
 def _warn_clipped(space: ParameterSpace) -> None:
