@@ -124,6 +124,36 @@ def read_kinematics(
     return kin, bounds
 
 
+def read_kinematics_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The ``[meta]`` table of a kinematics file (empty if it has none), as written.
+
+    ``mothbem kinematics`` records there the recordings (``sources``) and the wingstrokes
+    behind the mean and the bounds (``wingstrokes_kept``, ``wingstrokes_excluded``);
+    ``mothbem trim --save-kinematics`` whether it trimmed (``trimmed``, ``max_abs_eps``,
+    ``k_L``, ``k_D``).
+
+    Raises
+    ------
+    FileFormatError
+        The file cannot be read, is not TOML, is a moth file, or its ``meta`` is not a table.
+    """
+    p = Path(path)
+    where = str(p)
+    text = read_text(p, "kinematics file")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise FileFormatError(f"{where}: not a valid TOML file ({exc})") from None
+    if data.get("format") == "mothbem-moth" or {"body", "wing"} <= set(data):
+        raise FileFormatError(
+            f"{where}: this is a moth file (format 'mothbem-moth'), not a kinematics file"
+        )
+    meta = data.get("meta", {})
+    if not isinstance(meta, dict):
+        raise FileFormatError(f"{where}: meta must be a table, got {meta!r}")
+    return meta
+
+
 def write_kinematics(
     kin: Kinematics,
     path: str | os.PathLike[str],
@@ -149,4 +179,4 @@ def write_kinematics(
     return p
 
 
-__all__ = ["FORMAT", "ANGLE_BOUNDS", "read_kinematics", "write_kinematics"]
+__all__ = ["FORMAT", "ANGLE_BOUNDS", "read_kinematics", "read_kinematics_meta", "write_kinematics"]
