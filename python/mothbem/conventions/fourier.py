@@ -91,6 +91,43 @@ def series_rows(coeffs: ArrayLike, s: ArrayLike, derivative: int = 0) -> Array:
     return out + (c[:, 0] if derivative == 0 else 0.0)
 
 
+def _candidates(
+    c: Array, x: Array, h: float, *, periodic: bool
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Grid points (row, column) that :func:`extremum` refines: each row's best first (rows in
+    order), then the row's other local maxima that could beat it (a third-order series has at
+    most three a period; a window's ends count). A grid point within ``h`` of a peak is below it
+    by at most ``max|x''| h^2 / 2``, so a peak lower than the best by more is left out."""
+    m = x.shape[0]
+    i = np.argmax(x, axis=1)
+    k2 = (2.0 * np.pi * np.arange(1, ORDER + 1)) ** 2
+    curv = np.abs(c[:, 1 : ORDER + 1]) @ k2 + np.abs(c[:, ORDER + 1 :]) @ k2
+    reach = x[np.arange(m), i] - (0.5 * curv * h * h + 1e-12 * np.abs(c).sum(axis=1))
+    peak = np.zeros(x.shape, dtype=bool)
+    peak[:, 1:-1] = (x[:, 1:-1] > x[:, :-2]) & (x[:, 1:-1] >= x[:, 2:])
+    if periodic:  # the ends are neighbours
+        peak[:, 0] = (x[:, 0] > x[:, -1]) & (x[:, 0] >= x[:, 1])
+        peak[:, -1] = (x[:, -1] > x[:, -2]) & (x[:, -1] >= x[:, 0])
+    else:
+        peak[:, 0] = x[:, 0] >= x[:, 1]
+        peak[:, -1] = x[:, -1] > x[:, -2]
+    peak &= x >= reach[:, None]
+    peak[np.arange(m), i] = False
+    pr, pc = np.nonzero(peak)
+    return np.concatenate([np.arange(m), pr]), np.concatenate([i, pc])
+
+
+def _newton(rows: Array, s0: Array, sign: float, h: float) -> Array:
+    """Four Newton steps toward each row's maximum of ``sign * x`` from phases ``s0``, each
+    clipped to ``h`` (no step where the series is not concave)."""
+    for _ in range(4):
+        d1 = sign * series_rows(rows, s0, 1)
+        d2 = sign * series_rows(rows, s0, 2)
+        step = np.where(d2 < 0, -d1 / np.where(d2 < 0, d2, -1.0), 0.0)
+        s0 = s0 + np.clip(step, -h, h)
+    return s0
+
+
 def extremum(
     coeffs: ArrayLike,
     sign: float = 1.0,
@@ -144,40 +181,16 @@ def extremum(
     s = lo + (hi - lo) * np.arange(samples) / samples
     x = sign * series(c, 1.0, s)  # (M, samples)
     m = x.shape[0]
-    i = np.argmax(x, axis=1)
-    h = (hi - lo) / samples
-    # Other candidates: the grid's other local maxima (a third-order series has at most three a
-    # period; a window's ends count) that could beat the best: a grid point within h of a peak
-    # is below it by at most max|x''| h^2 / 2, so a peak lower than that is left out.
-    k2 = (2.0 * np.pi * np.arange(1, ORDER + 1)) ** 2
-    curv = np.abs(c[:, 1 : ORDER + 1]) @ k2 + np.abs(c[:, ORDER + 1 :]) @ k2
-    reach = x[np.arange(m), i] - (0.5 * curv * h * h + 1e-12 * np.abs(c).sum(axis=1))
-    peak = np.zeros(x.shape, dtype=bool)
-    peak[:, 1:-1] = (x[:, 1:-1] > x[:, :-2]) & (x[:, 1:-1] >= x[:, 2:])
-    if hi - lo == 1.0:  # periodic: the ends are neighbours
-        peak[:, 0] = (x[:, 0] > x[:, -1]) & (x[:, 0] >= x[:, 1])
-        peak[:, -1] = (x[:, -1] > x[:, -2]) & (x[:, -1] >= x[:, 0])
-    else:
-        peak[:, 0] = x[:, 0] >= x[:, 1]
-        peak[:, -1] = x[:, -1] > x[:, -2]
-    peak &= x >= reach[:, None]
-    peak[np.arange(m), i] = False
-    pr, pc = np.nonzero(peak)
-    row = np.concatenate([np.arange(m), pr])
-    col = np.concatenate([i, pc])
+    row, col = _candidates(c, x, (hi - lo) / samples, periodic=hi - lo == 1.0)
     s_grid, best = s[col], x[row, col]
     rows = c[row]
-    s0 = s_grid.copy()
-    for _ in range(4):
-        d1 = sign * series_rows(rows, s0, 1)
-        d2 = sign * series_rows(rows, s0, 2)
-        step = np.where(d2 < 0, -d1 / np.where(d2 < 0, d2, -1.0), 0.0)
-        s0 = s0 + np.clip(step, -h, h)
+    s0 = _newton(rows, s_grid, sign, (hi - lo) / samples)
     val = sign * series_rows(rows, s0, 0)
     better = val >= best
     cand_s = np.where(better, s0, s_grid)
     cand_v = np.where(better, val, best)
     phase, value = cand_s[:m], cand_v[:m]  # the grid's best, unless another peak beats it
+    pr = row[m:]
     if pr.size:
         top = np.full(m, -np.inf)
         np.maximum.at(top, pr, cand_v[m:])
