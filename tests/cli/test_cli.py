@@ -15,10 +15,12 @@ import html.parser
 import importlib
 import json
 import math
+import re
 import shutil
 import subprocess
 import sys
 import tomllib
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -28,6 +30,7 @@ import tomli_w
 
 import mothbem as mb
 from mothbem.cli.app import main
+from mothbem.exceptions import TrimWarning
 
 PNG = b"\x89PNG\r\n\x1a\n"
 EXE = shutil.which("mothbem")
@@ -495,6 +498,16 @@ def test_trim(capsys, tmp_path, inputs):
     for k in keys:
         g, r = got[k], api[k]
         assert g["trimmed"] is True and r.trimmed
+        assert g["status"] == "complete" and g["interrupted"] is False
+        assert g["max_abs_eps"] == max(abs(e) for e in g["residuals"])
+        assert g["diagnosis"].startswith("TRIMMED") and g["suggestions"] == []
+        assert g["at_bounds"] == r.at_bounds
+        assert g["provenance"]["status"] == "complete"
+        assert g["provenance"]["settings"]["evaluations"] == g["evaluations"]
+        assert [i["path"] for i in g["provenance"]["inputs"]] == [
+            str(inputs["moth"]),
+            str(inputs["kin"]),
+        ]
         assert max(abs(e) for e in g["residuals"]) <= 0.01
         assert g["zeros"] == len(r.zeros) == 2
         np.testing.assert_allclose(g["residuals"], r.best.residuals, rtol=1e-9, atol=1e-12)
@@ -513,16 +526,24 @@ def test_trim(capsys, tmp_path, inputs):
         assert float(by_q["Fx_over_mg"][k]) == pytest.approx(got[k]["residuals"][0], abs=1e-12)
         assert float(by_q["n"][k]) == pytest.approx(got[k]["params"]["n"], rel=1e-12)
     assert by_q["phi_pp"]["unit"] == "deg"
+    for k in keys:  # the status rows
+        assert by_q["trimmed"][k] == "1"
+        assert float(by_q["max_abs_eps"][k]) == got[k]["max_abs_eps"]
+    head = [ln for ln in out_csv.read_text().splitlines() if ln.startswith("#")]
+    assert head[0].startswith("# mothbem ") and "status: complete" in head[0]
+    assert f"# input: {inputs['moth']} sha256=" in "\n".join(head)
+    for key in ("trim_method", "bounds", "active_bounds", "zeros_found", "evaluations", "tol"):
+        assert any(ln.startswith(f"# {key}: ") for ln in head), key
     # --save-kinematics: the trimmed kinematics, which re-evaluate to the reported residuals
     files = sorted(p.name for p in save.iterdir())
-    assert (
-        len(files) == 2 and any("recorded" in f for f in files) and any("2_m_s" in f for f in files)
-    )
+    assert files == sorted(f"{re.sub(r'[^A-Za-z0-9._-]', '_', k)}_trimmed.toml" for k in keys)
     for f in files:
         k = keys[0] if "recorded" in f else keys[1]
         tk, _ = mb.read_kinematics(save / f)
         meta = tomllib.loads((save / f).read_text())["meta"]
         assert meta["trimmed"] is True and meta["k_L"] == got[k]["k_L"]
+        assert meta["status"] == "complete" and meta["max_abs_eps"] == got[k]["max_abs_eps"]
+        assert meta["provenance"]["settings"]["zeros_found"] == 2
         res = mb.evaluate(moth, tk, k_L=meta["k_L"], k_D=meta["k_D"])
         np.testing.assert_allclose(res.residuals, got[k]["residuals"], rtol=0, atol=1e-9)
         if "2_m_s" in f:
@@ -569,7 +590,121 @@ def test_trim_negative_answer_exits_1(capsys, tmp_path, inputs, monkeypatch):
     assert rc == 1, err
     got = json.loads(out)
     assert [g["trimmed"] for g in got.values()] == [False]
-    assert (tmp_path / "t.csv").is_file()
+    (g,) = got.values()
+    assert g["status"] == "not trimmed" and g["stop_reason"] == "max_starts"
+    assert g["diagnosis"].startswith("NOT TRIMMED") and g["suggestions"]
+    assert g["max_abs_eps"] == max(abs(e) for e in g["residuals"]) > 0.01
+    rows = {r["quantity"]: r for r in read_csv(tmp_path / "t.csv")}
+    (col,) = got
+    assert rows["trimmed"][col] == "0" and float(rows["max_abs_eps"][col]) == g["max_abs_eps"]
+    assert "status: not trimmed" in (tmp_path / "t.csv").read_text().splitlines()[0]
+    # the text output prints the diagnosis; the saved kinematics say UNTRIMMED
+    save = tmp_path / "saved"
+    rc, out, err = run(
+        capsys, "trim", inputs["moth"], "--kinematics", inputs["kin"], "--save-kinematics", save
+    )
+    assert rc == 1, err
+    assert "NOT TRIMMED" in out and "best residuals: eps1 = " in out and "try:" in out
+    assert "stopped: every start was used (max_starts), after 1 start(s)" in out
+    (f,) = save.iterdir()
+    assert f.name.endswith("_UNTRIMMED.toml") and "trimmed" not in f.name
+    meta = tomllib.loads(f.read_text())["meta"]
+    assert meta["trimmed"] is False and meta["status"] == "not trimmed"
+    assert meta["max_abs_eps"] == pytest.approx(g["max_abs_eps"], rel=1e-12)
+
+
+def test_trim_search_flags_reach_the_search(capsys, tmp_path, inputs, monkeypatch):
+    """--max-starts, --max-time, --max-evaluations, --n-workers, --bounds-margin, --free."""
+    real, seen = TRIM.trim, []
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(TRIM, "trim", spy)
+    kin = mb.example_kinematics()
+    bounds = {"n": (kin.n * 0.9, kin.n * 1.1), "phi_pp": (kin.pp("phi") * 0.95, kin.pp("phi"))}
+    kfile = mb.write_kinematics(kin, tmp_path / "k.toml", bounds=bounds)
+    flags = ["--max-starts", "3", "--max-time", "30", "--max-evaluations", "5000"]
+    flags += ["--n-workers", "1", "--bounds-margin", "0.25", "--free", "chi_pp, beta_pp"]
+    rc, out, err = run(capsys, "trim", inputs["moth"], "--kinematics", kfile, "--json", *flags)
+    assert rc in (0, 1), err
+    (kw,) = seen
+    assert kw["max_starts"] == 3 and kw["max_time"] == 30.0 and kw["max_evaluations"] == 5000
+    assert kw["n_workers"] == 1 and kw["bounds_margin"] == 0.25
+    assert kw["fixed"] == [] and kw["clip_start"] is True
+    (g,) = json.loads(out).values()
+    s = g["provenance"]["settings"]
+    assert s["max_starts"] == 3 and s["bounds_margin"] == 0.25 and s["fixed"] == []
+    w = kin.n * 0.2
+    assert s["bounds"]["n"] == [kin.n * 0.9 - 0.25 * w, kin.n * 1.1 + 0.25 * w]
+    assert "chi_pp" in g["params"] and "chi_pp" in s["bounds"]  # freed: searched over
+    seen.clear()
+    rc, out, err = run(capsys, "trim", inputs["moth"], "--kinematics", kfile, "--json")
+    (kw,) = seen
+    assert kw["fixed"] == ["beta_pp", "chi_pp"] and kw["bounds_margin"] == 0.0
+    assert kw["max_starts"] == 200 and kw["max_time"] is None and kw["n_workers"] is None
+
+
+@pytest.mark.parametrize(
+    "flags, match",
+    [
+        (["--max-starts", "0"], "--max-starts"),
+        (["--max-time", "0"], "--max-time"),
+        (["--max-time", "-2"], "--max-time"),
+        (["--max-time", "nan"], "--max-time"),
+        (["--max-evaluations", "0"], "--max-evaluations"),
+        (["--n-workers", "0"], "--n-workers"),
+        (["--bounds-margin", "-0.1"], "--bounds-margin"),
+        (["--bounds-margin", "inf"], "--bounds-margin"),
+        (["--free", "n"], "--free"),
+        (["--free", ","], "--free"),
+        (["--free", "chi_pp,phi_pp"], "--free"),
+    ],
+)
+def test_trim_bad_search_flags(capsys, tmp_path, inputs, flags, match):
+    rc, out, err = run(capsys, "trim", inputs["moth"], "--kinematics", inputs["kin"], *flags)
+    assert_clean_error(rc, err, "trim")
+    assert match in err
+    assert tree(tmp_path) == []
+
+
+def test_trim_warns_of_bounds_from_few_wingstrokes(capsys, tmp_path, inputs, monkeypatch):
+    """A kinematics file whose [meta] says 4 wingstrokes: a TrimWarning, bounds as given."""
+    real = TRIM.trim
+
+    def quick(*args, **kwargs):
+        return real(*args, **{**kwargs, "max_starts": 1, "options": {"max_local_evaluations": 2}})
+
+    monkeypatch.setattr(TRIM, "trim", quick)
+    kin = mb.example_kinematics()
+    bounds = {"n": (kin.n * 0.9, kin.n * 1.1)}
+    few = mb.write_kinematics(
+        kin, tmp_path / "few.toml", bounds=bounds, meta={"wingstrokes_kept": 4}
+    )
+    many = mb.write_kinematics(
+        kin, tmp_path / "many.toml", bounds=bounds, meta={"wingstrokes_kept": 40}
+    )
+
+    def trim_warnings(*args):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            rc, out, err = run(capsys, "trim", inputs["moth"], "--json", *args)
+        assert rc in (0, 1), err
+        found = [str(w.message) for w in caught if issubclass(w.category, TrimWarning)]
+        return found, json.loads(out)
+
+    found, got = trim_warnings("--kinematics", few)
+    assert len(found) == 1 and "from 4 wingstroke(s)" in found[0]
+    assert "NOT widened" in found[0] and "--bounds-margin" in found[0]
+    (g,) = got.values()
+    assert g["provenance"]["settings"]["bounds"]["n"] == list(bounds["n"])  # not widened
+    assert g["provenance"]["settings"]["bounds_count"] == 4
+    assert trim_warnings("--kinematics", many)[0] == []
+    assert trim_warnings("--kinematics", few, "--bounds-margin", "0.1")[0] == []
+    # --bounds FILE: the wingstrokes behind that file's bounds count
+    found, _ = trim_warnings("--kinematics", many, "--bounds", few)
+    assert len(found) == 1 and "from 4 wingstroke(s)" in found[0]
 
 
 # -- configure ------------------------------------------------------------------------------------

@@ -1,13 +1,21 @@
-"""``mothbem trim``: the trim search for equilibrium kinematics, one moth or many."""
+"""``mothbem trim``: the trim search for equilibrium kinematics, one moth or many.
+
+A moth that does not trim is said so everywhere: exit code 1, its diagnosis in the text output
+(why the search stopped, the parameters at a bound, what to try), ``trimmed`` and
+``max_abs_eps`` rows in the ``--out`` CSV (which starts with the provenance as ``#`` lines), a
+``status`` and ``diagnosis`` in ``--json``, and ``--save-kinematics`` files named
+``..._UNTRIMMED.toml``.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
-from mothbem._util.files import check_folder_target, staged_dir
+from mothbem._util.files import check_folder_target, check_writable, staged_dir
 from mothbem.cli.common import (
     EXIT_NEGATIVE,
     EXIT_OK,
@@ -17,7 +25,6 @@ from mothbem.cli.common import (
     emit,
     kinematics_arg,
     moth_arg,
-    table_rows,
 )
 
 
@@ -50,9 +57,98 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--method", default="least_squares", help="least_squares (default), nelder-mead or closest"
     )
-    p.add_argument("--save-kinematics", metavar="DIR", help="write the trimmed kinematics here")
+    p.add_argument(
+        "--max-starts",
+        type=int,
+        default=200,
+        metavar="N",
+        help="local solves at most, the given kinematics first (default 200)",
+    )
+    p.add_argument(
+        "--max-time",
+        type=float,
+        metavar="SECONDS",
+        help="wall-time budget of each search, s (default: none)",
+    )
+    p.add_argument(
+        "--max-evaluations",
+        type=int,
+        metavar="N",
+        help="kernel-evaluation budget of each search (default: none)",
+    )
+    p.add_argument(
+        "--n-workers",
+        type=int,
+        metavar="N",
+        help="starts solved at once (default: the kernel's thread count)",
+    )
+    p.add_argument(
+        "--bounds-margin",
+        type=float,
+        default=0.0,
+        metavar="FRACTION",
+        help="widen every given bound by this fraction of its width on both sides (a p-p's "
+        "lower bound stops at 0); default 0: the bounds as given. Bounds observed over few "
+        "wingstrokes are narrow: 0.1-0.5 lets the search leave them a little",
+    )
+    p.add_argument(
+        "--free",
+        metavar="NAMES",
+        help="comma-separated held peak-to-peaks to free: chi_pp, beta_pp (held at the start "
+        "by default, as Table S4); a freed start outside its bounds is moved onto them",
+    )
+    p.add_argument(
+        "--save-kinematics",
+        metavar="DIR",
+        help="write each result's kinematics here (NAME_trimmed.toml, or NAME_UNTRIMMED.toml "
+        "for the best point of a search that found no equilibrium)",
+    )
     add_output(p)
     p.set_defaults(func=run)
+
+
+def _check_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The search's budget, margin and fixed set from the flags.
+
+    Raises
+    ------
+    InputError
+        A flag out of range (the message names it).
+    """
+    from mothbem.equilibrium.bounds import DEFAULT_FIXED
+    from mothbem.exceptions import InputError
+
+    for flag, value in (
+        ("--max-starts", args.max_starts),
+        ("--max-evaluations", args.max_evaluations),
+        ("--n-workers", args.n_workers),
+    ):
+        if value is not None and value < 1:
+            raise InputError(f"{flag} must be an integer >= 1, got {value}")
+    if args.max_time is not None and not (math.isfinite(args.max_time) and args.max_time > 0):
+        raise InputError(f"--max-time must be a number of seconds > 0, got {args.max_time}")
+    margin = args.bounds_margin
+    if not (math.isfinite(margin) and margin >= 0):
+        raise InputError(f"--bounds-margin must be a fraction >= 0 of each width, got {margin}")
+    free: list[str] = []
+    if args.free is not None:
+        free = [n.strip() for n in args.free.split(",") if n.strip()]
+        held = sorted(DEFAULT_FIXED)
+        wrong = [n for n in free if n not in DEFAULT_FIXED]
+        if not free or wrong:
+            raise InputError(
+                f"--free names the held peak-to-peaks to free, some of {held} (the other "
+                f"parameters are free already), got {args.free!r}"
+            )
+    return {
+        "max_starts": args.max_starts,
+        "max_time": args.max_time,
+        "max_evaluations": args.max_evaluations,
+        "n_workers": args.n_workers,
+        "bounds_margin": margin,
+        "fixed": sorted(DEFAULT_FIXED - set(free)),
+        "clip_start": bool(free),
+    }
 
 
 def bounds_arg(path: str | None, from_kin: dict[str, Any] | None) -> dict[str, Any] | None:
@@ -67,8 +163,19 @@ def bounds_arg(path: str | None, from_kin: dict[str, Any] | None) -> dict[str, A
     return b
 
 
-def _cases(args: argparse.Namespace) -> list[tuple[str, Any, Any, Any]]:
-    """(label, moth, kinematics, bounds) per moth file."""
+def bounds_count(path: str | None) -> int | None:
+    """The wingstrokes behind a kinematics file's bounds (its ``[meta]`` ``wingstrokes_kept``,
+    as ``mothbem kinematics`` writes it), or None."""
+    if path is None:
+        return None
+    from mothbem.io.kinematics_file import read_kinematics_meta
+
+    n = read_kinematics_meta(path).get("wingstrokes_kept")
+    return n if isinstance(n, int) and not isinstance(n, bool) and n >= 1 else None
+
+
+def _cases(args: argparse.Namespace) -> list[tuple[str, Any, Any, Any, int | None]]:
+    """(label, moth, kinematics, bounds, wingstrokes behind the bounds) per moth file."""
     from mothbem.io.kinematics_file import read_kinematics
 
     if args.kinematics and len(args.kinematics) != len(args.moth):
@@ -81,18 +188,28 @@ def _cases(args: argparse.Namespace) -> list[tuple[str, Any, Any, Any]]:
     cases = []
     for i, mpath in enumerate(args.moth):
         moth = moth_arg(mpath)
-        if args.kinematics:
-            kin, b = read_kinematics(args.kinematics[i])
+        kfile = args.kinematics[i] if args.kinematics else None
+        if kfile is not None:
+            kin, b = read_kinematics(kfile)
         else:
             ns = argparse.Namespace(kinematics=None, species=args.species, trimmed=False)
             kin, b = kinematics_arg(ns)
-        cases.append((moth.name or Path(mpath).stem, moth, kin, bounds_arg(args.bounds, b)))
+        bounds = bounds_arg(args.bounds, b)
+        count = bounds_count(args.bounds or kfile) if bounds is not None else None
+        cases.append((moth.name or Path(mpath).stem, moth, kin, bounds, count))
     return cases
 
 
-def _payload(r: Any) -> dict[str, Any]:
+def _payload(r: Any, provenance: Any) -> dict[str, Any]:
     return {
         "trimmed": bool(r.trimmed),
+        "status": r.status,
+        "max_abs_eps": r.max_residual,
+        "interrupted": bool(r.interrupted),
+        "stop_reason": r.stop_reason,
+        "at_bounds": r.at_bounds,
+        "diagnosis": r.diagnosis(),
+        "suggestions": list(r.suggestions),
         "residuals": r.best.residuals,
         "k_L": r.best.k_L,
         "k_D": r.best.k_D,
@@ -100,50 +217,108 @@ def _payload(r: Any) -> dict[str, Any]:
         "zeros": len(r.zeros),
         "evaluations": r.evaluations,
         "wall_time_s": r.wall_time,
+        "provenance": provenance.as_dict(),
     }
 
 
-def _save_kinematics(target: Path, results: dict[str, Any]) -> None:
+def kinematics_name(key: str, result: Any) -> str:
+    """The file name of a result's saved kinematics: ``KEY_trimmed.toml``, or
+    ``KEY_UNTRIMMED.toml`` when the search found no equilibrium (characters other than
+    letters, digits, ``-_.`` replaced by ``_``)."""
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in key)
+    return f"{safe}_{'trimmed' if result.trimmed else 'UNTRIMMED'}.toml"
+
+
+def _toml_ready(x: Any) -> Any:
+    """``x`` without the None values TOML cannot hold."""
+    if isinstance(x, dict):
+        return {k: _toml_ready(v) for k, v in x.items() if v is not None}
+    if isinstance(x, list):
+        return [_toml_ready(v) for v in x if v is not None]
+    return x
+
+
+def _save_kinematics(target: Path, results: dict[str, Any], provenance: dict[str, Any]) -> None:
     from mothbem.io.kinematics_file import write_kinematics
 
     with staged_dir(target) as stage:
         for k, r in results.items():
-            safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in k)
-            write_kinematics(
-                r.best.kinematics,
-                stage / f"{safe}.toml",
-                meta={"k_L": r.best.k_L, "k_D": r.best.k_D, "trimmed": bool(r.trimmed)},
-            )
+            meta = {
+                "trimmed": bool(r.trimmed),
+                "status": r.status,
+                "max_abs_eps": r.max_residual,
+                "k_L": r.best.k_L,
+                "k_D": r.best.k_D,
+                "stop_reason": r.stop_reason,
+                "provenance": _toml_ready(provenance[k].as_dict()),
+            }
+            write_kinematics(r.best.kinematics, stage / kinematics_name(k, r), meta=meta)
+
+
+def _text(results: dict[str, Any]) -> str:
+    """Each result's summary; the diagnosis of those that did not trim or were cut short."""
+    parts = []
+    for k, r in results.items():
+        parts.append(f"{k}: {r!r}")
+        if not r.trimmed or r.interrupted:
+            parts.append(r.diagnosis())
+    return "\n".join(parts)
+
+
+def _inputs(args: argparse.Namespace) -> list[str]:
+    files = [*args.moth, *(args.kinematics or [])]
+    if args.bounds:
+        files.append(args.bounds)
+    return list(dict.fromkeys(files))
 
 
 def run(args: argparse.Namespace) -> int:
     """Trim every moth at every condition; exit 1 unless all trimmed."""
+    import dataclasses
+
     from mothbem import equilibrium
 
+    search = _check_options(args)
+    if args.out:
+        check_writable(Path(args.out))
     if args.save_kinematics:
         check_folder_target(Path(args.save_kinematics))  # before the search and --out
     results = {}
-    for label, moth, kin, bounds in _cases(args):
+    for label, moth, kin, bounds, count in _cases(args):
         for cond in conditions(args):
             key = f"{label} ({cond if cond == 'recorded' else f'{cond:g} m/s'})"
             results[key] = equilibrium.trim(
                 moth,
                 kin,
                 bounds=bounds,
+                bounds_count=count,
                 condition=cond,
                 n_zeros=args.n_zeros,
                 seed=args.seed,
                 method=args.method,
                 progress=not args.json and sys.stderr.isatty(),
+                **search,
             )
             if results[key].interrupted:  # Ctrl-C inside the search: stop every condition
                 raise KeyboardInterrupt
-    rows = table_rows(equilibrium.trim_table(results))
-    payload = {k: _payload(r) for k, r in results.items()}
-    emit(args, payload, rows, "\n".join(repr(r) for r in results.values()))
+    inputs = _inputs(args)
+    origin = {"command": "mothbem trim"}
+    if args.species:
+        origin["species"] = args.species
+    provenance = {k: r.provenance(inputs, **origin) for k, r in results.items()}
+    table = equilibrium.trim_table(results)
+    table = dataclasses.replace(
+        table, provenance=equilibrium.trim_provenance(results, inputs, **origin)
+    )
+    payload = {k: _payload(r, provenance[k]) for k, r in results.items()}
+    if args.out:
+        table.to_csv(args.out)
+    emit(args, payload, None, _text(results))
+    if args.out and not args.json:
+        print(f"wrote {args.out}")
     if args.save_kinematics:
-        _save_kinematics(Path(args.save_kinematics), results)
+        _save_kinematics(Path(args.save_kinematics), results, provenance)
     return EXIT_OK if all(r.trimmed for r in results.values()) else EXIT_NEGATIVE
 
 
-__all__ = ["bounds_arg", "register", "run"]
+__all__ = ["bounds_arg", "bounds_count", "kinematics_name", "register", "run"]
