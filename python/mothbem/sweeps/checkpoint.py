@@ -1,0 +1,227 @@
+"""A sweep's checkpoint folder, and Parquet files written atomically with their provenance.
+
+The folder holds ``manifest.json`` (the sweep's fingerprint: digests of the moth, the
+kinematics, the cases, the task, its options and the chunk size; the number of cases and
+chunks) and one ``chunk-NNNNNN.parquet`` a finished chunk (its cases and outputs). Every file
+is written to a temporary name beside it and renamed, so a file that is there is complete: a
+sweep that was interrupted or failed, run again, recomputes only the chunks that are missing.
+A folder from another sweep is refused, naming what differs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import importlib
+import json
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mothbem._util.files import atomic_write_text, check_folder_target
+from mothbem.exceptions import InputError
+from mothbem.geometry.morphology import Moth
+from mothbem.kinematics.series import Kinematics
+from mothbem.provenance import Provenance
+from mothbem.sweeps.grid import Columns
+
+MANIFEST = "manifest.json"
+#: The metadata key of a Parquet file's provenance (JSON of :meth:`Provenance.as_dict`).
+PROVENANCE_KEY = b"mothbem.provenance"
+
+
+def _feed(h: Any, x: Any) -> None:
+    """Feed a canonical form of ``x`` into the hash ``h``."""
+    if isinstance(x, Moth):
+        w, b = x.wing, x.body
+        for a in (w.r, w.c, w.e, w.dr):
+            _feed(h, np.asarray(a))
+        _feed(h, (b.mass, b.wing_mass, b.length, b.hinge, x.name))
+    elif isinstance(x, Kinematics):
+        _feed(h, (x.n, x.beta_r, np.asarray(x.as_array())))
+    elif isinstance(x, np.ndarray):
+        if x.dtype == object:
+            _feed(h, [str(v) for v in x])
+        else:
+            h.update(f"a{x.dtype.str}{x.shape}".encode())
+            h.update(np.ascontiguousarray(x).tobytes())
+    elif isinstance(x, Mapping):
+        h.update(b"{")
+        for k in sorted(x, key=str):
+            _feed(h, str(k))
+            _feed(h, x[k])
+        h.update(b"}")
+    elif isinstance(x, (list, tuple)):
+        h.update(b"[")
+        for v in x:
+            _feed(h, v)
+        h.update(b"]")
+    elif dataclasses.is_dataclass(x) and not isinstance(x, type):
+        _feed(h, (type(x).__name__, {f.name: getattr(x, f.name) for f in dataclasses.fields(x)}))
+    else:
+        h.update(f"{type(x).__name__}:{x!r};".encode())
+
+
+def digest(x: Any) -> str:
+    """A sha256 digest (16 hex digits) of ``x``'s content (moths, kinematics, arrays, dicts)."""
+    h = hashlib.sha256()
+    _feed(h, x)
+    return h.hexdigest()[:16]
+
+
+def fingerprint(
+    moth: Moth,
+    kin: Kinematics,
+    cols: Columns,
+    task: str,
+    options: Mapping[str, Any],
+    chunk_size: int,
+) -> dict[str, str]:
+    """The digests that identify a sweep, by what they cover."""
+    return {
+        "moth": digest(moth),
+        "kinematics": digest(kin),
+        "vary": digest(cols),
+        "task": task,
+        "options": digest(dict(options)),
+        "chunk_size": str(chunk_size),
+    }
+
+
+def atomic_write_parquet(frame: Any, path: Path, provenance: Provenance | None = None) -> Path:
+    """Write a DataFrame as Parquet to a temporary file beside ``path``, then rename it over.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+    path : Path
+    provenance : Provenance, optional
+        Stored as JSON under the metadata key :data:`PROVENANCE_KEY`.
+
+    Raises
+    ------
+    InputError
+        pyarrow is missing (``pip install "mothbem[pandas]"``).
+    """
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise InputError('Parquet files need pyarrow: pip install "mothbem[pandas]"') from None
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    if provenance is not None:
+        meta = dict(table.schema.metadata or {})
+        meta[PROVENANCE_KEY] = json.dumps(provenance.as_dict()).encode()
+        table = table.replace_schema_metadata(meta)
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        pq.write_table(table, tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    return path
+
+
+def read_provenance(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The provenance stored in a Parquet file written by mothbem (None if there is none)."""
+    import pyarrow.parquet as pq
+
+    meta = pq.read_schema(path).metadata or {}
+    raw = meta.get(PROVENANCE_KEY)
+    return None if raw is None else dict(json.loads(raw))
+
+
+class Checkpoint:
+    """A checkpoint folder of one sweep.
+
+    Parameters
+    ----------
+    folder : path-like
+        Made if missing; an existing folder must be empty or hold this sweep's checkpoint.
+    fingerprint : dict of str to str
+        :func:`fingerprint` of the sweep.
+    n_chunks : int
+        Chunks of the sweep.
+
+    Raises
+    ------
+    InputError
+        The folder cannot be written, is not a sweep checkpoint (it holds other files), or
+        holds another sweep's checkpoint (the message names what differs).
+    """
+
+    def __init__(self, folder: str | os.PathLike[str], fingerprint: dict[str, str], n_chunks: int):
+        self.folder = Path(folder)
+        self.fingerprint = dict(fingerprint)
+        self.n_chunks = n_chunks
+        check_folder_target(self.folder)
+        manifest = self.folder / MANIFEST
+        if manifest.is_file():
+            self._check(manifest)
+        else:
+            if self.folder.is_dir() and any(
+                not p.name.startswith(".") for p in self.folder.iterdir()
+            ):
+                raise InputError(
+                    f"checkpoint {self.folder}: not a sweep checkpoint (it holds files but no "
+                    f"{MANIFEST}); give an empty or a new folder"
+                )
+            self.folder.mkdir(exist_ok=True)
+            text = json.dumps(
+                {"mothbem_sweep": 1, "fingerprint": self.fingerprint, "n_chunks": n_chunks},
+                indent=2,
+            )
+            atomic_write_text(manifest, text + "\n")
+
+    def _check(self, manifest: Path) -> None:
+        try:
+            old = json.loads(manifest.read_text(encoding="utf-8"))["fingerprint"]
+        except (OSError, ValueError, KeyError, TypeError):
+            raise InputError(f"checkpoint {manifest}: unreadable manifest") from None
+        differ = [k for k in self.fingerprint if old.get(k) != self.fingerprint[k]]
+        if differ:
+            raise InputError(
+                f"checkpoint {self.folder} is from a different sweep: its "
+                f"{', '.join(differ)} differ(s) from this one's; use another folder (or delete "
+                "it to start again)"
+            )
+
+    def path(self, i: int) -> Path:
+        """The file of chunk ``i``."""
+        return self.folder / f"chunk-{i:06d}.parquet"
+
+    def done(self) -> list[int]:
+        """The chunks that are finished (their file is there)."""
+        return [i for i in range(self.n_chunks) if self.path(i).is_file()]
+
+    def save(self, i: int, frame: Any) -> None:
+        """Keep chunk ``i``'s cases and outputs (atomically)."""
+        atomic_write_parquet(frame, self.path(i))
+
+    def load(self, i: int) -> Any:
+        """Chunk ``i``'s cases and outputs, as a DataFrame."""
+        pd = importlib.import_module("pandas")
+
+        return pd.read_parquet(self.path(i))
+
+
+__all__ = [
+    "MANIFEST",
+    "PROVENANCE_KEY",
+    "Checkpoint",
+    "atomic_write_parquet",
+    "digest",
+    "fingerprint",
+    "read_provenance",
+]

@@ -1,0 +1,336 @@
+"""The work of one chunk of a sweep: its cases evaluated (one batch call per moth) or trimmed.
+
+:func:`run_chunk` is what a local loop, a process pool or a Dask worker calls: a plain function
+of picklable arguments returning the chunk's output columns. A case that fails is a row with
+``status = "failed"`` and the error's ``message``, never a failed chunk; Ctrl-C is not caught.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from mothbem.conventions.constants import Constants
+from mothbem.equilibrium.bounds import PARAMETERS
+from mothbem.equilibrium.search import trim
+from mothbem.exceptions import InputError
+from mothbem.geometry.morphology import Moth, Wing
+from mothbem.kinematics.series import Kinematics
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, evaluate, evaluate_batch
+from mothbem.sweeps.cases import MOTH_LEVEL, batch_arrays, case_kinematics, case_moth, check_rows
+from mothbem.sweeps.grid import Columns, n_cases, take
+
+#: The tasks a sweep runs.
+TASKS: tuple[str, ...] = ("evaluate", "trim")
+
+#: Output columns of every task: mean force over weight (x forward, z down), pitching moment,
+#: the trim residuals, total power (W and W per kg of total mass).
+EVALUATE_OUTPUTS: tuple[str, ...] = (
+    "Fx_over_mg",
+    "Fz_over_mg",
+    "My_Nm",
+    "eps1",
+    "eps2",
+    "eps3",
+    "P_total_W",
+    "P_total_per_kg",
+)
+
+#: Further output columns of a trim: whether it trimmed, the trimmed parameters (all fourteen,
+#: ``trimmed_k_L`` and ``trimmed_k_D`` included), the distance from the start, max |eps|.
+TRIM_OUTPUTS: tuple[str, ...] = (
+    "trimmed",
+    *(f"trimmed_{p}" for p in PARAMETERS),
+    "distance",
+    "max_abs_eps",
+)
+
+#: The status of a case: evaluated (or trimmed), failed (``message`` says why), or a trim
+#: that found no zero.
+STATUSES: tuple[str, ...] = ("ok", "failed", "not trimmed")
+
+#: Options of ``task="evaluate"`` (besides ``donor``): as for :func:`mothbem.evaluate`.
+EVALUATE_OPTIONS: tuple[str, ...] = ("k_L", "k_D", "n_samples", "options", "constants", "rho")
+
+#: Options of ``task="trim"`` (besides ``donor``): as for :func:`mothbem.trim`.
+TRIM_OPTIONS: tuple[str, ...] = tuple(
+    p
+    for p in inspect.signature(trim).parameters
+    if p not in ("moth", "kinematics", "callback", "progress")
+)
+
+
+def output_columns(task: str) -> tuple[str, ...]:
+    """The output columns of ``task``, ``status`` and ``message`` last."""
+    extra = TRIM_OUTPUTS if task == "trim" else ()
+    return (*EVALUATE_OUTPUTS, *extra, "status", "message")
+
+
+def check_options(task: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    """``options`` checked for ``task``; a trim's get ``n_workers=1`` unless given.
+
+    Raises
+    ------
+    InputError
+        An unknown task, an unknown option (the message lists the known ones), or a ``donor``
+        that is not a (Moth, Kinematics) pair.
+    """
+    if task not in TASKS:
+        raise InputError(f"task must be one of {TASKS}, got {task!r}")
+    known = ("donor", *(TRIM_OPTIONS if task == "trim" else EVALUATE_OPTIONS))
+    unknown = sorted(set(options) - set(known))
+    if unknown:
+        raise InputError(
+            f"unknown option(s) {unknown} for task={task!r}; known: {', '.join(known)}"
+        )
+    donor = options.get("donor")
+    if donor is not None and not (
+        isinstance(donor, tuple)
+        and len(donor) == 2
+        and isinstance(donor[0], Moth)
+        and isinstance(donor[1], Kinematics)
+    ):
+        raise InputError(f"donor must be a (Moth, Kinematics) pair, got {donor!r:.80}")
+    out = dict(options)
+    if task == "trim":
+        out.setdefault("n_workers", 1)
+    return out
+
+
+def _empty(task: str, size: int) -> Columns:
+    out: Columns = {c: np.full(size, np.nan) for c in output_columns(task)}
+    out["status"] = np.full(size, "ok", dtype=object)
+    out["message"] = np.full(size, "", dtype=object)
+    if task == "trim":
+        out["trimmed"] = np.zeros(size, dtype=bool)
+    return out
+
+
+def _fail(out: Columns, j: int | np.ndarray, message: str) -> None:
+    out["status"][j] = "failed"
+    out["message"][j] = message
+
+
+def _error(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}"
+
+
+def _groups(cols: Columns) -> list[np.ndarray]:
+    """Indices of the cases that share their moth-level values, in order of first appearance."""
+    keys = [k for k in MOTH_LEVEL if k in cols]
+    size = n_cases(cols)
+    if not keys:
+        return [np.arange(size)]
+    found: dict[tuple[Any, ...], list[int]] = {}
+    for j in range(size):
+        found.setdefault(tuple(cols[k][j] for k in keys), []).append(j)
+    return [np.array(v) for v in found.values()]
+
+
+def _fill(
+    out: Columns, j: Any, force: Any, moment: Any, eps: Any, power: Any, moth: Moth, g: float
+) -> None:
+    """Outputs of case(s) ``j``: forces over weight ``m g``, ``M_y``, residuals, power."""
+    weight = moth.body.mass * g
+    out["Fx_over_mg"][j] = force[..., 0] / weight
+    out["Fz_over_mg"][j] = force[..., 2] / weight
+    out["My_Nm"][j] = moment[..., 1]
+    out["eps1"][j], out["eps2"][j], out["eps3"][j] = eps[..., 0], eps[..., 1], eps[..., 2]
+    out["P_total_W"][j] = power
+    out["P_total_per_kg"][j] = np.asarray(power) / moth.body.mass
+
+
+def _g(opts: Mapping[str, Any]) -> float:
+    c = opts.get("constants")
+    return float((c or Constants()).g)
+
+
+def _evaluate_group(
+    out: Columns, idx: np.ndarray, moth: Moth, kin: Kinematics, cols: Columns, opts: dict[str, Any]
+) -> None:
+    reasons = check_rows(kin, take(cols, idx))
+    for j, why in zip(idx, reasons):
+        if why is not None:
+            _fail(out, j, f"InputError: {why}")
+    good = idx[[why is None for why in reasons]]
+    if good.size == 0:
+        return
+    arr: dict[str, Any] = batch_arrays(
+        kin, take(cols, good), opts.get("k_L", 1.0), opts.get("k_D", 1.0)
+    )
+    model = {k: opts[k] for k in ("options", "constants", "rho") if k in opts}
+    n_samples = opts.get("n_samples", DEFAULT_N_SAMPLES)
+    try:
+        bm = evaluate_batch(moth, n_samples=n_samples, **arr, **model)
+    except Exception:  # isolate the failing case(s): one evaluation each
+        for pos, j in enumerate(good):
+            try:
+                r = evaluate(
+                    moth,
+                    Kinematics.from_array(arr["n"][pos], arr["beta_r"][pos], arr["coeffs"][pos]),
+                    arr["k_L"][pos],
+                    arr["k_D"][pos],
+                    n_samples=n_samples,
+                    **model,
+                )
+                _fill(
+                    out, j, r.force_mean, r.moment_mean, r.residuals, r.power.total, moth, _g(opts)
+                )
+            except Exception as exc:
+                _fail(out, j, _error(exc))
+        return
+    assert bm.power is not None
+    _fill(out, good, bm.force_mean, bm.moment_mean, bm.residuals, bm.power["total"], moth, _g(opts))
+
+
+def evaluate_chunk(
+    moth: Moth, kin: Kinematics, cols: Columns, options: Mapping[str, Any]
+) -> Columns:
+    """Evaluate the cases ``cols``: one :func:`~mothbem.evaluate_batch` call per moth.
+
+    Parameters
+    ----------
+    moth, kin : Moth, Kinematics
+        The sweep's base.
+    cols : dict of str to ndarray
+        The cases (:func:`mothbem.sweeps.grid.make_cases`).
+    options : mapping
+        ``donor`` and :data:`EVALUATE_OPTIONS`.
+
+    Returns
+    -------
+    dict of str to ndarray
+        The :func:`output_columns` of ``"evaluate"``.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        Passed on; any other error of a case is that case's ``failed`` row.
+    """
+    opts = dict(options)
+    out = _empty("evaluate", n_cases(cols))
+    for idx in _groups(cols):
+        first = {k: cols[k][idx[0]] for k in MOTH_LEVEL if k in cols}
+        try:
+            m, k = case_moth(moth, kin, first, opts.get("donor"))
+        except Exception as exc:
+            _fail(out, idx, _error(exc))
+            continue
+        _evaluate_group(out, idx, m, k, cols, opts)
+    bad = (out["status"] == "ok") & ~np.isfinite(out["eps1"] + out["eps2"] + out["eps3"])
+    _fail(out, np.flatnonzero(bad), "non-finite model output")
+    return out
+
+
+def _trim_one(
+    out: Columns, j: int, moth: Moth, kin: Kinematics, case: dict[str, Any], opts: dict[str, Any]
+) -> None:
+    m, k = case_moth(moth, kin, case, opts.get("donor"))
+    k0, kl, kd = case_kinematics(k, case, opts.get("k_L", 1.0), opts.get("k_D", 1.0))
+    topts = {x: v for x, v in opts.items() if x not in ("donor", "k_L", "k_D")}
+    res = trim(m, k0, k_L=kl, k_D=kd, progress=False, **topts)
+    if res.interrupted:
+        raise KeyboardInterrupt
+    best = res.best
+    model = {"options": opts.get("model_options"), "constants": opts.get("constants")}
+    ev = evaluate(
+        m,
+        best.kinematics,
+        best.k_L,
+        best.k_D,
+        n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
+        **model,
+    )
+    eps = np.asarray(best.residuals)
+    _fill(out, j, ev.force_mean, ev.moment_mean, eps, ev.power.total, m, _g(opts))
+    out["trimmed"][j] = bool(res.trimmed)
+    for p in PARAMETERS:
+        out[f"trimmed_{p}"][j] = best.params[p]
+    out["distance"][j] = best.distance
+    out["max_abs_eps"][j] = best.max_residual
+    if not res.trimmed:
+        out["status"][j] = "not trimmed"
+        out["message"][j] = f"no zero: {res.stop_reason}, max |eps| = {best.max_residual:.3g}"
+
+
+def trim_chunk(moth: Moth, kin: Kinematics, cols: Columns, options: Mapping[str, Any]) -> Columns:
+    """Trim the cases ``cols`` one after the other (:func:`mothbem.trim`, no progress bar).
+
+    The forces and power are those of the best solution, re-evaluated with
+    :func:`mothbem.evaluate`; ``eps1..3`` are the trim's own residuals.
+
+    Returns
+    -------
+    dict of str to ndarray
+        The :func:`output_columns` of ``"trim"``.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On Ctrl-C (also when a trim stops on it); any other error of a case is that case's
+        ``failed`` row.
+    """
+    opts = dict(options)
+    size = n_cases(cols)
+    out = _empty("trim", size)
+    for j in range(size):
+        case = {k: cols[k][j] for k in cols}
+        try:
+            _trim_one(out, j, moth, kin, case, opts)
+        except Exception as exc:
+            _fail(out, j, _error(exc))
+    return out
+
+
+def own_arrays(moth: Moth) -> Moth:
+    """``moth`` with its wing's strip arrays copied into fresh aligned, contiguous memory.
+
+    A moth unpickled from Dask's out-of-band buffers can hold arrays the kernel's strip table
+    refuses ("r must be a contiguous float64 array"); the copies hold the same numbers.
+    """
+    w = moth.wing
+    wing = Wing(
+        np.array(w.r, dtype=np.float64, order="C"),
+        np.array(w.c, dtype=np.float64, order="C"),
+        np.array(w.e, dtype=np.float64, order="C"),
+        np.array(w.dr, dtype=np.float64, order="C"),
+        name=w.name,
+    )
+    return moth.replace(wing=wing)
+
+
+def run_chunk(
+    task: str, base: tuple[Moth, Kinematics, Mapping[str, Any]], cols: Columns
+) -> Columns:
+    """The outputs of one chunk: ``base`` is ``(moth, kinematics, options)``.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        Passed on (cases' other errors are rows).
+    """
+    moth, kin, options = base
+    moth = own_arrays(moth)
+    if options.get("donor") is not None:
+        options = {**options, "donor": (own_arrays(options["donor"][0]), options["donor"][1])}
+    if task == "trim":
+        return trim_chunk(moth, kin, cols, options)
+    return evaluate_chunk(moth, kin, cols, options)
+
+
+__all__ = [
+    "EVALUATE_OPTIONS",
+    "EVALUATE_OUTPUTS",
+    "STATUSES",
+    "TASKS",
+    "TRIM_OPTIONS",
+    "TRIM_OUTPUTS",
+    "check_options",
+    "evaluate_chunk",
+    "output_columns",
+    "run_chunk",
+    "trim_chunk",
+]

@@ -1,0 +1,299 @@
+"""``sweep``: many cases of one moth and kinematics, evaluated or trimmed, locally or on Dask.
+
+Locally, evaluations run chunk after chunk in this process (each chunk one batch call a moth,
+on the kernel's threads); trims run on a pool of worker threads, one chunk a task (the
+kernel releases the GIL). With a
+``dask.distributed`` client the chunks run on its cluster instead. Each finished chunk can be
+kept in a checkpoint folder (:mod:`mothbem.sweeps.checkpoint`).
+
+Ctrl-C: the chunks finished are kept (in the checkpoint when one is given; local trim threads
+finish the chunk they are on first) and :class:`SweepInterrupted` (a :class:`KeyboardInterrupt`)
+is raised, holding them as a DataFrame in its ``frame``; run the same sweep again with the same
+checkpoint to go on.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import os
+import sys
+from collections.abc import Generator, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+from mothbem._util.files import check_writable
+from mothbem._util.validate import positive_int
+from mothbem.exceptions import InputError
+from mothbem.geometry.morphology import Moth
+from mothbem.kinematics.series import Kinematics
+from mothbem.provenance import Provenance
+from mothbem.sweeps import chunks
+from mothbem.sweeps.checkpoint import Checkpoint, atomic_write_parquet, fingerprint
+from mothbem.sweeps.grid import Columns, make_cases, n_cases, take
+
+#: Default cases a chunk: evaluations (one batch call a moth each) and trims.
+EVALUATE_CHUNK = 4096
+TRIM_CHUNK = 8
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """A sweep stopped by Ctrl-C after keeping the chunks it had finished.
+
+    Attributes
+    ----------
+    frame : pandas.DataFrame
+        The finished chunks' rows (inputs and outputs), in case order.
+    checkpoint : Path or None
+        The checkpoint folder that holds them, if one was given.
+    """
+
+    def __init__(self, frame: Any, checkpoint: Path | None, done: int, total: int) -> None:
+        where = f"kept in {checkpoint}; run again to go on" if checkpoint else "no checkpoint"
+        super().__init__(f"sweep interrupted: {done} of {total} chunk(s) finished ({where})")
+        self.frame = frame
+        self.checkpoint = checkpoint
+
+
+def _pandas() -> Any:
+    try:
+        pd = importlib.import_module("pandas")
+    except ImportError:
+        raise InputError(
+            'sweep returns a pandas DataFrame: pip install "mothbem[pandas]"'
+        ) from None
+    return pd
+
+
+def _workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def _local(
+    task: str, base: Any, todo: Sequence[tuple[int, Columns]]
+) -> Generator[tuple[int, Columns], None, None]:
+    for i, cols in todo:
+        yield i, chunks.run_chunk(task, base, cols)
+
+
+def _pool(
+    task: str, base: Any, todo: Sequence[tuple[int, Columns]], n_jobs: int
+) -> Generator[tuple[int, Columns], None, None]:
+    # threads: a trim spends most of its time in the kernel, which releases the GIL (and a
+    # thread pool needs no ``if __name__ == "__main__"`` guard, unlike spawned processes)
+    pool = ThreadPoolExecutor(max_workers=n_jobs, thread_name_prefix="mothbem-sweep")
+    futures = {pool.submit(chunks.run_chunk, task, base, cols): i for i, cols in todo}
+    try:
+        for fut in as_completed(futures):
+            yield futures[fut], fut.result()
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _progress(total: int, enabled: bool) -> Any:
+    from tqdm.auto import tqdm
+
+    return tqdm(
+        total=total, unit="case", desc="sweep", disable=not (enabled and sys.stderr.isatty())
+    )
+
+
+def _chunk_size(task: str, size: int, chunk_size: Any, n_jobs: int) -> int:
+    if chunk_size is not None:
+        return positive_int("chunk_size", chunk_size)
+    if task == "evaluate":
+        return EVALUATE_CHUNK
+    return max(1, min(TRIM_CHUNK, math.ceil(size / (4 * n_jobs))))
+
+
+def _check_base(moth: Any, kin: Any, cols: Columns, opts: Mapping[str, Any]) -> None:
+    if not isinstance(moth, Moth):
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+    if not isinstance(kin, Kinematics):
+        raise InputError(f"kinematics must be a mothbem.Kinematics, got {type(kin).__name__}")
+    if "swap" in cols and any(cols["swap"]) and opts.get("donor") is None:
+        raise InputError("vary swaps parts: give donor=(moth, kinematics)")
+
+
+def _frame(pd: Any, parts: Mapping[int, Any], columns: Sequence[str]) -> Any:
+    if not parts:
+        return pd.DataFrame(columns=list(columns))
+    frame = pd.concat([parts[i] for i in sorted(parts)], ignore_index=True)
+    return frame
+
+
+def provenance_of(
+    moth: Moth, kin: Kinematics, cols: Columns, task: str, opts: Mapping[str, Any], status: str
+) -> Provenance:
+    """The provenance of a sweep (its settings; no input files)."""
+    shown = {k: v for k, v in opts.items() if k != "donor"}
+    if opts.get("donor") is not None:
+        shown["donor"] = [opts["donor"][0].name, opts["donor"][1].name]
+    return Provenance(
+        settings={
+            "sweep_task": task,
+            "moth": moth.name,
+            "kinematics": kin.name,
+            "vary": sorted(cols),
+            "n_cases": n_cases(cols),
+            "options": {
+                k: repr(v) if not isinstance(v, (int, float, str)) else v for k, v in shown.items()
+            },
+        },
+        status=status,
+    )
+
+
+def sweep(
+    moth: Moth,
+    kinematics: Kinematics,
+    vary: Any,
+    *,
+    task: str = "evaluate",
+    client: Any = None,
+    checkpoint: str | os.PathLike[str] | None = None,
+    chunk_size: int | None = None,
+    progress: bool = True,
+    parquet: str | os.PathLike[str] | None = None,
+    n_jobs: int | None = None,
+    **task_options: Any,
+) -> Any:
+    """Evaluate or trim many cases of a moth and kinematics, locally or on a Dask cluster.
+
+    Parameters
+    ----------
+    moth, kinematics : Moth, Kinematics
+        The base every case changes.
+    vary : mapping of str to sequence, or pandas.DataFrame
+        Parameter name to values, taken as a full grid (the first name varies slowest), or one
+        case a row. Names: the fourteen trim unknowns (``n``, ``beta_r``, ``chi_mean``, ...,
+        ``theta_pp``, ``k_L``, ``k_D``; Hz, rad), ``wing_scale`` (isometric: lengths times s,
+        area times s^2), ``mass`` (total, kg; wing mass kept) and ``swap`` (tuples of
+        :data:`mothbem.configurations.PARTS` from ``donor``). See :mod:`mothbem.sweeps.cases`
+        for the order they are applied in.
+    task : {"evaluate", "trim"}
+        :func:`mothbem.evaluate` (batched) or :func:`mothbem.trim` each case.
+    client : dask.distributed.Client or str, optional
+        Run the chunks on this cluster (or the scheduler at this address).
+    checkpoint : path-like, optional
+        Folder keeping each finished chunk: the same sweep run again recomputes only what is
+        missing.
+    chunk_size : int, optional
+        Cases a chunk (default 4096 evaluations; trims: up to 8, so every worker gets work).
+        Needed for more than :data:`mothbem.sweeps.grid.MAX_CASES` cases.
+    progress : bool
+        A progress bar on stderr (when it is a terminal).
+    parquet : path-like, optional
+        Also write the table there as Parquet (atomically; provenance in its metadata).
+    n_jobs : int, optional
+        Worker threads of local trims (default: the cores available).
+    **task_options
+        ``donor=(moth, kinematics)`` for swaps; for evaluations ``k_L``, ``k_D``,
+        ``n_samples``, ``options``, ``constants``, ``rho``; for trims :func:`mothbem.trim`'s
+        keywords (``k_L``/``k_D`` are its start values; ``n_workers`` defaults to 1).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a case: the inputs, then :func:`mothbem.sweeps.chunks.output_columns`
+        (``status`` is ``"ok"``, ``"failed"`` or ``"not trimmed"``; ``message`` says why).
+        ``attrs["provenance"]`` holds the provenance.
+
+    Raises
+    ------
+    InputError
+        Before any work: an unknown name (the known ones listed), an empty grid, more than
+        ``MAX_CASES`` cases without ``chunk_size``, an unknown option, a checkpoint folder of
+        another sweep (naming what differs), an output that cannot be written, pandas or dask
+        missing (naming the extra to install).
+    ClusterError
+        The client is closed or its cluster unreachable (before any work).
+    SweepInterrupted
+        On Ctrl-C, after keeping the finished chunks (a KeyboardInterrupt).
+    """
+    opts = chunks.check_options(task, task_options)
+    cols = make_cases(vary, chunk_size=chunk_size)
+    _check_base(moth, kinematics, cols, opts)
+    pd = _pandas()
+    n_jobs = _workers() if n_jobs is None else positive_int("n_jobs", n_jobs)
+    size = n_cases(cols)
+    csize = _chunk_size(task, size, chunk_size, n_jobs)
+    if parquet is not None:
+        check_writable(Path(parquet))
+    slices = [slice(a, min(a + csize, size)) for a in range(0, size, csize)]
+    ckpt = None
+    if checkpoint is not None:
+        fp = fingerprint(moth, kinematics, cols, task, opts, csize)
+        ckpt = Checkpoint(checkpoint, fp, len(slices))
+    made = False
+    if client is not None:
+        from mothbem.sweeps.distributed import connect
+
+        client, made = connect(client)
+    try:
+        parts = _execute(
+            pd, task, (moth, kinematics, opts), cols, slices, ckpt, client, n_jobs, progress
+        )
+    finally:
+        if made:
+            client.close()
+    frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
+    prov = provenance_of(moth, kinematics, cols, task, opts, "complete")
+    frame.attrs["provenance"] = prov.as_dict()
+    if parquet is not None:
+        atomic_write_parquet(frame, Path(parquet), prov)
+    return frame
+
+
+def _execute(
+    pd: Any,
+    task: str,
+    base: tuple[Moth, Kinematics, dict[str, Any]],
+    cols: Columns,
+    slices: list[slice],
+    ckpt: Checkpoint | None,
+    client: Any,
+    n_jobs: int,
+    progress: bool,
+) -> dict[int, Any]:
+    """Run the chunks not in the checkpoint; returns every chunk's frame by index."""
+    parts: dict[int, Any] = {}
+    if ckpt is not None:
+        for i in ckpt.done():
+            parts[i] = ckpt.load(i)
+    todo = [(i, take(cols, sl)) for i, sl in enumerate(slices) if i not in parts]
+    runner: Generator[tuple[int, Columns], None, None]
+    if client is not None:
+        from mothbem.sweeps.distributed import run_on_cluster
+
+        runner = run_on_cluster(client, task, base, todo)
+    elif task == "trim" and n_jobs > 1 and len(todo) > 1:
+        runner = _pool(task, base, todo, min(n_jobs, len(todo)))
+    else:
+        runner = _local(task, base, todo)
+    bar = _progress(n_cases(cols), progress)
+    bar.update(sum(len(p) for p in parts.values()))
+    try:
+        for i, out in runner:
+            part = pd.DataFrame({**take(cols, slices[i]), **out})
+            if ckpt is not None:
+                ckpt.save(i, part)
+            parts[i] = part
+            bar.update(len(part))
+    except KeyboardInterrupt:
+        runner.close()
+        frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
+        raise SweepInterrupted(
+            frame, None if ckpt is None else ckpt.folder, len(parts), len(slices)
+        ) from None
+    finally:
+        runner.close()
+        bar.close()
+    return parts
+
+
+__all__ = ["EVALUATE_CHUNK", "TRIM_CHUNK", "SweepInterrupted", "provenance_of", "sweep"]

@@ -1,0 +1,81 @@
+"""The checkpoint: an interrupted or failed sweep, run again, recomputes nothing it has (chunk
+calls counted) and loses nothing; another sweep's folder is refused, naming what differs."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+import mothbem as mb
+from mothbem.sweeps import SweepInterrupted, chunks
+
+VARY = {"n": [24.0, 25.0, 26.0, 27.0], "alpha_mean": [1.4, 1.5]}
+KW = dict(chunk_size=2, n_samples=64, progress=False)
+
+
+class Counting:
+    """run_chunk, counted, raising ``error`` at call number ``fail_at``."""
+
+    def __init__(self, fail_at=None, error=KeyboardInterrupt):
+        self.calls = 0
+        self.fail_at, self.error = fail_at, error
+        self.real = chunks.run_chunk
+
+    def __call__(self, *args):
+        self.calls += 1
+        if self.calls == self.fail_at:
+            raise self.error("stop")
+        return self.real(*args)
+
+
+@pytest.fixture
+def reference(base):
+    return mb.sweep(*base, VARY, **KW)
+
+
+@pytest.mark.parametrize("error", [KeyboardInterrupt, RuntimeError])
+def test_rerun_recomputes_nothing_it_has(base, tmp_path, monkeypatch, reference, error):
+    ck = tmp_path / "ck"
+    first = Counting(fail_at=3, error=error)
+    monkeypatch.setattr(chunks, "run_chunk", first)
+    with pytest.raises(error) as info:
+        mb.sweep(*base, VARY, checkpoint=ck, **KW)
+    if error is KeyboardInterrupt:
+        assert isinstance(info.value, SweepInterrupted)
+        assert len(info.value.frame) == 4 and info.value.checkpoint == ck
+        pd.testing.assert_frame_equal(info.value.frame, reference.iloc[:4])
+    assert sorted(p.name for p in ck.glob("chunk-*.parquet")) == [
+        "chunk-000000.parquet",
+        "chunk-000001.parquet",
+    ]
+    again = Counting()
+    monkeypatch.setattr(chunks, "run_chunk", again)
+    df = mb.sweep(*base, VARY, checkpoint=ck, **KW)
+    assert again.calls == 2  # chunks 2 and 3 only
+    pd.testing.assert_frame_equal(df, reference)
+    third = Counting()
+    monkeypatch.setattr(chunks, "run_chunk", third)
+    pd.testing.assert_frame_equal(mb.sweep(*base, VARY, checkpoint=ck, **KW), reference)
+    assert third.calls == 0
+    assert json.loads((ck / "manifest.json").read_text())["n_chunks"] == 4
+
+
+def test_another_sweeps_folder_is_refused(base, tmp_path):
+    ck = tmp_path / "ck"
+    mb.sweep(*base, VARY, checkpoint=ck, **KW)
+    with pytest.raises(mb.InputError, match="different sweep.*vary"):
+        mb.sweep(*base, {"n": [24.0]}, checkpoint=ck, **KW)
+    with pytest.raises(mb.InputError, match="different sweep.*moth"):
+        moth = base[0].replace(name="other")
+        mb.sweep(moth, base[1], VARY, checkpoint=ck, **KW)
+    with pytest.raises(mb.InputError, match="different sweep.*options"):
+        mb.sweep(*base, VARY, checkpoint=ck, **{**KW, "n_samples": 128})
+    with pytest.raises(mb.InputError, match="different sweep.*task"):
+        mb.sweep(*base, VARY, checkpoint=ck, task="trim", **KW)
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    with pytest.raises(mb.InputError, match="not a sweep checkpoint"):
+        mb.sweep(*base, VARY, checkpoint=other, **KW)

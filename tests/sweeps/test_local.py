@@ -1,0 +1,103 @@
+"""Local sweeps: every output equals a direct mb.evaluate / mb.trim of the same case, built here
+independently (Body, scale_to, configure, Kinematics.with_mean_pp), and failed cases are rows."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import mothbem as mb
+from mothbem.configurations import configure
+from mothbem.equilibrium import PARAMETERS
+from mothbem.sweeps import EVALUATE_OUTPUTS, TRIM_OUTPUTS, read_provenance
+
+N_SAMPLES = 128
+
+
+def direct_case(base, donor, row):
+    """The case's moth, kinematics and k, built by hand from the row (not the sweep's code)."""
+    moth, kin = base
+    if isinstance(row.get("swap"), str) and row["swap"]:
+        c = configure(base, donor, row["swap"].split("+"))
+        moth, kin = c.moth, c.kinematics
+    if "wing_scale" in row:
+        s = row["wing_scale"]
+        moth = moth.replace(wing=moth.wing.scaled(moth.wing.length * s, moth.wing.area * s * s))
+    if "mass" in row:
+        b = moth.body
+        moth = moth.replace(body=mb.Body(row["mass"], b.wing_mass, b.length, b.hinge))
+    kin = kin.replace(n=row.get("n"), beta_r=row.get("beta_r"))
+    for v in ("chi", "beta", "phi", "theta", "alpha"):
+        if f"{v}_mean" in row or f"{v}_pp" in row:
+            kin = kin.with_mean_pp(v, row.get(f"{v}_mean"), row.get(f"{v}_pp"))
+    return moth, kin, row.get("k_L", 1.0), row.get("k_D", 1.0)
+
+
+def test_evaluate_sweep_matches_direct_evaluations(base, donor):
+    vary = {
+        "swap": [(), ("body",), ("wing_size", "frequency")],
+        "wing_scale": [0.9, 1.1],
+        "phi_pp": [1.8, 2.1],
+        "alpha_mean": [1.35, 1.5],
+        "k_L": [0.9, 1.2],
+    }
+    df = mb.sweep(*base, vary, donor=donor, n_samples=N_SAMPLES, progress=False)
+    assert len(df) == 3 * 2 * 2 * 2 * 2
+    assert list(df.columns[:5]) == list(vary)
+    assert (df.status == "ok").all()
+    for _, r in df.iterrows():
+        row = r.to_dict()
+        moth, kin, kl, kd = direct_case(base, donor, row)
+        res = mb.evaluate(moth, kin, kl, kd, n_samples=N_SAMPLES)
+        w = moth.body.mass * mb.Constants().g
+        np.testing.assert_allclose(
+            [r.Fx_over_mg, r.Fz_over_mg, r.My_Nm],
+            [res.force_mean[0] / w, res.force_mean[2] / w, res.moment_mean[1]],
+            rtol=1e-12,
+            atol=1e-15,
+        )
+        np.testing.assert_allclose([r.eps1, r.eps2, r.eps3], res.residuals, rtol=1e-12, atol=1e-15)
+        assert r.P_total_W == pytest.approx(res.power.total, rel=1e-12)
+        assert r.P_total_per_kg == pytest.approx(res.power.total / moth.body.mass, rel=1e-12)
+
+
+def test_failed_cases_are_rows_not_a_failed_sweep(base):
+    cases = pd.DataFrame(
+        {"mass": [1.5e-3, 1e-6, 1.6e-3], "phi_pp": [2.0, 2.0, -1.0], "n": [25.0, 25.0, 25.0]}
+    )
+    df = mb.sweep(*base, cases, n_samples=N_SAMPLES, progress=False)
+    assert list(df.status) == ["ok", "failed", "failed"]
+    assert "body mass" in df.message[1] and "phi_pp must be >= 0" in df.message[2]
+    assert np.isnan(df.eps1[1]) and np.isfinite(df.eps1[0])
+    ok = mb.sweep(*base, cases.iloc[:1], n_samples=N_SAMPLES, progress=False)
+    assert ok.eps1[0] == df.eps1[0]  # a failed neighbour changes nothing
+
+
+def test_trim_sweep_matches_direct_trims(base):
+    opts = dict(n_zeros=2, max_starts=20, n_samples=N_SAMPLES, seed=0)
+    vary = {"phi_pp": [1.9, 2.1], "mass": [1.5e-3, 1.6e-3]}
+    df = mb.sweep(*base, vary, task="trim", progress=False, **opts)
+    assert set(TRIM_OUTPUTS) <= set(df.columns)
+    for _, r in df.iterrows():
+        moth, kin, kl, kd = direct_case(base, None, r.to_dict())
+        res = mb.trim(moth, kin, k_L=kl, k_D=kd, progress=False, n_workers=1, **opts)
+        assert r.trimmed == res.trimmed and r.status == ("ok" if res.trimmed else "not trimmed")
+        for p in PARAMETERS:
+            assert r[f"trimmed_{p}"] == res.best.params[p]
+        np.testing.assert_array_equal([r.eps1, r.eps2, r.eps3], res.best.residuals)
+        assert r.distance == res.best.distance and r.max_abs_eps == res.best.max_residual
+        ev = mb.evaluate(moth, res.best.kinematics, res.best.k_L, res.best.k_D, n_samples=N_SAMPLES)
+        assert r.P_total_W == ev.power.total
+
+
+def test_parquet_is_written_with_provenance(base, tmp_path):
+    path = tmp_path / "s.parquet"
+    df = mb.sweep(*base, {"n": [24.0, 26.0]}, n_samples=N_SAMPLES, progress=False, parquet=path)
+    back = pd.read_parquet(path)
+    pd.testing.assert_frame_equal(back, df)
+    prov = read_provenance(path)
+    assert prov["settings"]["sweep_task"] == "evaluate" and prov["settings"]["n_cases"] == 2
+    assert df.attrs["provenance"]["status"] == "complete"
+    assert list(df.columns) == ["n", *EVALUATE_OUTPUTS, "status", "message"]
+    assert [p.name for p in tmp_path.iterdir()] == ["s.parquet"]  # no temporary left
