@@ -148,7 +148,7 @@ for vid, v in NOT_POSITIVE_INT:
     case(f"trim.n_zeros={vid}", lambda v=v: mb.trim(MOTH, KIN, n_zeros=v), InputError, r"n_zeros")
 
 # -- arrays ----------------------------------------------------------------------------------------
-R3, C3, E3 = [0.01, 0.02, 0.03], [0.01, 0.01, 0.01], [0.0025, 0.0025, 0.0025]
+R3, C3, E3 = [0.005, 0.015, 0.025], [0.01, 0.01, 0.01], [0.0025, 0.0025, 0.0025]
 for vid, v in BAD_ARRAYS:
     case(f"Wing.r={vid}", lambda v=v: mb.Wing(v, C3, E3), InputError, r"\br\b")
     case(f"Wing.c={vid}", lambda v=v: mb.Wing(R3, v, E3), InputError, r"\bc\b")

@@ -290,7 +290,7 @@ def compare(res, ref, *, check_t=True):
         check_array("cos(alpha_e_r2)", np.cos(res.alpha_e_r2), np.cos(ref["alpha_e_r2"]), scale=1.0)
     if hasattr(res, "chi_e"):
         # chi_e is compared only where the body moves (at zero speed it is a convention)
-        mask = ref["body_speed"] > 0
+        mask = ref["body_speed"] > 1e-9  # below, the "velocity" is rounding error
         check_array("chi_e", np.asarray(res.chi_e)[mask], ref["chi_e"][mask], scale=1.0)
 
 

@@ -259,8 +259,8 @@ def evaluate(
     RuntimeError
         On an internal error of the kernel (a bug: please report it).
     """
-    k_L = finite_scalar("k_L", k_L)
-    k_D = finite_scalar("k_D", k_D)
+    k_L = finite_scalar("k_L", k_L, positive=True)
+    k_D = finite_scalar("k_D", k_D, positive=True)
     c, model = _kernel_model(moth, constants, rho, options)
     if isinstance(kinematics, Kinematics):
         n_samples = _n_samples(n_samples)
@@ -327,7 +327,8 @@ def evaluate(
 
 
 def _broadcast(name: str, value: float | ArrayLike, size: int) -> np.ndarray:
-    arr = finite_array(name, value)
+    """``value`` (a trim factor: > 0) as one entry per batch item."""
+    arr = finite_array(name, value, positive=True)
     if arr.ndim == 0:
         return np.full(size, float(arr))
     if arr.shape != (size,):
@@ -470,8 +471,8 @@ def strip_forces(
     RuntimeError
         On an internal error of the kernel (a bug: please report it).
     """
-    k_L = finite_scalar("k_L", k_L)
-    k_D = finite_scalar("k_D", k_D)
+    k_L = finite_scalar("k_L", k_L, positive=True)
+    k_D = finite_scalar("k_D", k_D, positive=True)
     _, model = _kernel_model(moth, constants, rho, options)
     if isinstance(kinematics, Kinematics):
         n_samples = _n_samples(n_samples)
