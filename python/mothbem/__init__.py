@@ -42,6 +42,8 @@ from mothbem.model.evaluation import (
 from mothbem.model.results import EvaluationResult
 from mothbem.reference.examples import example_kinematics, example_moth
 from mothbem.reference.tables import species, table_s4, table_s5, table_s6, table_s6_kinematics
+from mothbem.sensitivity import sobol
+from mothbem.sweeps import sweep
 from mothbem.tracks.synthetic import synthesize_tracks
 from mothbem.tracks.tracks import LandmarkTracks
 
@@ -83,6 +85,8 @@ __all__ = [
     "trim_table",
     "compare",
     "configure",
+    "sweep",
+    "sobol",
     # reference data
     "species",
     "table_s4",

@@ -154,7 +154,7 @@ def make_cases(vary: Any, *, chunk_size: int | None = None) -> Columns:
 
 def n_cases(cols: Columns) -> int:
     """The number of cases in ``cols``."""
-    return len(next(iter(cols.values())))
+    return len(next(iter(cols.values()))) if cols else 0
 
 
 def take(cols: Columns, sl: slice | np.ndarray) -> Columns:

@@ -1,0 +1,206 @@
+"""``mothbem sweep`` (many cases evaluated or trimmed, locally or on a Dask cluster) and
+``mothbem sensitivity`` (Sobol indices over parameter ranges)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mothbem._util.files import check_writable, jsonable, write_rows_csv
+from mothbem.cli.common import EXIT_INTERRUPTED, EXIT_OK, CliError, input_files, moth_arg
+from mothbem.provenance import Provenance
+
+
+def register(sub: Any) -> None:
+    """Add the ``sweep`` and ``sensitivity`` subcommands."""
+    p = sub.add_parser(
+        "sweep",
+        help="evaluate or trim a grid (or a table) of cases, locally or on a Dask cluster",
+        description="Vary trim unknowns (n, beta_r, chi_mean ... theta_pp, k_L, k_D), "
+        "wing_scale, mass or swap over a full grid (--vary, repeatable) or a table of cases "
+        "(--cases), evaluate or trim each case, and write one row a case. With --checkpoint, "
+        "a sweep run again recomputes only the chunks it lacks. Ctrl-C keeps the chunks done.",
+    )
+    p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
+    p.add_argument("kinematics", metavar="KIN.toml", help="a kinematics file")
+    p.add_argument(
+        "--vary",
+        action="append",
+        metavar="NAME=SPEC",
+        help="NAME=v1,v2,... or NAME=lo:hi:count (linear); swap=part+part,part,...",
+    )
+    p.add_argument("--cases", metavar="CASES.csv", help="one case a row (columns: names)")
+    p.add_argument("--task", choices=("evaluate", "trim"), default="evaluate")
+    p.add_argument("--donor", nargs=2, metavar=("MOTH.toml", "KIN.toml"), help="for swap")
+    p.add_argument("--checkpoint", metavar="DIR", help="keep each finished chunk here")
+    p.add_argument("--chunk-size", type=int, help="cases a chunk")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:8786)")
+    p.add_argument("--n-samples", type=int, help="samples per wingstroke")
+    p.add_argument("--out", metavar="FILE.parquet|.csv", help="write the table")
+    p.set_defaults(func=run_sweep)
+
+    p = sub.add_parser(
+        "sensitivity",
+        help="Sobol indices of forces, residuals and power to parameter ranges",
+        description="First-order and total Sobol indices (SALib) with bootstrap confidence "
+        "intervals and a convergence check (indices at N/2 and N), on the batch path.",
+    )
+    p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
+    p.add_argument("kinematics", metavar="KIN.toml", help="a kinematics file")
+    p.add_argument(
+        "--range", action="append", required=True, metavar="NAME=LO:HI", help="repeatable"
+    )
+    p.add_argument("--output", action="append", metavar="NAME", help="an output (default all)")
+    p.add_argument("--n", type=int, default=1024, help="base sample size, a power of 2 (1024)")
+    p.add_argument("--seed", type=int, default=0, help="seed (0)")
+    p.add_argument("--plot", metavar="FIG.png", help="draw the indices with their CIs")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.add_argument("--out", metavar="FILE.csv", help="write the table")
+    p.set_defaults(func=run_sensitivity)
+
+
+def parse_values(spec: str) -> tuple[str, Any]:
+    """``NAME=v1,v2`` or ``NAME=lo:hi:count`` as (name, values).
+
+    Raises
+    ------
+    CliError
+        Not of either form.
+    """
+    name, sep, rest = spec.partition("=")
+    if not sep or not name or not rest:
+        raise CliError(f"--vary must be NAME=v1,v2,... or NAME=lo:hi:count, got {spec!r}")
+    if name == "swap":
+        return name, [tuple(p for p in v.split("+") if p) for v in rest.split(",")]
+    try:
+        if ":" in rest:
+            lo, hi, count = rest.split(":")
+            return name, np.linspace(float(lo), float(hi), int(count))
+        return name, [float(v) for v in rest.split(",")]
+    except ValueError:
+        raise CliError(f"--vary {spec!r}: values must be numbers (lo:hi:count)") from None
+
+
+def _vary(args: argparse.Namespace) -> Any:
+    if (args.vary is None) == (args.cases is None):
+        raise CliError("give the cases as --vary NAME=... (repeatable) or --cases FILE.csv")
+    if args.cases is not None:
+        pd = importlib.import_module("pandas")
+
+        return pd.read_csv(args.cases, comment="#", keep_default_na=False, na_values=[""])
+    out: dict[str, Any] = {}
+    for spec in args.vary:
+        name, values = parse_values(spec)
+        if name in out:
+            raise CliError(f"--vary {name} given twice")
+        out[name] = values
+    return out
+
+
+def _write(frame: Any, out: str, prov: Provenance) -> None:
+    from mothbem.sweeps.checkpoint import atomic_write_parquet
+
+    path = Path(out)
+    if path.suffix == ".parquet":
+        atomic_write_parquet(frame, path, prov)
+    elif path.suffix == ".csv":
+        write_rows_csv(path, frame.to_dict("records"), header=prov.csv_header())
+    else:
+        raise CliError(f"--out must end in .parquet or .csv, got {out!r}")
+
+
+def run_sweep(args: argparse.Namespace) -> int:
+    """Run a sweep."""
+    from mothbem.io.kinematics_file import read_kinematics
+    from mothbem.sweeps.run import SweepInterrupted, provenance_of, sweep
+
+    if args.out is not None and Path(args.out).suffix not in (".parquet", ".csv"):
+        raise CliError(f"--out must end in .parquet or .csv, got {args.out!r}")
+    moth = moth_arg(args.moth)
+    kin, bounds = read_kinematics(args.kinematics)
+    opts: dict[str, Any] = {}
+    if args.donor:
+        opts["donor"] = (moth_arg(args.donor[0]), read_kinematics(args.donor[1])[0])
+    if args.n_samples is not None:
+        opts["n_samples"] = args.n_samples
+    if args.task == "trim" and bounds:
+        opts["bounds"] = bounds
+    vary = _vary(args)
+    try:
+        frame = sweep(
+            moth,
+            kin,
+            vary,
+            task=args.task,
+            client=args.scheduler,
+            checkpoint=args.checkpoint,
+            chunk_size=args.chunk_size,
+            **opts,
+        )
+    except SweepInterrupted as exc:
+        print(f"mothbem sweep: {exc}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    files = input_files(args, "moth", "kinematics", "cases") + list(args.donor or [])
+    base = provenance_of(moth, kin, {}, args.task, opts, "complete")  # settings only
+    from mothbem.sweeps.grid import NAMES
+
+    varied = [c for c in frame.columns if c in NAMES]
+    prov = Provenance.of(files, **{**base.settings, "n_cases": len(frame), "vary": varied})
+    counts = frame["status"].value_counts().to_dict()
+    print(f"{len(frame)} case(s): " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    if args.out is not None:
+        _write(frame, args.out, prov)
+        print(f"wrote {args.out}")
+    else:
+        print(frame.to_string(max_rows=20))
+    return EXIT_OK
+
+
+def _ranges(specs: list[str]) -> dict[str, tuple[float, float]]:
+    out = {}
+    for spec in specs:
+        name, sep, rest = spec.partition("=")
+        try:
+            lo, hi = (float(v) for v in rest.split(":"))
+        except ValueError:
+            raise CliError(f"--range must be NAME=LO:HI, got {spec!r}") from None
+        if not sep or not name:
+            raise CliError(f"--range must be NAME=LO:HI, got {spec!r}")
+        out[name] = (lo, hi)
+    return out
+
+
+def run_sensitivity(args: argparse.Namespace) -> int:
+    """Sobol indices."""
+    from mothbem.io.kinematics_file import read_kinematics
+    from mothbem.sensitivity.variance import sobol
+
+    if args.plot:
+        check_writable(Path(args.plot))
+    moth = moth_arg(args.moth)
+    kin = read_kinematics(args.kinematics)[0]
+    res = sobol(moth, kin, _ranges(args.range), outputs=args.output, n=args.n, seed=args.seed)
+    rows = res.table()
+    prov = Provenance.of(
+        input_files(args, "moth", "kinematics"), ranges=res.ranges, n=res.n, seed=res.seed
+    )
+    if args.out:
+        write_rows_csv(Path(args.out), rows, header=prov.csv_header())
+    if args.plot:
+        res.plot(args.plot)
+    if args.json:
+        payload = {"rows": rows, "converged": res.converged, "provenance": prov.as_dict()}
+        print(json.dumps(jsonable(payload), indent=2))
+    else:
+        print(res.to_pandas().to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+        print(f"converged (every index moved <= its CI between N/2 and N): {res.converged}")
+    return EXIT_OK
+
+
+__all__ = ["parse_values", "register", "run_sensitivity", "run_sweep"]

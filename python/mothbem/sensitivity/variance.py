@@ -1,0 +1,350 @@
+"""Variance-based global sensitivity: Sobol indices computed with SALib on the batch path.
+
+:func:`sobol` samples the parameter ranges with SALib's Saltelli/Sobol' sampler
+(``SALib.sample.sobol.sample``), evaluates every point of the moth in one pass of the batch
+kernel (:func:`mothbem.sweeps.chunks.evaluate_chunk`: one :func:`mothbem.evaluate_batch` call
+a moth) and estimates first-order and total indices with bootstrap confidence intervals
+(``SALib.analyze.sobol.analyze``). :func:`sobol_function` does the same for any vectorised
+function (the tests pass the Ishigami function through it).
+
+The convergence check costs no extra evaluation: a Saltelli sample of base size N starts with
+the sample of base size N/2, so the indices are estimated again from that first half;
+``converged`` says every index moved by at most its confidence interval between N/2 and N.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mothbem._util.validate import positive_int
+from mothbem.exceptions import InputError
+from mothbem.geometry.morphology import Moth
+from mothbem.kinematics.series import Kinematics
+from mothbem.sweeps.chunks import EVALUATE_OPTIONS, EVALUATE_OUTPUTS, evaluate_chunk
+from mothbem.sweeps.grid import check_names
+
+Array = NDArray[np.float64]
+
+#: Default outputs of :func:`sobol`.
+DEFAULT_OUTPUTS: tuple[str, ...] = EVALUATE_OUTPUTS
+
+
+def _salib() -> tuple[Any, Any]:
+    try:
+        from SALib.analyze import sobol as analyze
+        from SALib.sample import sobol as sample
+    except ImportError:
+        raise InputError('Sobol indices need SALib: pip install "mothbem[sensitivity]"') from None
+    return sample, analyze
+
+
+@dataclass(frozen=True)
+class SobolResult:
+    """Sobol indices of some outputs to some parameters (arrays are (outputs, parameters)).
+
+    Attributes
+    ----------
+    parameters, outputs : tuple of str
+    ranges : dict of str to (float, float)
+    first, first_conf, total, total_conf : ndarray
+        First-order and total indices and the half-widths of their bootstrap confidence
+        intervals at ``conf_level``, from base sample size ``n``.
+    first_half, total_half : ndarray
+        The same indices from the first half of the sample (base size ``n / 2``).
+    n : int
+        Base sample size (model evaluations: ``n (D + 2)``).
+    seed : int
+    conf_level : float
+    """
+
+    parameters: tuple[str, ...]
+    outputs: tuple[str, ...]
+    ranges: dict[str, tuple[float, float]]
+    first: Array
+    first_conf: Array
+    total: Array
+    total_conf: Array
+    first_half: Array
+    total_half: Array
+    n: int
+    seed: int
+    conf_level: float
+
+    def __post_init__(self) -> None:
+        for a in (self.first, self.first_conf, self.total, self.total_conf):
+            a.flags.writeable = False
+        self.first_half.flags.writeable = False
+        self.total_half.flags.writeable = False
+
+    @property
+    def converged_by_output(self) -> dict[str, bool]:
+        """Per output: every index moved by at most its CI between base sizes n/2 and n."""
+        moved1 = np.abs(self.first - self.first_half) <= self.first_conf
+        movedt = np.abs(self.total - self.total_half) <= self.total_conf
+        ok = (moved1 & movedt).all(axis=1)
+        return {o: bool(v) for o, v in zip(self.outputs, np.atleast_1d(ok).tolist())}
+
+    @property
+    def converged(self) -> bool:
+        """Every index of every output moved by at most its CI between n/2 and n."""
+        return all(self.converged_by_output.values())
+
+    def table(self) -> list[dict[str, Any]]:
+        """One row an (output, parameter): S1, its CI, ST, its CI, the n/2 values, converged."""
+        rows = []
+        for i, o in enumerate(self.outputs):
+            for j, p in enumerate(self.parameters):
+                rows.append(
+                    {
+                        "output": o,
+                        "parameter": p,
+                        "S1": float(self.first[i, j]),
+                        "S1_conf": float(self.first_conf[i, j]),
+                        "ST": float(self.total[i, j]),
+                        "ST_conf": float(self.total_conf[i, j]),
+                        "S1_half": float(self.first_half[i, j]),
+                        "ST_half": float(self.total_half[i, j]),
+                        "converged": bool(
+                            abs(self.first[i, j] - self.first_half[i, j]) <= self.first_conf[i, j]
+                            and abs(self.total[i, j] - self.total_half[i, j])
+                            <= self.total_conf[i, j]
+                        ),
+                    }
+                )
+        return rows
+
+    def to_pandas(self) -> Any:
+        """:meth:`table` as a pandas DataFrame.
+
+        Raises
+        ------
+        InputError
+            pandas is not installed.
+        """
+        try:
+            pd = importlib.import_module("pandas")
+        except ImportError:
+            raise InputError('to_pandas needs pandas: pip install "mothbem[pandas]"') from None
+        return pd.DataFrame(self.table())
+
+    def plot(self, path: Any = None) -> Any:
+        """Bars of S1 and ST with their confidence intervals, one panel an output.
+
+        Parameters
+        ----------
+        path : path-like, optional
+            Also save the figure there.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib.pyplot as plt
+
+        k = len(self.outputs)
+        cols = min(k, 3)
+        rows = -(-k // cols)
+        fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+        x = np.arange(len(self.parameters))
+        for i, o in enumerate(self.outputs):
+            ax = axes[i // cols][i % cols]
+            ax.bar(x - 0.2, self.first[i], 0.4, yerr=self.first_conf[i], capsize=3, label="S1")
+            ax.bar(x + 0.2, self.total[i], 0.4, yerr=self.total_conf[i], capsize=3, label="ST")
+            ax.set_xticks(x, self.parameters, rotation=45, ha="right")
+            ax.set_title(o)
+            ax.axhline(0.0, color="k", lw=0.5)
+        for j in range(k, rows * cols):
+            axes[j // cols][j % cols].set_visible(False)
+        axes[0][0].legend()
+        fig.suptitle(f"Sobol indices (N = {self.n}, {self.conf_level:.0%} CI)")
+        fig.tight_layout()
+        if path is not None:
+            fig.savefig(path)
+        return fig
+
+    def __repr__(self) -> str:
+        return (
+            f"SobolResult({len(self.outputs)} output(s) x {len(self.parameters)} parameter(s), "
+            f"N={self.n}, converged={self.converged})"
+        )
+
+
+def _check_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
+    if not isinstance(ranges, Mapping) or not ranges:
+        raise InputError("ranges must be a non-empty mapping of parameter name -> (lo, hi)")
+    out = {}
+    for name, r in ranges.items():
+        try:
+            lo, hi = (float(v) for v in r)
+        except (TypeError, ValueError):
+            raise InputError(f"ranges[{name!r}] must be a pair (lo, hi), got {r!r}") from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise InputError(f"ranges[{name!r}]: need finite lo < hi, got ({lo!r}, {hi!r})")
+        out[str(name)] = (lo, hi)
+    return out
+
+
+def _indices(analyze: Any, problem: dict[str, Any], y: Array, level: float, seed: int) -> Any:
+    with np.errstate(all="ignore"):
+        r = analyze.analyze(
+            problem, y, calc_second_order=False, conf_level=level, num_resamples=200, seed=seed
+        )
+    return r["S1"], r["S1_conf"], r["ST"], r["ST_conf"]
+
+
+def sobol_function(
+    func: Callable[[Array], Mapping[str, Array]],
+    ranges: Mapping[str, Sequence[float]],
+    *,
+    outputs: Sequence[str] | None = None,
+    n: int = 1024,
+    seed: int = 0,
+    conf_level: float = 0.95,
+) -> SobolResult:
+    """Sobol indices of a vectorised function's outputs over uniform ``ranges``.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(X)`` with ``X`` (M, D) in the order of ``ranges`` returns output name -> (M,).
+    ranges : mapping of str to (lo, hi)
+    outputs : sequence of str, optional
+        Which of ``func``'s outputs (default all).
+    n : int
+        Base sample size, a power of two >= 4 (``n (D + 2)`` evaluations).
+    seed : int
+        Seeds the scrambled Sobol' sequence and the bootstrap.
+    conf_level : float
+        Of the bootstrap confidence intervals.
+
+    Returns
+    -------
+    SobolResult
+
+    Raises
+    ------
+    InputError
+        Bad ranges, ``n`` not a power of two >= 4, an unknown output, non-finite outputs
+        (how many), or SALib missing.
+    """
+    sample, analyze = _salib()
+    rng = _check_ranges(ranges)
+    n = positive_int("n", n)
+    if n < 4 or n & (n - 1):
+        raise InputError(f"n must be a power of two >= 4 (Sobol' sequence), got {n}")
+    names = list(rng)
+    problem = {"num_vars": len(names), "names": names, "bounds": [list(rng[k]) for k in names]}
+    x = sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
+    y_all = func(x)
+    outs = tuple(outputs) if outputs is not None else tuple(y_all)
+    unknown = [o for o in outs if o not in y_all]
+    if unknown:
+        raise InputError(f"unknown output(s) {unknown}; known: {', '.join(y_all)}")
+    half = (n // 2) * (len(names) + 2)
+    res: list[list[Any]] = [[], [], [], [], [], []]
+    for o in outs:
+        y = np.asarray(y_all[o], dtype=float)
+        bad = int((~np.isfinite(y)).sum())
+        if bad:
+            raise InputError(
+                f"output {o!r} is not finite at {bad} of {y.size} sample points: narrow the ranges"
+            )
+        full = _indices(analyze, problem, y, conf_level, seed)
+        part = _indices(analyze, problem, y[:half], conf_level, seed)
+        for lst, v in zip(res, (*full, part[0], part[2])):
+            lst.append(np.asarray(v, dtype=float))
+    first, first_conf, total, total_conf, first_half, total_half = (np.array(v) for v in res)
+    return SobolResult(
+        tuple(names),
+        outs,
+        rng,
+        first,
+        first_conf,
+        total,
+        total_conf,
+        first_half,
+        total_half,
+        n,
+        seed,
+        conf_level,
+    )
+
+
+def sobol(
+    moth: Moth,
+    kinematics: Kinematics,
+    ranges: Mapping[str, Sequence[float]],
+    *,
+    outputs: Sequence[str] | None = None,
+    n: int = 1024,
+    seed: int = 0,
+    conf_level: float = 0.95,
+    **options: Any,
+) -> SobolResult:
+    """Sobol indices of the mean forces, residuals and power to parameters over ``ranges``.
+
+    Parameters
+    ----------
+    moth, kinematics : Moth, Kinematics
+        The base.
+    ranges : mapping of str to (lo, hi)
+        Uniform ranges of sweep parameters (:data:`mothbem.sweeps.grid.NAMES` but ``swap``):
+        kinematic (``n``, ``phi_pp``, ...; Hz, rad), morphological (``wing_scale``, ``mass``)
+        and aerodynamic (``k_L``, ``k_D``).
+    outputs : sequence of str, optional
+        Some of :data:`mothbem.sweeps.chunks.EVALUATE_OUTPUTS` (default all).
+    n : int
+        Base sample size, a power of two (``n (D + 2)`` model evaluations).
+    seed : int
+        Seeds the sample and the bootstrap.
+    conf_level : float
+        Of the confidence intervals.
+    **options
+        ``k_L``, ``k_D``, ``n_samples``, ``options``, ``constants``, ``rho`` as for
+        :func:`mothbem.evaluate`.
+
+    Returns
+    -------
+    SobolResult
+
+    Raises
+    ------
+    InputError
+        An unknown parameter (the known ones listed), ``swap``, bad ranges, an unknown output
+        or option, a sample point the model cannot evaluate (how many, and why), SALib missing.
+    """
+    rng = _check_ranges(ranges)
+    check_names(rng, "ranges")
+    if "swap" in rng:
+        raise InputError("ranges: swap is not a numeric parameter")
+    unknown = sorted(set(options) - set(EVALUATE_OPTIONS))
+    if unknown:
+        raise InputError(f"unknown option(s) {unknown}; known: {', '.join(EVALUATE_OPTIONS)}")
+    if outputs is not None:
+        bad = [o for o in outputs if o not in EVALUATE_OUTPUTS]
+        if bad:
+            raise InputError(f"unknown output(s) {bad}; known: {', '.join(EVALUATE_OUTPUTS)}")
+    names = list(rng)
+
+    def model(x: Array) -> dict[str, Array]:
+        cols = {k: np.ascontiguousarray(x[:, j]) for j, k in enumerate(names)}
+        out = evaluate_chunk(moth, kinematics, cols, options)
+        failed = out["status"] != "ok"
+        if failed.any():
+            first = out["message"][np.flatnonzero(failed)[0]]
+            raise InputError(
+                f"{int(failed.sum())} of {failed.size} sample points could not be evaluated "
+                f"(first: {first}): narrow the ranges"
+            )
+        return {k: out[k] for k in EVALUATE_OUTPUTS}
+
+    return sobol_function(model, rng, outputs=outputs, n=n, seed=seed, conf_level=conf_level)
+
+
+__all__ = ["DEFAULT_OUTPUTS", "SobolResult", "sobol", "sobol_function"]

@@ -1,0 +1,113 @@
+"""Sobol indices: the wiring against the Ishigami function's known indices (through the same
+code path as the model), and on the model: sum S1 <= 1 + CI, and zero indices for a parameter
+an output does not depend on (total power does not depend on the lift factor k_L nor on the
+mean angle of attack: the model's profile power uses a drag coefficient from the Reynolds
+number and the induced power the actuator disc)."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+
+import mothbem as mb
+from mothbem.sensitivity import SobolResult, sobol_function
+
+PI = np.pi
+S1_ISHIGAMI = [0.314, 0.442, 0.0]
+ST_ISHIGAMI = [0.558, 0.442, 0.244]
+
+
+def ishigami(x):
+    return {
+        "y": np.sin(x[:, 0]) + 7.0 * np.sin(x[:, 1]) ** 2 + 0.1 * x[:, 2] ** 4 * np.sin(x[:, 0])
+    }
+
+
+def test_ishigami_known_indices():
+    r = sobol_function(ishigami, {"x1": (-PI, PI), "x2": (-PI, PI), "x3": (-PI, PI)}, n=1024)
+    assert isinstance(r, SobolResult) and r.first.shape == (1, 3)
+    for got, conf, want in zip(r.first[0], r.first_conf[0], S1_ISHIGAMI):
+        assert abs(got - want) <= max(conf, 0.02)
+    for got, conf, want in zip(r.total[0], r.total_conf[0], ST_ISHIGAMI):
+        assert abs(got - want) <= max(conf, 0.02)
+
+
+def test_additive_function_first_equals_total():
+    # y = 2 a + b: V = 4/12 + 1/12 -> S1 = ST = (0.8, 0.2)
+    r = sobol_function(lambda x: {"y": 2 * x[:, 0] + x[:, 1]}, {"a": (0, 1), "b": (0, 1)}, n=512)
+    np.testing.assert_allclose(r.first[0], [0.8, 0.2], atol=0.03)
+    np.testing.assert_allclose(r.total[0], [0.8, 0.2], atol=0.03)
+    assert r.converged
+
+
+@pytest.fixture(scope="module")
+def model_result():
+    ranges = {
+        "n": (24.0, 28.0),
+        "alpha_mean": (1.3, 1.5),
+        "k_L": (0.8, 1.2),
+        "mass": (1.4e-3, 1.7e-3),
+    }
+    return mb.sobol(mb.example_moth(), mb.example_kinematics(), ranges, n=256, n_samples=128)
+
+
+def test_model_first_order_sum_at_most_one(model_result):
+    r = model_result
+    for i, o in enumerate(r.outputs):
+        total_conf = float(np.sqrt(np.sum(r.first_conf[i] ** 2)))
+        assert r.first[i].sum() <= 1.0 + total_conf, o
+        assert np.all(r.total[i] >= r.first[i] - r.first_conf[i] - r.total_conf[i]), o
+
+
+def test_model_parameter_outside_the_output_has_zero_indices(model_result):
+    r = model_result
+    i = r.outputs.index("P_total_W")
+    for p in ("k_L", "alpha_mean"):
+        j = r.parameters.index(p)
+        assert abs(r.first[i, j]) <= r.first_conf[i, j] + 1e-12
+        assert abs(r.total[i, j]) <= r.total_conf[i, j] + 1e-12
+    # the mass changes the weight, not the aerodynamics: no index of the moment
+    m = r.outputs.index("My_Nm")
+    j = r.parameters.index("mass")
+    assert abs(r.total[m, j]) <= r.total_conf[m, j] + 1e-12
+    # while the frequency and the mass (the weight the induced power carries) drive the power
+    for p in ("n", "mass"):
+        j = r.parameters.index(p)
+        assert r.total[i, j] > 3 * r.total_conf[i, j]
+
+
+def test_table_pandas_plot(model_result, tmp_path):
+    r = model_result
+    rows = r.table()
+    assert len(rows) == len(r.outputs) * len(r.parameters)
+    df = r.to_pandas()
+    assert list(df.columns[:6]) == ["output", "parameter", "S1", "S1_conf", "ST", "ST_conf"]
+    assert isinstance(r.converged, bool) and set(r.converged_by_output) == set(r.outputs)
+    fig = r.plot(tmp_path / "s.png")
+    assert (tmp_path / "s.png").stat().st_size > 0 and len(fig.axes) >= len(r.outputs)
+    with pytest.raises(ValueError):
+        r.first[0, 0] = 1.0
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"ranges": {"phi_amp": (0, 1)}}, "unknown parameter"),
+        ({"ranges": {"n": (2, 1)}}, "lo < hi"),
+        ({"ranges": {"swap": (0, 1)}}, "swap"),
+        ({"ranges": {}}, "non-empty"),
+        ({"n": 100}, "power of two"),
+        ({"outputs": ["lift"]}, "unknown output"),
+        ({"k_Q": 1.0}, "unknown option"),
+        ({"ranges": {"mass": (1e-6, 1e-5)}}, "could not be evaluated"),
+    ],
+)
+def test_bad_input(kw, match):
+    args = {"ranges": {"n": (24.0, 28.0)}, "n": 8, **kw}
+    ranges = args.pop("ranges")
+    with pytest.raises(mb.InputError, match=match):
+        mb.sobol(mb.example_moth(), mb.example_kinematics(), ranges, n_samples=32, **args)

@@ -1,0 +1,90 @@
+"""mothbem sweep and mothbem sensitivity on the command line."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+import mothbem as mb
+from mothbem.cli.app import main
+from mothbem.sweeps import read_provenance
+
+
+@pytest.fixture
+def files(tmp_path, base):
+    moth, kin = base
+    mb.write_moth(moth, tmp_path / "moth.toml")
+    mb.write_kinematics(kin, tmp_path / "kin.toml")
+    return str(tmp_path / "moth.toml"), str(tmp_path / "kin.toml")
+
+
+def test_sweep_grid_to_parquet(files, tmp_path, capsys):
+    out = tmp_path / "s.parquet"
+    args = ["sweep", *files, "--vary", "n=24,26", "--vary", "phi_pp=1.8:2.2:3"]
+    code = main(
+        [*args, "--n-samples", "64", "--out", str(out), "--checkpoint", str(tmp_path / "c")]
+    )
+    assert code == 0, capsys.readouterr().err
+    df = pd.read_parquet(out)
+    assert len(df) == 6 and list(df.columns[:2]) == ["n", "phi_pp"]
+    moth, kin = mb.read_moth(files[0]), mb.read_kinematics(files[1])[0]
+    direct = mb.sweep(moth, kin, {"n": [24, 26], "phi_pp": [1.8, 2.0, 2.2]}, n_samples=64)
+    pd.testing.assert_series_equal(df.eps1, direct.eps1)
+    prov = read_provenance(out)
+    assert [i["path"] for i in prov["inputs"]] == list(files)
+    assert "6 ok" in capsys.readouterr().out
+
+
+def test_sweep_cases_csv(files, tmp_path, capsys):
+    cases = tmp_path / "cases.csv"
+    pd.DataFrame({"mass": [1.5e-3, 1e-6], "k_D": [1.0, 1.2]}).to_csv(cases, index=False)
+    out = tmp_path / "s.csv"
+    assert (
+        main(["sweep", *files, "--cases", str(cases), "--n-samples", "64", "--out", str(out)]) == 0
+    )
+    df = pd.read_csv(out, comment="#")
+    assert list(df.status) == ["ok", "failed"]
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        (["--vary", "phi_amp=1,2"], "unknown parameter"),
+        (["--vary", "n=a,b"], "numbers"),
+        (["--vary", "n"], "NAME=v1"),
+        ([], "--vary NAME"),
+        (["--vary", "n=25", "--out", "x.txt"], ".parquet or .csv"),
+    ],
+)
+def test_sweep_bad_input(files, extra, match, capsys):
+    assert main(["sweep", *files, *extra]) == 2
+    assert match in capsys.readouterr().err
+
+
+def test_sensitivity(files, tmp_path, capsys):
+    out, fig = tmp_path / "s.csv", tmp_path / "s.png"
+    code = main(
+        [
+            "sensitivity",
+            *files,
+            "--range",
+            "n=24:28",
+            "--range",
+            "k_L=0.8:1.2",
+            "--n",
+            "64",
+            "--output",
+            "eps2",
+            "--out",
+            str(out),
+            "--plot",
+            str(fig),
+            "--json",
+        ]
+    )
+    assert code == 0, capsys.readouterr().err
+    payload = json.loads(capsys.readouterr().out)
+    assert [r["parameter"] for r in payload["rows"]] == ["n", "k_L"]
+    assert len(pd.read_csv(out, comment="#")) == 2 and fig.stat().st_size > 0
