@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import textwrap
 import time
 
 import numpy as np
@@ -101,6 +102,8 @@ def searches(moth, kin, n_samples: int, repeats: int) -> None:
             f"{r.best.max_residual:.1e}, {r.best.distance:.4f}"
             + ("" if r.trimmed else "  NOT TRIMMED")
         )
+        if not r.trimmed:  # why, and what to try
+            print(textwrap.indent(r.diagnosis(), "      "))
 
 
 def closest(moth, kin, n_samples: int) -> None:
