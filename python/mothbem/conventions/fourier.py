@@ -103,18 +103,16 @@ def _candidates(
     k2 = (2.0 * np.pi * np.arange(1, ORDER + 1)) ** 2
     curv = np.abs(c[:, 1 : ORDER + 1]) @ k2 + np.abs(c[:, ORDER + 1 :]) @ k2
     reach = x[np.arange(m), i] - (0.5 * curv * h * h + 1e-12 * np.abs(c).sum(axis=1))
-    peak = np.zeros(x.shape, dtype=bool)
-    peak[:, 1:-1] = (x[:, 1:-1] > x[:, :-2]) & (x[:, 1:-1] >= x[:, 2:])
+    rr, cc = np.nonzero(x >= reach[:, None])  # few: the points near each row's best
+    n = x.shape[1]
     if periodic:  # the ends are neighbours
-        peak[:, 0] = (x[:, 0] > x[:, -1]) & (x[:, 0] >= x[:, 1])
-        peak[:, -1] = (x[:, -1] > x[:, -2]) & (x[:, -1] >= x[:, 0])
+        left, right = x[rr, (cc - 1) % n], x[rr, (cc + 1) % n]
     else:
-        peak[:, 0] = x[:, 0] >= x[:, 1]
-        peak[:, -1] = x[:, -1] > x[:, -2]
-    peak &= x >= reach[:, None]
-    peak[np.arange(m), i] = False
-    pr, pc = np.nonzero(peak)
-    return np.concatenate([np.arange(m), pr]), np.concatenate([i, pc])
+        left = np.where(cc > 0, x[rr, np.maximum(cc - 1, 0)], -np.inf)
+        right = np.where(cc < n - 1, x[rr, np.minimum(cc + 1, n - 1)], -np.inf)
+    v = x[rr, cc]
+    peak = (v > left) & (v >= right) & (cc != i[rr])
+    return np.concatenate([np.arange(m), rr[peak]]), np.concatenate([i, cc[peak]])
 
 
 def _newton(rows: Array, s0: Array, sign: float, h: float) -> Array:
