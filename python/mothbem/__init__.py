@@ -18,7 +18,7 @@ from mothbem._util.console import guard_startup
 
 guard_startup()  # the console script: Ctrl-C while the libraries load exits quietly (130)
 
-from mothbem._version import __version__
+from mothbem._version import __version__ as __version__
 from mothbem.configurations import compare, configure
 from mothbem.conventions.constants import Constants
 from mothbem.equilibrium import TrimOptions, TrimResult, TrimTable, trim, trim_table
@@ -46,7 +46,6 @@ from mothbem.sensitivity import sobol
 from mothbem.sweeps import sweep
 from mothbem.tracks.synthetic import synthesize_tracks
 from mothbem.tracks.tracks import LandmarkTracks
-
 
 __all__ = [
     # morphology

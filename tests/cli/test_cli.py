@@ -1154,7 +1154,7 @@ def test_demo_inputs_and_kinematics(demo):
     np.testing.assert_array_equal(moth.wing.c, ref.wing.c)
     kin, bounds = mb.read_kinematics(d / "kinematics.toml")
     assert bounds is not None and set(bounds) == set(mb.kinematics.BOUND_NAMES)
-    for name, (lo, hi) in bounds.items():
+    for lo, hi in bounds.values():
         assert lo <= hi
     lo, hi = bounds["n"]
     assert lo < kin.n < hi  # three individuals' frequencies differ

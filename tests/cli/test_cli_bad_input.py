@@ -162,7 +162,7 @@ case(
 )
 case("folder as moth", GOOD, ["evaluate", "{tmp}", "--kinematics", "{tmp}/kin.toml"], r"tmp|/")
 
-# -- options -----------------------------------------------------------------------------------------
+# -- options ---------------------------------------------------------------------------------
 EVAL = ["evaluate", "{tmp}/moth.toml", "--kinematics", "{tmp}/kin.toml"]
 for opt, values, name in (
     ("--k-L", ["-1", "0", "nan", "inf"], r"k_L"),

@@ -11,8 +11,11 @@ def test_no_staging_path_in_any_output(tmp_path, capsys):
     assert main(["demo", "--out-dir", str(out), "--quick"]) in (0, 1)
     capsys.readouterr()
     stage_marker = f"/.{out.name}."  # staged_dir's temporary sibling: PARENT/.NAME.XXXX
-    texts = {p.name: p.read_text(encoding="utf-8", errors="replace")
-             for p in out.iterdir() if p.suffix in (".csv", ".toml", ".html", ".svg")}
+    texts = {
+        p.name: p.read_text(encoding="utf-8", errors="replace")
+        for p in out.iterdir()
+        if p.suffix in (".csv", ".toml", ".html", ".svg")
+    }
     assert any(name.endswith("_wingstrokes.csv") for name in texts)
     for name, text in texts.items():
         assert stage_marker not in text, name

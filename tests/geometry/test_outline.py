@@ -12,8 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
-from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.measures import MORPHOMETRIC_UNITS, morphometrics
+from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.outline import (
     Outline,
     OutlineRepairWarning,

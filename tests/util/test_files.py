@@ -38,7 +38,7 @@ def test_non_utf8_files_are_refused_naming_the_file(tmp_path, content):
     p = tmp_path / "k.toml"
     p.write_bytes(content)
     for reader in (mb.read_kinematics, mb.read_moth):
-        with pytest.raises(FileFormatError, match=rf"not a UTF-8 text file: .*k\.toml"):
+        with pytest.raises(FileFormatError, match=r"not a UTF-8 text file: .*k\.toml"):
             reader(p)
     with pytest.raises(InputError):
         read_text(p, "kinematics file")

@@ -4,8 +4,8 @@
    hinge: :mod:`mothbem.reference.examples`) is written as a moth file.
 2. Four synthetic individuals fly variants of the example kinematics (illustrative: each
    individual's frequency differs by up to 7.5 %, beta_r by up to 4.5 deg, each angle's mean by
-   up to 6 deg and its peak-to-peak by up to 15 %, drawn with a fixed seed); each is recorded as an XMALab-style landmark CSV at 2000 fps with 0.2 mm digitising
-   noise, dropped frames, a tilted plumb line and a 0.7 m/s tunnel wind
+   up to 6 deg and its peak-to-peak by up to 15 %, drawn with a fixed seed); each is recorded
+   as an XMALab-style landmark CSV at 2000 fps with 0.2 mm digitising noise, dropped frames, a tilted plumb line and a 0.7 m/s tunnel wind
    (:func:`mothbem.tracks.synthetic.synthesize_tracks`).
 3. The CSVs are read back and turned into per-wingstroke Fourier kinematics, a species average
    and the trim bounds (:mod:`mothbem.tracks.tracks`, :mod:`mothbem.kinematics.extract`).
@@ -41,8 +41,8 @@ def individuals(kin: Any, seed: int = 1) -> list[Any]:
     """Illustrative variants of ``kin``, one per synthetic individual (seeded), made
     consistent with what a landmark extraction measures (stroke plane fixed to the body, the
     least-squares stroke plane, a wingstroke starting at the maximum of phi:
-    :func:`mothbem.kinematics.consistent.extraction_consistent`), so that the demo's round trip recovers
-    them."""
+    :func:`mothbem.kinematics.consistent.extraction_consistent`), so that the demo's round
+    trip recovers them."""
     from mothbem.kinematics.consistent import extraction_consistent
 
     rng = np.random.default_rng(seed)

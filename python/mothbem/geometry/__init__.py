@@ -3,8 +3,8 @@ morphometrics (docs/model.md, section 3)."""
 
 from __future__ import annotations
 
-from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.measures import MORPHOMETRIC_UNITS, morphometrics
+from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.geometry.outline import (
     Outline,
     OutlineRepairWarning,

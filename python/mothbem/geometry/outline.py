@@ -1,4 +1,4 @@
-"""Wings from digitised outlines: placement, union, strips and morphometrics (docs/model.md section 3).
+"""Wings from digitised outlines: placement, union and strips (docs/model.md section 3).
 
 A morphologist has a wing as two digitised polygons, the forewing and the hindwing outline, each
 with a *hinge* landmark (the wing base) and a *tip* landmark (the distal end of the long axis),

@@ -45,8 +45,8 @@ in ``[units] length``; its landmarks may come from the TOML (``[units] length``)
 
 :func:`write_moth` writes SI units (m, kg, rad) and exact float representations, so a file
 written and read back gives the same strips, bit for bit; it writes the strips, or the outlines
-and placement settings when given the :class:`~mothbem.geometry.outline.WingGeometry` the wing came from.
-It writes atomically (a temporary file renamed over the target), so a failure never leaves a
+and placement settings when given the :class:`~mothbem.geometry.outline.WingGeometry` the
+wing came from. It writes atomically (a temporary file renamed over the target), so a failure never leaves a
 half-written file.
 """
 
@@ -239,8 +239,8 @@ def read_moth(path: str | os.PathLike[str]) -> Moth:
 def read_moth_geometry(path: str | os.PathLike[str]) -> tuple[Moth, WingGeometry | None]:
     """Read a moth description file; also return the wing's geometry if it has outlines.
 
-    Same as :func:`read_moth`, plus the :class:`~mothbem.geometry.outline.WingGeometry` (for plotting,
-    and for :func:`write_moth`) when the wing is given as outlines, else None.
+    Same as :func:`read_moth`, plus the :class:`~mothbem.geometry.outline.WingGeometry` (for
+    plotting, and for :func:`write_moth`) when the wing is given as outlines, else None.
     """
     p = Path(path)
     rd = _Reader(p)
@@ -454,8 +454,8 @@ def write_moth(
         Target file; replaced if it exists. Nothing is written if anything fails.
     geometry : WingGeometry, optional
         The outlines the wing was built from (from
-        :func:`~mothbem.geometry.outline.geometry_from_outlines` or :func:`read_moth_geometry`): writes
-        the outlines and the placement settings instead of the strips; reading the file back
+        :func:`~mothbem.geometry.outline.geometry_from_outlines` or :func:`read_moth_geometry`):
+        writes the outlines and the placement settings instead of the strips; reading the file back
         rebuilds the same strips exactly. Its wing must equal ``moth.wing``.
 
     Raises

@@ -77,11 +77,11 @@ def write_example_files(folder: str | Path) -> dict[str, Path]:
     """Write the example moth, its kinematics and synthetic landmark tracks into ``folder``.
 
     The tracks: the example kinematics, made consistent with what a landmark extraction
-    measures (:func:`mothbem.kinematics.consistent.extraction_consistent`: stroke plane fixed to the body,
-    least-squares stroke plane, wingstroke starting at the maximum of phi), flown for 6 wingstrokes at 2000 fps with 0.2 mm
-    digitising noise, 2 % dropped frames, a tilted plumb line and a 0.7 m/s tunnel wind, seed 0
-    (:func:`mothbem.synthesize_tracks`); ``columns.toml`` maps the roles to the file's landmark
-    names and holds the frame rate, unit and wind for :func:`mothbem.read_landmarks`.
+    measures (:func:`mothbem.kinematics.consistent.extraction_consistent`: stroke plane fixed
+    to the body, least-squares stroke plane, wingstroke starting at the maximum of phi), flown
+    for 6 wingstrokes at 2000 fps with 0.2 mm digitising noise, 2 % dropped frames, a tilted
+    plumb line and a 0.7 m/s tunnel wind, seed 0 (:func:`mothbem.synthesize_tracks`);
+    ``columns.toml`` maps the roles to the file's landmark names and holds the frame rate, unit and wind for :func:`mothbem.read_landmarks`.
     """
     import tomli_w
 
