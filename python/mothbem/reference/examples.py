@@ -81,7 +81,8 @@ def write_example_files(folder: str | Path) -> dict[str, Path]:
     to the body, least-squares stroke plane, wingstroke starting at the maximum of phi), flown
     for 6 wingstrokes at 2000 fps with 0.2 mm digitising noise, 2 % dropped frames, a tilted
     plumb line and a 0.7 m/s tunnel wind, seed 0 (:func:`mothbem.synthesize_tracks`);
-    ``columns.toml`` maps the roles to the file's landmark names and holds the frame rate, unit and wind for :func:`mothbem.read_landmarks`.
+    ``columns.toml`` maps the roles to the file's landmark names and holds the frame rate, unit
+    and wind for :func:`mothbem.read_landmarks`.
     """
     import tomli_w
 
