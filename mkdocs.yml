@@ -51,6 +51,7 @@ nav:
       - Configuration swaps: tutorials/configurations.md
   - The model: model.md
   - Command line: cli.md
+  - Sweeps and sensitivity: sweeps.md
   - API reference:
       - Overview: api/index.md
       - mothbem.conventions: api/conventions.md

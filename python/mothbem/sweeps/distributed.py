@@ -97,7 +97,7 @@ def run_on_cluster(
         Whatever a chunk raised (cases' own errors are rows, not raised).
     """
     distributed = _distributed()
-    [shared] = client.scatter([base], broadcast=True)
+    [shared] = client.scatter([base], broadcast=True, hash=False)  # a key of its own
     futures = {
         client.submit(chunks.run_chunk, task, shared, cols, pure=False): i for i, cols in todo
     }
