@@ -326,9 +326,11 @@ def evaluate(
     )
 
 
-def _broadcast(name: str, value: float | ArrayLike, size: int) -> np.ndarray:
-    """``value`` (a trim factor: > 0) as one entry per batch item."""
-    arr = finite_array(name, value, positive=True)
+def _broadcast(
+    name: str, value: float | ArrayLike, size: int, *, positive: bool = False
+) -> np.ndarray:
+    """``value`` as one entry per batch item (``positive``: each > 0, as trim factors are)."""
+    arr = finite_array(name, value, positive=positive)
     if arr.ndim == 0:
         return np.full(size, float(arr))
     if arr.shape != (size,):
@@ -408,8 +410,8 @@ def evaluate_batch(
             raise InputError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
         br_arr = _broadcast("beta_r", beta_r, table.shape[0])
     size = table.shape[0]
-    kl = _broadcast("k_L", k_L, size)
-    kd = _broadcast("k_D", k_D, size)
+    kl = _broadcast("k_L", k_L, size, positive=True)
+    kd = _broadcast("k_D", k_D, size, positive=True)
     raw = _core.evaluate_batch(
         model,
         np.ascontiguousarray(table, dtype=np.float64),
