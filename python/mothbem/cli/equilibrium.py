@@ -57,6 +57,21 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--method", default="least_squares", help="least_squares (default), nelder-mead or closest"
     )
+    add_search_flags(p)
+    p.add_argument(
+        "--save-kinematics",
+        metavar="DIR",
+        help="write each result's kinematics here (NAME_trimmed.toml, or NAME_UNTRIMMED.toml "
+        "for the best point of a search that found no equilibrium)",
+    )
+    add_output(p)
+    p.set_defaults(func=run)
+
+
+def add_search_flags(p: argparse.ArgumentParser) -> None:
+    """The trim search's budget and bounds flags: ``--max-starts``, ``--max-time``,
+    ``--max-evaluations``, ``--n-workers``, ``--bounds-margin``, ``--free`` (read them with
+    :func:`search_options`)."""
     p.add_argument(
         "--max-starts",
         type=int,
@@ -97,18 +112,12 @@ def register(sub: Any) -> None:
         help="comma-separated held peak-to-peaks to free: chi_pp, beta_pp (held at the start "
         "by default, as Table S4); a freed start outside its bounds is moved onto them",
     )
-    p.add_argument(
-        "--save-kinematics",
-        metavar="DIR",
-        help="write each result's kinematics here (NAME_trimmed.toml, or NAME_UNTRIMMED.toml "
-        "for the best point of a search that found no equilibrium)",
-    )
-    add_output(p)
-    p.set_defaults(func=run)
 
 
-def _check_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The search's budget, margin and fixed set from the flags.
+def search_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The keyword arguments of :func:`mothbem.trim` from :func:`add_search_flags`' flags:
+    ``max_starts``, ``max_time``, ``max_evaluations``, ``n_workers``, ``bounds_margin``,
+    ``fixed`` and ``clip_start`` (True when ``--free`` frees a held p-p).
 
     Raises
     ------
@@ -152,7 +161,15 @@ def _check_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def bounds_arg(path: str | None, from_kin: dict[str, Any] | None) -> dict[str, Any] | None:
-    """The ``[bounds]`` of ``--bounds FILE``, else those of the kinematics file."""
+    """The ``[bounds]`` of ``--bounds FILE``, else those of the kinematics file.
+
+    Raises
+    ------
+    CliError
+        ``FILE`` has no ``[bounds]`` table.
+    FileFormatError
+        ``FILE`` is not a readable kinematics file.
+    """
     if path is None:
         return from_kin
     from mothbem.io.kinematics_file import read_kinematics
@@ -165,7 +182,13 @@ def bounds_arg(path: str | None, from_kin: dict[str, Any] | None) -> dict[str, A
 
 def bounds_count(path: str | None) -> int | None:
     """The wingstrokes behind a kinematics file's bounds (its ``[meta]`` ``wingstrokes_kept``,
-    as ``mothbem kinematics`` writes it), or None."""
+    as ``mothbem kinematics`` writes it), or None.
+
+    Raises
+    ------
+    FileFormatError
+        ``path`` is not a readable kinematics file.
+    """
     if path is None:
         return None
     from mothbem.io.kinematics_file import read_kinematics_meta
@@ -273,12 +296,20 @@ def _inputs(args: argparse.Namespace) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Trim every moth at every condition; exit 1 unless all trimmed."""
+    """Trim every moth at every condition; exit 1 unless all trimmed.
+
+    Raises
+    ------
+    InputError
+        A bad flag (named), input file or output target, before any search.
+    KeyboardInterrupt
+        A search was interrupted (nothing is written).
+    """
     import dataclasses
 
     from mothbem import equilibrium
 
-    search = _check_options(args)
+    search = search_options(args)
     if args.out:
         check_writable(Path(args.out))
     if args.save_kinematics:
@@ -321,4 +352,12 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK if all(r.trimmed for r in results.values()) else EXIT_NEGATIVE
 
 
-__all__ = ["bounds_arg", "bounds_count", "kinematics_name", "register", "run"]
+__all__ = [
+    "add_search_flags",
+    "bounds_arg",
+    "bounds_count",
+    "kinematics_name",
+    "register",
+    "run",
+    "search_options",
+]

@@ -72,6 +72,14 @@ class Budget:
             t_begin=t_begin,
         )
 
+    def as_record(self) -> dict[str, Any]:
+        """The budget as provenance settings (``max_time_s`` in s)."""
+        return {
+            "max_starts": self.max_starts,
+            "max_evaluations": self.max_evaluations,
+            "max_time_s": self.max_time,
+        }
+
     @property
     def deadline(self) -> float | None:
         """The :func:`time.perf_counter` time the search must end by."""

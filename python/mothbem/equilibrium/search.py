@@ -27,6 +27,19 @@ The flight condition (``u``, ``w``) is not an unknown: ``condition="recorded"`` 
 kinematics' own ``u(t)``, ``w(t)``; a number ``U`` sets the mean forward speed (``u``'s a0 = U,
 its harmonics and ``w`` unchanged; the SI uses 2 m/s).
 
+Bounds
+------
+The bounds of the SI are the observed per-wingstroke ranges (``KinematicsSet.bounds``). A range
+observed over few wingstrokes (fewer than 10: ``bounds_count=``, or a ``KinematicsSet`` passed as
+``bounds``) is narrow, and the search may end on a bound without a zero; ``trim`` then warns
+(:class:`~mothbem.exceptions.TrimWarning`) but never widens the bounds by itself.
+``bounds_margin=m`` widens every given bound by ``m`` times its width on both sides,
+``(lo - m (hi - lo), hi + m (hi - lo))``, a p-p's lower bound stopping at 0 (a frequency's
+lower bound must stay above 0); bounds not given (the default box, ``k_L``, ``k_D``) are not
+widened. ``TrimResult.settings`` records the margin and the bounds as given;
+:attr:`TrimResult.at_bounds` lists the parameters on a bound at the answer and
+:meth:`TrimResult.diagnosis` what to try when it did not trim.
+
 Search
 ------
 Multi-start local solves from points spread over the bounds (a scrambled Sobol sequence, or
@@ -179,22 +192,13 @@ def trim(
     kinematics : Kinematics
         Start kinematics: the species' mean; the reference of the distance and the first start.
     bounds : mapping of str to (float, float), or KinematicsSet, optional
-        ``name -> (lo, hi)``, Hz / rad (e.g. ``KinematicsSet.bounds``), or a
-        :class:`~mothbem.kinematics.KinematicsSet` itself (its ``bounds``, and its kept
-        wingstrokes as ``bounds_count``). Free parameters not given get :data:`DEFAULT_BOX`
-        around the start (listed in ``TrimResult.default_bounds``) or, for ``k_L``, ``k_D``,
-        :data:`DEFAULT_K_BOUNDS`.
+        ``name -> (lo, hi)``, Hz / rad, e.g. ``KinematicsSet.bounds`` (or the set itself: its
+        bounds and kept wingstrokes). Free parameters not given: :data:`DEFAULT_BOX` around the
+        start (``TrimResult.default_bounds``), :data:`DEFAULT_K_BOUNDS` for ``k_L``, ``k_D``.
     bounds_margin : float
-        Widen every given bound by this fraction of its width on both sides:
-        ``(lo - m (hi - lo), hi + m (hi - lo))``, a p-p's lower bound stopping at 0 (default 0:
-        the bounds as given). Bounds observed over few wingstrokes are narrow; a margin of
-        0.1-0.5 lets the search leave them a little. The result records the margin and the
-        given bounds (``TrimResult.settings``); ``TrimResult.bounds`` are the widened ones.
+        Widen each given bound by this fraction of its width on both sides (module docstring).
     bounds_count : int, optional
-        How many wingstrokes the given bounds were observed over. Fewer than
-        :data:`~mothbem.equilibrium.bounds.MIN_BOUND_WINGSTROKES` (10) with no
-        ``bounds_margin`` gives a :class:`~mothbem.exceptions.TrimWarning` (the bounds are not
-        widened unless asked).
+        Wingstrokes the given bounds come from: fewer than 10 without a margin warns.
     condition : "recorded" or float
         Flight condition: the kinematics' own u(t), w(t), or a mean forward speed U, m/s.
     method : {"least_squares", "nelder-mead", "closest"}
@@ -216,8 +220,7 @@ def trim(
     body_drag, inertial : bool
         Add the body's parasite drag force / the wings' inertial force to the residuals.
     clip_start : bool
-        Move a start outside its bounds onto the nearest bound (with a warning) instead of
-        raising; the distance is still measured from ``kinematics``.
+        Move a start outside its bounds onto them (a warning) instead of raising.
     options : TrimOptions or dict, optional
         Solver settings (:class:`~mothbem.equilibrium.options.TrimOptions` or a dict of its
         fields): finite differences, ``solve_tol``, sampler, local budget, closest mode.
@@ -236,15 +239,13 @@ def trim(
     Raises
     ------
     InputError
-        Before any search, for any invalid input (the message names the parameter), e.g. a
-        negative or non-finite ``bounds_margin``, ``bounds_count`` not an integer >= 1 or
-        given without bounds, ``max_time <= 0``, ``n_workers < 1``.
+        Before any search, for any invalid input (the message names the parameter).
 
     Warns
     -----
     TrimWarning
-        Bounds from fewer than 10 wingstrokes (``bounds_count``) and no ``bounds_margin``; a
-        start outside its bounds moved onto them (``clip_start``); non-finite evaluations.
+        Bounds from few wingstrokes without a margin, a start moved onto its bounds
+        (``clip_start``), non-finite evaluations.
     """
     t_begin = time.perf_counter()
     kin0, condition = _check_problem(moth, kinematics, method, condition)
@@ -254,68 +255,44 @@ def trim(
     opts = TrimOptions.from_value(options)
     solve_tol = opts.solve_tolerance(tol)
     n_samples = positive_int("n_samples", n_samples)
-    k_L = finite_scalar("k_L", k_L, positive=True)
-    k_D = finite_scalar("k_D", k_D, positive=True)
+    k_L, k_D = (finite_scalar(k, v, positive=True) for k, v in (("k_L", k_L), ("k_D", k_D)))
     n_workers = _core.num_threads() if n_workers is None else positive_int("n_workers", n_workers)
     _check_seed_and_callback(seed, callback)
-    given, bounds_count = _given_bounds(bounds, bounds_count)
-    widened = widen_bounds(given, bounds_margin)
-    margin = float(bounds_margin)
-    space = resolve_space(
-        kin0, bounds=widened, fixed=fixed, k_L=k_L, k_D=k_D, clip_start=clip_start
-    )
-    if bounds_count is not None and bounds_count < MIN_BOUND_WINGSTROKES and margin == 0:
-        _warn_few_wingstrokes(bounds_count)
-    prob = Problem(
-        moth,
-        kin0,
-        space,
-        n_samples=n_samples,
-        model_options=model_options,
-        constants=constants,
-        body_drag=body_drag,
-        inertial=inertial,
-        monitor=Monitor(callback, budget.max_evaluations, budget.deadline),
-    )
+    space, record = _space(kin0, bounds, bounds_margin, bounds_count, fixed, k_L, k_D, clip_start)
+    monitor = Monitor(callback, budget.max_evaluations, budget.deadline)
+    model = (model_options, constants, body_drag, inertial)
+    prob, model_record = _problem(moth, kin0, space, n_samples, model, monitor, condition)
     start = prob.solution(space.normalise(space.start), tol=tol, start=-1)
     if space.clipped:
         _warn_clipped(space)
     search = _Search(prob, method, condition, opts, tol=tol, solve_tol=solve_tol, t_begin=t_begin)
-    search.settings = {
-        **model_settings(
-            moth,
-            model_options if model_options is not None else ModelOptions(),
-            constants if constants is not None else Constants(),
-            n_samples=n_samples,
-            flight_speed=condition,
-        ),
-        "body_drag": bool(body_drag),
-        "inertial": bool(inertial),
-        "k_L_start": k_L,
-        "k_D_start": k_D,
-        "n_zeros": n_zeros,
-        "max_starts": budget.max_starts,
-        "max_evaluations": budget.max_evaluations,
-        "max_time_s": budget.max_time,
-        "n_workers": n_workers,
-        "seed": None if seed is None else int(seed),
-        "bounds_margin": margin,
-        "bounds_count": bounds_count,
-    }
-    if margin > 0:  # the bounds before the margin (TrimResult.bounds are the widened ones)
-        search.settings["bounds_given"] = {k: [lo, hi] for k, (lo, hi) in given.items()}
+    search.settings = {**model_record, **budget.as_record(), **record, "n_zeros": n_zeros}
+    search.settings.update(k_L_start=k_L, k_D_start=k_D, n_workers=n_workers, seed=seed)
     found = search.multistart(budget, seed, n_zeros, n_workers, progress)
     return search.finish(found, start, name=name or moth.name)
 
 
-def _given_bounds(bounds: Any, count: Any) -> tuple[dict[str, tuple[float, float]], int | None]:
-    """The caller's bounds, checked, and the number of wingstrokes behind them.
+def _space(
+    kin: Kinematics,
+    bounds: Any,
+    margin: Any,
+    count: Any,
+    fixed: Any,
+    k_L: float,
+    k_D: float,
+    clip_start: bool,
+) -> tuple[ParameterSpace, dict[str, Any]]:
+    """The parameter space of the given bounds widened by ``margin``, and the record of the
+    bounds (margin, wingstroke count, the bounds as given when widened); warns of bounds from
+    few wingstrokes without a margin.
 
     Raises
     ------
     InputError
-        Bad bounds (:func:`~mothbem.equilibrium.bounds.check_bounds`); ``bounds_count`` not an
-        integer >= 1, or given without bounds.
+        Bad bounds (:func:`~mothbem.equilibrium.bounds.check_bounds`), margin
+        (:func:`~mothbem.equilibrium.bounds.widen_bounds`) or fixed set; ``bounds_count`` not an
+        integer >= 1, or given without bounds; a start outside its bounds (see
+        :func:`~mothbem.equilibrium.bounds.resolve_space`).
     """
     from mothbem.kinematics.wingstrokes import KinematicsSet
 
@@ -327,7 +304,55 @@ def _given_bounds(bounds: Any, count: Any) -> tuple[dict[str, tuple[float, float
         count = positive_int("bounds_count", count)
         if bounds is None:
             raise InputError("bounds_count is the wingstrokes behind bounds=, but no bounds given")
-    return check_bounds(bounds), count
+    given = check_bounds(bounds)
+    widened = widen_bounds(given, margin)
+    margin = float(margin)
+    space = resolve_space(kin, bounds=widened, fixed=fixed, k_L=k_L, k_D=k_D, clip_start=clip_start)
+    if count is not None and count < MIN_BOUND_WINGSTROKES and margin == 0:
+        _warn_few_wingstrokes(count)
+    record: dict[str, Any] = {"bounds_margin": margin, "bounds_count": count}
+    if margin > 0:  # the bounds before the margin (TrimResult.bounds are the widened ones)
+        record["bounds_given"] = {k: [lo, hi] for k, (lo, hi) in given.items()}
+    return space, record
+
+
+def _problem(
+    moth: Moth,
+    kin: Kinematics,
+    space: ParameterSpace,
+    n_samples: int,
+    model: tuple[Any, Any, bool, bool],
+    monitor: Monitor,
+    condition: str | float,
+) -> tuple[Problem, dict[str, Any]]:
+    """The search's :class:`Problem` and its model settings, as
+    :func:`mothbem.provenance.model_settings` names them (with ``body_drag``, ``inertial``).
+
+    Raises
+    ------
+    InputError
+        Bad model options or constants (see :class:`Problem`).
+    """
+    options, constants, body_drag, inertial = model
+    prob = Problem(
+        moth,
+        kin,
+        space,
+        n_samples=n_samples,
+        model_options=options,
+        constants=constants,
+        body_drag=body_drag,
+        inertial=inertial,
+        monitor=monitor,
+    )
+    record = model_settings(
+        moth,
+        options if options is not None else ModelOptions(),
+        constants if constants is not None else Constants(),
+        n_samples=n_samples,
+        flight_speed=condition,
+    )
+    return prob, {**record, "body_drag": bool(body_drag), "inertial": bool(inertial)}
 
 
 class _Search:
@@ -479,7 +504,7 @@ def _warn_few_wingstrokes(count: int) -> None:
         "bounds_margin (e.g. 0.1 adds 10 % of each bound's width on both sides; CLI "
         "--bounds-margin) or bounds from more wingstrokes",
         TrimWarning,
-        stacklevel=3,
+        stacklevel=4,
     )
 
 
