@@ -23,10 +23,12 @@ for motions that are not such series.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mothbem._util.plausibility import check_plausible
 from mothbem._util.validate import finite_array, finite_scalar
 from mothbem.conventions import fourier
 from mothbem.exceptions import InputError
@@ -38,6 +40,11 @@ VARIABLES: tuple[str, ...] = ("chi", "beta", "phi", "theta", "alpha", "u", "w")
 
 
 ANGLES: tuple[str, ...] = VARIABLES[:5]
+
+
+def _label(name: str | None, what: str) -> str:
+    """Where a warning about kinematics points: ``what``, and the kinematics' name if any."""
+    return f"{what} ({name})" if name else what
 
 
 class Kinematics:
@@ -55,6 +62,11 @@ class Kinematics:
         constant.
     name : str, optional
         A label.
+
+    Warns
+    -----
+    PlausibilityWarning
+        ``n`` outside the usual wingbeat frequencies (1 to 1,000 Hz; a wrong frame rate?).
 
     Examples
     --------
@@ -75,6 +87,13 @@ class Kinematics:
         *,
         name: str | None = None,
     ) -> None:
+        self._setup(n, beta_r, coeffs, name)
+        check_plausible("wingbeat frequency", self._n, _label(name, "Kinematics n"))
+
+    def _setup(
+        self, n: float, beta_r: float, coeffs: Mapping[str, ArrayLike | float], name: str | None
+    ) -> None:
+        """Every check that raises, and the attributes."""
         self._n = finite_scalar("n", n, positive=True)
         self._beta_r = finite_scalar("beta_r", beta_r)
         if not isinstance(coeffs, Mapping):
@@ -100,6 +119,16 @@ class Kinematics:
         table.setflags(write=False)
         self._c = table
         self.name = name
+
+    @classmethod
+    def _quiet(
+        cls, n: float, beta_r: float, coeffs: Mapping[str, ArrayLike | float], name: str | None
+    ) -> Kinematics:
+        """The constructor without its plausibility warning: for copies that keep a frequency
+        already checked, and for the extraction (which warns once per recording)."""
+        self = cls.__new__(cls)
+        self._setup(n, beta_r, coeffs, name)
+        return self
 
     @classmethod
     def from_array(
@@ -162,17 +191,44 @@ class Kinematics:
         beta_r: float | None = None,
         coeffs: Mapping[str, ArrayLike | float] | None = None,
         name: str | None = None,
+        **unknown: Any,
     ) -> Kinematics:
-        """A copy with ``n``, ``beta_r`` or some parameters' coefficients replaced."""
+        """A copy with ``n``, ``beta_r`` or some parameters' coefficients replaced.
+
+        Raises
+        ------
+        InputError
+            An argument other than ``n``, ``beta_r``, ``coeffs`` and ``name`` (a parameter's
+            coefficients go in ``coeffs={"phi": [...]}``), or any the constructor refuses.
+        """
+        if unknown:
+            names = sorted(unknown)
+            hint = (
+                f"; a parameter's coefficients go in coeffs={{{names[0]!r}: [...]}}"
+                if any(v in VARIABLES for v in names)
+                else ""
+            )
+            raise InputError(
+                f"Kinematics.replace got unknown argument(s) {names}; it takes n, beta_r, "
+                f"coeffs and name{hint}"
+            )
         new: dict[str, ArrayLike | float] = dict(self.coeffs)
         if coeffs:
+            if not isinstance(coeffs, Mapping):
+                raise InputError(
+                    f"coeffs must be a mapping of parameter name to 7 coefficients, got "
+                    f"{type(coeffs).__name__}"
+                )
             new.update(coeffs)
-        return Kinematics(
+        args = (
             self._n if n is None else n,
             self._beta_r if beta_r is None else beta_r,
             new,
-            name=self.name if name is None else name,
         )
+        label = self.name if name is None else name
+        if n is None:  # the frequency was checked when self was made
+            return Kinematics._quiet(*args, label)
+        return Kinematics(*args, name=label)
 
     def with_mean_pp(
         self, name: str, mean: float | None = None, pp: float | None = None
@@ -184,9 +240,14 @@ class Kinematics:
         return self.replace(coeffs={name: fourier.set_mean_pp(row, m, p)})
 
     def with_forward_speed(self, speed: float) -> Kinematics:
-        """Flight condition (2) of docs/model.md section 9: ``u`` gets a0 = speed, all else kept."""
+        """Flight condition (2) of docs/model.md section 9: ``u`` gets a0 = speed, all else kept.
+
+        Warns (:class:`~mothbem.exceptions.PlausibilityWarning`) for a speed below 0 or above
+        about 10 m/s (a unit mix-up, or the wind's sign).
+        """
         row = self._row("u").copy()
         row[0] = finite_scalar("speed", speed)
+        check_plausible("flight speed", row[0], _label(self.name, "with_forward_speed speed"))
         return self.replace(coeffs={"u": row})
 
     def sample(self, n_samples: int = 256) -> SampledKinematics:
@@ -217,12 +278,82 @@ class Kinematics:
         )
 
 
+#: Relative tolerance (of the period) of the sample times of :class:`SampledKinematics`.
+TIME_RTOL = 1e-9
+
+
+def _check_times(t: Array, period: float) -> None:
+    """``t`` increasing, uniform and covering one ``period`` (see :class:`SampledKinematics`)."""
+    n = t.shape[0]
+    if n == 1:
+        return
+    steps = np.diff(t)
+    if not (steps > 0).all():
+        k = int(np.flatnonzero(~(steps > 0))[0])
+        raise InputError(
+            f"t must be strictly increasing; t[{k + 1}] = {t[k + 1]!r} s follows "
+            f"t[{k}] = {t[k]!r} s"
+        )
+    dt = (t[-1] - t[0]) / (n - 1)
+    tol = TIME_RTOL * period
+    dev = np.abs(t - (t[0] + np.arange(n) * dt))
+    if dev.max() > tol:
+        k = int(np.argmax(dev))
+        raise InputError(
+            f"t must be uniformly spaced; t[{k}] = {t[k]!r} s is {dev[k]:.3g} s off the "
+            f"uniform step {dt:.6g} s"
+        )
+    span = t[-1] - t[0] + dt
+    if abs(span - period) > tol:
+        raise InputError(
+            f"t must span one period: its {n} samples, {dt:.6g} s apart, cover "
+            f"t[-1] - t[0] + dt = {span:.6g} s but period = {period:.6g} s (t[i] = t[0] + "
+            "i * period / N)"
+        )
+
+
+def _state(v: str, raw: Sequence[ArrayLike | float] | ArrayLike | float, n: int) -> Array:
+    """One entry of ``states`` as a (3, n) array of value and derivatives."""
+    out = np.zeros((3, n))
+    if isinstance(raw, (tuple, list)):
+        parts = tuple(raw)
+        given_as = "tuple"
+    else:
+        parts = (raw,)
+        given_as = "bare"
+    if len(parts) > 3 or not parts:
+        raise InputError(
+            f"states[{v!r}] has {len(parts)} entries; expected (value, first derivative, "
+            "second derivative)"
+        )
+    varies = False
+    for d, part in enumerate(parts):
+        label = f"states[{v!r}][{d}]"
+        a = finite_array(label, part)
+        if a.ndim == 0:
+            a = np.full(n, float(a))
+        elif a.shape != (n,):
+            raise InputError(f"{label} has shape {a.shape}, expected ({n},) like t")
+        elif d == 0:
+            varies = bool(np.ptp(a) > 0)
+        out[d] = a
+    if v in ANGLES and varies and len(parts) < 3:
+        what = "a bare array" if given_as == "bare" else f"{len(parts)} of the 3 entries"
+        raise InputError(
+            f"states[{v!r}] varies but is given as {what}; give the triple (value, first "
+            "derivative, second derivative) (only u and w may be given by their values)"
+        )
+    return out
+
+
 class SampledKinematics:
     """Kinematic states sampled at equally spaced phases of one period.
 
     Use it for motions that are not third-order Fourier series (a wing revolving at constant
     rate, a measured trace). Means are plain averages over the samples, so the samples must
-    cover exactly one period, ``t[i] = t0 + i * period / N``.
+    cover exactly one period: ``t[i] = t[0] + i * period / N``, i.e. ``t`` increasing,
+    uniformly spaced by ``dt`` and ``t[-1] + dt == period + t[0]`` (each within a relative
+    1e-9 of the period).
 
     Parameters
     ----------
@@ -233,9 +364,17 @@ class SampledKinematics:
     beta_r : float
         Stroke-plane roll, rad.
     states : mapping
-        For each of :data:`VARIABLES`, a tuple or list ``(x, dx/dt, d2x/dt2)`` of (N,) arrays or
-        scalars (a scalar broadcasts; missing trailing derivatives are zero), or a bare array or
-        scalar for the value alone. ``u`` and ``w`` need only their values.
+        For each of :data:`VARIABLES`, a tuple or list ``(x, dx/dt, d2x/dt2)`` of (N,) arrays
+        (or scalars, which broadcast). A scalar alone stands for a constant (derivatives 0).
+        ``u`` and ``w`` need only their values (a bare (N,) array); the angles need the full
+        triple unless they are constant.
+
+    Raises
+    ------
+    InputError
+        Naming ``t``, ``period`` or the state: ``t`` not increasing, not uniform or not
+        spanning one ``period``; a state unknown or missing, not of the length of ``t``, not
+        finite, or an angle that varies given without both derivatives.
     """
 
     __slots__ = ("t", "period", "beta_r", "states", "name")
@@ -252,32 +391,25 @@ class SampledKinematics:
         self.t = finite_array("t", t, ndim=1, min_len=1)
         self.period = finite_scalar("period", period, positive=True)
         self.beta_r = finite_scalar("beta_r", beta_r)
+        _check_times(self.t, self.period)
+        if not isinstance(states, Mapping):
+            raise InputError(
+                f"states must be a mapping of {', '.join(VARIABLES)} to (x, dx/dt, d2x/dt2), "
+                f"got {type(states).__name__}"
+            )
         unknown = sorted(set(states) - set(VARIABLES))
         if unknown:
             raise InputError(
                 f"states has unknown parameter(s) {unknown}; expected {list(VARIABLES)}"
             )
+        n = self.t.shape[0]
+        arr = np.zeros((len(VARIABLES), 3, n))
+        for i, v in enumerate(VARIABLES):  # the given ones first: their faults are the clearer
+            if v in states:
+                arr[i] = _state(v, states[v], n)
         missing = [v for v in VARIABLES if v not in states]
         if missing:
             raise InputError(f"states is missing {missing}")
-        n = self.t.shape[0]
-        arr = np.zeros((len(VARIABLES), 3, n))
-        for i, v in enumerate(VARIABLES):
-            raw = states[v]
-            parts = tuple(raw) if isinstance(raw, (tuple, list)) else (raw,)
-            if len(parts) > 3:
-                raise InputError(
-                    f"states[{v!r}] has {len(parts)} entries; expected up to 3 "
-                    "(value, first and second derivative)"
-                )
-            for d, part in enumerate(parts):
-                label = f"states[{v!r}][{d}]"
-                a = finite_array(label, part)
-                if a.ndim == 0:
-                    a = np.full(n, float(a))
-                if a.shape != (n,):
-                    raise InputError(f"{label} has shape {a.shape}, expected ({n},) like t")
-                arr[i, d] = a
         arr.setflags(write=False)
         self.states = arr
         self.name = name
