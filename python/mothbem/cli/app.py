@@ -20,7 +20,16 @@ from pathlib import Path
 
 from mothbem._util.console import release_startup
 from mothbem._util.files import check_writable
-from mothbem.cli import data, demo, equilibrium, evaluation, extraction, figures, sweeps
+from mothbem.cli import (
+    calibration,
+    data,
+    demo,
+    equilibrium,
+    evaluation,
+    extraction,
+    figures,
+    sweeps,
+)
 from mothbem.cli.common import EXIT_INPUT, EXIT_INTERRUPTED
 
 
@@ -40,6 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     equilibrium.register(sub)
     figures.register(sub)
     sweeps.register(sub)
+    calibration.register(sub)
     demo.register(sub)
     return parser
 

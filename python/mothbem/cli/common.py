@@ -145,12 +145,56 @@ def add_model(p: argparse.ArgumentParser, speed: bool = True) -> None:
         p.add_argument("--speed", type=float, help="set the mean forward speed, m/s")
 
 
+def add_aerodynamics(p: argparse.ArgumentParser) -> None:
+    """``--aerodynamics FILE.toml``: a calibration (``mothbem calibrate --out``) or an
+    aerodynamics file whose coefficients to use instead of the default model's."""
+    p.add_argument(
+        "--aerodynamics",
+        metavar="FILE.toml",
+        help="coefficients from a calibration (mothbem calibrate --out) or aerodynamics file",
+    )
+
+
+def aerodynamics_arg(args: argparse.Namespace) -> Any:
+    """The :class:`mothbem.Aerodynamics` of ``--aerodynamics FILE``, or None when not given.
+
+    Raises
+    ------
+    CliError
+        If this mothbem has no ``Aerodynamics``, or the file is a calibration saved without it.
+    FileFormatError
+        If the file cannot be read.
+    """
+    import importlib
+    import tomllib
+
+    from mothbem._util.files import read_text
+
+    path = getattr(args, "aerodynamics", None)
+    if path is None:
+        return None
+    aero = getattr(importlib.import_module("mothbem.model"), "Aerodynamics", None)
+    if aero is None:
+        raise CliError("--aerodynamics: this mothbem has no mothbem.Aerodynamics")
+    try:
+        doc = tomllib.loads(read_text(path, "calibration or aerodynamics TOML"))
+    except tomllib.TOMLDecodeError as exc:
+        raise CliError(f"{path}: not TOML: {exc}") from None
+    if "calibration" in doc:
+        from mothbem.calibration.result import Calibration
+
+        return Calibration.from_toml(path).aerodynamics
+    return aero.from_toml(path)
+
+
 __all__ = [
     "EXIT_INPUT",
     "EXIT_INTERRUPTED",
     "EXIT_NEGATIVE",
     "EXIT_OK",
     "CliError",
+    "add_aerodynamics",
+    "aerodynamics_arg",
     "add_kinematics",
     "add_model",
     "add_output",

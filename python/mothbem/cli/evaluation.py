@@ -11,9 +11,11 @@ from mothbem._util.files import check_writable
 from mothbem.cli.common import (
     EXIT_OK,
     CliError,
+    add_aerodynamics,
     add_kinematics,
     add_model,
     add_output,
+    aerodynamics_arg,
     apply_speed,
     emit,
     input_files,
@@ -36,6 +38,7 @@ def register(sub: Any, n_samples: int) -> None:
     p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
     add_kinematics(p)
     add_model(p)
+    add_aerodynamics(p)
     p.add_argument(
         "--n-samples", type=int, default=n_samples, help=f"samples per wingstroke ({n_samples})"
     )
@@ -110,7 +113,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
     moth = moth_arg(args.moth)
     kin, _ = kinematics_arg(args)
     kin = apply_speed(kin, args.speed)
-    res = evaluate(moth, kin, k_L=args.k_L, k_D=args.k_D, n_samples=args.n_samples)
+    aero = aerodynamics_arg(args)
+    kw = {} if aero is None else {"aerodynamics": aero}
+    res = evaluate(moth, kin, k_L=args.k_L, k_D=args.k_D, n_samples=args.n_samples, **kw)
     rows = [
         {
             "t_s": t,
@@ -126,7 +131,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         )
     ]
     prov = Provenance.of(
-        input_files(args, "moth", "kinematics"),
+        input_files(args, "moth", "kinematics", "aerodynamics"),
         species=getattr(args, "species", None),
         **model_settings(
             moth,

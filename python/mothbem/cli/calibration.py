@@ -1,0 +1,147 @@
+"""``mothbem calibrate``: fit the model's coefficients to measured or computed force records
+(one CSV file per record, each with its kinematics file) and save them as a calibration TOML
+that ``evaluate --aerodynamics`` reads."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from mothbem._util.files import check_writable
+from mothbem.cli.common import EXIT_OK, CliError, emit, input_files, moth_arg
+
+__all__ = ["register", "run_calibrate"]
+
+
+def register(sub: Any) -> None:
+    """Add the ``calibrate`` subcommand."""
+    p = sub.add_parser(
+        "calibrate",
+        help="fit the model's coefficients to force records",
+        description="Least-squares calibration of the quasi-steady model's coefficients "
+        "against force (and moment) time series: one CSV per record (columns t, Fx, Fy, Fz "
+        "and optionally Mx, My, Mz), each paired with the kinematics file it was measured "
+        "under (one kinematics file for all, or one per record). Prints the coefficients with "
+        "their 95 %% intervals and the scores against the default model; --out saves the "
+        "calibration (TOML, with provenance) for `mothbem evaluate --aerodynamics`.",
+    )
+    p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
+    p.add_argument(
+        "--kinematics", nargs="+", required=True, metavar="K.toml", help="kinematics file(s)"
+    )
+    p.add_argument("--forces", nargs="+", required=True, metavar="F.csv", help="force records")
+    p.add_argument("--units", default="N", help="force unit of the CSV files: N (default), mN, uN")
+    p.add_argument(
+        "--moment-units", help="moment unit when the files have Mx, My, Mz: N m, mN mm, ..."
+    )
+    p.add_argument("--time-units", default="s", help="time unit: s (default) or ms")
+    p.add_argument(
+        "--wings",
+        default="both",
+        choices=("both", "right", "left"),
+        help="the records are both wings' total (default) or one wing's, mirrored",
+    )
+    p.add_argument("--terms", nargs="+", metavar="NAME", help="coefficients to calibrate")
+    p.add_argument("--fixed", nargs="+", metavar="NAME", help="of those, the ones to hold")
+    p.add_argument("--n-samples", type=int, help="samples per wingstroke")
+    p.add_argument("--bootstrap", type=int, default=500, help="bootstrap resamples (500)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (0)")
+    p.add_argument("--plot", metavar="FIG.png", help="draw the first record's fit")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.add_argument("--out", metavar="FILE.toml", help="save the calibration")
+    p.set_defaults(func=run_calibrate)
+
+
+def _pairs(args: argparse.Namespace) -> list[tuple[Any, Any]]:
+    """The (kinematics, ForceRecord) pairs of the arguments."""
+    from mothbem.calibration.records import ForceRecord
+    from mothbem.io.kinematics_file import read_kinematics
+
+    kfiles, ffiles = list(args.kinematics), list(args.forces)
+    if len(kfiles) not in (1, len(ffiles)):
+        raise CliError(
+            f"--kinematics: give one file, or one per --forces file ({len(ffiles)}), "
+            f"got {len(kfiles)}"
+        )
+    kins = [read_kinematics(k)[0] for k in kfiles]
+    if len(kins) == 1:
+        kins = kins * len(ffiles)
+    recs = [
+        ForceRecord.from_csv(
+            f,
+            units=args.units,
+            moment_units=args.moment_units,
+            time_units=args.time_units,
+            wings=args.wings,
+        )
+        for f in ffiles
+    ]
+    return list(zip(kins, recs))
+
+
+def _text(cal: Any) -> str:
+    lines = [f"{'term':<26}{'default':>10}{'value':>12}{'95 % interval':>26}"]
+    for r in cal.table():
+        lines.append(
+            f"{r['term']:<26}{r['default']:>10.4g}{r['value']:>12.5g}"
+            f"   [{r['low']:>10.4g}, {r['high']:>10.4g}]"
+        )
+    lines.append(f"condition number {cal.condition_number:.3g}")
+    lines.append(f"{'record':<30}{'comp':>5}{'r':>8}{'NRMSD':>8}{'mean ratio':>11}   (default)")
+    for s in cal.scores:
+        lines.append(
+            f"{str(s['record'])[-30:]:<30}{s['component']:>5}{s['r']:>8.3f}{s['nrmsd']:>8.3f}"
+            f"{s['mean_ratio']:>11.3f}   ({s['r_default']:.3f}, {s['nrmsd_default']:.3f}, "
+            f"{s['mean_ratio_default']:.3f})"
+        )
+    return "\n".join(lines)
+
+
+def run_calibrate(args: argparse.Namespace) -> int:
+    """Calibrate and print (and save) the result."""
+    from mothbem.calibration.fit import calibrate
+    from mothbem.provenance import Provenance
+
+    if args.plot:
+        check_writable(Path(args.plot))
+    moth = moth_arg(args.moth)
+    cal = calibrate(
+        moth,
+        _pairs(args),
+        terms=args.terms,
+        fixed=args.fixed,
+        n_samples=args.n_samples,
+        n_bootstrap=args.bootstrap,
+        seed=args.seed,
+    )
+    prov = Provenance.of(
+        input_files(args, "moth", "kinematics", "forces"),
+        command="mothbem calibrate",
+        units=args.units,
+        moment_units=args.moment_units,
+        time_units=args.time_units,
+        wings=args.wings,
+        **dict(cal.provenance.settings),
+    )
+    import dataclasses
+
+    cal = dataclasses.replace(cal, provenance=prov)
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        cal.plot(args.plot)
+    if args.out:
+        cal.to_toml(args.out)
+    payload = {
+        "coefficients": cal.coefficients,
+        "standard_errors": cal.standard_errors,
+        "intervals": cal.intervals,
+        "condition_number": cal.condition_number,
+        "collinear": list(cal.collinear),
+        "scores": cal.scores,
+    }
+    text = _text(cal) + (f"\nwrote {args.out}" if args.out else "")
+    emit(args, payload, None, text, provenance=prov)
+    return EXIT_OK
