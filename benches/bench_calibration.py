@@ -1,0 +1,95 @@
+"""Benchmark: calibrate 10 coefficients on 10 records of 1,000 samples on a 200-strip wing
+(target: at most 1 s on 2 cores).
+
+Run: ``python benches/bench_calibration.py``. Ten kinematics around the example hawkmoth's (each
+angle's mean and peak-to-peak and the speed moved at random, fixed seed) are evaluated by
+``mb.evaluate`` with known coefficients, 2 % noise is added, and :func:`mothbem.calibrate` fits
+the seven default terms plus ``C_L.sin3``, ``C_D.sin2_cos`` and ``rotational_drag`` (term forces
+from ``mb.term_forces``, the stacked least squares, the 500-resample bootstrap by record and the
+scores). Prints the best of ``--repeat`` runs, and the time of the term forces alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+import warnings
+
+import numpy as np
+
+import mothbem as mb
+from mothbem.calibration import ForceRecord, calibrate
+
+TERMS = [
+    "C_L.sin_cos",
+    "C_L.sin2_cos",
+    "C_L.sin3",
+    "C_D.sin_cos",
+    "C_D.sin2_cos",
+    "C_D.sin3",
+    "C_R",
+    "added_mass.translational",
+    "added_mass.pitch",
+    "rotational_drag",
+]
+TRUE = {"C_L.sin_cos": 1.3, "C_D.sin3": 3.2, "C_R": 1.2, "rotational_drag": 10.0}
+
+
+def kinematics(n: int, seed: int = 0) -> list[mb.Kinematics]:
+    base = mb.example_kinematics()
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        k = base
+        for v in ("phi", "alpha", "chi", "beta"):
+            k = k.with_mean_pp(
+                v,
+                mean=k.mean(v) * (1 + 0.1 * rng.standard_normal()),
+                pp=k.pp(v) * (1 + 0.15 * rng.standard_normal()),
+            )
+        k = k.with_forward_speed(k.mean("u") * (1 + 0.3 * rng.standard_normal()))
+        out.append(k.replace(name=f"record {i}"))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--records", type=int, default=10)
+    ap.add_argument("--samples", type=int, default=1000)
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args()
+    moth = mb.example_moth()
+    aero = mb.Aerodynamics.manduca().with_coefficients(TRUE)
+    rng = np.random.default_rng(1)
+    data = []
+    for k in kinematics(args.records):
+        res = mb.evaluate(moth, k, n_samples=args.samples, aerodynamics=aero)
+        f = res.force + 0.02 * np.abs(res.force).max(0) * rng.standard_normal(res.force.shape)
+        m = res.moment + 0.02 * np.abs(res.moment).max(0) * rng.standard_normal(res.force.shape)
+        data.append((k, ForceRecord(res.t, f, m, name=str(k.name))))
+    best, best_terms = np.inf, np.inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mb.MothbemWarning)
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            for k, _rec in data:
+                mb.term_forces(moth, k, terms=TERMS, n_samples=args.samples)
+            best_terms = min(best_terms, time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            cal = calibrate(moth, data, terms=TERMS, n_samples=args.samples)
+            best = min(best, time.perf_counter() - t0)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    print(
+        f"calibrate: {len(TERMS)} coefficients, {args.records} records x {args.samples} samples, "
+        f"{moth.wing.n_strips} strips, {cpus} cores: {best:.3f} s (best of {args.repeat}); "
+        f"term forces alone {best_terms:.3f} s; condition number {cal.condition_number:.3g}"
+    )
+    for name in TERMS:
+        lo, hi = cal.intervals[name]
+        want = TRUE.get(name, mb.Aerodynamics.manduca().coefficients()[name])
+        print(f"  {name:<26} {cal.coefficients[name]:>9.4f}  [{lo:.4f}, {hi:.4f}]  true {want}")
+
+
+if __name__ == "__main__":
+    main()
