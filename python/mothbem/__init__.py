@@ -31,6 +31,7 @@ from mothbem.io.landmarks import read_landmarks
 from mothbem.io.moth_file import read_moth, write_moth
 from mothbem.kinematics import KinematicsSet, average_kinematics, extract_kinematics
 from mothbem.kinematics.series import VARIABLES, Kinematics, SampledKinematics
+from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.evaluation import (
     DEFAULT_N_SAMPLES,
     ModelOptions,
@@ -38,8 +39,9 @@ from mothbem.model.evaluation import (
     evaluate,
     evaluate_batch,
     strip_forces,
+    term_forces,
 )
-from mothbem.model.results import EvaluationResult
+from mothbem.model.results import EvaluationResult, TermForces
 from mothbem.reference.examples import example_kinematics, example_moth
 from mothbem.reference.tables import species, table_s4, table_s5, table_s6, table_s6_kinematics
 from mothbem.sensitivity import sobol
@@ -76,6 +78,9 @@ __all__ = [
     "evaluate_batch",
     "strip_forces",
     "EvaluationResult",
+    "Aerodynamics",
+    "TermForces",
+    "term_forces",
     # equilibrium and configurations
     "trim",
     "TrimOptions",

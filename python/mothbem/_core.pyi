@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 __all__ = [
     "DEFAULT_CONSTANTS",
     "MAX_BATCH",
+    "MAX_BATCH_SAMPLES",
     "MAX_SAMPLES",
     "MAX_STRIPS",
     "MAX_STRIP_SAMPLES",
@@ -20,12 +21,14 @@ __all__ = [
     "_panic_for_test",
     "body_width",
     "evaluate_batch",
+    "evaluate_batch_states",
     "evaluate_fourier",
     "evaluate_states",
     "num_threads",
     "rotation_wb",
     "sample_fourier",
     "strip_forces",
+    "term_forces",
 ]
 
 _F64 = NDArray[np.float64]
@@ -40,6 +43,8 @@ MAX_STRIPS: Final[int]
 MAX_BATCH: Final[int]
 #: Samples x strips of one per-strip force evaluation.
 MAX_STRIP_SAMPLES: Final[int]
+#: Samples of all items together of one batch of sampled states.
+MAX_BATCH_SAMPLES: Final[int]
 
 @final
 class StripTable:
@@ -57,7 +62,12 @@ class StripTable:
 
 @final
 class Model:
-    """Strips, body, constants and model switches of an evaluation, validated once."""
+    """Strips, body, constants, model switches and coefficient set, validated once.
+
+    ``lift``, ``drag``: six coefficients of the basis ``sin a cos a, sin^2 a cos a, sin^3 a,
+    1, sin(w a), cos(w a)`` (default the SI's Manduca polars); ``wagner``: the Wagner delay's
+    time-scale factor, or None for no delay.
+    """
 
     def __new__(
         cls,
@@ -76,9 +86,20 @@ class Model:
         added_mass: str,
         pitch_rate: str,
         spanwise_flow: str,
+        lift: list[float] | None = None,
+        lift_w: float = 2.0,
+        drag: list[float] | None = None,
+        drag_w: float = 2.0,
+        rotational: float = 1.0,
+        added_mass_translational: float = 1.0,
+        added_mass_pitch: float = 1.0,
+        rotational_drag: float = 0.0,
+        wagner: float | None = None,
     ) -> Model: ...
     @property
     def n_strips(self) -> int: ...
+    @property
+    def fast_polars(self) -> bool: ...
 
 class _Summary(TypedDict):
     force_translational: _F64
@@ -132,6 +153,12 @@ class _StripForces(TypedDict):
     added_mass: _F64
     alpha_e: _F64
 
+class _TermForces(TypedDict):
+    names: list[str]
+    values: _F64
+    force: _F64
+    moment: _F64
+
 class _BatchMeans(TypedDict):
     force_mean: _F64
     moment_mean: _F64
@@ -153,10 +180,29 @@ def evaluate_fourier(
     k_l: float,
     k_d: float,
     n_samples: int,
+    with_power: bool = True,
 ) -> _Evaluation: ...
 def evaluate_states(
-    model: Model, states: _F64, period: float, beta_r: float, k_l: float, k_d: float
+    model: Model,
+    states: _F64,
+    period: float,
+    beta_r: float,
+    k_l: float,
+    k_d: float,
+    with_power: bool = True,
 ) -> _Evaluation: ...
+def term_forces(
+    model: Model, states: _F64, period: float, beta_r: float, k_l: float, k_d: float
+) -> _TermForces: ...
+def evaluate_batch_states(
+    model: Model,
+    states: list[_F64],
+    period: _F64,
+    beta_r: _F64,
+    k_l: _F64,
+    k_d: _F64,
+    with_power: bool,
+) -> _BatchMeans: ...
 def strip_forces(
     model: Model, states: _F64, period: float, beta_r: float, k_l: float, k_d: float
 ) -> _StripForces: ...

@@ -49,3 +49,38 @@ pub fn evaluate_batch(
         )
         .collect()
 }
+
+/// One sampled-states item of a batch: its states (any number of samples, any harmonic
+/// content) and trim factors.
+#[derive(Debug, Clone)]
+pub struct StatesItem {
+    pub states: States,
+    pub k_l: f64,
+    pub k_d: f64,
+}
+
+/// Evaluate every sampled-states item (means only), in parallel. The states were checked when
+/// built ([`States::from_data`]); the trim factors are checked here, before any work.
+pub fn evaluate_batch_states(
+    moth: &Moth,
+    items: &[StatesItem],
+    c: &Constants,
+    o: &Options,
+    with_power: bool,
+) -> Result<Vec<Summary>, ModelError> {
+    crate::limits::check_batch(items.len())?;
+    crate::limits::check_batch_samples(items.iter().map(|x| x.states.n).sum())?;
+    c.check()?;
+    for (i, p) in items.iter().enumerate() {
+        crate::error::check_scalar("k_L", p.k_l, false)
+            .and_then(|_| crate::error::check_scalar("k_D", p.k_d, false))
+            .map_err(|e| ModelError(format!("batch item {i}: {e}")))?;
+    }
+    items
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            run(moth, &p.states, p.k_l, p.k_d, c, o, with_power, |_, _| {}).map_err(|e| ModelError(format!("batch item {i}: {e}")))
+        })
+        .collect()
+}

@@ -6,8 +6,8 @@
 //! boundary once, as a [`PyModel`] built by keyword (`mothbem._core.Model`): their layout is
 //! defined here and in `mothbem.model.evaluation._kernel_model`, and nowhere else.
 
-use crate::aero::AddedMassPitch;
-use crate::batch::{self, Params};
+use crate::aero::{AddedMassPitch, Aero, Polar, N_BASIS};
+use crate::batch::{self, Params, StatesItem};
 use crate::error::{catch_panic, ModelError};
 use crate::kinematics::{self, Coeffs, States, N_COEFFS, N_VARS};
 use crate::limits;
@@ -48,7 +48,7 @@ fn options(added_mass: &str, pitch_rate: &str, spanwise: &str) -> PyResult<Optio
         "removed" => Spanwise::Removed,
         x => return Err(PyValueError::new_err(format!("spanwise_flow must be 'kept' or 'removed', got {x:?}"))),
     };
-    Ok(Options { added_mass, pitch_rate, spanwise })
+    Ok(Options { added_mass, pitch_rate, spanwise, aero: Aero::default() })
 }
 
 /// A validated blade-element strip table (`mothbem._core.StripTable`): what `mothbem.Wing`
@@ -105,18 +105,51 @@ struct PyModel {
 #[pymethods]
 impl PyModel {
     #[new]
-    #[pyo3(signature = (strips, *, mass, wing_mass, length, hinge_x, hinge_z, rho, mu, g, rho_body, k_induced, added_mass, pitch_rate, spanwise_flow))]
+    #[pyo3(signature = (strips, *, mass, wing_mass, length, hinge_x, hinge_z, rho, mu, g, rho_body, k_induced, added_mass, pitch_rate, spanwise_flow,
+                        lift=None, lift_w=2.0, drag=None, drag_w=2.0, rotational=1.0, added_mass_translational=1.0, added_mass_pitch=1.0,
+                        rotational_drag=0.0, wagner=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         strips: &Bound<'_, PyStripTable>, mass: f64, wing_mass: f64, length: f64, hinge_x: f64, hinge_z: f64,
         rho: f64, mu: f64, g: f64, rho_body: f64, k_induced: f64, added_mass: &str, pitch_rate: &str, spanwise_flow: &str,
+        lift: Option<Vec<f64>>, lift_w: f64, drag: Option<Vec<f64>>, drag_w: f64, rotational: f64, added_mass_translational: f64,
+        added_mass_pitch: f64, rotational_drag: f64, wagner: Option<f64>,
     ) -> PyResult<Self> {
         guard(|| {
             let moth = Moth::new(strips.get().inner.clone(), BodyParams { mass, wing_mass, length, hinge_x, hinge_z }).map_err(err)?;
             let consts = Constants { rho, mu, g, rho_body, k_induced };
             consts.check().map_err(err)?;
-            Ok(PyModel { moth, consts, opts: options(added_mass, pitch_rate, spanwise_flow)? })
+            let polar = |name: &str, c: Option<Vec<f64>>, w: f64, default: Polar| -> PyResult<Polar> {
+                match c {
+                    None => Ok(Polar { w, ..default }),
+                    Some(v) => {
+                        let coef: [f64; N_BASIS] = v.as_slice().try_into().map_err(|_| {
+                            PyValueError::new_err(format!("{name} must have {N_BASIS} coefficients, got {}", v.len()))
+                        })?;
+                        Ok(Polar { coef, w })
+                    }
+                }
+            };
+            let aero = Aero {
+                lift: polar("lift", lift, lift_w, Polar::MANDUCA_LIFT)?,
+                drag: polar("drag", drag, drag_w, Polar::MANDUCA_DRAG)?,
+                rotational,
+                am_translational: added_mass_translational,
+                am_pitch: added_mass_pitch,
+                rotational_drag,
+                wagner,
+            };
+            aero.check().map_err(err)?;
+            let mut opts = options(added_mass, pitch_rate, spanwise_flow)?;
+            opts.aero = aero;
+            Ok(PyModel { moth, consts, opts })
         })
+    }
+
+    /// Whether the polars are exactly the SI's, so the vectorised polynomial loops run.
+    #[getter]
+    fn fast_polars(&self) -> bool {
+        self.opts.aero.polars_are_manduca()
     }
 
     /// Number of strips of the wing.
@@ -203,9 +236,11 @@ fn sample_fourier<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<f64>, n: f64, b
 
 /// One evaluation from Fourier coefficients; time series and means.
 #[pyfunction]
+#[pyo3(signature = (model, coeffs, n, beta_r, k_l, k_d, n_samples, with_power=true))]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_fourier<'py>(
     py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, k_l: f64, k_d: f64, n_samples: usize,
+    with_power: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
@@ -215,7 +250,7 @@ fn evaluate_fourier<'py>(
         let (s, sm) = py
             .detach(|| {
                 let st = kinematics::sample_fourier(&cf, n, beta_r, n_samples);
-                model::evaluate(&m.moth, &st, k_l, k_d, &m.consts, &m.opts)
+                model::evaluate_with(&m.moth, &st, k_l, k_d, &m.consts, &m.opts, with_power)
             })
             .map_err(err)?;
         series_dict(py, s, &sm)
@@ -235,14 +270,66 @@ fn states_arg(states: &PyReadonlyArray3<f64>, period: f64, beta_r: f64) -> PyRes
 
 /// One evaluation from sampled states (7, 3, N) over one period.
 #[pyfunction]
+#[pyo3(signature = (model, states, period, beta_r, k_l, k_d, with_power=true))]
+#[allow(clippy::too_many_arguments)]
 fn evaluate_states<'py>(
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
+    with_power: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let m = model.get();
+        let st = states_arg(&states, period, beta_r)?;
+        let (s, sm) = py.detach(|| model::evaluate_with(&m.moth, &st, k_l, k_d, &m.consts, &m.opts, with_power)).map_err(err)?;
+        series_dict(py, s, &sm)
+    })
+}
+
+/// Term forces and moments `(T, N, 3)` from sampled states (7, 3, N), with their names.
+#[pyfunction]
+fn term_forces<'py>(
     py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
         let st = states_arg(&states, period, beta_r)?;
-        let (s, sm) = py.detach(|| model::evaluate(&m.moth, &st, k_l, k_d, &m.consts, &m.opts)).map_err(err)?;
-        series_dict(py, s, &sm)
+        let out = py.detach(|| model::term_series(&m.moth, &st, k_l, k_d, &m.consts, &m.opts)).map_err(err)?;
+        let d = PyDict::new(py);
+        let t = model::N_TERMS;
+        d.set_item("names", model::TERM_NAMES.to_vec())?;
+        d.set_item("values", m.opts.aero.term_values().to_vec().into_pyarray(py))?;
+        d.set_item("force", out.force.into_pyarray(py).reshape([t, out.n, 3])?)?;
+        d.set_item("moment", out.moment.into_pyarray(py).reshape([t, out.n, 3])?)?;
+        Ok(d)
+    })
+}
+
+/// Many evaluations (means only) of sampled states, each item its own `(7, 3, N_i)` array,
+/// period and stroke-plane roll; in parallel, GIL released.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_batch_states<'py>(
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: Vec<PyReadonlyArray3<'py, f64>>, period: PyReadonlyArray1<f64>,
+    beta_r: PyReadonlyArray1<f64>, k_l: PyReadonlyArray1<f64>, k_d: PyReadonlyArray1<f64>, with_power: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let m = model.get();
+        let b = states.len();
+        limits::check_batch(b).map_err(err)?;
+        let total = states.iter().fold(0usize, |acc, s| acc.saturating_add(s.shape().get(2).copied().unwrap_or(0)));
+        limits::check_batch_samples(total).map_err(err)?;
+        let (period, beta_r, k_l, k_d) = (slice("period", &period)?, slice("beta_r", &beta_r)?, slice("k_L", &k_l)?, slice("k_D", &k_d)?);
+        for (name, x) in [("period", period), ("beta_r", beta_r), ("k_L", k_l), ("k_D", k_d)] {
+            if x.len() != b {
+                return Err(PyValueError::new_err(format!("{name} has {} entries but the batch has {b}", x.len())));
+            }
+        }
+        let mut items = Vec::with_capacity(b);
+        for (i, s) in states.iter().enumerate() {
+            let st = states_arg(s, period[i], beta_r[i]).map_err(|e| PyValueError::new_err(format!("batch item {i}: {e}")))?;
+            items.push(StatesItem { states: st, k_l: k_l[i], k_d: k_d[i] });
+        }
+        let out = py.detach(|| batch::evaluate_batch_states(&m.moth, &items, &m.consts, &m.opts, with_power)).map_err(err)?;
+        batch_dict(py, &out)
     })
 }
 
@@ -357,6 +444,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate_fourier, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_states, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_batch_states, m)?)?;
+    m.add_function(wrap_pyfunction!(term_forces, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(rotation_wb, m)?)?;
     m.add_function(wrap_pyfunction!(strip_forces, m)?)?;
@@ -371,5 +460,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_STRIPS", limits::MAX_STRIPS)?;
     m.add("MAX_BATCH", limits::MAX_BATCH)?;
     m.add("MAX_STRIP_SAMPLES", limits::MAX_STRIP_SAMPLES)?;
+    m.add("MAX_BATCH_SAMPLES", limits::MAX_BATCH_SAMPLES)?;
     Ok(())
 }

@@ -45,6 +45,25 @@ pub fn check_n_strips(n_strips: usize) -> Result<(), ModelError> {
     Ok(())
 }
 
+/// Samples of all items of one batch of sampled states together (168 B each: about 1 GB).
+pub const MAX_BATCH_SAMPLES: usize = 6_000_000;
+/// Terms of one term decomposition (`model::N_TERMS`), for the size of its arrays.
+pub const TERMS: usize = 16;
+
+/// `n_samples <= MAX_SAMPLES` for the term forces: `TERMS` forces and moments of 3 values per
+/// sample (768 B per sample: at most about 0.8 GB).
+pub fn check_term_samples(n_samples: usize) -> Result<(), ModelError> {
+    check_n_samples(n_samples)
+}
+
+/// The samples of a batch of sampled states, in total, `<= MAX_BATCH_SAMPLES`.
+pub fn check_batch_samples(total: usize) -> Result<(), ModelError> {
+    if total > MAX_BATCH_SAMPLES {
+        bail!("the batch's sampled states have {total} samples in all; at most {MAX_BATCH_SAMPLES} are allowed (split the batch)");
+    }
+    Ok(())
+}
+
 /// `1 <= batch <= MAX_BATCH`.
 pub fn check_batch(size: usize) -> Result<(), ModelError> {
     if size == 0 {
@@ -96,6 +115,11 @@ mod tests {
         assert!(MAX_SAMPLES * 7 * 3 * 8 <= 200_000_000);
         // Per-strip forces: 4 vectors of 3 plus alpha_e, 8 B each.
         assert!(MAX_STRIP_SAMPLES * 13 * 8 <= 1_100_000_000);
+        // Term forces: TERMS x (force + moment) x 3 x 8 B per sample.
+        assert_eq!(TERMS, crate::model::N_TERMS);
+        assert!(MAX_SAMPLES * TERMS * 6 * 8 <= 800_000_000);
+        // Batches of sampled states: 7 x 3 x 8 B per sample, copied once.
+        assert!(MAX_BATCH_SAMPLES * 7 * 3 * 8 <= 1_100_000_000);
     }
 }
 

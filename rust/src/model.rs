@@ -4,12 +4,12 @@
 //! ([`crate::frames::both_wings_force`]). Everything returned is for both wings, in the
 //! body-attached frame (x forward, z down), SI units.
 
-use crate::aero::{self, AddedMassPitch, Plate};
+use crate::aero::{self, AddedMassPitch, Aero, Plate};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
 use crate::frames::{both_wings_force, both_wings_moment, rx, rx_sc, ry_sc, rz_sc, M3, V3};
 use crate::inertia;
-use crate::kinematics::{State, States, BETA, U, W};
+use crate::kinematics::{State, States, BETA, PHI, U, W};
 use crate::power;
 use crate::strips::StripTable;
 use std::f64::consts::PI;
@@ -60,24 +60,25 @@ pub enum Spanwise {
     Removed,
 }
 
-/// The three model switches of docs/model.md section 4.
+/// The three model switches of docs/model.md section 4, and the coefficient set (section 4.8).
 #[derive(Debug, Clone, Copy)]
 pub struct Options {
     pub added_mass: AddedMassPitch,
     pub pitch_rate: PitchRate,
     pub spanwise: Spanwise,
+    pub aero: Aero,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { added_mass: AddedMassPitch::PotentialFlow, pitch_rate: PitchRate::Planar, spanwise: Spanwise::Kept }
+        Options { added_mass: AddedMassPitch::PotentialFlow, pitch_rate: PitchRate::Planar, spanwise: Spanwise::Kept, aero: Aero::default() }
     }
 }
 
 impl Options {
     /// The SI as printed: printed added-mass pitch term, planar rate, spanwise flow kept.
     pub fn as_printed() -> Self {
-        Options { added_mass: AddedMassPitch::AsPrinted, pitch_rate: PitchRate::Planar, spanwise: Spanwise::Kept }
+        Options { added_mass: AddedMassPitch::AsPrinted, pitch_rate: PitchRate::Planar, spanwise: Spanwise::Kept, aero: Aero::default() }
     }
 }
 
@@ -196,6 +197,10 @@ struct Ctx<'a> {
     with_power: bool,
     rx_br: M3,
     rx_br_y: V3,
+    /// The polars are the SI's: the vectorised polynomial strip loops apply.
+    fast: bool,
+    /// Wagner factor on the translational lift per sample (empty: no delay).
+    wagner: Vec<f64>,
 }
 
 impl<'a> Ctx<'a> {
@@ -203,6 +208,7 @@ impl<'a> Ctx<'a> {
         check_scalar("k_L", k_l, false)?;
         check_scalar("k_D", k_d, false)?;
         c.check()?;
+        o.aero.check()?;
         let bd = &moth.body;
         let (um, wm) = (st.mean(U), st.mean(W));
         let body_speed = (um * um + wm * wm).sqrt();
@@ -219,8 +225,73 @@ impl<'a> Ctx<'a> {
             with_power,
             rx_br: rx(st.beta_r),
             rx_br_y: rx(st.beta_r) * V3::new(0.0, 1.0, 0.0),
+            fast: o.aero.polars_are_manduca(),
+            wagner: Vec::new(),
         })
     }
+
+    /// [`Ctx::new`] with the Wagner factors of `st` when the delay is on.
+    fn with_wagner(moth: &'a Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool) -> Result<Self, ModelError> {
+        let mut cx = Ctx::new(moth, st, k_l, k_d, c, o, with_power)?;
+        if let Some(scale) = o.aero.wagner {
+            cx.wagner = wagner_factors(&cx, st, scale);
+        }
+        Ok(cx)
+    }
+
+    /// `k_L` times the Wagner factor of sample `i`.
+    #[inline]
+    fn k_l_at(&self, i: usize) -> f64 {
+        if self.wagner.is_empty() {
+            self.k_l
+        } else {
+            self.k_l * self.wagner[i]
+        }
+    }
+}
+
+/// R. T. Jones' (1940) approximation of Wagner's function, `s` in semichords.
+pub fn wagner_jones(s: f64) -> f64 {
+    1.0 - 0.165 * (-0.0455 * s).exp() - 0.335 * (-0.3 * s).exp()
+}
+
+/// The Wagner factor `Phi(s / scale)` at every sample (docs/model.md section 4.8): `s` is the
+/// distance travelled by the strip at `r2` (the full airflow's `|V|` there, integrated by the
+/// trapezoidal rule over the samples) since the last stroke reversal, in semichords of the
+/// mean chord. A reversal is a change of sign of phi' between two samples, placed by linear
+/// interpolation of phi'; without one (a wing revolving one way) the factor is 1.
+fn wagner_factors(cx: &Ctx, st: &States, scale: f64) -> Vec<f64> {
+    let n = st.n;
+    let tab = &cx.moth.strips;
+    let dt = st.period / n as f64;
+    let semichord = 0.5 * tab.mean_chord();
+    let speed: Vec<f64> = (0..n)
+        .map(|i| {
+            let ws = wing_state(cx, &st.at(i));
+            (ws.a_full + ws.b_full * tab.r2).norm()
+        })
+        .collect();
+    let dphi = st.get(PHI, 1);
+    let rev = |i: usize| (dphi[(i + n - 1) % n] > 0.0) != (dphi[i] > 0.0);
+    let Some(i0) = (0..n).find(|&i| n > 1 && rev(i)) else {
+        return vec![1.0; n];
+    };
+    let mut out = vec![1.0; n];
+    let mut s = 0.0;
+    for k in 0..n {
+        let i = (i0 + k) % n;
+        let im = (i + n - 1) % n;
+        let step = 0.5 * (speed[im] + speed[i]) * dt;
+        if rev(i) {
+            let (p, q) = (dphi[im], dphi[i]);
+            let f = if p != q { (p / (p - q)).clamp(0.0, 1.0) } else { 0.0 };
+            s = (1.0 - f) * step;
+        } else {
+            s += step;
+        }
+        out[i] = wagner_jones(s / semichord / scale);
+    }
+    out
 }
 
 /// The wing's frame, motion and airflow at one instant (wing frame unless noted).
@@ -297,8 +368,8 @@ fn wing_state(cx: &Ctx, s: &State) -> WingState {
     WingState { r, rt, omega, domega, l1_w, a_full, b_full, a, b, plate, n_w, b_w, ah1, ah2, sa, ca, sc_chi }
 }
 
-/// Compute one time step.
-fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
+/// Compute one time step (sample `i`).
+fn step(cx: &Ctx, i: usize, s: &State, sc: &mut aero::Scratch) -> SampleOut {
     let tab = &cx.moth.strips;
     let bd = &cx.moth.body;
     let y = V3::new(0.0, 1.0, 0.0);
@@ -307,18 +378,31 @@ fn step(cx: &Ctx, s: &State, sc: &mut aero::Scratch) -> SampleOut {
 
     let rho = cx.c.rho;
     // Translational and rotational [5]-[14].
-    let sm = aero::strip_sums(tab, a.into(), b.into(), &plate, cx.k_l, cx.k_d, sc);
+    let ae = &cx.o.aero;
+    let k_l = cx.k_l_at(i);
+    let sm = if cx.fast {
+        aero::strip_sums(tab, a.into(), b.into(), &plate, k_l, cx.k_d, sc)
+    } else {
+        aero::strip_sums_polar(tab, a.into(), b.into(), &plate, ae, k_l, cx.k_d, sc)
+    };
     let h = 0.5 * rho;
     let f_tra = h * (n_w * sm.tn0 + a * sm.tv0 + b * sm.tv1);
     let r_tra = h * (n_w * sm.tn1 + a * sm.tv1 + b * sm.tv2);
     let d_tra = h * (n_w * sm.tnd + a * sm.tvd + b * sm.tvrd);
-    let kr = rho * ah1;
-    let f_rot = n_w * (kr * sm.rot0);
-    let r_rot = n_w * (kr * sm.rot1);
-    let h_rot = n_w * (kr * sm.roth);
+    let kr = rho * ah1 * ae.rotational;
+    let mut f_rot = n_w * (kr * sm.rot0);
+    let mut r_rot = n_w * (kr * sm.rot1);
+    let mut h_rot = n_w * (kr * sm.roth);
+    if ae.rotational_drag != 0.0 {
+        // Rotational damping (Whitney & Wood 2010), part of the rotational component.
+        let kd = -0.5 * rho * ae.rotational_drag * ah1.abs() * ah1;
+        f_rot += n_w * (kd * tab.rdamp[0]);
+        r_rot += n_w * (kd * tab.rdamp[1]);
+        h_rot += n_w * (kd * tab.rdamp[2]);
+    }
     // Added mass [15]-[16].
     let pterm = s.ddphi * sa + s.dphi * ah1 * ca;
-    let (k0, k1, kh) = aero::added_mass_sums(tab, pterm, ah2, cx.o.added_mass);
+    let (k0, k1, kh) = aero::added_mass_sums(tab, pterm * ae.am_translational, ah2 * ae.am_pitch, cx.o.added_mass);
     let ka = -PI * rho / 4.0;
     let f_adm = n_w * (ka * k0);
     let r_adm = n_w * (ka * k1);
@@ -386,7 +470,7 @@ pub fn run(
     with_power: bool,
     mut sink: impl FnMut(usize, &SampleOut),
 ) -> Result<Summary, ModelError> {
-    let cx = Ctx::new(moth, st, k_l, k_d, c, o, with_power)?;
+    let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, with_power)?;
     let bd = &moth.body;
     let weight = bd.mass * c.g;
     let phi_pp = st.phi_pp();
@@ -398,7 +482,7 @@ pub fn run(
     let (mut pro, mut fz, mut vbar) = (0.0, 0.0, 0.0);
     let mut sc = aero::Scratch::new(&moth.strips);
     for i in 0..st.n {
-        let out = step(&cx, &st.at(i), &mut sc);
+        let out = step(&cx, i, &st.at(i), &mut sc);
         m.f_tra += out.f_tra;
         m.f_rot += out.f_rot;
         m.f_adm += out.f_adm;
@@ -477,6 +561,12 @@ pub struct Series {
 
 /// Evaluate and keep the time series.
 pub fn evaluate(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options) -> Result<(Series, Summary), ModelError> {
+    evaluate_with(moth, st, k_l, k_d, c, o, true)
+}
+
+/// [`evaluate`], skipping the profile-power loop when `with_power` is false (the powers are
+/// then NaN).
+pub fn evaluate_with(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool) -> Result<(Series, Summary), ModelError> {
     let n = st.n;
     let mut s = Series {
         n,
@@ -496,7 +586,7 @@ pub fn evaluate(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: 
         alpha_e_r2: vec![0.0; n],
     };
     let mut pro_unit = vec![0.0; n];
-    let m = run(moth, st, k_l, k_d, c, o, true, |i, out| {
+    let m = run(moth, st, k_l, k_d, c, o, with_power, |i, out| {
         let put = |dst: &mut Vec<f64>, v: &V3| dst[3 * i..3 * i + 3].copy_from_slice(v.as_slice());
         put(&mut s.f_tra, &out.f_tra);
         put(&mut s.f_rot, &out.f_rot);
@@ -543,8 +633,9 @@ pub struct StripSeries {
 /// [`aero::added_mass_sums`]).
 pub fn strip_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options) -> Result<StripSeries, ModelError> {
     crate::limits::check_strip_samples(st.n, moth.strips.n_strips)?;
-    let cx = Ctx::new(moth, st, k_l, k_d, c, o, false)?;
+    let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, false)?;
     let tab = &moth.strips;
+    let ae = &o.aero;
     let (n, ns) = (st.n, tab.n_strips);
     let mut out = StripSeries {
         n,
@@ -559,19 +650,29 @@ pub fn strip_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants,
     for i in 0..n {
         let s = st.at(i);
         let ws = wing_state(&cx, &s);
-        let pterm = s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca;
+        let pterm = (s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca) * ae.am_translational;
+        let k_li = cx.k_l_at(i);
+        let kdamp = -0.5 * rho * ae.rotational_drag * ws.ah1.abs() * ws.ah1;
         for j in 0..ns {
             let rr = tab.r[j];
             let v = ws.a + ws.b * rr;
-            let (vmag, cn, cvl, cvd) = aero::translational(v.x, v.y, v.z, &ws.plate, k_l, k_d);
+            let (vmag, cn, cvl, cvd) = if cx.fast {
+                aero::translational(v.x, v.y, v.z, &ws.plate, k_li, k_d)
+            } else {
+                aero::translational_polar(v.x, v.y, v.z, &ws.plate, &ae.lift, &ae.drag, k_li, k_d)
+            };
             let q = 0.5 * rho * tab.c_dr[j];
             let lift = q * (ws.n_w * cn + v * cvl);
             let drag = q * cvd * v;
-            let rot = ws.n_w * (rho * ws.ah1 * vmag * tab.crot_dr[j]);
-            let qterm = match o.added_mass {
-                AddedMassPitch::PotentialFlow => ws.ah2 * tab.h[j] * tab.c2_dr[j],
-                AddedMassPitch::AsPrinted => ws.ah2 * tab.c3_dr[j],
-            };
+            let mut rot = ws.n_w * (rho * ws.ah1 * ae.rotational * vmag * tab.crot_dr[j]);
+            if ae.rotational_drag != 0.0 {
+                rot += ws.n_w * (kdamp * tab.rd_dr[j]);
+            }
+            let qterm = ae.am_pitch
+                * match o.added_mass {
+                    AddedMassPitch::PotentialFlow => ws.ah2 * tab.h[j] * tab.c2_dr[j],
+                    AddedMassPitch::AsPrinted => ws.ah2 * tab.c3_dr[j],
+                };
             let adm = ws.n_w * (-PI * rho / 4.0 * (pterm * rr * tab.c2_dr[j] + qterm));
             let k = (i * ns + j) * 3;
             for (dst, f) in [(&mut out.lift, lift), (&mut out.drag, drag), (&mut out.rotational, rot), (&mut out.added_mass, adm)] {
@@ -587,4 +688,253 @@ pub fn strip_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants,
         }
     }
     Ok(out)
+}
+
+/// The flat names of the linear coefficients of [`Aero`], in the order of [`TermSeries`]:
+/// the lift and drag basis functions, `C_R`, the two added-mass parts, the rotational damping.
+pub const TERM_NAMES: [&str; N_TERMS] = [
+    "C_L.sin_cos",
+    "C_L.sin2_cos",
+    "C_L.sin3",
+    "C_L.one",
+    "C_L.sin_w",
+    "C_L.cos_w",
+    "C_D.sin_cos",
+    "C_D.sin2_cos",
+    "C_D.sin3",
+    "C_D.one",
+    "C_D.sin_w",
+    "C_D.cos_w",
+    "C_R",
+    "added_mass.translational",
+    "added_mass.pitch",
+    "rotational_drag",
+];
+pub const N_TERMS: usize = 2 * aero::N_BASIS + 4;
+
+impl Aero {
+    /// The values of [`TERM_NAMES`]: `force = sum_k value_k term_force_k`.
+    pub fn term_values(&self) -> [f64; N_TERMS] {
+        let mut v = [0.0; N_TERMS];
+        v[..6].copy_from_slice(&self.lift.coef);
+        v[6..12].copy_from_slice(&self.drag.coef);
+        v[12] = self.rotational;
+        v[13] = self.am_translational;
+        v[14] = self.am_pitch;
+        v[15] = self.rotational_drag;
+        v
+    }
+}
+
+/// Term forces and moments over the wingstroke: `(N_TERMS, N, 3)` row-major, both wings, body
+/// frame, about the COM. Term k is the aerodynamic force with coefficient k at 1 and every
+/// other at 0 (the trim factors, the polars' frequencies and the Wagner factor applied), so
+/// the evaluation's force is `sum_k value_k force[k]`.
+#[derive(Debug, Clone, Default)]
+pub struct TermSeries {
+    pub n: usize,
+    pub force: Vec<f64>,
+    pub moment: Vec<f64>,
+}
+
+/// The term decomposition of docs/model.md section 4.8, from one pass of per-term strip sums.
+pub fn term_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options) -> Result<TermSeries, ModelError> {
+    crate::limits::check_term_samples(st.n)?;
+    let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, false)?;
+    let tab = &moth.strips;
+    let ae = &o.aero;
+    let n = st.n;
+    let mut out = TermSeries { n, force: vec![0.0; N_TERMS * n * 3], moment: vec![0.0; N_TERMS * n * 3] };
+    let rho = c.rho;
+    let h = 0.5 * rho;
+    let y = V3::new(0.0, 1.0, 0.0);
+    for i in 0..n {
+        let s = st.at(i);
+        let ws = wing_state(&cx, &s);
+        let (a, b, n_w) = (ws.a, ws.b, ws.n_w);
+        let t = aero::term_sums(tab, a.into(), b.into(), &ws.plate, ae.lift.w, ae.drag.w);
+        let kl = h * cx.k_l_at(i);
+        let kd = h * k_d;
+        let mut put = |k: usize, f: V3, rf: V3, df: V3| {
+            let m = ws.l1_w.cross(&f) + y.cross(&rf) + ws.b_w.cross(&df);
+            let o = (k * n + i) * 3;
+            out.force[o..o + 3].copy_from_slice(both_wings_force(&(ws.r * f)).as_slice());
+            out.moment[o..o + 3].copy_from_slice(both_wings_moment(&(ws.r * m)).as_slice());
+        };
+        for k in 0..aero::N_BASIS {
+            let l = &t.lift[k];
+            put(k, kl * (n_w * l[0] + a * l[3] + b * l[4]), kl * (n_w * l[1] + a * l[4] + b * l[5]), kl * (n_w * l[2] + a * l[6] + b * l[7]));
+            let d = &t.drag[k];
+            put(aero::N_BASIS + k, kd * (a * d[0] + b * d[1]), kd * (a * d[1] + b * d[2]), kd * (a * d[3] + b * d[4]));
+        }
+        let kr = rho * ws.ah1;
+        put(12, n_w * (kr * t.rot[0]), n_w * (kr * t.rot[1]), n_w * (kr * t.rot[2]));
+        let ka = -PI * rho / 4.0;
+        let pterm = s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca;
+        for (k, (p, q)) in [(13, (pterm, 0.0)), (14, (0.0, ws.ah2))] {
+            let (k0, k1, kh) = aero::added_mass_sums(tab, p, q, o.added_mass);
+            put(k, n_w * (ka * k0), n_w * (ka * k1), n_w * (ka * kh));
+        }
+        let kdamp = -0.5 * rho * ws.ah1.abs() * ws.ah1;
+        put(15, n_w * (kdamp * tab.rdamp[0]), n_w * (kdamp * tab.rdamp[1]), n_w * (kdamp * tab.rdamp[2]));
+    }
+    if out.force.iter().chain(out.moment.iter()).any(|x| !x.is_finite()) {
+        bail!("the model produced a non-finite term force; check the inputs' magnitudes");
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The coefficient set: the fast and general polar paths agree, the term decomposition sums
+    //! to the evaluation, the rotational damping matches a chordwise quadrature.
+    use super::*;
+    use crate::aero::Polar;
+    use crate::kinematics::{sample_fourier, Coeffs};
+    use proptest::prelude::*;
+
+    fn moth(n: usize, hinge: (f64, f64)) -> Moth {
+        let dr = 0.05 / n as f64;
+        let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
+        let c: Vec<f64> = r.iter().map(|x| (0.02 * (1.0 - 15.0 * x * x)).max(0.0)).collect();
+        let e: Vec<f64> = c.iter().zip(&r).map(|(c, x)| c * (0.2 + 3.0 * x)).collect();
+        let tab = StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap();
+        Moth::new(tab, BodyParams { mass: 1.5e-3, wing_mass: 4e-5, length: 0.04, hinge_x: hinge.0, hinge_z: hinge.1 }).unwrap()
+    }
+
+    fn kin(p: &[f64; 8]) -> Coeffs {
+        let mut c = [[0.0; 7]; 7];
+        c[0][0] = p[0]; // chi
+        c[1][0] = p[1]; // beta
+        c[1][1] = 0.05;
+        c[2] = [0.1, 1.0, 0.05, 0.02, p[2], 0.03, 0.0]; // phi
+        c[3] = [0.02, 0.05, 0.1, 0.0, 0.0, 0.0, 0.02]; // theta
+        c[4] = [1.5, p[3], 0.1, 0.05, p[4], 0.05, 0.0]; // alpha
+        c[5][0] = p[5]; // u
+        c[6][0] = p[6];
+        c[6][1] = p[7];
+        c
+    }
+
+    fn dickinson() -> Aero {
+        let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
+        Aero {
+            lift: Polar { coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()], w: 2.13 },
+            drag: Polar { coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()], w: 2.04 },
+            ..Aero::default()
+        }
+    }
+
+    fn max_abs(v: &[f64]) -> f64 {
+        v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+    }
+
+    #[test]
+    fn dickinson_basis_reproduces_the_published_polars() {
+        let ae = dickinson();
+        for i in 0..=90 {
+            let a = (i as f64).to_radians();
+            let deg = i as f64;
+            let cl = 0.225 + 1.58 * (2.13 * deg - 7.20).to_radians().sin();
+            let cd = 1.92 - 1.55 * (2.04 * deg - 9.82).to_radians().cos();
+            assert!((ae.lift.eval(a.cos(), a.sin()) - cl).abs() < 1e-13);
+            assert!((ae.drag.eval(a.cos(), a.sin()) - cd).abs() < 1e-13);
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn general_path_with_the_si_polars_matches_the_fast_path(p in proptest::array::uniform8(-0.6f64..0.6),
+                                                                  kl in 0.5f64..2.0, kd in 0.5f64..2.0) {
+            let m = moth(37, (0.002, -0.001));
+            let st = sample_fourier(&kin(&p), 25.0, 0.03, 64);
+            let fast = Options::default();
+            // The same polars written with an unused sin(w a) term: the general path runs.
+            let mut general = Options::default();
+            general.aero.lift.coef[4] = 1e-300;
+            prop_assert!(!general.aero.polars_are_manduca());
+            let (a, _) = evaluate(&m, &st, kl, kd, &Constants::default(), &fast).unwrap();
+            let (b, _) = evaluate(&m, &st, kl, kd, &Constants::default(), &general).unwrap();
+            // (The vector loops' |V| differs from the portable loop's by an ulp: rotational too.)
+            for (x, y) in [(&a.f_tra, &b.f_tra), (&a.m_tra, &b.m_tra), (&a.f_rot, &b.f_rot), (&a.m_rot, &b.m_rot)] {
+                let scale = max_abs(x);
+                for (u, v) in x.iter().zip(y.iter()) {
+                    prop_assert!((u - v).abs() <= 1e-12 * scale, "{u} vs {v}");
+                }
+            }
+            prop_assert_eq!(&a.f_adm, &b.f_adm);
+        }
+
+        #[test]
+        fn term_forces_sum_to_the_evaluation(p in proptest::array::uniform8(-0.6f64..0.6), coef in proptest::array::uniform12(-2.0f64..2.0),
+                                             scales in proptest::array::uniform4(0.0f64..2.0), wl in 1.0f64..3.0, wd in 1.0f64..3.0,
+                                             wagner in proptest::option::of(0.5f64..3.0), exact in proptest::bool::ANY) {
+            let m = moth(29, (0.003, 0.001));
+            let st = sample_fourier(&kin(&p), 30.0, -0.02, 48);
+            let mut o = Options::default();
+            if exact {
+                o.pitch_rate = PitchRate::Exact;
+                o.added_mass = AddedMassPitch::AsPrinted;
+            }
+            o.aero = Aero {
+                lift: Polar { coef: coef[..6].try_into().unwrap(), w: wl },
+                drag: Polar { coef: coef[6..].try_into().unwrap(), w: wd },
+                rotational: scales[0],
+                am_translational: scales[1],
+                am_pitch: scales[2],
+                rotational_drag: scales[3],
+                wagner,
+            };
+            for ae in [o.aero, dickinson(), Aero::default()] {
+                let o = Options { aero: ae, ..o };
+                let (s, _) = evaluate(&m, &st, 1.3, 0.7, &Constants::default(), &o).unwrap();
+                let t = term_series(&m, &st, 1.3, 0.7, &Constants::default(), &o).unwrap();
+                let v = ae.term_values();
+                for (total, parts, what) in [(&s, &t.force, "force"), (&s, &t.moment, "moment")] {
+                    let want: Vec<f64> = if what == "force" {
+                        (0..3 * st.n).map(|j| total.f_tra[j] + total.f_rot[j] + total.f_adm[j]).collect()
+                    } else {
+                        (0..3 * st.n).map(|j| total.m_tra[j] + total.m_rot[j] + total.m_adm[j]).collect()
+                    };
+                    let scale = max_abs(&want);
+                    for j in 0..3 * st.n {
+                        let got: f64 = (0..N_TERMS).map(|k| v[k] * parts[k * 3 * st.n + j]).sum();
+                        prop_assert!((got - want[j]).abs() <= 1e-12 * scale, "{what} {j}: {got} vs {}", want[j]);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rotational_damping_matches_a_chordwise_quadrature() {
+        // One strip, pitching only: the damping force per strip against a midpoint sum over the chord.
+        for (c, e) in [(0.01, 0.0025), (0.01, -0.002), (0.01, 0.013), (0.02, 0.01)] {
+            let (i2, i3) = crate::strips::damping_integrals(c, e);
+            let k = 200_000;
+            let dx = c / k as f64;
+            let (mut q2, mut q3) = (0.0, 0.0);
+            for j in 0..k {
+                let x = e - c + (j as f64 + 0.5) * dx;
+                q2 += x.abs() * x * dx;
+                q3 += x.abs() * x * x * dx;
+            }
+            assert!((i2 - q2).abs() <= 1e-9 * c.powi(3), "{i2} vs {q2}");
+            assert!((i3 - q3).abs() <= 1e-9 * c.powi(4), "{i3} vs {q3}");
+        }
+    }
+
+    #[test]
+    fn defaults_are_the_manduca_fast_path_and_bitwise_unchanged_by_unit_scales() {
+        let m = moth(40, (0.002, 0.0));
+        let st = sample_fourier(&kin(&[0.3, 0.2, 0.1, 0.1, -0.2, 1.0, 0.1, 0.05]), 25.0, 0.0, 32);
+        let o = Options::default();
+        assert!(o.aero.polars_are_manduca());
+        let (a, _) = evaluate(&m, &st, 1.1, 0.9, &Constants::default(), &o).unwrap();
+        // Wagner with an enormous time scale leaves Phi at 1 - 0.165 - 0.335 = 0.5 near reversal.
+        let w = Options { aero: Aero { wagner: Some(1e12), ..Aero::default() }, ..o };
+        let (b, _) = evaluate(&m, &st, 1.1, 0.9, &Constants::default(), &w).unwrap();
+        assert_ne!(a.f_tra, b.f_tra);
+        assert_eq!(a.f_rot, b.f_rot);
+    }
 }

@@ -48,6 +48,20 @@ pub struct StripTable {
     pub s2: f64,
     /// Padded geometric columns for the strip sums.
     pub geo: Geometry,
+    /// Rotational damping (Whitney & Wood 2010) per strip, `dr` times the chordwise integral
+    /// `I2 = int |x| x dx` over the chord, `x` from the pitching axis toward the leading edge
+    /// (from `e - c` to `e`), m^4.
+    pub rd_dr: Vec<f64>,
+    /// Its sums `[sum I2 dr, sum r I2 dr, sum I3 dr]`, `I3 = int |x| x^2 dx` (the chordwise
+    /// moment arm of the damping force).
+    pub rdamp: [f64; 3],
+}
+
+/// `int_{e-c}^{e} |x| x dx` and `int_{e-c}^{e} |x| x^2 dx`: the chordwise integrals of the
+/// rotational damping, for a chord `c` with its leading edge `e` ahead of the axis.
+pub fn damping_integrals(c: f64, e: f64) -> (f64, f64) {
+    let t = e - c;
+    ((e.abs() * e * e - t.abs() * t * t) / 3.0, (e.abs() * e * e * e - t.abs() * t * t * t) / 4.0)
 }
 
 /// Per-strip geometric columns the strip sums weight by: 1, r^2, r d.
@@ -122,6 +136,13 @@ impl StripTable {
             s1 += c * r * dr;
             s2 += c * r * r * dr;
         }
+        let mut rdamp = [0.0; 3];
+        for (r, c, e, dr) in it() {
+            let (i2, i3) = damping_integrals(c, e);
+            rdamp[0] += i2 * dr;
+            rdamp[1] += r * i2 * dr;
+            rdamp[2] += i3 * dr;
+        }
         let geo = Geometry {
             one: pad(vec![1.0; n]),
             r2: pad(r.iter().map(|r| r * r).collect()),
@@ -138,6 +159,8 @@ impl StripTable {
             h: pad(it().map(|(_, c, e, _)| e - c / 2.0).collect()),
             c2_dr: pad(it().map(|(_, c, _, dr)| c * c * dr).collect()),
             c3_dr: pad(it().map(|(_, c, _, dr)| c * c * c / 4.0 * dr).collect()),
+            rd_dr: pad(it().map(|(_, c, e, dr)| damping_integrals(c, e).0 * dr).collect()),
+            rdamp,
             area,
             length: r[n - 1] + dr[n - 1] / 2.0,
             r2: (s2 / area).sqrt(),

@@ -698,6 +698,158 @@ def reference_evaluate(
 
 
 # ---------------------------------------------------------------------------------------------
+# General coefficient sets and the term decomposition (docs/model.md section 4.8)
+# ---------------------------------------------------------------------------------------------
+
+BASIS = ("sin_cos", "sin2_cos", "sin3", "one", "sin_w", "cos_w")
+
+
+def basis_functions(ar, w):
+    """The six polar basis functions at folded angles ``ar`` (rad), written out literally."""
+    ar = np.asarray(ar, dtype=float)
+    return np.stack(
+        [
+            np.sin(ar) * np.cos(ar),
+            np.sin(ar) ** 2 * np.cos(ar),
+            np.sin(ar) ** 3,
+            np.ones_like(ar),
+            np.sin(w * ar),
+            np.cos(w * ar),
+        ]
+    )
+
+
+def _gauss_chord(lo, hi, npts=4):
+    """Gauss-Legendre nodes and weights on ``[lo, hi]``, split at 0 (exact for the piecewise
+    polynomials ``|x| x`` and ``|x| x^2``)."""
+    xg, wg = np.polynomial.legendre.leggauss(npts)
+    pieces = [(lo, min(hi, 0.0)), (max(lo, 0.0), hi)]
+    xs, ws = [], []
+    for a, b in pieces:
+        if b > a:
+            xs.append(0.5 * (b - a) * xg + 0.5 * (b + a))
+            ws.append(0.5 * (b - a) * wg)
+    if not xs:
+        return np.zeros(0), np.zeros(0)
+    return np.concatenate(xs), np.concatenate(ws)
+
+
+def reference_terms(
+    r,
+    c,
+    e,
+    dr,
+    *,
+    hinge_xz,
+    states,
+    beta_r,
+    lift_w=2.0,
+    drag_w=2.0,
+    k_L=1.0,
+    k_D=1.0,
+    rho=1.184,
+    added_mass="potential_flow",
+    pitch_rate="planar",
+    spanwise_flow="kept",
+):
+    """The term forces and moments of docs/model.md section 4.8, slowly and plainly.
+
+    For each flat coefficient name (``"C_L.<kind>"``, ``"C_D.<kind>"``, ``"C_R"``,
+    ``"added_mass.translational"``, ``"added_mass.pitch"``, ``"rotational_drag"``), the force and
+    moment of both wings (body frame, about the COM, left wing reflected explicitly) with that
+    coefficient at 1 and the others at 0. Lift and drag use the literal ``arccos`` angle and the
+    ``q`` lift direction of :func:`strip_translational`; the rotational damping is a
+    Gauss-Legendre quadrature over each strip's chord of ``-(1/2) rho |x w_p| x w_p dx n`` with
+    its lever ``(l1 + r yw + x b)``. No Wagner delay.
+
+    Returns
+    -------
+    dict
+        name -> ``(force, moment)``, each (N, 3).
+    """
+    r = np.asarray(r, dtype=float)
+    c = np.asarray(c, dtype=float)
+    e = np.asarray(e, dtype=float)
+    dr = np.broadcast_to(np.asarray(dr, dtype=float), r.shape).astype(float)
+    N = _check_states(states)
+    d = e - c / 4.0
+    h = e - c / 2.0
+    l1_l = np.array([float(hinge_xz[0]), 0.0, float(hinge_xz[1])])
+    names = [f"C_L.{k}" for k in BASIS] + [f"C_D.{k}" for k in BASIS]
+    names += ["C_R", "added_mass.translational", "added_mass.pitch", "rotational_drag"]
+    out = {k: (np.zeros((N, 3)), np.zeros((N, 3))) for k in names}
+    rvec = r[:, None] * YHAT[None, :]
+    chords = [_gauss_chord(ej - cj, ej) for cj, ej in zip(c, e, strict=True)]
+    for i in range(N):
+        st = _sample(states, i)
+        chi, dchi, _ = st["chi"]
+        al = st["alpha"][0]
+        phi, dphi, ddphi = st["phi"]
+        R, dR, _ = wing_rotation(beta_r, st["beta"], st["phi"], st["theta"])
+        Omega = vee(R.T @ dR)
+        l1_b = Ry(chi) @ l1_l
+        Vb_w = R.T @ np.array([st["u"][0], 0.0, st["w"][0]])
+        hinge_w = R.T @ np.cross(np.array([0.0, dchi, 0.0]), l1_b)
+        V = -(Vb_w[None, :] + hinge_w[None, :] + np.cross(Omega[None, :], rvec))
+        if spanwise_flow == "removed":
+            V = V.copy()
+            V[:, 1] = 0.0
+        b_w = chord_vec(al)[0]
+        n_w = normal_vec(al)[0]
+        ahd, ahdd = pitch_rates(pitch_rate, beta_r, st)
+        speed, Vhat, ok = _unit_rows(V)
+        alpha_e = np.arccos(np.clip(-(Vhat @ b_w), -1.0, 1.0))
+        ar = np.where(alpha_e <= np.pi / 2.0, alpha_e, np.pi - alpha_e)
+        Vn = Vhat @ n_w
+        q = Vn[:, None] * np.cross(np.cross(Vhat, n_w[None, :]), Vhat)
+        qn = np.sqrt(np.sum(q * q, axis=1))
+        Lhat = np.zeros_like(q)
+        okq = qn > 1e-300
+        Lhat[okq] = q[okq] / qn[okq, None]
+        dyn = 0.5 * rho * speed**2 * c * dr * ok
+        fl = basis_functions(ar, lift_w)
+        fd = basis_functions(ar, drag_w)
+        per_strip = {}
+        for k, kind in enumerate(BASIS):
+            per_strip[f"C_L.{kind}"] = ((k_L * dyn * fl[k])[:, None] * Lhat, d)
+            per_strip[f"C_D.{kind}"] = ((k_D * dyn * fd[k])[:, None] * Vhat, d)
+        per_strip["C_R"] = (strip_rotational(V, n_w, c, e, dr, rho, ahd), h)
+        zero = 0.0
+        per_strip["added_mass.translational"] = (
+            strip_added_mass(n_w, r, c, e, dr, rho, al, dphi, ddphi, ahd, zero, added_mass),
+            h,
+        )
+        per_strip["added_mass.pitch"] = (
+            strip_added_mass(n_w, r, c, e, dr, rho, al, zero, zero, zero, ahdd, added_mass),
+            h,
+        )
+        yw_b = R @ YHAT
+        b_b = R @ b_w
+        for name, (dFw, arm) in per_strip.items():
+            dF_b = dFw @ R.T
+            lever = l1_b[None, :] + r[:, None] * yw_b[None, :] + arm[:, None] * b_b[None, :]
+            dM_b = np.cross(lever, dF_b)
+            F, M = out[name]
+            F[i] = dF_b.sum(axis=0) + P_MIRROR @ dF_b.sum(axis=0)
+            M[i] = dM_b.sum(axis=0) - P_MIRROR @ dM_b.sum(axis=0)
+        # rotational damping, chordwise quadrature strip by strip (C_rd = 1)
+        n_b = R @ n_w
+        Fd = np.zeros(3)
+        Md = np.zeros(3)
+        for j in range(r.shape[0]):
+            x, wq = chords[j]
+            dFx = -0.5 * rho * np.abs(x * ahd) * (x * ahd) * wq * dr[j]  # along n, per node
+            f = dFx.sum() * n_b
+            lever = l1_b[None, :] + r[j] * yw_b[None, :] + x[:, None] * b_b[None, :]
+            Fd += f
+            Md += np.cross(lever, dFx[:, None] * n_b[None, :]).sum(axis=0)
+        F, M = out["rotational_drag"]
+        F[i] = Fd + P_MIRROR @ Fd
+        M[i] = Md - P_MIRROR @ Md
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
 # Second formulation, for self-checks: one wing entirely in the body frame
 # ---------------------------------------------------------------------------------------------
 

@@ -24,6 +24,7 @@ from mothbem.equilibrium.bounds import INDEX, MEAN_INDEX, PARAMETERS, PP_INDEX, 
 from mothbem.equilibrium.result import TrimSolution
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
+from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, evaluate_batch
 
 Array = NDArray[np.float64]
@@ -125,7 +126,7 @@ class Problem:
         The start kinematics, flight condition applied: the waveforms every point keeps.
     space : ParameterSpace
         The free parameters and their bounds.
-    n_samples, model_options, constants
+    n_samples, model_options, constants, aerodynamics
         As for :func:`mothbem.evaluate_batch`.
     body_drag, inertial : bool
         Add the body's parasite drag / the wings' inertial force to the residuals.
@@ -145,8 +146,10 @@ class Problem:
         body_drag: bool = False,
         inertial: bool = False,
         monitor: Monitor | None = None,
+        aerodynamics: Aerodynamics | None = None,
     ) -> None:
         self.moth = moth
+        self.aerodynamics = aerodynamics
         self.space = space
         self.table0 = np.array(kin.as_array(), dtype=float)
         self.name = kin.name
@@ -178,6 +181,7 @@ class Problem:
             n_samples=self.n_samples,
             options=self.model_options,
             constants=self.constants,
+            aerodynamics=self.aerodynamics,
             with_power=False,
         )
         res = np.array(out.residuals, dtype=float)

@@ -144,6 +144,7 @@ from mothbem.equilibrium.result import TrimResult, TrimSolution
 from mothbem.exceptions import InputError, TrimWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
+from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions
 from mothbem.provenance import model_settings
 
@@ -175,6 +176,7 @@ def trim(
     model_options: ModelOptions | None = None,
     constants: Constants | None = None,
     n_samples: int = DEFAULT_N_SAMPLES,
+    aerodynamics: Aerodynamics | None = None,
     body_drag: bool = False,
     inertial: bool = False,
     clip_start: bool = False,
@@ -217,6 +219,9 @@ def trim(
         Starts solved at once on a thread pool; default the kernel's thread count.
     model_options, constants, n_samples : optional
         Model switches, constants and samples per wingstroke, as for :func:`mothbem.evaluate`.
+    aerodynamics : Aerodynamics, optional
+        The coefficient set (docs/model.md section 4.8), as for :func:`mothbem.evaluate`;
+        default the SI's Manduca set.
     body_drag, inertial : bool
         Add the body's parasite drag force / the wings' inertial force to the residuals.
     clip_start : bool
@@ -261,7 +266,9 @@ def trim(
     space, record = _space(kin0, bounds, bounds_margin, bounds_count, fixed, k_L, k_D, clip_start)
     monitor = Monitor(callback, budget.max_evaluations, budget.deadline)
     model = (model_options, constants, body_drag, inertial)
-    prob, model_record = _problem(moth, kin0, space, n_samples, model, monitor, condition)
+    prob, model_record = _problem(
+        moth, kin0, space, n_samples, model, monitor, condition, aerodynamics=aerodynamics
+    )
     start = prob.solution(space.normalise(space.start), tol=tol, start=-1)
     if space.clipped:
         _warn_clipped(space)
@@ -324,6 +331,7 @@ def _problem(
     model: tuple[Any, Any, bool, bool],
     monitor: Monitor,
     condition: str | float,
+    aerodynamics: Aerodynamics | None = None,
 ) -> tuple[Problem, dict[str, Any]]:
     """The search's :class:`Problem` and its model settings, as
     :func:`mothbem.provenance.model_settings` names them (with ``body_drag``, ``inertial``).
@@ -344,6 +352,7 @@ def _problem(
         body_drag=body_drag,
         inertial=inertial,
         monitor=monitor,
+        aerodynamics=aerodynamics,
     )
     record = model_settings(
         moth,
@@ -352,6 +361,8 @@ def _problem(
         n_samples=n_samples,
         flight_speed=condition,
     )
+    if aerodynamics is not None:
+        record = {**record, "aerodynamics": aerodynamics.as_dict()}
     return prob, {**record, "body_drag": bool(body_drag), "inertial": bool(inertial)}
 
 

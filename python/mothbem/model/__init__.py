@@ -4,6 +4,7 @@ parallel, per-strip forces, the model switches and the result types (docs/model.
 
 from __future__ import annotations
 
+from mothbem.model.aerodynamics import BASIS, Aerodynamics, Polar
 from mothbem.model.evaluation import (
     DEFAULT_N_SAMPLES,
     ModelOptions,
@@ -11,6 +12,7 @@ from mothbem.model.evaluation import (
     evaluate,
     evaluate_batch,
     strip_forces,
+    term_forces,
 )
 from mothbem.model.results import (
     COMPONENTS,
@@ -19,6 +21,7 @@ from mothbem.model.results import (
     EvaluationResult,
     Power,
     StripForces,
+    TermForces,
     residuals,
 )
 
@@ -29,6 +32,11 @@ __all__ = [
     "evaluate",
     "evaluate_batch",
     "strip_forces",
+    "term_forces",
+    "Aerodynamics",
+    "Polar",
+    "BASIS",
+    "TermForces",
     "COMPONENTS",
     "Component",
     "Power",

@@ -20,8 +20,9 @@ from mothbem import _core
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.constants import Constants
 from mothbem.exceptions import InputError, UndefinedPowerWarning
-from mothbem.geometry.morphology import Moth
+from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.kinematics.series import Kinematics, SampledKinematics
+from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.results import (
     COMPONENTS,
     BatchMeans,
@@ -29,6 +30,7 @@ from mothbem.model.results import (
     EvaluationResult,
     Power,
     StripForces,
+    TermForces,
     residuals,
 )
 
@@ -85,8 +87,11 @@ MAX_SAMPLES: int = _core.MAX_SAMPLES
 MAX_STRIPS: int = _core.MAX_STRIPS
 MAX_BATCH: int = _core.MAX_BATCH
 MAX_STRIP_SAMPLES: int = _core.MAX_STRIP_SAMPLES
+#: Samples of all items together of one batch of sampled kinematics.
+MAX_BATCH_SAMPLES: int = _core.MAX_BATCH_SAMPLES
 
 _DEFAULT_CONSTANTS = Constants()
+_MANDUCA = Aerodynamics.manduca()
 
 
 def _at_most(name: str, value: int, limit: int, what: str = "") -> None:
@@ -102,11 +107,35 @@ def _n_samples(n_samples: Any) -> int:
     return n
 
 
+#: The stand-in body of a wing evaluated alone (``moth=`` a :class:`Wing`): its values reach
+#: only the quantities a wing alone does not define (powers, inertia, residuals), which are
+#: reported as None or NaN.
+_NO_BODY_MASS, _NO_BODY_LENGTH = 1.0, 1.0
+
+
+def _as_moth(moth: Moth | Wing, hinge: Any) -> tuple[Moth, bool]:
+    """``moth``, or a wing alone on a stand-in body at ``hinge``; and whether it has a body.
+
+    Raises
+    ------
+    InputError
+        If ``moth`` is neither a Moth nor a Wing, or ``hinge`` is given with a Moth or invalid.
+    """
+    if isinstance(moth, Wing):
+        h = (0.0, 0.0) if hinge is None else hinge
+        body = Body(mass=_NO_BODY_MASS, wing_mass=0.0, length=_NO_BODY_LENGTH, hinge=h)
+        return Moth(moth, body), False
+    if hinge is not None:
+        raise InputError("hinge is for a wing evaluated alone; a Moth's hinge is in its body")
+    return moth, True
+
+
 def _kernel_model(
     moth: Moth,
     constants: Constants | None,
     rho: float | None,
     options: ModelOptions | None,
+    aerodynamics: Aerodynamics | None = None,
 ) -> tuple[Constants, _core.Model]:
     """The one conversion of a moth, constants and switches into the kernel's arguments.
 
@@ -119,6 +148,8 @@ def _kernel_model(
         Overrides ``constants.rho`` when given.
     options : ModelOptions or None
         ``None`` for the defaults.
+    aerodynamics : Aerodynamics or None
+        The coefficient set; ``None`` for the SI's Manduca set.
 
     Returns
     -------
@@ -130,7 +161,8 @@ def _kernel_model(
     Raises
     ------
     InputError
-        If ``moth``, ``constants`` or ``options`` is not of its type, the wing has more than
+        If ``moth``, ``constants``, ``options`` or ``aerodynamics`` is not of its type, the wing
+        has more than
         ``MAX_STRIPS`` strips, or ``rho`` is not finite and > 0.
     """
     if not isinstance(moth, Moth):
@@ -140,6 +172,10 @@ def _kernel_model(
         raise InputError(f"constants must be a mothbem.Constants, got {type(constants).__name__}")
     if options is not None and not isinstance(options, ModelOptions):
         raise InputError(f"options must be a mothbem.ModelOptions, got {type(options).__name__}")
+    if aerodynamics is not None and not isinstance(aerodynamics, Aerodynamics):
+        raise InputError(
+            f"aerodynamics must be a mothbem.Aerodynamics, got {type(aerodynamics).__name__}"
+        )
     c = constants or _DEFAULT_CONSTANTS
     if rho is not None:
         c = dataclasses.replace(c, rho=rho)
@@ -160,6 +196,7 @@ def _kernel_model(
         added_mass=o.added_mass,
         pitch_rate=o.pitch_rate,
         spanwise_flow=o.spanwise_flow,
+        **(aerodynamics._kernel_kwargs() if aerodynamics is not None else {}),
     )
     return c, model
 
@@ -216,8 +253,22 @@ def _sampled_states(kinematics: SampledKinematics) -> NDArray[np.float64]:
     return states
 
 
+def _power_flag(with_power: bool | None, has_body: bool) -> bool:
+    """``with_power`` resolved: default True with a body, False for a wing alone."""
+    if with_power is None:
+        return has_body
+    if not isinstance(with_power, (bool, np.bool_)):
+        raise InputError(f"with_power must be True or False, got {with_power!r}")
+    if with_power and not has_body:
+        raise InputError(
+            "with_power=True needs a body (its mass sets the induced speed): give a Moth, or "
+            "with_power=False for a wing alone"
+        )
+    return bool(with_power)
+
+
 def evaluate(
-    moth: Moth,
+    moth: Moth | Wing,
     kinematics: Kinematics | SampledKinematics,
     k_L: float = 1.0,
     k_D: float = 1.0,
@@ -226,13 +277,19 @@ def evaluate(
     options: ModelOptions | None = None,
     constants: Constants | None = None,
     rho: float | None = None,
+    aerodynamics: Aerodynamics | None = None,
+    with_power: bool | None = None,
+    hinge: tuple[float, float] | None = None,
 ) -> EvaluationResult:
     """Forces, moments and power of both wings over one wingstroke.
 
     Parameters
     ----------
-    moth : Moth
-        Wing strips, masses, body length and hinge.
+    moth : Moth or Wing
+        Wing strips, masses, body length and hinge. A :class:`Wing` alone evaluates the
+        aerodynamic forces without a body (no mass or length needed; ``hinge`` places it):
+        forces and moments are those of any moth with that wing and hinge, while the powers,
+        inertial force and power, body drag (NaN) and residuals (an error) are not defined.
     kinematics : Kinematics or SampledKinematics
         Fourier kinematics (sampled in Rust at ``n_samples`` phases) or sampled states.
     k_L, k_D : float
@@ -245,6 +302,15 @@ def evaluate(
         Air density, viscosity, g, body density, induced-power factor.
     rho : float, optional
         Shorthand to override the air density, kg m^-3.
+    aerodynamics : Aerodynamics, optional
+        The coefficient set (docs/model.md section 4.8); default the SI's Manduca set.
+    with_power : bool, optional
+        Compute the aerodynamic powers (default True for a Moth, False for a Wing). False skips
+        the profile-power loop: forces, moments and the inertial terms are identical, and
+        ``power``, ``profile_power`` and ``parasite_power`` are None.
+    hinge : (float, float), optional
+        For a Wing alone: the hinge relative to the COM, ``(x_l, z_l)`` in the body-long frame,
+        m (default the origin). Not allowed with a Moth.
 
     Returns
     -------
@@ -255,13 +321,17 @@ def evaluate(
     InputError
         If an argument is invalid, or a size is above its limit: ``n_samples`` above
         ``MAX_SAMPLES`` (also the samples of sampled kinematics) or more than ``MAX_STRIPS``
-        strips.
+        strips; or ``with_power=True`` for a Wing alone.
     RuntimeError
         On an internal error of the kernel (a bug: please report it).
     """
     k_L = finite_scalar("k_L", k_L, positive=True)
     k_D = finite_scalar("k_D", k_D, positive=True)
-    c, model = _kernel_model(moth, constants, rho, options)
+    if not isinstance(moth, (Moth, Wing)):
+        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
+    moth, has_body = _as_moth(moth, hinge)
+    with_power = _power_flag(with_power, has_body)
+    c, model = _kernel_model(moth, constants, rho, options, aerodynamics)
     if isinstance(kinematics, Kinematics):
         n_samples = _n_samples(n_samples)
         raw = _core.evaluate_fourier(
@@ -272,36 +342,45 @@ def evaluate(
             k_L,
             k_D,
             n_samples,
+            with_power,
         )
         t = np.arange(n_samples) * kinematics.period / n_samples
     elif isinstance(kinematics, SampledKinematics):
         states = _sampled_states(kinematics)
-        raw = _core.evaluate_states(model, states, kinematics.period, kinematics.beta_r, k_L, k_D)
+        raw = _core.evaluate_states(
+            model, states, kinematics.period, kinematics.beta_r, k_L, k_D, with_power
+        )
         t = kinematics.t
     else:
         raise InputError(
             "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
             f"{type(kinematics).__name__}"
         )
-    _warn_undefined(raw["induced_defined"], "evaluate")
     ser = raw["series"]
     comps = _components(raw)
     force = _total([comps[k].force for k in COMPONENTS])
     moment = _total([comps[k].moment for k in COMPONENTS])
-    power = Power(
-        profile=raw["profile"],
-        induced=raw["induced"],
-        parasite=raw["parasite"],
-        total=raw["total"],
-        mean_abs_inertial=raw["mean_abs_inertial_power"],
-        mass=moth.body.mass,
-        induced_defined=bool(raw["induced_defined"]),
-        induced_speed=raw["induced_speed"],
-        induced_speed_hover=raw["induced_speed_hover"],
-        reynolds=raw["reynolds"],
-        cd_profile=raw["cd_profile"],
-        profile_lift=raw["profile_lift"],
-    )
+    power: Power | None = None
+    if with_power:
+        _warn_undefined(raw["induced_defined"], "evaluate")
+        power = Power(
+            profile=raw["profile"],
+            induced=raw["induced"],
+            parasite=raw["parasite"],
+            total=raw["total"],
+            mean_abs_inertial=raw["mean_abs_inertial_power"],
+            mass=moth.body.mass,
+            induced_defined=bool(raw["induced_defined"]),
+            induced_speed=raw["induced_speed"],
+            induced_speed_hover=raw["induced_speed_hover"],
+            reynolds=raw["reynolds"],
+            cd_profile=raw["cd_profile"],
+            profile_lift=raw["profile_lift"],
+        )
+
+    def body_only(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return x if has_body else np.full_like(x, np.nan)
+
     return EvaluationResult(
         t=t,
         force=force,
@@ -309,20 +388,21 @@ def evaluate(
         force_mean=_total([comps[k].force_mean for k in COMPONENTS]),
         moment_mean=_total([comps[k].moment_mean for k in COMPONENTS]),
         components=comps,
-        inertial_force=ser["inertial_force"],
-        inertial_power=ser["inertial_power"],
-        mean_abs_inertial_power=float(raw["mean_abs_inertial_power"]),
-        profile_power=ser["profile_power"],
-        parasite_power=ser["parasite_power"],
+        inertial_force=body_only(ser["inertial_force"]),
+        inertial_power=body_only(ser["inertial_power"]),
+        mean_abs_inertial_power=float(raw["mean_abs_inertial_power"]) if has_body else np.nan,
+        profile_power=ser["profile_power"] if with_power else None,
+        parasite_power=ser["parasite_power"] if with_power else None,
         power=power,
         alpha_e_r2=ser["alpha_e_r2"],
         speed_r2=ser["speed_r2"],
         chi_e=ser["chi_e"],
-        body_drag=ser["body_drag"],
-        weight=moth.body.mass * c.g,
+        body_drag=body_only(ser["body_drag"]),
+        weight=moth.body.mass * c.g if has_body else np.nan,
         r2=moth.wing.r2,
         k_L=k_L,
         k_D=k_D,
+        meta={"aerodynamics": aerodynamics or _MANDUCA},
     )
 
 
@@ -341,8 +421,8 @@ def _broadcast(
 
 
 def evaluate_batch(
-    moth: Moth,
-    kinematics: Sequence[Kinematics] | None = None,
+    moth: Moth | Wing,
+    kinematics: Sequence[Kinematics] | Sequence[SampledKinematics] | None = None,
     k_L: float | ArrayLike = 1.0,
     k_D: float | ArrayLike = 1.0,
     *,
@@ -353,35 +433,56 @@ def evaluate_batch(
     options: ModelOptions | None = None,
     constants: Constants | None = None,
     rho: float | None = None,
-    with_power: bool = True,
+    with_power: bool | None = None,
+    aerodynamics: Aerodynamics | None = None,
+    hinge: tuple[float, float] | None = None,
 ) -> BatchMeans:
     """Wingstroke means for many parameter sets of one moth, in parallel.
 
-    Give either a sequence of :class:`Kinematics`, or the raw arrays ``coeffs`` (B, 7, 7),
-    ``n`` (B,) and ``beta_r`` (B,) (the trim's path, which avoids building objects). The flight
-    condition is part of each kinematics (its ``u`` and ``w``).
+    Give either a sequence of :class:`Kinematics` or of :class:`SampledKinematics` (each item
+    its own samples, of any harmonic content: measured traces, CFD kinematics; all items of one
+    kind), or the raw arrays ``coeffs`` (B, 7, 7), ``n`` (B,) and ``beta_r`` (B,) (the trim's
+    path, which avoids building objects). The flight condition is part of each kinematics (its
+    ``u`` and ``w``).
 
     Parameters
     ----------
+    moth : Moth or Wing
+        As for :func:`evaluate` (a Wing alone: forces and moments only).
     k_L, k_D : float or array_like (B,)
         Trim factors, one per item or one for all.
-    with_power : bool
-        Also compute the powers (the profile loop adds about 15 % to the time).
+    n_samples : int
+        Samples per wingstroke of Fourier kinematics (sampled kinematics keep their own).
+    with_power : bool, optional
+        Also compute the powers (the profile loop adds about 15 % to the time); default True
+        for a Moth, False for a Wing.
+    aerodynamics : Aerodynamics, optional
+        The coefficient set (docs/model.md section 4.8); default the SI's Manduca set.
+    hinge : (float, float), optional
+        For a Wing alone, as for :func:`evaluate`.
 
     Returns
     -------
     BatchMeans
+        For a Wing alone, ``residuals``, ``inertial_force_mean`` and ``body_drag_mean`` are NaN.
 
     Raises
     ------
     InputError
         If an argument is invalid, or a size is above its limit: more than ``MAX_BATCH`` items,
-        ``n_samples`` above ``MAX_SAMPLES`` or more than ``MAX_STRIPS`` strips.
+        ``n_samples`` above ``MAX_SAMPLES``, more than ``MAX_STRIPS`` strips, or sampled
+        kinematics of more than ``MAX_BATCH_SAMPLES`` samples in all; or a batch mixing
+        Kinematics and SampledKinematics.
     RuntimeError
         On an internal error of the kernel (a bug: please report it).
     """
-    c, model = _kernel_model(moth, constants, rho, options)
+    if not isinstance(moth, (Moth, Wing)):
+        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
+    moth, has_body = _as_moth(moth, hinge)
+    with_power = _power_flag(with_power, has_body)
+    c, model = _kernel_model(moth, constants, rho, options, aerodynamics)
     n_samples = _n_samples(n_samples)
+    sampled: list[SampledKinematics] | None = None
     if kinematics is not None:
         if coeffs is not None or n is not None or beta_r is not None:
             raise InputError("give either kinematics or coeffs/n/beta_r, not both")
@@ -389,14 +490,22 @@ def evaluate_batch(
         if not kin:
             raise InputError("kinematics is an empty batch")
         _at_most("len(kinematics)", len(kin), MAX_BATCH, " (the batch size)")
+        kind = SampledKinematics if isinstance(kin[0], SampledKinematics) else Kinematics
         for i, k in enumerate(kin):
-            if not isinstance(k, Kinematics):
+            if not isinstance(k, kind):
                 raise InputError(
-                    f"kinematics[{i}] must be a mothbem.Kinematics, got {type(k).__name__}"
+                    f"kinematics[{i}] must be a mothbem.{kind.__name__} like kinematics[0] (a "
+                    f"batch is all Kinematics or all SampledKinematics), got {type(k).__name__}"
                 )
-        table = np.stack([k.as_array() for k in kin])
-        n_arr = np.array([k.n for k in kin])
-        br_arr = np.array([k.beta_r for k in kin])
+        if kind is SampledKinematics:
+            sampled = [k for k in kin if isinstance(k, SampledKinematics)]
+            size = len(sampled)
+        else:
+            fourier = [k for k in kin if isinstance(k, Kinematics)]
+            table = np.stack([k.as_array() for k in fourier])
+            n_arr = np.array([k.n for k in fourier])
+            br_arr = np.array([k.beta_r for k in fourier])
+            size = table.shape[0]
     else:
         if coeffs is None or n is None or beta_r is None:
             raise InputError("give kinematics, or all of coeffs, n and beta_r")
@@ -409,32 +518,49 @@ def evaluate_batch(
             i = int(np.argmin(n_arr > 0))
             raise InputError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
         br_arr = _broadcast("beta_r", beta_r, table.shape[0])
-    size = table.shape[0]
-    kl = _broadcast("k_L", k_L, size, positive=True)
-    kd = _broadcast("k_D", k_D, size, positive=True)
-    raw = _core.evaluate_batch(
-        model,
-        np.ascontiguousarray(table, dtype=np.float64),
-        np.ascontiguousarray(n_arr, dtype=np.float64),
-        np.ascontiguousarray(br_arr, dtype=np.float64),
-        kl,
-        kd,
-        n_samples,
-        bool(with_power),
-    )
+        size = table.shape[0]
+    kl = _broadcast("k_L", k_L, size)
+    kd = _broadcast("k_D", k_D, size)
+    if sampled is not None:
+        states = [np.ascontiguousarray(k.states, dtype=np.float64) for k in sampled]
+        total = sum(s.shape[-1] for s in states)
+        _at_most("the samples of kinematics", total, MAX_BATCH_SAMPLES, " (all items together)")
+        raw = _core.evaluate_batch_states(
+            model,
+            states,
+            np.array([k.period for k in sampled], dtype=np.float64),
+            np.array([k.beta_r for k in sampled], dtype=np.float64),
+            kl,
+            kd,
+            with_power,
+        )
+    else:
+        raw = _core.evaluate_batch(
+            model,
+            np.ascontiguousarray(table, dtype=np.float64),
+            np.ascontiguousarray(n_arr, dtype=np.float64),
+            np.ascontiguousarray(br_arr, dtype=np.float64),
+            kl,
+            kd,
+            n_samples,
+            with_power,
+        )
     power: dict[str, NDArray[np.float64]] | None = None
     if with_power:
         _warn_undefined(raw["induced_defined"], "evaluate_batch")
         power = {k: raw[k] for k in ("profile", "induced", "parasite", "total")}
         power["mean_abs_inertial"] = raw["mean_abs_inertial_power"]
+    weight = moth.body.mass * c.g if has_body else np.nan
+
+    def body_only(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return x if has_body else np.full_like(x, np.nan)
+
     return BatchMeans(
         force_mean=raw["force_mean"],
         moment_mean=raw["moment_mean"],
-        residuals=residuals(
-            raw["force_mean"], raw["moment_mean"], moth.body.mass * c.g, moth.wing.r2
-        ),
-        inertial_force_mean=raw["inertial_force_mean"],
-        body_drag_mean=raw["body_drag_mean"],
+        residuals=residuals(raw["force_mean"], raw["moment_mean"], weight, moth.wing.r2),
+        inertial_force_mean=body_only(raw["inertial_force_mean"]),
+        body_drag_mean=body_only(raw["body_drag_mean"]),
         power=power,
     )
 
@@ -448,8 +574,31 @@ def _strip_samples(n_samples: int, n_strips: int) -> None:
         )
 
 
+def _states_of(
+    kinematics: Kinematics | SampledKinematics, n_samples: int, n_strips: int | None = None
+) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
+    """Sampled states ``(7, 3, N)``, period and sample times of either kind of kinematics."""
+    if isinstance(kinematics, Kinematics):
+        n_samples = _n_samples(n_samples)
+        if n_strips is not None:
+            _strip_samples(n_samples, n_strips)
+        states = _core.sample_fourier(
+            np.ascontiguousarray(kinematics.as_array()), kinematics.n, kinematics.beta_r, n_samples
+        )
+        return states, kinematics.period, np.arange(n_samples) * kinematics.period / n_samples
+    if isinstance(kinematics, SampledKinematics):
+        states = _sampled_states(kinematics)
+        if n_strips is not None:
+            _strip_samples(states.shape[-1], n_strips)
+        return states, kinematics.period, kinematics.t
+    raise InputError(
+        "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
+        f"{type(kinematics).__name__}"
+    )
+
+
 def strip_forces(
-    moth: Moth,
+    moth: Moth | Wing,
     kinematics: Kinematics | SampledKinematics,
     k_L: float = 1.0,
     k_D: float = 1.0,
@@ -458,11 +607,15 @@ def strip_forces(
     options: ModelOptions | None = None,
     constants: Constants | None = None,
     rho: float | None = None,
+    aerodynamics: Aerodynamics | None = None,
+    hinge: tuple[float, float] | None = None,
 ) -> StripForces:
     """Per-strip lift, drag, rotational and added-mass forces of the right wing.
 
-    The same model and arguments as :func:`evaluate`; the per-strip arrays are ``(N, S, 3)``
-    (N samples, S strips), so keep ``n_samples`` modest for large wings.
+    The same model and arguments as :func:`evaluate` (``aerodynamics`` the coefficient set; a
+    Wing alone with ``hinge``); the per-strip arrays are ``(N, S, 3)`` (N samples, S strips),
+    so keep ``n_samples`` modest for large wings. The rotational damping, when on, is part of
+    ``rotational``; the Wagner factor, when on, multiplies ``lift``.
 
     Raises
     ------
@@ -475,22 +628,11 @@ def strip_forces(
     """
     k_L = finite_scalar("k_L", k_L, positive=True)
     k_D = finite_scalar("k_D", k_D, positive=True)
-    _, model = _kernel_model(moth, constants, rho, options)
-    if isinstance(kinematics, Kinematics):
-        n_samples = _n_samples(n_samples)
-        _strip_samples(n_samples, moth.wing.n_strips)
-        states = _core.sample_fourier(
-            np.ascontiguousarray(kinematics.as_array()), kinematics.n, kinematics.beta_r, n_samples
-        )
-        period, t = kinematics.period, np.arange(n_samples) * kinematics.period / n_samples
-    elif isinstance(kinematics, SampledKinematics):
-        states, period, t = _sampled_states(kinematics), kinematics.period, kinematics.t
-        _strip_samples(states.shape[-1], moth.wing.n_strips)
-    else:
-        raise InputError(
-            "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
-            f"{type(kinematics).__name__}"
-        )
+    if not isinstance(moth, (Moth, Wing)):
+        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
+    moth, _ = _as_moth(moth, hinge)
+    _, model = _kernel_model(moth, constants, rho, options, aerodynamics)
+    states, period, t = _states_of(kinematics, n_samples, moth.wing.n_strips)
     raw = _core.strip_forces(model, states, period, kinematics.beta_r, k_L, k_D)
     return StripForces(
         t=t,
@@ -503,15 +645,96 @@ def strip_forces(
     )
 
 
+def term_forces(
+    moth: Moth | Wing,
+    kinematics: Kinematics | SampledKinematics,
+    *,
+    aerodynamics: Aerodynamics | None = None,
+    terms: Sequence[str] | None = None,
+    n_samples: int = DEFAULT_N_SAMPLES,
+    k_L: float = 1.0,
+    k_D: float = 1.0,
+    options: ModelOptions | None = None,
+    constants: Constants | None = None,
+    rho: float | None = None,
+    hinge: tuple[float, float] | None = None,
+) -> TermForces:
+    """The aerodynamic force and moment split by coefficient, from one kernel call.
+
+    For each linear coefficient of the set (docs/model.md section 4.8), the force and moment of
+    both wings (body frame, about the COM) with that coefficient at 1 and all others at 0, from
+    per-term strip sums in one pass of the strip loop. The model is linear in every one of
+    them, so for the coefficient values ``v_k`` of ``aerodynamics``,
+    ``evaluate(...).force == sum_k v_k force[k]`` (to rounding); nothing is left over. The
+    trim factors multiply the polar terms. Nonlinear coefficients are not terms: with the
+    Wagner delay on, ``"wagner.scale"`` is not in ``names``, and every lift term carries the
+    delay factor of that scale.
+
+    Parameters
+    ----------
+    moth : Moth or Wing
+        As for :func:`evaluate` (the terms need no body: a Wing alone with ``hinge``).
+    kinematics : Kinematics or SampledKinematics
+    aerodynamics : Aerodynamics, optional
+        Its polar frequencies ``w``, its Wagner switch and scale and its values (``.values``)
+        are used; default the SI's Manduca set.
+    terms : sequence of str, optional
+        The flat names to return (default all, in :meth:`Aerodynamics.coefficient_names`
+        order).
+    n_samples, k_L, k_D, options, constants, rho, hinge
+        As for :func:`evaluate`.
+
+    Returns
+    -------
+    TermForces
+
+    Raises
+    ------
+    InputError
+        If an argument is invalid, a name in ``terms`` is unknown (the message lists the known
+        ones) or a size is above its limit.
+    RuntimeError
+        On an internal error of the kernel (a bug: please report it).
+    """
+    k_L = finite_scalar("k_L", k_L, positive=True)
+    k_D = finite_scalar("k_D", k_D, positive=True)
+    if not isinstance(moth, (Moth, Wing)):
+        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
+    moth, _ = _as_moth(moth, hinge)
+    aero = aerodynamics if aerodynamics is not None else _MANDUCA
+    _, model = _kernel_model(moth, constants, rho, options, aero)
+    states, period, t = _states_of(kinematics, n_samples)
+    raw = _core.term_forces(model, states, period, kinematics.beta_r, k_L, k_D)
+    names = tuple(raw["names"])
+    force, moment, values = raw["force"], raw["moment"], raw["values"]
+    if terms is not None:
+        if isinstance(terms, str):
+            raise InputError("terms must be a sequence of names, not one string")
+        wanted = list(terms)
+        unknown = [x for x in wanted if x not in names]
+        if unknown:
+            raise InputError(
+                f"terms has unknown name(s) {unknown}; known (linear) terms: {list(names)}"
+            )
+        idx = [names.index(x) for x in wanted]
+        names = tuple(wanted)
+        force, moment, values = force[idx], moment[idx], values[idx]
+    return TermForces(
+        names=names, t=t, force=force, moment=moment, values=values, aerodynamics=aero
+    )
+
+
 __all__ = [
     "DEFAULT_N_SAMPLES",
     "MAX_BATCH",
     "MAX_SAMPLES",
     "MAX_STRIPS",
     "MAX_STRIP_SAMPLES",
+    "MAX_BATCH_SAMPLES",
     "UndefinedPowerWarning",
     "ModelOptions",
     "evaluate",
     "evaluate_batch",
     "strip_forces",
+    "term_forces",
 ]

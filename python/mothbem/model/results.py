@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -115,10 +116,11 @@ class EvaluationResult:
         Power the flight motor supplies to the wings' motion, W (mean zero over a period).
     mean_abs_inertial_power : float
         Wingstroke mean of |inertial_power|, W.
-    profile_power, parasite_power : ndarray, shape (N,)
-        Time series of the profile and parasite powers, W.
-    power : Power
-        Wingstroke-mean powers.
+    profile_power, parasite_power : ndarray, shape (N,), or None
+        Time series of the profile and parasite powers, W; None when evaluated with
+        ``with_power=False``.
+    power : Power or None
+        Wingstroke-mean powers; None when evaluated with ``with_power=False``.
     alpha_e_r2, speed_r2 : ndarray, shape (N,)
         Angle of attack (rad) and airflow speed (m/s) at r = r2.
     chi_e : ndarray, shape (N,)
@@ -127,7 +129,8 @@ class EvaluationResult:
         Parasite drag force on the body, ``-1/2 rho C_D,b S_b |V_b| V_b`` at the COM, N (not in
         ``force``, which is the wings' aerodynamic force).
     weight : float
-        m_t g, N; ``residuals`` are relative to it.
+        m_t g, N; ``residuals`` are relative to it. NaN for a wing evaluated alone (no body),
+        whose inertial force and power and body drag are NaN too.
     r2 : float
         The wing's radius of the second moment of area, m.
     """
@@ -141,9 +144,9 @@ class EvaluationResult:
     inertial_force: Array
     inertial_power: Array
     mean_abs_inertial_power: float
-    profile_power: Array
-    parasite_power: Array
-    power: Power
+    profile_power: Array | None
+    parasite_power: Array | None
+    power: Power | None
     alpha_e_r2: Array
     speed_r2: Array
     chi_e: Array
@@ -160,11 +163,35 @@ class EvaluationResult:
         return int(self.t.shape[0])
 
     @property
+    def has_body(self) -> bool:
+        """Whether the evaluation had a body (False for a wing evaluated alone)."""
+        return bool(np.isfinite(self.weight))
+
+    @property
     def residuals(self) -> Array:
-        """``(eps1, eps2, eps3) = (F_x/(m g), F_z/(m g) + 1, M_y/(m g r2))`` (docs/model.md section 9)."""
+        """``(eps1, eps2, eps3) = (F_x/(m g), F_z/(m g) + 1, M_y/(m g r2))`` (docs/model.md section 9).
+
+        Raises
+        ------
+        InputError
+            For a wing evaluated alone: the residuals need the body's weight.
+        """
+        if not self.has_body:
+            from mothbem.exceptions import InputError
+
+            raise InputError(
+                "residuals need a body (its weight m g): this wing was evaluated alone; "
+                "evaluate a Moth"
+            )
         return residuals(self.force_mean, self.moment_mean, self.weight, self.r2)
 
     def __repr__(self) -> str:
+        if not self.has_body:
+            f = self.force_mean
+            return (
+                f"EvaluationResult(N={self.n_samples}, wing alone, force_mean=({f[0]:+.4g}, "
+                f"{f[1]:+.4g}, {f[2]:+.4g}) N)"
+            )
         f = self.force_mean / self.weight
         e = self.residuals
         return (
@@ -259,6 +286,78 @@ class StripForces:
         return f"StripForces(N={self.t.shape[0]}, strips={self.r.shape[0]}, right wing, body frame)"
 
 
+@dataclass(frozen=True)
+class TermForces:
+    """The aerodynamic force and moment split by linear coefficient (docs/model.md section 4.8).
+
+    Term ``k`` is the force (moment) of both wings, body frame, about the COM, with coefficient
+    ``names[k]`` at 1 and every other at 0, the trim factors and (when on) the Wagner factor
+    applied. The model is linear in every one of them, so the force of the coefficient values
+    ``v`` is ``sum_k v_k force[k]`` (:meth:`combine`): for the set's own values
+    (``values``) it is ``evaluate(...).force``, to rounding. Nonlinear coefficients (the Wagner
+    scale) are not terms.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Flat coefficient names (:meth:`mothbem.Aerodynamics.coefficients`).
+    t : ndarray, shape (N,)
+        Sample times, s.
+    force, moment : ndarray, shape (n_terms, N, 3)
+        Term forces (N) and moments (N m).
+    values : ndarray, shape (n_terms,)
+        The coefficient values of the set the terms were computed for.
+    aerodynamics : Aerodynamics
+        That set.
+    """
+
+    names: tuple[str, ...]
+    t: Array
+    force: Array
+    moment: Array
+    values: Array
+    aerodynamics: Any = None
+
+    @property
+    def force_mean(self) -> Array:
+        """Wingstroke means of the term forces, (n_terms, 3) N."""
+        return self.force.mean(axis=1)
+
+    @property
+    def moment_mean(self) -> Array:
+        """Wingstroke means of the term moments, (n_terms, 3) N m."""
+        return self.moment.mean(axis=1)
+
+    def combine(self, values: Any = None) -> tuple[Array, Array]:
+        """Force and moment ``sum_k values_k term_k``, each (N, 3); default the set's values.
+
+        ``values`` is an array of ``len(names)`` values or a mapping of names to values (names
+        not given keep the set's value).
+
+        Raises
+        ------
+        InputError
+            If a name is not a term or the array has the wrong length.
+        """
+        from mothbem.exceptions import InputError
+
+        if values is None:
+            v = self.values
+        elif isinstance(values, dict):
+            unknown = sorted(set(values) - set(self.names))
+            if unknown:
+                raise InputError(f"values has unknown term(s) {unknown}; terms: {list(self.names)}")
+            v = np.array([values.get(k, x) for k, x in zip(self.names, self.values, strict=True)])
+        else:
+            v = np.asarray(values, dtype=float)
+            if v.shape != (len(self.names),):
+                raise InputError(f"values must have shape ({len(self.names)},), got {v.shape}")
+        return np.tensordot(v, self.force, axes=1), np.tensordot(v, self.moment, axes=1)
+
+    def __repr__(self) -> str:
+        return f"TermForces({len(self.names)} terms, N={self.t.shape[0]}, both wings, body frame)"
+
+
 __all__ = [
     "COMPONENTS",
     "Component",
@@ -267,4 +366,5 @@ __all__ = [
     "residuals",
     "BatchMeans",
     "StripForces",
+    "TermForces",
 ]
