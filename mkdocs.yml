@@ -49,6 +49,7 @@ nav:
       - From video to equilibrium: tutorials/video-to-equilibrium.md
       - From outlines to wings: tutorials/outlines-to-wings.md
       - Configuration swaps: tutorials/configurations.md
+      - Calibrating against forces: tutorials/calibration.md
   - The model: model.md
   - Command line: cli.md
   - Sweeps and sensitivity: sweeps.md
