@@ -19,6 +19,7 @@ from mothbem._util.console import guard_startup
 guard_startup()  # the console script: Ctrl-C while the libraries load exits quietly (130)
 
 from mothbem._version import __version__ as __version__
+from mothbem.calibration import Calibration, ForceRecord, calibrate, calibrate_free_flight
 from mothbem.configurations import compare, configure
 from mothbem.conventions.constants import Constants
 from mothbem.equilibrium import TrimOptions, TrimResult, TrimTable, trim, trim_table
@@ -91,6 +92,11 @@ __all__ = [
     "configure",
     "sweep",
     "sobol",
+    # calibration
+    "ForceRecord",
+    "calibrate",
+    "calibrate_free_flight",
+    "Calibration",
     # reference data
     "species",
     "table_s4",
