@@ -95,3 +95,40 @@ def test_free_flight_on_the_real_kernel():
     )
     assert cal.coefficients["C_L.sin_cos"] == pytest.approx(1.25, rel=1e-5)
     assert cal.coefficients["C_D.sin3"] == pytest.approx(3.3, rel=1e-5)
+
+
+def test_the_wagner_scale_is_fitted_by_least_squares(kins):
+    moth = mb.example_moth()
+    base = mb.Aerodynamics.manduca().with_coefficients({"wagner.scale": 1.0})
+    true = base.with_coefficients({"wagner.scale": 2.0, "C_L.sin_cos": 1.3})
+    data = []
+    for k in kins[:4]:
+        r = mb.evaluate(moth, k, n_samples=128, aerodynamics=true)
+        data.append((k, ForceRecord(r.t, r.force, r.moment, name=str(k.name))))
+    cal = calibrate(
+        moth,
+        data,
+        terms=["C_L.sin_cos", "C_D.sin3", "wagner.scale"],
+        aerodynamics=base,
+        n_samples=128,
+    )
+    assert cal.method == "least_squares"
+    assert cal.coefficients["wagner.scale"] == pytest.approx(2.0, rel=1e-6)
+    assert cal.coefficients["C_L.sin_cos"] == pytest.approx(1.3, rel=1e-6)
+    with pytest.raises(mb.InputError, match="unknown term name 'wagner.scale'"):
+        calibrate(moth, data, terms=["wagner.scale"], n_samples=128)  # the delay is off
+
+
+def test_a_constant_angle_of_attack_makes_the_lift_terms_collinear():
+    moth = mb.example_moth()
+    still = {"chi": 0.5, "beta": 0.3, "alpha": 1.0, "theta": 0.0, "u": 0.0, "w": 0.0}
+    flat = mb.example_kinematics().replace(coeffs=still, name="flat")
+    data = []
+    for k in (flat, flat.with_mean_pp("phi", pp=1.6)):
+        r = mb.evaluate(moth, k, n_samples=128)
+        data.append((k, ForceRecord(r.t, r.force, r.moment, name=str(k.name))))
+    with pytest.warns(mb.calibration.CollinearTermsWarning, match="C_L.sin_cos"):
+        cal = calibrate(
+            moth, data, terms=["C_L.sin_cos", "C_L.sin2_cos", "C_D.sin3"], n_samples=128
+        )
+    assert set(cal.collinear) == {"C_L.sin_cos", "C_L.sin2_cos"}
