@@ -519,8 +519,8 @@ def evaluate_batch(
             raise InputError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
         br_arr = _broadcast("beta_r", beta_r, table.shape[0])
         size = table.shape[0]
-    kl = _broadcast("k_L", k_L, size)
-    kd = _broadcast("k_D", k_D, size)
+    kl = _broadcast("k_L", k_L, size, positive=True)
+    kd = _broadcast("k_D", k_D, size, positive=True)
     if sampled is not None:
         states = [np.ascontiguousarray(k.states, dtype=np.float64) for k in sampled]
         total = sum(s.shape[-1] for s in states)
