@@ -16,6 +16,7 @@ __all__ = [
     "MothbemWarning",
     "GeometryWarning",
     "OutlineRepairWarning",
+    "TrackWarning",
     "TrimWarning",
     "UndefinedPowerWarning",
 ]
@@ -62,3 +63,9 @@ class TrimWarning(MothbemWarning, RuntimeWarning):
 class PlausibilityWarning(MothbemWarning):
     """A value is valid but far outside what flying insects do (a unit mix-up is the usual
     cause): the message gives the value and the usual range."""
+
+
+class TrackWarning(MothbemWarning):
+    """Landmark tracks, or the wingstrokes extracted from them, are usable but limited: an
+    optional landmark was dropped (the message names it and its frames), or too few
+    wingstrokes or individuals back a species' mean and bounds."""

@@ -106,6 +106,8 @@ def test_header_variants_units_comments_delimiters(tmp_path: Path) -> None:
     assert tr.unit == "cm" and "variants.csv" in repr(tr)
 
 
+# Random points in metres make a "moth" metres long: the length check warns, rightly.
+@pytest.mark.filterwarnings("ignore::mothbem.exceptions.PlausibilityWarning")
 def test_headerless_file_reads_as_dltdv_points(tmp_path: Path) -> None:
     rng = np.random.default_rng(1)
     arr = rng.normal(size=(5, 18))
@@ -125,6 +127,7 @@ def test_headerless_file_reads_as_dltdv_points(tmp_path: Path) -> None:
     np.testing.assert_allclose(tr.gravity, [0, 0, -1])
 
 
+@pytest.mark.filterwarnings("ignore::mothbem.exceptions.PlausibilityWarning")
 def test_frame_column_with_missing_and_unsorted_rows(tmp_path: Path) -> None:
     hdr = "Frame," + ",".join(
         f"{nm}_{ax}" for nm in ("head", "thx", "hr", "tip", "te") for ax in "XYZ"
@@ -145,6 +148,7 @@ def test_frame_column_with_missing_and_unsorted_rows(tmp_path: Path) -> None:
         read_landmarks(dup, _simple_columns(), fps=10, wind=(0, 0, 0), gravity=(0, 0, 1))
 
 
+@pytest.mark.filterwarnings("ignore::mothbem.exceptions.PlausibilityWarning")
 def test_leading_and_trailing_gaps_are_trimmed() -> None:
     n = 20
     arrs = {
@@ -188,6 +192,7 @@ def test_plumb_line_gives_gravity_top_to_bottom() -> None:
     assert tr2.gravity @ g_true < -0.999
 
 
+@pytest.mark.filterwarnings("ignore::mothbem.exceptions.PlausibilityWarning")
 def test_gravity_vector_replaces_plumb() -> None:
     arrs = {
         nm: np.random.default_rng(3).normal(size=(5, 3))

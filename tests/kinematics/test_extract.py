@@ -504,7 +504,7 @@ def test_bounds_table_and_csv(tmp_path: Path) -> None:
     path = ks.to_csv(tmp_path / "out" / "wingstrokes.csv")
     assert sorted(p.name for p in path.parent.iterdir()) == ["wingstrokes.csv"]  # no temp left
     with path.open() as fh:
-        back = list(csv.DictReader(fh))
+        back = list(csv.DictReader(line for line in fh if not line.startswith("#")))
     assert len(back) == len(tab) and float(back[0]["a0"]) == tab[0]["a0"]
     assert "rows" in repr(tab) and "Wingstroke(" in repr(ks.all[0])
     assert "FitQuality(" in repr(ks.all[0].quality)

@@ -43,6 +43,7 @@ relative to the air is ``v_body - wind``. In a tunnel whose air flows toward the
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 from collections.abc import Mapping, Sequence
@@ -51,13 +52,20 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mothbem._util.files import read_text
 from mothbem.exceptions import FileFormatError
+from mothbem.provenance import file_sha256
 from mothbem.tracks.tracks import MIN_PLUMB_SPAN, LandmarkTracks, landmark_names, tracks_from_arrays
 
 Array = NDArray[np.float64]
 
 
 _MISSING = {"", "nan", "na", "n/a", "null", "none", "-"}
+
+
+#: Most frames a landmark file may hold: rows, and the span of its frame numbers (an hour at
+#: 250 fps, 8 minutes at 2000 fps). Checked before anything of that size is allocated.
+MAX_FRAMES = 1_000_000
 
 
 _HEADER_RE = re.compile(
@@ -112,12 +120,10 @@ def _parse_header(
 
 
 def _lines(path: Path) -> list[tuple[int, str]]:
-    """The file's non-blank, non-comment lines with their 1-based numbers."""
+    """The file's non-blank, non-comment lines with their 1-based numbers (at most
+    :data:`MAX_FRAMES` data rows and a header)."""
     source = str(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise FileFormatError(f"{source}: cannot read the file ({exc.strerror or exc})") from None
+    text = read_text(path, "landmark CSV")
     lines = [
         (i + 1, ln)
         for i, ln in enumerate(text.splitlines())
@@ -125,6 +131,11 @@ def _lines(path: Path) -> list[tuple[int, str]]:
     ]
     if not lines:
         raise FileFormatError(f"{source}: the file is empty")
+    if len(lines) > MAX_FRAMES + 1:
+        raise FileFormatError(
+            f"{source}: {len(lines) - 1} rows, more than the {MAX_FRAMES} frames a landmark "
+            "file may hold (split the recording)"
+        )
     return lines
 
 
@@ -158,6 +169,10 @@ def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None,
     cells = _split(first, delim)
     has_header, groups, frame_col, cams = _layout(cells, source)
     body = lines[1:] if has_header else lines
+    if not body:
+        raise FileFormatError(
+            f"{source}: the file holds a header (line {lines[0][0]}) but no data rows"
+        )
     ncol = len(cells)
     rows: list[list[float]] = []
     for lineno, ln in body:
@@ -177,6 +192,11 @@ def _read_table(path: Path) -> tuple[dict[str, Array], NDArray[np.int64] | None,
         fr = data[:, frame_col]
         if not np.isfinite(fr).all() or (fr != np.round(fr)).any():
             raise FileFormatError(f"{source}: the frame column holds non-integer or missing values")
+        if (np.abs(fr) > 2**53).any():
+            k = int(np.flatnonzero(np.abs(fr) > 2**53)[0])
+            raise FileFormatError(
+                f"{source}: line {body[k][0]}: frame number {fr[k]:.6g} is out of range"
+            )
         frames = fr.astype(np.int64)
     out: dict[str, Array] = {}
     for name, axes in groups.items():
@@ -236,13 +256,24 @@ def read_landmarks(
     Raises
     ------
     FileFormatError
-        Naming the file and the line: unreadable or empty, no separators, a field count or a
-        value that is not a number, a repeated axis, a bad or repeated frame number, a mapped
-        landmark without ``_X, _Y, _Z`` columns (2-D camera files are named as such).
+        Naming the file and the line: unreadable, not UTF-8 text (binary, UTF-16), empty or a
+        header without data rows, no separators, a field count or a value that is not a
+        number, a repeated axis, a bad or repeated frame number, more than
+        :data:`MAX_FRAMES` rows or frame numbers spanning more (refused before anything of
+        that size is allocated), a mapped landmark without ``_X, _Y, _Z`` columns (2-D camera
+        files are named as such).
     InputError
         Naming the file, the landmark and the frames: a role not mapped, coincident plumb
-        points, a gap longer than ``max_gap``, too few frames (see
+        points, a gap longer than ``max_gap`` in a required landmark, too few frames (see
         :func:`mothbem.tracks.tracks.tracks_from_arrays`); a bad ``fps``, ``unit``, ``wind``.
+
+    Warns
+    -----
+    TrackWarning
+        An optional landmark (``abdomen``, ``hinge_left``) with a gap longer than ``max_gap``
+        is dropped, naming it and the frames.
+    PlausibilityWarning
+        A body or wing length outside the usual range (a unit mix-up?).
     """
     p = Path(path)
     table, frames, cams = _read_table(p)
@@ -250,7 +281,7 @@ def read_landmarks(
     _check_names(table, columns, cams, source)
     if frames is not None:
         table, frames = _fill_frames(table, frames, source)
-    return tracks_from_arrays(
+    tracks = tracks_from_arrays(
         table,
         columns,
         fps=fps,
@@ -262,6 +293,7 @@ def read_landmarks(
         frames=frames,
         min_plumb_span=min_plumb_span,
     )
+    return dataclasses.replace(tracks, sha256=file_sha256(p))
 
 
 def _check_names(
@@ -305,6 +337,13 @@ def _fill_frames(
     dup = frames[1:][np.diff(frames) == 0]
     if dup.size:
         raise FileFormatError(f"{source}: frame number(s) {dup[:5].tolist()} appear twice")
+    span = int(frames[-1]) - int(frames[0]) + 1
+    if span > MAX_FRAMES:
+        raise FileFormatError(
+            f"{source}: the frame numbers run from {int(frames[0])} to {int(frames[-1])}, a span "
+            f"of {span} frames, more than the {MAX_FRAMES} a landmark file may hold (a frame "
+            "number in the wrong column, or a typo?)"
+        )
     full = np.arange(frames[0], frames[-1] + 1)
     idx = frames - frames[0]
     filled = {}
@@ -315,4 +354,4 @@ def _fill_frames(
     return filled, full
 
 
-__all__ = ["list_landmarks", "read_landmarks"]
+__all__ = ["MAX_FRAMES", "list_landmarks", "read_landmarks"]

@@ -71,6 +71,7 @@ importable from here too.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -78,10 +79,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mothbem._util.plausibility import check_plausible
 from mothbem._util.text import frames_text
 from mothbem._util.validate import positive_int
 from mothbem.conventions import fourier, frames
-from mothbem.exceptions import InputError
+from mothbem.exceptions import InputError, PlausibilityWarning
 from mothbem.kinematics.frames_fit import (
     BodyFrames,
     StrokePlane,
@@ -101,7 +103,9 @@ from mothbem.kinematics.wingstrokes import (
     Table,
     Wingstroke,
     average_kinematics,
+    flap_reason,
 )
+from mothbem.provenance import Provenance
 from mothbem.tracks.smoothing import moving_average, moving_average_gain, moving_average_weights
 from mothbem.tracks.tracks import LandmarkTracks
 
@@ -648,7 +652,8 @@ def _wingstrokes(
             dict(zip(VARIABLES, x[k].tolist()))
             for x in (pp, fit["rms"], fit["r2"], mismatch[0], mismatch[1])
         )
-        reasons = test.reasons(ppd, mmd, rmsd, sed)
+        flap = flap_reason(ppd["phi"])
+        reasons = ((flap,) if flap else ()) + test.reasons(ppd, mmd, rmsd, sed)
         quality = FitQuality(
             rms=rmsd,
             r2=r2d,
@@ -664,7 +669,9 @@ def _wingstrokes(
         used = smp.idx[k][smp.mask[k]]
         out.append(
             Wingstroke(
-                kinematics=Kinematics.from_array(n_k, br_k, coefs[k], name=f"{src} #{k}"),
+                kinematics=Kinematics._quiet(  # _check_plausible warns once per recording
+                    n_k, br_k, dict(zip(VARIABLES, coefs[k])), f"{src} #{k}"
+                ),
                 t0=float((fr[0] + smp.a[k]) / fps + s_star[k] / smp.n[k]),
                 n=n_k,
                 beta_r=br_k,
@@ -706,6 +713,64 @@ def _frame_series(
     return series
 
 
+#: Usual mean wing-tip speed relative to the body, ``2 phi_pp R n`` (m/s): moths from small
+#: pyralids to hawkmoths flap at about 1-10 m/s. Outside it the frame rate (which scales n) or
+#: the length unit is the usual cause; the frequency alone cannot tell a 10x wrong frame rate
+#: (2.6 Hz is a possible wingbeat), the tip speed of a 45 mm wing at 2.6 Hz can.
+TIP_SPEED_RANGE = (0.6, 60.0)
+
+
+def _check_plausible(tracks: LandmarkTracks, strokes: list[Wingstroke]) -> None:
+    """Warn (:class:`~mothbem.exceptions.PlausibilityWarning`, once per recording) about a
+    mean wingbeat frequency, frames per wingbeat, mean flight speed u or mean wing-tip speed
+    outside the usual ranges (wingstrokes of a wing that does not flap left out)."""
+    src = tracks.source
+    flaps = [w for w in strokes if flap_reason(w.quality.pp["phi"]) is None]
+    flapping = flaps or strokes
+    n = float(np.mean([w.n for w in flapping]))
+    check_plausible("wingbeat frequency", n, f"{src}: mean of the wingstrokes", stacklevel=4)
+    check_plausible(
+        "frames per wingbeat", tracks.fps / n, f"{src}: at {tracks.fps:g} fps", stacklevel=4
+    )
+    u = float(np.mean([w.kinematics.mean("u") for w in flapping]))
+    check_plausible("flight speed", u, f"{src}: mean u of the wingstrokes", stacklevel=4)
+    if not flaps:
+        return
+    span = np.linalg.norm(tracks.positions["wingtip"] - tracks.positions["hinge_right"], axis=1)
+    phi_pp = float(np.mean([w.quality.pp["phi"] for w in flapping]))
+    tip = 2.0 * phi_pp * float(np.median(span)) * n
+    lo, hi = TIP_SPEED_RANGE
+    if not lo <= tip <= hi:
+        warnings.warn(
+            f"{src}: mean wing-tip speed 2 phi_pp R n = {tip:.3g} m/s (phi_pp "
+            f"{np.degrees(phi_pp):.3g} deg, R {1e3 * float(np.median(span)):.3g} mm, n "
+            f"{n:.4g} Hz) is outside the usual range ({lo:g} to {hi:g} m/s); check for a "
+            f"wrong frame rate (fps={tracks.fps:g}) or length unit (unit={tracks.unit!r})",
+            PlausibilityWarning,
+            stacklevel=3,
+        )
+
+
+def _provenance(tracks: LandmarkTracks, smoothing: int, fit_smoothed: bool) -> Provenance:
+    """What produced a recording's wingstrokes: the landmark file with its sha256 (if the tracks
+    came from a file), fps, unit, wind, gravity, max_gap, smoothing."""
+    settings: dict[str, Any] = {
+        "source": tracks.source,
+        "fps": tracks.fps,
+        "unit": tracks.unit,
+        "wind": tracks.wind,
+        "gravity": tracks.gravity,
+        "gravity_from": "plumb line" if tracks.plumb is not None else "given",
+        "max_gap": tracks.max_gap,
+        "smoothing": smoothing,
+        "fit_smoothed": fit_smoothed,
+    }
+    if tracks.dropped:
+        settings["dropped_landmarks"] = dict(tracks.dropped)
+    inputs = ((tracks.source, tracks.sha256),) if tracks.sha256 else ()
+    return Provenance(inputs=inputs, settings=settings)
+
+
 def extract_kinematics(
     tracks: LandmarkTracks,
     *,
@@ -736,6 +801,17 @@ def extract_kinematics(
     Returns
     -------
     KinematicsSet
+        Its :attr:`~KinematicsSet.provenance` records the file (with sha256), fps, unit, wind,
+        gravity, max_gap and smoothing; its ``to_csv`` starts with them as ``#`` lines.
+
+    Warns
+    -----
+    PlausibilityWarning
+        Once per recording, with the value and the usual range: a mean wingbeat frequency
+        outside 1-1000 Hz, fewer than 10 frames per wingbeat, a mean flight speed u below 0 or
+        above 10 m/s, a mean wing-tip speed outside :data:`TIP_SPEED_RANGE` (a wrong frame
+        rate or length unit). Wingstrokes whose phi p-p is under 10 deg are excluded ("the
+        wing does not flap").
 
     Raises
     ------
@@ -769,12 +845,15 @@ def extract_kinematics(
             float(np.mean(smp.n)) * np.arange(1, 4), smoothing, tracks.fps
         ),
     }
+    strokes = _wingstrokes(tracks, smp, pl, fit, mismatch, test)
+    _check_plausible(tracks, strokes)
     return KinematicsSet(
-        _wingstrokes(tracks, smp, pl, fit, mismatch, test),
+        strokes,
         name=name or tracks.source,
         series=_frame_series(tracks, sm, smp, pl),
         sources=[tracks.source],
         settings=settings,
+        provenance=_provenance(tracks, smoothing, fit_smoothed),
     )
 
 

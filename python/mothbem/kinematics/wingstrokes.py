@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,8 +23,9 @@ from numpy.typing import NDArray
 from mothbem._util.files import atomic_write_text
 from mothbem._util.validate import finite_scalar
 from mothbem.conventions import fourier
-from mothbem.exceptions import InputError
+from mothbem.exceptions import InputError, TrackWarning
 from mothbem.kinematics.series import VARIABLES, Kinematics
+from mothbem.provenance import Provenance
 
 Array = NDArray[np.float64]
 
@@ -55,6 +57,27 @@ BOUND_NAMES: tuple[str, ...] = (
     "theta_mean",
     "theta_pp",
 )
+
+
+#: Fewest kept wingstrokes, and individuals, whose min/max make trustworthy trim bounds: below
+#: either, :func:`average_kinematics` and :attr:`KinematicsSet.bounds` warn.
+MIN_WINGSTROKES = 10
+MIN_SOURCES = 2
+
+
+#: Smallest sweep amplitude (phi peak-to-peak, rad) of a flapping wing: a wingstroke below it
+#: is excluded ("the wing does not flap": a landmark mix-up, or a resting moth).
+MIN_PHI_PP = float(np.radians(10.0))
+
+
+def flap_reason(phi_pp: float) -> str | None:
+    """Why a wingstroke whose sweep p-p is ``phi_pp`` (rad) is excluded, or None if it flaps."""
+    if phi_pp >= MIN_PHI_PP:
+        return None
+    return (
+        f"phi p-p {np.degrees(phi_pp):.2g} deg < {np.degrees(MIN_PHI_PP):g} deg: the wing does "
+        "not flap"
+    )
 
 
 #: Default amplitude floors of the periodicity test (rad for angles, m/s for speeds).
@@ -280,10 +303,13 @@ class Table(list):
             tuple(columns) if columns is not None else (tuple(self[0]) if self else ())
         )
 
-    def to_csv(self, path: str | os.PathLike[str]) -> Path:
-        """Write the table as CSV, atomically (a temporary file renamed into place)."""
+    def to_csv(self, path: str | os.PathLike[str], *, header: str = "") -> Path:
+        """Write the table as CSV, atomically (a temporary file renamed into place), after
+        ``header`` (``#`` comment lines: a :meth:`Provenance.csv_header`; readers skip them with
+        ``pandas.read_csv(path, comment="#")``)."""
         path = Path(path)
-        buf = io.StringIO()
+        buf = io.StringIO(header)
+        buf.seek(0, io.SEEK_END)
         wr = csv.DictWriter(buf, fieldnames=list(self.columns), lineterminator="\n")
         wr.writeheader()
         for row in self:
@@ -346,6 +372,15 @@ class KinematicsSet:
         How :attr:`mean` weighs: every wingstroke equally (the SI), or every individual (a
         recording of :func:`extract_kinematics`, or an input set of
         :func:`average_kinematics`) equally.
+    n_wingstrokes : int
+        Kept wingstrokes (the ones :attr:`mean` and :attr:`bounds` are taken over).
+    n_sources : int
+        Individuals (recordings, or the input sets of :func:`average_kinematics`) with at least
+        one kept wingstroke.
+    provenance : Provenance
+        What produced the set: the landmark files with their sha256 (when the tracks came from
+        files), fps, unit, wind, gravity, max_gap, smoothing; the ``#`` lines atop
+        :meth:`to_csv`.
     """
 
     def __init__(
@@ -358,6 +393,7 @@ class KinematicsSet:
         sources: Sequence[str] | None = None,
         settings: Mapping[str, Any] | None = None,
         groups: Sequence[Sequence[Wingstroke]] | None = None,
+        provenance: Provenance | None = None,
     ) -> None:
         if weight not in ("wingstroke", "individual"):
             raise InputError(f"weight must be 'wingstroke' or 'individual', got {weight!r}")
@@ -378,8 +414,43 @@ class KinematicsSet:
             if groups is not None
             else [[w for w in self.all if w.source == src] for src in self.sources]
         )
+        self.provenance = provenance if provenance is not None else Provenance()
         self._mean: Kinematics | None = None
         self._bounds: dict[str, tuple[float, float]] | None = None
+        self._warned_few = False
+
+    @property
+    def n_wingstrokes(self) -> int:
+        """Number of kept wingstrokes."""
+        return len(self.wingstrokes)
+
+    @property
+    def n_sources(self) -> int:
+        """Number of individuals with at least one kept wingstroke (the recordings of
+        :func:`extract_kinematics`, the input sets of :func:`average_kinematics`)."""
+        return sum(1 for g in self._groups if any(w.kept for w in g))
+
+    def _warn_few(self, what: str) -> None:
+        """Warn once (:class:`~mothbem.exceptions.TrackWarning`) when fewer than
+        :data:`MIN_WINGSTROKES` kept wingstrokes or fewer than :data:`MIN_SOURCES` individuals
+        back ``what``."""
+        if self._warned_few or not self.wingstrokes:
+            return
+        few = []
+        if self.n_wingstrokes < MIN_WINGSTROKES:
+            few.append(f"{self.n_wingstrokes} wingstroke(s), fewer than {MIN_WINGSTROKES}")
+        if self.n_sources < MIN_SOURCES:
+            few.append(f"{self.n_sources} individual(s)")
+        if not few:
+            return
+        self._warned_few = True
+        warnings.warn(
+            f"{self.name}: the {what} come from {' and '.join(few)}: their min/max is likely "
+            "narrower than the species' range; widen the bounds with trim(..., bounds_margin=) "
+            "or pool more recordings (average_kinematics)",
+            TrackWarning,
+            stacklevel=3,
+        )
 
     def _need_kept(self, what: str) -> None:
         if not self.wingstrokes:
@@ -403,20 +474,25 @@ class KinematicsSet:
             tabs = [np.mean([w.as_array() for w in g], axis=0) for g in groups]
             ns = [np.mean([w.n for w in g]) for g in groups]
             brs = [np.mean([w.beta_r for w in g]) for g in groups]
-            self._mean = Kinematics.from_array(
+            mean_tab = np.mean(tabs, axis=0)
+            self._mean = Kinematics._quiet(  # the extraction warned about its frequencies
                 float(np.mean(ns)),
                 float(np.mean(brs)),
-                np.mean(tabs, axis=0),
-                name=f"{self.name} mean",
+                dict(zip(VARIABLES, mean_tab)),
+                f"{self.name} mean",
             )
         return self._mean
 
     @property
     def bounds(self) -> dict[str, tuple[float, float]]:
         """Min/max over the kept wingstrokes of n, beta_r, and the means and p-p of chi, beta,
-        phi, alpha, theta (Hz, rad): the trim search's bounds."""
+        phi, alpha, theta (Hz, rad): the trim search's bounds.
+
+        Warns (:class:`~mothbem.exceptions.TrackWarning`, once per set) when they come from
+        fewer than :data:`MIN_WINGSTROKES` wingstrokes or from one individual."""
         if self._bounds is None:
             self._need_kept("bounds")
+            self._warn_few("bounds")
             vals: dict[str, list[float]] = {k: [] for k in BOUND_NAMES}
             for w in self.wingstrokes:
                 vals["n"].append(w.n)
@@ -464,8 +540,55 @@ class KinematicsSet:
         return Table(rows, TABLE_COLUMNS)
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
-        """Write :attr:`table` to ``path`` (atomic)."""
-        return self.table.to_csv(path)
+        """Write :attr:`table` to ``path`` (atomic), after the :attr:`provenance` as ``#``
+        comment lines (``pandas.read_csv(path, comment="#")`` skips them)."""
+        return self.table.to_csv(path, header=self.provenance.csv_header())
+
+    def wingstroke_rows(self) -> list[dict[str, Any]]:
+        """One row per wingstroke (kept and excluded, in recording order): its source, index,
+        frames, t0, whether it was kept and why not, n, beta_r, beta_body, and each variable's
+        mean and p-p (rad, m/s), frames used and the interpolated fraction."""
+        rows = []
+        for w in self.all:
+            row: dict[str, Any] = {
+                "source": w.source,
+                "wingstroke": w.index,
+                "first_frame": w.frames[0],
+                "last_frame": w.frames[1],
+                "t0_s": w.t0,
+                "kept": w.kept,
+                "reasons": "; ".join(w.reasons),
+                "n_Hz": w.n,
+                "beta_r_rad": w.beta_r,
+                "beta_body_rad": w.beta_body,
+            }
+            for v in VARIABLES:
+                row[f"{v}_mean_{UNITS[v].replace('/', 'p')}"] = w.kinematics.mean(v)
+                row[f"{v}_pp_{UNITS[v].replace('/', 'p')}"] = w.quality.pp[v]
+            row["n_samples"] = w.quality.n_samples
+            row["interpolated"] = w.quality.interpolated
+            rows.append(row)
+        return rows
+
+    def to_pandas(self) -> Any:
+        """The wingstroke table (:meth:`wingstroke_rows`) as a ``pandas.DataFrame``, one row per
+        wingstroke; ``df.attrs["provenance"]`` holds :attr:`provenance` as a dict.
+
+        Raises
+        ------
+        ImportError
+            pandas is not installed (it is optional: ``pip install pandas``).
+        """
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError(
+                "KinematicsSet.to_pandas needs pandas, which is optional and not installed: "
+                "pip install pandas (or use wingstroke_rows() for plain dicts)"
+            ) from None
+        df = pd.DataFrame(self.wingstroke_rows())
+        df.attrs["provenance"] = self.provenance.as_dict()
+        return df
 
     def __len__(self) -> int:
         return len(self.all)
@@ -507,6 +630,12 @@ def average_kinematics(
     KinematicsSet
         All wingstrokes (each keeps its ``source``); ``mean`` and ``bounds`` over the kept ones.
 
+    Warns
+    -----
+    TrackWarning
+        The pool holds fewer than :data:`MIN_WINGSTROKES` kept wingstrokes, or one individual
+        (see :attr:`KinematicsSet.n_wingstrokes`, :attr:`KinematicsSet.n_sources`).
+
     Raises
     ------
     InputError
@@ -519,14 +648,43 @@ def average_kinematics(
     strokes = [w for s in sets for w in s.all]
     sources = list(dict.fromkeys(src for s in sets for src in s.sources))
     label = name or " + ".join(s.name for s in sets)
-    return KinematicsSet(
-        strokes, name=label, weight=weight, sources=sources, groups=[s.all for s in sets]
+    out = KinematicsSet(
+        strokes,
+        name=label,
+        weight=weight,
+        sources=sources,
+        groups=[s.all for s in sets],
+        provenance=_pooled_provenance(sets),
     )
+    out._warn_few("mean and bounds")
+    return out
+
+
+def _pooled_provenance(sets: Sequence[KinematicsSet]) -> Provenance:
+    """The recordings' provenance records as one: every input file, and the settings they
+    share (settings that differ are listed per recording under ``per_source``)."""
+    inputs = tuple(dict.fromkeys(i for s in sets for i in s.provenance.inputs))
+    settings = [dict(s.provenance.settings) for s in sets]
+    keys = list(dict.fromkeys(k for st in settings for k in st))
+    shared = {
+        k: settings[0][k] for k in keys if all(st.get(k) == settings[0].get(k) for st in settings)
+    }
+    differing = {
+        s.name: {k: v for k, v in st.items() if k not in shared} for s, st in zip(sets, settings)
+    }
+    if any(differing.values()):
+        shared["per_source"] = differing
+    shared["recordings"] = [s.name for s in sets]
+    return Provenance(inputs=inputs, settings=shared)
 
 
 __all__ = [
     "UNITS",
     "BOUND_NAMES",
+    "MIN_WINGSTROKES",
+    "MIN_SOURCES",
+    "MIN_PHI_PP",
+    "flap_reason",
     "DEFAULT_FLOORS",
     "PeriodicityTest",
     "FitQuality",

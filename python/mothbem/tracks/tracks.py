@@ -4,17 +4,19 @@ frames, plumb line or gravity, wind)."""
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mothbem._util.plausibility import check_plausible
 from mothbem._util.text import frames_text
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.units import length_factor
-from mothbem.exceptions import InputError
+from mothbem.exceptions import InputError, TrackWarning
 from mothbem.tracks.smoothing import moving_average, moving_average_weights
 
 Array = NDArray[np.float64]
@@ -34,6 +36,10 @@ ROLES: tuple[str, ...] = (
 
 #: Roles that must be mapped.
 REQUIRED_ROLES: tuple[str, ...] = ("head", "thorax", "hinge_right", "wingtip", "trailing_edge")
+
+
+#: Roles that may be left out: with a gap longer than ``max_gap`` they are dropped (warning).
+OPTIONAL_ROLES: tuple[str, ...] = tuple(r for r in ROLES if r not in REQUIRED_ROLES)
 
 
 #: Smallest span of the plumb points, m: closer points count as coincident.
@@ -66,6 +72,12 @@ class LandmarkTracks:
         Mean positions of the plumb points (m), top first, if a plumb line was given.
     unit : str
         The file's length unit.
+    max_gap : int
+        The longest run of undigitised frames that was interpolated.
+    sha256 : str or None
+        The sha256 digest of the file the tracks were read from (None for arrays).
+    dropped : dict of role -> str
+        Optional landmarks left out for gaps longer than ``max_gap``, with the reason.
     """
 
     source: str
@@ -78,6 +90,9 @@ class LandmarkTracks:
     names: Mapping[str, str]
     plumb: Array | None = None
     unit: str = "m"
+    max_gap: int = 3
+    sha256: str | None = None
+    dropped: Mapping[str, str] = field(default_factory=dict)
 
     @property
     def n_frames(self) -> int:
@@ -115,6 +130,9 @@ class LandmarkTracks:
             names=self.names,
             plumb=self.plumb,
             unit=self.unit,
+            max_gap=self.max_gap,
+            sha256=self.sha256,
+            dropped=self.dropped,
         )
 
     def interpolated_fraction(self, role: str) -> float:
@@ -280,7 +298,7 @@ def _common_span(
     fr_all: NDArray[np.int64],
     source: str,
 ) -> slice:
-    """The rows from the first where every moving landmark has been digitised to the last."""
+    """The rows from the first where every required landmark has been digitised to the last."""
     n_all = fr_all.shape[0]
     for r, good in ok.items():
         if good.sum() < 2:
@@ -299,6 +317,15 @@ def _common_span(
     return slice(first, last + 1)
 
 
+def _long_gaps(good: NDArray[np.bool_], fr: NDArray[np.int64], max_gap: int) -> list[str]:
+    """The runs of undigitised frames longer than ``max_gap``, as text."""
+    return [
+        f"undigitised for {e - s} consecutive frames, frames {fr[s]}-{fr[e - 1]}"
+        for s, e in _runs(~good)
+        if e - s > max_gap
+    ]
+
+
 def _fill_gaps(
     arrays: Mapping[str, Array],
     names: Mapping[str, str],
@@ -306,25 +333,33 @@ def _fill_gaps(
     fr_all: NDArray[np.int64],
     max_gap: int,
     source: str,
-) -> tuple[NDArray[np.int64], dict[str, Array], dict[str, NDArray[np.bool_]]]:
-    """Trim to the common span (:func:`_common_span`) and interpolate the undigitised frames
-    linearly; a run longer than ``max_gap`` is an error (all such runs are listed)."""
+) -> tuple[NDArray[np.int64], dict[str, Array], dict[str, NDArray[np.bool_]], dict[str, str]]:
+    """Trim to the common span of the required landmarks (:func:`_common_span`) and interpolate
+    the undigitised frames linearly. A required landmark's run longer than ``max_gap`` is an
+    error (all such runs are listed); an optional landmark with one (its leading and trailing
+    undigitised frames inside the span count) is dropped with a :class:`TrackWarning`. Returns
+    the frames, positions, digitised masks and the dropped roles with the reason."""
     ok = {r: _digitised(arrays[nm]) for r, nm in names.items()}
-    sl = _common_span(ok, names, fr_all, source)
+    sl = _common_span({r: g for r, g in ok.items() if r in REQUIRED_ROLES}, names, fr_all, source)
     fr = fr_all[sl]
     problems = []
+    dropped: dict[str, str] = {}
     positions: dict[str, Array] = {}
     digitised: dict[str, NDArray[np.bool_]] = {}
     for r, name in names.items():
         a = arrays[name][sl] * scale
         good = ok[r][sl]
-        for s, e in _runs(~good):
-            if e - s > max_gap:
-                problems.append(
-                    f"landmark {name!r} (role {r!r}) is undigitised for {e - s} "
-                    f"consecutive frames, frames {fr[s]}-{fr[e - 1]} "
-                    f"(more than max_gap={max_gap})"
-                )
+        gaps = _long_gaps(good, fr, max_gap)
+        if r in OPTIONAL_ROLES and (gaps or good.sum() < 2):
+            dropped[r] = (
+                "; ".join(gaps) + f" (more than max_gap={max_gap})"
+                if gaps
+                else f"digitised in {int(good.sum())} frame(s) of frames {fr[0]}-{fr[-1]}"
+            )
+            continue
+        problems += [
+            f"landmark {name!r} (role {r!r}) is {g} (more than max_gap={max_gap})" for g in gaps
+        ]
         if not good.all():
             idx = np.flatnonzero(good)
             a = np.stack(
@@ -338,7 +373,28 @@ def _fill_gaps(
             + "; ".join(problems[:6])
             + (f"; and {len(problems) - 6} more" if len(problems) > 6 else "")
         )
-    return fr, positions, digitised
+    for r, why in dropped.items():
+        warnings.warn(
+            f"{source}: optional landmark {names[r]!r} (role {r!r}) dropped: {why}; the "
+            "tracks go on without it",
+            TrackWarning,
+            stacklevel=3,
+        )
+    return fr, positions, digitised, dropped
+
+
+def _check_lengths(positions: Mapping[str, Array], source: str) -> None:
+    """Warn (:class:`~mothbem.exceptions.PlausibilityWarning`) when the body length (head to
+    abdomen tip, else head to thorax) or the wing length (right hinge to tip), median over
+    the frames, is outside the usual range: the usual sign of a wrong ``unit``."""
+    if "abdomen" in positions:
+        what, other = "body length", "abdomen"
+    else:
+        what, other = "body length", "thorax"
+    body = float(np.median(np.linalg.norm(positions["head"] - positions[other], axis=1)))
+    check_plausible(what, body, f"{source}: head to {other}", stacklevel=4)
+    wing = float(np.median(np.linalg.norm(positions["wingtip"] - positions["hinge_right"], axis=1)))
+    check_plausible("wing length", wing, f"{source}: right hinge to wing tip", stacklevel=4)
 
 
 def tracks_from_arrays(
@@ -382,8 +438,19 @@ def tracks_from_arrays(
     InputError
         Naming ``source``, the role, the landmark and the frames: an unknown, missing or
         doubly mapped role, both or neither of a plumb line and ``gravity``, arrays that are not
-        (N, 3) or differ in N, coincident plumb points, a gap longer than ``max_gap``, fewer
-        than 3 frames digitised together; or a bad ``fps``, ``unit``, ``wind``, ``max_gap``.
+        (N, 3) or differ in N, coincident plumb points, a gap longer than ``max_gap`` in a
+        required landmark, fewer than 3 frames digitised together; or a bad ``fps``, ``unit``,
+        ``wind``, ``max_gap``.
+
+    Warns
+    -----
+    TrackWarning
+        An optional landmark (``abdomen``, ``hinge_left``) with a gap longer than ``max_gap``
+        (or digitised in fewer than 2 frames of the required ones' span) is dropped; the
+        message names it and the frames, :attr:`LandmarkTracks.dropped` keeps the reason.
+    PlausibilityWarning
+        The body length (head to abdomen tip, or to the thorax without an abdomen) or the wing
+        length (hinge to tip) outside the usual range (a wrong ``unit``?).
     """
     fps = finite_scalar("fps", fps, positive=True)
     max_gap = positive_int("max_gap", max_gap, minimum=0)
@@ -398,7 +465,8 @@ def tracks_from_arrays(
         )
     else:
         g = _gravity_given(gravity, source)
-    fr, positions, digitised = _fill_gaps(arrays, names, scale, fr_all, max_gap, source)
+    fr, positions, digitised, dropped = _fill_gaps(arrays, names, scale, fr_all, max_gap, source)
+    _check_lengths(positions, source)
     return LandmarkTracks(
         source=source,
         fps=fps,
@@ -407,10 +475,12 @@ def tracks_from_arrays(
         digitised=digitised,
         gravity=g,
         wind=wind_v,
-        names=names,
+        names={r: nm for r, nm in names.items() if r not in dropped},
         plumb=plumb_pts,
         unit=unit,
+        max_gap=max_gap,
+        dropped=dropped,
     )
 
 
-__all__ = ["ROLES", "REQUIRED_ROLES", "LandmarkTracks", "tracks_from_arrays"]
+__all__ = ["ROLES", "REQUIRED_ROLES", "OPTIONAL_ROLES", "LandmarkTracks", "tracks_from_arrays"]
