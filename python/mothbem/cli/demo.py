@@ -5,7 +5,8 @@
 2. Four synthetic individuals fly variants of the example kinematics (illustrative: each
    individual's frequency differs by up to 7.5 %, beta_r by up to 4.5 deg, each angle's mean by
    up to 6 deg and its peak-to-peak by up to 15 %, drawn with a fixed seed); each is recorded
-   as an XMALab-style landmark CSV at 2000 fps with 0.2 mm digitising noise, dropped frames, a tilted plumb line and a 0.7 m/s tunnel wind
+   as an XMALab-style landmark CSV at 2000 fps with 0.2 mm digitising noise, dropped frames,
+   a tilted plumb line and a 0.7 m/s tunnel wind
    (:func:`mothbem.tracks.synthetic.synthesize_tracks`).
 3. The CSVs are read back and turned into per-wingstroke Fourier kinematics, a species average
    and the trim bounds (:mod:`mothbem.tracks.tracks`, :mod:`mothbem.kinematics.extract`).
@@ -26,8 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from mothbem._util.files import staged_dir, write_rows_csv
-from mothbem.cli.common import table_rows
+from mothbem._util.files import staged_dir
 
 #: Number of synthetic individuals and the (illustrative) largest differences between them:
 #: relative frequency, beta_r (rad), each angle's mean (rad) and relative peak-to-peak.
@@ -126,13 +126,20 @@ def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
                 raise KeyboardInterrupt
             trims[label] = t
             print(f"trim at {label}: {t!r}")
-        write_rows_csv(stage / "trim_table.csv", table_rows(trim_table(trims)))
+        trim_table(trims).to_csv(stage / "trim_table.csv")  # with its provenance lines
         for label, t in trims.items():
             tag = "recorded" if label.startswith("recorded") else "2ms"
             write_kinematics(
                 t.best.kinematics,
-                stage / f"trimmed_{tag}.toml",
-                meta={"k_L": t.best.k_L, "k_D": t.best.k_D, "trimmed": bool(t.trimmed)},
+                # a search without a zero says so in the file's name and its meta
+                stage / (f"trimmed_{tag}.toml" if t.trimmed else f"UNTRIMMED_{tag}.toml"),
+                meta={
+                    "k_L": t.best.k_L,
+                    "k_D": t.best.k_D,
+                    "trimmed": bool(t.trimmed),
+                    "max_abs_eps": t.best.max_residual,
+                    "provenance": t.provenance().toml_dict(),
+                },
             )
             tres = evaluate(moth, t.best.kinematics, k_L=t.best.k_L, k_D=t.best.k_D)
             print(

@@ -10,7 +10,6 @@ from typing import Any
 
 from mothbem._util.files import check_writable
 from mothbem.cli.common import (
-    EXIT_INTERRUPTED,
     EXIT_NEGATIVE,
     EXIT_OK,
     add_kinematics,
@@ -20,6 +19,7 @@ from mothbem.cli.common import (
     kinematics_arg,
     moth_arg,
 )
+from mothbem.cli.equilibrium import add_search_flags, bounds_count, search_options
 
 
 def register(sub: Any) -> None:
@@ -60,15 +60,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the trim's start points")
     p.add_argument("--n-zeros", type=int, default=10, help="zeros the trim finds (default 10)")
-    p.add_argument(
-        "--max-starts", type=int, default=200, help="start points of the trim (default 200)"
-    )
-    p.add_argument(
-        "--max-evaluations",
-        type=int,
-        metavar="N",
-        help="evaluation budget of each trim (default: none)",
-    )
+    add_search_flags(p)
     p.add_argument("-o", "--output", required=True, metavar="REPORT.html", help="the HTML file")
     p.set_defaults(func=run_report)
 
@@ -123,6 +115,7 @@ def run_report(args: argparse.Namespace) -> int:
     check_writable(out)
     prov = _report_provenance(args)
     trims = {}
+    search = search_options(args)  # before any work: a bad flag is an error at once
     if args.trim:
         from mothbem import equilibrium
 
@@ -134,28 +127,21 @@ def run_report(args: argparse.Namespace) -> int:
                 bounds=bounds,
                 condition=cond,
                 n_zeros=args.n_zeros,
-                max_starts=args.max_starts,
-                max_evaluations=args.max_evaluations,
                 seed=args.seed,
                 progress=sys.stderr.isatty(),
+                bounds_count=bounds_count(args.kinematics) if bounds is not None else None,
+                **search,
             )
+            if trims[label].interrupted:  # Ctrl-C inside the search: stop, write nothing
+                raise KeyboardInterrupt
     res = evaluate(moth, kin, k_L=args.k_L, k_D=args.k_D)
     with tempfile.TemporaryDirectory() as tmp:
         build_report(out, moth, kin, res, trims=trims, figure_dir=Path(tmp), provenance=prov)
     print(f"wrote {out}")
     for label, t in trims.items():
         if trim_state(t) != "TRIMMED":
-            e = t.best.residuals
-            print(
-                f"{trim_state(t)} at {label}: best eps = ({e[0]:+.2e}, {e[1]:+.2e}, "
-                f"{e[2]:+.2e}), stopped: {t.stop_reason}",
-                file=sys.stderr,
-            )
-    if not all(t.trimmed for t in trims.values()):
-        return EXIT_NEGATIVE
-    if any(t.interrupted for t in trims.values()):
-        return EXIT_INTERRUPTED
-    return EXIT_OK
+            print(f"{trim_state(t)} at {label}:\n{t.diagnosis()}", file=sys.stderr)
+    return EXIT_OK if all(t.trimmed for t in trims.values()) else EXIT_NEGATIVE
 
 
 __all__ = ["register", "run_plot", "run_report"]
