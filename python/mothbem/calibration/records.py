@@ -13,7 +13,7 @@ import csv
 import io
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import KW_ONLY, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -138,6 +138,7 @@ class ForceRecord:
     t: Array
     force: Array
     moment: Array | None = None
+    _: KW_ONLY
     frame: Any = field(default="body", repr=False)
     wings: str = "both"
     name: str = ""
