@@ -19,10 +19,10 @@ from mothbem._util.console import guard_startup
 guard_startup()  # the console script: Ctrl-C while the libraries load exits quietly (130)
 
 from mothbem._version import __version__ as __version__
-from mothbem.calibration import Calibration, ForceRecord, calibrate, calibrate_free_flight
+from mothbem.calibration import ForceRecord, calibrate, calibrate_free_flight
 from mothbem.configurations import compare, configure
 from mothbem.conventions.constants import Constants
-from mothbem.equilibrium import TrimOptions, TrimResult, TrimTable, trim, trim_table
+from mothbem.equilibrium import TrimOptions, TrimResult, trim, trim_table
 from mothbem.exceptions import InputError, MothbemError, MothbemWarning
 from mothbem.geometry.measures import morphometrics
 from mothbem.geometry.morphology import Body, Moth, Wing
@@ -30,7 +30,7 @@ from mothbem.geometry.outline import Outline
 from mothbem.io.kinematics_file import read_kinematics, write_kinematics
 from mothbem.io.landmarks import read_landmarks
 from mothbem.io.moth_file import read_moth, write_moth
-from mothbem.kinematics import KinematicsSet, average_kinematics, extract_kinematics
+from mothbem.kinematics import average_kinematics, extract_kinematics
 from mothbem.kinematics.series import VARIABLES, Kinematics, SampledKinematics
 from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.evaluation import (
@@ -42,13 +42,11 @@ from mothbem.model.evaluation import (
     strip_forces,
     term_forces,
 )
-from mothbem.model.results import EvaluationResult, TermForces
 from mothbem.reference.examples import example_kinematics, example_moth
-from mothbem.reference.tables import species, table_s4, table_s5, table_s6, table_s6_kinematics
+from mothbem.reference.tables import species, table_s4, table_s5, table_s6_kinematics
 from mothbem.sensitivity import sobol
 from mothbem.sweeps import sweep
 from mothbem.tracks.synthetic import synthesize_tracks
-from mothbem.tracks.tracks import LandmarkTracks
 
 __all__ = [
     # morphology
@@ -65,11 +63,9 @@ __all__ = [
     "SampledKinematics",
     "read_kinematics",
     "write_kinematics",
-    "LandmarkTracks",
     "read_landmarks",
     "extract_kinematics",
     "average_kinematics",
-    "KinematicsSet",
     "synthesize_tracks",
     # the model
     "Constants",
@@ -78,15 +74,12 @@ __all__ = [
     "evaluate",
     "evaluate_batch",
     "strip_forces",
-    "EvaluationResult",
     "Aerodynamics",
-    "TermForces",
     "term_forces",
     # equilibrium and configurations
     "trim",
     "TrimOptions",
     "TrimResult",
-    "TrimTable",
     "trim_table",
     "compare",
     "configure",
@@ -96,12 +89,10 @@ __all__ = [
     "ForceRecord",
     "calibrate",
     "calibrate_free_flight",
-    "Calibration",
     # reference data
     "species",
     "table_s4",
     "table_s5",
-    "table_s6",
     "table_s6_kinematics",
     "example_moth",
     "example_kinematics",

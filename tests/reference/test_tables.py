@@ -65,7 +65,7 @@ S6_CELLS = [
 
 @pytest.mark.parametrize("code, var, coef, value", S6_CELLS)
 def test_table_s6_cells(code, var, coef, value):
-    t = mb.table_s6(code)
+    t = mb.reference.table_s6(code)
     assert t.shape == (7, 7)
     assert t[ROW[var], COL[coef]] == value
 
@@ -73,19 +73,19 @@ def test_table_s6_cells(code, var, coef, value):
 def test_table_s6_rows_of_one_species():
     # table_s6_fourier_pretrim.csv, column HL, rows "phi,rad,a0" .. "phi,rad,b3"
     np.testing.assert_array_equal(
-        mb.table_s6("HL")[ROW["phi"]], [0.3855, 0.9513, -0.0026, 0.0072, 0.0098, -0.0665, -0.0035]
+        mb.reference.table_s6("HL")[ROW["phi"]], [0.3855, 0.9513, -0.0026, 0.0072, 0.0098, -0.0665, -0.0035]
     )
     # column AF, rows "u,m/s,a0" .. "u,m/s,b3"
     np.testing.assert_array_equal(
-        mb.table_s6("AF")[ROW["u"]], [2.0172, -0.0249, -0.0143, -0.0017, -0.0715, 0.0073, 0.0074]
+        mb.reference.table_s6("AF")[ROW["u"]], [2.0172, -0.0249, -0.0143, -0.0017, -0.0715, 0.0073, 0.0074]
     )
 
 
 def test_table_s6_is_read_only():
-    t = mb.table_s6("HL")
+    t = mb.reference.table_s6("HL")
     with pytest.raises(ValueError):
         t[0, 0] = 1.0
-    assert mb.table_s6("HL")[ROW["chi"], COL["a0"]] == 0.5591  # row "chi,rad,a0", column HL
+    assert mb.reference.table_s6("HL")[ROW["chi"], COL["a0"]] == 0.5591  # row "chi,rad,a0", column HL
 
 
 # -- Table S4 -------------------------------------------------------------------------------------
@@ -148,7 +148,7 @@ def test_table_s5_cells(code, value):
     [
         mb.table_s4,
         mb.table_s5,
-        mb.table_s6,
+        mb.reference.table_s6,
         mb.table_s6_kinematics,
         mb.reference.table_s4_kinematics,
     ],
@@ -163,13 +163,13 @@ def test_unknown_code(fn):
 
 def test_table_s6_kinematics():
     kin = mb.table_s6_kinematics("HL")
-    np.testing.assert_array_equal(kin.as_array(), mb.table_s6("HL"))
+    np.testing.assert_array_equal(kin.as_array(), mb.reference.table_s6("HL"))
     # Table S6 has no n or beta_r: Table S4's are used (table_s4..., rows "n,Hz", "beta_r,deg")
     assert kin.n == 38.968
     assert kin.beta_r == pytest.approx(math.radians(-0.227), rel=1e-15)
     other = mb.table_s6_kinematics("HL", n=40.0, beta_r=0.01)
     assert other.n == 40.0 and other.beta_r == 0.01
-    np.testing.assert_array_equal(other.as_array(), mb.table_s6("HL"))
+    np.testing.assert_array_equal(other.as_array(), mb.reference.table_s6("HL"))
 
 
 # Table S4 by hand, from table_s4_trim_recorded_speed.csv (rows n, beta_r, and each angle's mean
@@ -211,7 +211,7 @@ def test_table_s4_kinematics(code):
     kin = mb.reference.table_s4_kinematics(code)
     assert kin.n == ref["n"]
     assert kin.beta_r == pytest.approx(ref["beta_r"] * math.pi / 180, rel=1e-14, abs=1e-16)
-    s6 = mb.table_s6(code)
+    s6 = mb.reference.table_s6(code)
     for v in ("chi", "beta", "phi", "alpha", "theta"):
         mean_deg, pp_deg = ref[v]
         row = kin.coeffs[v]
@@ -251,7 +251,7 @@ def test_s4_chi_and_beta_pp_are_the_s6_series_pp(code, chi_pp, beta_pp):
     """docs/model.md section 9: the trim leaves chi_pp and beta_pp at Table S6's (to 0.01 deg)."""
     assert mb.table_s4(code)["chi_pp"] == chi_pp
     assert mb.table_s4(code)["beta_pp"] == beta_pp
-    s6 = mb.table_s6(code)
+    s6 = mb.reference.table_s6(code)
     assert abs(math.degrees(brute_pp(s6[ROW["chi"]])) - chi_pp) < 0.01
     assert abs(math.degrees(brute_pp(s6[ROW["beta"]])) - beta_pp) < 0.01
 
