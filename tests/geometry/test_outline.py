@@ -575,3 +575,14 @@ def test_scale_to_and_with_shape_of():
     np.testing.assert_allclose(mixed.c / mixed.mean_chord, 1.0, rtol=1e-12)
     np.testing.assert_allclose(mixed.e / mixed.c, 0.25, rtol=1e-12)
     assert mixed.n_strips == 80 and "box shape" in mixed.name
+
+
+def test_hinge_on_a_stalk_points_at_landmark_tol():
+    """A petiolate hindwing: the blade (a 10 x 40 mm rectangle) starts 8 mm out from the hinge
+    on a stalk that was not digitised, 8/48 = 0.17 of the hinge-tip distance."""
+    blade = rect(-5, 5, 8, 48)
+    with pytest.raises(ValueError, match=r"landmark_tol=0\.1") as err:
+        Outline(blade, (0, 0), (0, 48), unit="mm")
+    msg = str(err.value)
+    assert "petiolate" in msg and "unit" not in msg.split("outside the outline")[1]
+    assert Outline(blade, (0, 0), (0, 48), unit="mm", landmark_tol=0.2).area > 0

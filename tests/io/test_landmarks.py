@@ -350,3 +350,67 @@ def test_smoothed_tracks_drop_the_edges() -> None:
     )
     with pytest.raises(ValueError, match="too few"):
         tr.smoothed(10 * tr.n_frames)
+
+
+# -- files that are not landmark tables ------------------------------------------------------------
+def _good_text(tmp_path: Path) -> str:
+    rec = synthesize_tracks(_kin(), n_wingstrokes=1, fps=2000, seed=1)
+    return rec.to_csv(tmp_path / "src.csv").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize(
+    "kind, match",
+    [
+        ("header only", r"header \(line 1\) but no data rows"),
+        ("empty", r"the file is empty"),
+        ("binary", r"not a UTF-8 text file"),
+        ("utf16", r"not a UTF-8 text file"),
+        ("ragged", r"line 2 has 3 fields, expected 31"),
+        ("text cells", r"line 2: 'x' is not a number"),
+        ("frame 1e12", r"span of 1000000000001 frames, more than the 1000000"),
+        ("frame 1e300", r"line 2: frame number 1e\+300 is out of range"),
+    ],
+)
+def test_bad_files_are_named(tmp_path: Path, kind: str, match: str) -> None:
+    from mothbem.exceptions import FileFormatError
+
+    text = _good_text(tmp_path)
+    header, first = text.splitlines()[:2]
+    rest = first.split(" , ", 1)[1]
+    content: str | bytes = {
+        "header only": header + "\n",
+        "empty": "",
+        "binary": bytes(range(256)),
+        "utf16": text[:2000].encode("utf-16"),
+        "ragged": header + "\n1 , 2 , 3\n",
+        "text cells": header + "\n" + ",".join(["x"] * 31) + "\n",
+        "frame 1e12": header + "\n1 , " + rest + "\n1000000000001 , " + rest + "\n",
+        "frame 1e300": header + "\n1e300 , " + rest + "\n",
+    }[kind]
+    path = tmp_path / "bad tracks.csv"
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content, encoding="utf-8")
+    cols = {
+        "head": "head",
+        "thorax": "thorax_abdomen",
+        "hinge_right": "hinge_R",
+        "wingtip": "wingtip_R",
+        "trailing_edge": "trailing_edge_R",
+    }
+    with pytest.raises(FileFormatError, match=match) as err:
+        read_landmarks(path, cols, fps=2000, wind=(0, 0, 0), gravity=(0, 0, 1))
+    assert str(path) in str(err.value)
+
+
+def test_too_many_rows_refused_before_parsing(tmp_path: Path, monkeypatch) -> None:
+    import mothbem.io.landmarks as lm
+    from mothbem.exceptions import FileFormatError
+
+    monkeypatch.setattr(lm, "MAX_FRAMES", 5)
+    text = _good_text(tmp_path)
+    lines = text.splitlines()
+    path = _write(tmp_path / "long.csv", "\n".join(lines[:7]) + "\n")  # header + 6 rows
+    with pytest.raises(FileFormatError, match=r"long\.csv: 6 rows, more than the 5 frames"):
+        read_landmarks(path, _simple_columns(), fps=2000, wind=(0, 0, 0), gravity=(0, 0, 1))

@@ -230,8 +230,11 @@ class Outline:
             if dist > tol * length:
                 raise InputError(
                     f"{where}: {label} {_pt(p)} {unit} lies {dist:.4g} {unit} outside the "
-                    f"outline, more than {tol:g} of the hinge-tip distance {length:.4g} {unit} "
-                    f"(landmarks in the wrong unit or image?)"
+                    f"outline, more than landmark_tol={tol:g} of the hinge-tip distance "
+                    f"{length:.4g} {unit}; a wing whose blade starts on a stalk (a petiolate "
+                    f"hindwing) has its hinge that far off the blade: raise landmark_tol (to "
+                    f"{1.1 * dist / length:.2g} or more), else check that the landmarks come "
+                    "from the outline's image"
                 )
         self._init(
             np.asarray(poly.exterior.coords)[:-1] * k,

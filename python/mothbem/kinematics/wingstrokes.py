@@ -9,6 +9,7 @@ trim bounds and a tidy :class:`Table`) and :func:`average_kinematics` (pooling i
 from __future__ import annotations
 
 import csv
+import importlib
 import io
 import os
 import warnings
@@ -580,7 +581,7 @@ class KinematicsSet:
             pandas is not installed (it is optional: ``pip install pandas``).
         """
         try:
-            import pandas as pd
+            pd = importlib.import_module("pandas")
         except ImportError:
             raise ImportError(
                 "KinematicsSet.to_pandas needs pandas, which is optional and not installed: "

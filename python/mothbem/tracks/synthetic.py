@@ -55,12 +55,21 @@ ROLES_SYNTH: tuple[str, ...] = (
 
 
 class KinematicsLike(Protocol):
-    """What the generator needs of kinematics: ``n``, ``beta_r`` and ``kin(name, t)``."""
+    """What the generator needs of kinematics: ``n``, ``beta_r`` (read only: a
+    :class:`~mothbem.kinematics.series.Kinematics` has them as properties, a plain attribute
+    also satisfies them) and ``kin(name, t)``."""
 
-    n: float
-    beta_r: float
+    @property
+    def n(self) -> float:
+        """Wingbeat frequency, Hz."""
+        ...  # pragma: no cover
 
-    def __call__(self, name: str, t: ArrayLike) -> Array: ...  # pragma: no cover
+    @property
+    def beta_r(self) -> float:
+        """Stroke-plane roll, rad."""
+        ...  # pragma: no cover
+
+    def __call__(self, name: str, t: ArrayLike, /) -> Array: ...  # pragma: no cover
 
 
 @dataclass(frozen=True)
