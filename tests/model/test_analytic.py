@@ -1,4 +1,4 @@
-"""The kernel against closed-form answers computed by hand in the tests (docs/model.md sections 4-7).
+"""The kernel against closed-form answers computed by hand in the tests (docs/model.md, 4-7).
 
 Each expected value below is written from the SI's equations directly (coefficients [7]-[8],
 forces [5], [13], [15]), not from the library's output.

@@ -37,9 +37,9 @@ from mothbem.model.results import (
 #: Default number of samples per wingstroke, chosen by the convergence study in
 #: ``benches/convergence.py`` (table in the README): on the ten Table S6 kinematics with the
 #: example wing, every N >= 384 keeps the mean force within 0.1 % of its N = 4096 value (worst
-#: 2.7e-4 at 512, Actias luna; 256 misses it at 1.4e-3). Convergence is only ~1/N, not spectral: the SI's lift
-#: direction flips sign where the airflow crosses the wing plane with spanwise flow present,
-#: and alpha_r folds at 90 deg. 512 is the first power of two past that threshold.
+#: 2.7e-4 at 512, Actias luna; 256 misses it at 1.4e-3). Convergence is only ~1/N, not
+#: spectral: the SI's lift direction flips sign where the airflow crosses the wing plane with
+#: spanwise flow present, and alpha_r folds at 90 deg. 512 is the first power of two past that threshold.
 DEFAULT_N_SAMPLES = 512
 
 
@@ -332,6 +332,20 @@ def evaluate(
     moth, has_body = _as_moth(moth, hinge)
     with_power = _power_flag(with_power, has_body)
     c, model = _kernel_model(moth, constants, rho, options, aerodynamics)
+    raw, t = _evaluate_one(model, kinematics, k_L, k_D, n_samples, with_power)
+    power = _power(raw, moth.body.mass) if with_power else None
+    return _single_result(raw, t, power, moth, has_body, c.g, k_L, k_D, aerodynamics)
+
+
+def _evaluate_one(
+    model: Any,
+    kinematics: Kinematics | SampledKinematics,
+    k_L: float,
+    k_D: float,
+    n_samples: int,
+    with_power: bool,
+) -> tuple[Any, NDArray[np.float64]]:
+    """One kernel evaluation: its raw result and the sample times."""
     if isinstance(kinematics, Kinematics):
         n_samples = _n_samples(n_samples)
         raw = _core.evaluate_fourier(
@@ -344,47 +358,61 @@ def evaluate(
             n_samples,
             with_power,
         )
-        t = np.arange(n_samples) * kinematics.period / n_samples
-    elif isinstance(kinematics, SampledKinematics):
+        return raw, np.arange(n_samples) * kinematics.period / n_samples
+    if isinstance(kinematics, SampledKinematics):
         states = _sampled_states(kinematics)
         raw = _core.evaluate_states(
             model, states, kinematics.period, kinematics.beta_r, k_L, k_D, with_power
         )
-        t = kinematics.t
-    else:
-        raise InputError(
-            "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
-            f"{type(kinematics).__name__}"
-        )
+        return raw, kinematics.t
+    raise InputError(
+        "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
+        f"{type(kinematics).__name__}"
+    )
+
+
+def _power(raw: Any, mass: float) -> Power:
+    """The aerodynamic powers of one evaluation (warning where induced power is undefined)."""
+    _warn_undefined(raw["induced_defined"], "evaluate")
+    return Power(
+        profile=raw["profile"],
+        induced=raw["induced"],
+        parasite=raw["parasite"],
+        total=raw["total"],
+        mean_abs_inertial=raw["mean_abs_inertial_power"],
+        mass=mass,
+        induced_defined=bool(raw["induced_defined"]),
+        induced_speed=raw["induced_speed"],
+        induced_speed_hover=raw["induced_speed_hover"],
+        reynolds=raw["reynolds"],
+        cd_profile=raw["cd_profile"],
+        profile_lift=raw["profile_lift"],
+    )
+
+
+def _single_result(
+    raw: Any,
+    t: NDArray[np.float64],
+    power: Power | None,
+    moth: Moth,
+    has_body: bool,
+    g: float,
+    k_L: float,
+    k_D: float,
+    aerodynamics: Aerodynamics | None,
+) -> EvaluationResult:
+    """The result object of one evaluation (body terms NaN for a wing alone)."""
     ser = raw["series"]
     comps = _components(raw)
-    force = _total([comps[k].force for k in COMPONENTS])
-    moment = _total([comps[k].moment for k in COMPONENTS])
-    power: Power | None = None
-    if with_power:
-        _warn_undefined(raw["induced_defined"], "evaluate")
-        power = Power(
-            profile=raw["profile"],
-            induced=raw["induced"],
-            parasite=raw["parasite"],
-            total=raw["total"],
-            mean_abs_inertial=raw["mean_abs_inertial_power"],
-            mass=moth.body.mass,
-            induced_defined=bool(raw["induced_defined"]),
-            induced_speed=raw["induced_speed"],
-            induced_speed_hover=raw["induced_speed_hover"],
-            reynolds=raw["reynolds"],
-            cd_profile=raw["cd_profile"],
-            profile_lift=raw["profile_lift"],
-        )
+    with_power = power is not None
 
     def body_only(x: NDArray[np.float64]) -> NDArray[np.float64]:
         return x if has_body else np.full_like(x, np.nan)
 
     return EvaluationResult(
         t=t,
-        force=force,
-        moment=moment,
+        force=_total([comps[k].force for k in COMPONENTS]),
+        moment=_total([comps[k].moment for k in COMPONENTS]),
         force_mean=_total([comps[k].force_mean for k in COMPONENTS]),
         moment_mean=_total([comps[k].moment_mean for k in COMPONENTS]),
         components=comps,
@@ -398,7 +426,7 @@ def evaluate(
         speed_r2=ser["speed_r2"],
         chi_e=ser["chi_e"],
         body_drag=body_only(ser["body_drag"]),
-        weight=moth.body.mass * c.g if has_body else np.nan,
+        weight=moth.body.mass * g if has_body else np.nan,
         r2=moth.wing.r2,
         k_L=k_L,
         k_D=k_D,
@@ -482,69 +510,11 @@ def evaluate_batch(
     with_power = _power_flag(with_power, has_body)
     c, model = _kernel_model(moth, constants, rho, options, aerodynamics)
     n_samples = _n_samples(n_samples)
-    sampled: list[SampledKinematics] | None = None
-    if kinematics is not None:
-        if coeffs is not None or n is not None or beta_r is not None:
-            raise InputError("give either kinematics or coeffs/n/beta_r, not both")
-        kin = list(kinematics)
-        if not kin:
-            raise InputError("kinematics is an empty batch")
-        _at_most("len(kinematics)", len(kin), MAX_BATCH, " (the batch size)")
-        kind = SampledKinematics if isinstance(kin[0], SampledKinematics) else Kinematics
-        for i, k in enumerate(kin):
-            if not isinstance(k, kind):
-                raise InputError(
-                    f"kinematics[{i}] must be a mothbem.{kind.__name__} like kinematics[0] (a "
-                    f"batch is all Kinematics or all SampledKinematics), got {type(k).__name__}"
-                )
-        if kind is SampledKinematics:
-            sampled = [k for k in kin if isinstance(k, SampledKinematics)]
-            size = len(sampled)
-        else:
-            fourier = [k for k in kin if isinstance(k, Kinematics)]
-            table = np.stack([k.as_array() for k in fourier])
-            n_arr = np.array([k.n for k in fourier])
-            br_arr = np.array([k.beta_r for k in fourier])
-            size = table.shape[0]
-    else:
-        if coeffs is None or n is None or beta_r is None:
-            raise InputError("give kinematics, or all of coeffs, n and beta_r")
-        table = finite_array("coeffs", coeffs, shape=(None, 7, 7))
-        if table.shape[0] == 0:
-            raise InputError("coeffs is an empty batch")
-        _at_most("len(coeffs)", table.shape[0], MAX_BATCH, " (the batch size)")
-        n_arr = _broadcast("n", n, table.shape[0])
-        if not (n_arr > 0).all():
-            i = int(np.argmin(n_arr > 0))
-            raise InputError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
-        br_arr = _broadcast("beta_r", beta_r, table.shape[0])
-        size = table.shape[0]
+    items = _batch_items(kinematics, coeffs, n, beta_r)
+    size = len(items[0]) if isinstance(items[0], list) else items[0].shape[0]
     kl = _broadcast("k_L", k_L, size, positive=True)
     kd = _broadcast("k_D", k_D, size, positive=True)
-    if sampled is not None:
-        states = [np.ascontiguousarray(k.states, dtype=np.float64) for k in sampled]
-        total = sum(s.shape[-1] for s in states)
-        _at_most("the samples of kinematics", total, MAX_BATCH_SAMPLES, " (all items together)")
-        raw = _core.evaluate_batch_states(
-            model,
-            states,
-            np.array([k.period for k in sampled], dtype=np.float64),
-            np.array([k.beta_r for k in sampled], dtype=np.float64),
-            kl,
-            kd,
-            with_power,
-        )
-    else:
-        raw = _core.evaluate_batch(
-            model,
-            np.ascontiguousarray(table, dtype=np.float64),
-            np.ascontiguousarray(n_arr, dtype=np.float64),
-            np.ascontiguousarray(br_arr, dtype=np.float64),
-            kl,
-            kd,
-            n_samples,
-            with_power,
-        )
+    raw = _run_batch(model, items, kl, kd, n_samples, with_power)
     power: dict[str, NDArray[np.float64]] | None = None
     if with_power:
         _warn_undefined(raw["induced_defined"], "evaluate_batch")
@@ -562,6 +532,93 @@ def evaluate_batch(
         inertial_force_mean=body_only(raw["inertial_force_mean"]),
         body_drag_mean=body_only(raw["body_drag_mean"]),
         power=power,
+    )
+
+
+_BatchItems = (
+    tuple[list[SampledKinematics]]
+    | tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+)
+
+
+def _batch_items(
+    kinematics: Sequence[Kinematics | SampledKinematics] | None,
+    coeffs: ArrayLike | None,
+    n: ArrayLike | None,
+    beta_r: ArrayLike | None,
+) -> _BatchItems:
+    """A batch's items: ``(sampled,)`` for sampled states, or ``(table, n, beta_r)`` arrays
+    for Fourier kinematics (given as objects or as arrays)."""
+    if kinematics is not None:
+        if coeffs is not None or n is not None or beta_r is not None:
+            raise InputError("give either kinematics or coeffs/n/beta_r, not both")
+        if isinstance(kinematics, (str, bytes)):
+            raise InputError("kinematics must be a sequence of mothbem.Kinematics, got a str")
+        kin = list(kinematics)
+        if not kin:
+            raise InputError("kinematics is an empty batch")
+        _at_most("len(kinematics)", len(kin), MAX_BATCH, " (the batch size)")
+        kind = SampledKinematics if isinstance(kin[0], SampledKinematics) else Kinematics
+        for i, k in enumerate(kin):
+            if not isinstance(k, kind):
+                raise InputError(
+                    f"kinematics[{i}] must be a mothbem.{kind.__name__} like kinematics[0] (a "
+                    f"batch is all Kinematics or all SampledKinematics), got {type(k).__name__}"
+                )
+        if kind is SampledKinematics:
+            return ([k for k in kin if isinstance(k, SampledKinematics)],)
+        fourier = [k for k in kin if isinstance(k, Kinematics)]
+        return (
+            np.stack([k.as_array() for k in fourier]),
+            np.array([k.n for k in fourier]),
+            np.array([k.beta_r for k in fourier]),
+        )
+    if coeffs is None or n is None or beta_r is None:
+        raise InputError("give kinematics, or all of coeffs, n and beta_r")
+    table = finite_array("coeffs", coeffs, shape=(None, 7, 7))
+    if table.shape[0] == 0:
+        raise InputError("coeffs is an empty batch")
+    _at_most("len(coeffs)", table.shape[0], MAX_BATCH, " (the batch size)")
+    n_arr = _broadcast("n", n, table.shape[0])
+    if not (n_arr > 0).all():
+        i = int(np.argmin(n_arr > 0))
+        raise InputError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
+    return table, n_arr, _broadcast("beta_r", beta_r, table.shape[0])
+
+
+def _run_batch(
+    model: Any,
+    items: _BatchItems,
+    kl: NDArray[np.float64],
+    kd: NDArray[np.float64],
+    n_samples: int,
+    with_power: bool,
+) -> Any:
+    """The kernel's batch call for sampled states or for Fourier kinematics."""
+    if len(items) == 1:
+        sampled = items[0]
+        states = [np.ascontiguousarray(k.states, dtype=np.float64) for k in sampled]
+        total = sum(s.shape[-1] for s in states)
+        _at_most("the samples of kinematics", total, MAX_BATCH_SAMPLES, " (all items together)")
+        return _core.evaluate_batch_states(
+            model,
+            states,
+            np.array([k.period for k in sampled], dtype=np.float64),
+            np.array([k.beta_r for k in sampled], dtype=np.float64),
+            kl,
+            kd,
+            with_power,
+        )
+    table, n_arr, br_arr = items
+    return _core.evaluate_batch(
+        model,
+        np.ascontiguousarray(table, dtype=np.float64),
+        np.ascontiguousarray(n_arr, dtype=np.float64),
+        np.ascontiguousarray(br_arr, dtype=np.float64),
+        kl,
+        kd,
+        n_samples,
+        with_power,
     )
 
 

@@ -169,7 +169,8 @@ class EvaluationResult:
 
     @property
     def residuals(self) -> Array:
-        """``(eps1, eps2, eps3) = (F_x/(m g), F_z/(m g) + 1, M_y/(m g r2))`` (docs/model.md section 9).
+        """``(eps1, eps2, eps3) = (F_x/(m g), F_z/(m g) + 1, M_y/(m g r2))`` (docs/model.md,
+        section 9).
 
         Raises
         ------
@@ -201,7 +202,7 @@ class EvaluationResult:
 
 
 def residuals(force_mean: Array, moment_mean: Array, weight: float, r2: float) -> Array:
-    """Trim residuals of docs/model.md section 9 from mean force(s) and moment(s), (..., 3) arrays."""
+    """Trim residuals (docs/model.md, section 9) from mean force(s) and moment(s), (..., 3)."""
     f = np.asarray(force_mean, dtype=float)
     m = np.asarray(moment_mean, dtype=float)
     return np.stack(
