@@ -73,11 +73,13 @@ def test_table_s6_cells(code, var, coef, value):
 def test_table_s6_rows_of_one_species():
     # table_s6_fourier_pretrim.csv, column HL, rows "phi,rad,a0" .. "phi,rad,b3"
     np.testing.assert_array_equal(
-        mb.reference.table_s6("HL")[ROW["phi"]], [0.3855, 0.9513, -0.0026, 0.0072, 0.0098, -0.0665, -0.0035]
+        mb.reference.table_s6("HL")[ROW["phi"]],
+        [0.3855, 0.9513, -0.0026, 0.0072, 0.0098, -0.0665, -0.0035],
     )
     # column AF, rows "u,m/s,a0" .. "u,m/s,b3"
     np.testing.assert_array_equal(
-        mb.reference.table_s6("AF")[ROW["u"]], [2.0172, -0.0249, -0.0143, -0.0017, -0.0715, 0.0073, 0.0074]
+        mb.reference.table_s6("AF")[ROW["u"]],
+        [2.0172, -0.0249, -0.0143, -0.0017, -0.0715, 0.0073, 0.0074],
     )
 
 
@@ -85,7 +87,9 @@ def test_table_s6_is_read_only():
     t = mb.reference.table_s6("HL")
     with pytest.raises(ValueError):
         t[0, 0] = 1.0
-    assert mb.reference.table_s6("HL")[ROW["chi"], COL["a0"]] == 0.5591  # row "chi,rad,a0", column HL
+    assert (
+        mb.reference.table_s6("HL")[ROW["chi"], COL["a0"]] == 0.5591
+    )  # row "chi,rad,a0", column HL
 
 
 # -- Table S4 -------------------------------------------------------------------------------------

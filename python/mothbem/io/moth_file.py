@@ -46,8 +46,8 @@ in ``[units] length``; its landmarks may come from the TOML (``[units] length``)
 :func:`write_moth` writes SI units (m, kg, rad) and exact float representations, so a file
 written and read back gives the same strips, bit for bit; it writes the strips, or the outlines
 and placement settings when given the :class:`~mothbem.geometry.outline.WingGeometry` the
-wing came from. It writes atomically (a temporary file renamed over the target), so a failure never leaves a
-half-written file.
+wing came from. It writes atomically (a temporary file renamed over the target), so a failure
+never leaves a half-written file.
 """
 
 from __future__ import annotations

@@ -39,7 +39,8 @@ from mothbem.model.results import (
 #: example wing, every N >= 384 keeps the mean force within 0.1 % of its N = 4096 value (worst
 #: 2.7e-4 at 512, Actias luna; 256 misses it at 1.4e-3). Convergence is only ~1/N, not
 #: spectral: the SI's lift direction flips sign where the airflow crosses the wing plane with
-#: spanwise flow present, and alpha_r folds at 90 deg. 512 is the first power of two past that threshold.
+#: spanwise flow present, and alpha_r folds at 90 deg. 512 is the first power of two past that
+#: threshold.
 DEFAULT_N_SAMPLES = 512
 
 
