@@ -220,8 +220,7 @@ def trim(
     model_options, constants, n_samples : optional
         Model switches, constants and samples per wingstroke, as for :func:`mothbem.evaluate`.
     aerodynamics : Aerodynamics, optional
-        The coefficient set (docs/model.md section 4.8), as for :func:`mothbem.evaluate`;
-        default the SI's Manduca set.
+        The coefficient set (docs/model.md 4.8); default the SI's Manduca set.
     body_drag, inertial : bool
         Add the body's parasite drag force / the wings' inertial force to the residuals.
     clip_start : bool
@@ -249,19 +248,15 @@ def trim(
     Warns
     -----
     TrimWarning
-        Bounds from few wingstrokes without a margin, a start moved onto its bounds
-        (``clip_start``), non-finite evaluations.
+        Bounds from few wingstrokes without a margin, a start moved onto its bounds, non-finite
+        evaluations.
     """
     t_begin = time.perf_counter()
     kin0, condition = _check_problem(moth, kinematics, method, condition)
-    n_zeros = positive_int("n_zeros", n_zeros)
     budget = Budget.check(max_starts, max_evaluations, max_time, t_begin)
-    tol = finite_scalar("tol", tol, positive=True)
-    opts = TrimOptions.from_value(options)
-    solve_tol = opts.solve_tolerance(tol)
-    n_samples = positive_int("n_samples", n_samples)
+    n_zeros, tol, n_samples, n_workers = _check_counts(n_zeros, tol, n_samples, n_workers)
+    solve_tol = (opts := TrimOptions.from_value(options)).solve_tolerance(tol)
     k_L, k_D = (finite_scalar(k, v, positive=True) for k, v in (("k_L", k_L), ("k_D", k_D)))
-    n_workers = _core.num_threads() if n_workers is None else positive_int("n_workers", n_workers)
     _check_seed_and_callback(seed, callback)
     space, record = _space(kin0, bounds, bounds_margin, bounds_count, fixed, k_L, k_D, clip_start)
     monitor = Monitor(callback, budget.max_evaluations, budget.deadline)
@@ -273,10 +268,23 @@ def trim(
     if space.clipped:
         _warn_clipped(space)
     search = _Search(prob, method, condition, opts, tol=tol, solve_tol=solve_tol, t_begin=t_begin)
-    search.settings = {**model_record, **budget.as_record(), **record, "n_zeros": n_zeros}
-    search.settings.update(k_L_start=k_L, k_D_start=k_D, n_workers=n_workers, seed=seed)
+    starts = {"n_zeros": n_zeros, "k_L_start": k_L, "k_D_start": k_D, "n_workers": n_workers}
+    search.settings = {**model_record, **budget.as_record(), **record, **starts, "seed": seed}
     found = search.multistart(budget, seed, n_zeros, n_workers, progress)
     return search.finish(found, start, name=name or moth.name)
+
+
+def _check_counts(
+    n_zeros: Any, tol: Any, n_samples: Any, n_workers: Any
+) -> tuple[int, float, int, int]:
+    """``n_zeros``, ``tol``, ``n_samples`` and ``n_workers`` (default the kernel's threads),
+    checked."""
+    return (
+        positive_int("n_zeros", n_zeros),
+        finite_scalar("tol", tol, positive=True),
+        positive_int("n_samples", n_samples),
+        _core.num_threads() if n_workers is None else positive_int("n_workers", n_workers),
+    )
 
 
 def _space(
