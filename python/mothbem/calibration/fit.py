@@ -263,6 +263,24 @@ def calibrate(
     nonlinear = bool(nonlin) or box is not None
     fit = _nonlinear(pb, box) if nonlin else _linear(pb, box, n_bootstrap, seed)
     warn_collinear(fit["cond"], fit["bad"], "calibrate")
+    return _calibration(
+        pb, fit, values, nonlin, fixed, base, nonlinear, model_kw, n_bootstrap, seed
+    )
+
+
+def _calibration(
+    pb: _Problem,
+    fit: dict[str, Any],
+    values: dict[str, float],
+    nonlin: list[str],
+    fixed: Any,
+    base: Any,
+    nonlinear: bool,
+    model_kw: dict[str, Any],
+    n_bootstrap: int,
+    seed: Any,
+) -> Calibration:
+    """The frozen result of a fit: coefficients, errors, intervals, scores, provenance."""
     names = fit["names"]
     coeffs = dict(zip(names, fit["beta"].tolist()))
     calibrated = {**values, **coeffs}

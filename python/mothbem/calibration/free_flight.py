@@ -145,6 +145,43 @@ def _blocks(
     return out
 
 
+def _fit_means(
+    blocks: Sequence[Any],
+    lin: list[str],
+    values: dict[str, float],
+    weight: float,
+    bounds: Any,
+    n_bootstrap: int,
+    seed: Any,
+) -> tuple[Any, ...]:
+    """Least squares of the wingstroke means (x and z rows, per weight): the estimate, its
+    standard errors and bootstrap intervals, the condition of the design, and the normal
+    equations for refits."""
+    fixed_vals = {k: v for k, v in values.items() if k not in lin}
+    groups = []
+    for b in blocks:
+        idx = [b.names.index(n) for n in lin]
+        rest = b.predict(fixed_vals)
+        groups.append(
+            (b.basis[idx][:, 0, [0, 2]].T / weight, (b.data[0, [0, 2]] - rest[0, [0, 2]]) / weight)
+        )
+    g, h = solve.normal(groups)
+    box = solve.bounds_of(bounds, lin)
+    x0 = np.array([values[n] for n in lin])
+    beta = solve.solve_normal(g.sum(0), h.sum(0), box, x0)
+    x = np.vstack([gx for gx, _ in groups])
+    y = np.concatenate([gy for _, gy in groups])
+    cov, _ = solve.covariance(x, y - x @ beta, len(lin))
+    cond, bad = condition(x, lin)
+    warn_collinear(cond, bad, "calibrate_free_flight")
+    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    se[[lin.index(n) for n in bad]] = np.inf
+    iv = solve.bootstrap_intervals(
+        solve.bootstrap(g, h, box, x0, n=n_bootstrap, seed=seed), beta, len(groups)
+    )
+    return beta, se, iv, cond, bad, g, h, box, x0, len(groups)
+
+
 def calibrate_free_flight(
     moth: Any,
     wingstrokes: Any,
@@ -215,27 +252,8 @@ def calibrate_free_flight(
     needed = sorted(set(lin) | {k for k, v in values.items() if v and k not in NONLINEAR})
     blocks = _blocks(moth, kins, need, base, needed, provider, model_kw)
     weight = moth.body.mass * (constants or Constants()).g
-    fixed_vals = {k: v for k, v in values.items() if k not in lin}
-    groups = []
-    for b in blocks:
-        idx = [b.names.index(n) for n in lin]
-        rest = b.predict(fixed_vals)
-        groups.append(
-            (b.basis[idx][:, 0, [0, 2]].T / weight, (b.data[0, [0, 2]] - rest[0, [0, 2]]) / weight)
-        )
-    g, h = solve.normal(groups)
-    box = solve.bounds_of(bounds, lin)
-    x0 = np.array([values[n] for n in lin])
-    beta = solve.solve_normal(g.sum(0), h.sum(0), box, x0)
-    x = np.vstack([gx for gx, _ in groups])
-    y = np.concatenate([gy for _, gy in groups])
-    cov, _ = solve.covariance(x, y - x @ beta, len(lin))
-    cond, bad = condition(x, lin)
-    warn_collinear(cond, bad, "calibrate_free_flight")
-    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    se[[lin.index(n) for n in bad]] = np.inf
-    iv = solve.bootstrap_intervals(
-        solve.bootstrap(g, h, box, x0, n=n_bootstrap, seed=seed), beta, len(groups)
+    beta, se, iv, cond, bad, g, h, box, x0, _ = _fit_means(
+        blocks, lin, values, weight, bounds, n_bootstrap, seed
     )
     coeffs = dict(zip(lin, beta.tolist()))
     calibrated = {**values, **coeffs}
