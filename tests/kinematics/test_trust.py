@@ -213,3 +213,13 @@ def test_sampled_kinematics_time_checks() -> None:
     with pytest.raises(InputError, match=r"states\['alpha'\] varies .* 2 of the 3"):
         mb.SampledKinematics(t, period, 0.0, {**states, "alpha": (x, x)})
     mb.SampledKinematics(t, period, 0.0, {**states, "u": x})  # speeds need only their values
+
+
+# -- Wing length (a body length is checked from the tracks: evaluate's no-body is 1 m long) --
+def test_wing_length_in_the_wrong_unit_warns() -> None:
+    with pytest.warns(PlausibilityWarning, match=r"wing length 45 m .*0\.001 to 0\.2 m"):
+        mb.Wing.rectangle(45.0, 10.0)  # a 45 mm wing given in mm as metres
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PlausibilityWarning)
+        mb.example_moth()
+        mb.Wing.rectangle(0.045, 0.01)

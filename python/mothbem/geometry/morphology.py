@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mothbem import _core
+from mothbem._util.plausibility import check_plausible
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.constants import RHO_BODY, G
 from mothbem.exceptions import InputError
@@ -92,6 +93,7 @@ class Wing:
         self._r, self._c, self._e, self._dr = r_, c_, e_, dr_
         self._table: _core.StripTable | None = None  # cached: the strip arrays are read-only
         self.name = name
+        check_plausible("wing length", float(r_[-1] + dr_[-1] / 2.0), name or "Wing", stacklevel=3)
 
     def __getstate__(self) -> tuple[Array, Array, Array, Array, str | None]:
         return (self._r, self._c, self._e, self._dr, self.name)
