@@ -139,7 +139,7 @@ def compare(
             "Fz_over_mg": eps[1] - 1.0,
             "My_over_mgr2": eps[2],
         }
-        row.update({f"P_{k}_per_kg": v for k, v in res.power.per_kg.items()})
+        row.update({f"P_{k}_per_kg": v for k, v in res.powers.per_kg.items()})
         rows.append(row)
     return results, rows
 

@@ -20,7 +20,9 @@ from mothbem.cli.common import (
     EXIT_NEGATIVE,
     EXIT_OK,
     CliError,
+    add_aerodynamics,
     add_output,
+    aerodynamics_arg,
     conditions,
     emit,
     kinematics_arg,
@@ -64,6 +66,7 @@ def register(sub: Any) -> None:
         help="write each result's kinematics here (NAME_trimmed.toml, or NAME_UNTRIMMED.toml "
         "for the best point of a search that found no equilibrium)",
     )
+    add_aerodynamics(p)
     add_output(p)
     p.set_defaults(func=run)
 
@@ -292,6 +295,8 @@ def _inputs(args: argparse.Namespace) -> list[str]:
     files = [*args.moth, *(args.kinematics or [])]
     if args.bounds:
         files.append(args.bounds)
+    if args.aerodynamics:
+        files.append(args.aerodynamics)
     return list(dict.fromkeys(files))
 
 
@@ -310,6 +315,9 @@ def run(args: argparse.Namespace) -> int:
     from mothbem import equilibrium
 
     search = search_options(args)
+    aero = aerodynamics_arg(args)  # None: the default (Manduca) coefficients
+    if aero is not None:
+        search["aerodynamics"] = aero
     if args.out:
         check_writable(Path(args.out))
     if args.save_kinematics:

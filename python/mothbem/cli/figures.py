@@ -12,8 +12,10 @@ from mothbem._util.files import check_writable
 from mothbem.cli.common import (
     EXIT_NEGATIVE,
     EXIT_OK,
+    add_aerodynamics,
     add_kinematics,
     add_model,
+    aerodynamics_arg,
     apply_speed,
     conditions,
     kinematics_arg,
@@ -61,6 +63,7 @@ def register(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the trim's start points")
     p.add_argument("--n-zeros", type=int, default=10, help="zeros the trim finds (default 10)")
     add_search_flags(p)
+    add_aerodynamics(p)
     p.add_argument("-o", "--output", required=True, metavar="REPORT.html", help="the HTML file")
     p.set_defaults(func=run_report)
 
@@ -95,6 +98,7 @@ def _report_provenance(args: argparse.Namespace) -> Any:
     from mothbem.provenance import Provenance
 
     files = [args.moth] + ([args.kinematics] if args.kinematics else [])
+    files += [args.aerodynamics] if args.aerodynamics else []
     origin = (
         {"kinematics_file": args.kinematics}
         if args.kinematics
@@ -116,6 +120,9 @@ def run_report(args: argparse.Namespace) -> int:
     prov = _report_provenance(args)
     trims = {}
     search = search_options(args)  # before any work: a bad flag is an error at once
+    aero = aerodynamics_arg(args)  # None: the default (Manduca) coefficients
+    if aero is not None:
+        search["aerodynamics"] = aero
     if args.trim:
         from mothbem import equilibrium
 
@@ -134,7 +141,7 @@ def run_report(args: argparse.Namespace) -> int:
             )
             if trims[label].interrupted:  # Ctrl-C inside the search: stop, write nothing
                 raise KeyboardInterrupt
-    res = evaluate(moth, kin, k_L=args.k_L, k_D=args.k_D)
+    res = evaluate(moth, kin, k_L=args.k_L, k_D=args.k_D, aerodynamics=aero)
     with tempfile.TemporaryDirectory() as tmp:
         build_report(out, moth, kin, res, trims=trims, figure_dir=Path(tmp), provenance=prov)
     print(f"wrote {out}")

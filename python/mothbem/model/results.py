@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mothbem.exceptions import InputError
+
 Array = NDArray[np.float64]
 
 
@@ -166,6 +168,19 @@ class EvaluationResult:
     def has_body(self) -> bool:
         """Whether the evaluation had a body (False for a wing evaluated alone)."""
         return bool(np.isfinite(self.weight))
+
+    @property
+    def powers(self) -> Power:
+        """:attr:`power`, which an evaluation with ``with_power=False`` leaves out.
+
+        Raises
+        ------
+        InputError
+            The evaluation was made without its powers.
+        """
+        if self.power is None:
+            raise InputError("this evaluation was made with with_power=False: it has no power")
+        return self.power
 
     @property
     def residuals(self) -> Array:

@@ -545,6 +545,8 @@ def plot_moment_power(
         (res.parasite_power, dict(color="tab:orange", lw=1.2), "parasite (aerodynamic)"),
         (res.inertial_power, dict(color="tab:red", ls="--", lw=1.4), "inertial"),
     ):
+        if arr is None:  # evaluated without its powers
+            continue
         x, y = _closed(res, arr)
         ax.plot(x, y, label=label, **style)
     ax.axhline(0.0, color="0.6", lw=0.6)

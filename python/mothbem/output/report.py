@@ -647,7 +647,7 @@ def _trim_sections(
             f"<p class='note'>Flight speed: {html.escape(label)}, mean forward speed "
             f"{_speed(best.kinematics)}.</p>"
         )
-        pr = [{"quantity": f"P {k} (W/kg)", "value": v} for k, v in tres.power.per_kg.items()]
+        pr = [{"quantity": f"P {k} (W/kg)", "value": v} for k, v in tres.powers.per_kg.items()]
         if t.trimmed:
             kin_head, pow_head = f"Trimmed kinematics, {label}", f"Power, trimmed at {label}"
         else:

@@ -177,7 +177,7 @@ def _evaluate_group(
                     **model,
                 )
                 _fill(
-                    out, j, r.force_mean, r.moment_mean, r.residuals, r.power.total, moth, _g(opts)
+                    out, j, r.force_mean, r.moment_mean, r.residuals, r.powers.total, moth, _g(opts)
                 )
             except Exception as exc:
                 _fail(out, j, _error(exc))
@@ -245,7 +245,7 @@ def _trim_one(
         **model,
     )
     eps = np.asarray(best.residuals)
-    _fill(out, j, ev.force_mean, ev.moment_mean, eps, ev.power.total, m, _g(opts))
+    _fill(out, j, ev.force_mean, ev.moment_mean, eps, ev.powers.total, m, _g(opts))
     out["trimmed"][j] = bool(res.trimmed)
     for p in PARAMETERS:
         out[f"trimmed_{p}"][j] = best.params[p]
