@@ -577,6 +577,22 @@ def test_scale_to_and_with_shape_of():
     assert mixed.n_strips == 80 and "box shape" in mixed.name
 
 
+def test_wing_survives_pickling_through_a_foreign_buffer():
+    """A wing unpickled from a protocol-5 out-of-band buffer (as Dask sends it) owns contiguous
+    float64 arrays the kernel accepts, with the same r2 as the original."""
+    import pickle
+
+    import mothbem as mb
+
+    wing = mb.example_moth().wing
+    buffers = []
+    data = pickle.dumps(wing, protocol=5, buffer_callback=buffers.append)
+    back = pickle.loads(data, buffers=[memoryview(bytes(b.raw())) for b in buffers])
+    assert back.r.flags.c_contiguous and back.r.dtype == np.float64
+    assert back.r2 == wing.r2
+    np.testing.assert_array_equal(back.c, wing.c)
+
+
 def test_hinge_on_a_stalk_points_at_landmark_tol():
     """A petiolate hindwing: the blade (a 10 x 40 mm rectangle) starts 8 mm out from the hinge
     on a stalk that was not digitised, 8/48 = 0.17 of the hinge-tip distance."""

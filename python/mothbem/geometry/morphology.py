@@ -99,7 +99,12 @@ class Wing:
         return (self._r, self._c, self._e, self._dr, self.name)
 
     def __setstate__(self, state: tuple[Array, Array, Array, Array, str | None]) -> None:
-        self._r, self._c, self._e, self._dr, self.name = state
+        # an unpickled array (e.g. sent to a Dask worker) may be a read-only view of a buffer:
+        # own C-contiguous float64 copies, as the kernel's strip table requires
+        r, c, e, dr, self.name = state
+        self._r, self._c, self._e, self._dr = (
+            np.array(a, dtype=np.float64, order="C", copy=True) for a in (r, c, e, dr)
+        )
         for arr in (self._r, self._c, self._e, self._dr):
             arr.setflags(write=False)
         self._table = None
