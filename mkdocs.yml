@@ -63,7 +63,11 @@ nav:
       - mothbem.model: api/model.md
       - mothbem.equilibrium: api/equilibrium.md
       - mothbem.configurations: api/configurations.md
+      - mothbem.calibration: api/calibration.md
+      - mothbem.sweeps: api/sweeps.md
+      - mothbem.sensitivity: api/sensitivity.md
       - mothbem.reference: api/reference.md
       - mothbem.output: api/output.md
       - mothbem.cli: api/cli.md
       - mothbem.exceptions: api/exceptions.md
+      - mothbem.provenance: api/provenance.md
