@@ -672,5 +672,6 @@ def test_split_modules_keep_every_name() -> None:
     for mod in (frames_fit, wingstrokes):
         for nm in mod.__all__:
             assert nm.isupper() or getattr(mod, nm).__module__ == mod.__name__, nm
-    for nm in ("KinematicsSet", "average_kinematics", "extract_kinematics"):
+    for nm in ("average_kinematics", "extract_kinematics"):  # the top level's (curated)
         assert getattr(mothbem, nm) is getattr(ext, nm)
+    assert kin.KinematicsSet is ext.KinematicsSet
