@@ -201,6 +201,35 @@ class EvaluationResult:
             )
         return residuals(self.force_mean, self.moment_mean, self.weight, self.r2)
 
+    def to_pandas(self) -> Any:
+        """The time series as a DataFrame indexed by ``t_s``: both wings' force (N) and moment
+        about the COM (N m) in the body frame, each component's F_x, F_z and M_y, the inertial
+        force and power, and the profile and parasite power (W) when computed.
+
+        Raises
+        ------
+        ImportError
+            pandas is not installed.
+        """
+        pd = _pandas()
+        cols: dict[str, Array] = {}
+        for i, ax in enumerate("xyz"):
+            cols[f"F{ax}_N"] = self.force[:, i]
+        for i, ax in enumerate("xyz"):
+            cols[f"M{ax}_Nm"] = self.moment[:, i]
+        for name, comp in self.components.items():
+            cols[f"Fx_{name}_N"] = comp.force[:, 0]
+            cols[f"Fz_{name}_N"] = comp.force[:, 2]
+            cols[f"My_{name}_Nm"] = comp.moment[:, 1]
+        cols["Fx_inertial_N"] = self.inertial_force[:, 0]
+        cols["Fz_inertial_N"] = self.inertial_force[:, 2]
+        cols["P_inertial_W"] = self.inertial_power
+        if self.profile_power is not None:
+            cols["P_profile_W"] = self.profile_power
+        if self.parasite_power is not None:
+            cols["P_parasite_W"] = self.parasite_power
+        return pd.DataFrame(cols, index=pd.Index(self.t, name="t_s"))
+
     def __repr__(self) -> str:
         if not self.has_body:
             f = self.force_mean
@@ -214,6 +243,15 @@ class EvaluationResult:
             f"EvaluationResult(N={self.n_samples}, force_mean/mg=({f[0]:+.4f}, {f[1]:+.4f}, "
             f"{f[2]:+.4f}), My/(mg r2)={e[2]:+.4f}, {self.power!r})"
         )
+
+
+def _pandas() -> Any:
+    """pandas, an optional dependency (``pip install "mothbem[pandas]"``)."""
+    try:
+        import pandas as pd
+    except ImportError:  # pragma: no cover - pandas is in the test extra
+        raise ImportError('to_pandas() needs pandas: pip install "mothbem[pandas]"') from None
+    return pd
 
 
 def residuals(force_mean: Array, moment_mean: Array, weight: float, r2: float) -> Array:
@@ -257,6 +295,31 @@ class BatchMeans:
         """(B, 6): mean force then mean moment."""
         out = np.hstack([self.force_mean, self.moment_mean])
         return out if dtype is None else out.astype(dtype)
+
+    def to_pandas(self) -> Any:
+        """One row per batch item: mean force (N) and moment (N m), the residuals eps1..eps3,
+        the mean inertial force and body drag, and the powers (W) when computed.
+
+        Raises
+        ------
+        ImportError
+            pandas is not installed.
+        """
+        pd = _pandas()
+        cols: dict[str, Array] = {}
+        for i, ax in enumerate("xyz"):
+            cols[f"F{ax}_mean_N"] = self.force_mean[:, i]
+        for i, ax in enumerate("xyz"):
+            cols[f"M{ax}_mean_Nm"] = self.moment_mean[:, i]
+        for i in range(3):
+            cols[f"eps{i + 1}"] = self.residuals[:, i]
+        cols["Fx_inertial_mean_N"] = self.inertial_force_mean[:, 0]
+        cols["Fz_inertial_mean_N"] = self.inertial_force_mean[:, 2]
+        cols["Fx_body_drag_mean_N"] = self.body_drag_mean[:, 0]
+        cols["Fz_body_drag_mean_N"] = self.body_drag_mean[:, 2]
+        for k, v in (self.power or {}).items():
+            cols[f"P_{k}_W"] = v
+        return pd.DataFrame(cols)
 
     def __repr__(self) -> str:
         cost = (self.residuals**2).sum(axis=1)
