@@ -1241,3 +1241,20 @@ def test_evaluate_outputs_carry_provenance(capsys, tmp_path, inputs):
     assert head[0].startswith(f"# mothbem {mb.__version__}")
     assert any(x.startswith("# input: ") and digests[str(inputs["moth"])] in x for x in head)
     assert "# k_L: 0.9" in head
+
+
+def test_every_subcommand_has_a_description_and_every_option_help():
+    import argparse
+
+    from mothbem.cli.app import build_parser
+
+    parser = build_parser()
+    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    missing = []
+    for name, sp in sub.choices.items():
+        if not sp.description:
+            missing.append(f"{name}: no description")
+        for action in sp._actions:
+            if not isinstance(action, argparse._HelpAction) and not action.help:
+                missing.append(f"{name} {action.option_strings or action.dest}: no help")
+    assert missing == []

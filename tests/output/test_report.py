@@ -287,3 +287,16 @@ def test_cli_report_of_a_failed_trim_exits_1(tmp_path, moth, kin, monkeypatch, c
         ).stdout.split()[0]
         assert {"path": str(tmp_path / f), "sha256": digest} in page.provenance["inputs"]
     assert page.provenance["settings"]["trims"]["recorded speed"]["starts"] == 1
+
+
+def test_figures_record_the_program_that_made_them(tmp_path):
+    from PIL import Image
+
+    import mothbem as mb
+    from mothbem.output import figures
+
+    res = mb.evaluate(mb.example_moth(), mb.example_kinematics(), n_samples=64)
+    figures.plot_forces(res, path=tmp_path / "f.png")
+    figures.plot_forces(res, path=tmp_path / "f.svg")
+    assert Image.open(tmp_path / "f.png").info["Software"] == f"mothbem {mb.__version__}"
+    assert f"mothbem {mb.__version__}" in (tmp_path / "f.svg").read_text()

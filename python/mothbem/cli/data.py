@@ -6,6 +6,7 @@ import argparse
 from typing import Any
 
 from mothbem.cli.common import EXIT_OK, add_output, emit
+from mothbem.provenance import Provenance
 
 
 def register(sub: Any) -> None:
@@ -49,7 +50,10 @@ def run(args: argparse.Namespace) -> int:
         "\nBundled: Tables S4, S5, S6 of Aiello, Sikandar et al. (2021). Their morphology "
         "(Tables S2-S3) is not in the supplement and is not bundled."
     )
-    emit(args, rows, rows, text)
+    prov = Provenance.of(
+        source="Aiello, Sikandar et al. (2021), J. R. Soc. Interface 18: 20210632, Tables S4-S5"
+    )
+    emit(args, rows, rows, text, provenance=prov)
     return EXIT_OK
 
 

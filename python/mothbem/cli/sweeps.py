@@ -36,7 +36,12 @@ def register(sub: Any) -> None:
         help="NAME=v1,v2,... or NAME=lo:hi:count (linear); swap=part+part,part,...",
     )
     p.add_argument("--cases", metavar="CASES.csv", help="one case a row (columns: names)")
-    p.add_argument("--task", choices=("evaluate", "trim"), default="evaluate")
+    p.add_argument(
+        "--task",
+        choices=("evaluate", "trim"),
+        default="evaluate",
+        help="evaluate each case (default) or trim it",
+    )
     p.add_argument("--donor", nargs=2, metavar=("MOTH.toml", "KIN.toml"), help="for swap")
     p.add_argument("--checkpoint", metavar="DIR", help="keep each finished chunk here")
     p.add_argument("--chunk-size", type=int, help="cases a chunk")

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from mothbem._version import __version__
 from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Wing
 from mothbem.geometry.outline import WingGeometry
@@ -185,8 +186,13 @@ def _new(nrows: int, ncols: int, size: tuple[float, float]) -> tuple[Any, Any]:
 
 
 def _save(fig: Any, path: str | os.PathLike[str] | None, fmt: str | None) -> None:
+    """Save the figure with the program that made it in its metadata (PNG and SVG)."""
     if path is not None:
-        fig.savefig(path, format=fmt, dpi=150)
+        kind = fmt or Path(path).suffix.lstrip(".").lower()
+        meta = {"Software": f"mothbem {__version__}"} if kind == "png" else None
+        if kind == "svg":
+            meta = {"Creator": f"mothbem {__version__}"}
+        fig.savefig(path, format=fmt, dpi=150, metadata=meta)
 
 
 def _phase(n: int) -> np.ndarray:
