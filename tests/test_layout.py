@@ -223,5 +223,6 @@ def test_version_is_defined_once():
 
     from mothbem._version import __version__
 
-    meta = tomllib.loads((PKG_DIR.parents[1] / "pyproject.toml").read_text(encoding="utf-8"))
+    root = Path(__file__).resolve().parents[1]
+    meta = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))
     assert meta["project"]["version"] == __version__ == mothbem.__version__
