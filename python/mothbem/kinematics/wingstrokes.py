@@ -600,7 +600,8 @@ class KinematicsSet:
             f"{len(self.excluded)} excluded, {len(self.sources)} recording(s)"
         )
         if self.wingstrokes:
-            lo, hi = self.bounds["n"]
+            ns = [w.n for w in self.wingstrokes]  # not .bounds: a repr is not a use of them
+            lo, hi = min(ns), max(ns)
             m = self.mean
             head += (
                 f"; n={m.n:.4g} Hz [{lo:.4g}, {hi:.4g}], "
