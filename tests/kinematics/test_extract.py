@@ -39,8 +39,8 @@ from mothbem.tracks.synthetic import MothGeometry, synthesize_tracks
 from mothbem.tracks.tracks import tracks_from_arrays
 
 # Table S6 of the SI (Aiello, Sikandar et al. 2021, J. R. Soc. Interface; "Fourier series
-# coefficients ... before the trim search"), copied from ../shared/data/table_s6_fourier_pretrim.csv
-# (the OCR's "a4" rows are a3). Columns HL (Hyles lineata, hawkmoth) and AL (Actias luna,
+# coefficients ... before the trim search"), copied by hand from the project's transcription of
+# the table (the OCR's "a4" rows are a3). Columns HL (Hyles lineata, hawkmoth) and AL (Actias luna,
 # silkmoth); each row [a0, a1, a2, a3, b1, b2, b3]; chi..alpha in rad, u, w in m/s.
 TABLE_S6 = {
     "HL": {

@@ -1,8 +1,8 @@
 """The bundled paper tables (issue 6): they load with the values of the source CSVs.
 
-Every expected number below was copied by hand from the source CSVs in ``../shared/data/``
-(Aiello, Sikandar et al. 2021, SI Tables S4-S6); the comment by each names the file and the row.
-The tests never read ``../shared``: they check the package's loaders against those copies.
+Every expected number below was copied by hand from the project's transcription of the paper's
+tables (Aiello, Sikandar et al. 2021, SI Tables S4-S6), not from the bundled files; the comment by
+each names the table and the row. The tests check the package's loaders against those copies.
 """
 
 from __future__ import annotations
