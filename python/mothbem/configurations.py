@@ -74,7 +74,14 @@ def configure(
     *,
     label: str | None = None,
 ) -> Configuration:
-    """The base moth and kinematics with the ``swap`` parts taken from the donor (see PARTS)."""
+    """The base moth and kinematics with the ``swap`` parts taken from the donor (see PARTS).
+
+    Raises
+    ------
+    InputError
+        An unknown part, 'wing' together with 'wing_shape' or 'wing_size', or a base or donor
+        that is not a (Moth, Kinematics) pair.
+    """
     parts = tuple(swap)
     unknown = sorted(set(parts) - set(PARTS))
     if unknown:

@@ -68,7 +68,15 @@ def moth_arg(path: str) -> Any:
 
 def kinematics_arg(args: argparse.Namespace) -> tuple[Any, dict[str, Any] | None]:
     """The kinematics of ``--kinematics FILE`` or ``--species CODE`` [``--trimmed``], and the
-    file's bounds (None for a bundled species)."""
+    file's bounds (None for a bundled species).
+
+    Raises
+    ------
+    CliError
+        Neither or both of ``--kinematics`` and ``--species`` are given.
+    FileFormatError
+        The kinematics file cannot be read.
+    """
     from mothbem.io.kinematics_file import read_kinematics
     from mothbem.reference.tables import table_s4_kinematics, table_s6_kinematics
 
@@ -91,7 +99,13 @@ def apply_speed(kin: Any, speed: float | None) -> Any:
 
 
 def conditions(args: argparse.Namespace) -> list[Any]:
-    """The flight conditions of repeated ``--condition``: "recorded" or speeds in m/s."""
+    """The flight conditions of repeated ``--condition``: "recorded" or speeds in m/s.
+
+    Raises
+    ------
+    CliError
+        A condition is neither 'recorded' nor a speed in m/s.
+    """
     out: list[Any] = []
     for c in args.condition or ["recorded"]:
         if c == "recorded":

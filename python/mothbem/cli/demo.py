@@ -63,7 +63,15 @@ def individuals(kin: Any, seed: int = 1) -> list[Any]:
 
 
 def run_demo(out_dir: Path, *, quick: bool = False, seed: int = 0) -> int:
-    """Run the demo into ``out_dir``; returns the exit code (0, or 1 if a trim failed)."""
+    """Run the demo into ``out_dir``; returns the exit code (0, or 1 if a trim failed).
+
+    Raises
+    ------
+    KeyboardInterrupt
+        A trim was interrupted (nothing is written).
+    InputError
+        ``out_dir`` cannot be made or filled as a folder.
+    """
     from mothbem.equilibrium import trim, trim_table
     from mothbem.io.kinematics_file import write_kinematics
     from mothbem.io.landmarks import read_landmarks

@@ -149,7 +149,15 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
 
 def run_configure(args: argparse.Namespace) -> int:
-    """Compare configurations of a base moth with parts from a donor."""
+    """Compare configurations of a base moth with parts from a donor.
+
+    Raises
+    ------
+    CliError
+        An unknown part in ``--swap``.
+    InputError
+        An input file or the plot's path cannot be used.
+    """
     from mothbem.configurations import PARTS, compare
     from mothbem.io.kinematics_file import read_kinematics
     from mothbem.output.figures import plot_configurations

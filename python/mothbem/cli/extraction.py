@@ -58,7 +58,13 @@ def register(sub: Any) -> None:
 
 
 def vector_arg(flag: str, text: str) -> tuple[float, float, float]:
-    """Three numbers ``x,y,z`` of option ``flag``."""
+    """Three numbers ``x,y,z`` of option ``flag``.
+
+    Raises
+    ------
+    CliError
+        ``text`` is not three numbers.
+    """
     try:
         parts = [float(x) for x in text.split(",")]
     except ValueError:
@@ -77,6 +83,13 @@ def columns_arg(spec: str) -> tuple[dict[str, Any], dict[str, Any]]:
 
     ``spec`` is a JSON/TOML file (a ``[columns]`` table and optional settings at the top
     level, or the mapping itself), or ``'role=name,...'`` with ``plumb=name1;name2``.
+
+    Raises
+    ------
+    CliError
+        The spec is neither a readable columns file nor 'role=name,...'.
+    FileFormatError
+        The columns file is not UTF-8 text.
     """
     p = Path(spec)
     if p.suffix.lower() in (".json", ".toml"):

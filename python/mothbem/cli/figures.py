@@ -109,7 +109,15 @@ def _report_provenance(args: argparse.Namespace) -> Any:
 
 def run_report(args: argparse.Namespace) -> int:
     """Write the HTML report (trimming first with ``--trim``); exit 1 when a trim found no
-    equilibrium, 130 when one was interrupted."""
+    equilibrium, 130 when one was interrupted.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        A trim was interrupted (nothing is written).
+    InputError
+        A bad flag (named), input file or output path, before any work.
+    """
     from mothbem.model.evaluation import evaluate
     from mothbem.output.report import build_report, trim_state
 

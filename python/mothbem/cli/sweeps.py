@@ -121,7 +121,15 @@ def _write(frame: Any, out: str, prov: Provenance) -> None:
 
 
 def run_sweep(args: argparse.Namespace) -> int:
-    """Run a sweep."""
+    """Run a sweep.
+
+    Raises
+    ------
+    CliError
+        A bad ``--vary`` or ``--cases`` spec, or options that do not go together.
+    InputError
+        A bad input file or output path.
+    """
     from mothbem.io.kinematics_file import read_kinematics
     from mothbem.sweeps.run import SweepInterrupted, provenance_of, sweep
 

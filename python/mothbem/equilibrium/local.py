@@ -80,7 +80,15 @@ class LocalSolve:
         self.cache_r: Array | None = None
 
     def eval(self, X: Array) -> Array:
-        """(B, 3) residuals at (B, k) normalised points; tracks the best, stops early."""
+        """(B, 3) residuals at (B, k) normalised points; tracks the best, stops early.
+
+        Raises
+        ------
+        _Abort
+            The search is to stop (interrupt, budget, or a later start no longer needed).
+        _Converged
+            A point with every |eps| <= solve_tol was evaluated.
+        """
         if self.stop.is_set():
             raise Abort
         if self.evaluations >= self.max_local:

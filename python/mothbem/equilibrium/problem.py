@@ -75,7 +75,13 @@ class Monitor:
         self.interrupted = False
 
     def check(self) -> None:
-        """Raise :class:`Abort` if the search is stopped or a budget is spent."""
+        """Raise :class:`Abort` if the search is stopped or a budget is spent.
+
+        Raises
+        ------
+        Abort
+            The search is to stop: interrupted, out of evaluations or time, or cut short.
+        """
         if self.stop.is_set():
             raise Abort
         if self.max_evaluations is not None and self.evaluations >= self.max_evaluations:
@@ -84,7 +90,13 @@ class Monitor:
             raise Abort
 
     def record(self, points: int, nonfinite: int, *, notify: bool) -> None:
-        """Count a kernel call of ``points`` items; with ``notify``, call the callback."""
+        """Count a kernel call of ``points`` items; with ``notify``, call the callback.
+
+        Raises
+        ------
+        Abort
+            The callback raised KeyboardInterrupt, or the evaluation budget ran out.
+        """
         with self.lock:
             self.evaluations += points
             self.calls += 1

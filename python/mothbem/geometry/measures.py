@@ -53,6 +53,11 @@ def morphometrics(moth: Moth, rho_body: float = RHO_BODY) -> dict[str, Any]:
         m_t / (2 S)`` (kg m^-2); ``mass`` m_t, ``wing_mass`` m_w, ``body_mass`` m_b = m_t - 2 m_w
         (kg); ``body_length`` (m); ``body_width`` ``sqrt(6 m_b / (pi l_b rho_b))`` (m).
         Units in :data:`MORPHOMETRIC_UNITS`.
+
+    Raises
+    ------
+    InputError
+        ``moth`` is not a Moth.
     """
     if not isinstance(moth, Moth):
         raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")

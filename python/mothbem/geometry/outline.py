@@ -337,6 +337,14 @@ class Outline:
 
         ``xy`` is a list of ``[x, y]`` pairs; ``unit`` may instead be passed as an argument (if
         both are given they must agree). Errors name the file and the key.
+
+        Raises
+        ------
+        FileFormatError
+            The file cannot be read or is not valid JSON.
+        InputError
+            A key is missing or of the wrong type, or the units disagree (the message names the
+            file and the key).
         """
         p = Path(path)
         where = str(p)
@@ -418,7 +426,13 @@ class Outline:
         )
 
     def rotated_to(self, direction: ArrayLike) -> Outline:
-        """This outline rotated about its hinge so that its long axis points along ``direction``."""
+        """This outline rotated about its hinge so that its long axis points along ``direction``.
+
+        Raises
+        ------
+        InputError
+            The direction is zero or not a finite 2-vector.
+        """
         d = finite_array("direction", direction, shape=(2,))
         if not np.hypot(*d) > 0:
             raise InputError("direction must be a non-zero vector")
@@ -539,6 +553,12 @@ def strips_from_polygon(
         Leading edge (max x of the cross-section) to pitching axis ``x = 0``, m (0 where c = 0).
     dr : float
         Strip width ``R / n_strips``, m.
+
+    Raises
+    ------
+    InputError
+        ``polygon`` is not a shapely Polygon or is not valid, the outline lies wholly behind the
+        hinge line, or ``n_strips`` is not a positive integer.
     """
     n = positive_int("n_strips", n_strips)
     if not isinstance(polygon, BaseGeometry) or polygon.geom_type not in (
@@ -641,7 +661,14 @@ def geometry_from_outline(
     repair: bool = False,
     implicit_close: bool = False,
 ) -> WingGeometry:
-    """One outline as a wing, with its polygon (see :func:`wing_from_outline`)."""
+    """One outline as a wing, with its polygon (see :func:`wing_from_outline`).
+
+    Raises
+    ------
+    InputError
+        The outline is not a valid polygon in the wing frame, or ``body_axis``/``flip`` are given
+        with an array or polygon (they apply to an Outline).
+    """
     if isinstance(xy, Outline):
         a, s = _wing_axes(xy, body_axis, flip)
         placed, _, _ = _place(xy, a, s, xy.hinge, np.array([0.0, 1.0]))
@@ -923,6 +950,11 @@ def with_shape_of(wing: Wing, other: Wing) -> Wing:
     The result has ``wing.length`` and ``wing.area``, and ``other``'s strips (count, chord
     profile c/c_bar over r/R, pitching-axis position e/c, r2/R, r3/R), for the SI's
     configuration studies that apportion effects to shape and to size (docs/model.md section 10).
+
+    Raises
+    ------
+    InputError
+        Either wing is not a Wing.
     """
     for label, w in (("wing", wing), ("other", other)):
         if not isinstance(w, Wing):

@@ -73,7 +73,14 @@ def _angle_factor(unit: Any, where: str) -> float:
 def read_kinematics(
     path: str | os.PathLike[str],
 ) -> tuple[Kinematics, dict[str, tuple[float, float]] | None]:
-    """Read a kinematics file: the :class:`Kinematics` and its trim bounds (or None), SI."""
+    """Read a kinematics file: the :class:`Kinematics` and its trim bounds (or None), SI.
+
+    Raises
+    ------
+    FileFormatError
+        The file cannot be read, is not TOML, is a moth file, or a key is missing, unknown or of
+        the wrong type (the message names the file and the key).
+    """
     p = Path(path)
     where = str(p)
     text = read_text(p, "kinematics file")
@@ -161,7 +168,13 @@ def write_kinematics(
     bounds: dict[str, tuple[float, float]] | None = None,
     meta: dict[str, Any] | None = None,
 ) -> Path:
-    """Write ``kin`` (and optional trim ``bounds``, SI) to ``path`` in rad, atomically."""
+    """Write ``kin`` (and optional trim ``bounds``, SI) to ``path`` in rad, atomically.
+
+    Raises
+    ------
+    InputError
+        ``kin`` is not a Kinematics, or the bounds or meta cannot be written to TOML.
+    """
     if not isinstance(kin, Kinematics):
         raise InputError(f"kin must be a mothbem.Kinematics, got {type(kin).__name__}")
     doc: dict[str, Any] = {"format": FORMAT, "angle_unit": "rad"}

@@ -241,6 +241,12 @@ def read_moth_geometry(path: str | os.PathLike[str]) -> tuple[Moth, WingGeometry
 
     Same as :func:`read_moth`, plus the :class:`~mothbem.geometry.outline.WingGeometry` (for
     plotting, and for :func:`write_moth`) when the wing is given as outlines, else None.
+
+    Raises
+    ------
+    FileFormatError
+        The file cannot be read, is not TOML, or a key is missing, unknown or of the wrong type
+        (the message names the file and the key).
     """
     p = Path(path)
     rd = _Reader(p)

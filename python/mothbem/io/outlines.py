@@ -19,6 +19,12 @@ def parse_outline_csv(path: Path) -> tuple[Array, dict[str, str]]:
 
     The declarations are the ``# key: value`` comments (``unit``, ``hinge``, ``tip``, ``name``),
     with ``unit`` also taken from a unit column.
+
+    Raises
+    ------
+    FileFormatError
+        The file cannot be read, is not UTF-8, or a line is not ``x, y[, unit]`` (the message
+        names the file and the line), or its units disagree.
     """
     where = str(path)
     text = read_text(path, "outline")

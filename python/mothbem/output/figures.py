@@ -571,7 +571,13 @@ def plot_configurations(
     path: str | os.PathLike[str] | None = None,
     title: str | None = None,
 ) -> Any:
-    """Total force over the wingstroke for several model configurations (SI Fig. S9)."""
+    """Total force over the wingstroke for several model configurations (SI Fig. S9).
+
+    Raises
+    ------
+    InputError
+        ``results`` is empty, or the path's suffix is not .png or .svg.
+    """
     if not results:
         raise InputError("results is empty: nothing to compare")
     fmt = _format(path)

@@ -31,7 +31,13 @@ Columns = dict[str, np.ndarray]
 
 
 def check_names(names: Any, what: str = "vary") -> None:
-    """Raise :class:`InputError` for a name that is not in :data:`NAMES` (listing them)."""
+    """Raise :class:`InputError` for a name that is not in :data:`NAMES` (listing them).
+
+    Raises
+    ------
+    InputError
+        An unknown parameter name (the message lists the known ones).
+    """
     unknown = [str(n) for n in names if n not in NAMES]
     if unknown:
         raise InputError(f"{what} has unknown parameter(s) {unknown}; known: {', '.join(NAMES)}")

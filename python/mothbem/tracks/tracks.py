@@ -111,7 +111,13 @@ class LandmarkTracks:
 
     def smoothed(self, window: int = 10) -> LandmarkTracks:
         """The tracks smoothed by :func:`moving_average` of ``window`` frames, without the first
-        and last ``window // 2`` frames (where the window does not fit)."""
+        and last ``window // 2`` frames (where the window does not fit).
+
+        Raises
+        ------
+        InputError
+            The tracks have too few frames for the window.
+        """
         h = (moving_average_weights(window).size - 1) // 2
         if self.n_frames <= 2 * h:
             raise InputError(
