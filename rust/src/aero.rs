@@ -158,9 +158,10 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
     acc.iter().sum::<f64>() + (tail..n).map(|i| x[i] * y[i]).sum::<f64>()
 }
 
+/// The strip sums of one time step from the per-strip factors in `sc` (normal, flow and
+/// rotational), shared by the Manduca fast path and the general polar loop.
 #[inline(always)]
-fn strip_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
-    strip_factors(tab, a, b, p, k_l, k_d, sc);
+fn sums_of(tab: &StripTable, sc: &Scratch) -> Sums {
     let g = &tab.geo;
     let (an, av, ar) = (&sc.an, &sc.av, &sc.ar);
     Sums {
@@ -176,6 +177,12 @@ fn strip_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f
         rot1: dot(ar, &tab.r),
         roth: dot(ar, &tab.h),
     }
+}
+
+#[inline(always)]
+fn strip_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
+    strip_factors(tab, a, b, p, k_l, k_d, sc);
+    sums_of(tab, sc)
 }
 
 /// The inner loop: sums over strips for `V = A + B r` (wing frame). On x86-64 it uses the
@@ -620,21 +627,7 @@ pub fn strip_sums_polar(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, a
             ar[i] = vmag * crot[i];
         }
     }
-    let g = &tab.geo;
-    let (an, av, ar) = (&sc.an, &sc.av, &sc.ar);
-    Sums {
-        tn0: dot(an, &g.one),
-        tn1: dot(an, &tab.r),
-        tnd: dot(an, &tab.d),
-        tv0: dot(av, &g.one),
-        tv1: dot(av, &tab.r),
-        tv2: dot(av, &g.r2),
-        tvd: dot(av, &tab.d),
-        tvrd: dot(av, &g.rd),
-        rot0: dot(ar, &g.one),
-        rot1: dot(ar, &tab.r),
-        roth: dot(ar, &tab.h),
-    }
+    sums_of(tab, sc)
 }
 
 /// Strip sums per basis function, for the term decomposition (docs/model.md section 4.8).
