@@ -9,6 +9,7 @@ import pytest
 
 import mothbem as mb
 from mothbem import _core
+from tests.model.helpers import kernel_model
 
 
 def good_kin(**over) -> mb.Kinematics:
@@ -136,21 +137,6 @@ def test_sampled_kinematics_errors() -> None:
         mb.SampledKinematics(t, 0.0, 0.0, states)
 
 
-def _kernel_model(strips, mass: float = 1e-3) -> _core.Model:
-    return _core.Model(
-        strips,
-        mass=mass,
-        wing_mass=0.0,
-        length=0.04,
-        hinge_x=0.0,
-        hinge_z=0.0,
-        **_core.DEFAULT_CONSTANTS,
-        added_mass="potential_flow",
-        pitch_rate="planar",
-        spanwise_flow="kept",
-    )
-
-
 def test_the_kernel_validates_too() -> None:
     """The Rust layer refuses bad arrays itself (no panic reaches Python) when bypassing the
     Python checks."""
@@ -161,7 +147,7 @@ def test_the_kernel_validates_too() -> None:
     with pytest.raises(ValueError, match=r"c has 1 strips but r has 2"):
         _core.StripTable(r, np.array([0.01]), np.zeros(2), np.full(2, 0.01))
     table = _core.StripTable(r, np.full(2, 0.01), np.zeros(2), np.full(2, 0.01))
-    model = _kernel_model(table)
+    model = kernel_model(table)
     with pytest.raises(ValueError, match=r"n must be > 0"):
         _core.evaluate_fourier(model, coeffs, 0.0, 0.0, 1.0, 1.0, 16)
     with pytest.raises(ValueError, match=r"batch item 1: coeffs\[\"phi\"\] must be finite"):
@@ -171,33 +157,11 @@ def test_the_kernel_validates_too() -> None:
             model, bad, np.full(2, 25.0), np.zeros(2), np.ones(2), np.ones(2), 16, True
         )
     with pytest.raises(ValueError, match=r"mass must be > 0"):
-        _kernel_model(table, mass=0.0)
+        kernel_model(table, mass=0.0)
     with pytest.raises(ValueError, match=r"rho must be > 0, got -1"):
-        _core.Model(
-            table,
-            mass=1e-3,
-            wing_mass=0.0,
-            length=0.04,
-            hinge_x=0.0,
-            hinge_z=0.0,
-            **{**_core.DEFAULT_CONSTANTS, "rho": -1.0},
-            added_mass="potential_flow",
-            pitch_rate="planar",
-            spanwise_flow="kept",
-        )
+        kernel_model(table, rho=-1.0)
     with pytest.raises(ValueError, match=r"spanwise_flow must be 'kept' or 'removed'"):
-        _core.Model(
-            table,
-            mass=1e-3,
-            wing_mass=0.0,
-            length=0.04,
-            hinge_x=0.0,
-            hinge_z=0.0,
-            **_core.DEFAULT_CONSTANTS,
-            added_mass="potential_flow",
-            pitch_rate="planar",
-            spanwise_flow="sideways",
-        )
+        kernel_model(table, spanwise_flow="sideways")
 
 
 def test_constants_errors() -> None:

@@ -17,6 +17,7 @@ import pytest
 import mothbem as mb
 from mothbem import _core
 from mothbem.model import evaluation
+from tests.model.helpers import kernel_model
 
 COEFFS = {v: 0.0 for v in mb.VARIABLES}
 COEFFS.update(alpha=1.2, phi=[0.3, 1.0, 0, 0, 0, 0, 0], u=1.0)
@@ -128,18 +129,7 @@ def test_strips_above_the_limit() -> None:
     table = moth.wing.strip_table
     assert table.n_strips == 100_001
     with pytest.raises(ValueError, match=r"100001 strips; at most 100000"):
-        _core.Model(
-            table,
-            mass=1e-3,
-            wing_mass=0.0,
-            length=0.04,
-            hinge_x=0.0,
-            hinge_z=0.0,
-            **_core.DEFAULT_CONSTANTS,
-            added_mass="potential_flow",
-            pitch_rate="planar",
-            spanwise_flow="kept",
-        )
+        kernel_model(table)
 
 
 def test_batch_above_the_limit() -> None:
