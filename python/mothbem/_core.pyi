@@ -24,6 +24,7 @@ __all__ = [
     "evaluate_batch_states",
     "evaluate_fourier",
     "evaluate_states",
+    "mean_jacobian",
     "num_threads",
     "rotation_wb",
     "sample_fourier",
@@ -159,6 +160,11 @@ class _TermForces(TypedDict):
     force: _F64
     moment: _F64
 
+class _MeanJacobian(TypedDict):
+    outputs: list[str]
+    values: _F64
+    jacobian: _F64
+
 class _BatchMeans(TypedDict):
     force_mean: _F64
     moment_mean: _F64
@@ -194,6 +200,21 @@ def evaluate_states(
 def term_forces(
     model: Model, states: _F64, period: float, beta_r: float, k_l: float, k_d: float
 ) -> _TermForces: ...
+def mean_jacobian(
+    model: Model,
+    coeffs: _F64,
+    n: float,
+    beta_r: float,
+    k_l: float,
+    k_d: float,
+    dcoeffs: _F64,
+    dn: _F64,
+    dbeta_r: _F64,
+    dk_l: _F64,
+    dk_d: _F64,
+    n_samples: int,
+    with_power: bool,
+) -> _MeanJacobian: ...
 def evaluate_batch_states(
     model: Model,
     states: list[_F64],

@@ -13,6 +13,7 @@ use crate::kinematics::{self, Coeffs, States, N_COEFFS, N_VARS};
 use crate::limits;
 use crate::model::{self, BodyParams, Constants, Moth, Options, PitchRate, Series, Spanwise, Summary};
 use crate::strips::StripTable;
+use crate::tangent;
 use numpy::{IntoPyArray, PyArrayMethods, PyUntypedArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -257,6 +258,50 @@ fn evaluate_fourier<'py>(
     })
 }
 
+/// Exact derivatives of the wingstroke means (forward mode): at the Fourier point `(coeffs,
+/// n, beta_r, k_l, k_d)`, along the `P` directions `(dcoeffs[j], dn[j], dbeta_r[j], dk_l[j],
+/// dk_d[j])`. Returns `{"outputs": names, "values": (17,), "jacobian": (17, P)}`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn mean_jacobian<'py>(
+    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, k_l: f64, k_d: f64,
+    dcoeffs: PyReadonlyArray3<f64>, dn: PyReadonlyArray1<f64>, dbeta_r: PyReadonlyArray1<f64>, dk_l: PyReadonlyArray1<f64>,
+    dk_d: PyReadonlyArray1<f64>, n_samples: usize, with_power: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let m = model.get();
+        let pt = tangent::Point { coeffs: coeffs_arg(&coeffs)?, n, beta_r, k_l, k_d };
+        let shape = dcoeffs.shape().to_vec();
+        if shape[1] != N_VARS || shape[2] != N_COEFFS {
+            return Err(PyValueError::new_err(format!("dcoeffs must have shape (P, 7, 7), got {shape:?}")));
+        }
+        let p = shape[0];
+        if p > limits::MAX_DIRECTIONS {
+            return Err(PyValueError::new_err(format!("at most {} directions, got {p}", limits::MAX_DIRECTIONS)));
+        }
+        let a = dcoeffs.as_slice().map_err(|_| PyValueError::new_err("dcoeffs must be contiguous"))?;
+        let (dn, db, dl, dd) = (slice("dn", &dn)?, slice("dbeta_r", &dbeta_r)?, slice("dk_L", &dk_l)?, slice("dk_D", &dk_d)?);
+        for (name, x) in [("dn", dn), ("dbeta_r", db), ("dk_L", dl), ("dk_D", dd)] {
+            if x.len() != p {
+                return Err(PyValueError::new_err(format!("{name} has {} entries but there are {p} directions", x.len())));
+            }
+        }
+        let dirs: Vec<tangent::Direction> = (0..p)
+            .map(|j| {
+                let c = coeffs_from(&a[j * N_VARS * N_COEFFS..(j + 1) * N_VARS * N_COEFFS]);
+                tangent::Direction { coeffs: c, n: dn[j], beta_r: db[j], k_l: dl[j], k_d: dd[j] }
+            })
+            .collect();
+        let jac = py.detach(|| tangent::jacobian(&m.moth, &pt, &dirs, n_samples, &m.consts, &m.opts, with_power)).map_err(err)?;
+        let flat: Vec<f64> = (0..tangent::N_OUT).flat_map(|q| jac.d.iter().map(move |d| d[q])).collect();
+        let d = PyDict::new(py);
+        d.set_item("outputs", tangent::OUTPUTS.to_vec())?;
+        d.set_item("values", jac.value.to_vec().into_pyarray(py))?;
+        d.set_item("jacobian", flat.into_pyarray(py).reshape([tangent::N_OUT, p])?)?;
+        Ok(d)
+    })
+}
+
 /// Sampled states `(7, 3, N)` (angles and speeds with their first and second derivatives).
 fn states_arg(states: &PyReadonlyArray3<f64>, period: f64, beta_r: f64) -> PyResult<States> {
     let shape = states.shape().to_vec();
@@ -446,6 +491,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_batch_states, m)?)?;
     m.add_function(wrap_pyfunction!(term_forces, m)?)?;
+    m.add_function(wrap_pyfunction!(mean_jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(rotation_wb, m)?)?;
     m.add_function(wrap_pyfunction!(strip_forces, m)?)?;

@@ -11,6 +11,8 @@
 //! - [`power`]: induced, profile and parasite power;
 //! - [`model`]: one evaluation over a wingstroke (time series or means only);
 //! - [`batch`]: many evaluations for one moth, in parallel with rayon;
+//! - [`aero_grad`]: the strip sums' exact derivatives (hand-derived);
+//! - [`tangent`]: exact derivatives of the wingstroke means (forward mode, dual numbers);
 //! - [`limits`]: the largest sizes accepted, checked before any allocation.
 //!
 //! [`bindings`] (feature `python`) is the only place that knows pyo3.
@@ -19,6 +21,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod aero;
+pub mod aero_grad;
 pub mod batch;
 pub mod error;
 pub mod frames;
@@ -28,6 +31,7 @@ pub mod limits;
 pub mod model;
 pub mod power;
 pub mod strips;
+pub mod tangent;
 
 #[cfg(feature = "python")]
 mod bindings;

@@ -21,6 +21,8 @@ use crate::error::ModelError;
 pub const MAX_SAMPLES: usize = 1_000_000;
 /// Blade-element strips of one wing.
 pub const MAX_STRIPS: usize = 100_000;
+/// Directions of one exact Jacobian (each pass of the forward mode carries 16).
+pub const MAX_DIRECTIONS: usize = 256;
 /// Parameter sets in one batch.
 pub const MAX_BATCH: usize = 1_000_000;
 /// Samples x strips of one per-strip force evaluation.

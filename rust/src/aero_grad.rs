@@ -1,0 +1,422 @@
+//! Exact derivatives of the strip sums (docs/model.md section 11), hand-derived.
+//!
+//! At one time step every strip force is a function of the airflow's components along the
+//! chord, the normal and the span, `(beta, nu, y) = (V . b, V . n, V_y)`, each linear in the
+//! strip radius: `beta = A_b + B_b r` and so on. A strip sum `S = sum_j w_j f(beta_j, nu_j,
+//! y_j)` therefore has `dS/dA_x = sum_j w_j df/dx` and `dS/dB_x = sum_j w_j r_j df/dx`: the
+//! gradients of four per-strip functions, weighted by nine strip columns, give the sums and
+//! all their derivatives with respect to the six projections in one matrix product.
+//!
+//! The four functions, per `1/2 rho c dr` and unit trim factors, with `V = |V|`,
+//! `Q = sqrt(beta^2 + y^2)`, `sigma = sign(nu)` and the folded angle of attack
+//! `a = atan2(sqrt(nu^2 + y^2), |beta|)`:
+//!
+//! - `f_nL = sigma C_L(a) V^3 / Q`, the lift's part along the normal `n`;
+//! - `f_vL = -C_L(a) |nu| V / Q`, the lift's part along `V`;
+//! - `f_vD = C_D(a) V`, the drag's (along `V`);
+//! - `f_r = V`, the rotational force's (per `rho ah' C_R c^2 dr`).
+//!
+//! They are [`crate::aero::translational`]'s `cn / k_L`, `cv_lift / k_L`, `cv_drag / k_D` and
+//! `|V|`, with the same guards (zero where the flow, `sin a` or the lift direction vanish).
+
+use crate::aero::{basis, Polar, N_BASIS, TINY};
+use crate::strips::StripTable;
+use nalgebra::DMatrix;
+
+/// The per-strip functions, in the order of the gradient table's column groups.
+pub const FUNCTIONS: [&str; 4] = ["f_nL", "f_vL", "f_vD", "f_r"];
+/// The strip weight columns: `1, r, r^2, r^3, d, r d, r^2 d, h, r h`.
+pub const WEIGHTS: [&str; 9] = ["1", "r", "r2", "r3", "d", "rd", "r2d", "h", "rh"];
+/// Column of `r w` for weight column `w` (`None` past `r^3`, `r^2 d` and `r h`).
+pub const TIMES_R: [Option<usize>; 9] = [Some(1), Some(2), Some(3), None, Some(5), Some(6), None, Some(8), None];
+
+/// `d/da` of the basis functions of [`basis`] at `a` (`cos a`, `sin a` >= 0).
+#[inline(always)]
+pub fn dbasis(ca: f64, sa: f64, w: f64, with_w: bool) -> [f64; N_BASIS] {
+    let (dsw, dcw) = if !with_w {
+        (0.0, 0.0)
+    } else if w == 2.0 {
+        (2.0 * (ca * ca - sa * sa), -4.0 * sa * ca)
+    } else {
+        let (s, c) = (w * sa.atan2(ca)).sin_cos();
+        (w * c, -w * s)
+    };
+    [ca * ca - sa * sa, 2.0 * sa * ca * ca - sa * sa * sa, 3.0 * sa * sa * ca, 0.0, dsw, dcw]
+}
+
+/// Whether a polar's basis needs no `atan2`: no `sin(w a)`, `cos(w a)` terms, or `w = 2`.
+pub fn closed_form(p: &Polar) -> bool {
+    !p.uses_w() || p.w == 2.0
+}
+
+/// A polar's value and derivative in `a`; `CLOSED`: the polar is [`closed_form`] (then the
+/// `w = 2` identities serve, branch-free, the unused terms' coefficients being 0).
+#[inline(always)]
+fn polar_and_slope<const CLOSED: bool>(p: &Polar, ca: f64, sa: f64) -> (f64, f64) {
+    let (w, with_w) = if CLOSED { (2.0, true) } else { (p.w, p.uses_w()) };
+    let (f, df) = (basis(ca, sa, w, with_w), dbasis(ca, sa, w, with_w));
+    let (mut c, mut dc) = (0.0, 0.0);
+    for k in 0..N_BASIS {
+        c += p.coef[k] * f[k];
+        dc += p.coef[k] * df[k];
+    }
+    (c, dc)
+}
+
+/// `[value, d/dbeta, d/dnu, d/dy]` of each of [`FUNCTIONS`] at one strip.
+///
+/// Branch-free (the guards select zeros), so that the loop over strips vectorises.
+#[inline(always)]
+pub fn strip_functions<const CLOSED: bool>(beta: f64, nu: f64, y: f64, lift: &Polar, drag: &Polar) -> [[f64; 4]; 4] {
+    let vv = beta * beta + nu * nu + y * y;
+    // 1/|V|, 0 without flow (then every function and derivative below is 0).
+    let inv = if vv > TINY { 1.0 / vv.sqrt() } else { 0.0 };
+    let v = vv * inv;
+    let dv = [beta * inv, nu * inv, y * inv];
+    let inv2 = inv * inv;
+    let ab = beta.abs();
+    let p2 = nu * nu + y * y;
+    // 1/sqrt(nu^2 + y^2), 0 where sin a is below the guard (a = 0 and fixed there).
+    let pinv = if p2 * inv2 > TINY { 1.0 / p2.sqrt() } else { 0.0 };
+    let p = p2 * pinv;
+    let (ca, sa) = (ab * inv, p * inv);
+    let da = [-p * 1f64.copysign(beta) * inv2, ab * nu * pinv * inv2, ab * y * pinv * inv2];
+    let (cl, dcl) = polar_and_slope::<CLOSED>(lift, ca, sa);
+    let (cd, dcd) = polar_and_slope::<CLOSED>(drag, ca, sa);
+    // 1/sqrt(beta^2 + y^2), 0 where the lift direction is undefined (no lift there).
+    let q2 = beta * beta + y * y;
+    let qinv = if nu * nu * q2 * inv2 * inv2 > TINY { 1.0 / q2.sqrt() } else { 0.0 };
+    let dq = [beta * qinv, 0.0, y * qinv];
+    let sigma = 1f64.copysign(nu);
+    let an = nu.abs();
+    let dan = [0.0, sigma, 0.0];
+    let (vq, v3q) = (v * qinv, v * vv * qinv);
+    let mut out = [[sigma * cl * v3q, 0.0, 0.0, 0.0], [-cl * an * vq, 0.0, 0.0, 0.0], [cd * v, 0.0, 0.0, 0.0], [v, dv[0], dv[1], dv[2]]];
+    for x in 0..3 {
+        let dcx = dcl * da[x];
+        out[0][x + 1] = sigma * (dcx * v3q + 3.0 * cl * vq * v * dv[x] - cl * v3q * dq[x] * qinv);
+        out[1][x + 1] = -(dcx * an * vq + cl * dan[x] * vq + cl * an * dv[x] * qinv - cl * an * vq * dq[x] * qinv);
+        out[2][x + 1] = dcd * da[x] * v + cd * dv[x];
+    }
+    out
+}
+
+/// Strip weight columns for the gradient tables of one moth, and the tables' storage (sized
+/// once per evaluation; nothing is allocated per sample).
+#[derive(Debug, Clone)]
+pub struct GradTables {
+    /// `(n_padded, 9)`, column-major: the weight columns of [`WEIGHTS`].
+    weights: DMatrix<f64>,
+    /// The per-strip rows by block (scratch of [`accumulate`]).
+    g: Vec<[Lanes; 16]>,
+    /// `(16, 9)`: the translational and rotational table.
+    m: DMatrix<f64>,
+    /// `(8, 3)`: the profile-power table.
+    mp: DMatrix<f64>,
+}
+
+impl GradTables {
+    pub fn new(tab: &StripTable) -> Self {
+        let n = tab.n_padded;
+        let weights = DMatrix::from_fn(n, WEIGHTS.len(), |j, k| {
+            let (r, d, h) = (tab.r[j], tab.d[j], tab.h[j]);
+            [1.0, r, r * r, r * r * r, d, r * d, r * r * d, h, r * h][k]
+        });
+        GradTables { weights, g: Vec::with_capacity(n / BLOCK), m: DMatrix::zeros(16, WEIGHTS.len()), mp: DMatrix::zeros(8, 3) }
+    }
+
+    /// The translational and rotational strip sums and their gradients for the projections
+    /// `p = [A_b, A_n, A_y, B_b, B_n, B_y]`: row `4 f + 0` of the result is function `f`'s
+    /// sums by weight column, rows `4 f + 1 + x` the sums of its derivative in component `x`
+    /// (so `dS/dA_x` is row `4 f + 1 + x` at the sum's weight, `dS/dB_x` the same row at
+    /// [`TIMES_R`] of it). Entries no sum needs are 0.
+    pub fn translational(&mut self, tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar) -> &DMatrix<f64> {
+        let closed = closed_form(lift) && closed_form(drag);
+        let acc = {
+            #[cfg(target_arch = "x86_64")]
+            {
+                // SAFETY: the CPU supports the features the functions were compiled for.
+                match (crate::aero::simd_level(), closed) {
+                    (2, true) => unsafe { x86::accumulate_512(tab, p, lift, drag, &self.weights, &mut self.g) },
+                    (1, true) => unsafe { x86::accumulate_avx2(tab, p, lift, drag, &self.weights, &mut self.g) },
+                    (_, true) => accumulate::<true>(tab, p, lift, drag, &self.weights, &mut self.g),
+                    (_, false) => accumulate::<false>(tab, p, lift, drag, &self.weights, &mut self.g),
+                }
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            if closed {
+                accumulate::<true>(tab, p, lift, drag, &self.weights, &mut self.g)
+            } else {
+                accumulate::<false>(tab, p, lift, drag, &self.weights, &mut self.g)
+            }
+        };
+        for c in 0..16 {
+            for w in 0..WEIGHTS.len() {
+                self.m[(c, w)] = acc[c][w].iter().sum();
+            }
+        }
+        &self.m
+    }
+
+    /// The profile sums for `V_r = a + b r` and their gradients: rows `[|V|^3 c dr`, its
+    /// derivatives in `V_x, V_y, V_z`, `|V| c dr`, its derivatives`]`, columns the weights
+    /// `1, r, r^2`.
+    pub fn profile(&mut self, tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> &DMatrix<f64> {
+        let n = tab.n_padded;
+        let mut acc = [[0.0f64; 3]; 8];
+        for j in 0..n {
+            let r = tab.r[j];
+            let v = [a[0] + b[0] * r, a[1] + b[1] * r, a[2] + b[2] * r];
+            let vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+            let cdr = tab.c_dr[j];
+            let inv = if vv > TINY { 1.0 / vv.sqrt() } else { 0.0 };
+            let vm = vv * inv;
+            let row = [vv * vm * cdr, 3.0 * vm * v[0] * cdr, 3.0 * vm * v[1] * cdr, 3.0 * vm * v[2] * cdr, vm * cdr, v[0] * inv * cdr, v[1] * inv * cdr, v[2] * inv * cdr];
+            let w = [1.0, r, r * r];
+            for (c, x) in row.iter().enumerate() {
+                for k in 0..3 {
+                    acc[c][k] += x * w[k];
+                }
+            }
+        }
+        for c in 0..8 {
+            for k in 0..3 {
+                self.mp[(c, k)] = acc[c][k];
+            }
+        }
+        &self.mp
+    }
+}
+
+/// Strips per block of the gradient columns' loop (the strip arrays are padded to a multiple).
+const BLOCK: usize = crate::strips::PAD;
+
+/// One block of strips' values as `[f64; BLOCK]` lanes.
+type Lanes = [f64; BLOCK];
+
+/// An element-wise expression over the lanes of a block (each statement one short loop, which
+/// the compiler turns into one vector instruction).
+macro_rules! lanes {
+    (|$l:ident| $e:expr) => {{
+        let mut out: Lanes = [0.0; BLOCK];
+        for $l in 0..BLOCK {
+            out[$l] = $e;
+        }
+        out
+    }};
+}
+
+/// A closed-form polar's value and slope in `a` over a block (the `w = 2` basis of
+/// [`polar_and_slope`], written lane by lane).
+#[inline(always)]
+fn polar_lanes(p: &Polar, ca: &Lanes, sa: &Lanes) -> (Lanes, Lanes) {
+    let c = &p.coef;
+    let s2 = lanes!(|l| sa[l] * sa[l]);
+    let c2 = lanes!(|l| ca[l] * ca[l]);
+    let sc = lanes!(|l| sa[l] * ca[l]);
+    let v = lanes!(|l| c[0] * sc[l] + c[1] * s2[l] * ca[l] + c[2] * s2[l] * sa[l] + c[3] + c[4] * 2.0 * sc[l] + c[5] * (c2[l] - s2[l]));
+    let d = lanes!(|l| {
+        let dsc = c2[l] - s2[l];
+        c[0] * dsc + c[1] * (2.0 * sc[l] * ca[l] - s2[l] * sa[l]) + c[2] * 3.0 * s2[l] * ca[l] + c[4] * 2.0 * dsc - c[5] * 4.0 * sc[l]
+    });
+    (v, d)
+}
+
+/// [`strip_functions`] for a block of strips at radii `r`, closed-form polars, lane by lane:
+/// `out[4 f + x]` is function `f`'s value (`x = 0`) or derivative in component `x - 1`.
+#[inline(always)]
+fn block_closed(p: [f64; 6], r: &Lanes, lift: &Polar, drag: &Polar, out: &mut [Lanes; 16]) {
+    let beta = lanes!(|l| p[0] + p[3] * r[l]);
+    let nu = lanes!(|l| p[1] + p[4] * r[l]);
+    let y = lanes!(|l| p[2] + p[5] * r[l]);
+    let vv = lanes!(|l| beta[l] * beta[l] + nu[l] * nu[l] + y[l] * y[l]);
+    let inv = lanes!(|l| if vv[l] > TINY { 1.0 / vv[l].sqrt() } else { 0.0 });
+    let v = lanes!(|l| vv[l] * inv[l]);
+    let inv2 = lanes!(|l| inv[l] * inv[l]);
+    let ab = lanes!(|l| beta[l].abs());
+    let p2 = lanes!(|l| nu[l] * nu[l] + y[l] * y[l]);
+    let pinv = lanes!(|l| if p2[l] * inv2[l] > TINY { 1.0 / p2[l].sqrt() } else { 0.0 });
+    let pp = lanes!(|l| p2[l] * pinv[l]);
+    let ca = lanes!(|l| ab[l] * inv[l]);
+    let sa = lanes!(|l| pp[l] * inv[l]);
+    let da = [
+        lanes!(|l| -pp[l] * 1f64.copysign(beta[l]) * inv2[l]),
+        lanes!(|l| ab[l] * nu[l] * pinv[l] * inv2[l]),
+        lanes!(|l| ab[l] * y[l] * pinv[l] * inv2[l]),
+    ];
+    let (cl, dcl) = polar_lanes(lift, &ca, &sa);
+    let (cd, dcd) = polar_lanes(drag, &ca, &sa);
+    let q2 = lanes!(|l| beta[l] * beta[l] + y[l] * y[l]);
+    let qinv = lanes!(|l| if nu[l] * nu[l] * q2[l] * inv2[l] * inv2[l] > TINY { 1.0 / q2[l].sqrt() } else { 0.0 });
+    let sigma = lanes!(|l| 1f64.copysign(nu[l]));
+    let an = lanes!(|l| nu[l].abs());
+    let vq = lanes!(|l| v[l] * qinv[l]);
+    let v3q = lanes!(|l| v[l] * vv[l] * qinv[l]);
+    let comp = [&beta, &nu, &y];
+    out[0] = lanes!(|l| sigma[l] * cl[l] * v3q[l]);
+    out[4] = lanes!(|l| -cl[l] * an[l] * vq[l]);
+    out[8] = lanes!(|l| cd[l] * v[l]);
+    out[12] = v;
+    for x in 0..3 {
+        let c = comp[x];
+        let dv = lanes!(|l| c[l] * inv[l]);
+        // dQ/dx / Q: beta / Q^2, 0, y / Q^2
+        let dqq = lanes!(|l| if x == 1 { 0.0 } else { c[l] * qinv[l] * qinv[l] });
+        let dan = lanes!(|l| if x == 1 { sigma[l] } else { 0.0 });
+        let dcx = lanes!(|l| dcl[l] * da[x][l]);
+        out[1 + x] = lanes!(|l| sigma[l] * (dcx[l] * v3q[l] + 3.0 * cl[l] * vq[l] * v[l] * dv[l] - cl[l] * v3q[l] * dqq[l]));
+        out[5 + x] = lanes!(|l| -(dcx[l] * an[l] * vq[l] + cl[l] * dan[l] * vq[l] + cl[l] * an[l] * dv[l] * qinv[l] - cl[l] * an[l] * vq[l] * dqq[l]));
+        out[9 + x] = lanes!(|l| dcd[l] * da[x][l] * v[l] + cd[l] * dv[l]);
+        out[13 + x] = dv;
+    }
+}
+
+/// The gradient table's sums (see [`GradTables::translational`]) by lanes, `[row][weight][lane]`:
+/// first the per-strip rows of every block of [`BLOCK`] strips into `g` (closed-form polars
+/// lane by lane, [`block_closed`]; others strip by strip, [`strip_functions`]), then, function
+/// by function, their weighted sums (each function's 4 rows times its 5 or 7 weight columns:
+/// few enough accumulators to stay in registers).
+#[inline(always)]
+fn accumulate<const CLOSED: bool>(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, weights: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
+    let n = tab.n_padded;
+    assert!(weights.nrows() == n && n.is_multiple_of(BLOCK) && tab.r.len() >= n && tab.c_dr.len() >= n && tab.crot_dr.len() >= n);
+    let nb = n / BLOCK;
+    g.resize(nb, [[0.0; BLOCK]; 16]);
+    for (b, blk) in g.iter_mut().enumerate() {
+        let j0 = b * BLOCK;
+        let r: &Lanes = tab.r[j0..j0 + BLOCK].try_into().expect("a block of strips");
+        if CLOSED {
+            block_closed(p, r, lift, drag, blk);
+        } else {
+            for l in 0..BLOCK {
+                let rr = r[l];
+                let f = strip_functions::<false>(p[0] + p[3] * rr, p[1] + p[4] * rr, p[2] + p[5] * rr, lift, drag);
+                for c in 0..16 {
+                    blk[c][l] = f[c / 4][c % 4];
+                }
+            }
+        }
+        let cdr: &Lanes = tab.c_dr[j0..j0 + BLOCK].try_into().expect("a block of strips");
+        let crot: &Lanes = tab.crot_dr[j0..j0 + BLOCK].try_into().expect("a block of strips");
+        for (c, row) in blk.iter_mut().enumerate() {
+            let scale = if c < 12 { cdr } else { crot };
+            *row = lanes!(|l| row[l] * scale[l]);
+        }
+    }
+    // Row by row over all blocks, the nine weighted sums in registers.
+    let w = weights.as_slice();
+    let mut acc = [[[0.0f64; BLOCK]; 9]; 16];
+    for (c, out) in acc.iter_mut().enumerate() {
+        let mut a = [[0.0f64; BLOCK]; 9];
+        for (b, blk) in g.iter().enumerate() {
+            let j0 = b * BLOCK;
+            let gc = &blk[c];
+            for (k, ak) in a.iter_mut().enumerate() {
+                let wk: &Lanes = w[k * n + j0..k * n + j0 + BLOCK].try_into().expect("a block of strips");
+                for l in 0..BLOCK {
+                    ak[l] = gc[l].mul_add(wk[l], ak[l]);
+                }
+            }
+        }
+        *out = a;
+    }
+    acc
+}
+
+/// [`accumulate`] compiled for the vector instruction sets of [`crate::aero::simd_level`].
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{accumulate, Lanes, Polar, StripTable};
+    use nalgebra::DMatrix;
+
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+    pub(super) unsafe fn accumulate_512(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, w: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
+        accumulate::<true>(tab, p, lift, drag, w, g)
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn accumulate_avx2(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, w: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
+        accumulate::<true>(tab, p, lift, drag, w, g)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::{translational_polar, Plate};
+    use proptest::prelude::*;
+
+    fn dickinson() -> (Polar, Polar) {
+        let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
+        (
+            Polar { coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()], w: 2.13 },
+            Polar { coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()], w: 2.04 },
+        )
+    }
+
+    proptest! {
+        /// The lane-by-lane block is the strip-by-strip function.
+        #[test]
+        fn block_is_the_strip_function(p in proptest::array::uniform6(-3.0f64..3.0), which in 0usize..2) {
+            let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }) };
+            let r: Lanes = std::array::from_fn(|l| 0.005 * l as f64);
+            let mut out = [[0.0; BLOCK]; 16];
+            block_closed(p, &r, &lift, &drag, &mut out);
+            for l in 0..BLOCK {
+                let f = strip_functions::<true>(p[0] + p[3] * r[l], p[1] + p[4] * r[l], p[2] + p[5] * r[l], &lift, &drag);
+                for c in 0..16 {
+                    let want = f[c / 4][c % 4];
+                    prop_assert!((out[c][l] - want).abs() <= 1e-13 * (1.0 + want.abs()), "{c} {l}: {} vs {want}", out[c][l]);
+                }
+            }
+        }
+
+        /// The values are the kernel's per-strip coefficients, in the plate's own coordinates.
+        #[test]
+        fn values_are_the_kernels(alpha in 0.0f64..3.1, v in proptest::array::uniform3(-3.0f64..3.0), which in 0usize..3) {
+            let p = Plate::new(alpha);
+            let (lift, drag) = match which {
+                0 => (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG),
+                1 => dickinson(),
+                _ => (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }),
+            };
+            let (vmag, cn, cvl, cvd) = translational_polar(v[0], v[1], v[2], &p, &lift, &drag, 1.0, 1.0);
+            let beta = v[0] * p.bx + v[2] * p.bz;
+            let nu = v[0] * p.nx + v[2] * p.nz;
+            let f = strip_functions::<false>(beta, nu, v[1], &lift, &drag);
+            if closed_form(&lift) && closed_form(&drag) {
+                prop_assert_eq!(f, strip_functions::<true>(beta, nu, v[1], &lift, &drag));
+            }
+            for (got, want) in [(f[0][0], cn), (f[1][0], cvl), (f[2][0], cvd), (f[3][0], vmag)] {
+                prop_assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "{got} vs {want}");
+            }
+        }
+
+        /// The gradients against central differences of the kernel's own per-strip function.
+        #[test]
+        fn gradients_match_central_differences(b in proptest::array::uniform3(-3.0f64..3.0), which in 0usize..2) {
+            prop_assume!(b[1].abs() > 0.05 && (b[0] * b[0] + b[2] * b[2]).sqrt() > 0.05 && (b[1] * b[1] + b[2] * b[2]).sqrt() > 0.05);
+            let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { dickinson() };
+            prop_assume!(b[0].abs() > 0.05);
+            // alpha = 0: b = x, n = -z, so (beta, nu, y) = (vx, -vz, vy).
+            let p = Plate::new(0.0);
+            let kern = |x: [f64; 3]| {
+                let (vm, cn, cvl, cvd) = translational_polar(x[0], x[2], -x[1], &p, &lift, &drag, 1.0, 1.0);
+                [cn, cvl, cvd, vm]
+            };
+            let f = strip_functions::<false>(b[0], b[1], b[2], &lift, &drag);
+            let h = 1e-6;
+            for x in 0..3 {
+                let (mut hi, mut lo) = (b, b);
+                hi[x] += h;
+                lo[x] -= h;
+                let (fh, fl) = (kern(hi), kern(lo));
+                for k in 0..4 {
+                    let fd = (fh[k] - fl[k]) / (2.0 * h);
+                    let scale = 1.0 + f[k][0].abs() / b.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                    prop_assert!((f[k][x + 1] - fd).abs() <= 1e-6 * scale, "f{k} d{x}: {} vs {fd}", f[k][x + 1]);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,877 @@
+//! Exact derivatives of the wingstroke means (docs/model.md section 11): forward mode.
+//!
+//! The evaluation of [`crate::model::run`] is written once more here, generic over the scalar
+//! type, and run on `num_dual`'s vector dual numbers: each input (the Fourier coefficients,
+//! `n`, `beta_r`, `k_L`, `k_D`) carries its derivative along up to [`MAX_DIRECTIONS`]
+//! directions at once, and every output carries its derivative along the same directions.
+//! The strip sums, which dominate the cost, are not run on dual numbers: their derivatives
+//! with respect to the six flow projections come from [`crate::aero_grad`] (one matrix
+//! product per time step) and enter the dual numbers by the chain rule.
+//!
+//! Instantiated on `f64`, the same code is an independent evaluation of the model: the tests
+//! check it against the kernel's means, and the derivatives against central differences of
+//! the kernel.
+
+use crate::aero::{AddedMassPitch, Aero};
+use crate::aero_grad::{GradTables, TIMES_R};
+use crate::bail;
+use crate::error::{check_scalar, ModelError};
+use crate::kinematics::{check_fourier, peak_to_peak_exact, series_at, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
+use crate::model::{Constants, Moth, Options, PitchRate, Spanwise};
+use crate::power;
+use nalgebra::{Matrix3, SVector, Vector3};
+use num_dual::{Derivative, DualNum, DualSVec64};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// The scalar types the generic evaluation runs on: `f64` and `num_dual`'s dual numbers.
+pub trait Real:
+    DualNum<Primitive = f64> + Copy + nalgebra::Scalar + nalgebra::ClosedAddAssign + nalgebra::ClosedSubAssign + nalgebra::ClosedMulAssign + Send + Sync
+{
+    /// The value `re` with derivatives `eps` along the directions (`f64` has none).
+    fn seed(re: f64, eps: &[f64]) -> Self;
+
+    /// `re + sum_k coef[k] (x[k] - re(x[k]))`: a value with the derivatives of a linear
+    /// combination of `x` (the chain rule through a function whose value and gradient `coef`
+    /// are known), formed on the derivative vectors directly.
+    fn taylor(re: f64, coef: &[f64; 6], x: &[Self; 6]) -> Self;
+}
+
+impl Real for f64 {
+    fn seed(re: f64, _eps: &[f64]) -> Self {
+        re
+    }
+
+    fn taylor(re: f64, _coef: &[f64; 6], _x: &[Self; 6]) -> Self {
+        re
+    }
+}
+
+impl<const N: usize> Real for DualSVec64<N> {
+    fn seed(re: f64, eps: &[f64]) -> Self {
+        let e = SVector::<f64, N>::from_fn(|j, _| eps.get(j).copied().unwrap_or(0.0));
+        DualSVec64::new(re, Derivative::some(e))
+    }
+
+    fn taylor(re: f64, coef: &[f64; 6], x: &[Self; 6]) -> Self {
+        let mut e = SVector::<f64, N>::zeros();
+        for (c, xk) in coef.iter().zip(x) {
+            if let Some(d) = &xk.eps.0 {
+                e.axpy(*c, d, 1.0);
+            }
+        }
+        DualSVec64::new(re, Derivative::some(e))
+    }
+}
+
+type V<T> = Vector3<T>;
+type M<T> = Matrix3<T>;
+
+/// Chunks of samples the means are summed in (in parallel, then in order).
+const CHUNKS: usize = 16;
+
+/// Directions per pass; more are done in passes of this many.
+pub const MAX_DIRECTIONS: usize = 16;
+
+/// The outputs, in the order of [`Jacobian`]'s rows: the mean aerodynamic force and moment
+/// (both wings, body frame, about the COM), the mean inertial force of the wings, the mean body
+/// drag, and the mean powers (NaN, with NaN derivatives, where the induced speed is undefined
+/// or `with_power` is false).
+pub const OUTPUTS: [&str; N_OUT] = [
+    "F_x", "F_y", "F_z", "M_x", "M_y", "M_z", "F_inertial_x", "F_inertial_y", "F_inertial_z", "F_body_x", "F_body_y", "F_body_z",
+    "P_inertial", "P_profile", "P_induced", "P_parasite", "P_total",
+];
+pub const N_OUT: usize = 17;
+
+/// One direction in the inputs: the derivative of each input along it.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Direction {
+    pub coeffs: Coeffs,
+    pub n: f64,
+    pub beta_r: f64,
+    pub k_l: f64,
+    pub k_d: f64,
+}
+
+/// The outputs' values and their derivatives along each direction, `d[direction][output]`.
+#[derive(Debug, Clone)]
+pub struct Jacobian {
+    pub value: [f64; N_OUT],
+    pub d: Vec<[f64; N_OUT]>,
+}
+
+/// The point the derivatives are taken at.
+#[derive(Debug, Clone, Copy)]
+pub struct Point {
+    pub coeffs: Coeffs,
+    pub n: f64,
+    pub beta_r: f64,
+    pub k_l: f64,
+    pub k_d: f64,
+}
+
+#[inline(always)]
+fn k<T: Real>(x: f64) -> T {
+    T::from(x)
+}
+
+#[inline(always)]
+fn zero<T: Real>() -> T {
+    T::from(0.0)
+}
+
+fn ry<T: Real>((s, c): (T, T)) -> M<T> {
+    let (o, z) = (k::<T>(1.0), zero::<T>());
+    M::new(c, z, s, z, o, z, -s, z, c)
+}
+
+/// `R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta)` (frames::r_wb) from the angles' sines and
+/// cosines, multiplied out (28 products instead of the 81 of three general 3x3 products).
+fn r_wb<T: Real>((sr, cr): (T, T), (sb, cb): (T, T), (sp, cp): (T, T), (st, ct): (T, T)) -> M<T> {
+    // A = Rz(phi) Rx(theta), then B = Ry(-beta) A, then R = Rx(beta_r) B, row by row.
+    let a = [[cp, -(sp * ct), sp * st], [sp, cp * ct, -(cp * st)], [zero(), st, ct]];
+    let b0: [T; 3] = std::array::from_fn(|j| cb * a[0][j] - sb * a[2][j]);
+    let b2: [T; 3] = std::array::from_fn(|j| sb * a[0][j] + cb * a[2][j]);
+    let r1: [T; 3] = std::array::from_fn(|j| cr * a[1][j] - sr * b2[j]);
+    let r2: [T; 3] = std::array::from_fn(|j| sr * a[1][j] + cr * b2[j]);
+    M::new(b0[0], b0[1], b0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2])
+}
+
+fn both_force<T: Real>(f: V<T>) -> V<T> {
+    V::new(f.x * 2.0, zero(), f.z * 2.0)
+}
+
+fn both_moment<T: Real>(m: V<T>) -> V<T> {
+    V::new(zero(), m.y * 2.0, zero())
+}
+
+fn norm<T: Real>(v: &V<T>) -> T {
+    (v.x * v.x + v.y * v.y + v.z * v.z).sqrt()
+}
+
+/// The kinematic state at one sample.
+#[derive(Debug, Clone, Copy)]
+struct State<T> {
+    chi: T,
+    dchi: T,
+    beta: T,
+    dbeta: T,
+    ddbeta: T,
+    phi: T,
+    dphi: T,
+    ddphi: T,
+    theta: T,
+    dtheta: T,
+    ddtheta: T,
+    alpha: T,
+    dalpha: T,
+    ddalpha: T,
+    u: T,
+    w: T,
+}
+
+/// The Fourier series of the seven variables, sampled as [`crate::kinematics`] does, with their
+/// derivatives along the directions: values in `f64`, each direction's derivative of a
+/// sample from the same basis (the series are linear in their coefficients, and `n` scales
+/// the first and second time derivatives by `n` and `n^2`), then seeded into `T`.
+struct Series<'a> {
+    c: Coeffs,
+    n: f64,
+    dirs: &'a [Direction],
+    table: PhaseTable,
+}
+
+impl Series<'_> {
+    /// `(x, x', x'')` of variable `v` at sample `i`.
+    fn at<T: Real>(&self, v: usize, i: usize) -> (T, T, T) {
+        let mut basis = [[0.0; 7]; 3];
+        basis[0][0] = 1.0;
+        for kk in 0..ORDER {
+            let wk = 2.0 * PI * (kk + 1) as f64 * self.n;
+            let (tc, ts) = (self.table.cos[kk][i], self.table.sin[kk][i]);
+            basis[0][1 + kk] = tc;
+            basis[0][1 + ORDER + kk] = ts;
+            basis[1][1 + kk] = -wk * ts;
+            basis[1][1 + ORDER + kk] = wk * tc;
+            basis[2][1 + kk] = -wk * wk * tc;
+            basis[2][1 + ORDER + kk] = -wk * wk * ts;
+        }
+        let dot = |c: &[f64; 7], b: &[f64; 7]| c.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let mut eps = [0.0; MAX_DIRECTIONS];
+        let mut out = [zero::<T>(); 3];
+        for (d, b) in basis.iter().enumerate() {
+            let x = dot(&self.c[v], b);
+            for (j, dir) in self.dirs.iter().enumerate() {
+                eps[j] = dot(&dir.coeffs[v], b) + dir.n * d as f64 / self.n * x;
+            }
+            out[d] = T::seed(x, &eps[..self.dirs.len()]);
+        }
+        (out[0], out[1], out[2])
+    }
+
+    fn state<T: Real>(&self, i: usize) -> State<T> {
+        let (chi, dchi, _) = self.at(0, i);
+        let (beta, dbeta, ddbeta) = self.at(BETA, i);
+        let (phi, dphi, ddphi) = self.at(PHI, i);
+        let (theta, dtheta, ddtheta) = self.at(3, i);
+        let (alpha, dalpha, ddalpha) = self.at(4, i);
+        let (u, _, _) = self.at(U, i);
+        let (w, _, _) = self.at(W, i);
+        State { chi, dchi, beta, dbeta, ddbeta, phi, dphi, ddphi, theta, dtheta, ddtheta, alpha, dalpha, ddalpha, u, w }
+    }
+
+    /// The mean of variable `v` over the samples (as the kernel: of the samples).
+    fn mean<T: Real>(&self, v: usize) -> T {
+        let n = self.table.n;
+        let mut s = zero::<T>();
+        for i in 0..n {
+            s += self.at::<T>(v, i).0;
+        }
+        s * (1.0 / n as f64)
+    }
+}
+
+/// Per-evaluation constants at `T`.
+struct Ctx<'a, T> {
+    moth: &'a Moth,
+    c: Constants,
+    o: Options,
+    k_l: T,
+    k_d: T,
+    v_ind: Option<T>,
+    width: f64,
+    with_power: bool,
+    rx_br_y: V<T>,
+    /// `sin`, `cos` of beta_r.
+    sc_br: (T, T),
+    wagner: Vec<T>,
+}
+
+/// The wing's frame, motion and airflow at one sample (as [`crate::model`]'s `WingState`).
+struct Wing<T> {
+    r: M<T>,
+    rt: M<T>,
+    omega: V<T>,
+    domega: V<T>,
+    l1_w: V<T>,
+    a_full: V<T>,
+    b_full: V<T>,
+    a: V<T>,
+    b: V<T>,
+    n_w: V<T>,
+    b_w: V<T>,
+    ah1: T,
+    ah2: T,
+    sa: T,
+    ca: T,
+}
+
+fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Wing<T> {
+    let bd = &cx.moth.body;
+    let (z, o) = (zero::<T>(), k::<T>(1.0));
+    let y = V::new(z, o, z);
+    let (sb, cb) = s.beta.sin_cos();
+    let (st, ct) = s.theta.sin_cos();
+    let r = r_wb(cx.sc_br, (sb, cb), s.phi.sin_cos(), (st, ct));
+    let rt = r.transpose();
+    let om_a_w = rt * (cx.rx_br_y * -s.dbeta);
+    let om_b_w = V::new(s.dtheta, s.dphi * st, s.dphi * ct);
+    let omega = om_a_w + om_b_w;
+    let dom_a_w = rt * (cx.rx_br_y * -s.ddbeta) - omega.cross(&om_a_w);
+    let dom_b_w = V::new(s.ddtheta, s.ddphi * st + s.dphi * s.dtheta * ct, s.ddphi * ct - s.dphi * s.dtheta * st);
+    let domega = dom_a_w + dom_b_w;
+    let l1_b = ry(s.chi.sin_cos()) * V::new(k(bd.hinge_x), z, k(bd.hinge_z));
+    let l1_w = rt * l1_b;
+    let vb_w = rt * V::new(s.u, z, s.w);
+    let omb_w = rt * V::new(z, s.dchi, z);
+    let a_full = -(vb_w + omb_w.cross(&l1_w));
+    let b_full = -(omega.cross(&y));
+    let (a, b) = match cx.o.spanwise {
+        Spanwise::Kept => (a_full, b_full),
+        Spanwise::Removed => (V::new(a_full.x, z, a_full.z), V::new(b_full.x, z, b_full.z)),
+    };
+    let (sa, ca) = s.alpha.sin_cos();
+    let n_w = V::new(-sa, z, -ca);
+    let b_w = V::new(ca, z, -sa);
+    let (ah1, ah2) = match cx.o.pitch_rate {
+        PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
+        PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
+    };
+    Wing { r, rt, omega, domega, l1_w, a_full, b_full, a, b, n_w, b_w, ah1, ah2, sa, ca }
+}
+
+/// Sums over one sample's contributions (divided by the sample count at the end).
+#[derive(Debug, Clone, Copy)]
+struct Acc<T> {
+    force: V<T>,
+    moment: V<T>,
+    f_inr: V<T>,
+    f_body: V<T>,
+    p_inr: T,
+    p_par: T,
+    pro: T,
+    fz: T,
+    v_r2: T,
+}
+
+impl<T: Real> Acc<T> {
+    fn zero() -> Self {
+        let (z, zv) = (zero::<T>(), V::new(zero(), zero(), zero()));
+        Acc { force: zv, moment: zv, f_inr: zv, f_body: zv, p_inr: z, p_par: z, pro: z, fz: z, v_r2: z }
+    }
+
+    fn add(mut self, o: &Self) -> Self {
+        self.force += o.force;
+        self.moment += o.moment;
+        self.f_inr += o.f_inr;
+        self.f_body += o.f_body;
+        self.p_inr += o.p_inr;
+        self.p_par += o.p_par;
+        self.pro += o.pro;
+        self.fz += o.fz;
+        self.v_r2 += o.v_r2;
+        self
+    }
+}
+
+/// A strip sum and its derivative from the gradient table: function `f`'s sum at weight `w`
+/// at the real point, with the derivatives of its first-order expansion in the projections
+/// `p` (`dS/dA_x` at `w`, `dS/dB_x` at `r w`).
+#[inline(always)]
+fn sum<T: Real>(m: &nalgebra::DMatrix<f64>, f: usize, w: usize, p: &[T; 6]) -> T {
+    let wr = TIMES_R[w].expect("a weight with an r column");
+    let g = [0, 1, 2, 3, 4, 5].map(|k| m[(4 * f + 1 + k % 3, if k < 3 { w } else { wr })]);
+    T::taylor(m[(4 * f, w)], &g, p)
+}
+
+/// The translational and rotational strip sums of one sample at `T` (the layout of
+/// [`aero::Sums`]): `[tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth]`.
+fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables) -> [T; 11] {
+    let proj = [ws.b_w.dot(&ws.a), ws.n_w.dot(&ws.a), ws.a.y, ws.b_w.dot(&ws.b), ws.n_w.dot(&ws.b), ws.b.y];
+    let ae = &cx.o.aero;
+    let m = gt.translational(&cx.moth.strips, proj.map(|p| p.re()), &ae.lift, &ae.drag);
+    let dp = &proj;
+    let (nl, vl, vd, fr) = (0, 1, 2, 3);
+    let tv = |w: usize| k_l * sum(m, vl, w, dp) + cx.k_d * sum(m, vd, w, dp);
+    [
+        k_l * sum(m, nl, 0, dp),
+        k_l * sum(m, nl, 1, dp),
+        k_l * sum(m, nl, 4, dp),
+        tv(0),
+        tv(1),
+        tv(2),
+        tv(4),
+        tv(5),
+        sum(m, fr, 0, dp),
+        sum(m, fr, 1, dp),
+        sum(m, fr, 7, dp),
+    ]
+}
+
+/// Profile power per unit `C_D,pro` and the z_b force per unit `C_D,pro` of one sample.
+fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables) -> (T, T) {
+    let (z, o) = (zero::<T>(), k::<T>(1.0));
+    let g_w = ws.rt * V::new(z, z, o);
+    let ar = ws.a_full + g_w * vi;
+    let (a, b) = ([ar.x, ar.y, ar.z], [ws.b_full.x, ws.b_full.y, ws.b_full.z]);
+    let m = gt.profile(&cx.moth.strips, a.map(|x| x.re()), b.map(|x| x.re()));
+    let x = [a[0], a[1], a[2], b[0], b[1], b[2]];
+    // rows: |V|^3 (0..4), |V| (4..8); columns: weights 1, r, r^2 (dS/da at w, dS/db at w + 1)
+    let lin = |row: usize, w: usize| {
+        let g = [0, 1, 2, 3, 4, 5].map(|k| m[(row + 1 + k % 3, if k < 3 { w } else { w + 1 })]);
+        T::taylor(m[(row, w)], &g, &x)
+    };
+    let (p3, q0, q1) = (lin(0, 0), lin(4, 0), lin(4, 1));
+    let h2 = cx.c.rho; // 2 * (rho / 2)
+    (p3 * h2, (q0 * ar.dot(&g_w) + q1 * ws.b_full.dot(&g_w)) * h2)
+}
+
+/// One sample's contributions to the means.
+fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables) -> Acc<T> {
+    let tab = &cx.moth.strips;
+    let bd = &cx.moth.body;
+    let ws = wing_state(cx, s);
+    let (z, o) = (zero::<T>(), k::<T>(1.0));
+    let y = V::new(z, o, z);
+    let rho = cx.c.rho;
+    let ae: &Aero = &cx.o.aero;
+    let k_l = if cx.wagner.is_empty() { cx.k_l } else { cx.k_l * cx.wagner[i] };
+    let t = strip_sums(cx, &ws, k_l, gt);
+    let h = 0.5 * rho;
+    let (n_w, a, b) = (ws.n_w, ws.a, ws.b);
+    let f_tra = (n_w * t[0] + a * t[3] + b * t[4]) * k::<T>(h);
+    let r_tra = (n_w * t[1] + a * t[4] + b * t[5]) * k::<T>(h);
+    let d_tra = (n_w * t[2] + a * t[6] + b * t[7]) * k::<T>(h);
+    let kr = ws.ah1 * (rho * ae.rotational);
+    let mut f_rot = n_w * (kr * t[8]);
+    let mut r_rot = n_w * (kr * t[9]);
+    let mut h_rot = n_w * (kr * t[10]);
+    if ae.rotational_drag != 0.0 {
+        let kd = ws.ah1.abs() * ws.ah1 * (-0.5 * rho * ae.rotational_drag);
+        f_rot += n_w * (kd * tab.rdamp[0]);
+        r_rot += n_w * (kd * tab.rdamp[1]);
+        h_rot += n_w * (kd * tab.rdamp[2]);
+    }
+    let pterm = (s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca) * ae.am_translational;
+    let qterm = ws.ah2 * ae.am_pitch;
+    let m = &tab.am;
+    let (k0, k1, kh) = match cx.o.added_mass {
+        AddedMassPitch::PotentialFlow => (pterm * m.rc2 + qterm * m.hc2, pterm * m.r2c2 + qterm * m.hrc2, pterm * m.hrc2 + qterm * m.h2c2),
+        AddedMassPitch::AsPrinted => (pterm * m.rc2 + qterm * m.c3, pterm * m.r2c2 + qterm * m.rc3, pterm * m.hrc2 + qterm * m.hc3),
+    };
+    let ka = -PI * rho / 4.0;
+    let (f_adm, r_adm, h_adm) = (n_w * (k0 * ka), n_w * (k1 * ka), n_w * (kh * ka));
+    let mom = |f: V<T>, rf: V<T>, df: V<T>| ws.l1_w.cross(&f) + y.cross(&rf) + ws.b_w.cross(&df);
+    let force = f_tra + f_rot + f_adm;
+    let moment = mom(f_tra, r_tra, d_tra) + mom(f_rot, r_rot, h_rot) + mom(f_adm, r_adm, h_adm);
+
+    // Inertia (crate::inertia).
+    let v_hat = ws.omega.cross(&y);
+    let a_hat = ws.domega.cross(&y) + ws.omega.cross(&v_hat);
+    let sigma = bd.wing_mass / tab.area;
+    let f_inr = ws.r * a_hat * k::<T>(-(sigma * tab.s1));
+    let p_inr = a_hat.dot(&v_hat) * (sigma * tab.s2);
+
+    let v_r2 = norm(&(ws.a_full + ws.b_full * k::<T>(tab.r2)));
+    let (mut pro, mut fz) = (z, z);
+    if cx.with_power {
+        if let Some(vi) = cx.v_ind {
+            (pro, fz) = profile(cx, &ws, vi, gt);
+        }
+    }
+    // Parasite drag (crate::power): chi_e = chi + atan2(w, u), reflected into (-pi/2, pi/2].
+    let ce = s.chi + s.w.atan2(s.u);
+    let chi_e = if ce.re() > std::f64::consts::FRAC_PI_2 {
+        k::<T>(PI) - ce
+    } else if ce.re() < -std::f64::consts::FRAC_PI_2 {
+        k::<T>(-PI) - ce
+    } else {
+        ce
+    };
+    let speed = (s.u * s.u + s.w * s.w).sqrt();
+    let sb_area = chi_e.cos() * (PI / 4.0 * bd.length * cx.width);
+    let cd_body = chi_e * chi_e * 0.977 + 0.1;
+    let q = cd_body * sb_area * speed * (0.5 * rho);
+    let f_body = V::new(-(q * s.u), z, -(q * s.w));
+    let p_par = -(f_body.x * s.u + f_body.z * s.w);
+    Acc {
+        force: both_force(ws.r * force),
+        moment: both_moment(ws.r * moment),
+        f_inr: both_force(f_inr),
+        f_body,
+        p_inr: p_inr * 2.0,
+        p_par,
+        pro,
+        fz,
+        v_r2,
+    }
+}
+
+/// The Wagner factors at every sample (as [`crate::model`]'s `wagner_factors`, at `T`).
+fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64) -> Vec<T> {
+    let n = series.table.n;
+    let tab = &cx.moth.strips;
+    let n_hz = T::seed(series.n, &series.dirs.iter().map(|d| d.n).collect::<Vec<_>>());
+    let dt = n_hz.recip() * (1.0 / n as f64);
+    let semichord = 0.5 * tab.mean_chord();
+    let speed: Vec<T> = (0..n)
+        .map(|i| {
+            let ws = wing_state(cx, &series.state::<T>(i));
+            norm(&(ws.a_full + ws.b_full * k::<T>(tab.r2)))
+        })
+        .collect();
+    let dphi: Vec<T> = (0..n).map(|i| series.at::<T>(PHI, i).1).collect();
+    let rev = |i: usize| (dphi[(i + n - 1) % n].re() > 0.0) != (dphi[i].re() > 0.0);
+    let Some(i0) = (0..n).find(|&i| n > 1 && rev(i)) else {
+        return vec![k(1.0); n];
+    };
+    let mut out = vec![k::<T>(1.0); n];
+    let mut s = zero::<T>();
+    for kk in 0..n {
+        let i = (i0 + kk) % n;
+        let im = (i + n - 1) % n;
+        let stp = (speed[im] + speed[i]) * dt * 0.5;
+        if rev(i) {
+            let (p, q) = (dphi[im], dphi[i]);
+            let f = if p.re() != q.re() {
+                let f = p / (p - q);
+                if f.re() < 0.0 {
+                    zero()
+                } else if f.re() > 1.0 {
+                    k(1.0)
+                } else {
+                    f
+                }
+            } else {
+                zero()
+            };
+            s = (k::<T>(1.0) - f) * stp;
+        } else {
+            s += stp;
+        }
+        let x = s * (1.0 / (semichord * scale));
+        out[i] = k::<T>(1.0) - (x * -0.0455).exp() * 0.165 - (x * -0.3).exp() * 0.335;
+    }
+    out
+}
+
+/// The global maximum and minimum times of a series over one period (its samples' local
+/// extrema refined by Newton's method, as [`peak_to_peak_exact`]).
+fn extremum_times(c: &[f64; 7], n_hz: f64, nn: usize) -> (f64, f64) {
+    let dt = 1.0 / (n_hz * nn as f64);
+    let x: Vec<f64> = (0..nn).map(|i| series_at(c, n_hz, i as f64 * dt).0).collect();
+    let refine = |i: usize, sign: f64| -> (f64, f64) {
+        let t0 = i as f64 * dt;
+        let (mut t, mut best) = (t0, (sign * x[i], t0));
+        for _ in 0..8 {
+            let (v, d1, d2) = series_at(c, n_hz, t);
+            if sign * v > best.0 {
+                best = (sign * v, t);
+            }
+            if sign * d2 >= 0.0 || d2 == 0.0 {
+                break;
+            }
+            let step = -d1 / d2;
+            t = (t + step).clamp(t0 - dt, t0 + dt);
+            if step.abs() < 1e-15 * dt {
+                break;
+            }
+        }
+        let (v, _, _) = series_at(c, n_hz, t);
+        if sign * v > best.0 {
+            best = (sign * v, t);
+        }
+        best
+    };
+    let (mut hi, mut lo) = ((f64::NEG_INFINITY, 0.0), (f64::NEG_INFINITY, 0.0));
+    for i in 0..nn {
+        let (prev, next) = (x[(i + nn - 1) % nn], x[(i + 1) % nn]);
+        if x[i] >= prev && x[i] >= next {
+            let r = refine(i, 1.0);
+            if r.0 > hi.0 {
+                hi = r;
+            }
+        }
+        if x[i] <= prev && x[i] <= next {
+            let r = refine(i, -1.0);
+            if r.0 > lo.0 {
+                lo = r;
+            }
+        }
+    }
+    (hi.1, lo.1)
+}
+
+/// The exact peak-to-peak of phi at `T`: its value at the extremum phases (by the envelope
+/// theorem, the phases' own derivatives do not enter; `n` does not change it).
+fn phi_pp<T: Real>(series: &Series) -> T {
+    let (c, n) = (&series.c[PHI], series.n);
+    let nn = series.table.n;
+    let x: Vec<f64> = (0..nn).map(|i| series_at(c, n, i as f64 / (n * nn as f64)).0).collect();
+    let pp = peak_to_peak_exact(c, n, &x);
+    if pp == 0.0 {
+        return zero();
+    }
+    let (t_hi, t_lo) = extremum_times(c, n, nn);
+    let basis = |t: f64| -> [f64; 7] {
+        let mut b = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        for kk in 0..ORDER {
+            let (s, co) = (2.0 * PI * (kk + 1) as f64 * n * t).sin_cos();
+            b[1 + kk] = co;
+            b[1 + ORDER + kk] = s;
+        }
+        b
+    };
+    let (bh, bl) = (basis(t_hi), basis(t_lo));
+    let eps: Vec<f64> = series.dirs.iter().map(|d| (0..7).map(|j| d.coeffs[PHI][j] * (bh[j] - bl[j])).sum()).collect();
+    T::seed(pp, &eps)
+}
+
+/// The means and their derivatives along up to `N` directions (one pass).
+fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<Jacobian, ModelError> {
+    type D<const N: usize> = DualSVec64<N>;
+    let seed = |re: f64, f: &dyn Fn(&Direction) -> f64| -> D<N> { D::<N>::seed(re, &dirs.iter().map(f).collect::<Vec<_>>()) };
+    let series = Series { c: pt.coeffs, n: pt.n, dirs, table: PhaseTable::new(n_samples) };
+    let beta_r = seed(pt.beta_r, &|d| d.beta_r);
+    let (k_l, k_d) = (seed(pt.k_l, &|d| d.k_l), seed(pt.k_d, &|d| d.k_d));
+    let means = evaluate(moth, &series, beta_r, k_l, k_d, c, o, with_power)?;
+    let mut out = Jacobian { value: means.map(|x| x.re), d: vec![[0.0; N_OUT]; dirs.len()] };
+    for (q, x) in means.iter().enumerate() {
+        let e = x.eps.clone().unwrap_generic(nalgebra::Const::<N>, nalgebra::U1);
+        for j in 0..dirs.len() {
+            out.d[j][q] = if x.re.is_finite() { e[j] } else { f64::NAN };
+        }
+    }
+    Ok(out)
+}
+
+/// The generic evaluation: the [`OUTPUTS`] at `T`.
+#[allow(clippy::too_many_arguments)]
+fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c: &Constants, o: &Options, with_power: bool) -> Result<[T; N_OUT], ModelError> {
+    let bd = &moth.body;
+    let n = series.table.n;
+    let (um, wm) = (series.mean::<T>(U), series.mean::<T>(W));
+    let body_speed = (um * um + wm * wm).sqrt();
+    let phi_pp = phi_pp::<T>(series);
+    let beta_mean = series.mean::<T>(BETA);
+    let weight = bd.mass * c.g;
+    let v_ind0 = {
+        let cb = beta_mean.cos();
+        if phi_pp.re() > 0.0 && cb.re() > 0.0 {
+            Some((phi_pp * cb * (2.0 * c.rho * moth.strips.length * moth.strips.length)).recip().sqrt() * weight.sqrt())
+        } else {
+            None
+        }
+    };
+    let v_ind = v_ind0.map(|v0| {
+        let kv = v0 * c.k_induced;
+        let vb2 = body_speed * body_speed;
+        let x = vb2 * -0.5 + (kv.powi(4) + vb2 * vb2 * 0.25).sqrt();
+        if x.re() > 0.0 {
+            x.sqrt()
+        } else {
+            zero()
+        }
+    });
+    let z = zero::<T>();
+    let sc_br = beta_r.sin_cos();
+    let mut cx = Ctx {
+        moth,
+        c: *c,
+        o: *o,
+        k_l,
+        k_d,
+        v_ind,
+        width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
+        with_power,
+        rx_br_y: V::new(z, sc_br.1, sc_br.0),
+        sc_br,
+        wagner: Vec::new(),
+    };
+    if let Some(scale) = o.aero.wagner {
+        cx.wagner = wagner_factors(&cx, series, scale);
+    }
+    // Fixed chunks of samples, summed in order: the same bits on any number of threads.
+    let cxr = &cx;
+    let chunk = n.div_ceil(CHUNKS);
+    let parts: Vec<Acc<T>> = (0..n.div_ceil(chunk))
+        .into_par_iter()
+        .map(|c| {
+            let mut gt = GradTables::new(&moth.strips);
+            (c * chunk..((c + 1) * chunk).min(n)).fold(Acc::zero(), |acc, i| acc.add(&step(cxr, i, &series.state::<T>(i), &mut gt)))
+        })
+        .collect();
+    let acc = parts.iter().fold(Acc::zero(), |a, b| a.add(b));
+    let inv = 1.0 / n as f64;
+    let v_mean_r2 = acc.v_r2 * inv;
+    let reynolds = v_mean_r2 * (c.rho * moth.strips.mean_chord() / c.mu);
+    let nan = k::<T>(f64::NAN);
+    let (mut p_pro, mut p_ind, mut p_tot) = (nan, nan, nan);
+    let p_par = acc.p_par * inv;
+    if let (Some(vi), true, true) = (v_ind, reynolds.re() > 0.0, with_power) {
+        let cd_pro = reynolds.sqrt().recip() * 7.0;
+        p_pro = cd_pro * acc.pro * inv;
+        let f_up_pro = -(cd_pro * acc.fz * inv);
+        p_ind = vi * (-f_up_pro + weight);
+        p_tot = p_ind + p_pro + p_par;
+    }
+    let ki = k::<T>(inv);
+    let (f, m, fi, fb) = (acc.force * ki, acc.moment * ki, acc.f_inr * ki, acc.f_body * ki);
+    let out = [f.x, f.y, f.z, m.x, m.y, m.z, fi.x, fi.y, fi.z, fb.x, fb.y, fb.z, acc.p_inr * inv, p_pro, p_ind, p_par, p_tot];
+    if !out[..13].iter().all(|x| x.re().is_finite()) {
+        bail!("the model produced a non-finite mean force or moment; check the inputs' magnitudes");
+    }
+    Ok(out)
+}
+
+/// The [`OUTPUTS`] and their derivatives along `dirs` at `pt`, sampled at `n_samples` phases.
+///
+/// Checks the inputs as [`crate::batch::evaluate_batch`] does, before any work.
+#[allow(clippy::too_many_arguments)]
+pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<Jacobian, ModelError> {
+    crate::limits::check_n_samples(n_samples)?;
+    check_fourier(&pt.coeffs, pt.n, pt.beta_r)?;
+    check_scalar("k_L", pt.k_l, false)?;
+    check_scalar("k_D", pt.k_d, false)?;
+    c.check()?;
+    o.aero.check()?;
+    if dirs.is_empty() {
+        bail!("no directions to differentiate along");
+    }
+    for (j, d) in dirs.iter().enumerate() {
+        let scalars = [d.n, d.beta_r, d.k_l, d.k_d];
+        if let Some(x) = d.coeffs.iter().flatten().chain(scalars.iter()).find(|x| !x.is_finite()) {
+            bail!("direction {j}: a non-finite component ({x})");
+        }
+    }
+    let mut out = Jacobian { value: [0.0; N_OUT], d: Vec::with_capacity(dirs.len()) };
+    for chunk in dirs.chunks(MAX_DIRECTIONS) {
+        let j = match chunk.len() {
+            0..=4 => pass::<4>(moth, pt, chunk, n_samples, c, o, with_power)?,
+            5..=8 => pass::<8>(moth, pt, chunk, n_samples, c, o, with_power)?,
+            9..=12 => pass::<12>(moth, pt, chunk, n_samples, c, o, with_power)?,
+            _ => pass::<16>(moth, pt, chunk, n_samples, c, o, with_power)?,
+        };
+        out.value = j.value;
+        out.d.extend(j.d);
+    }
+    Ok(out)
+}
+
+/// The [`OUTPUTS`] at `pt` from the generic evaluation on `f64` (no derivatives): an
+/// evaluation independent of [`crate::model::run`], for tests.
+pub fn values(moth: &Moth, pt: &Point, n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<[f64; N_OUT], ModelError> {
+    let series = Series { c: pt.coeffs, n: pt.n, dirs: &[], table: PhaseTable::new(n_samples) };
+    evaluate(moth, &series, pt.beta_r, pt.k_l, pt.k_d, c, o, with_power)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The generic evaluation on f64 against the kernel; its derivatives against central
+    //! differences of the kernel.
+    use super::*;
+    use crate::aero::Polar;
+    use crate::kinematics::sample_fourier;
+    use crate::model::{run, BodyParams, Summary};
+    use crate::strips::StripTable;
+    use proptest::prelude::*;
+
+    fn moth(n: usize) -> Moth {
+        let big_r = 0.048;
+        let dr = big_r / n as f64;
+        let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
+        let c: Vec<f64> = r.iter().map(|&x| 0.03 * (x / big_r).powf(0.7) * (1.0 - x / big_r).powf(0.45)).collect();
+        let e: Vec<f64> = c.iter().zip(&r).map(|(c, x)| c * (0.2 + 3.0 * x)).collect();
+        let tab = StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap();
+        Moth::new(tab, BodyParams { mass: 1.57e-3, wing_mass: 4e-5, length: 0.0455, hinge_x: 0.005, hinge_z: -0.003 }).unwrap()
+    }
+
+    /// Hawkmoth-like kinematics, perturbed by `p`.
+    fn coeffs(p: &[f64; 8]) -> Coeffs {
+        let mut c = [[0.0; 7]; 7];
+        c[0] = [0.60 + p[0], -0.0025, 0.0027, -0.0007, -0.0194, -0.0037, -0.0025];
+        c[1] = [0.4741 + p[1], 0.0021, -0.0033, 0.0007, 0.0211, 0.0037, 0.0030];
+        c[2] = [0.3343, 0.9570 + p[2], 0.0412, 0.0174, 0.0512, -0.0815, 0.0];
+        c[3] = [0.0016, 0.0050, -0.0404 + p[3], -0.0215, -0.0735, -0.0109, 0.0121];
+        c[4] = [1.4739, -0.0141, -0.1376, -0.0183, -0.6555 + p[4], -0.0785, -0.0404];
+        c[5] = [1.7426 * p[5], 0.0260, 0.0085, 0.0131, -0.0367, 0.0108, 0.0121];
+        c[6] = [-0.2398 * p[6], 0.1273, -0.0181, 0.0037, 0.0092, 0.0298, 0.0039];
+        c[1][4] += p[7];
+        c
+    }
+
+    fn options(which: usize) -> Options {
+        let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
+        let dickinson = Aero {
+            lift: Polar { coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()], w: 2.13 },
+            drag: Polar { coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()], w: 2.04 },
+            ..Aero::default()
+        };
+        match which {
+            0 => Options::default(),
+            1 => Options::as_printed(),
+            2 => Options { pitch_rate: PitchRate::Exact, spanwise: Spanwise::Removed, ..Options::default() },
+            3 => Options { aero: dickinson, ..Options::default() },
+            _ => Options { aero: Aero { rotational_drag: 1.5, wagner: Some(1.3), ..Aero::default() }, ..Options::default() },
+        }
+    }
+
+    fn kernel(moth: &Moth, pt: &Point, n_samples: usize, o: &Options) -> Summary {
+        let st = sample_fourier(&pt.coeffs, pt.n, pt.beta_r, n_samples);
+        run(moth, &st, pt.k_l, pt.k_d, &Constants::default(), o, true, |_, _| {}).unwrap()
+    }
+
+    fn outputs(s: &Summary) -> [f64; N_OUT] {
+        let (f, m) = (s.force(), s.moment());
+        [f.x, f.y, f.z, m.x, m.y, m.z, s.f_inr.x, s.f_inr.y, s.f_inr.z, s.f_body.x, s.f_body.y, s.f_body.z, s.p_inr, s.p_pro, s.p_ind, s.p_par, s.p_tot]
+    }
+
+    /// Each output's scale: forces by the largest force, moments by the largest moment, powers
+    /// by the largest power (components that vanish by symmetry are compared on that scale).
+    fn scales(x: &[f64; N_OUT]) -> [f64; N_OUT] {
+        let top = |r: std::ops::Range<usize>| x[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let (f, m, p) = (top(0..3).max(top(6..12)), top(3..6), top(12..17));
+        std::array::from_fn(|q| match q {
+            3..=5 => m,
+            12..=16 => p,
+            _ => f,
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+        #[test]
+        fn generic_evaluation_on_f64_is_the_kernels(p in proptest::array::uniform8(-0.3f64..0.3), n in 18.0f64..40.0,
+                                                    beta_r in -0.3f64..0.3, kl in 0.6f64..1.4, kd in 0.5f64..2.0, which in 0usize..5) {
+            let m = moth(40);
+            let pt = Point { coeffs: coeffs(&p), n, beta_r, k_l: kl, k_d: kd };
+            let o = options(which);
+            let want = outputs(&kernel(&m, &pt, 64, &o));
+            let got = values(&m, &pt, 64, &Constants::default(), &o, true).unwrap();
+            let sc = scales(&want);
+            for q in 0..N_OUT {
+                prop_assert!((got[q] - want[q]).abs() <= 1e-11 * sc[q], "{}: {} vs {}", OUTPUTS[q], got[q], want[q]);
+            }
+        }
+
+        #[test]
+        fn derivatives_match_central_differences_of_the_kernel(p in proptest::array::uniform8(-0.3f64..0.3), n in 18.0f64..40.0,
+                                                               beta_r in -0.3f64..0.3, kl in 0.6f64..1.4, kd in 0.5f64..2.0,
+                                                               which in 0usize..5, seed in proptest::array::uniform12(-1.0f64..1.0)) {
+            let m = moth(40);
+            let pt = Point { coeffs: coeffs(&p), n, beta_r, k_l: kl, k_d: kd };
+            let o = options(which);
+            // Five directions: n, beta_r, k_L and k_D together, and two random ones in the coefficients.
+            let mut dirs = vec![
+                Direction { n: 1.0, ..Direction::default() },
+                Direction { beta_r: 1.0, ..Direction::default() },
+                Direction { k_l: 1.0, k_d: -0.5, ..Direction::default() },
+            ];
+            for half in 0..2 {
+                let mut d = Direction::default();
+                for (j, s) in seed[6 * half..6 * half + 6].iter().enumerate() {
+                    d.coeffs[(j + 3 * half) % 5][j % 7] = 0.1 * s;
+                }
+                dirs.push(d);
+            }
+            let jac = jacobian(&m, &pt, &dirs, 64, &Constants::default(), &o, true).unwrap();
+            let base = outputs(&kernel(&m, &pt, 64, &o));
+            let sc = scales(&base);
+            let mut checked = 0;
+            for (j, d) in dirs.iter().enumerate() {
+                let h = 1e-5;
+                let at = |s: f64| {
+                    let mut q = pt;
+                    for v in 0..7 {
+                        for i in 0..7 {
+                            q.coeffs[v][i] += s * d.coeffs[v][i];
+                        }
+                    }
+                    q.n += s * d.n * pt.n;
+                    q.beta_r += s * d.beta_r;
+                    q.k_l += s * d.k_l;
+                    q.k_d += s * d.k_d;
+                    outputs(&kernel(&m, &q, 64, &o))
+                };
+                // the n direction was scaled by n in the differences
+                let f = if d.n != 0.0 { pt.n } else { 1.0 };
+                let fd = |h: f64| -> [f64; N_OUT] {
+                    let (hi, lo) = (at(h), at(-h));
+                    std::array::from_fn(|q| (hi[q] - lo[q]) / (2.0 * h * f))
+                };
+                let (coarse, fine) = (fd(h), fd(h / 4.0));
+                for q in 0..N_OUT {
+                    // Where the two differences disagree, the model has a kink there (a strip's
+                    // lift changing sides as its flow crosses the plate's normal, a stroke
+                    // reversal passing a sample): no derivative to compare with.
+                    if (coarse[q] - fine[q]).abs() > 1e-7 * sc[q] {
+                        continue;
+                    }
+                    prop_assert!((jac.d[j][q] - fine[q]).abs() <= 1e-6 * sc[q], "direction {j}, {}: {} vs {}", OUTPUTS[q], jac.d[j][q], fine[q]);
+                    checked += 1;
+                }
+            }
+            prop_assert!(checked >= N_OUT * dirs.len() / 2, "only {checked} derivatives compared");
+        }
+    }
+}
