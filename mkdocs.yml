@@ -65,7 +65,7 @@ nav:
       - mothbem.configurations: api/configurations.md
       - mothbem.calibration: api/calibration.md
       - mothbem.sweeps: api/sweeps.md
-      - mothbem.sensitivity: api/sensitivity.md
+      - mothbem.sensitivities: api/sensitivities.md
       - mothbem.reference: api/reference.md
       - mothbem.output: api/output.md
       - mothbem.cli: api/cli.md

@@ -21,7 +21,8 @@ PKG_DIR = Path(mothbem.__file__).parent
 #: dependency): the one kind of function-level import the layout allows to point back.
 LAZY_CONSTRUCTORS = {"from_outline", "from_outlines", "from_toml", "to_toml", "from_csv"}
 MAX_FUNCTION_LINES = 120
-MAX_TOP_LEVEL_NAMES = 45  # "about 40": the stages have grown by sweeps, sobol, calibration
+# "about 40": the stages have grown by sweeps, sobol, sensitivity and calibration
+MAX_TOP_LEVEL_NAMES = 46
 
 
 def _modules() -> dict[str, Path]:

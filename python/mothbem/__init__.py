@@ -44,7 +44,7 @@ from mothbem.model.evaluation import (
 )
 from mothbem.reference.examples import example_kinematics, example_moth
 from mothbem.reference.tables import species, table_s4, table_s5, table_s6_kinematics
-from mothbem.sensitivity import sobol
+from mothbem.sensitivities import sensitivity, sobol
 from mothbem.sweeps import sweep
 from mothbem.tracks.synthetic import synthesize_tracks
 
@@ -84,6 +84,7 @@ __all__ = [
     "compare",
     "configure",
     "sweep",
+    "sensitivity",
     "sobol",
     # calibration
     "ForceRecord",

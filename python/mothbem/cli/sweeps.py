@@ -192,7 +192,7 @@ def _ranges(specs: list[str]) -> dict[str, tuple[float, float]]:
 def run_sensitivity(args: argparse.Namespace) -> int:
     """Sobol indices."""
     from mothbem.io.kinematics_file import read_kinematics
-    from mothbem.sensitivity.variance import sobol
+    from mothbem.sensitivities.variance import sobol
 
     if args.plot:
         check_writable(Path(args.plot))

@@ -88,6 +88,57 @@ MEAN_INDEX = np.array([INDEX[f"{v}_mean"] for v in VARIABLES[:5]])
 PP_INDEX = np.array([INDEX[f"{v}_pp"] for v in VARIABLES[:5]])
 
 
+def parameter_directions(table: Array, pp: Array, names: Iterable[str]) -> dict[str, Array]:
+    """How each trim unknown moves the kernel's inputs: the derivatives of the (7, 7) table,
+    ``n``, ``beta_r``, ``k_L`` and ``k_D`` with respect to each of ``names``.
+
+    A mean moves its series' ``a0``; a p-p scales its series' harmonics
+    (:func:`mothbem.conventions.fourier.set_mean_pp`), so its direction is the harmonics
+    divided by the p-p. The map is linear in every unknown but the p-p's own, which enters
+    only through this quotient, so these are exact at any point.
+
+    Parameters
+    ----------
+    table : ndarray, shape (7, 7)
+        The coefficient table at the point.
+    pp : ndarray, shape (5,)
+        The exact p-p of its first five series (chi, beta, phi, theta, alpha).
+    names : iterable of str
+        Unknowns of :data:`PARAMETERS`.
+
+    Returns
+    -------
+    dict
+        ``dcoeffs`` (P, 7, 7), ``dn``, ``dbeta_r``, ``dk_l``, ``dk_d`` (P,).
+
+    Raises
+    ------
+    InputError
+        An unknown name, or a p-p of a constant series (nothing to scale).
+    """
+    names = list(names)
+    unknown = [n for n in names if n not in INDEX]
+    if unknown:
+        raise InputError(f"unknown parameter(s) {unknown}; known: {list(PARAMETERS)}")
+    size = len(names)
+    out: dict[str, Array] = {"dcoeffs": np.zeros((size, 7, 7))}
+    out.update({k: np.zeros(size) for k in ("dn", "dbeta_r", "dk_l", "dk_d")})
+    scalar = {"n": "dn", "beta_r": "dbeta_r", "k_L": "dk_l", "k_D": "dk_d"}
+    for j, name in enumerate(names):
+        if name in scalar:
+            out[scalar[name]][j] = 1.0
+            continue
+        var, kind = name.rsplit("_", 1)
+        v = VARIABLES.index(var)
+        if kind == "mean":
+            out["dcoeffs"][j, v, 0] = 1.0
+        elif pp[v] == 0.0:
+            raise InputError(f"{name}: {var} is constant (p-p 0); its p-p has no waveform to scale")
+        else:
+            out["dcoeffs"][j, v, 1:] = table[v, 1:] / pp[v]
+    return out
+
+
 def start_vector(kin: Kinematics, k_L: float, k_D: float) -> Array:
     """The (14,) parameter vector of ``kin`` with trim factors ``k_L``, ``k_D``."""
     s = np.empty(len(PARAMETERS))
@@ -377,6 +428,7 @@ __all__ = [
     "MIN_BOUND_WINGSTROKES",
     "ParameterSpace",
     "default_bounds",
+    "parameter_directions",
     "widen_bounds",
     "resolve_space",
 ]

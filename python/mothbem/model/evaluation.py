@@ -782,6 +782,82 @@ def term_forces(
     )
 
 
+def mean_jacobian(
+    moth: Moth,
+    coeffs: ArrayLike,
+    n: float,
+    beta_r: float,
+    directions: dict[str, Any],
+    *,
+    k_L: float = 1.0,
+    k_D: float = 1.0,
+    n_samples: int = DEFAULT_N_SAMPLES,
+    options: ModelOptions | None = None,
+    constants: Constants | None = None,
+    aerodynamics: Aerodynamics | None = None,
+    with_power: bool = True,
+) -> dict[str, Any]:
+    """Exact derivatives of the wingstroke means along given directions (docs/model.md 11).
+
+    The kernel's forward mode: at Fourier kinematics ``(coeffs, n, beta_r)`` and trim factors
+    ``k_L``, ``k_D``, the derivatives of the mean aerodynamic force and moment, the mean
+    inertial force, the mean body drag and the mean powers along each direction
+    ``(dcoeffs[j], dn[j], dbeta_r[j], dk_l[j], dk_d[j])`` (e.g. from
+    :func:`mothbem.equilibrium.bounds.parameter_directions`).
+
+    Parameters
+    ----------
+    moth : Moth
+    coeffs : array_like, shape (7, 7)
+    n, beta_r : float
+        Wingbeat frequency (Hz) and stroke-plane roll (rad).
+    directions : dict
+        ``dcoeffs`` (P, 7, 7) and ``dn``, ``dbeta_r``, ``dk_l``, ``dk_d`` (P,).
+    k_L, k_D, n_samples, options, constants, aerodynamics, with_power
+        As for :func:`evaluate_batch`.
+
+    Returns
+    -------
+    dict
+        ``outputs`` (the 17 names), ``values`` (17,) and ``jacobian`` (17, P); powers NaN
+        (and their rows NaN) without ``with_power`` or where the induced speed is undefined.
+
+    Raises
+    ------
+    InputError
+        Bad inputs (the kernel's checks, before any work), or a direction array of the wrong
+        shape.
+    """
+    if not isinstance(moth, Moth):
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+    _, model = _kernel_model(moth, constants, None, options, aerodynamics)
+    d = {k: np.ascontiguousarray(directions[k], dtype=float) for k in _DIRECTION_KEYS}
+    table = np.ascontiguousarray(coeffs, dtype=float)
+    try:
+        return dict(
+            _core.mean_jacobian(
+                model,
+                table,
+                float(n),
+                float(beta_r),
+                float(k_L),
+                float(k_D),
+                d["dcoeffs"],
+                d["dn"],
+                d["dbeta_r"],
+                d["dk_l"],
+                d["dk_d"],
+                _n_samples(n_samples),
+                bool(with_power),
+            )
+        )
+    except ValueError as exc:
+        raise InputError(f"mean_jacobian: {exc}") from None
+
+
+_DIRECTION_KEYS = ("dcoeffs", "dn", "dbeta_r", "dk_l", "dk_d")
+
+
 __all__ = [
     "DEFAULT_N_SAMPLES",
     "MAX_BATCH",
@@ -793,6 +869,7 @@ __all__ = [
     "ModelOptions",
     "evaluate",
     "evaluate_batch",
+    "mean_jacobian",
     "strip_forces",
     "term_forces",
 ]

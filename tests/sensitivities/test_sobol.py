@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import mothbem as mb
-from mothbem.sensitivity import SobolResult, sobol_function
+from mothbem.sensitivities import SobolResult, sobol_function
 
 PI = np.pi
 S1_ISHIGAMI = [0.314, 0.442, 0.0]

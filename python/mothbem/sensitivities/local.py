@@ -1,0 +1,278 @@
+"""Exact local sensitivities of the wingstroke means (docs/model.md section 11).
+
+:func:`sensitivity` differentiates the residuals, the mean forces and moments and the powers
+with respect to the trim unknowns (and the linear aerodynamic coefficients) at one point, by
+the kernel's forward mode (dual numbers, :func:`mothbem.model.evaluation.mean_jacobian`): no
+step size, no truncation error.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mothbem.conventions.constants import Constants
+from mothbem.equilibrium.bounds import DEFAULT_FIXED, PARAMETERS, parameter_directions
+from mothbem.exceptions import InputError
+from mothbem.geometry.morphology import Moth
+from mothbem.kinematics.series import VARIABLES, Kinematics
+from mothbem.model.aerodynamics import Aerodynamics
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, mean_jacobian, term_forces
+
+Array = NDArray[np.float64]
+
+#: The default parameters: the trim's twelve default unknowns.
+DEFAULT_WRT: tuple[str, ...] = tuple(p for p in PARAMETERS if p not in DEFAULT_FIXED)
+
+#: The outputs, in the rows of :attr:`Sensitivity.jacobian`: the trim residuals
+#: ``eps1 = F_x/(m g)``, ``eps2 = F_z/(m g) + 1``, ``eps3 = M_y/(m g r2)`` (aerodynamic forces
+#: only), the mean aerodynamic force (N) and moment (N m) of both wings in the body frame about
+#: the COM, the wings' mean inertial force and the body's mean drag (N), and the mean powers (W).
+OUTPUTS: tuple[str, ...] = (
+    "eps1",
+    "eps2",
+    "eps3",
+    "F_x",
+    "F_y",
+    "F_z",
+    "M_x",
+    "M_y",
+    "M_z",
+    "F_inertial_x",
+    "F_inertial_y",
+    "F_inertial_z",
+    "F_body_x",
+    "F_body_y",
+    "F_body_z",
+    "P_inertial",
+    "P_profile",
+    "P_induced",
+    "P_parasite",
+    "P_total",
+)
+
+
+@dataclass(frozen=True, repr=False)
+class Sensitivity:
+    """Exact first derivatives of the wingstroke means at one point.
+
+    Attributes
+    ----------
+    names : tuple of str
+        The parameters (columns), with :attr:`point` their values (Hz, rad, or 1).
+    outputs : tuple of str
+        The outputs (rows, :data:`OUTPUTS`), with :attr:`values` their values.
+    jacobian : ndarray, shape (len(outputs), len(names))
+        ``d output / d parameter``, in the outputs' and parameters' units.
+    """
+
+    names: tuple[str, ...]
+    point: Array
+    outputs: tuple[str, ...]
+    values: Array
+    jacobian: Array
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def elasticities(self) -> Array:
+        """``(d y / d p) (p / y)``: the relative change of each output per relative change of
+        each parameter. NaN where the output or the parameter is 0 (e.g. a residual at a trim,
+        a mean of 0 rad), where a relative change means nothing.
+        """
+        p = self.point[None, :]
+        y = self.values[:, None]
+        ok = (p != 0.0) & (y != 0.0) & np.isfinite(self.jacobian)
+        out = np.full(self.jacobian.shape, np.nan)
+        np.divide(self.jacobian * p, y, out=out, where=ok)
+        return out
+
+    def table(self, kind: str = "jacobian") -> Any:
+        """The derivatives (``kind="jacobian"``) or :attr:`elasticities` as a pandas DataFrame,
+        one row per output and one column per parameter.
+
+        Raises
+        ------
+        InputError
+            ``kind`` is not ``"jacobian"`` or ``"elasticity"``.
+        """
+        import pandas as pd
+
+        if kind not in ("jacobian", "elasticity"):
+            raise InputError(f"kind must be 'jacobian' or 'elasticity', got {kind!r}")
+        data = self.jacobian if kind == "jacobian" else self.elasticities
+        return pd.DataFrame(data, index=list(self.outputs), columns=list(self.names))
+
+    def __getitem__(self, key: tuple[str, str]) -> float:
+        """``s["F_z", "phi_pp"]``: one derivative.
+
+        Raises
+        ------
+        KeyError
+            An unknown output or parameter.
+        """
+        out, name = key
+        if out not in self.outputs or name not in self.names:
+            raise KeyError(f"{key!r}: outputs {list(self.outputs)}, parameters {list(self.names)}")
+        return float(self.jacobian[self.outputs.index(out), self.names.index(name)])
+
+    def __repr__(self) -> str:
+        rows = ("eps1", "eps2", "eps3")
+        head = ", ".join(
+            f"{r}: " + " ".join(f"{v:+.3g}" for v in self.jacobian[self.outputs.index(r)])
+            for r in rows
+        )
+        return (
+            f"Sensitivity({len(self.outputs)} outputs x {len(self.names)} parameters "
+            f"{list(self.names)}; {head})"
+        )
+
+
+def sensitivity(
+    moth: Moth,
+    kin: Kinematics,
+    *,
+    wrt: Sequence[str] | None = None,
+    k_L: float = 1.0,
+    k_D: float = 1.0,
+    condition: str | float = "recorded",
+    options: ModelOptions | None = None,
+    constants: Constants | None = None,
+    aerodynamics: Aerodynamics | None = None,
+    n_samples: int = DEFAULT_N_SAMPLES,
+) -> Sensitivity:
+    """Exact derivatives of the residuals, mean forces, moments and powers (docs/model.md 11).
+
+    Forward-mode differentiation through the kernel (dual numbers): the derivatives of the
+    model as evaluated (``n_samples`` phases, the same switches), exact to rounding. With
+    respect to a trim unknown they are as :func:`mothbem.trim` moves it: a mean shifts its
+    series, a p-p scales its harmonics, ``n`` scales every rate.
+
+    Parameters
+    ----------
+    moth : Moth
+    kin : Kinematics
+        Fourier kinematics: the point.
+    wrt : sequence of str, optional
+        The parameters: trim unknowns (:data:`mothbem.equilibrium.bounds.PARAMETERS`) and the
+        linear aerodynamic coefficients (:meth:`Aerodynamics.coefficient_names`, without
+        ``"wagner.scale"``); default :data:`DEFAULT_WRT`, the trim's twelve default unknowns.
+    k_L, k_D : float
+        Trim factors at the point.
+    condition : "recorded" or float
+        As for :func:`mothbem.trim`: the kinematics' own u(t), w(t), or a forward speed, m/s.
+    options, constants, aerodynamics, n_samples
+        As for :func:`mothbem.evaluate`.
+
+    Returns
+    -------
+    Sensitivity
+
+    Raises
+    ------
+    InputError
+        Not a Moth or Kinematics; an unknown or repeated name in ``wrt`` (the message lists the
+        known ones); a p-p of a constant series; a bad condition or model input.
+    """
+    if not isinstance(kin, Kinematics):
+        raise InputError(f"kin must be a mothbem.Kinematics, got {type(kin).__name__}")
+    aero = aerodynamics or Aerodynamics.manduca()
+    names = _names(wrt, aero)
+    kin = _with_condition(kin, condition)
+    trim_names = [n for n in names if n in PARAMETERS]
+    coef_names = [n for n in names if n not in PARAMETERS]
+    table = np.array(kin.as_array(), dtype=float)
+    pp = np.array([kin.pp(v) for v in VARIABLES[:5]])
+    kw: dict[str, Any] = {
+        "n_samples": n_samples,
+        "options": options,
+        "constants": constants,
+        "aerodynamics": aerodynamics,
+    }
+    jac = mean_jacobian(
+        moth,
+        table,
+        kin.n,
+        kin.beta_r,
+        parameter_directions(table, pp, trim_names or ["k_L"]),
+        k_L=k_L,
+        k_D=k_D,
+        **kw,
+    )
+    d_means = np.asarray(jac["jacobian"])[:, : len(trim_names)]
+    if coef_names:
+        d_means = np.hstack([d_means, _coefficient_columns(moth, kin, coef_names, k_L, k_D, kw)])
+    order = [(trim_names + coef_names).index(n) for n in names]
+    c = constants or Constants()
+    weight = moth.body.mass * c.g
+    values, rows = _with_residuals(np.asarray(jac["values"]), d_means[:, order], weight, moth)
+    point = np.array([_value(n, kin, k_L, k_D, aero) for n in names])
+    settings = {"condition": condition, "n_samples": n_samples, "k_L": k_L, "k_D": k_D}
+    return Sensitivity(tuple(names), point, OUTPUTS, values, rows, settings)
+
+
+def _names(wrt: Sequence[str] | None, aero: Aerodynamics) -> list[str]:
+    """The parameters, checked: known, not repeated."""
+    if wrt is None:
+        return list(DEFAULT_WRT)
+    if isinstance(wrt, str):
+        wrt = [wrt]
+    names = [str(n) for n in wrt]
+    known = list(PARAMETERS) + list(aero.coefficient_names())
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        hint = ""
+        if "wagner.scale" in unknown:
+            hint = " ('wagner.scale' enters nonlinearly: not supported)"
+        raise InputError(f"wrt: unknown parameter(s) {unknown}{hint}; known: {known}")
+    if len(set(names)) != len(names) or not names:
+        raise InputError(f"wrt must name each parameter once (and at least one), got {names}")
+    return names
+
+
+def _with_condition(kin: Kinematics, condition: str | float) -> Kinematics:
+    if isinstance(condition, str) and condition == "recorded":
+        return kin
+    if isinstance(condition, (str, bool)):
+        raise InputError(
+            f"condition must be 'recorded' or a forward speed in m/s, got {condition!r}"
+        )
+    return kin.with_forward_speed(float(condition))
+
+
+def _coefficient_columns(
+    moth: Moth, kin: Kinematics, names: list[str], k_L: float, k_D: float, kw: dict[str, Any]
+) -> Array:
+    """(17, K) derivatives of the kernel's outputs in the linear coefficients: the term forces'
+    and moments' means (the model is linear in each); nothing else depends on them."""
+    tf = term_forces(moth, kin, terms=names, k_L=k_L, k_D=k_D, **kw)
+    out = np.zeros((17, len(names)))
+    out[0:3] = np.asarray(tf.force).mean(axis=1).T
+    out[3:6] = np.asarray(tf.moment).mean(axis=1).T
+    return out
+
+
+def _with_residuals(values: Array, d: Array, weight: float, moth: Moth) -> tuple[Array, Array]:
+    """The kernel's 17 outputs and their rows with the three residuals put first."""
+    r2 = moth.wing.r2
+    scale = np.array([1.0 / weight, 1.0 / weight, 1.0 / (weight * r2)])
+    res_v = np.array([values[0], values[2], values[4]]) * scale + np.array([0.0, 1.0, 0.0])
+    res_d = d[[0, 2, 4]] * scale[:, None]
+    return np.concatenate([res_v, values]), np.vstack([res_d, d])
+
+
+def _value(name: str, kin: Kinematics, k_L: float, k_D: float, aero: Aerodynamics) -> float:
+    if name in ("k_L", "k_D"):
+        return k_L if name == "k_L" else k_D
+    if name in ("n", "beta_r"):
+        return float(getattr(kin, name))
+    if name in PARAMETERS:
+        var, kind = name.rsplit("_", 1)
+        return kin.mean(var) if kind == "mean" else kin.pp(var)
+    return float(aero.coefficients()[name])
+
+
+__all__ = ["DEFAULT_WRT", "OUTPUTS", "Sensitivity", "sensitivity"]
