@@ -26,7 +26,7 @@ def test_defaults_are_the_documented_ones() -> None:
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"jacobian": "complex"}, r"jacobian must be one of \('forward', 'central'\)"),
+        ({"jacobian": "complex"}, r"jacobian must be one of \('forward', 'central', 'exact'\)"),
         ({"sampler": "halton"}, r"sampler must be one of"),
         ({"closest_algorithm": "COBYLA"}, r"closest_algorithm must be one of"),
         ({"step": 0.0}, r"step must be > 0"),

@@ -106,7 +106,8 @@ def _solve(
     the minimum amount, of the order of the remaining residual), to every |eps| <= solve_tol.
     """
     loc = LocalSolve(prob, solve_tol=-1.0, max_local=max_local, stop=prob.monitor.stop)
-    con = _Constrained(loc, prob.x_ref, tol=tol, h=options.step)
+    exact = options.jacobian == "exact"
+    con = _Constrained(loc, prob.x_ref, tol=tol, h=options.step, exact=exact)
     end = con.minimise(np.asarray(x0, dtype=float), options.closest_algorithm)
     used = loc.evaluations
     if not prob.monitor.stop.is_set():
@@ -117,6 +118,7 @@ def _solve(
             max_local=max(max_local // 4, 4 * (k + 1)),
             central=False,
             step=options.step,
+            exact=exact,
         )
         pol = run_start(prob, -1, end, polish, stop=prob.monitor.stop)
         used += pol.evaluations
@@ -128,8 +130,11 @@ def _solve(
 class _Constrained:
     """Objective, constraint and stopping rule of one constrained solve."""
 
-    def __init__(self, loc: LocalSolve, x_ref: Array, *, tol: float, h: float) -> None:
+    def __init__(
+        self, loc: LocalSolve, x_ref: Array, *, tol: float, h: float, exact: bool = False
+    ) -> None:
         self.loc = loc
+        self.exact = exact
         self.xr = x_ref
         self.tol = tol
         self.h = h
@@ -142,7 +147,7 @@ class _Constrained:
     def cons_jac(self, x: Array) -> Array:
         x = np.clip(x, 0.0, 1.0)
         self.loc.cached(x)
-        return self.loc.jac(x, central=False, h=self.h)
+        return self.loc.jac(x, central=False, h=self.h, exact=self.exact)
 
     def obj(self, x: Array) -> float:
         return float(np.sum((x - self.xr) ** 2))

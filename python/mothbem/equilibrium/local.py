@@ -1,7 +1,8 @@
 """One local solve of the trim search, from one start (least squares or bounded Nelder-Mead).
 
 Both run on the free parameters normalised to [0, 1]. The least-squares Jacobian is by finite
-differences, all its points evaluated in one batched kernel call. A solve ends at the first
+differences, all its points evaluated in one batched kernel call, or exact (the kernel's
+forward mode, :meth:`Problem.jacobian`). A solve ends at the first
 evaluated point with every ``|eps_i| <= solve_tol``, when its budget of kernel evaluations is
 spent, when the solver converges by itself, or when the search stops it.
 """
@@ -55,6 +56,9 @@ class LocalSettings:
         Central (else forward) finite differences.
     step : float
         Finite-difference step, normalised.
+    exact : bool
+        Exact Jacobians (then ``central`` and ``step`` serve only where the model is not
+        finite and the differences stand in).
     """
 
     method: str
@@ -62,6 +66,7 @@ class LocalSettings:
     max_local: int
     central: bool = False
     step: float = 1e-6
+    exact: bool = False
 
 
 class LocalSolve:
@@ -118,8 +123,26 @@ class LocalSolve:
                 return self.cache_r
         return self.fun(x)
 
-    def jac(self, x: Array, *, central: bool, h: float) -> Array:
-        """(3, k) finite-difference Jacobian at ``x``: one kernel call."""
+    def jac(self, x: Array, *, central: bool, h: float, exact: bool = False) -> Array:
+        """(3, k) Jacobian at ``x``: exact, or by finite differences in one kernel call.
+
+        An exact Jacobian counts as the ``k`` evaluations it replaces; where the model is not
+        finite it falls back to the differences.
+
+        Raises
+        ------
+        Abort, Converged
+            As :meth:`eval`.
+        """
+        if exact:
+            if self.stop.is_set():
+                raise Abort
+            if self.evaluations >= self.max_local:
+                raise Converged
+            J = self.prob.jacobian(x)
+            self.evaluations += x.size
+            if J is not None:
+                return J
         if central:
             return self._jac_central(x, h)
         k = x.size
@@ -149,11 +172,13 @@ class LocalSolve:
         return ((R[:k] - R[k:]) / (hi - lo)[:, None]).T
 
 
-def _solve_least_squares(loc: LocalSolve, x0: Array, *, central: bool, h: float) -> None:
+def _solve_least_squares(
+    loc: LocalSolve, x0: Array, *, central: bool, h: float, exact: bool = False
+) -> None:
     optimize.least_squares(
         loc.fun,
         x0,
-        jac=lambda x: loc.jac(x, central=central, h=h),
+        jac=lambda x: loc.jac(x, central=central, h=h, exact=exact),
         bounds=(0.0, 1.0),
         method="dogbox",
         x_scale=1.0,
@@ -197,7 +222,9 @@ def run_start(
         if settings.method == "nelder-mead":
             _solve_nelder_mead(loc, x0)
         else:
-            _solve_least_squares(loc, x0, central=settings.central, h=settings.step)
+            _solve_least_squares(
+                loc, x0, central=settings.central, h=settings.step, exact=settings.exact
+            )
     except Converged:
         missed = loc.best_res is None or np.max(np.abs(loc.best_res)) > settings.solve_tol
         status = "max_local" if missed else "zero"

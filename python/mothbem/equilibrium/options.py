@@ -15,7 +15,7 @@ from typing import Any, Literal
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.exceptions import InputError
 
-_JACOBIANS = ("forward", "central")
+_JACOBIANS = ("forward", "central", "exact")
 _SAMPLERS = ("sobol", "lhs")
 _CLOSEST_ALGORITHMS = ("SLSQP", "trust-constr")
 
@@ -29,9 +29,12 @@ class TrimOptions:
 
     Parameters
     ----------
-    jacobian : {"forward", "central"}
-        Finite-difference scheme of the least-squares Jacobian: ``n_free`` points (reusing the
-        residuals at the current point) or ``2 n_free`` points, in one batched kernel call.
+    jacobian : {"forward", "central", "exact"}
+        The least-squares Jacobian: finite differences, ``n_free`` points (reusing the
+        residuals at the current point) or ``2 n_free`` points in one batched kernel call; or
+        exact, by the kernel's forward mode (docs/model.md section 11; counted as ``n_free``
+        evaluations in the budgets). ``"forward"`` stays the default while it is faster on
+        this kernel (README, Performance).
     step : float
         Finite-difference step in normalised parameters (a fraction of each bound width),
         ``0 < step < 0.1``.
@@ -56,7 +59,7 @@ class TrimOptions:
         A field out of range or not one of its choices (the message names it).
     """
 
-    jacobian: Literal["forward", "central"] = "forward"
+    jacobian: Literal["forward", "central", "exact"] = "forward"
     step: float = 1e-6
     solve_tol: float | None = None
     sampler: Literal["sobol", "lhs"] = "sobol"

@@ -20,12 +20,25 @@ from numpy.typing import NDArray
 
 from mothbem.conventions.constants import Constants
 from mothbem.conventions.fourier import set_mean_pp
-from mothbem.equilibrium.bounds import INDEX, MEAN_INDEX, PARAMETERS, PP_INDEX, ParameterSpace
+from mothbem.equilibrium.bounds import (
+    INDEX,
+    MEAN_INDEX,
+    PARAMETERS,
+    PP_INDEX,
+    ParameterSpace,
+    parameter_directions,
+)
 from mothbem.equilibrium.result import TrimSolution
+from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, evaluate_batch
+from mothbem.model.evaluation import (
+    DEFAULT_N_SAMPLES,
+    ModelOptions,
+    evaluate_batch,
+    mean_jacobian,
+)
 
 Array = NDArray[np.float64]
 
@@ -206,6 +219,48 @@ class Problem:
             res[:, 0] += extra[:, 0] / self.weight
             res[:, 1] += extra[:, 2] / self.weight
         return res
+
+    def jacobian(self, x: Array) -> Array | None:
+        """(3, k) exact Jacobian of the residuals at normalised point ``x`` (counted as ``k``
+        evaluations), or None where the model is not finite there.
+
+        Raises
+        ------
+        Abort
+            The search is stopped or a budget is spent.
+        """
+        self.monitor.check()
+        p = self.space.full(np.asarray(x, dtype=float)[None])
+        names = [PARAMETERS[i] for i in self.space.free]
+        try:
+            jac = mean_jacobian(
+                self.moth,
+                self.tables(p)[0],
+                p[0, 0],
+                p[0, 1],
+                parameter_directions(self.table0, self.pp0, names),
+                k_L=p[0, INDEX["k_L"]],
+                k_D=p[0, INDEX["k_D"]],
+                n_samples=self.n_samples,
+                options=self.model_options,
+                constants=self.constants,
+                aerodynamics=self.aerodynamics,
+                with_power=False,
+            )
+            d = np.asarray(jac["jacobian"])
+            ok = bool(np.all(np.isfinite(d[:12])))
+        except InputError:
+            ok = False
+        self.monitor.record(len(names), 0 if ok else 1, notify=True)
+        if not ok:
+            return None
+        w = self.weight
+        J = np.vstack([d[0] / w, d[2] / w, d[4] / (w * self.moth.wing.r2)])
+        if self.body_drag:
+            J[:2] += d[[9, 11]] / w
+        if self.inertial:
+            J[:2] += d[[6, 8]] / w
+        return J * self.space.width[None, :]
 
     def residuals_full(self, p: Array, *, count: bool = True, check_stop: bool = True) -> Array:
         """(B, 3) residuals at (B, 14) parameter vectors, non-finite rows set to :data:`PENALTY`.

@@ -414,6 +414,7 @@ class _Search:
             max_local=opts.local_budget(self.method, space.size),
             central=opts.jacobian == "central",
             step=opts.step,
+            exact=opts.jacobian == "exact",
         )
         x_first = np.clip(space.normalise(space.start), 0.0, 1.0)
         X0 = start_points(opts.sampler, x_first, seed, budget.max_starts)

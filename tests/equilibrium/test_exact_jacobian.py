@@ -1,0 +1,79 @@
+"""The trim with exact Jacobians: the residuals' Jacobian against central differences of the
+batched residuals (the value path), and the same zeros as the finite-difference search."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import mothbem as mb
+from mothbem.equilibrium.bounds import resolve_space
+from mothbem.equilibrium.problem import Problem
+
+MOTH = mb.example_moth()
+KIN = mb.example_kinematics()
+
+
+@pytest.mark.parametrize(
+    ("fixed", "body_drag", "inertial"),
+    [(None, False, False), (["k_D", "theta_pp"], True, True), ([], False, True)],
+)
+def test_problem_jacobian_matches_central_differences(fixed, body_drag, inertial):
+    space = resolve_space(
+        KIN.with_forward_speed(1.2), bounds=None, fixed=fixed, k_L=0.9, k_D=1.2, clip_start=False
+    )
+    prob = Problem(
+        MOTH,
+        KIN.with_forward_speed(1.2),
+        space,
+        n_samples=256,
+        body_drag=body_drag,
+        inertial=inertial,
+    )
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        x = rng.uniform(0.2, 0.8, space.size)
+        exact = prob.jacobian(x)
+        h = 1e-6
+        fd = np.empty_like(exact)
+        for j in range(space.size):
+            e = np.zeros(space.size)
+            e[j] = h
+            fd[:, j] = (prob.residuals(x[None] + e)[0] - prob.residuals(x[None] - e)[0]) / (2 * h)
+        scale = np.abs(exact).max(axis=1, keepdims=True)
+        assert exact.shape == (3, space.size)
+        assert np.all(np.abs(exact - fd) <= 1e-5 * scale + 1e-12)
+
+
+def test_counted_as_the_evaluations_it_replaces():
+    space = resolve_space(KIN, bounds=None, fixed=None, k_L=1.0, k_D=1.0, clip_start=False)
+    prob = Problem(MOTH, KIN, space, n_samples=128)
+    prob.jacobian(np.full(space.size, 0.5))
+    assert prob.monitor.evaluations == space.size and prob.monitor.calls == 1
+
+
+def test_trim_with_exact_jacobians_finds_the_same_zeros():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mb.exceptions.TrimWarning)
+        runs = {
+            jac: mb.trim(
+                MOTH,
+                KIN,
+                n_zeros=4,
+                seed=0,
+                progress=False,
+                n_workers=1,
+                n_samples=256,
+                options={"jacobian": jac},
+            )
+            for jac in ("forward", "exact")
+        }
+    fd, ex = runs["forward"], runs["exact"]
+    assert fd.trimmed and ex.trimmed
+    assert len(ex.zeros) == len(fd.zeros) == 4
+    for a, b in zip(fd.zeros, ex.zeros):
+        assert max(abs(a.params[k] - b.params[k]) for k in a.params) < 1e-5
+        assert np.max(np.abs(b.residuals)) <= 1e-2
+    assert ex.best.distance == pytest.approx(fd.best.distance, abs=1e-6)
