@@ -139,15 +139,15 @@ impl GradTables {
                 match (crate::aero::simd_level(), closed) {
                     (2, true) => unsafe { x86::accumulate_512(tab, p, lift, drag, &self.weights, &mut self.g) },
                     (1, true) => unsafe { x86::accumulate_avx2(tab, p, lift, drag, &self.weights, &mut self.g) },
-                    (_, true) => accumulate::<true>(tab, p, lift, drag, &self.weights, &mut self.g),
-                    (_, false) => accumulate::<false>(tab, p, lift, drag, &self.weights, &mut self.g),
+                    (_, true) => accumulate::<true, Exact>(tab, p, lift, drag, &self.weights, &mut self.g),
+                    (_, false) => accumulate::<false, Exact>(tab, p, lift, drag, &self.weights, &mut self.g),
                 }
             }
             #[cfg(not(target_arch = "x86_64"))]
             if closed {
-                accumulate::<true>(tab, p, lift, drag, &self.weights, &mut self.g)
+                accumulate::<true, Exact>(tab, p, lift, drag, &self.weights, &mut self.g)
             } else {
-                accumulate::<false>(tab, p, lift, drag, &self.weights, &mut self.g)
+                accumulate::<false, Exact>(tab, p, lift, drag, &self.weights, &mut self.g)
             }
         };
         for c in 0..16 {
@@ -206,6 +206,22 @@ macro_rules! lanes {
     }};
 }
 
+/// `1/sqrt(x)` over a block where `gate > TINY`, else 0: how the block's reciprocal square
+/// roots are taken.
+trait Rsqrt {
+    fn rsqrt(x: &Lanes, gate: &Lanes) -> Lanes;
+}
+
+/// `1 / x.sqrt()` (portable; a square root and a division per lane).
+struct Exact;
+
+impl Rsqrt for Exact {
+    #[inline(always)]
+    fn rsqrt(x: &Lanes, gate: &Lanes) -> Lanes {
+        lanes!(|l| if gate[l] > TINY { 1.0 / x[l].sqrt() } else { 0.0 })
+    }
+}
+
 /// A closed-form polar's value and slope in `a` over a block (the `w = 2` basis of
 /// [`polar_and_slope`], written lane by lane).
 #[inline(always)]
@@ -225,17 +241,17 @@ fn polar_lanes(p: &Polar, ca: &Lanes, sa: &Lanes) -> (Lanes, Lanes) {
 /// [`strip_functions`] for a block of strips at radii `r`, closed-form polars, lane by lane:
 /// `out[4 f + x]` is function `f`'s value (`x = 0`) or derivative in component `x - 1`.
 #[inline(always)]
-fn block_closed(p: [f64; 6], r: &Lanes, lift: &Polar, drag: &Polar, out: &mut [Lanes; 16]) {
+fn block_closed<R: Rsqrt>(p: [f64; 6], r: &Lanes, lift: &Polar, drag: &Polar, out: &mut [Lanes; 16]) {
     let beta = lanes!(|l| p[0] + p[3] * r[l]);
     let nu = lanes!(|l| p[1] + p[4] * r[l]);
     let y = lanes!(|l| p[2] + p[5] * r[l]);
     let vv = lanes!(|l| beta[l] * beta[l] + nu[l] * nu[l] + y[l] * y[l]);
-    let inv = lanes!(|l| if vv[l] > TINY { 1.0 / vv[l].sqrt() } else { 0.0 });
+    let inv = R::rsqrt(&vv, &vv);
     let v = lanes!(|l| vv[l] * inv[l]);
     let inv2 = lanes!(|l| inv[l] * inv[l]);
     let ab = lanes!(|l| beta[l].abs());
     let p2 = lanes!(|l| nu[l] * nu[l] + y[l] * y[l]);
-    let pinv = lanes!(|l| if p2[l] * inv2[l] > TINY { 1.0 / p2[l].sqrt() } else { 0.0 });
+    let pinv = R::rsqrt(&p2, &lanes!(|l| p2[l] * inv2[l]));
     let pp = lanes!(|l| p2[l] * pinv[l]);
     let ca = lanes!(|l| ab[l] * inv[l]);
     let sa = lanes!(|l| pp[l] * inv[l]);
@@ -247,7 +263,7 @@ fn block_closed(p: [f64; 6], r: &Lanes, lift: &Polar, drag: &Polar, out: &mut [L
     let (cl, dcl) = polar_lanes(lift, &ca, &sa);
     let (cd, dcd) = polar_lanes(drag, &ca, &sa);
     let q2 = lanes!(|l| beta[l] * beta[l] + y[l] * y[l]);
-    let qinv = lanes!(|l| if nu[l] * nu[l] * q2[l] * inv2[l] * inv2[l] > TINY { 1.0 / q2[l].sqrt() } else { 0.0 });
+    let qinv = R::rsqrt(&q2, &lanes!(|l| nu[l] * nu[l] * q2[l] * inv2[l] * inv2[l]));
     let sigma = lanes!(|l| 1f64.copysign(nu[l]));
     let an = lanes!(|l| nu[l].abs());
     let vq = lanes!(|l| v[l] * qinv[l]);
@@ -277,7 +293,7 @@ fn block_closed(p: [f64; 6], r: &Lanes, lift: &Polar, drag: &Polar, out: &mut [L
 /// by function, their weighted sums (each function's 4 rows times its 5 or 7 weight columns:
 /// few enough accumulators to stay in registers).
 #[inline(always)]
-fn accumulate<const CLOSED: bool>(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, weights: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
+fn accumulate<const CLOSED: bool, R: Rsqrt>(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, weights: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
     let n = tab.n_padded;
     assert!(weights.nrows() == n && n.is_multiple_of(BLOCK) && tab.r.len() >= n && tab.c_dr.len() >= n && tab.crot_dr.len() >= n);
     let nb = n / BLOCK;
@@ -286,7 +302,7 @@ fn accumulate<const CLOSED: bool>(tab: &StripTable, p: [f64; 6], lift: &Polar, d
         let j0 = b * BLOCK;
         let r: &Lanes = tab.r[j0..j0 + BLOCK].try_into().expect("a block of strips");
         if CLOSED {
-            block_closed(p, r, lift, drag, blk);
+            block_closed::<R>(p, r, lift, drag, blk);
         } else {
             for l in 0..BLOCK {
                 let rr = r[l];
@@ -303,40 +319,74 @@ fn accumulate<const CLOSED: bool>(tab: &StripTable, p: [f64; 6], lift: &Polar, d
             *row = lanes!(|l| row[l] * scale[l]);
         }
     }
-    // Row by row over all blocks, the nine weighted sums in registers.
+    // Two rows at a time over all blocks, their nine weighted sums each in registers.
     let w = weights.as_slice();
     let mut acc = [[[0.0f64; BLOCK]; 9]; 16];
-    for (c, out) in acc.iter_mut().enumerate() {
-        let mut a = [[0.0f64; BLOCK]; 9];
+    for c0 in (0..16).step_by(2) {
+        let mut a = [[[0.0f64; BLOCK]; 9]; 2];
         for (b, blk) in g.iter().enumerate() {
             let j0 = b * BLOCK;
-            let gc = &blk[c];
-            for (k, ak) in a.iter_mut().enumerate() {
+            for k in 0..9 {
                 let wk: &Lanes = w[k * n + j0..k * n + j0 + BLOCK].try_into().expect("a block of strips");
-                for l in 0..BLOCK {
-                    ak[l] = gc[l].mul_add(wk[l], ak[l]);
+                for (h, ah) in a.iter_mut().enumerate() {
+                    for l in 0..BLOCK {
+                        ah[k][l] = blk[c0 + h][l].mul_add(wk[l], ah[k][l]);
+                    }
                 }
             }
         }
-        *out = a;
+        acc[c0] = a[0];
+        acc[c0 + 1] = a[1];
     }
     acc
 }
 
-/// [`accumulate`] compiled for the vector instruction sets of [`crate::aero::simd_level`].
+/// [`accumulate`] compiled for the vector instruction sets of [`crate::aero::simd_level`]; on
+/// AVX-512 the reciprocal square roots are the hardware's 14-bit estimate refined by two
+/// Newton steps (as the kernel's strip loop), which agree with `1 / x.sqrt()` to a few ulp.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{accumulate, Lanes, Polar, StripTable};
+    use super::{accumulate, Exact, Lanes, Polar, Rsqrt, StripTable, BLOCK, TINY};
     use nalgebra::DMatrix;
+    use std::arch::x86_64::*;
+
+    /// The AVX-512 reciprocal square root.
+    pub(super) struct Avx512;
+
+    impl Rsqrt for Avx512 {
+        #[inline(always)]
+        fn rsqrt(x: &Lanes, gate: &Lanes) -> Lanes {
+            // SAFETY: only reached from `accumulate_512`, compiled for (and called on CPUs
+            // with) AVX-512F; the loads and the store are of 8-lane arrays.
+            unsafe { rsqrt_512(x, gate) }
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn rsqrt_512(x: &Lanes, gate: &Lanes) -> Lanes {
+        const _: () = assert!(BLOCK == 8);
+        let xv = _mm512_loadu_pd(x.as_ptr());
+        let m = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(_mm512_loadu_pd(gate.as_ptr()), _mm512_set1_pd(TINY));
+        // Lanes outside `m` may turn to inf or NaN here; the mask zeroes them.
+        let hx = _mm512_mul_pd(_mm512_set1_pd(0.5), xv);
+        let mut y = _mm512_rsqrt14_pd(xv);
+        for _ in 0..2 {
+            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hx, _mm512_mul_pd(y, y), _mm512_set1_pd(1.5)));
+        }
+        let mut out = [0.0; BLOCK];
+        _mm512_storeu_pd(out.as_mut_ptr(), _mm512_maskz_mov_pd(m, y));
+        out
+    }
 
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     pub(super) unsafe fn accumulate_512(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, w: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
-        accumulate::<true>(tab, p, lift, drag, w, g)
+        accumulate::<true, Avx512>(tab, p, lift, drag, w, g)
     }
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn accumulate_avx2(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, w: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
-        accumulate::<true>(tab, p, lift, drag, w, g)
+        accumulate::<true, Exact>(tab, p, lift, drag, w, g)
     }
 }
 
@@ -361,7 +411,7 @@ mod tests {
             let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }) };
             let r: Lanes = std::array::from_fn(|l| 0.005 * l as f64);
             let mut out = [[0.0; BLOCK]; 16];
-            block_closed(p, &r, &lift, &drag, &mut out);
+            block_closed::<Exact>(p, &r, &lift, &drag, &mut out);
             for l in 0..BLOCK {
                 let f = strip_functions::<true>(p[0] + p[3] * r[l], p[1] + p[4] * r[l], p[2] + p[5] * r[l], &lift, &drag);
                 for c in 0..16 {

@@ -182,8 +182,8 @@ struct Series<'a> {
 }
 
 impl Series<'_> {
-    /// `(x, x', x'')` of variable `v` at sample `i`.
-    fn at<T: Real>(&self, v: usize, i: usize) -> (T, T, T) {
+    /// The basis of the series and of their first two time derivatives at sample `i`.
+    fn basis(&self, i: usize) -> [[f64; 7]; 3] {
         let mut basis = [[0.0; 7]; 3];
         basis[0][0] = 1.0;
         for kk in 0..ORDER {
@@ -196,6 +196,11 @@ impl Series<'_> {
             basis[2][1 + kk] = -wk * wk * tc;
             basis[2][1 + ORDER + kk] = -wk * wk * ts;
         }
+        basis
+    }
+
+    /// `(x, x', x'')` of variable `v` on `basis` (of one sample).
+    fn var<T: Real>(&self, v: usize, basis: &[[f64; 7]; 3]) -> (T, T, T) {
         let dot = |c: &[f64; 7], b: &[f64; 7]| c.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let mut eps = [0.0; MAX_DIRECTIONS];
         let mut out = [zero::<T>(); 3];
@@ -209,14 +214,20 @@ impl Series<'_> {
         (out[0], out[1], out[2])
     }
 
+    /// `(x, x', x'')` of variable `v` at sample `i`.
+    fn at<T: Real>(&self, v: usize, i: usize) -> (T, T, T) {
+        self.var(v, &self.basis(i))
+    }
+
     fn state<T: Real>(&self, i: usize) -> State<T> {
-        let (chi, dchi, _) = self.at(0, i);
-        let (beta, dbeta, ddbeta) = self.at(BETA, i);
-        let (phi, dphi, ddphi) = self.at(PHI, i);
-        let (theta, dtheta, ddtheta) = self.at(3, i);
-        let (alpha, dalpha, ddalpha) = self.at(4, i);
-        let (u, _, _) = self.at(U, i);
-        let (w, _, _) = self.at(W, i);
+        let b = self.basis(i);
+        let (chi, dchi, _) = self.var(0, &b);
+        let (beta, dbeta, ddbeta) = self.var(BETA, &b);
+        let (phi, dphi, ddphi) = self.var(PHI, &b);
+        let (theta, dtheta, ddtheta) = self.var(3, &b);
+        let (alpha, dalpha, ddalpha) = self.var(4, &b);
+        let (u, _, _) = self.var(U, &b);
+        let (w, _, _) = self.var(W, &b);
         State { chi, dchi, beta, dbeta, ddbeta, phi, dphi, ddphi, theta, dtheta, ddtheta, alpha, dalpha, ddalpha, u, w }
     }
 
