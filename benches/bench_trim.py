@@ -4,8 +4,9 @@ One run, one moth (the example hawkmoth, 200 strips, the default samples per win
 
 1. cost evaluations per second through the batch path (raw ``evaluate_batch`` and the trim's
    own parameter-vector -> residual map), by batch size;
-2. for the default method (least squares) and for bounded Nelder-Mead, with 1 and 2 worker
-   threads: wall time to 10 zeros, kernel evaluations used, evaluations per zero;
+2. for the default method (least squares, with exact Jacobians and with the forward
+   differences they replace) and for bounded Nelder-Mead, with 1 and 2 worker threads: wall
+   time to 10 zeros, kernel evaluations used, evaluations per zero;
 3. the closest-equilibrium mode against the multi-start pick.
 
 Usage: ``python benches/bench_trim.py [--strips 200] [--samples 256] [--repeats 3]``.
@@ -73,12 +74,14 @@ def searches(moth, kin, n_samples: int, repeats: int) -> None:
         f"   {'method':<15}{'workers':>8}{'wall s':>9}{'evals':>8}{'evals/zero':>12}"
         f"{'evals/s':>9}{'starts':>8}{'zeros':>7}  best max|eps|, distance"
     )
-    for method, workers, reps in (
-        ("least_squares", 1, repeats),
-        ("least_squares", 2, repeats),
-        ("least_squares", 4, repeats),
-        ("nelder-mead", 1, 1),
-        ("nelder-mead", 2, 1),
+    for method, jacobian, workers, reps in (
+        ("least_squares", "exact", 1, repeats),
+        ("least_squares", "forward", 1, repeats),
+        ("least_squares", "exact", 2, repeats),
+        ("least_squares", "forward", 2, repeats),
+        ("least_squares", "exact", 4, repeats),
+        ("nelder-mead", "exact", 1, 1),
+        ("nelder-mead", "exact", 2, 1),
     ):
         runs = []
         for _ in range(reps):
@@ -91,8 +94,11 @@ def searches(moth, kin, n_samples: int, repeats: int) -> None:
                 n_samples=n_samples,
                 progress=False,
                 n_workers=workers,
+                options={"jacobian": jacobian},
             )
             runs.append(res)
+        if method == "least_squares":
+            method = f"ls, {jacobian}"
         wall = statistics.median(r.wall_time for r in runs)
         r = runs[0]
         per_zero = r.evaluations / max(1, len(r.zeros))

@@ -47,6 +47,18 @@ def test_problem_jacobian_matches_central_differences(fixed, body_drag, inertial
         assert np.all(np.abs(exact - fd) <= 1e-5 * scale + 1e-12)
 
 
+def test_jacobian_samples_set_the_jacobians_sampling_only():
+    space = resolve_space(KIN, bounds=None, fixed=None, k_L=1.0, k_D=1.0, clip_start=False)
+    x = np.full(space.size, 0.4)
+    fine = Problem(MOTH, KIN, space, n_samples=512).jacobian(x)
+    coarse = Problem(MOTH, KIN, space, n_samples=512, jacobian_samples=128)
+    assert coarse.n_samples == 512 and coarse.jacobian_samples == 128
+    same = Problem(MOTH, KIN, space, n_samples=128).jacobian(x)
+    np.testing.assert_array_equal(coarse.jacobian(x), same)
+    # the quadrature's error at 128 samples is small beside the Jacobian itself
+    assert np.max(np.abs(same - fine)) < 1e-3 * np.max(np.abs(fine))
+
+
 def test_counted_as_the_evaluations_it_replaces():
     space = resolve_space(KIN, bounds=None, fixed=None, k_L=1.0, k_D=1.0, clip_start=False)
     prob = Problem(MOTH, KIN, space, n_samples=128)
@@ -70,10 +82,16 @@ def test_trim_with_exact_jacobians_finds_the_same_zeros():
             )
             for jac in ("forward", "exact")
         }
+    assert mb.TrimOptions().jacobian == "exact"  # the default
     fd, ex = runs["forward"], runs["exact"]
+    assert ex.settings["jacobian_samples"] == 128 and fd.settings["jacobian_samples"] is None
     assert fd.trimmed and ex.trimmed
     assert len(ex.zeros) == len(fd.zeros) == 4
+    # The zero set is 9-dimensional: a different Newton step ends a solve at a neighbouring
+    # point of it (every local solve stops at its first point with |eps| <= 1e-5).
     for a, b in zip(fd.zeros, ex.zeros):
-        assert max(abs(a.params[k] - b.params[k]) for k in a.params) < 1e-5
-        assert np.max(np.abs(b.residuals)) <= 1e-2
-    assert ex.best.distance == pytest.approx(fd.best.distance, abs=1e-6)
+        assert all(
+            abs(a.params[k] - b.params[k]) <= 1e-4 * (1 + abs(a.params[k])) for k in a.params
+        )
+        assert np.max(np.abs(b.residuals)) <= 1e-5
+    assert ex.best.distance == pytest.approx(fd.best.distance, abs=1e-5)

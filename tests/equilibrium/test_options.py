@@ -13,7 +13,7 @@ from mothbem.exceptions import InputError
 
 def test_defaults_are_the_documented_ones() -> None:
     o = TrimOptions()
-    assert (o.jacobian, o.step, o.solve_tol, o.sampler) == ("forward", 1e-6, None, "sobol")
+    assert (o.jacobian, o.step, o.solve_tol, o.sampler) == ("exact", 1e-6, None, "sobol")
     assert (o.max_local_evaluations, o.closest_starts, o.closest_algorithm) == (None, 4, "SLSQP")
     assert o.solve_tolerance(0.01) == pytest.approx(1e-5, rel=1e-15)
     assert o.local_budget("least_squares", 12) == 60 * 13
@@ -21,12 +21,15 @@ def test_defaults_are_the_documented_ones() -> None:
     assert o.local_budget("nelder-mead", 12) == 400 * 12
     assert TrimOptions(max_local_evaluations=77).local_budget("nelder-mead", 12) == 77
     assert TrimOptions(solve_tol=1e-4).solve_tolerance(1e-3) == 1e-4
+    assert o.jacobian_samples is None
+    assert (o.jacobian_sample_count(512), o.jacobian_sample_count(64)) == (128, 64)
+    assert TrimOptions(jacobian_samples=300).jacobian_sample_count(512) == 300
 
 
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"jacobian": "complex"}, r"jacobian must be one of \('forward', 'central', 'exact'\)"),
+        ({"jacobian": "complex"}, r"jacobian must be one of \('exact', 'forward', 'central'\)"),
         ({"sampler": "halton"}, r"sampler must be one of"),
         ({"closest_algorithm": "COBYLA"}, r"closest_algorithm must be one of"),
         ({"step": 0.0}, r"step must be > 0"),
@@ -37,6 +40,7 @@ def test_defaults_are_the_documented_ones() -> None:
         ({"max_local_evaluations": 0}, r"max_local_evaluations must be >= 1"),
         ({"max_local_evaluations": 2.5}, r"max_local_evaluations"),
         ({"closest_starts": 0}, r"closest_starts must be >= 1"),
+        ({"jacobian_samples": 0}, r"jacobian_samples must be >= 1"),
     ],
 )
 def test_bad_fields(kwargs, match) -> None:

@@ -15,7 +15,10 @@ from typing import Any, Literal
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.exceptions import InputError
 
-_JACOBIANS = ("forward", "central", "exact")
+_JACOBIANS = ("exact", "forward", "central")
+
+#: The exact Jacobian's default samples per wingstroke (at most the search's own).
+JACOBIAN_SAMPLES = 128
 _SAMPLERS = ("sobol", "lhs")
 _CLOSEST_ALGORITHMS = ("SLSQP", "trust-constr")
 
@@ -29,12 +32,18 @@ class TrimOptions:
 
     Parameters
     ----------
-    jacobian : {"forward", "central", "exact"}
-        The least-squares Jacobian: finite differences, ``n_free`` points (reusing the
-        residuals at the current point) or ``2 n_free`` points in one batched kernel call; or
-        exact, by the kernel's forward mode (docs/model.md section 11; counted as ``n_free``
-        evaluations in the budgets). ``"forward"`` stays the default while it is faster on
-        this kernel (README, Performance).
+    jacobian : {"exact", "forward", "central"}
+        The least-squares Jacobian: exact, by the kernel's forward mode (docs/model.md section
+        11; counted as the ``n_free`` evaluations it replaces in the budgets); or by finite
+        differences, ``n_free`` points (reusing the residuals at the current point) or
+        ``2 n_free`` points in one batched kernel call.
+    jacobian_samples : int or None
+        Samples per wingstroke of the exact Jacobian; None: ``min(n_samples, 128)``. The
+        residuals, the zero test and every reported number stay at the search's
+        ``n_samples``: only the Gauss-Newton step uses the Jacobian of the means sampled this
+        finely (an inexact Newton method; on the example moth it takes the same 541
+        evaluations to the same 10 zeros as ``n_samples`` would, in a quarter of the time).
+        Give ``n_samples`` for the Jacobian of the residuals themselves.
     step : float
         Finite-difference step in normalised parameters (a fraction of each bound width),
         ``0 < step < 0.1``.
@@ -59,7 +68,8 @@ class TrimOptions:
         A field out of range or not one of its choices (the message names it).
     """
 
-    jacobian: Literal["forward", "central", "exact"] = "forward"
+    jacobian: Literal["exact", "forward", "central"] = "exact"
+    jacobian_samples: int | None = None
     step: float = 1e-6
     solve_tol: float | None = None
     sampler: Literal["sobol", "lhs"] = "sobol"
@@ -74,6 +84,8 @@ class TrimOptions:
         _set(self, "step", step)
         if self.solve_tol is not None:
             _set(self, "solve_tol", finite_scalar("solve_tol", self.solve_tol, positive=True))
+        if self.jacobian_samples is not None:
+            _set(self, "jacobian_samples", positive_int("jacobian_samples", self.jacobian_samples))
         if self.max_local_evaluations is not None:
             n = positive_int("max_local_evaluations", self.max_local_evaluations)
             _set(self, "max_local_evaluations", n)
@@ -125,8 +137,16 @@ class TrimOptions:
             raise InputError(f"solve_tol ({solve_tol!r}) must be <= tol ({tol!r})")
         return solve_tol
 
+    def jacobian_sample_count(self, n_samples: int) -> int:
+        """Samples per wingstroke of the exact Jacobian for a search at ``n_samples``."""
+        if self.jacobian_samples is not None:
+            return self.jacobian_samples
+        return min(n_samples, JACOBIAN_SAMPLES)
+
     def local_budget(self, method: str, n_free: int) -> int:
         """Kernel evaluations allowed to one local solve of ``method`` over ``n_free`` unknowns."""
+        if self.jacobian_samples is not None:
+            _set(self, "jacobian_samples", positive_int("jacobian_samples", self.jacobian_samples))
         if self.max_local_evaluations is not None:
             return self.max_local_evaluations
         return 400 * n_free if method == "nelder-mead" else 60 * (n_free + 1)
@@ -145,4 +165,4 @@ def _set(obj: TrimOptions, name: str, value: Any) -> None:
     object.__setattr__(obj, name, value)
 
 
-__all__ = ["TrimOptions"]
+__all__ = ["JACOBIAN_SAMPLES", "TrimOptions"]

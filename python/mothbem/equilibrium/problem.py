@@ -155,6 +155,8 @@ class Problem:
         As for :func:`mothbem.evaluate_batch`.
     body_drag, inertial : bool
         Add the body's parasite drag / the wings' inertial force to the residuals.
+    jacobian_samples : int, optional
+        Samples per wingstroke of :meth:`jacobian` (default ``n_samples``).
     monitor : Monitor, optional
         Counts and stops (default: a new one without budgets).
     """
@@ -172,8 +174,10 @@ class Problem:
         inertial: bool = False,
         monitor: Monitor | None = None,
         aerodynamics: Aerodynamics | None = None,
+        jacobian_samples: int | None = None,
     ) -> None:
         self.moth = moth
+        self.jacobian_samples = jacobian_samples or n_samples
         self.aerodynamics = aerodynamics
         self.space = space
         self.table0 = np.array(kin.as_array(), dtype=float)
@@ -221,8 +225,9 @@ class Problem:
         return res
 
     def jacobian(self, x: Array) -> Array | None:
-        """(3, k) exact Jacobian of the residuals at normalised point ``x`` (counted as ``k``
-        evaluations), or None where the model is not finite there.
+        """(3, k) exact Jacobian of the residuals at normalised point ``x``, of the means
+        sampled at ``jacobian_samples`` (counted as ``k`` evaluations), or None where the model
+        is not finite there.
 
         Raises
         ------
@@ -241,7 +246,7 @@ class Problem:
                 parameter_directions(self.table0, self.pp0, names),
                 k_L=p[0, INDEX["k_L"]],
                 k_D=p[0, INDEX["k_D"]],
-                n_samples=self.n_samples,
+                n_samples=self.jacobian_samples,
                 options=self.model_options,
                 constants=self.constants,
                 aerodynamics=self.aerodynamics,

@@ -195,7 +195,8 @@ class TrimResult:
         (:func:`mothbem.provenance.model_settings`: moth, strips, model options, constants,
         samples), ``body_drag``, ``inertial``, the budget (``n_zeros``, ``max_starts``,
         ``max_evaluations``, ``max_time``, ``n_workers``, ``seed``), ``bounds_margin``,
-        ``bounds_given`` (the caller's bounds before the margin) and ``bounds_count``.
+        ``bounds_given`` (the caller's bounds before the margin), ``bounds_count`` and
+        ``jacobian_samples`` (of the exact Jacobian; None with finite differences).
     """
 
     best: TrimSolution

@@ -55,9 +55,10 @@ normalised to [0, 1] by their bounds, until ``n_zeros`` zeros are found or the b
   9-or-more-dimensional zero set, and a start typically reaches ``|eps| < 1e-5`` in 4-6
   Jacobians. (``"trf"``, scipy's default, took about six times as many evaluations on the
   example moth: its scaling by the distance to the bounds shortens the steps near them.) The
-  Jacobian is by finite differences, all its points evaluated in ONE batched, parallel kernel
-  call (forward: ``n_free`` points, reusing the residuals at the current point; central:
-  ``2 n_free``).
+  Jacobian is exact by default (the kernel's forward mode, of the means at
+  ``TrimOptions.jacobian_samples``), or by finite differences, all its points evaluated in ONE
+  batched, parallel kernel call (forward: ``n_free`` points, reusing the residuals at the
+  current point; central: ``2 n_free``).
 * ``method="nelder-mead"``: bounded Nelder-Mead (:func:`scipy.optimize.minimize`,
   ``method="Nelder-Mead"`` with bounds, adaptive parameters) on the cost ``G``, for comparison
   with the SI's ``fminsearchbnd``. One kernel evaluation per function call, so it is slow.
@@ -262,7 +263,7 @@ def trim(
     monitor = Monitor(callback, budget.max_evaluations, budget.deadline)
     model = (model_options, constants, body_drag, inertial)
     prob, model_record = _problem(
-        moth, kin0, space, n_samples, model, monitor, condition, aerodynamics=aerodynamics
+        moth, kin0, space, n_samples, model, monitor, condition, aerodynamics, opts
     )
     start = prob.solution(space.normalise(space.start), tol=tol, start=-1)
     if space.clipped:
@@ -340,9 +341,11 @@ def _problem(
     monitor: Monitor,
     condition: str | float,
     aerodynamics: Aerodynamics | None = None,
+    opts: TrimOptions | None = None,
 ) -> tuple[Problem, dict[str, Any]]:
     """The search's :class:`Problem` and its model settings, as
-    :func:`mothbem.provenance.model_settings` names them (with ``body_drag``, ``inertial``).
+    :func:`mothbem.provenance.model_settings` names them (with ``body_drag``, ``inertial`` and
+    ``jacobian_samples``, the exact Jacobian's samples per wingstroke, None with differences).
 
     Raises
     ------
@@ -350,6 +353,8 @@ def _problem(
         Bad model options or constants (see :class:`Problem`).
     """
     options, constants, body_drag, inertial = model
+    opts = opts or TrimOptions()
+    jacobian_samples = opts.jacobian_sample_count(n_samples) if opts.jacobian == "exact" else None
     prob = Problem(
         moth,
         kin,
@@ -361,6 +366,7 @@ def _problem(
         inertial=inertial,
         monitor=monitor,
         aerodynamics=aerodynamics,
+        jacobian_samples=jacobian_samples,
     )
     record = model_settings(
         moth,
@@ -371,7 +377,12 @@ def _problem(
     )
     if aerodynamics is not None:
         record = {**record, "aerodynamics": aerodynamics.as_dict()}
-    return prob, {**record, "body_drag": bool(body_drag), "inertial": bool(inertial)}
+    return prob, {
+        **record,
+        "body_drag": bool(body_drag),
+        "inertial": bool(inertial),
+        "jacobian_samples": jacobian_samples,
+    }
 
 
 class _Search:
