@@ -286,8 +286,16 @@ def compare(res, ref, *, check_t=True):
     if hasattr(res, "speed_r2"):
         check_array("speed_r2", res.speed_r2, ref["speed_r2"])
     if hasattr(res, "alpha_e_r2"):
-        # arccos is ill-conditioned near 0 and pi: compare cosines instead of angles
-        check_array("cos(alpha_e_r2)", np.cos(res.alpha_e_r2), np.cos(ref["alpha_e_r2"]), scale=1.0)
+        # arccos is ill-conditioned near 0 and pi: compare cosines instead of angles; and only
+        # where the airflow at r2 is more than rounding (at a reversal with no other motion it
+        # is ~1e-17 m/s, and the direction of that rounding noise is no angle of attack)
+        moving = np.asarray(ref["speed_r2"]) > 1e-9 * max(np.max(ref["speed_r2"]), 1e-300)
+        check_array(
+            "cos(alpha_e_r2)",
+            np.cos(res.alpha_e_r2)[moving],
+            np.cos(ref["alpha_e_r2"])[moving],
+            scale=1.0,
+        )
     if hasattr(res, "chi_e"):
         # chi_e is compared only where the body moves (at zero speed it is a convention)
         mask = ref["body_speed"] > 1e-9  # below, the "velocity" is rounding error
