@@ -221,48 +221,54 @@ pub fn series_at(c: &[f64; N_COEFFS], n_hz: f64, t: f64) -> (f64, f64, f64) {
     (x, dx, ddx)
 }
 
-/// Exact `max - min` of a series over one period: the extreme samples `x` (at `t_i = i / (n N)`)
-/// refined by Newton's method on `x' = 0` at every local extremum, kept within one sample
-/// spacing.
-pub fn peak_to_peak_exact(c: &[f64; N_COEFFS], n_hz: f64, x: &[f64]) -> f64 {
-    let nn = x.len();
-    let dt = 1.0 / (n_hz * nn as f64);
-    let refine = |i: usize, sign: f64| -> f64 {
-        let t0 = i as f64 * dt;
-        let mut t = t0;
-        let mut best = sign * x[i];
-        for _ in 0..8 {
-            let (v, d1, d2) = series_at(c, n_hz, t);
-            best = best.max(sign * v);
-            if sign * d2 >= 0.0 || d2 == 0.0 {
-                break; // not locally concave toward the extremum: keep the best so far
-            }
-            let step = -d1 / d2;
-            t = (t + step).clamp(t0 - dt, t0 + dt);
-            if step.abs() < 1e-15 * dt {
-                break;
-            }
+/// Phases of the grid that [`extremum`] refines.
+pub const EXTREMUM_GRID: usize = 256;
+
+/// Phase (in periods) and value of a series' maximum (`sign = 1`) or minimum (`-1`) over one
+/// period: the one definition of a series' extremum, the same as Python's
+/// `mothbem.conventions.fourier.extremum` (tested on both sides). The grid of
+/// [`EXTREMUM_GRID`] phases, whose best point and other local maxima of `sign x` are each
+/// refined by four Newton steps on the analytic derivative (each clipped to one grid spacing,
+/// none where the series is not concave); a refined point replaces its grid point only if it is
+/// at least as good, and the best candidate wins (the grid's best on a tie). Independent of the
+/// samples an evaluation takes and of `n`.
+pub fn extremum(c: &[f64; N_COEFFS], sign: f64) -> (f64, f64) {
+    let m = EXTREMUM_GRID;
+    let h = 1.0 / m as f64;
+    let x: Vec<f64> = (0..m).map(|i| sign * series_at(c, 1.0, i as f64 * h).0).collect();
+    let refine = |i: usize| -> (f64, f64) {
+        let mut s = i as f64 * h;
+        for _ in 0..4 {
+            let (_, d1, d2) = series_at(c, 1.0, s);
+            let (d1, d2) = (sign * d1, sign * d2);
+            let step = if d2 < 0.0 { -d1 / d2 } else { 0.0 };
+            s += step.clamp(-h, h);
         }
-        let (v, _, _) = series_at(c, n_hz, t);
-        best.max(sign * v) * sign
+        let v = sign * series_at(c, 1.0, s).0;
+        if v >= x[i] {
+            (s, v)
+        } else {
+            (i as f64 * h, x[i])
+        }
     };
-    let (smin, smax) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
-    if smax == smin {
-        return 0.0; // a constant series
-    }
-    // Refine every local extremum of the samples (a third-order series has at most three of
-    // each), since the largest sample need not sit beside the largest peak.
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..nn {
-        let (prev, next) = (x[(i + nn - 1) % nn], x[(i + 1) % nn]);
-        if x[i] >= prev && x[i] >= next {
-            hi = hi.max(refine(i, 1.0));
-        }
-        if x[i] <= prev && x[i] <= next {
-            lo = lo.min(refine(i, -1.0));
+    let top = (0..m).fold(0, |b, i| if x[i] > x[b] { i } else { b });
+    let mut best = refine(top);
+    for i in 0..m {
+        let (l, r) = (x[(i + m - 1) % m], x[(i + 1) % m]);
+        if i != top && x[i] > l && x[i] >= r {
+            let cand = refine(i);
+            if cand.1 > best.1 {
+                best = cand;
+            }
         }
     }
-    hi - lo
+    (best.0, sign * best.1)
+}
+
+/// Exact `max - min` of a series over one period, from [`extremum`] (`_samples` and `n_hz`
+/// do not enter: the p-p is that of the waveform).
+pub fn peak_to_peak_exact(c: &[f64; N_COEFFS], _n_hz: f64, _samples: &[f64]) -> f64 {
+    extremum(c, 1.0).1 - extremum(c, -1.0).1
 }
 
 /// [`sample_fourier`] after checking the parameters and `n_samples` (before allocating).
@@ -285,6 +291,20 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use proptest::prelude::*;
+
+    #[test]
+    fn a_double_minimum_between_coarse_samples_is_found() {
+        // phi = 0.5 + 0.809 cos + 0.049 cos 2 - 0.068 cos 3: twin minima at phases 0.4927 and
+        // 0.5073 with a bump between, where 64 samples alone gave a p-p short by 7e-7 (found by
+        // the oracle tests). Brute force on 2^22 phases: 1.480469789225722.
+        let c = [0.5, 0.80859375, 0.048828125, -0.068359375, 0.0, 0.0, 0.0];
+        let (s_min, _) = extremum(&c, -1.0);
+        assert!((s_min - 0.49266).abs() < 1e-4 || (s_min - 0.50734).abs() < 1e-4, "{s_min}");
+        for nn in [16, 64, 512] {
+            let st = sample_fourier(&{ let mut k = [[0.0; 7]; 7]; k[PHI] = c; k }, 25.0, 0.0, nn);
+            assert_relative_eq!(st.phi_pp(), 1.480469789225722, epsilon = 1e-13);
+        }
+    }
 
     proptest! {
         #[test]

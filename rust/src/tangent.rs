@@ -16,7 +16,7 @@ use crate::aero::{AddedMassPitch, Aero};
 use crate::aero_grad::{GradTables, TIMES_R};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
-use crate::kinematics::{check_fourier, peak_to_peak_exact, series_at, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
+use crate::kinematics::{check_fourier, extremum, peak_to_peak_exact, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
 use crate::model::{Constants, Moth, Options, PitchRate, Spanwise};
 use crate::power;
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -526,74 +526,25 @@ fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64) -> Vec<T> {
     out
 }
 
-/// The global maximum and minimum times of a series over one period (its samples' local
-/// extrema refined by Newton's method, as [`peak_to_peak_exact`]).
-fn extremum_times(c: &[f64; 7], n_hz: f64, nn: usize) -> (f64, f64) {
-    let dt = 1.0 / (n_hz * nn as f64);
-    let x: Vec<f64> = (0..nn).map(|i| series_at(c, n_hz, i as f64 * dt).0).collect();
-    let refine = |i: usize, sign: f64| -> (f64, f64) {
-        let t0 = i as f64 * dt;
-        let (mut t, mut best) = (t0, (sign * x[i], t0));
-        for _ in 0..8 {
-            let (v, d1, d2) = series_at(c, n_hz, t);
-            if sign * v > best.0 {
-                best = (sign * v, t);
-            }
-            if sign * d2 >= 0.0 || d2 == 0.0 {
-                break;
-            }
-            let step = -d1 / d2;
-            t = (t + step).clamp(t0 - dt, t0 + dt);
-            if step.abs() < 1e-15 * dt {
-                break;
-            }
-        }
-        let (v, _, _) = series_at(c, n_hz, t);
-        if sign * v > best.0 {
-            best = (sign * v, t);
-        }
-        best
-    };
-    let (mut hi, mut lo) = ((f64::NEG_INFINITY, 0.0), (f64::NEG_INFINITY, 0.0));
-    for i in 0..nn {
-        let (prev, next) = (x[(i + nn - 1) % nn], x[(i + 1) % nn]);
-        if x[i] >= prev && x[i] >= next {
-            let r = refine(i, 1.0);
-            if r.0 > hi.0 {
-                hi = r;
-            }
-        }
-        if x[i] <= prev && x[i] <= next {
-            let r = refine(i, -1.0);
-            if r.0 > lo.0 {
-                lo = r;
-            }
-        }
-    }
-    (hi.1, lo.1)
-}
-
 /// The exact peak-to-peak of phi at `T`: its value at the extremum phases (by the envelope
 /// theorem, the phases' own derivatives do not enter; `n` does not change it).
 fn phi_pp<T: Real>(series: &Series) -> T {
-    let (c, n) = (&series.c[PHI], series.n);
-    let nn = series.table.n;
-    let x: Vec<f64> = (0..nn).map(|i| series_at(c, n, i as f64 / (n * nn as f64)).0).collect();
-    let pp = peak_to_peak_exact(c, n, &x);
+    let c = &series.c[PHI];
+    let pp = peak_to_peak_exact(c, series.n, &[]);
     if pp == 0.0 {
         return zero();
     }
-    let (t_hi, t_lo) = extremum_times(c, n, nn);
-    let basis = |t: f64| -> [f64; 7] {
+    let (s_hi, s_lo) = (extremum(c, 1.0).0, extremum(c, -1.0).0);
+    let basis = |phase: f64| -> [f64; 7] {
         let mut b = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         for kk in 0..ORDER {
-            let (s, co) = (2.0 * PI * (kk + 1) as f64 * n * t).sin_cos();
+            let (s, co) = (2.0 * PI * (kk + 1) as f64 * phase).sin_cos();
             b[1 + kk] = co;
             b[1 + ORDER + kk] = s;
         }
         b
     };
-    let (bh, bl) = (basis(t_hi), basis(t_lo));
+    let (bh, bl) = (basis(s_hi), basis(s_lo));
     let eps: Vec<f64> = series.dirs.iter().map(|d| (0..7).map(|j| d.coeffs[PHI][j] * (bh[j] - bl[j])).sum()).collect();
     T::seed(pp, &eps)
 }

@@ -196,3 +196,29 @@ def test_portable_and_vector_kernels_agree() -> None:
         out[level] = np.array(json.loads(proc.stdout))
     np.testing.assert_allclose(out["0"], out["1"], rtol=1e-12, atol=1e-18)
     np.testing.assert_allclose(out["0"], out["2"], rtol=1e-12, atol=1e-18)
+
+
+@settings(max_examples=25, deadline=None)
+@given(c=coef, N=st.sampled_from([16, 33, 64, 512]))
+def test_kernel_phi_pp_is_the_python_extremum(c, N) -> None:
+    """The one extremum on both sides of the language boundary: the kernel's p-p of phi (which
+    sets the induced speed) equals fourier.extremum's, whatever the samples an evaluation
+    takes; and both match a 2^20-point grid (the twin-minimum case the oracle tests found)."""
+    moth = mb.example_moth()
+    for phi in (np.array(c), np.array([0.5, 0.80859375, 0.048828125, -0.068359375, 0, 0, 0])):
+        kin = mb.example_kinematics().replace(coeffs={"phi": phi})
+        raw = _core.evaluate_fourier(
+            mb.model.evaluation._kernel_model(moth, None, None, None)[1],
+            np.ascontiguousarray(kin.as_array()),
+            kin.n,
+            kin.beta_r,
+            1.0,
+            1.0,
+            N,
+            False,
+        )
+        want = fourier.extremum(phi, 1.0)[1] - fourier.extremum(phi, -1.0)[1]
+        assert raw["phi_pp"] == pytest.approx(float(want), rel=1e-14, abs=1e-14)
+        lo_ref, hi_ref, err = _dense_extrema(phi[None])
+        assert raw["phi_pp"] <= float(hi_ref[0] - lo_ref[0]) + 2 * float(err[0]) + 1e-13
+        assert raw["phi_pp"] >= float(hi_ref[0] - lo_ref[0]) - 1e-13
