@@ -118,11 +118,14 @@ pub struct Scratch {
     an: Vec<f64>,
     av: Vec<f64>,
     ar: Vec<f64>,
+    p3: Vec<f64>,
+    pq: Vec<f64>,
 }
 
 impl Scratch {
     pub fn new(tab: &StripTable) -> Self {
-        Scratch { an: vec![0.0; tab.n_padded], av: vec![0.0; tab.n_padded], ar: vec![0.0; tab.n_padded] }
+        let z = || vec![0.0; tab.n_padded];
+        Scratch { an: z(), av: z(), ar: z(), p3: z(), pq: z() }
     }
 }
 
@@ -231,6 +234,161 @@ pub fn profile_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch
     profile_sums_impl(tab, a, b, sc)
 }
 
+/// The airflow of one time step in the plate's orthonormal basis (chord `b`, normal `n`, span
+/// `y`), each component linear in the strip radius: `V . b = b0 + b1 r`, `V . n = n0 + n1 r`,
+/// `V . y = y0 + y1 r` (from `V = A + B r` in the wing frame, [`PlateFlow::new`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PlateFlow {
+    pub b0: f64,
+    pub b1: f64,
+    pub n0: f64,
+    pub n1: f64,
+    pub y0: f64,
+    pub y1: f64,
+}
+
+impl PlateFlow {
+    pub fn new(a: [f64; 3], b: [f64; 3], p: &Plate) -> Self {
+        PlateFlow {
+            b0: a[0] * p.bx + a[2] * p.bz,
+            b1: b[0] * p.bx + b[2] * p.bz,
+            n0: a[0] * p.nx + a[2] * p.nz,
+            n1: b[0] * p.nx + b[2] * p.nz,
+            y0: a[1],
+            y1: b[1],
+        }
+    }
+}
+
+/// The polynomial coefficients times the trim factors: `k_L CL1, k_L CL2, k_D CD1, k_D CD3`.
+#[derive(Debug, Clone, Copy)]
+struct Coef {
+    cl1: f64,
+    cl2: f64,
+    cd1: f64,
+    cd3: f64,
+}
+
+impl Coef {
+    fn new(k_l: f64, k_d: f64) -> Self {
+        Coef { cl1: k_l * CL1, cl2: k_l * CL2, cd1: k_d * CD1, cd3: k_d * CD3 }
+    }
+}
+
+/// One strip of the fused loop, from the flow components `B = V . b`, `N = V . n`, `Y = V . y`:
+/// the factors `(an, av, |V|)` of [`translational`]'s `(cn, cv_lift + cv_drag, |V|)`, written
+/// with the three roots they need and nothing else. With `P = N^2 + Y^2`, `Q = B^2 + Y^2`,
+/// `|V|^2 = B^2 + P`: `sin(alpha_r) = sqrt(P) / |V|`, `cos(alpha_r) = |B| / |V|` and
+/// `q |V| = sign(N) |V|^2 / sqrt(Q)`, so
+///
+/// `an = sign(N) |B| sqrt(P) (k_L CL1 |V| + k_L CL2 sqrt(P)) / sqrt(Q)`,
+/// `av = (sqrt(P) (k_D CD1 |B| + k_D CD3 P / |V|) - an N / |V|) / |V|`.
+///
+/// The guards: no flow where `|V|^2 <= TINY`; no lift where `N^2` or `Q` is at most
+/// `TINY (1 + |V|^2)` (flow in the plate's plane with a spanwise part, or along the normal:
+/// [`translational`]'s `nv^2 (1 - nv^2) <= TINY`, with an absolute floor of 1e-15 m/s that keeps
+/// the vector loops' single-precision estimates in range).
+#[inline(always)]
+fn fused_strip(bc: f64, nc: f64, yc: f64, k: &Coef) -> (f64, f64, f64) {
+    let y2 = yc * yc;
+    let n2 = nc * nc;
+    let p = n2 + y2;
+    let q = bc * bc + y2;
+    let vv = bc * bc + p;
+    let iv = if vv > TINY { 1.0 / vv.sqrt() } else { 0.0 };
+    let v = vv * iv;
+    let sp = p.sqrt();
+    let tv = TINY * vv + TINY;
+    let rq = if n2 > tv && q > tv { 1.0 / q.sqrt() } else { 0.0 };
+    let t = sp * (k.cl2 * sp + k.cl1 * v) * rq;
+    let an = bc.copysign(nc) * t;
+    let d = k.cd3 * (p * iv) + k.cd1 * bc.abs();
+    let av = iv * (sp * d - an * (nc * iv));
+    (an, av, v)
+}
+
+/// One strip of the profile sums, `(|V_r|^3, |V_r|)`, from `V_r`'s components.
+#[inline(always)]
+fn fused_profile_strip(br: f64, nr: f64, yr2: f64) -> (f64, f64) {
+    let vv = br * br + (nr * nr + yr2);
+    let vm = if vv > TINY { vv.sqrt() } else { 0.0 };
+    (vv * vm, vm)
+}
+
+/// The portable fused loop: per-strip factors into `sc`, then the weighted sums.
+fn strip_sums_fused_impl(tab: &StripTable, f: &PlateFlow, pro: Option<[f64; 3]>, k_l: f64, k_d: f64, sc: &mut Scratch) -> (Sums, [f64; 3]) {
+    let n = tab.n_padded;
+    let g = &tab.geo;
+    let k = Coef::new(k_l, k_d);
+    let r = &tab.r[..n];
+    {
+        let (an, av, ar) = (&mut sc.an[..n], &mut sc.av[..n], &mut sc.ar[..n]);
+        for i in 0..n {
+            let rr = r[i];
+            (an[i], av[i], ar[i]) = fused_strip(f.b0 + f.b1 * rr, f.n0 + f.n1 * rr, f.y0 + f.y1 * rr, &k);
+        }
+    }
+    let (an, av, ar) = (&sc.an, &sc.av, &sc.ar);
+    let sums = Sums {
+        tn0: dot(an, &tab.c_dr),
+        tn1: dot(an, &g.w_r),
+        tnd: dot(an, &g.w_d),
+        tv0: dot(av, &tab.c_dr),
+        tv1: dot(av, &g.w_r),
+        tv2: dot(av, &g.w_r2),
+        tvd: dot(av, &g.w_d),
+        tvrd: dot(av, &g.w_rd),
+        rot0: dot(ar, &tab.crot_dr),
+        rot1: dot(ar, &g.wr_r),
+        roth: dot(ar, &g.wr_h),
+    };
+    let Some([db, dn, dy]) = pro else {
+        return (sums, [0.0; 3]);
+    };
+    {
+        let (p3, pq) = (&mut sc.p3[..n], &mut sc.pq[..n]);
+        for i in 0..n {
+            let rr = r[i];
+            let yr = (f.y0 + f.y1 * rr) + dy;
+            (p3[i], pq[i]) = fused_profile_strip((f.b0 + f.b1 * rr) + db, (f.n0 + f.n1 * rr) + dn, yr * yr);
+        }
+    }
+    (sums, [dot(&sc.p3, &tab.c_dr), dot(&sc.pq, &tab.c_dr), dot(&sc.pq, &g.w_r)])
+}
+
+/// The strip sums of [`strip_sums`] for the flow `flow` and, when `profile` is given, those of
+/// [`profile_sums`] for the flow `V_r = V + D`, `profile = [D . b, D . n, D . y]` a constant
+/// offset (the induced velocity, and the spanwise flow where the forces leave it out), in one
+/// pass over the strips: `(sums, [sum |V_r|^3 c dr, sum |V_r| c dr, sum |V_r| c dr r])`, zeros
+/// without `profile`. The forces do not depend on whether the profile sums are taken (the same
+/// operations on the same numbers). On x86-64 it runs the widest vector loop the CPU has
+/// ([`simd_level`]), which agrees with the portable loop to ~1e-15; a span component constant
+/// along the span (`flow.y1 == 0`, as the model's always is) takes a shorter loop with the same
+/// results.
+pub fn strip_sums_fused(tab: &StripTable, flow: &PlateFlow, profile: Option<[f64; 3]>, k_l: f64, k_d: f64, sc: &mut Scratch) -> (Sums, [f64; 3]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let k = Coef::new(k_l, k_d);
+        let d = profile.unwrap_or([0.0; 3]);
+        let (f, p, y) = (flow, profile.is_some(), flow.y1 != 0.0);
+        // SAFETY: the CPU supports the features the functions were compiled for.
+        unsafe {
+            match (simd_level(), p, y) {
+                (2, true, false) => return x86::fused_512::<true, false>(tab, f, d, &k),
+                (2, false, false) => return x86::fused_512::<false, false>(tab, f, d, &k),
+                (2, true, true) => return x86::fused_512::<true, true>(tab, f, d, &k),
+                (2, false, true) => return x86::fused_512::<false, true>(tab, f, d, &k),
+                (1, true, false) => return x86::fused_avx2::<true, false>(tab, f, d, &k),
+                (1, false, false) => return x86::fused_avx2::<false, false>(tab, f, d, &k),
+                (1, true, true) => return x86::fused_avx2::<true, true>(tab, f, d, &k),
+                (1, false, true) => return x86::fused_avx2::<false, true>(tab, f, d, &k),
+                _ => {}
+            }
+        }
+    }
+    strip_sums_fused_impl(tab, flow, profile, k_l, k_d, sc)
+}
+
 /// The strip loops with x86 intrinsics: the same formulas as [`translational`] and the
 /// portable profile loop, with the strip sums accumulated in registers. Each `1/sqrt(x)` is a
 /// hardware estimate refined by Newton steps in double precision (AVX-512: 8 lanes, 14-bit
@@ -239,7 +397,7 @@ pub fn profile_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch
 /// unit and bound the loop.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{Plate, Sums, CD1, CD3, CL1, CL2, TINY};
+    use super::{Coef, Plate, PlateFlow, Sums, CD1, CD3, CL1, CL2, TINY};
     use crate::strips::{StripTable, LANES};
     use std::arch::x86_64::*;
 
@@ -436,6 +594,227 @@ mod x86 {
         }
         let t: [f64; 11] = std::array::from_fn(|k| _mm512_reduce_add_pd(acc[k]));
         Sums { tn0: t[0], tn1: t[1], tnd: t[2], tv0: t[3], tv1: t[4], tv2: t[5], tvd: t[6], tvrd: t[7], rot0: t[8], rot1: t[9], roth: t[10] }
+    }
+
+    /// `1/sqrt(x)` where `m`, else 0, on 8 lanes: the 14-bit estimate `y` (relative error
+    /// below 2^-14) and one correction of fourth order, `y (1 + e/2 + 3e^2/8 + 5e^3/16)` with
+    /// `e = 1 - x y^2` (`|e| < 2^-13`), which leaves `35/128 e^4 < 1e-16`: the same accuracy as
+    /// two Newton steps in one operation fewer and a shorter dependency chain. Lanes outside
+    /// `m` start from 0 and stay 0 (for finite `x`).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn rsqrt4_z(x: __m512d, m: __mmask8) -> __m512d {
+        let s = _mm512_set1_pd;
+        let y = _mm512_maskz_rsqrt14_pd(m, x);
+        let e = _mm512_fnmadd_pd(x, _mm512_mul_pd(y, y), s(1.0));
+        let p = _mm512_fmadd_pd(e, _mm512_fmadd_pd(e, s(5.0 / 16.0), s(3.0 / 8.0)), s(0.5));
+        _mm512_fmadd_pd(_mm512_mul_pd(y, e), p, y)
+    }
+
+    /// The lane sums of 8 vectors, `out[k] = sum of v[k]`, by three rounds of shuffles and adds
+    /// (21 operations where eight separate reductions take 48).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn reduce8(v: &[__m512d]) -> [f64; 8] {
+        // [a_lo + a_hi, b_lo + b_hi] (256-bit halves) for the pairs (a, b).
+        let h1 = |a: __m512d, b: __m512d| {
+            _mm512_add_pd(_mm512_shuffle_f64x2::<0b01_00_01_00>(a, b), _mm512_shuffle_f64x2::<0b11_10_11_10>(a, b))
+        };
+        // 128-bit lanes [a, b, c, d], two partial sums each, from two of h1's results.
+        let h2 = |ab: __m512d, cd: __m512d| {
+            _mm512_add_pd(_mm512_shuffle_f64x2::<0b10_00_10_00>(ab, cd), _mm512_shuffle_f64x2::<0b11_01_11_01>(ab, cd))
+        };
+        let u = h2(h1(v[0], v[1]), h1(v[2], v[3]));
+        let w = h2(h1(v[4], v[5]), h1(v[6], v[7]));
+        // [s0, s4, s1, s5, s2, s6, s3, s7]
+        let z = _mm512_add_pd(_mm512_unpacklo_pd(u, w), _mm512_unpackhi_pd(u, w));
+        let mut t = [0.0f64; 8];
+        _mm512_storeu_pd(t.as_mut_ptr(), z);
+        [t[0], t[2], t[4], t[6], t[1], t[3], t[5], t[7]]
+    }
+
+    /// The fused strip loop on 8 lanes ([`super::strip_sums_fused`]; `PRO`: with the profile
+    /// sums of the flow offset by `d`; `YLIN`: a span component that varies along the span).
+    /// Per 8 strips: two estimated reciprocal square roots (|V|, the lift's `1/sqrt(Q)`) and one
+    /// hardware square root (`sqrt(P)`, on the otherwise idle divider), a third estimate for the
+    /// profile flow, and every sum one multiply-add with a precomputed weight column.
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+    pub(super) unsafe fn fused_512<const PRO: bool, const YLIN: bool>(tab: &StripTable, f: &PlateFlow, d: [f64; 3], k: &Coef) -> (Sums, [f64; 3]) {
+        const W: usize = 8;
+        let n = tab.n_padded;
+        let g = &tab.geo;
+        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
+            assert!(col.len() >= n && n.is_multiple_of(W));
+        }
+        let s = _mm512_set1_pd;
+        let (b0, b1, n0, n1, y0, y1) = (s(f.b0), s(f.b1), s(f.n0), s(f.n1), s(f.y0), s(f.y1));
+        let (db, dn, dy) = (s(d[0]), s(d[1]), s(d[2]));
+        // the span component and its square when constant along the span
+        let (yc0, yr0) = (f.y0, f.y0 + d[2]);
+        let (y2c, yr2c) = (s(yc0 * yc0), s(yr0 * yr0));
+        let (cl1, cl2, cd1, cd3) = (s(k.cl1), s(k.cl2), s(k.cd1), s(k.cd3));
+        let tiny = s(TINY);
+        let abs_mask = _mm512_set1_epi64(i64::MAX);
+        let gt = |x: __m512d, y: __m512d| _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x, y);
+        let mut acc = [_mm512_setzero_pd(); 16];
+        let mut i = 0;
+        while i < n {
+            // SAFETY: i + 8 <= n <= every column's length (asserted above).
+            let ld = |c: &Vec<f64>| _mm512_loadu_pd(c.as_ptr().add(i));
+            let rr = ld(&tab.r);
+            let bc = _mm512_fmadd_pd(b1, rr, b0);
+            let nc = _mm512_fmadd_pd(n1, rr, n0);
+            let (yc, y2) = if YLIN {
+                let yc = _mm512_fmadd_pd(y1, rr, y0);
+                (yc, _mm512_mul_pd(yc, yc))
+            } else {
+                (y0, y2c)
+            };
+            let n2 = _mm512_mul_pd(nc, nc);
+            let p = _mm512_add_pd(n2, y2);
+            let q = _mm512_fmadd_pd(bc, bc, y2);
+            let vv = _mm512_fmadd_pd(bc, bc, p);
+            let iv = rsqrt4_z(vv, gt(vv, tiny));
+            let v = _mm512_mul_pd(vv, iv);
+            let sp = _mm512_sqrt_pd(p);
+            let tv = _mm512_fmadd_pd(tiny, vv, tiny);
+            let rq = rsqrt4_z(q, _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(gt(n2, tv), q, tv));
+            let t = _mm512_mul_pd(_mm512_mul_pd(sp, _mm512_fmadd_pd(cl2, sp, _mm512_mul_pd(cl1, v))), rq);
+            // |B| with the sign of N: bits of bc under the mask, of nc elsewhere.
+            let bs = _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0xCA>(abs_mask, _mm512_castpd_si512(bc), _mm512_castpd_si512(nc)));
+            let an = _mm512_mul_pd(bs, t);
+            let dd = _mm512_fmadd_pd(cd3, _mm512_mul_pd(p, iv), _mm512_mul_pd(cd1, _mm512_abs_pd(bc)));
+            let av = _mm512_mul_pd(iv, _mm512_fnmadd_pd(an, _mm512_mul_pd(nc, iv), _mm512_mul_pd(sp, dd)));
+            let cdr = ld(&tab.c_dr);
+            let wr = ld(&g.w_r);
+            let wd = ld(&g.w_d);
+            acc[0] = _mm512_fmadd_pd(an, cdr, acc[0]);
+            acc[1] = _mm512_fmadd_pd(an, wr, acc[1]);
+            acc[2] = _mm512_fmadd_pd(an, wd, acc[2]);
+            acc[3] = _mm512_fmadd_pd(av, cdr, acc[3]);
+            acc[4] = _mm512_fmadd_pd(av, wr, acc[4]);
+            acc[5] = _mm512_fmadd_pd(av, ld(&g.w_r2), acc[5]);
+            acc[6] = _mm512_fmadd_pd(av, wd, acc[6]);
+            acc[7] = _mm512_fmadd_pd(av, ld(&g.w_rd), acc[7]);
+            acc[8] = _mm512_fmadd_pd(v, ld(&tab.crot_dr), acc[8]);
+            acc[9] = _mm512_fmadd_pd(v, ld(&g.wr_r), acc[9]);
+            acc[10] = _mm512_fmadd_pd(v, ld(&g.wr_h), acc[10]);
+            if PRO {
+                let br = _mm512_add_pd(bc, db);
+                let nr = _mm512_add_pd(nc, dn);
+                let yr2 = if YLIN {
+                    let yr = _mm512_add_pd(yc, dy);
+                    _mm512_mul_pd(yr, yr)
+                } else {
+                    yr2c
+                };
+                let vvr = _mm512_fmadd_pd(br, br, _mm512_fmadd_pd(nr, nr, yr2));
+                let vm = _mm512_mul_pd(vvr, rsqrt4_z(vvr, gt(vvr, tiny)));
+                acc[11] = _mm512_fmadd_pd(_mm512_mul_pd(vvr, vm), cdr, acc[11]);
+                acc[12] = _mm512_fmadd_pd(vm, cdr, acc[12]);
+                acc[13] = _mm512_fmadd_pd(vm, wr, acc[13]);
+            }
+            i += W;
+        }
+        let a = reduce8(&acc[..8]);
+        let b = reduce8(&acc[8..]);
+        let sums = Sums { tn0: a[0], tn1: a[1], tnd: a[2], tv0: a[3], tv1: a[4], tv2: a[5], tvd: a[6], tvrd: a[7], rot0: b[0], rot1: b[1], roth: b[2] };
+        (sums, [b[3], b[4], b[5]])
+    }
+
+    /// `1/sqrt(x)` where `mask`, else 0, on 4 lanes: the single-precision estimate (relative
+    /// error below 1.5 2^-12) and one correction through `e^4` (`35/128`), leaving
+    /// `63/256 e^5 < 1e-16`. Lanes inside `mask` must lie in single-precision range (every
+    /// caller's guard keeps them above 1e-30).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn rsqrt5_avx2(x: __m256d, mask: __m256d) -> __m256d {
+        let s = _mm256_set1_pd;
+        let y = _mm256_and_pd(_mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(x))), mask);
+        let e = _mm256_fnmadd_pd(x, _mm256_mul_pd(y, y), s(1.0));
+        let p = _mm256_fmadd_pd(e, _mm256_fmadd_pd(e, _mm256_fmadd_pd(e, s(35.0 / 128.0), s(5.0 / 16.0)), s(3.0 / 8.0)), s(0.5));
+        _mm256_fmadd_pd(_mm256_mul_pd(y, e), p, y)
+    }
+
+    /// The fused strip loop on 4 lanes (AVX2 + FMA): [`fused_512`]'s formulas.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn fused_avx2<const PRO: bool, const YLIN: bool>(tab: &StripTable, f: &PlateFlow, d: [f64; 3], k: &Coef) -> (Sums, [f64; 3]) {
+        let n = tab.n_padded;
+        let g = &tab.geo;
+        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
+            assert!(col.len() >= n && n.is_multiple_of(LANES));
+        }
+        let s = _mm256_set1_pd;
+        let (b0, b1, n0, n1, y0, y1) = (s(f.b0), s(f.b1), s(f.n0), s(f.n1), s(f.y0), s(f.y1));
+        let (db, dn, dy) = (s(d[0]), s(d[1]), s(d[2]));
+        let (yc0, yr0) = (f.y0, f.y0 + d[2]);
+        let (y2c, yr2c) = (s(yc0 * yc0), s(yr0 * yr0));
+        let (cl1, cl2, cd1, cd3) = (s(k.cl1), s(k.cl2), s(k.cd1), s(k.cd3));
+        let tiny = s(TINY);
+        let abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+        let mut acc = [_mm256_setzero_pd(); 14];
+        let mut i = 0;
+        while i < n {
+            // SAFETY: i + 4 <= n <= every column's length (asserted above).
+            let ld = |c: &Vec<f64>| _mm256_loadu_pd(c.as_ptr().add(i));
+            let rr = ld(&tab.r);
+            let bc = _mm256_fmadd_pd(b1, rr, b0);
+            let nc = _mm256_fmadd_pd(n1, rr, n0);
+            let (yc, y2) = if YLIN {
+                let yc = _mm256_fmadd_pd(y1, rr, y0);
+                (yc, _mm256_mul_pd(yc, yc))
+            } else {
+                (y0, y2c)
+            };
+            let n2 = _mm256_mul_pd(nc, nc);
+            let p = _mm256_add_pd(n2, y2);
+            let q = _mm256_fmadd_pd(bc, bc, y2);
+            let vv = _mm256_fmadd_pd(bc, bc, p);
+            let iv = rsqrt5_avx2(vv, gt(vv, tiny));
+            let v = _mm256_mul_pd(vv, iv);
+            let sp = _mm256_sqrt_pd(p);
+            let tv = _mm256_fmadd_pd(tiny, vv, tiny);
+            let rq = rsqrt5_avx2(q, _mm256_and_pd(gt(n2, tv), gt(q, tv)));
+            let t = _mm256_mul_pd(_mm256_mul_pd(sp, _mm256_fmadd_pd(cl2, sp, _mm256_mul_pd(cl1, v))), rq);
+            let babs = _mm256_and_pd(bc, abs_mask);
+            let bs = _mm256_or_pd(babs, _mm256_andnot_pd(abs_mask, nc));
+            let an = _mm256_mul_pd(bs, t);
+            let dd = _mm256_fmadd_pd(cd3, _mm256_mul_pd(p, iv), _mm256_mul_pd(cd1, babs));
+            let av = _mm256_mul_pd(iv, _mm256_fnmadd_pd(an, _mm256_mul_pd(nc, iv), _mm256_mul_pd(sp, dd)));
+            let cdr = ld(&tab.c_dr);
+            let wr = ld(&g.w_r);
+            let wd = ld(&g.w_d);
+            acc[0] = _mm256_fmadd_pd(an, cdr, acc[0]);
+            acc[1] = _mm256_fmadd_pd(an, wr, acc[1]);
+            acc[2] = _mm256_fmadd_pd(an, wd, acc[2]);
+            acc[3] = _mm256_fmadd_pd(av, cdr, acc[3]);
+            acc[4] = _mm256_fmadd_pd(av, wr, acc[4]);
+            acc[5] = _mm256_fmadd_pd(av, ld(&g.w_r2), acc[5]);
+            acc[6] = _mm256_fmadd_pd(av, wd, acc[6]);
+            acc[7] = _mm256_fmadd_pd(av, ld(&g.w_rd), acc[7]);
+            acc[8] = _mm256_fmadd_pd(v, ld(&tab.crot_dr), acc[8]);
+            acc[9] = _mm256_fmadd_pd(v, ld(&g.wr_r), acc[9]);
+            acc[10] = _mm256_fmadd_pd(v, ld(&g.wr_h), acc[10]);
+            if PRO {
+                let br = _mm256_add_pd(bc, db);
+                let nr = _mm256_add_pd(nc, dn);
+                let yr2 = if YLIN {
+                    let yr = _mm256_add_pd(yc, dy);
+                    _mm256_mul_pd(yr, yr)
+                } else {
+                    yr2c
+                };
+                let vvr = _mm256_fmadd_pd(br, br, _mm256_fmadd_pd(nr, nr, yr2));
+                let vm = _mm256_mul_pd(vvr, rsqrt5_avx2(vvr, gt(vvr, tiny)));
+                acc[11] = _mm256_fmadd_pd(_mm256_mul_pd(vvr, vm), cdr, acc[11]);
+                acc[12] = _mm256_fmadd_pd(vm, cdr, acc[12]);
+                acc[13] = _mm256_fmadd_pd(vm, wr, acc[13]);
+            }
+            i += LANES;
+        }
+        let t: [f64; 14] = std::array::from_fn(|k| hsum(acc[k]));
+        let sums = Sums { tn0: t[0], tn1: t[1], tnd: t[2], tv0: t[3], tv1: t[4], tv2: t[5], tvd: t[6], tvrd: t[7], rot0: t[8], rot1: t[9], roth: t[10] };
+        (sums, [t[11], t[12], t[13]])
     }
 
     /// Profile sums on 8 lanes (AVX-512F).
@@ -836,6 +1215,150 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The fused loop at every level the CPU has, `(level, sums, profile sums)`, portable first.
+    fn fused_all_levels(tab: &StripTable, f: &PlateFlow, d: Option<[f64; 3]>, kl: f64, kd: f64) -> Vec<(u8, Sums, [f64; 3])> {
+        let mut sc = Scratch::new(tab);
+        let (s, q) = strip_sums_fused_impl(tab, f, d, kl, kd, &mut sc);
+        let mut out = vec![(0, s, q)];
+        #[cfg(target_arch = "x86_64")]
+        {
+            let k = Coef::new(kl, kd);
+            let dd = d.unwrap_or([0.0; 3]);
+            let (p, y) = (d.is_some(), f.y1 != 0.0);
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the features were just detected.
+                let (s, q) = unsafe {
+                    match (p, y) {
+                        (true, true) => x86::fused_avx2::<true, true>(tab, f, dd, &k),
+                        (true, false) => x86::fused_avx2::<true, false>(tab, f, dd, &k),
+                        (false, true) => x86::fused_avx2::<false, true>(tab, f, dd, &k),
+                        (false, false) => x86::fused_avx2::<false, false>(tab, f, dd, &k),
+                    }
+                };
+                out.push((1, s, q));
+            }
+            if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
+                // SAFETY: the features were just detected.
+                let (s, q) = unsafe {
+                    match (p, y) {
+                        (true, true) => x86::fused_512::<true, true>(tab, f, dd, &k),
+                        (true, false) => x86::fused_512::<true, false>(tab, f, dd, &k),
+                        (false, true) => x86::fused_512::<false, true>(tab, f, dd, &k),
+                        (false, false) => x86::fused_512::<false, false>(tab, f, dd, &k),
+                    }
+                };
+                out.push((2, s, q));
+            }
+        }
+        out
+    }
+
+    fn flat(s: &Sums) -> [f64; 11] {
+        [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth]
+    }
+
+    fn test_table(n: usize) -> StripTable {
+        let dr = 0.05 / n as f64;
+        let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
+        let c: Vec<f64> = r.iter().map(|x| 0.02 * (1.0 - 8.0 * x)).map(|x: f64| x.max(0.0)).collect();
+        let e: Vec<f64> = c.iter().zip(&r).map(|(c, x)| c * (0.1 + 6.0 * x)).collect();
+        StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap()
+    }
+
+    proptest! {
+        /// The fused loop (new algebra, weight columns, one pass) against the separate loops
+        /// of the literal formulas ([`translational`] per strip, then the profile loop), at
+        /// every level, with and without the profile sums; the forces are bitwise the same
+        /// with and without them.
+        #[test]
+        fn fused_loop_matches_the_separate_loops(alpha in 0.0f64..3.14, a in proptest::array::uniform3(-3.0f64..3.0),
+                                                 b in proptest::array::uniform3(-300.0f64..300.0), g in proptest::array::uniform3(-1.0f64..1.0),
+                                                 vi in 0.0f64..3.0, kl in 0.5f64..2.0, kd in 0.5f64..2.0, n in 1usize..70,
+                                                 span_const in proptest::bool::ANY) {
+            let tab = test_table(n);
+            let p = Plate::new(alpha);
+            // the model's flows have B . y = 0: the loops' shorter branch
+            let b = if span_const { [b[0], 0.0, b[2]] } else { b };
+            let mut sc = Scratch::new(&tab);
+            let base = strip_sums_impl(&tab, a, b, &p, kl, kd, &mut sc);
+            let ar = [a[0] + g[0] * vi, a[1] + g[1] * vi, a[2] + g[2] * vi];
+            let pro = profile_sums_impl(&tab, ar, b, &mut sc);
+            let f = PlateFlow::new(a, b, &p);
+            let d = [vi * (g[0] * p.bx + g[2] * p.bz), vi * (g[0] * p.nx + g[2] * p.nz), vi * g[1]];
+            let scale = flat(&base).iter().fold(1e-30f64, |m, v| m.max(v.abs()));
+            let pro = [pro.0, pro.1, pro.2];
+            let with = fused_all_levels(&tab, &f, Some(d), kl, kd);
+            let without = fused_all_levels(&tab, &f, None, kl, kd);
+            for ((lv, s, q), (_, s0, q0)) in with.iter().zip(&without) {
+                for (x, y) in flat(s).iter().zip(flat(&base).iter()) {
+                    prop_assert!((x - y).abs() <= 1e-12 * scale, "level {lv}: {x} vs {y}");
+                }
+                prop_assert_eq!(flat(s), flat(s0));
+                prop_assert_eq!(q0, &[0.0; 3]);
+                for (j, (x, y)) in q.iter().zip(pro.iter()).enumerate() {
+                    prop_assert!((x - y).abs() <= 1e-12 * y.abs().max(1e-30), "level {lv}, profile {j}: {x} vs {y}");
+                }
+            }
+        }
+    }
+
+    /// The degenerate flows of [`degenerate_flows_are_finite_and_agree`] through the fused
+    /// loop: finite, no lift, and the separate loops' sums.
+    #[test]
+    fn fused_loop_degenerate_flows() {
+        let tab = test_table(24);
+        let p = Plate::new(0.4);
+        let (nx, nz, bx, bz) = (p.nx, p.nz, p.bx, p.bz);
+        let cases: [([f64; 3], [f64; 3]); 5] = [
+            ([0.0; 3], [0.0; 3]),
+            ([2.0 * nx, 0.0, 2.0 * nz], [30.0 * nx, 0.0, 30.0 * nz]),
+            ([2.0 * bx, 0.5, 2.0 * bz], [30.0 * bx, 3.0, 30.0 * bz]),
+            ([0.0, 1.0, 0.0], [0.0, 10.0, 0.0]),
+            ([2.0 * bx, 0.0, 2.0 * bz], [30.0 * bx, 0.0, 30.0 * bz]),
+        ];
+        for (k, (a, b)) in cases.iter().enumerate() {
+            let mut sc = Scratch::new(&tab);
+            let base = strip_sums_impl(&tab, *a, *b, &p, 1.0, 1.0, &mut sc);
+            let pro = profile_sums_impl(&tab, *a, *b, &mut sc);
+            let scale = flat(&base).iter().fold(1e-30f64, |m, v| m.max(v.abs()));
+            let f = PlateFlow::new(*a, *b, &p);
+            for (lv, s, q) in fused_all_levels(&tab, &f, Some([0.0; 3]), 1.0, 1.0) {
+                for t in [s.tn0, s.tn1, s.tnd] {
+                    assert!(t.abs() <= 1e-14 * scale, "case {k} level {lv}: lift sum {t} against {scale}");
+                }
+                for (x, y) in flat(&s).iter().zip(flat(&base).iter()) {
+                    assert!(x.is_finite() && (x - y).abs() <= 1e-12 * scale, "case {k} level {lv}: {x} vs {y}");
+                }
+                for (x, y) in q.iter().zip([pro.0, pro.1, pro.2]) {
+                    assert!(x.is_finite() && (x - y).abs() <= 1e-12 * y.abs().max(1e-30), "case {k} level {lv}: {x} vs {y}");
+                }
+            }
+        }
+    }
+
+    /// The strip sums of one strip written out by hand: flow along the chord with a spanwise
+    /// part at alpha = 0 (no lift, drag only), against `cd(alpha_r) |V| V c dr`.
+    #[test]
+    fn fused_loop_one_strip_by_hand() {
+        let tab = StripTable::new(&[0.02], &[0.01], &[0.0025], &[0.001]).unwrap();
+        let p = Plate::new(0.0);
+        // V = (-3, 1, 0) in the wing frame: chord b = (1, 0, 0), so B = -3, N = 0, Y = 1.
+        let f = PlateFlow::new([-3.0, 1.0, 0.0], [0.0; 3], &p);
+        let vmag = 10.0f64.sqrt();
+        let ar = (1.0 / vmag).asin(); // the angle between V and the chord line
+        let cd = CD1 * ar.sin() * ar.cos() + CD3 * ar.sin().powi(3);
+        for (lv, s, q) in fused_all_levels(&tab, &f, Some([0.0; 3]), 1.0, 1.0) {
+            let cdr = 0.01 * 0.001;
+            assert_relative_eq!(s.tn0, 0.0);
+            assert_relative_eq!(s.tv0, cd * vmag * cdr, max_relative = 1e-13);
+            assert_relative_eq!(s.tv1, cd * vmag * cdr * 0.02, max_relative = 1e-13);
+            assert_relative_eq!(s.rot0, vmag * tab.crot_dr[0], max_relative = 1e-13);
+            assert_relative_eq!(q[0], vmag.powi(3) * cdr, max_relative = 1e-13);
+            assert_relative_eq!(q[2], vmag * cdr * 0.02, max_relative = 1e-13);
+            let _ = lv;
         }
     }
 

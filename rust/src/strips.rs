@@ -64,12 +64,21 @@ pub fn damping_integrals(c: f64, e: f64) -> (f64, f64) {
     ((e.abs() * e * e - t.abs() * t * t) / 3.0, (e.abs() * e * e * e - t.abs() * t * t * t) / 4.0)
 }
 
-/// Per-strip geometric columns the strip sums weight by: 1, r^2, r d.
+/// Per-strip geometric columns the strip sums weight by: 1, r^2, r d; and the same weights
+/// times `c dr` or `C_R c^2 dr`, so that the fused strip loop ([`crate::aero::strip_sums_fused`])
+/// accumulates each sum with one multiply-add (`w_*`: `c dr` times r, d, r^2, r d; `wr_*`:
+/// `C_R c^2 dr` times r, h).
 #[derive(Debug, Clone)]
 pub struct Geometry {
     pub one: Vec<f64>,
     pub r2: Vec<f64>,
     pub rd: Vec<f64>,
+    pub w_r: Vec<f64>,
+    pub w_d: Vec<f64>,
+    pub w_r2: Vec<f64>,
+    pub w_rd: Vec<f64>,
+    pub wr_r: Vec<f64>,
+    pub wr_h: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -147,6 +156,12 @@ impl StripTable {
             one: pad(vec![1.0; n]),
             r2: pad(r.iter().map(|r| r * r).collect()),
             rd: pad(it().map(|(r, c, e, _)| r * (e - c / 4.0)).collect()),
+            w_r: pad(it().map(|(r, c, _, dr)| c * dr * r).collect()),
+            w_d: pad(it().map(|(_, c, e, dr)| c * dr * (e - c / 4.0)).collect()),
+            w_r2: pad(it().map(|(r, c, _, dr)| c * dr * (r * r)).collect()),
+            w_rd: pad(it().map(|(r, c, e, dr)| c * dr * (r * (e - c / 4.0))).collect()),
+            wr_r: pad(it().map(|(r, c, e, dr)| PI * (0.75 * c - e) * c * dr * r).collect()),
+            wr_h: pad(it().map(|(_, c, e, dr)| PI * (0.75 * c - e) * c * dr * (e - c / 2.0)).collect()),
         };
         Ok(StripTable {
             geo,
