@@ -26,8 +26,13 @@ pub fn induced_speed(v0: f64, k: f64, vb: f64) -> f64 {
 
 /// Body angle of attack `chi + atan2(w, u)` [45], reflected into (-pi/2, pi/2].
 pub fn body_angle_of_attack(chi: f64, u: f64, w: f64) -> f64 {
+    reflect_body_angle(chi + w.atan2(u))
+}
+
+/// [`body_angle_of_attack`] from `chi + atan2(w, u)`: its reflection into (-pi/2, pi/2].
+#[inline]
+pub fn reflect_body_angle(ce: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, PI};
-    let ce = chi + w.atan2(u);
     if ce > FRAC_PI_2 {
         PI - ce
     } else if ce < -FRAC_PI_2 {
