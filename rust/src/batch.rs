@@ -2,7 +2,7 @@
 
 use crate::error::ModelError;
 use crate::kinematics::{check_fourier, sample_fourier_into, Coeffs, PhaseTable, States};
-use crate::model::{run, Constants, Moth, Options, Summary};
+use crate::model::{run_in, Constants, Moth, Options, Summary, Workspace};
 use rayon::prelude::*;
 
 /// One parameter set: Fourier kinematics (flight condition included in u, w), n, beta_r and
@@ -40,10 +40,11 @@ pub fn evaluate_batch(
         .par_iter()
         .enumerate()
         .map_init(
-            || States::zeros(n_samples, 1.0, 0.0),
-            |st, (i, p)| {
+            // One set of buffers per worker: the items allocate nothing.
+            || (States::zeros(n_samples, 1.0, 0.0), Workspace::new(moth)),
+            |(st, ws), (i, p)| {
                 sample_fourier_into(&p.coeffs, p.n, p.beta_r, &table, st);
-                run(moth, st, p.k_l, p.k_d, c, o, with_power, |_, _| {})
+                run_in(moth, st, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {})
                     .map_err(|e| ModelError(format!("batch item {i}: {e}")))
             },
         )
@@ -79,8 +80,12 @@ pub fn evaluate_batch_states(
     items
         .par_iter()
         .enumerate()
-        .map(|(i, p)| {
-            run(moth, &p.states, p.k_l, p.k_d, c, o, with_power, |_, _| {}).map_err(|e| ModelError(format!("batch item {i}: {e}")))
-        })
+        .map_init(
+            || Workspace::new(moth),
+            |ws, (i, p)| {
+                run_in(moth, &p.states, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {})
+                    .map_err(|e| ModelError(format!("batch item {i}: {e}")))
+            },
+        )
         .collect()
 }

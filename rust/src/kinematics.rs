@@ -72,12 +72,6 @@ impl States {
         &self.data[o..o + self.n]
     }
 
-    #[inline]
-    fn get_mut(&mut self, var: usize, deriv: usize) -> &mut [f64] {
-        let o = (var * 3 + deriv) * self.n;
-        &mut self.data[o..o + self.n]
-    }
-
     /// The state at sample `i`.
     #[inline]
     pub fn at(&self, i: usize) -> State {
@@ -179,39 +173,69 @@ pub fn sample_fourier_into(coeffs: &Coeffs, n_hz: f64, beta_r: f64, table: &Phas
     debug_assert_eq!(out.n, table.n);
     out.period = 1.0 / n_hz;
     out.beta_r = beta_r;
-    let n = table.n;
-    for v in 0..N_VARS {
-        let c = &coeffs[v];
-        for d in 0..3 {
-            let dst = out.get_mut(v, d);
-            // d/dt of cos(w t) = -w sin, of sin(w t) = w cos; second derivative -w^2 (.)
-            let a0 = if d == 0 { c[0] } else { 0.0 };
-            dst.iter_mut().for_each(|x| *x = a0);
-            for k in 0..ORDER {
-                let wk = 2.0 * PI * (k + 1) as f64 * n_hz;
-                let (ak, bk) = (c[1 + k], c[1 + ORDER + k]);
-                // value = ak cos + bk sin; first = wk (bk cos - ak sin); second = -wk^2 value
-                let (cc, ss) = match d {
-                    0 => (ak, bk),
-                    1 => (wk * bk, -wk * ak),
-                    _ => (-wk * wk * ak, -wk * wk * bk),
-                };
-                let (tc, ts) = (&table.cos[k], &table.sin[k]);
-                for i in 0..n {
-                    dst[i] += cc * tc[i] + ss * ts[i];
-                }
-            }
-        }
+    #[cfg(target_arch = "x86_64")]
+    if crate::aero::simd_level() >= 1 {
+        // SAFETY: simd_level() >= 1 means the CPU has AVX2 and FMA.
+        unsafe { sample_series_avx2(coeffs, n_hz, table, out) };
+    } else {
+        sample_series(coeffs, n_hz, table, out);
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    sample_series(coeffs, n_hz, table, out);
     out.phi_pp_exact = Some(peak_to_peak_exact(&coeffs[PHI], n_hz, out.get(PHI, 0)));
 }
 
+/// The series' values and two derivatives, one pass over the phases per parameter: for
+/// derivative d, `a0 [d = 0] + sum_k (C_dk cos_k + S_dk sin_k)` summed in the order k = 1, 2, 3,
+/// with `(C, S)` = `(a_k, b_k)`, `w_k (b_k, -a_k)`, `-w_k^2 (a_k, b_k)` (d/dt of `cos(w t)` is
+/// `-w sin`, of `sin(w t)` `w cos`).
+#[inline(always)]
+fn sample_series(coeffs: &Coeffs, n_hz: f64, table: &PhaseTable, out: &mut States) {
+    let n = table.n;
+    let (tc, ts) = (&table.cos, &table.sin);
+    let (c1, c2, c3, s1, s2, s3) = (&tc[0][..n], &tc[1][..n], &tc[2][..n], &ts[0][..n], &ts[1][..n], &ts[2][..n]);
+    for (v, c) in coeffs.iter().enumerate() {
+        let mut cc = [[0.0; ORDER]; 3];
+        let mut ss = [[0.0; ORDER]; 3];
+        for k in 0..ORDER {
+            let wk = 2.0 * PI * (k + 1) as f64 * n_hz;
+            let (ak, bk) = (c[1 + k], c[1 + ORDER + k]);
+            (cc[0][k], ss[0][k]) = (ak, bk);
+            (cc[1][k], ss[1][k]) = (wk * bk, -wk * ak);
+            (cc[2][k], ss[2][k]) = (-wk * wk * ak, -wk * wk * bk);
+        }
+        for d in 0..3 {
+            let (cc, ss) = (cc[d], ss[d]);
+            let a0 = if d == 0 { c[0] } else { 0.0 };
+            // one output row at a time: a plain element-wise loop, which vectorises
+            for (i, x) in out.data[(v * 3 + d) * n..(v * 3 + d + 1) * n].iter_mut().enumerate() {
+                let t1 = cc[0] * c1[i] + ss[0] * s1[i];
+                let t2 = cc[1] * c2[i] + ss[1] * s2[i];
+                let t3 = cc[2] * c3[i] + ss[2] * s3[i];
+                *x = ((a0 + t1) + t2) + t3;
+            }
+        }
+    }
+}
+
+/// [`sample_series`] compiled for AVX2 + FMA (no fused operations: the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn sample_series_avx2(coeffs: &Coeffs, n_hz: f64, table: &PhaseTable, out: &mut States) {
+    sample_series(coeffs, n_hz, table, out)
+}
+
 /// A series' value and first and second time derivatives at time `t` (s).
+///
+/// The second and third harmonics' `sin`, `cos` come from the first's by the double- and
+/// triple-angle formulas (one `sin_cos` a call; within a few ulp).
 pub fn series_at(c: &[f64; N_COEFFS], n_hz: f64, t: f64) -> (f64, f64, f64) {
     let (mut x, mut dx, mut ddx) = (c[0], 0.0, 0.0);
-    for k in 0..ORDER {
+    let (s1, c1) = (2.0 * PI * n_hz * t).sin_cos();
+    let s1sq = s1 * s1;
+    let harmonics = [(s1, c1), (2.0 * s1 * c1, 1.0 - 2.0 * s1sq), (s1 * (3.0 - 4.0 * s1sq), c1 * (1.0 - 4.0 * s1sq))];
+    for (k, &(sn, cs)) in harmonics.iter().enumerate() {
         let wk = 2.0 * PI * (k + 1) as f64 * n_hz;
-        let (sn, cs) = (wk * t).sin_cos();
         let (ak, bk) = (c[1 + k], c[1 + ORDER + k]);
         let v = ak * cs + bk * sn;
         x += v;

@@ -9,7 +9,7 @@ use crate::bail;
 use crate::error::{check_scalar, ModelError};
 use crate::frames::{both_wings_force, both_wings_moment, rx, rx_sc, ry_sc, rz_sc, M3, V3};
 use crate::inertia;
-use crate::kinematics::{State, States, BETA, PHI, U, W};
+use crate::kinematics::{State, States, ALPHA, BETA, CHI, PHI, THETA, U, W};
 use crate::power;
 use crate::strips::StripTable;
 use std::f64::consts::PI;
@@ -197,6 +197,8 @@ struct Ctx<'a> {
     with_power: bool,
     rx_br: M3,
     rx_br_y: V3,
+    /// `(sin beta_r, cos beta_r)`.
+    sc_br: (f64, f64),
     /// The polars are the SI's: the vectorised polynomial strip loops apply.
     fast: bool,
     /// Wagner factor on the translational lift per sample (empty: no delay).
@@ -225,6 +227,7 @@ impl<'a> Ctx<'a> {
             with_power,
             rx_br: rx(st.beta_r),
             rx_br_y: rx(st.beta_r) * V3::new(0.0, 1.0, 0.0),
+            sc_br: st.beta_r.sin_cos(),
             fast: o.aero.polars_are_manduca(),
             wagner: Vec::new(),
         })
@@ -294,14 +297,12 @@ fn wagner_factors(cx: &Ctx, st: &States, scale: f64) -> Vec<f64> {
     out
 }
 
-/// The wing's frame, motion and airflow at one instant (wing frame unless noted).
+/// The wing's frame, motion and airflow at one instant (wing frame unless noted), built with
+/// matrix products for the per-strip and per-term outputs and the Wagner factors ([`step`] has
+/// the evaluation's lean version).
 struct WingState {
-    /// `R_w^b` and its transpose.
+    /// `R_w^b`.
     r: M3,
-    rt: M3,
-    /// Angular velocity of the wing frame relative to b, and its time derivative.
-    omega: V3,
-    domega: V3,
     /// Hinge from the COM.
     l1_w: V3,
     /// Airflow `V = A + B r`: full, and as the forces see it (spanwise switch).
@@ -312,12 +313,11 @@ struct WingState {
     plate: Plate,
     n_w: V3,
     b_w: V3,
-    /// Pitching rate and its derivative; `sin`, `cos` of alpha and of chi.
+    /// Pitching rate and its derivative; `sin`, `cos` of alpha.
     ah1: f64,
     ah2: f64,
     sa: f64,
     ca: f64,
-    sc_chi: (f64, f64),
 }
 
 fn wing_state(cx: &Ctx, s: &State) -> WingState {
@@ -365,27 +365,127 @@ fn wing_state(cx: &Ctx, s: &State) -> WingState {
         PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
         PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
     };
-    WingState { r, rt, omega, domega, l1_w, a_full, b_full, a, b, plate, n_w, b_w, ah1, ah2, sa, ca, sc_chi }
+    WingState { r, l1_w, a_full, b_full, a, b, plate, n_w, b_w, ah1, ah2, sa, ca }
 }
 
-/// Compute one time step (sample `i`).
-fn step(cx: &Ctx, i: usize, s: &State, sc: &mut aero::Scratch) -> SampleOut {
+/// Reusable buffers of [`run_in`]: the strip loop's scratch and the per-sample sines and
+/// cosines of the five angles. One per thread in a batch, so that neither the sample loop nor
+/// the items allocate.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    sc: aero::Scratch,
+    n_padded: usize,
+    /// `[sin chi, cos chi, sin beta, cos beta, sin phi, cos phi, sin theta, cos theta,
+    /// sin alpha, cos alpha]`, `n` samples each.
+    trig: Vec<f64>,
+    /// The body's angle of attack `chi_e` at every sample (`power::body_angle_of_attack`).
+    chi_e: Vec<f64>,
+}
+
+impl Workspace {
+    pub fn new(moth: &Moth) -> Self {
+        Workspace { sc: aero::Scratch::new(&moth.strips), n_padded: moth.strips.n_padded, trig: Vec::new(), chi_e: Vec::new() }
+    }
+
+    /// Size the buffers for `moth` and `st`, and fill the sines and cosines.
+    fn prepare(&mut self, moth: &Moth, st: &States) {
+        if self.n_padded != moth.strips.n_padded {
+            *self = Workspace::new(moth);
+        }
+        let n = st.n;
+        self.trig.resize(N_TRIG * n, 0.0);
+        for (k, var) in [CHI, BETA, PHI, THETA, ALPHA].into_iter().enumerate() {
+            let (s, c) = self.trig[2 * k * n..(2 * k + 2) * n].split_at_mut(n);
+            crate::frames::sin_cos_slice(st.get(var, 0), s, c);
+        }
+        self.chi_e.resize(n, 0.0);
+        crate::frames::atan2_slice(st.get(W, 0), st.get(U, 0), &mut self.chi_e);
+        for (ce, chi) in self.chi_e.iter_mut().zip(st.get(CHI, 0)) {
+            *ce = power::reflect_body_angle(chi + *ce);
+        }
+    }
+}
+
+const N_TRIG: usize = 10;
+
+/// `a x b` with `b`'s zero components left out (`b = (bx, 0, bz)`).
+#[inline(always)]
+fn cross_xz(a: &V3, bx: f64, bz: f64) -> V3 {
+    V3::new(a.y * bz, a.z * bx - a.x * bz, -(a.y * bx))
+}
+
+/// `y x v` for the span axis `y`: `(v.z, 0, -v.x)`.
+#[inline(always)]
+fn y_cross(v: &V3) -> V3 {
+    V3::new(v.z, 0.0, -v.x)
+}
+
+/// Compute one time step (sample `i`), given the sines and cosines of its angles `tr` and
+/// the body's angle of attack `chi_e` (see [`Workspace`]).
+///
+/// The same quantities as [`wing_state`] builds with matrix products, written with the rows of
+/// `R_w^b = Rx(beta_r) M`, `M = Ry(-beta) Rz(phi) Rx(theta)`: a body-frame vector `v` is
+/// `v.x r0 + v.y r1 + v.z r2` in the wing frame, and of a wing-frame force only the body's x
+/// and z components (`r0 . f`, `r2 . f`) and of a moment only y (`r1 . m`) survive the mirror
+/// rule.
+#[inline(always)]
+fn step(cx: &Ctx, i: usize, s: &State, tr: &[f64; N_TRIG], chi_e: f64, sc: &mut aero::Scratch) -> SampleOut {
     let tab = &cx.moth.strips;
     let bd = &cx.moth.body;
-    let y = V3::new(0.0, 1.0, 0.0);
-    let WingState { r, rt, omega, domega, l1_w, a_full, b_full, a, b, plate, n_w, b_w, ah1, ah2, sa, ca, sc_chi } =
-        wing_state(cx, s);
+    let [sch, cch, sb, cb, sph, cph, sth, cth, sal, cal] = *tr;
+    let (spct, spst) = (sph * cth, sph * sth);
+    let m0 = V3::new(cb * cph, -(cb * spct) - sb * sth, cb * spst - sb * cth);
+    let m1 = V3::new(sph, cph * cth, -(cph * sth));
+    let m2 = V3::new(sb * cph, cb * sth - sb * spct, sb * spst + cb * cth);
+    let (sbr, cbr) = cx.sc_br;
+    let (r0, r1, r2) = (m0, m1 * cbr - m2 * sbr, m1 * sbr + m2 * cbr);
+
+    // Angular velocity of the wing frame relative to b, in w: the stroke plane's -beta' about
+    // Rx(beta_r) y, which is M^T y = m1 in w, plus sweep and deviation; and its derivative.
+    let om_a = m1 * (-s.dbeta);
+    let omega = om_a + V3::new(s.dtheta, s.dphi * sth, s.dphi * cth);
+    let dom_b = V3::new(s.ddtheta, s.ddphi * sth + s.dphi * s.dtheta * cth, s.ddphi * cth - s.dphi * s.dtheta * sth);
+    let domega = m1 * (-s.ddbeta) - omega.cross(&om_a) + dom_b;
+
+    // Relative airflow V = A + B r in w [2]; the hinge l1 = Ry(chi) (x_l, 0, z_l) from the COM.
+    let (l1x, l1z) = (cch * bd.hinge_x + sch * bd.hinge_z, cch * bd.hinge_z - sch * bd.hinge_x);
+    let l1_w = r0 * l1x + r2 * l1z;
+    let vb_w = r0 * s.u + r2 * s.w;
+    let omb_w = r1 * s.dchi;
+    let a_full = -(vb_w + omb_w.cross(&l1_w));
+    let b_full = V3::new(omega.z, 0.0, -omega.x); // -(Omega x y)
+    let a = match cx.o.spanwise {
+        Spanwise::Kept => a_full,
+        Spanwise::Removed => V3::new(a_full.x, 0.0, a_full.z),
+    };
+    let b = b_full;
+    let plate = Plate { bx: cal, bz: -sal, nx: -sal, nz: -cal }; // Plate::new(alpha)
+    let n_w = V3::new(plate.nx, 0.0, plate.nz);
+    let (ah1, ah2) = match cx.o.pitch_rate {
+        PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
+        PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
+    };
 
     let rho = cx.c.rho;
-    // Translational and rotational [5]-[14].
+    let h = 0.5 * rho;
+    // Translational and rotational [5]-[14], and the profile flow A_r = A + V_ind z_b [32]-[35].
     let ae = &cx.o.aero;
     let k_l = cx.k_l_at(i);
-    let sm = if cx.fast {
-        aero::strip_sums(tab, a.into(), b.into(), &plate, k_l, cx.k_d, sc)
+    let g_w = r2;
+    let ar = if cx.with_power { cx.v_ind.map(|vi| a_full + g_w * vi) } else { None };
+    let (sm, pro) = if cx.fast {
+        let flow = aero::PlateFlow::new(a.into(), b.into(), &plate);
+        // V_r - V = A_r - A (B_r = B = b_full): in the plate's basis.
+        let d = ar.map(|ar| {
+            let d = ar - a;
+            [d.x * plate.bx + d.z * plate.bz, d.x * plate.nx + d.z * plate.nz, d.y]
+        });
+        aero::strip_sums_fused(tab, &flow, d, k_l, cx.k_d, sc)
     } else {
-        aero::strip_sums_polar(tab, a.into(), b.into(), &plate, ae, k_l, cx.k_d, sc)
+        let sm = aero::strip_sums_polar(tab, a.into(), b.into(), &plate, ae, k_l, cx.k_d, sc);
+        let pro = ar.map_or((0.0, 0.0, 0.0), |ar| aero::profile_sums(tab, ar.into(), b_full.into(), sc));
+        (sm, [pro.0, pro.1, pro.2])
     };
-    let h = 0.5 * rho;
     let f_tra = h * (n_w * sm.tn0 + a * sm.tv0 + b * sm.tv1);
     let r_tra = h * (n_w * sm.tn1 + a * sm.tv1 + b * sm.tv2);
     let d_tra = h * (n_w * sm.tnd + a * sm.tvd + b * sm.tvrd);
@@ -401,52 +501,46 @@ fn step(cx: &Ctx, i: usize, s: &State, sc: &mut aero::Scratch) -> SampleOut {
         h_rot += n_w * (kd * tab.rdamp[2]);
     }
     // Added mass [15]-[16].
-    let pterm = s.ddphi * sa + s.dphi * ah1 * ca;
+    let pterm = s.ddphi * sal + s.dphi * ah1 * cal;
     let (k0, k1, kh) = aero::added_mass_sums(tab, pterm * ae.am_translational, ah2 * ae.am_pitch, cx.o.added_mass);
     let ka = -PI * rho / 4.0;
     let f_adm = n_w * (ka * k0);
     let r_adm = n_w * (ka * k1);
     let h_adm = n_w * (ka * kh);
     // Moments about the COM [25]-[27]: (l1 + r y + d b) x dF, summed.
-    let mom = |f: V3, rf: V3, df: V3| l1_w.cross(&f) + y.cross(&rf) + b_w.cross(&df);
-    let m_tra = mom(f_tra, r_tra, d_tra);
-    let m_rot = mom(f_rot, r_rot, h_rot);
-    let m_adm = mom(f_adm, r_adm, h_adm);
+    let mom = |f: V3, rf: V3, df: V3| l1_w.cross(&f) + y_cross(&rf) - cross_xz(&df, plate.bx, plate.bz);
+    // Both wings, body frame: (2 r0 . f, 0, 2 r2 . f) and (0, 2 r1 . m, 0).
+    let both_f = |f: V3| V3::new(2.0 * r0.dot(&f), 0.0, 2.0 * r2.dot(&f));
+    let both_m = |m: V3| V3::new(0.0, 2.0 * r1.dot(&m), 0.0);
 
-    // Inertia.
-    let (fi, pi_) = inertia::inertial(&r, &omega, &domega, bd.wing_mass, tab.area, tab.s1, tab.s2);
+    // Inertia (inertia::inertial with the rows of R).
+    let (fi_x, fi_z, p_inr) = inertia::inertial_rows(&r0, &r2, &omega, &domega, bd.wing_mass, tab.area, tab.s1, tab.s2);
 
     // |V| and angle of attack at r2 (full airflow).
     let v2 = a_full + b_full * tab.r2;
     let v_r2 = v2.norm();
+    let b_w = V3::new(plate.bx, 0.0, plate.bz);
     let cos_alpha_e_r2 = if v_r2 > 0.0 { (-b_w.dot(&v2) / v_r2).clamp(-1.0, 1.0) } else { 1.0 };
 
     // Profile power per unit C_D,pro [32]-[35].
-    let (mut p_pro_unit, mut f_pro_z_unit) = (0.0, 0.0);
-    if cx.with_power {
-        if let Some(vi) = cx.v_ind {
-            let g_w = rt * V3::new(0.0, 0.0, 1.0);
-            let ar = a_full + g_w * vi;
-            let (p3, q0, q1) = aero::profile_sums(tab, ar.into(), b_full.into(), sc);
-            p_pro_unit = 2.0 * h * p3;
-            f_pro_z_unit = 2.0 * h * (q0 * ar.dot(&g_w) + q1 * b_full.dot(&g_w));
-        }
-    }
+    let (p_pro_unit, f_pro_z_unit) = match ar {
+        Some(ar) => (2.0 * h * pro[0], 2.0 * h * (pro[1] * ar.dot(&g_w) + pro[2] * b_full.dot(&g_w))),
+        None => (0.0, 0.0),
+    };
     // Parasite [41]-[46].
-    let chi_e = power::body_angle_of_attack(s.chi, s.u, s.w);
-    let cos_chi_e = power::cos_body_angle_of_attack(sc_chi.0, sc_chi.1, s.u, s.w);
+    let cos_chi_e = power::cos_body_angle_of_attack(sch, cch, s.u, s.w);
     let f_body = V3::from(power::body_drag_with_cos(rho, chi_e, cos_chi_e, bd.length, cx.width, s.u, s.w));
     let p_par = -(f_body.x * s.u + f_body.z * s.w);
 
     SampleOut {
-        f_tra: both_wings_force(&(r * f_tra)),
-        f_rot: both_wings_force(&(r * f_rot)),
-        f_adm: both_wings_force(&(r * f_adm)),
-        m_tra: both_wings_moment(&(r * m_tra)),
-        m_rot: both_wings_moment(&(r * m_rot)),
-        m_adm: both_wings_moment(&(r * m_adm)),
-        f_inr: both_wings_force(&fi),
-        p_inr: 2.0 * pi_,
+        f_tra: both_f(f_tra),
+        f_rot: both_f(f_rot),
+        f_adm: both_f(f_adm),
+        m_tra: both_m(mom(f_tra, r_tra, d_tra)),
+        m_rot: both_m(mom(f_rot, r_rot, h_rot)),
+        m_adm: both_m(mom(f_adm, r_adm, h_adm)),
+        f_inr: V3::new(2.0 * fi_x, 0.0, 2.0 * fi_z),
+        p_inr: 2.0 * p_inr,
         p_pro_unit,
         f_pro_z_unit,
         p_par,
@@ -455,6 +549,99 @@ fn step(cx: &Ctx, i: usize, s: &State, sc: &mut aero::Scratch) -> SampleOut {
         v_r2,
         cos_alpha_e_r2,
     }
+}
+
+/// The sums over the samples of [`run_in`].
+#[derive(Default)]
+struct Acc {
+    m: Summary,
+    pro: f64,
+    fz: f64,
+    vbar: f64,
+}
+
+/// The sample loop: every step, summed, and handed to `sink`.
+#[inline(always)]
+fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+    let mut a = Acc::default();
+    let n = st.n;
+    // The 16 series the steps read, each sliced to n (no bounds checks in the loop).
+    let g = |v: usize, d: usize| &st.get(v, d)[..n];
+    let (chi, dchi) = (g(CHI, 0), g(CHI, 1));
+    let (beta, dbeta, ddbeta) = (g(BETA, 0), g(BETA, 1), g(BETA, 2));
+    let (phi, dphi, ddphi) = (g(PHI, 0), g(PHI, 1), g(PHI, 2));
+    let (theta, dtheta, ddtheta) = (g(THETA, 0), g(THETA, 1), g(THETA, 2));
+    let (alpha, dalpha, ddalpha) = (g(ALPHA, 0), g(ALPHA, 1), g(ALPHA, 2));
+    let (u, w) = (g(U, 0), g(W, 0));
+    let chi_e = &ws.chi_e[..n];
+    let trig: [&[f64]; N_TRIG] = std::array::from_fn(|k| &ws.trig[k * n..(k + 1) * n]);
+    for i in 0..n {
+        let tr: [f64; N_TRIG] = std::array::from_fn(|k| trig[k][i]);
+        let s = State {
+            chi: chi[i],
+            dchi: dchi[i],
+            beta: beta[i],
+            dbeta: dbeta[i],
+            ddbeta: ddbeta[i],
+            phi: phi[i],
+            dphi: dphi[i],
+            ddphi: ddphi[i],
+            theta: theta[i],
+            dtheta: dtheta[i],
+            ddtheta: ddtheta[i],
+            alpha: alpha[i],
+            dalpha: dalpha[i],
+            ddalpha: ddalpha[i],
+            u: u[i],
+            w: w[i],
+            beta_r: st.beta_r,
+        };
+        let out = step(cx, i, &s, &tr, chi_e[i], &mut ws.sc);
+        let m = &mut a.m;
+        m.f_tra += out.f_tra;
+        m.f_rot += out.f_rot;
+        m.f_adm += out.f_adm;
+        m.m_tra += out.m_tra;
+        m.m_rot += out.m_rot;
+        m.m_adm += out.m_adm;
+        m.f_inr += out.f_inr;
+        m.p_inr += out.p_inr;
+        m.p_inr_abs += out.p_inr.abs();
+        m.p_par += out.p_par;
+        m.f_body += out.f_body;
+        a.pro += out.p_pro_unit;
+        a.fz += out.f_pro_z_unit;
+        a.vbar += out.v_r2;
+        sink(i, &out);
+    }
+    a
+}
+
+/// [`sample_loop`] compiled for AVX2 + FMA (three-operand instructions: about a third fewer
+/// than the baseline's for the per-sample algebra), and for AVX-512 (32 registers: fewer
+/// spills). The compiler does not fuse multiplies and adds on its own, so every version
+/// computes the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn sample_loop_avx2(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+    sample_loop(cx, st, ws, sink)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn sample_loop_512(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+    sample_loop(cx, st, ws, sink)
+}
+
+fn sample_loop_dispatch(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+    #[cfg(target_arch = "x86_64")]
+    match aero::simd_level() {
+        // SAFETY: simd_level() 2 means AVX-512F/VL, AVX2 and FMA; 1 means AVX2 and FMA.
+        2 => return unsafe { sample_loop_512(cx, st, ws, sink) },
+        1 => return unsafe { sample_loop_avx2(cx, st, ws, sink) },
+        _ => {}
+    }
+    sample_loop(cx, st, ws, sink)
 }
 
 /// Evaluate over the sampled wingstroke `st`, calling `sink(i, &out)` for each sample.
@@ -468,9 +655,25 @@ pub fn run(
     c: &Constants,
     o: &Options,
     with_power: bool,
+    sink: impl FnMut(usize, &SampleOut),
+) -> Result<Summary, ModelError> {
+    run_in(moth, st, k_l, k_d, c, o, with_power, &mut Workspace::new(moth), sink)
+}
+
+/// [`run`] with the buffers of `ws` (a batch keeps one per thread).
+pub fn run_in(
+    moth: &Moth,
+    st: &States,
+    k_l: f64,
+    k_d: f64,
+    c: &Constants,
+    o: &Options,
+    with_power: bool,
+    ws: &mut Workspace,
     mut sink: impl FnMut(usize, &SampleOut),
 ) -> Result<Summary, ModelError> {
     let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, with_power)?;
+    ws.prepare(moth, st);
     let bd = &moth.body;
     let weight = bd.mass * c.g;
     let phi_pp = st.phi_pp();
@@ -478,27 +681,9 @@ pub fn run(
     let (um, wm) = (st.mean(U), st.mean(W));
     let body_speed = (um * um + wm * wm).sqrt();
     let (v_ind0, v_ind) = (cx.v_ind0, cx.v_ind);
-    let mut m = Summary { n_samples: st.n, ..Default::default() };
-    let (mut pro, mut fz, mut vbar) = (0.0, 0.0, 0.0);
-    let mut sc = aero::Scratch::new(&moth.strips);
-    for i in 0..st.n {
-        let out = step(&cx, i, &st.at(i), &mut sc);
-        m.f_tra += out.f_tra;
-        m.f_rot += out.f_rot;
-        m.f_adm += out.f_adm;
-        m.m_tra += out.m_tra;
-        m.m_rot += out.m_rot;
-        m.m_adm += out.m_adm;
-        m.f_inr += out.f_inr;
-        m.p_inr += out.p_inr;
-        m.p_inr_abs += out.p_inr.abs();
-        m.p_par += out.p_par;
-        m.f_body += out.f_body;
-        pro += out.p_pro_unit;
-        fz += out.f_pro_z_unit;
-        vbar += out.v_r2;
-        sink(i, &out);
-    }
+    let acc = sample_loop_dispatch(&cx, st, ws, &mut sink);
+    let (mut m, pro, fz, vbar) = (acc.m, acc.pro, acc.fz, acc.vbar);
+    m.n_samples = st.n;
     let inv = 1.0 / st.n as f64;
     for v in [&mut m.f_tra, &mut m.f_rot, &mut m.f_adm, &mut m.m_tra, &mut m.m_rot, &mut m.m_adm, &mut m.f_inr, &mut m.f_body] {
         *v *= inv;
@@ -900,6 +1085,124 @@ mod tests {
                     for j in 0..3 * st.n {
                         let got: f64 = (0..N_TERMS).map(|k| v[k] * parts[k * 3 * st.n + j]).sum();
                         prop_assert!((got - want[j]).abs() <= 1e-12 * scale, "{what} {j}: {got} vs {}", want[j]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// One sample the old way, as an independent reference for [`step`]: the wing state from
+    /// rotation-matrix products ([`wing_state`]), the separate strip and profile loops of the
+    /// literal formulas, `inertia::inertial` with the full matrix, libm's sin, cos and atan2.
+    fn reference_sample(cx: &Ctx, i: usize, s: &State) -> SampleOut {
+        let tab = &cx.moth.strips;
+        let bd = &cx.moth.body;
+        let ws = wing_state(cx, s);
+        let (a, b, n_w, b_w) = (ws.a, ws.b, ws.n_w, ws.b_w);
+        let rho = cx.c.rho;
+        let h = 0.5 * rho;
+        let mut sc = aero::Scratch::new(tab);
+        let sm = aero::strip_sums(tab, a.into(), b.into(), &ws.plate, cx.k_l_at(i), cx.k_d, &mut sc);
+        let ae = &cx.o.aero;
+        let f_tra = h * (n_w * sm.tn0 + a * sm.tv0 + b * sm.tv1);
+        let r_tra = h * (n_w * sm.tn1 + a * sm.tv1 + b * sm.tv2);
+        let d_tra = h * (n_w * sm.tnd + a * sm.tvd + b * sm.tvrd);
+        let kr = rho * ws.ah1 * ae.rotational;
+        let kd = -0.5 * rho * ae.rotational_drag * ws.ah1.abs() * ws.ah1;
+        let f_rot = n_w * (kr * sm.rot0 + kd * tab.rdamp[0]);
+        let r_rot = n_w * (kr * sm.rot1 + kd * tab.rdamp[1]);
+        let h_rot = n_w * (kr * sm.roth + kd * tab.rdamp[2]);
+        let pterm = s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca;
+        let (k0, k1, kh) = aero::added_mass_sums(tab, pterm * ae.am_translational, ws.ah2 * ae.am_pitch, cx.o.added_mass);
+        let ka = -PI * rho / 4.0;
+        let (f_adm, r_adm, h_adm) = (n_w * (ka * k0), n_w * (ka * k1), n_w * (ka * kh));
+        let y = V3::new(0.0, 1.0, 0.0);
+        let mom = |f: V3, rf: V3, df: V3| ws.l1_w.cross(&f) + y.cross(&rf) + b_w.cross(&df);
+        let r = ws.r;
+        let rt = r.transpose();
+        // the angular velocity and its derivative from the matrices, as the SI writes them
+        let rx_br = crate::frames::rx(s.beta_r);
+        let om_a = rt * (-s.dbeta * (rx_br * y));
+        let omega = om_a + V3::new(s.dtheta, s.dphi * s.theta.sin(), s.dphi * s.theta.cos());
+        let domega = rt * (-s.ddbeta * (rx_br * y)) - omega.cross(&om_a)
+            + V3::new(s.ddtheta, s.ddphi * s.theta.sin() + s.dphi * s.dtheta * s.theta.cos(), s.ddphi * s.theta.cos() - s.dphi * s.dtheta * s.theta.sin());
+        let (fi, pi_) = inertia::inertial(&r, &omega, &domega, bd.wing_mass, tab.area, tab.s1, tab.s2);
+        let v2 = ws.a_full + ws.b_full * tab.r2;
+        let (mut p_pro_unit, mut f_pro_z_unit) = (0.0, 0.0);
+        if let (true, Some(vi)) = (cx.with_power, cx.v_ind) {
+            let g_w = rt * V3::new(0.0, 0.0, 1.0);
+            let ar = ws.a_full + g_w * vi;
+            let (p3, q0, q1) = aero::profile_sums(tab, ar.into(), ws.b_full.into(), &mut sc);
+            p_pro_unit = 2.0 * h * p3;
+            f_pro_z_unit = 2.0 * h * (q0 * ar.dot(&g_w) + q1 * ws.b_full.dot(&g_w));
+        }
+        let chi_e = power::body_angle_of_attack(s.chi, s.u, s.w);
+        let f_body = V3::from(power::body_drag(rho, chi_e, bd.length, cx.width, s.u, s.w));
+        SampleOut {
+            f_tra: both_wings_force(&(r * f_tra)),
+            f_rot: both_wings_force(&(r * f_rot)),
+            f_adm: both_wings_force(&(r * f_adm)),
+            m_tra: both_wings_moment(&(r * mom(f_tra, r_tra, d_tra))),
+            m_rot: both_wings_moment(&(r * mom(f_rot, r_rot, h_rot))),
+            m_adm: both_wings_moment(&(r * mom(f_adm, r_adm, h_adm))),
+            f_inr: both_wings_force(&fi),
+            p_inr: 2.0 * pi_,
+            p_pro_unit,
+            f_pro_z_unit,
+            p_par: power::parasite_power(rho, chi_e, bd.length, cx.width, s.u, s.w),
+            f_body,
+            chi_e,
+            v_r2: v2.norm(),
+            cos_alpha_e_r2: (-b_w.dot(&v2) / v2.norm()).clamp(-1.0, 1.0),
+        }
+    }
+
+    proptest! {
+        /// Every per-sample output of the evaluation (the lean `step`, the vectorised
+        /// pre-pass, the fused strip loop) against [`reference_sample`], for random kinematics
+        /// with a rolled stroke plane and forward flight, every model switch, rotational damping
+        /// and Wagner on or off: within 1e-12 of each output's scale over the wingstroke.
+        #[test]
+        fn every_sample_output_matches_the_matrix_formulation(p in proptest::array::uniform8(-0.6f64..0.6), beta_r in -0.3f64..0.3,
+                                                               exact in proptest::bool::ANY, removed in proptest::bool::ANY,
+                                                               printed in proptest::bool::ANY, damping in 0.0f64..2.0,
+                                                               wagner in proptest::option::of(0.5f64..3.0), n in 8usize..40) {
+            let m = moth(n, (0.003, -0.002));
+            let st = sample_fourier(&kin(&p), 27.0, beta_r, 48);
+            let o = Options {
+                added_mass: if printed { AddedMassPitch::AsPrinted } else { AddedMassPitch::PotentialFlow },
+                pitch_rate: if exact { PitchRate::Exact } else { PitchRate::Planar },
+                spanwise: if removed { Spanwise::Removed } else { Spanwise::Kept },
+                aero: Aero { rotational_drag: damping, wagner, ..Aero::default() },
+            };
+            let c = Constants::default();
+            let cx = Ctx::with_wagner(&m, &st, 1.2, 0.8, &c, &o, true).unwrap();
+            let mut got = Vec::new();
+            run(&m, &st, 1.2, 0.8, &c, &o, true, |_, out| got.push(*out)).unwrap();
+            let want: Vec<SampleOut> = (0..st.n).map(|i| reference_sample(&cx, i, &st.at(i))).collect();
+            type Field = fn(&SampleOut) -> Vec<f64>;
+            let fields: [(&str, Field); 15] = [
+                ("f_tra", |o| o.f_tra.as_slice().to_vec()),
+                ("f_rot", |o| o.f_rot.as_slice().to_vec()),
+                ("f_adm", |o| o.f_adm.as_slice().to_vec()),
+                ("m_tra", |o| o.m_tra.as_slice().to_vec()),
+                ("m_rot", |o| o.m_rot.as_slice().to_vec()),
+                ("m_adm", |o| o.m_adm.as_slice().to_vec()),
+                ("f_inr", |o| o.f_inr.as_slice().to_vec()),
+                ("p_inr", |o| vec![o.p_inr]),
+                ("p_pro_unit", |o| vec![o.p_pro_unit]),
+                ("f_pro_z_unit", |o| vec![o.f_pro_z_unit]),
+                ("p_par", |o| vec![o.p_par]),
+                ("f_body", |o| o.f_body.as_slice().to_vec()),
+                ("chi_e", |o| vec![o.chi_e]),
+                ("v_r2", |o| vec![o.v_r2]),
+                ("cos_alpha_e_r2", |o| vec![o.cos_alpha_e_r2]),
+            ];
+            for (name, f) in fields {
+                let scale = want.iter().flat_map(f).fold(1e-300f64, |a, x| a.max(x.abs()));
+                for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                    for (x, y) in f(g).iter().zip(f(w).iter()) {
+                        prop_assert!((x - y).abs() <= 1e-12 * scale, "{name} at sample {i}: {x} vs {y} (scale {scale})");
                     }
                 }
             }
