@@ -8,7 +8,12 @@ Run ``python benches/bench_core.py`` (``--quick`` for a short smoke run). It pri
 (b) a batch of 10,000 evaluations (``mb.evaluate_batch``, means, ``with_power`` True and False)
     on 1 thread and on all threads, with the speed-up;
 (c) the same single evaluation in the plain numpy implementation ``benches/numpy_model.py``, the
-    ratio numpy / Rust, and the agreement of the two.
+    ratio numpy / Rust, and the agreement of the two;
+(d) the kernel's all-in cost per strip-sample at 200 strips x 256 samples through the batch path
+    (one item of a 1-thread ``mb.evaluate_batch`` with power: Fourier sampling and the exact
+    phi p-p included; best of several runs), and numpy at the same size, from the same run.
+    ``cargo bench --bench kernel_timing`` prints the kernel's own breakdown (linear-cost table
+    and fit, strip loop alone, thread scaling).
 
 Rayon sizes its pool from ``RAYON_NUM_THREADS`` at first use, so each timing runs in its own
 subprocess of this script with that variable set (and the BLAS thread variables at 1, so numpy
@@ -31,7 +36,9 @@ HERE = Path(__file__).resolve().parent
 BATCH = 10_000
 TARGET_NS = 4.0  # ns per strip-sample, one evaluation
 TARGET_NUMPY = 50.0  # numpy / Rust
-TARGET_SPEEDUP = 1.8  # batch, 1 -> 2 threads
+TARGET_SPEEDUP = 1.9  # batch, 1 -> 2 threads
+TARGET_ALL_IN_NS = 2.0  # ns per strip-sample, 200 x 256, batch path, 1 thread, with power
+N_ALL_IN = 256
 
 
 # ---------------------------------------------------------------------------------------------
@@ -87,6 +94,30 @@ def worker(kind: str, quick: bool) -> dict:
         out["numpy"] = _median_time(
             lambda: numpy_evaluate(moth, kin, n_samples=N), 2 if quick else 5, 3 if quick else 7
         )
+        out["numpy_256"] = _median_time(
+            lambda: numpy_evaluate(moth, kin, n_samples=N_ALL_IN),
+            2 if quick else 5,
+            3 if quick else 7,
+        )
+    elif kind == "all_in":
+        # best of many short 1-thread batches at N = 256: the minimum is the cost on a shared
+        # machine
+        size = 40
+        table, n, beta_r, k_L, k_D = _batch_inputs(size)
+        out["size"] = size
+
+        def g():
+            return mb.evaluate_batch(
+                moth, coeffs=table, n=n, beta_r=beta_r, k_L=k_L, k_D=k_D, n_samples=N_ALL_IN
+            )
+
+        g()
+        best = float("inf")
+        for _ in range(5 if quick else 40):
+            t0 = time.perf_counter()
+            g()
+            best = min(best, time.perf_counter() - t0)
+        out["all_in"] = best / size
     elif kind == "batch":
         size = 500 if quick else BATCH
         table, n, beta_r, k_L, k_D = _batch_inputs(size)
@@ -191,6 +222,7 @@ def main(quick: bool) -> None:
     npy = run_worker("numpy", 1, quick)
     b1 = run_worker("batch", 1, quick)
     bn = run_worker("batch", ncpu, quick)
+    ai = run_worker("all_in", 1, quick)
     N, ns = single["N"], single["n_strips"]
     cells = N * ns
     size = b1["size"]
@@ -234,6 +266,20 @@ def main(quick: bool) -> None:
     print(
         "  (phi_pp in the induced speed: the series' exact max - min on both sides, docs/model.md "
         "section 2)"
+    )
+    print(
+        f"\n(d) all-in at {ns} strips x N = {N_ALL_IN}, batch path (1-thread mb.evaluate_batch, "
+        "with power, Fourier sampling included), best of several runs"
+    )
+    ta, t256 = ai["all_in"], npy["numpy_256"]
+    cells256 = ns * N_ALL_IN
+    print(
+        f"  kernel: {ta * 1e6:8.1f} us per evaluation  {ta / cells256 * 1e9:6.2f} ns/strip-sample"
+        f"   [target <= {TARGET_ALL_IN_NS:g} ns]"
+    )
+    print(
+        f"  numpy_evaluate at N = {N_ALL_IN}: {t256 * 1e3:8.3f} ms  "
+        f"(numpy / kernel {t256 / ta:6.0f}x)"
     )
     load = os.getloadavg()
     print(

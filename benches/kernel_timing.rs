@@ -1,42 +1,275 @@
-//! Times one evaluation of the kernel (means only), single thread: `cargo bench --bench kernel_timing` (NSTRIPS=... to change the strip count).
-use mothbem::kinematics::sample_fourier;
+//! Kernel timings (means only), printed: `cargo bench --bench kernel_timing`.
+//!
+//! - all-in cost per strip-sample through the batch path (`batch::evaluate_batch` on a 1-thread
+//!   rayon pool: Fourier sampling, the exact phi p-p, every sample, with power) at 200 strips x
+//!   256 samples, and without power;
+//! - one evaluation through `model::run` (states already sampled);
+//! - the strip loop alone, per 8 strips;
+//! - the linear-cost table (strips at 256 samples, samples at 200 strips) and its least-squares
+//!   fit `t = c + N (a + b S)` per item: `a` the per-sample work, `b` the cost per strip-sample;
+//! - batch scaling from 1 to 2 threads.
+//!
+//! Every figure is the best of several repeats: the machine is shared, and the minimum is the
+//! cost. `QUICK=1` for a short run (not for the record). For profilers, one piece alone:
+//! `ONE_BATCH=1` (10 items at 200 x 256, e.g. under `valgrind --tool=callgrind`),
+//! `FOURIER_ONLY=1` (Fourier sampling), `RUN8_ONLY=1` (the per-sample work, 8-strip wing).
+use mothbem::aero::{strip_sums_fused, PlateFlow, Plate, Scratch};
+use mothbem::batch::{evaluate_batch, Params};
+use mothbem::kinematics::{sample_fourier, Coeffs};
 use mothbem::model::{run, BodyParams, Constants, Moth, Options};
 use mothbem::strips::StripTable;
 use std::time::Instant;
 
-fn main() {
-    let n: usize = std::env::var("NSTRIPS").ok().and_then(|s| s.parse().ok()).unwrap_or(200);
+fn moth(n: usize) -> Moth {
     let big_r = 0.0483;
     let dr = big_r / n as f64;
     let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
-    let c: Vec<f64> = r.iter().map(|&x| { let s = x / big_r; 0.03 * s.powf(0.7) * (1.0 - s).powf(0.45) }).collect();
+    let c: Vec<f64> = r
+        .iter()
+        .map(|&x| {
+            let s = x / big_r;
+            0.03 * s.powf(0.7) * (1.0 - s).powf(0.45)
+        })
+        .collect();
     let e: Vec<f64> = c.iter().map(|c| c / 4.0).collect();
-    let drs = vec![dr; n];
-    let moth = Moth::new(StripTable::new(&r, &c, &e, &drs).unwrap(),
-        BodyParams { mass: 1.57e-3, wing_mass: 4e-5, length: 0.0455, hinge_x: 0.005, hinge_z: -0.003 }).unwrap();
-    let mut coeffs = [[0.0; 7]; 7];
-    coeffs[0] = [0.60, -0.0025, 0.0027, -0.0007, -0.0194, -0.0037, -0.0025];
-    coeffs[1] = [0.4741, 0.0021, -0.0033, 0.0007, 0.0211, 0.0037, 0.0030];
-    coeffs[2] = [0.3343, 0.9570, 0.0412, 0.0174, 0.0512, -0.0815, 0.0];
-    coeffs[3] = [0.0016, 0.0050, -0.0404, -0.0215, -0.0735, -0.0109, 0.0121];
-    coeffs[4] = [1.4739, -0.0141, -0.1376, -0.0183, -0.6555, -0.0785, -0.0404];
-    coeffs[5] = [1.7426, 0.0260, 0.0085, 0.0131, -0.0367, 0.0108, 0.0121];
-    coeffs[6] = [-0.2398, 0.1273, -0.0181, 0.0037, 0.0092, 0.0298, 0.0039];
-    let st = sample_fourier(&coeffs, 26.1, 0.0, 256);
-    let c0 = Constants::default();
-    let o = Options::default();
-    for with_power in [false, true] {
-        // best of 7 runs of 300 evaluations: the machine is shared, the minimum is the cost.
-        let reps = 300;
-        let mut best = f64::INFINITY;
-        let mut acc = 0.0;
-        for _ in 0..7 {
-            let t = Instant::now();
-            for _ in 0..reps {
-                acc += run(&moth, &st, 1.0, 1.0, &c0, &o, with_power, |_, _| {}).unwrap().force().z;
+    let tab = StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap();
+    Moth::new(tab, BodyParams { mass: 1.57e-3, wing_mass: 4e-5, length: 0.0455, hinge_x: 0.005, hinge_z: -0.003 }).unwrap()
+}
+
+fn coeffs() -> Coeffs {
+    let mut c = [[0.0; 7]; 7];
+    c[0] = [0.60, -0.0025, 0.0027, -0.0007, -0.0194, -0.0037, -0.0025];
+    c[1] = [0.4741, 0.0021, -0.0033, 0.0007, 0.0211, 0.0037, 0.0030];
+    c[2] = [0.3343, 0.9570, 0.0412, 0.0174, 0.0512, -0.0815, 0.0];
+    c[3] = [0.0016, 0.0050, -0.0404, -0.0215, -0.0735, -0.0109, 0.0121];
+    c[4] = [1.4739, -0.0141, -0.1376, -0.0183, -0.6555, -0.0785, -0.0404];
+    c[5] = [1.7426, 0.0260, 0.0085, 0.0131, -0.0367, 0.0108, 0.0121];
+    c[6] = [-0.2398, 0.1273, -0.0181, 0.0037, 0.0092, 0.0298, 0.0039];
+    c
+}
+
+/// `m` distinct trim-like items around the example kinematics (a fixed sequence).
+fn items(m: usize) -> Vec<Params> {
+    (0..m)
+        .map(|i| {
+            let x = (i as f64 * 0.618_033_988_75).fract() - 0.5;
+            let mut c = coeffs();
+            for row in c.iter_mut().take(5) {
+                row[0] += 0.05 * x;
             }
-            best = best.min(t.elapsed().as_secs_f64() / reps as f64);
-        }
-        println!("with_power={with_power}: {:.3} ms per evaluation, {:.2} ns per strip-sample ({acc:.3e})", best * 1e3, best / (256.0 * n as f64) * 1e9);
+            Params { coeffs: c, n: 26.1 * (1.0 + 0.05 * x), beta_r: 0.02 * x, k_l: 1.0 + 0.3 * x, k_d: 1.0 - 0.4 * x }
+        })
+        .collect()
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
+}
+
+/// Best time (s) over `repeats` of `f`.
+fn best_of(repeats: usize, mut f: impl FnMut() -> f64) -> f64 {
+    let mut acc = 0.0;
+    let mut best = f64::INFINITY;
+    f();
+    for _ in 0..repeats {
+        let t = Instant::now();
+        acc += f();
+        best = best.min(t.elapsed().as_secs_f64());
     }
+    std::hint::black_box(acc);
+    best
+}
+
+/// Seconds per item of a batch of `m` items on `threads` threads.
+fn per_item(moth: &Moth, items: &[Params], n_samples: usize, with_power: bool, threads: usize, repeats: usize) -> f64 {
+    let (c, o) = (Constants::default(), Options::default());
+    let p = pool(threads);
+    best_of(repeats, || p.install(|| evaluate_batch(moth, items, n_samples, &c, &o, with_power).unwrap()[0].force().z))
+        / items.len() as f64
+}
+
+fn main() {
+    if std::env::var("ONE_BATCH").is_ok() {
+        // for `valgrind --tool=callgrind`: 10 items at 200 x 256 with power, nothing else
+        let m = moth(200);
+        let t = per_item(&m, &items(10), 256, true, 1, 1);
+        println!("{t:e}");
+        return;
+    }
+    if std::env::var("FOURIER_ONLY").is_ok() {
+        let table = mothbem::kinematics::PhaseTable::new(256);
+        let mut st2 = mothbem::kinematics::States::zeros(256, 1.0, 0.0);
+        let it = items(40);
+        let mut acc = 0.0;
+        for k in 0..200_000 {
+            mothbem::kinematics::sample_fourier_into(&it[k % it.len()].coeffs, 26.1, 0.0, &table, &mut st2);
+            acc += st2.data[7];
+        }
+        println!("{acc}");
+        return;
+    }
+    if std::env::var("RUN8_ONLY").is_ok() {
+        // for perf: the per-sample work (run on an 8-strip wing), nothing else
+        let (m8, st) = (moth(8), sample_fourier(&coeffs(), 26.1, 0.0, 256));
+        let (c0, o) = (Constants::default(), Options::default());
+        let acc: f64 = (0..20_000).map(|_| run(&m8, &st, 1.0, 1.0, &c0, &o, true, |_, _| {}).unwrap().force().z).sum();
+        println!("{acc}");
+        return;
+    }
+    let quick = std::env::var("QUICK").is_ok();
+    let reps = if quick { 5 } else { 30 };
+    let level = mothbem::aero::simd_level();
+    println!("mothbem kernel timings (simd level {level}: 2 = AVX-512, 1 = AVX2, 0 = portable; MOTHBEM_SIMD caps it)");
+    if let Ok(cpu) = std::fs::read_to_string("/proc/cpuinfo") {
+        if let Some(l) = cpu.lines().find(|l| l.starts_with("model name")) {
+            println!("  CPU: {}, {} threads available", l.split(':').nth(1).unwrap_or("").trim(), std::thread::available_parallelism().map_or(1, |n| n.get()));
+        }
+    }
+
+    // (1) all-in through the batch path, 200 x 256, one thread.
+    let (ns, nn) = (200, 256);
+    let m200 = moth(ns);
+    // Short runs, many repeats: the best of them misses the other users' bursts.
+    let it = items(40);
+    let cells = (ns * nn) as f64;
+    println!("\n(1) all-in, batch path (evaluate_batch, 1 thread, Fourier sampling and exact phi p-p included), {ns} strips x {nn} samples:");
+    let mut all_in = 0.0;
+    for wp in [true, false] {
+        let t = per_item(&m200, &it, nn, wp, 1, reps);
+        if wp {
+            all_in = t;
+        }
+        println!("  with_power={wp:5}: {:7.1} us per evaluation, {:5.2} ns per strip-sample", t * 1e6, t / cells * 1e9);
+    }
+    println!("  [target: <= 2.0 ns per strip-sample with power]");
+
+    // (2) one evaluation through model::run, states sampled beforehand.
+    let st = sample_fourier(&coeffs(), 26.1, 0.0, nn);
+    let (c0, o) = (Constants::default(), Options::default());
+    println!("\n(2) model::run alone (states sampled beforehand), {ns} x {nn}:");
+    for wp in [true, false] {
+        let r = 40;
+        let t = best_of(reps, || (0..r).map(|_| run(&m200, &st, 1.0, 1.0, &c0, &o, wp, |_, _| {}).unwrap().force().z).sum()) / r as f64;
+        println!("  with_power={wp:5}: {:7.1} us per evaluation, {:5.2} ns per strip-sample", t * 1e6, t / cells * 1e9);
+    }
+
+    // (2b) the per-item pieces of the batch path: Fourier sampling with the exact phi p-p,
+    // and the per-sample work (run on an 8-strip wing: one iteration of the strip loop).
+    let table = mothbem::kinematics::PhaseTable::new(nn);
+    let mut st2 = mothbem::kinematics::States::zeros(nn, 1.0, 0.0);
+    let r = 200;
+    let t = best_of(reps, || {
+        let mut acc = 0.0;
+        for k in 0..r {
+            mothbem::kinematics::sample_fourier_into(&it[k % it.len()].coeffs, 26.1, 0.0, &table, &mut st2);
+            acc += st2.data[7];
+        }
+        acc
+    }) / r as f64;
+    println!("  Fourier sampling of the 7 x 3 series and the exact phi p-p: {:5.2} us per item, {:5.1} ns per sample", t * 1e6, t / nn as f64 * 1e9);
+    let m8 = moth(8);
+    for wp in [true, false] {
+        let r = 100;
+        let t = best_of(reps, || (0..r).map(|_| run(&m8, &st, 1.0, 1.0, &c0, &o, wp, |_, _| {}).unwrap().force().z).sum()) / r as f64;
+        println!("  model::run on an 8-strip wing, with_power={wp:5}: {:5.1} ns per sample", t / nn as f64 * 1e9);
+    }
+
+    // (3) the strip loop alone.
+    println!("\n(3) the strip loop alone ({ns} strips, one call per sample):");
+    let tab = &m200.strips;
+    let mut sc = Scratch::new(tab);
+    let p = Plate::new(0.4);
+    for pro in [true, false] {
+        let r = 20_000;
+        let t = best_of(reps, || {
+            let mut acc = 0.0;
+            for k in 0..r {
+                let a = [1.0 + k as f64 * 1e-9, 0.3, -0.5];
+                let f = PlateFlow::new(a, [40.0, 0.0, -100.0], &p);
+                let (s, q) = strip_sums_fused(tab, &f, if pro { Some([0.3, -1.0, 0.2]) } else { None }, 1.0, 1.0, &mut sc);
+                acc += s.tn0 + q[0];
+            }
+            acc
+        }) / r as f64;
+        println!(
+            "  {}: {:6.1} ns per call, {:5.2} ns per strip, {:5.1} ns per 8 strips",
+            if pro { "forces + profile (fused)" } else { "forces only            " },
+            t * 1e9,
+            t * 1e9 / ns as f64,
+            t * 1e9 / ns as f64 * 8.0
+        );
+    }
+
+    // (4) linear cost: strips at 256 samples, samples at 200 strips.
+    println!("\n(4) cost per evaluation, batch path, 1 thread, with power:");
+    println!("  {:>7} {:>8} {:>12} {:>10} {:>10}", "strips", "samples", "us/eval", "ns/s-s", "fit");
+    let small = items(400);
+    let mut grid: Vec<(usize, usize)> = [50, 100, 200, 400, 800].iter().map(|&s| (s, 256)).collect();
+    grid.extend([64, 128, 512, 1024].iter().map(|&n| (200, n)));
+    let moths: Vec<Moth> = grid.iter().map(|&(s, _)| moth(s)).collect();
+    // Rounds over the whole grid, the best of each point kept: other users' load spreads over
+    // every point instead of spoiling a few.
+    let mut best = vec![f64::INFINITY; grid.len()];
+    for _ in 0..if quick { 2 } else { 12 } {
+        for (k, &(s, n)) in grid.iter().enumerate() {
+            // about 10 million strip-samples a run
+            let m = (10_000_000 / (s * n)).clamp(2, 400);
+            best[k] = best[k].min(per_item(&moths[k], &small[..m], n, true, 1, 2));
+        }
+    }
+    let pts: Vec<(f64, f64, f64)> = grid.iter().zip(&best).map(|(&(s, n), &t)| (s as f64, n as f64, t)).collect();
+    // least squares t = c + a N + b N S
+    let rows: Vec<[f64; 3]> = pts.iter().map(|&(s, n, _)| [1.0, n, n * s]).collect();
+    let mut ata = [[0.0; 3]; 3];
+    let mut atb = [0.0; 3];
+    for (row, &(_, _, t)) in rows.iter().zip(&pts) {
+        // relative least squares: every point weighs the same
+        let w = 1.0 / (t * t);
+        for i in 0..3 {
+            atb[i] += w * row[i] * t;
+            for j in 0..3 {
+                ata[i][j] += w * row[i] * row[j];
+            }
+        }
+    }
+    let x = solve3(ata, atb);
+    for (&(s, n, t), row) in pts.iter().zip(&rows) {
+        let fit = x[0] * row[0] + x[1] * row[1] + x[2] * row[2];
+        println!("  {:>7} {:>8} {:>12.1} {:>10.2} {:>9.1}%", s, n, t * 1e6, t / (s * n) * 1e9, (t / fit - 1.0) * 100.0);
+    }
+    println!(
+        "  fit t = c + N (a + b S): c = {:.2} us per item, a = {:.1} ns per sample, b = {:.3} ns per strip-sample",
+        x[0] * 1e6,
+        x[1] * 1e9,
+        x[2] * 1e9
+    );
+    println!("  [target: per-sample work a <= ~100 ns]");
+
+    // (5) batch scaling, 1 -> 2 threads.
+    let big = items(if quick { 200 } else { 2000 });
+    let r = if quick { 2 } else { 5 };
+    let t1 = per_item(&m200, &big, nn, true, 1, r);
+    let t2 = per_item(&m200, &big, nn, true, 2, r);
+    println!("\n(5) batch of {} evaluations, {ns} x {nn}, with power: 1 thread {:.3} s, 2 threads {:.3} s, {:.2}x   [target >= 1.9x]", big.len(), t1 * big.len() as f64, t2 * big.len() as f64, t1 / t2);
+    println!("\nall-in with power, 200 x 256: {:.2} ns per strip-sample", all_in / cells * 1e9);
+}
+
+fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
+    for k in 0..3 {
+        let p = (k..3).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs())).unwrap();
+        a.swap(k, p);
+        b.swap(k, p);
+        for i in k + 1..3 {
+            let f = a[i][k] / a[k][k];
+            for j in k..3 {
+                a[i][j] -= f * a[k][j];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    let mut x = [0.0; 3];
+    for k in (0..3).rev() {
+        x[k] = (b[k] - (k + 1..3).map(|j| a[k][j] * x[j]).sum::<f64>()) / a[k][k];
+    }
+    x
 }
