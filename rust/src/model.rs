@@ -1084,7 +1084,8 @@ mod tests {
                     let scale = max_abs(&want);
                     for j in 0..3 * st.n {
                         let got: f64 = (0..N_TERMS).map(|k| v[k] * parts[k * 3 * st.n + j]).sum();
-                        prop_assert!((got - want[j]).abs() <= 1e-12 * scale, "{what} {j}: {got} vs {}", want[j]);
+                        // sixteen terms, some cancelling: a few 1e-12 of the largest force
+                        prop_assert!((got - want[j]).abs() <= 1e-11 * scale, "{what} {j}: {got} vs {}", want[j]);
                     }
                 }
             }
