@@ -120,11 +120,6 @@ fn zero<T: Real>() -> T {
     T::from(0.0)
 }
 
-fn ry<T: Real>((s, c): (T, T)) -> M<T> {
-    let (o, z) = (k::<T>(1.0), zero::<T>());
-    M::new(c, z, s, z, o, z, -s, z, c)
-}
-
 /// `R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta)` (frames::r_wb) from the angles' sines and
 /// cosines, multiplied out (28 products instead of the 81 of three general 3x3 products).
 fn r_wb<T: Real>((sr, cr): (T, T), (sb, cb): (T, T), (sp, cp): (T, T), (st, ct): (T, T)) -> M<T> {
@@ -137,16 +132,52 @@ fn r_wb<T: Real>((sr, cr): (T, T), (sb, cb): (T, T), (sp, cp): (T, T), (st, ct):
     M::new(b0[0], b0[1], b0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2])
 }
 
-fn both_force<T: Real>(f: V<T>) -> V<T> {
-    V::new(f.x * 2.0, zero(), f.z * 2.0)
-}
-
-fn both_moment<T: Real>(m: V<T>) -> V<T> {
-    V::new(zero(), m.y * 2.0, zero())
-}
-
 fn norm<T: Real>(v: &V<T>) -> T {
     (v.x * v.x + v.y * v.y + v.z * v.z).sqrt()
+}
+
+// Small vector algebra written out component by component: on dual numbers nalgebra's generic
+// products cost several times these (they were a third of the forward mode's time).
+
+/// Row `i` of `m` dotted with `v`.
+#[inline(always)]
+fn row_dot<T: Real>(m: &M<T>, i: usize, v: &V<T>) -> T {
+    m[(i, 0)] * v.x + m[(i, 1)] * v.y + m[(i, 2)] * v.z
+}
+
+/// Row `i` of `m` as a vector.
+#[inline(always)]
+fn row<T: Real>(m: &M<T>, i: usize) -> V<T> {
+    V::new(m[(i, 0)], m[(i, 1)], m[(i, 2)])
+}
+
+/// `m^T v`.
+#[inline(always)]
+fn mtv<T: Real>(m: &M<T>, v: &V<T>) -> V<T> {
+    let c = |j: usize| m[(0, j)] * v.x + m[(1, j)] * v.y + m[(2, j)] * v.z;
+    V::new(c(0), c(1), c(2))
+}
+
+#[inline(always)]
+fn cross<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
+    V::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
+}
+
+/// `y x v` for the unit span axis `y`.
+#[inline(always)]
+fn y_cross<T: Real>(v: &V<T>) -> V<T> {
+    V::new(v.z, zero(), -v.x)
+}
+
+#[inline(always)]
+fn scale<T: Real>(v: &V<T>, s: T) -> V<T> {
+    V::new(v.x * s, v.y * s, v.z * s)
+}
+
+/// `(a x + b y + c z) h`, component by component.
+#[inline(always)]
+fn comb<T: Real>((a, x): (&V<T>, T), (b, y): (&V<T>, T), (c, z): (&V<T>, T), h: f64) -> V<T> {
+    V::new((a.x * x + b.x * y + c.x * z) * h, (a.y * x + b.y * y + c.y * z) * h, (a.z * x + b.z * y + c.z * z) * h)
 }
 
 /// The kinematic state at one sample.
@@ -179,9 +210,16 @@ struct Series<'a> {
     n: f64,
     dirs: &'a [Direction],
     table: PhaseTable,
+    /// Per variable, the directions that move its coefficients (most move one variable).
+    active: [Vec<usize>; 7],
 }
 
-impl Series<'_> {
+impl<'a> Series<'a> {
+    fn new(c: Coeffs, n: f64, dirs: &'a [Direction], n_samples: usize) -> Self {
+        let active = std::array::from_fn(|v| (0..dirs.len()).filter(|&j| dirs[j].coeffs[v].iter().any(|x| *x != 0.0)).collect());
+        Series { c, n, dirs, table: PhaseTable::new(n_samples), active }
+    }
+
     /// The basis of the series and of their first two time derivatives at sample `i`.
     fn basis(&self, i: usize) -> [[f64; 7]; 3] {
         let mut basis = [[0.0; 7]; 3];
@@ -206,8 +244,12 @@ impl Series<'_> {
         let mut out = [zero::<T>(); 3];
         for (d, b) in basis.iter().enumerate() {
             let x = dot(&self.c[v], b);
+            let xn = d as f64 / self.n * x; // d x / d n: x' ~ n, x'' ~ n^2
             for (j, dir) in self.dirs.iter().enumerate() {
-                eps[j] = dot(&dir.coeffs[v], b) + dir.n * d as f64 / self.n * x;
+                eps[j] = dir.n * xn;
+            }
+            for &j in &self.active[v] {
+                eps[j] += dot(&self.dirs[j].coeffs[v], b);
             }
             out[d] = T::seed(x, &eps[..self.dirs.len()]);
         }
@@ -261,7 +303,6 @@ struct Ctx<'a, T> {
 /// The wing's frame, motion and airflow at one sample (as [`crate::model`]'s `WingState`).
 struct Wing<T> {
     r: M<T>,
-    rt: M<T>,
     omega: V<T>,
     domega: V<T>,
     l1_w: V<T>,
@@ -279,24 +320,26 @@ struct Wing<T> {
 
 fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Wing<T> {
     let bd = &cx.moth.body;
-    let (z, o) = (zero::<T>(), k::<T>(1.0));
-    let y = V::new(z, o, z);
+    let z = zero::<T>();
     let (sb, cb) = s.beta.sin_cos();
     let (st, ct) = s.theta.sin_cos();
     let r = r_wb(cx.sc_br, (sb, cb), s.phi.sin_cos(), (st, ct));
-    let rt = r.transpose();
-    let om_a_w = rt * (cx.rx_br_y * -s.dbeta);
+    // Angular velocity of the wing frame relative to b, in w, and its derivative.
+    let br_y_w = mtv(&r, &cx.rx_br_y);
+    let om_a_w = scale(&br_y_w, -s.dbeta);
     let om_b_w = V::new(s.dtheta, s.dphi * st, s.dphi * ct);
     let omega = om_a_w + om_b_w;
-    let dom_a_w = rt * (cx.rx_br_y * -s.ddbeta) - omega.cross(&om_a_w);
+    let dom_a_w = scale(&br_y_w, -s.ddbeta) - cross(&omega, &om_a_w);
     let dom_b_w = V::new(s.ddtheta, s.ddphi * st + s.dphi * s.dtheta * ct, s.ddphi * ct - s.dphi * s.dtheta * st);
     let domega = dom_a_w + dom_b_w;
-    let l1_b = ry(s.chi.sin_cos()) * V::new(k(bd.hinge_x), z, k(bd.hinge_z));
-    let l1_w = rt * l1_b;
-    let vb_w = rt * V::new(s.u, z, s.w);
-    let omb_w = rt * V::new(z, s.dchi, z);
-    let a_full = -(vb_w + omb_w.cross(&l1_w));
-    let b_full = -(omega.cross(&y));
+    // Relative airflow V = A + B r in w [2].
+    let (sc, cc) = s.chi.sin_cos();
+    let l1_b = V::new(cc * bd.hinge_x + sc * bd.hinge_z, z, cc * bd.hinge_z - sc * bd.hinge_x); // Ry(chi) (x_l, 0, z_l)
+    let l1_w = mtv(&r, &l1_b);
+    let vb_w = row(&r, 0) * s.u + row(&r, 2) * s.w;
+    let omb_w = scale(&row(&r, 1), s.dchi);
+    let a_full = -(vb_w + cross(&omb_w, &l1_w));
+    let b_full = V::new(omega.z, z, -omega.x); // -(Omega x y)
     let (a, b) = match cx.o.spanwise {
         Spanwise::Kept => (a_full, b_full),
         Spanwise::Removed => (V::new(a_full.x, z, a_full.z), V::new(b_full.x, z, b_full.z)),
@@ -308,7 +351,7 @@ fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Wing<T> {
         PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
         PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
     };
-    Wing { r, rt, omega, domega, l1_w, a_full, b_full, a, b, n_w, b_w, ah1, ah2, sa, ca }
+    Wing { r, omega, domega, l1_w, a_full, b_full, a, b, n_w, b_w, ah1, ah2, sa, ca }
 }
 
 /// Sums over one sample's contributions (divided by the sample count at the end).
@@ -381,8 +424,7 @@ fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables) -
 
 /// Profile power per unit `C_D,pro` and the z_b force per unit `C_D,pro` of one sample.
 fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables) -> (T, T) {
-    let (z, o) = (zero::<T>(), k::<T>(1.0));
-    let g_w = ws.rt * V::new(z, z, o);
+    let g_w = row(&ws.r, 2); // R^T z_b
     let ar = ws.a_full + g_w * vi;
     let (a, b) = ([ar.x, ar.y, ar.z], [ws.b_full.x, ws.b_full.y, ws.b_full.z]);
     let m = gt.profile(&cx.moth.strips, a.map(|x| x.re()), b.map(|x| x.re()));
@@ -402,26 +444,24 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables) -> Ac
     let tab = &cx.moth.strips;
     let bd = &cx.moth.body;
     let ws = wing_state(cx, s);
-    let (z, o) = (zero::<T>(), k::<T>(1.0));
-    let y = V::new(z, o, z);
+    let z = zero::<T>();
     let rho = cx.c.rho;
     let ae: &Aero = &cx.o.aero;
     let k_l = if cx.wagner.is_empty() { cx.k_l } else { cx.k_l * cx.wagner[i] };
     let t = strip_sums(cx, &ws, k_l, gt);
     let h = 0.5 * rho;
     let (n_w, a, b) = (ws.n_w, ws.a, ws.b);
-    let f_tra = (n_w * t[0] + a * t[3] + b * t[4]) * k::<T>(h);
-    let r_tra = (n_w * t[1] + a * t[4] + b * t[5]) * k::<T>(h);
-    let d_tra = (n_w * t[2] + a * t[6] + b * t[7]) * k::<T>(h);
+    let f_tra = comb((&n_w, t[0]), (&a, t[3]), (&b, t[4]), h);
+    let r_tra = comb((&n_w, t[1]), (&a, t[4]), (&b, t[5]), h);
+    let d_tra = comb((&n_w, t[2]), (&a, t[6]), (&b, t[7]), h);
     let kr = ws.ah1 * (rho * ae.rotational);
-    let mut f_rot = n_w * (kr * t[8]);
-    let mut r_rot = n_w * (kr * t[9]);
-    let mut h_rot = n_w * (kr * t[10]);
+    // Every rotational and added-mass strip force is along n: their sums are scalars times n.
+    let (mut f_rot, mut r_rot, mut h_rot) = (kr * t[8], kr * t[9], kr * t[10]);
     if ae.rotational_drag != 0.0 {
         let kd = ws.ah1.abs() * ws.ah1 * (-0.5 * rho * ae.rotational_drag);
-        f_rot += n_w * (kd * tab.rdamp[0]);
-        r_rot += n_w * (kd * tab.rdamp[1]);
-        h_rot += n_w * (kd * tab.rdamp[2]);
+        f_rot += kd * tab.rdamp[0];
+        r_rot += kd * tab.rdamp[1];
+        h_rot += kd * tab.rdamp[2];
     }
     let pterm = (s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca) * ae.am_translational;
     let qterm = ws.ah2 * ae.am_pitch;
@@ -431,19 +471,21 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables) -> Ac
         AddedMassPitch::AsPrinted => (pterm * m.rc2 + qterm * m.c3, pterm * m.r2c2 + qterm * m.rc3, pterm * m.hrc2 + qterm * m.hc3),
     };
     let ka = -PI * rho / 4.0;
-    let (f_adm, r_adm, h_adm) = (n_w * (k0 * ka), n_w * (k1 * ka), n_w * (kh * ka));
-    let mom = |f: V<T>, rf: V<T>, df: V<T>| ws.l1_w.cross(&f) + y.cross(&rf) + ws.b_w.cross(&df);
-    let force = f_tra + f_rot + f_adm;
-    let moment = mom(f_tra, r_tra, d_tra) + mom(f_rot, r_rot, h_rot) + mom(f_adm, r_adm, h_adm);
+    let (fn_, rn, hn) = (f_rot + k0 * ka, r_rot + k1 * ka, h_rot + kh * ka);
+    // Moments about the COM [25]-[27]: (l1 + r y + d b) x dF, summed.
+    let f_n = scale(&n_w, fn_);
+    let force = f_tra + f_n;
+    let moment = cross(&ws.l1_w, &force) + y_cross(&(r_tra + scale(&n_w, rn))) + cross(&ws.b_w, &(d_tra + scale(&n_w, hn)));
 
-    // Inertia (crate::inertia).
-    let v_hat = ws.omega.cross(&y);
-    let a_hat = ws.domega.cross(&y) + ws.omega.cross(&v_hat);
+    // Inertia (crate::inertia): v = Omega x y, a = Omega' x y + Omega x v.
+    let v_hat = V::new(-ws.omega.z, z, ws.omega.x);
+    let a_hat = V::new(-ws.domega.z, z, ws.domega.x) + cross(&ws.omega, &v_hat);
     let sigma = bd.wing_mass / tab.area;
-    let f_inr = ws.r * a_hat * k::<T>(-(sigma * tab.s1));
-    let p_inr = a_hat.dot(&v_hat) * (sigma * tab.s2);
+    let ki = -(sigma * tab.s1) * 2.0;
+    let f_inr = V::new(row_dot(&ws.r, 0, &a_hat) * ki, z, row_dot(&ws.r, 2, &a_hat) * ki);
+    let p_inr = (a_hat.x * v_hat.x + a_hat.y * v_hat.y + a_hat.z * v_hat.z) * (sigma * tab.s2);
 
-    let v_r2 = norm(&(ws.a_full + ws.b_full * k::<T>(tab.r2)));
+    let v_r2 = norm(&(ws.a_full + scale(&ws.b_full, k::<T>(tab.r2))));
     let (mut pro, mut fz) = (z, z);
     if cx.with_power {
         if let Some(vi) = cx.v_ind {
@@ -465,10 +507,11 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables) -> Ac
     let q = cd_body * sb_area * speed * (0.5 * rho);
     let f_body = V::new(-(q * s.u), z, -(q * s.w));
     let p_par = -(f_body.x * s.u + f_body.z * s.w);
+    // Both wings (the mirror rule): 2 x and 2 z of the force, 2 y of the moment, in b.
     Acc {
-        force: both_force(ws.r * force),
-        moment: both_moment(ws.r * moment),
-        f_inr: both_force(f_inr),
+        force: V::new(row_dot(&ws.r, 0, &force) * 2.0, z, row_dot(&ws.r, 2, &force) * 2.0),
+        moment: V::new(z, row_dot(&ws.r, 1, &moment) * 2.0, z),
+        f_inr,
         f_body,
         p_inr: p_inr * 2.0,
         p_par,
@@ -553,7 +596,7 @@ fn phi_pp<T: Real>(series: &Series) -> T {
 fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<Jacobian, ModelError> {
     type D<const N: usize> = DualSVec64<N>;
     let seed = |re: f64, f: &dyn Fn(&Direction) -> f64| -> D<N> { D::<N>::seed(re, &dirs.iter().map(f).collect::<Vec<_>>()) };
-    let series = Series { c: pt.coeffs, n: pt.n, dirs, table: PhaseTable::new(n_samples) };
+    let series = Series::new(pt.coeffs, pt.n, dirs, n_samples);
     let beta_r = seed(pt.beta_r, &|d| d.beta_r);
     let (k_l, k_d) = (seed(pt.k_l, &|d| d.k_l), seed(pt.k_d, &|d| d.k_d));
     let means = evaluate(moth, &series, beta_r, k_l, k_d, c, o, with_power)?;
@@ -683,7 +726,7 @@ pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c
 /// The [`OUTPUTS`] at `pt` from the generic evaluation on `f64` (no derivatives): an
 /// evaluation independent of [`crate::model::run`], for tests.
 pub fn values(moth: &Moth, pt: &Point, n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<[f64; N_OUT], ModelError> {
-    let series = Series { c: pt.coeffs, n: pt.n, dirs: &[], table: PhaseTable::new(n_samples) };
+    let series = Series::new(pt.coeffs, pt.n, &[], n_samples);
     evaluate(moth, &series, pt.beta_r, pt.k_l, pt.k_d, c, o, with_power)
 }
 
