@@ -99,6 +99,8 @@ for vid, v in NOT_REAL + NOT_POSITIVE:
     case(f"Kinematics.n={vid}", lambda v=v: mb.Kinematics(v, 0.0, KIN.coeffs), InputError, r"\bn\b")
     case(f"evaluate.k_L={vid}", lambda v=v: mb.evaluate(MOTH, KIN, k_L=v), InputError, r"k_L")
     case(f"evaluate.k_D={vid}", lambda v=v: mb.evaluate(MOTH, KIN, k_D=v), InputError, r"k_D")
+    case(f"sensitivity.k_L={vid}", lambda v=v: mb.sensitivity(MOTH, KIN, k_L=v), InputError, r"k_L")
+    case(f"sensitivity.k_D={vid}", lambda v=v: mb.sensitivity(MOTH, KIN, k_D=v), InputError, r"k_D")
 for vid, v in NOT_REAL:
     case(f"Body.wing_mass={vid}", lambda v=v: _body(wing_mass=v), InputError, r"wing_mass")
     case(
@@ -118,6 +120,19 @@ for vid, v in NOT_REAL:
     case(
         f"with_forward_speed={vid}", lambda v=v: KIN.with_forward_speed(v), InputError, r"speed|U|u"
     )
+    case(
+        f"sensitivity.condition={vid}",
+        lambda v=v: mb.sensitivity(MOTH, KIN, condition=v),
+        InputError,
+        r"condition",
+    )
+    if v is not None:  # wrt=None is the default set
+        case(
+            f"sensitivity.wrt={vid}",
+            lambda v=v: mb.sensitivity(MOTH, KIN, wrt=v),
+            InputError,
+            r"wrt",
+        )
 
 # -- integers --------------------------------------------------------------------------------------
 for vid, v in NOT_POSITIVE_INT:

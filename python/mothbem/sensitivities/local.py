@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mothbem._util.validate import finite_scalar
 from mothbem.conventions.constants import Constants
 from mothbem.equilibrium.bounds import DEFAULT_FIXED, PARAMETERS, parameter_directions
 from mothbem.exceptions import InputError
@@ -68,6 +69,8 @@ class Sensitivity:
         The outputs (rows, :data:`OUTPUTS`), with :attr:`values` their values.
     jacobian : ndarray, shape (len(outputs), len(names))
         ``d output / d parameter``, in the outputs' and parameters' units.
+    settings : dict
+        What the derivatives were taken at: ``condition``, ``n_samples``, ``k_L``, ``k_D``.
     """
 
     names: tuple[str, ...]
@@ -179,6 +182,7 @@ def sensitivity(
     """
     if not isinstance(kin, Kinematics):
         raise InputError(f"kin must be a mothbem.Kinematics, got {type(kin).__name__}")
+    k_L, k_D = (finite_scalar(k, v, positive=True) for k, v in (("k_L", k_L), ("k_D", k_D)))
     aero = aerodynamics or Aerodynamics.manduca()
     names = _names(wrt, aero)
     kin = _with_condition(kin, condition)
@@ -220,7 +224,9 @@ def _names(wrt: Sequence[str] | None, aero: Aerodynamics) -> list[str]:
         return list(DEFAULT_WRT)
     if isinstance(wrt, str):
         wrt = [wrt]
-    names = [str(n) for n in wrt]
+    if not isinstance(wrt, Sequence) or not all(isinstance(n, str) for n in wrt):
+        raise InputError(f"wrt must be a sequence of parameter names (str), got {wrt!r}")
+    names = list(wrt)
     known = list(PARAMETERS) + list(aero.coefficient_names())
     unknown = [n for n in names if n not in known]
     if unknown:
@@ -240,7 +246,7 @@ def _with_condition(kin: Kinematics, condition: str | float) -> Kinematics:
         raise InputError(
             f"condition must be 'recorded' or a forward speed in m/s, got {condition!r}"
         )
-    return kin.with_forward_speed(float(condition))
+    return kin.with_forward_speed(finite_scalar("condition (forward speed, m/s)", condition))
 
 
 def _coefficient_columns(
