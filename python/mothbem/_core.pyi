@@ -159,6 +159,7 @@ class _TermForces(TypedDict):
     values: _F64
     force: _F64
     moment: _F64
+    wagner_dscale: _F64
 
 class _MeanJacobian(TypedDict):
     outputs: list[str]

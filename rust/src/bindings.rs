@@ -344,6 +344,7 @@ fn term_forces<'py>(
         d.set_item("values", m.opts.aero.term_values().to_vec().into_pyarray(py))?;
         d.set_item("force", out.force.into_pyarray(py).reshape([t, out.n, 3])?)?;
         d.set_item("moment", out.moment.into_pyarray(py).reshape([t, out.n, 3])?)?;
+        d.set_item("wagner_dscale", out.wagner_dscale.into_pyarray(py))?;
         Ok(d)
     })
 }

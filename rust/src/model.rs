@@ -264,6 +264,32 @@ pub fn wagner_jones(s: f64) -> f64 {
 /// mean chord. A reversal is a change of sign of phi' between two samples, placed by linear
 /// interpolation of phi'; without one (a wing revolving one way) the factor is 1.
 fn wagner_factors(cx: &Ctx, st: &States, scale: f64) -> Vec<f64> {
+    match wagner_distances(cx, st) {
+        Some(x) => x.iter().map(|xi| wagner_jones(xi / scale)).collect(),
+        None => vec![1.0; st.n],
+    }
+}
+
+/// `d ln Phi(x / scale) / d scale` at every sample (0 without a reversal): the derivative of
+/// each sample's Wagner factor, relative to it, in the time-scale factor (the calibration's
+/// nonlinear coefficient), from `Phi'(u) = 0.165 0.0455 exp(-0.0455 u) + 0.335 0.3 exp(-0.3 u)`.
+fn wagner_scale_slopes(cx: &Ctx, st: &States, scale: f64) -> Vec<f64> {
+    let Some(x) = wagner_distances(cx, st) else {
+        return vec![0.0; st.n];
+    };
+    x.iter()
+        .map(|xi| {
+            let u = xi / scale;
+            let dphi = 0.165 * 0.0455 * (-0.0455 * u).exp() + 0.335 * 0.3 * (-0.3 * u).exp();
+            -u / scale * dphi / wagner_jones(u)
+        })
+        .collect()
+}
+
+/// The distance travelled by the strip at `r2` since the last stroke reversal, in semichords
+/// of the mean chord, at every sample (the Wagner factors' argument before the time-scale
+/// factor); `None` without a reversal (a wing revolving one way). See [`wagner_factors`].
+fn wagner_distances(cx: &Ctx, st: &States) -> Option<Vec<f64>> {
     let n = st.n;
     let tab = &cx.moth.strips;
     let dt = st.period / n as f64;
@@ -276,10 +302,8 @@ fn wagner_factors(cx: &Ctx, st: &States, scale: f64) -> Vec<f64> {
         .collect();
     let dphi = st.get(PHI, 1);
     let rev = |i: usize| (dphi[(i + n - 1) % n] > 0.0) != (dphi[i] > 0.0);
-    let Some(i0) = (0..n).find(|&i| n > 1 && rev(i)) else {
-        return vec![1.0; n];
-    };
-    let mut out = vec![1.0; n];
+    let i0 = (0..n).find(|&i| n > 1 && rev(i))?;
+    let mut out = vec![0.0; n];
     let mut s = 0.0;
     for k in 0..n {
         let i = (i0 + k) % n;
@@ -292,9 +316,9 @@ fn wagner_factors(cx: &Ctx, st: &States, scale: f64) -> Vec<f64> {
         } else {
             s += step;
         }
-        out[i] = wagner_jones(s / semichord / scale);
+        out[i] = s / semichord;
     }
-    out
+    Some(out)
 }
 
 /// The wing's frame, motion and airflow at one instant (wing frame unless noted), built with
@@ -920,6 +944,9 @@ pub struct TermSeries {
     pub n: usize,
     pub force: Vec<f64>,
     pub moment: Vec<f64>,
+    /// With the Wagner delay on, `d ln W_i / d scale` of each sample's Wagner factor (which
+    /// multiplies every lift term of that sample); zeros when it is off.
+    pub wagner_dscale: Vec<f64>,
 }
 
 /// The term decomposition of docs/model.md section 4.8, from one pass of per-term strip sums.
@@ -929,7 +956,11 @@ pub fn term_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, 
     let tab = &moth.strips;
     let ae = &o.aero;
     let n = st.n;
-    let mut out = TermSeries { n, force: vec![0.0; N_TERMS * n * 3], moment: vec![0.0; N_TERMS * n * 3] };
+    let wagner_dscale = match o.aero.wagner {
+        Some(scale) => wagner_scale_slopes(&cx, st, scale),
+        None => vec![0.0; n],
+    };
+    let mut out = TermSeries { n, force: vec![0.0; N_TERMS * n * 3], moment: vec![0.0; N_TERMS * n * 3], wagner_dscale };
     let rho = c.rho;
     let h = 0.5 * rho;
     let y = V3::new(0.0, 1.0, 0.0);
@@ -1206,6 +1237,25 @@ mod tests {
                         prop_assert!((x - y).abs() <= 1e-12 * scale, "{name} at sample {i}: {x} vs {y} (scale {scale})");
                     }
                 }
+            }
+        }
+    }
+
+    proptest! {
+        /// The Wagner factors' scale slopes against central differences of the factors.
+        #[test]
+        fn wagner_scale_slopes_match_differences(p in proptest::array::uniform8(-0.6f64..0.6), scale in 0.5f64..3.0) {
+            let m = moth(31, (0.002, 0.001));
+            let st = sample_fourier(&kin(&p), 27.0, 0.0, 40);
+            let o = Options::default();
+            let cx = Ctx::new(&m, &st, 1.0, 1.0, &Constants::default(), &o, false).unwrap();
+            let slope = wagner_scale_slopes(&cx, &st, scale);
+            let h = 1e-6 * scale;
+            let (hi, lo) = (wagner_factors(&cx, &st, scale + h), wagner_factors(&cx, &st, scale - h));
+            let w = wagner_factors(&cx, &st, scale);
+            for i in 0..st.n {
+                let fd = (hi[i] - lo[i]) / (2.0 * h) / w[i];
+                prop_assert!((slope[i] - fd).abs() <= 1e-7 * (1.0 + fd.abs()), "{i}: {} vs {fd}", slope[i]);
             }
         }
     }

@@ -132,3 +132,35 @@ def test_a_constant_angle_of_attack_makes_the_lift_terms_collinear():
             moth, data, terms=["C_L.sin_cos", "C_L.sin2_cos", "C_D.sin3"], n_samples=128
         )
     assert set(cal.collinear) == {"C_L.sin_cos", "C_L.sin2_cos"}
+
+
+def test_the_wagner_scale_derivative_is_exact(kins):
+    """The least squares' Jacobian column in "wagner.scale" (each sample's d ln W / d scale,
+    from the kernel, times the lift terms' force, through the records' weighting) against
+    central differences of the weighted residual rows, which rebuild the term forces."""
+    from mothbem.calibration.design import default_terms_of
+    from mothbem.calibration.fit import _Problem
+
+    moth = mb.example_moth()
+    base = mb.Aerodynamics.manduca().with_coefficients({"wagner.scale": 1.5, "C_L.sin_cos": 1.2})
+    data = []
+    for k in kins[:3]:
+        r = mb.evaluate(moth, k, n_samples=96, aerodynamics=base)
+        data.append((k, ForceRecord(r.t, r.force, r.moment, name=str(k.name))))
+    values = base.coefficients()
+    lin, nonlin = ["C_L.sin_cos", "C_D.sin3"], ["wagner.scale"]
+    pb = _Problem(
+        moth, data, base, values, lin, nonlin, default_terms_of(), {"n_samples": 96}, None
+    )
+    p_lin = np.array([1.1, 3.4])
+
+    def rows(theta):
+        groups = pb.groups([theta])
+        return np.concatenate([gx @ p_lin - gy for gx, gy in groups])
+
+    theta, h = 1.7, 1e-5
+    fd = (rows(theta + h) - rows(theta - h)) / (2 * h)
+    exact = pb.dscale_rows([theta], p_lin)
+    assert exact is not None and exact.shape == fd.shape
+    assert np.max(np.abs(exact - fd)) <= 1e-6 * np.max(np.abs(fd))
+    assert np.max(np.abs(fd)) > 0

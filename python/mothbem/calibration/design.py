@@ -152,6 +152,9 @@ class Block:
         Each term's force and moment at unit coefficient.
     names : tuple of str
         The terms of ``basis``.
+    wagner_dscale : ndarray (N,) or None
+        ``d ln W / d scale`` of the lift terms' Wagner factor per sample
+        (:attr:`mothbem.model.results.TermForces.wagner_dscale`).
     """
 
     name: str
@@ -159,6 +162,15 @@ class Block:
     data: Array
     basis: Array
     names: tuple[str, ...]
+    wagner_dscale: Array | None = None
+
+    def predict_dscale(self, values: Mapping[str, float]) -> Array:
+        """``d predict(values) / d wagner.scale``, (N, 6): the lift terms' part times each
+        sample's ``d ln W / d scale`` (the model is linear in the other coefficients)."""
+        if self.wagner_dscale is None:
+            raise InputError(f"record {self.name!r}: its term forces carry no Wagner slope")
+        lift = {n: v for n, v in values.items() if n.startswith("C_L.")}
+        return self.predict(lift) * np.asarray(self.wagner_dscale)[:, None]
 
     def predict(self, values: Mapping[str, float]) -> Array:
         """The model's (N, 6) force and moment with these coefficient values."""
@@ -179,7 +191,8 @@ def block_of(
     if moment is not None:
         y[:, 3:] = moment
     b = np.concatenate([np.asarray(basis.force), np.asarray(basis.moment)], axis=2)
-    return Block(name, np.asarray(basis.t, float), y, b, tuple(basis.names))
+    slope = getattr(basis, "wagner_dscale", None)
+    return Block(name, np.asarray(basis.t, float), y, b, tuple(basis.names), slope)
 
 
 def record_blocks(
@@ -262,12 +275,14 @@ def stacked(
 
 def merge_blocks(blocks: Sequence[Block], name: str) -> Block:
     """Blocks of the same terms joined along their samples, as one block called ``name``."""
+    slopes = [b.wagner_dscale for b in blocks if b.wagner_dscale is not None]
     return Block(
         name,
         np.concatenate([b.t for b in blocks]),
         np.concatenate([b.data for b in blocks]),
         np.concatenate([b.basis for b in blocks], axis=1),
         blocks[0].names,
+        np.concatenate(slopes) if len(slopes) == len(blocks) else None,
     )
 
 

@@ -84,6 +84,22 @@ class _Problem:
             for b in self.blocks(theta)
         ]
 
+    def dscale_rows(self, theta: Sequence[float] | Array, p_lin: Array) -> Array | None:
+        """The weighted rows' exact derivative in ``"wagner.scale"`` (the one nonlinear
+        coefficient) at ``theta`` and linear values ``p_lin``: the derivative of every record's
+        predicted force (free and fixed terms), through the same weighting as :meth:`groups`;
+        None where a record's term forces carry no Wagner slope (a user's ``terms_of``)."""
+        if self.nonlin != ["wagner.scale"]:
+            return None
+        vals = {**self.values, **dict(zip(self.lin, p_lin)), **dict(zip(self.nonlin, theta))}
+        cols = []
+        for b in self.blocks(theta):
+            if b.wagner_dscale is None:
+                return None
+            d = Block(b.name, b.t, b.data, b.predict_dscale(vals)[None], ("d",))
+            cols.append(stacked(d, ["d"], {}, self.components, self.w, self.scales)[0][:, 0])
+        return np.concatenate(cols)
+
     def check_size(self) -> None:
         """Raise InputError when there are fewer samples than unknowns."""
         n = 0
@@ -144,8 +160,22 @@ def _nonlinear(pb: _Problem, box: Any) -> dict[str, Any]:
         y = np.concatenate([gy for _, gy in groups])
         return x @ p[:nl] - y
 
+    def jacobian(p: Array) -> Array:
+        groups = pb.groups(p[nl:])
+        x = np.vstack([gx for gx, _ in groups])
+        d = pb.dscale_rows(p[nl:], p[:nl])
+        assert d is not None  # checked before the solve
+        return np.hstack([x, d[:, None]])
+
     x0 = solve.start_inside(np.array([pb.values[n] for n in names]), box)
-    res = least_squares(resid, x0, bounds=box if box is not None else (-np.inf, np.inf))
+    # The exact Jacobian where every record's terms carry the Wagner slope, else differences.
+    exact = pb.dscale_rows(x0[nl:], x0[:nl]) is not None
+    res = least_squares(
+        resid,
+        x0,
+        jac=jacobian if exact else "2-point",
+        bounds=box if box is not None else (-np.inf, np.inf),
+    )
     jac = np.asarray(res.jac)
     cov, _ = solve.covariance(jac, np.asarray(res.fun), len(names))
     cond, bad = condition(jac, names)

@@ -778,7 +778,13 @@ def term_forces(
         names = tuple(wanted)
         force, moment, values = force[idx], moment[idx], values[idx]
     return TermForces(
-        names=names, t=t, force=force, moment=moment, values=values, aerodynamics=aero
+        names=names,
+        t=t,
+        force=force,
+        moment=moment,
+        values=values,
+        aerodynamics=aero,
+        wagner_dscale=np.asarray(raw["wagner_dscale"]),
     )
 
 

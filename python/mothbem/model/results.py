@@ -388,6 +388,10 @@ class TermForces:
         The coefficient values of the set the terms were computed for.
     aerodynamics : Aerodynamics
         That set.
+    wagner_dscale : ndarray, shape (N,) or None
+        With the Wagner delay on, ``d ln W_i / d scale`` of each sample's Wagner factor (it
+        multiplies every lift term ``"C_L.*"`` of that sample): the exact derivative of the lift
+        terms in the nonlinear coefficient ``"wagner.scale"``; zeros when the delay is off.
     """
 
     names: tuple[str, ...]
@@ -396,6 +400,7 @@ class TermForces:
     moment: Array
     values: Array
     aerodynamics: Any = None
+    wagner_dscale: Array | None = None
 
     @property
     def force_mean(self) -> Array:
