@@ -1,9 +1,9 @@
 """Solver settings of the trim search, passed as ``trim(..., options=)``.
 
 Like :func:`scipy.optimize.minimize`'s ``options=``, these are the knobs of the numerical method
-(finite differences, the local solves' tolerance and budget, the start sequence, the
-closest-equilibrium solve), not the problem: the defaults suit every moth the package ships, and
-the answer does not depend on them beyond the solve tolerance.
+(the Jacobian, exact or by finite differences; the local solves' tolerance and budget, the start
+sequence, the closest-equilibrium solve), not the problem: the defaults suit every moth the
+package ships, and the answer does not depend on them beyond the solve tolerance.
 """
 
 from __future__ import annotations

@@ -80,9 +80,10 @@ may differ slightly: starts still running when the last zero is found are cut sh
 
 A local solve (:mod:`~mothbem.equilibrium.local`) stops as soon as any point it evaluates has
 every ``|eps_i| <= solve_tol`` (default ``tol / 1000``), or when the solver itself converges.
-The solver settings (finite-difference scheme and step, ``solve_tol``, the sampler, the local
-budget, the closest-mode settings) are :class:`~mothbem.equilibrium.options.TrimOptions`,
-passed as ``options=`` as to :func:`scipy.optimize.minimize`.
+The solver settings (the Jacobian, exact or by finite differences, with its samples or step;
+``solve_tol``, the sampler, the local budget, the closest-mode settings) are
+:class:`~mothbem.equilibrium.options.TrimOptions`, passed as ``options=`` as to
+:func:`scipy.optimize.minimize`.
 
 Choosing
 --------
@@ -228,7 +229,7 @@ def trim(
         Move a start outside its bounds onto them (a warning) instead of raising.
     options : TrimOptions or dict, optional
         Solver settings (:class:`~mothbem.equilibrium.options.TrimOptions` or a dict of its
-        fields): finite differences, ``solve_tol``, sampler, local budget, closest mode.
+        fields): the Jacobian, ``solve_tol``, sampler, local budget, closest mode.
     callback : callable, optional
         ``callback(info)`` after every kernel call, maybe from a worker thread (``info``:
         ``evaluations``, ``calls``, ``starts``, ``zeros``); KeyboardInterrupt stops the search.
