@@ -222,3 +222,16 @@ def test_kernel_phi_pp_is_the_python_extremum(c, N) -> None:
         lo_ref, hi_ref, err = _dense_extrema(phi[None])
         assert raw["phi_pp"] <= float(hi_ref[0] - lo_ref[0]) + 2 * float(err[0]) + 1e-13
         assert raw["phi_pp"] >= float(hi_ref[0] - lo_ref[0]) - 1e-13
+
+
+def test_with_condition_is_the_recorded_kinematics_or_the_forward_speed() -> None:
+    kin = mb.example_kinematics()
+    assert kin.with_condition("recorded") is kin
+    at = kin.with_condition(1.5)
+    assert at.coeffs["u"][0] == 1.5 and at == kin.with_forward_speed(1.5)
+    from mothbem.kinematics.series import check_condition
+
+    assert check_condition(2) == 2.0 and isinstance(check_condition(2), float)
+    for bad in ("hover", True, float("nan")):
+        with pytest.raises(mb.InputError, match="condition"):
+            kin.with_condition(bad)

@@ -145,7 +145,7 @@ from mothbem.equilibrium.problem import Monitor, Problem
 from mothbem.equilibrium.result import TrimResult, TrimSolution
 from mothbem.exceptions import InputError, TrimWarning
 from mothbem.geometry.morphology import Moth
-from mothbem.kinematics.series import Kinematics
+from mothbem.kinematics.series import Kinematics, check_condition
 from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions
 from mothbem.provenance import model_settings
@@ -510,14 +510,8 @@ def _check_problem(
         )
     if method not in METHODS:
         raise InputError(f"method must be one of {METHODS}, got {method!r}")
-    if isinstance(condition, str) and condition == "recorded":
-        return kinematics, condition
-    if isinstance(condition, (str, bool)):
-        raise InputError(
-            f"condition must be 'recorded' or a forward speed in m/s, got {condition!r}"
-        )
-    speed = finite_scalar("condition (forward speed, m/s)", condition)
-    return kinematics.with_forward_speed(speed), speed
+    condition = check_condition(condition)
+    return kinematics.with_condition(condition), condition
 
 
 def _check_seed_and_callback(seed: Any, callback: Any) -> None:

@@ -250,6 +250,18 @@ class Kinematics:
         check_plausible("flight speed", row[0], _label(self.name, "with_forward_speed speed"))
         return self.replace(coeffs={"u": row})
 
+    def with_condition(self, condition: str | float) -> Kinematics:
+        """The kinematics at a flight condition (docs/model.md section 9): itself for
+        ``"recorded"`` (its own u(t), w(t)), else :meth:`with_forward_speed` of the speed (m/s).
+
+        Raises
+        ------
+        InputError
+            ``condition`` is neither (see :func:`check_condition`).
+        """
+        c = check_condition(condition)
+        return self if isinstance(c, str) else self.with_forward_speed(c)
+
     def sample(self, n_samples: int = 256) -> SampledKinematics:
         """States at ``n_samples`` equally spaced phases of one period (analytic derivatives)."""
         t = np.arange(n_samples) * self.period / n_samples
@@ -435,4 +447,21 @@ class SampledKinematics:
         )
 
 
-__all__ = ["VARIABLES", "ANGLES", "Kinematics", "SampledKinematics"]
+def check_condition(condition: Any) -> str | float:
+    """A flight condition, checked: ``"recorded"``, or a finite forward speed (m/s) as a float.
+
+    Raises
+    ------
+    InputError
+        Another string, a bool, or a speed that is not a finite number.
+    """
+    if isinstance(condition, str) and condition == "recorded":
+        return condition
+    if isinstance(condition, (str, bool)):
+        raise InputError(
+            f"condition must be 'recorded' or a forward speed in m/s, got {condition!r}"
+        )
+    return finite_scalar("condition (forward speed, m/s)", condition)
+
+
+__all__ = ["VARIABLES", "ANGLES", "Kinematics", "SampledKinematics", "check_condition"]

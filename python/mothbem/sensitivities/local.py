@@ -185,7 +185,7 @@ def sensitivity(
     k_L, k_D = (finite_scalar(k, v, positive=True) for k, v in (("k_L", k_L), ("k_D", k_D)))
     aero = aerodynamics or Aerodynamics.manduca()
     names = _names(wrt, aero)
-    kin = _with_condition(kin, condition)
+    kin = kin.with_condition(condition)
     trim_names = [n for n in names if n in PARAMETERS]
     coef_names = [n for n in names if n not in PARAMETERS]
     table = np.array(kin.as_array(), dtype=float)
@@ -237,16 +237,6 @@ def _names(wrt: Sequence[str] | None, aero: Aerodynamics) -> list[str]:
     if len(set(names)) != len(names) or not names:
         raise InputError(f"wrt must name each parameter once (and at least one), got {names}")
     return names
-
-
-def _with_condition(kin: Kinematics, condition: str | float) -> Kinematics:
-    if isinstance(condition, str) and condition == "recorded":
-        return kin
-    if isinstance(condition, (str, bool)):
-        raise InputError(
-            f"condition must be 'recorded' or a forward speed in m/s, got {condition!r}"
-        )
-    return kin.with_forward_speed(finite_scalar("condition (forward speed, m/s)", condition))
 
 
 def _coefficient_columns(
