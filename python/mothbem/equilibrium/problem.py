@@ -13,6 +13,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -224,6 +225,12 @@ class Problem:
             res[:, 1] += extra[:, 2] / self.weight
         return res
 
+    @cached_property
+    def directions(self) -> dict[str, Array]:
+        """How the free unknowns move the kernel's inputs (the same at every point: the map
+        from parameters to coefficients is linear in each, :func:`parameter_directions`)."""
+        return parameter_directions(self.table0, self.pp0, [PARAMETERS[i] for i in self.space.free])
+
     def jacobian(self, x: Array) -> Array | None:
         """(3, k) exact Jacobian of the residuals at normalised point ``x``, of the means
         sampled at ``jacobian_samples`` (counted as ``k`` evaluations), or None where the model
@@ -236,14 +243,13 @@ class Problem:
         """
         self.monitor.check()
         p = self.space.full(np.asarray(x, dtype=float)[None])
-        names = [PARAMETERS[i] for i in self.space.free]
         try:
             jac = mean_jacobian(
                 self.moth,
                 self.tables(p)[0],
                 p[0, 0],
                 p[0, 1],
-                parameter_directions(self.table0, self.pp0, names),
+                self.directions,
                 k_L=p[0, INDEX["k_L"]],
                 k_D=p[0, INDEX["k_D"]],
                 n_samples=self.jacobian_samples,
@@ -256,7 +262,7 @@ class Problem:
             ok = bool(np.all(np.isfinite(d[:12])))
         except InputError:
             ok = False
-        self.monitor.record(len(names), 0 if ok else 1, notify=True)
+        self.monitor.record(self.space.size, 0 if ok else 1, notify=True)
         if not ok:
             return None
         w = self.weight
