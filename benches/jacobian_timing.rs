@@ -7,10 +7,12 @@
 //! `NDIRS` evaluations, as the trim's least squares makes it), and the exact Jacobian with
 //! and without power. Best of 7 runs: the machine is shared, the minimum is the cost.
 use mothbem::batch::{evaluate_batch, Params};
-use mothbem::model::{BodyParams, Constants, Moth, Options};
-use mothbem::strips::StripTable;
+use mothbem::model::{Constants, Options};
 use mothbem::tangent::{jacobian, Direction, Point};
 use std::time::Instant;
+
+mod common;
+use common::{coeffs, moth};
 
 fn env(name: &str, default: usize) -> usize {
     std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default)
@@ -32,21 +34,8 @@ fn best_of(reps: usize, mut f: impl FnMut() -> f64) -> f64 {
 
 fn main() {
     let (n, ns, nd) = (env("NSTRIPS", 200), env("NSAMPLES", 512), env("NDIRS", 12));
-    let big_r = 0.0483;
-    let dr = big_r / n as f64;
-    let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
-    let c: Vec<f64> = r.iter().map(|&x| { let s = x / big_r; 0.03 * s.powf(0.7) * (1.0 - s).powf(0.45) }).collect();
-    let e: Vec<f64> = c.iter().map(|c| c / 4.0).collect();
-    let moth = Moth::new(StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap(),
-        BodyParams { mass: 1.57e-3, wing_mass: 4e-5, length: 0.0455, hinge_x: 0.005, hinge_z: -0.003 }).unwrap();
-    let mut coeffs = [[0.0; 7]; 7];
-    coeffs[0] = [0.60, -0.0025, 0.0027, -0.0007, -0.0194, -0.0037, -0.0025];
-    coeffs[1] = [0.4741, 0.0021, -0.0033, 0.0007, 0.0211, 0.0037, 0.0030];
-    coeffs[2] = [0.3343, 0.9570, 0.0412, 0.0174, 0.0512, -0.0815, 0.0];
-    coeffs[3] = [0.0016, 0.0050, -0.0404, -0.0215, -0.0735, -0.0109, 0.0121];
-    coeffs[4] = [1.4739, -0.0141, -0.1376, -0.0183, -0.6555, -0.0785, -0.0404];
-    coeffs[5] = [1.7426, 0.0260, 0.0085, 0.0131, -0.0367, 0.0108, 0.0121];
-    coeffs[6] = [-0.2398, 0.1273, -0.0181, 0.0037, 0.0092, 0.0298, 0.0039];
+    let moth = moth(n);
+    let coeffs = coeffs();
     let (c0, o) = (Constants::default(), Options::default());
     let pt = Point { coeffs, n: 26.1, beta_r: 0.0, k_l: 1.0, k_d: 1.0 };
     // The trim's unknowns: n, beta_r, the means of chi and beta, the means and p-p scales of
