@@ -16,7 +16,7 @@ use crate::aero::{AddedMassPitch, Aero};
 use crate::aero_grad::{GradTables, TIMES_R};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
-use crate::kinematics::{check_fourier, extremum, peak_to_peak_exact, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
+use crate::kinematics::{check_fourier, extremum, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
 use crate::model::{Constants, Moth, Options, PitchRate, Spanwise};
 use crate::power;
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -573,11 +573,11 @@ fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64) -> Vec<T> {
 /// theorem, the phases' own derivatives do not enter; `n` does not change it).
 fn phi_pp<T: Real>(series: &Series) -> T {
     let c = &series.c[PHI];
-    let pp = peak_to_peak_exact(c, series.n, &[]);
+    let ((s_hi, x_hi), (s_lo, x_lo)) = (extremum(c, 1.0), extremum(c, -1.0));
+    let pp = x_hi - x_lo; // = peak_to_peak_exact, from the same two extrema
     if pp == 0.0 {
         return zero();
     }
-    let (s_hi, s_lo) = (extremum(c, 1.0).0, extremum(c, -1.0).0);
     let basis = |phase: f64| -> [f64; 7] {
         let mut b = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         for kk in 0..ORDER {

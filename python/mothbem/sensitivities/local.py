@@ -201,6 +201,7 @@ def sensitivity(
         table,
         kin.n,
         kin.beta_r,
+        # (one direction at least: the pass also gives the values)
         parameter_directions(table, pp, trim_names or ["k_L"]),
         k_L=k_L,
         k_D=k_D,
