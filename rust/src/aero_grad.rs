@@ -30,6 +30,26 @@ pub const WEIGHTS: [&str; 9] = ["1", "r", "r2", "r3", "d", "rd", "r2d", "h", "rh
 /// Column of `r w` for weight column `w` (`None` past `r^3`, `r^2 d` and `r h`).
 pub const TIMES_R: [Option<usize>; 9] = [Some(1), Some(2), Some(3), None, Some(5), Some(6), None, Some(8), None];
 
+/// Rows of the translational and rotational table ([`GradTables::translational`]).
+///
+/// The lift along `V` and the drag enter the kernel only as `k_L f_vL + k_D f_vD`: their
+/// values are kept apart (the derivatives in `k_L`, `k_D` need them), their derivatives are
+/// summed once, mixed at the sample's trim factors.
+pub mod row {
+    /// `f_nL`; its derivatives in `(beta, nu, y)` are rows `NL + 1 ..= NL + 3`.
+    pub const NL: usize = 0;
+    /// `f_vL`.
+    pub const VL: usize = 4;
+    /// `f_vD`.
+    pub const VD: usize = 5;
+    /// The first of the three derivatives of `k_L f_vL + k_D f_vD`.
+    pub const V_MIX: usize = 6;
+    /// `f_r`; its derivatives are rows `R + 1 ..= R + 3`.
+    pub const R: usize = 9;
+    /// Rows in all.
+    pub const COUNT: usize = 13;
+}
+
 /// `d/da` of the basis functions of [`basis`] at `a` (`cos a`, `sin a` >= 0).
 #[inline(always)]
 pub fn dbasis(ca: f64, sa: f64, w: f64, with_w: bool) -> [f64; N_BASIS] {
@@ -108,8 +128,8 @@ pub struct GradTables {
     /// `(n_padded, 9)`, column-major: the weight columns of [`WEIGHTS`].
     weights: DMatrix<f64>,
     /// The per-strip rows by block (scratch of [`accumulate`]).
-    g: Vec<[Lanes; 16]>,
-    /// `(16, 9)`: the translational and rotational table.
+    g: Vec<[Lanes; row::COUNT]>,
+    /// `(13, 9)`: the translational and rotational table (entries no sum needs stay 0).
     m: DMatrix<f64>,
     /// `(8, 3)`: the profile-power table.
     mp: DMatrix<f64>,
@@ -122,38 +142,33 @@ impl GradTables {
             let (r, d, h) = (tab.r[j], tab.d[j], tab.h[j]);
             [1.0, r, r * r, r * r * r, d, r * d, r * r * d, h, r * h][k]
         });
-        GradTables { weights, g: Vec::with_capacity(n / BLOCK), m: DMatrix::zeros(16, WEIGHTS.len()), mp: DMatrix::zeros(8, 3) }
+        GradTables { weights, g: Vec::with_capacity(n / BLOCK), m: DMatrix::zeros(row::COUNT, WEIGHTS.len()), mp: DMatrix::zeros(8, 3) }
     }
 
     /// The translational and rotational strip sums and their gradients for the projections
-    /// `p = [A_b, A_n, A_y, B_b, B_n, B_y]`: row `4 f + 0` of the result is function `f`'s
-    /// sums by weight column, rows `4 f + 1 + x` the sums of its derivative in component `x`
-    /// (so `dS/dA_x` is row `4 f + 1 + x` at the sum's weight, `dS/dB_x` the same row at
-    /// [`TIMES_R`] of it). Entries no sum needs are 0.
-    pub fn translational(&mut self, tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar) -> &DMatrix<f64> {
+    /// `p = [A_b, A_n, A_y, B_b, B_n, B_y]`, at trim factors `k = (k_L, k_D)` (which only mix
+    /// the derivative rows): row `q` of the result ([`row`]) is that row's sums by weight
+    /// column, so for a function with derivative rows `d + x`, `dS/dA_x` is row `d + x` at the
+    /// sum's weight and `dS/dB_x` the same row at [`TIMES_R`] of it. Only the entries the
+    /// kernel's sums use are computed ([`NEEDED`]); the others are 0.
+    pub fn translational(&mut self, tab: &StripTable, p: [f64; 6], k: (f64, f64), lift: &Polar, drag: &Polar) -> &DMatrix<f64> {
         let closed = closed_form(lift) && closed_form(drag);
-        let acc = {
-            #[cfg(target_arch = "x86_64")]
-            {
-                // SAFETY: the CPU supports the features the functions were compiled for.
-                match (crate::aero::simd_level(), closed) {
-                    (2, true) => unsafe { x86::accumulate_512(tab, p, lift, drag, &self.weights, &mut self.g) },
-                    (1, true) => unsafe { x86::accumulate_avx2(tab, p, lift, drag, &self.weights, &mut self.g) },
-                    (_, true) => accumulate::<true, Exact>(tab, p, lift, drag, &self.weights, &mut self.g),
-                    (_, false) => accumulate::<false, Exact>(tab, p, lift, drag, &self.weights, &mut self.g),
-                }
+        let args = (tab, p, k, lift, drag, &self.weights, &mut self.g, &mut self.m);
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: the CPU supports the features the functions were compiled for.
+            match (crate::aero::simd_level(), closed) {
+                (2, true) => unsafe { x86::accumulate_512(args) },
+                (1, true) => unsafe { x86::accumulate_avx2(args) },
+                (_, true) => accumulate::<true, Exact>(args),
+                (_, false) => accumulate::<false, Exact>(args),
             }
-            #[cfg(not(target_arch = "x86_64"))]
-            if closed {
-                accumulate::<true, Exact>(tab, p, lift, drag, &self.weights, &mut self.g)
-            } else {
-                accumulate::<false, Exact>(tab, p, lift, drag, &self.weights, &mut self.g)
-            }
-        };
-        for c in 0..16 {
-            for w in 0..WEIGHTS.len() {
-                self.m[(c, w)] = acc[c][w].iter().sum();
-            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        if closed {
+            accumulate::<true, Exact>(args)
+        } else {
+            accumulate::<false, Exact>(args)
         }
         &self.m
     }
@@ -238,10 +253,19 @@ fn polar_lanes(p: &Polar, ca: &Lanes, sa: &Lanes) -> (Lanes, Lanes) {
     (v, d)
 }
 
-/// [`strip_functions`] for a block of strips at radii `r`, closed-form polars, lane by lane:
-/// `out[4 f + x]` is function `f`'s value (`x = 0`) or derivative in component `x - 1`.
+/// One strip's rows of the table ([`row`]) from its [`strip_functions`] `f`, at trim
+/// factors `k = (k_L, k_D)`.
 #[inline(always)]
-fn block_closed<R: Rsqrt>(p: [f64; 6], r: &Lanes, lift: &Polar, drag: &Polar, out: &mut [Lanes; 16]) {
+pub fn table_rows(f: &[[f64; 4]; 4], k: (f64, f64)) -> [f64; row::COUNT] {
+    let [nl, vl, vd, fr] = f;
+    let mix = |x: usize| k.0 * vl[x] + k.1 * vd[x];
+    [nl[0], nl[1], nl[2], nl[3], vl[0], vd[0], mix(1), mix(2), mix(3), fr[0], fr[1], fr[2], fr[3]]
+}
+
+/// [`table_rows`] of [`strip_functions`] for a block of strips at radii `r`, closed-form
+/// polars, lane by lane.
+#[inline(always)]
+fn block_closed<R: Rsqrt>(p: [f64; 6], r: &Lanes, k: (f64, f64), lift: &Polar, drag: &Polar, out: &mut [Lanes; row::COUNT]) {
     let beta = lanes!(|l| p[0] + p[3] * r[l]);
     let nu = lanes!(|l| p[1] + p[4] * r[l]);
     let y = lanes!(|l| p[2] + p[5] * r[l]);
@@ -269,10 +293,10 @@ fn block_closed<R: Rsqrt>(p: [f64; 6], r: &Lanes, lift: &Polar, drag: &Polar, ou
     let vq = lanes!(|l| v[l] * qinv[l]);
     let v3q = lanes!(|l| v[l] * vv[l] * qinv[l]);
     let comp = [&beta, &nu, &y];
-    out[0] = lanes!(|l| sigma[l] * cl[l] * v3q[l]);
-    out[4] = lanes!(|l| -cl[l] * an[l] * vq[l]);
-    out[8] = lanes!(|l| cd[l] * v[l]);
-    out[12] = v;
+    out[row::NL] = lanes!(|l| sigma[l] * cl[l] * v3q[l]);
+    out[row::VL] = lanes!(|l| -cl[l] * an[l] * vq[l]);
+    out[row::VD] = lanes!(|l| cd[l] * v[l]);
+    out[row::R] = v;
     for x in 0..3 {
         let c = comp[x];
         let dv = lanes!(|l| c[l] * inv[l]);
@@ -280,65 +304,90 @@ fn block_closed<R: Rsqrt>(p: [f64; 6], r: &Lanes, lift: &Polar, drag: &Polar, ou
         let dqq = lanes!(|l| if x == 1 { 0.0 } else { c[l] * qinv[l] * qinv[l] });
         let dan = lanes!(|l| if x == 1 { sigma[l] } else { 0.0 });
         let dcx = lanes!(|l| dcl[l] * da[x][l]);
-        out[1 + x] = lanes!(|l| sigma[l] * (dcx[l] * v3q[l] + 3.0 * cl[l] * vq[l] * v[l] * dv[l] - cl[l] * v3q[l] * dqq[l]));
-        out[5 + x] = lanes!(|l| -(dcx[l] * an[l] * vq[l] + cl[l] * dan[l] * vq[l] + cl[l] * an[l] * dv[l] * qinv[l] - cl[l] * an[l] * vq[l] * dqq[l]));
-        out[9 + x] = lanes!(|l| dcd[l] * da[x][l] * v[l] + cd[l] * dv[l]);
-        out[13 + x] = dv;
+        out[row::NL + 1 + x] = lanes!(|l| sigma[l] * (dcx[l] * v3q[l] + 3.0 * cl[l] * vq[l] * v[l] * dv[l] - cl[l] * v3q[l] * dqq[l]));
+        let dvl = lanes!(|l| -(dcx[l] * an[l] * vq[l] + cl[l] * dan[l] * vq[l] + cl[l] * an[l] * dv[l] * qinv[l] - cl[l] * an[l] * vq[l] * dqq[l]));
+        out[row::V_MIX + x] = lanes!(|l| k.0 * dvl[l] + k.1 * (dcd[l] * da[x][l] * v[l] + cd[l] * dv[l]));
+        out[row::R + 1 + x] = dv;
     }
 }
 
-/// The gradient table's sums (see [`GradTables::translational`]) by lanes, `[row][weight][lane]`:
-/// first the per-strip rows of every block of [`BLOCK`] strips into `g` (closed-form polars
-/// lane by lane, [`block_closed`]; others strip by strip, [`strip_functions`]), then, function
-/// by function, their weighted sums (each function's 4 rows times its 5 or 7 weight columns:
-/// few enough accumulators to stay in registers).
+/// Weight columns summed for rows `0..4` ([`row::NL`] and its derivatives).
+const W_NL: [usize; 5] = [0, 1, 2, 4, 5];
+/// For rows `4..6` ([`row::VL`], [`row::VD`]).
+const W_V: [usize; 5] = [0, 1, 2, 4, 5];
+/// For rows `6..9` (the mixed derivatives).
+const W_MIX: [usize; 7] = [0, 1, 2, 3, 4, 5, 6];
+/// For rows `9..13` ([`row::R`] and its derivatives).
+const W_R: [usize; 5] = [0, 1, 2, 7, 8];
+
+/// The table's computed entries: `(first row, rows, weight columns)`. The kernel's sums use
+/// weights `1, r, d` of `f_nL`, `1, r, r^2, d, r d` of `f_vL` and `f_vD`, `1, r, h` of `f_r`,
+/// and the derivatives also at [`TIMES_R`] of those.
+pub const NEEDED: [(usize, usize, &[usize]); 4] = [(row::NL, 4, &W_NL), (row::VL, 2, &W_V), (row::V_MIX, 3, &W_MIX), (row::R, 4, &W_R)];
+
+/// The weighted sums of `H` rows from `r0` at weight columns `ws` over all blocks, each in
+/// its own accumulator (at most 21: they stay in registers), summed over the lanes into `m`.
 #[inline(always)]
-fn accumulate<const CLOSED: bool, R: Rsqrt>(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, weights: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
+fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+    let n = g.len() * BLOCK;
+    let mut a = [[[0.0f64; BLOCK]; K]; H];
+    for (b, blk) in g.iter().enumerate() {
+        let j0 = b * BLOCK;
+        let rows: [&Lanes; H] = std::array::from_fn(|h| &blk[r0 + h]);
+        let wv: [&Lanes; K] = std::array::from_fn(|kk| w[ws[kk] * n + j0..ws[kk] * n + j0 + BLOCK].try_into().expect("a block of strips"));
+        for h in 0..H {
+            for kk in 0..K {
+                a[h][kk] = lanes!(|l| rows[h][l].mul_add(wv[kk][l], a[h][kk][l]));
+            }
+        }
+    }
+    for (h, ah) in a.iter().enumerate() {
+        for (kk, &k) in ws.iter().enumerate() {
+            m[(r0 + h, k)] = ah[kk].iter().sum();
+        }
+    }
+}
+
+/// The arguments of [`accumulate`]: the strips, the projections, the trim factors, the
+/// polars, the weight columns, the block scratch and the table written.
+type AccArgs<'a> = (&'a StripTable, [f64; 6], (f64, f64), &'a Polar, &'a Polar, &'a DMatrix<f64>, &'a mut Vec<[Lanes; row::COUNT]>, &'a mut DMatrix<f64>);
+
+/// The table of [`GradTables::translational`]: first the per-strip rows of every block of
+/// [`BLOCK`] strips into `g` (closed-form polars lane by lane, [`block_closed`]; others strip
+/// by strip, [`strip_functions`]), each scaled by its strip's `c dr` (the rotational rows by
+/// `c^2 dr`); then the weighted sums of [`NEEDED`], group by group.
+#[inline(always)]
+fn accumulate<const CLOSED: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, m): AccArgs<'_>) {
     let n = tab.n_padded;
     assert!(weights.nrows() == n && n.is_multiple_of(BLOCK) && tab.r.len() >= n && tab.c_dr.len() >= n && tab.crot_dr.len() >= n);
     let nb = n / BLOCK;
-    g.resize(nb, [[0.0; BLOCK]; 16]);
+    g.resize(nb, [[0.0; BLOCK]; row::COUNT]);
     for (b, blk) in g.iter_mut().enumerate() {
         let j0 = b * BLOCK;
         let r: &Lanes = tab.r[j0..j0 + BLOCK].try_into().expect("a block of strips");
         if CLOSED {
-            block_closed::<R>(p, r, lift, drag, blk);
+            block_closed::<R>(p, r, k, lift, drag, blk);
         } else {
             for l in 0..BLOCK {
                 let rr = r[l];
                 let f = strip_functions::<false>(p[0] + p[3] * rr, p[1] + p[4] * rr, p[2] + p[5] * rr, lift, drag);
-                for c in 0..16 {
-                    blk[c][l] = f[c / 4][c % 4];
+                for (c, x) in table_rows(&f, k).into_iter().enumerate() {
+                    blk[c][l] = x;
                 }
             }
         }
         let cdr: &Lanes = tab.c_dr[j0..j0 + BLOCK].try_into().expect("a block of strips");
         let crot: &Lanes = tab.crot_dr[j0..j0 + BLOCK].try_into().expect("a block of strips");
-        for (c, row) in blk.iter_mut().enumerate() {
-            let scale = if c < 12 { cdr } else { crot };
-            *row = lanes!(|l| row[l] * scale[l]);
+        for (c, rw) in blk.iter_mut().enumerate() {
+            let scale = if c < row::R { cdr } else { crot };
+            *rw = lanes!(|l| rw[l] * scale[l]);
         }
     }
-    // Two rows at a time over all blocks, their nine weighted sums each in registers.
     let w = weights.as_slice();
-    let mut acc = [[[0.0f64; BLOCK]; 9]; 16];
-    for c0 in (0..16).step_by(2) {
-        let mut a = [[[0.0f64; BLOCK]; 9]; 2];
-        for (b, blk) in g.iter().enumerate() {
-            let j0 = b * BLOCK;
-            for k in 0..9 {
-                let wk: &Lanes = w[k * n + j0..k * n + j0 + BLOCK].try_into().expect("a block of strips");
-                for (h, ah) in a.iter_mut().enumerate() {
-                    for l in 0..BLOCK {
-                        ah[k][l] = blk[c0 + h][l].mul_add(wk[l], ah[k][l]);
-                    }
-                }
-            }
-        }
-        acc[c0] = a[0];
-        acc[c0 + 1] = a[1];
-    }
-    acc
+    weighted::<4, 5>(g, w, row::NL, W_NL, m);
+    weighted::<2, 5>(g, w, row::VL, W_V, m);
+    weighted::<3, 7>(g, w, row::V_MIX, W_MIX, m);
+    weighted::<4, 5>(g, w, row::R, W_R, m);
 }
 
 /// [`accumulate`] compiled for the vector instruction sets of [`crate::aero::simd_level`]; on
@@ -346,8 +395,7 @@ fn accumulate<const CLOSED: bool, R: Rsqrt>(tab: &StripTable, p: [f64; 6], lift:
 /// Newton steps (as the kernel's strip loop), which agree with `1 / x.sqrt()` to a few ulp.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{accumulate, Exact, Lanes, Polar, Rsqrt, StripTable, BLOCK, TINY};
-    use nalgebra::DMatrix;
+    use super::{accumulate, AccArgs, Exact, Lanes, Rsqrt, BLOCK, TINY};
     use std::arch::x86_64::*;
 
     /// The AVX-512 reciprocal square root.
@@ -380,13 +428,13 @@ mod x86 {
     }
 
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    pub(super) unsafe fn accumulate_512(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, w: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
-        accumulate::<true, Avx512>(tab, p, lift, drag, w, g)
+    pub(super) unsafe fn accumulate_512(args: AccArgs<'_>) {
+        accumulate::<true, Avx512>(args)
     }
 
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn accumulate_avx2(tab: &StripTable, p: [f64; 6], lift: &Polar, drag: &Polar, w: &DMatrix<f64>, g: &mut Vec<[Lanes; 16]>) -> [[Lanes; 9]; 16] {
-        accumulate::<true, Exact>(tab, p, lift, drag, w, g)
+    pub(super) unsafe fn accumulate_avx2(args: AccArgs<'_>) {
+        accumulate::<true, Exact>(args)
     }
 }
 
@@ -407,16 +455,58 @@ mod tests {
     proptest! {
         /// The lane-by-lane block is the strip-by-strip function.
         #[test]
-        fn block_is_the_strip_function(p in proptest::array::uniform6(-3.0f64..3.0), which in 0usize..2) {
+        fn block_is_the_strip_function(p in proptest::array::uniform6(-3.0f64..3.0), k in (0.2f64..3.0, 0.2f64..3.0), which in 0usize..2) {
             let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }) };
             let r: Lanes = std::array::from_fn(|l| 0.005 * l as f64);
-            let mut out = [[0.0; BLOCK]; 16];
-            block_closed::<Exact>(p, &r, &lift, &drag, &mut out);
+            let mut out = [[0.0; BLOCK]; row::COUNT];
+            block_closed::<Exact>(p, &r, k, &lift, &drag, &mut out);
             for l in 0..BLOCK {
                 let f = strip_functions::<true>(p[0] + p[3] * r[l], p[1] + p[4] * r[l], p[2] + p[5] * r[l], &lift, &drag);
-                for c in 0..16 {
-                    let want = f[c / 4][c % 4];
+                // the layout of `row`, written out from the per-function table
+                let mix = |x: usize| k.0 * f[1][x] + k.1 * f[2][x];
+                let rows = [f[0][0], f[0][1], f[0][2], f[0][3], f[1][0], f[2][0], mix(1), mix(2), mix(3), f[3][0], f[3][1], f[3][2], f[3][3]];
+                for c in 0..row::COUNT {
+                    let want = rows[c];
                     prop_assert!((out[c][l] - want).abs() <= 1e-13 * (1.0 + want.abs()), "{c} {l}: {} vs {want}", out[c][l]);
+                }
+            }
+        }
+
+        /// Every computed entry of the table is its sum over the strips, taken strip by strip
+        /// (each vectorised path against the definition), and the others are 0.
+        #[test]
+        fn table_is_the_sum_over_strips(p in proptest::array::uniform6(-3.0f64..3.0), k in (0.2f64..3.0, 0.2f64..3.0), which in 0usize..3) {
+            let (lift, drag) = match which {
+                0 => (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG),
+                1 => dickinson(),
+                _ => (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }),
+            };
+            let n = 37; // padded to a multiple of BLOCK
+            let r: Vec<f64> = (0..n).map(|i| 0.001 * (i as f64 + 0.5)).collect();
+            let c: Vec<f64> = r.iter().map(|x| 0.01 + 0.2 * x).collect();
+            let e: Vec<f64> = c.iter().map(|x| 0.3 * x).collect();
+            let tab = StripTable::new(&r, &c, &e, &vec![0.001; n]).unwrap();
+            let mut gt = GradTables::new(&tab);
+            let m = gt.translational(&tab, p, k, &lift, &drag).clone();
+            let mut want = DMatrix::<f64>::zeros(row::COUNT, WEIGHTS.len());
+            for j in 0..tab.n_padded {
+                let rr = tab.r[j];
+                let f = strip_functions::<false>(p[0] + p[3] * rr, p[1] + p[4] * rr, p[2] + p[5] * rr, &lift, &drag);
+                let (d, h) = (tab.d[j], tab.h[j]);
+                let w = [1.0, rr, rr * rr, rr * rr * rr, d, rr * d, rr * rr * d, h, rr * h];
+                for (q, x) in table_rows(&f, k).into_iter().enumerate() {
+                    let scale = if q < row::R { tab.c_dr[j] } else { tab.crot_dr[j] };
+                    for (kk, wk) in w.iter().enumerate() {
+                        want[(q, kk)] += x * scale * wk;
+                    }
+                }
+            }
+            for q in 0..row::COUNT {
+                for kk in 0..WEIGHTS.len() {
+                    let computed = NEEDED.iter().any(|(r0, h, ws)| (*r0..r0 + h).contains(&q) && ws.contains(&kk));
+                    let expect = if computed { want[(q, kk)] } else { 0.0 };
+                    let scale = 1e-12 * (1.0 + want.row(q).amax());
+                    prop_assert!((m[(q, kk)] - expect).abs() <= scale, "row {q} weight {kk}: {} vs {expect}", m[(q, kk)]);
                 }
             }
         }

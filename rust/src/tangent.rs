@@ -13,7 +13,7 @@
 //! the kernel.
 
 use crate::aero::{AddedMassPitch, Aero};
-use crate::aero_grad::{GradTables, TIMES_R};
+use crate::aero_grad::{row, GradTables, TIMES_R};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
 use crate::kinematics::{check_fourier, extremum, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
@@ -388,14 +388,19 @@ impl<T: Real> Acc<T> {
     }
 }
 
-/// A strip sum and its derivative from the gradient table: function `f`'s sum at weight `w`
+/// A strip sum and its derivative from the gradient table: row `value`'s sum at weight `w`
 /// at the real point, with the derivatives of its first-order expansion in the projections
-/// `p` (`dS/dA_x` at `w`, `dS/dB_x` at `r w`).
+/// `p` (from the derivative rows starting at `grad`).
 #[inline(always)]
-fn sum<T: Real>(m: &nalgebra::DMatrix<f64>, f: usize, w: usize, p: &[T; 6]) -> T {
+fn sum<T: Real>(m: &nalgebra::DMatrix<f64>, value: usize, grad: usize, w: usize, p: &[T; 6]) -> T {
+    T::taylor(m[(value, w)], &gradient(m, grad, w), p)
+}
+
+/// The gradient in the six projections of a strip sum at weight `w` whose derivative rows
+/// start at `grad` (`dS/dA_x` at `w`, `dS/dB_x` at [`TIMES_R`] of it).
+fn gradient(m: &nalgebra::DMatrix<f64>, grad: usize, w: usize) -> [f64; 6] {
     let wr = TIMES_R[w].expect("a weight with an r column");
-    let g = [0, 1, 2, 3, 4, 5].map(|k| m[(4 * f + 1 + k % 3, if k < 3 { w } else { wr })]);
-    T::taylor(m[(4 * f, w)], &g, p)
+    [0, 1, 2, 3, 4, 5].map(|k| m[(grad + k % 3, if k < 3 { w } else { wr })])
 }
 
 /// The translational and rotational strip sums of one sample at `T` (the layout of
@@ -403,23 +408,18 @@ fn sum<T: Real>(m: &nalgebra::DMatrix<f64>, f: usize, w: usize, p: &[T; 6]) -> T
 fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables) -> [T; 11] {
     let proj = [ws.b_w.dot(&ws.a), ws.n_w.dot(&ws.a), ws.a.y, ws.b_w.dot(&ws.b), ws.n_w.dot(&ws.b), ws.b.y];
     let ae = &cx.o.aero;
-    let m = gt.translational(&cx.moth.strips, proj.map(|p| p.re()), &ae.lift, &ae.drag);
+    let (kl, kd) = (k_l.re(), cx.k_d.re());
+    let m = gt.translational(&cx.moth.strips, proj.map(|p| p.re()), (kl, kd), &ae.lift, &ae.drag);
     let dp = &proj;
-    let (nl, vl, vd, fr) = (0, 1, 2, 3);
-    let tv = |w: usize| k_l * sum(m, vl, w, dp) + cx.k_d * sum(m, vd, w, dp);
-    [
-        k_l * sum(m, nl, 0, dp),
-        k_l * sum(m, nl, 1, dp),
-        k_l * sum(m, nl, 4, dp),
-        tv(0),
-        tv(1),
-        tv(2),
-        tv(4),
-        tv(5),
-        sum(m, fr, 0, dp),
-        sum(m, fr, 1, dp),
-        sum(m, fr, 7, dp),
-    ]
+    let n = |w: usize| k_l * sum(m, row::NL, row::NL + 1, w, dp);
+    // k_L S_vL + k_D S_vD: the projections' part from the mixed rows, the factors' own part
+    // from the values.
+    let tv = |w: usize| {
+        let (svl, svd) = (m[(row::VL, w)], m[(row::VD, w)]);
+        T::taylor(kl * svl + kd * svd, &gradient(m, row::V_MIX, w), dp) + (k_l - kl) * svl + (cx.k_d - kd) * svd
+    };
+    let rot = |w: usize| sum(m, row::R, row::R + 1, w, dp);
+    [n(0), n(1), n(4), tv(0), tv(1), tv(2), tv(4), tv(5), rot(0), rot(1), rot(7)]
 }
 
 /// Profile power per unit `C_D,pro` and the z_b force per unit `C_D,pro` of one sample.
