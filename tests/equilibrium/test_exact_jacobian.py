@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import mothbem as mb
-from mothbem.equilibrium.bounds import resolve_space
+from mothbem.equilibrium.bounds import INDEX, resolve_space
 from mothbem.equilibrium.problem import Problem
 
 MOTH = mb.example_moth()
@@ -95,3 +95,26 @@ def test_trim_with_exact_jacobians_finds_the_same_zeros():
         )
         assert np.max(np.abs(b.residuals)) <= 1e-5
     assert ex.best.distance == pytest.approx(fd.best.distance, abs=1e-5)
+
+
+@pytest.mark.parametrize(("body_drag", "inertial"), [(False, False), (True, True)])
+def test_problem_residuals_are_the_evaluations(body_drag, inertial):
+    """The search's residuals (its prepared kernel call) against mb.evaluate of the same
+    kinematics, with the body drag and the inertial force added as eps1 and eps2 add them."""
+    kin = KIN.with_forward_speed(1.2)
+    space = resolve_space(kin, bounds=None, fixed=None, k_L=0.9, k_D=1.2, clip_start=False)
+    prob = Problem(MOTH, kin, space, n_samples=256, body_drag=body_drag, inertial=inertial)
+    rng = np.random.default_rng(5)
+    X = rng.uniform(0.1, 0.9, (3, space.size))
+    P = space.full(X)
+    got = prob.residuals(X)
+    for b in range(3):
+        k = mb.Kinematics.from_array(P[b, 0], P[b, 1], prob.tables(P[b : b + 1])[0])
+        ev = mb.evaluate(MOTH, k, k_L=P[b, INDEX["k_L"]], k_D=P[b, INDEX["k_D"]], n_samples=256)
+        want = np.array(ev.residuals)
+        w = ev.weight
+        if body_drag:
+            want[:2] += np.mean(ev.body_drag, axis=0)[[0, 2]] / w
+        if inertial:
+            want[:2] += np.mean(ev.inertial_force, axis=0)[[0, 2]] / w
+        np.testing.assert_allclose(got[b], want, rtol=1e-10, atol=1e-13)

@@ -1,11 +1,12 @@
 """The trim's residual problem: normalised parameter vectors to residuals, one batched kernel call.
 
 :class:`Problem` maps a batch of points of a :class:`~mothbem.equilibrium.bounds.ParameterSpace`
-to (7, 7) coefficient tables (each angle's mean and p-p set by
-:func:`mothbem.conventions.fourier.set_mean_pp`) and evaluates them in one
-:func:`~mothbem.model.evaluation.evaluate_batch` call. A :class:`Monitor`, shared by every
-local solve of a search, counts the evaluations, calls the user's callback, and stops the
-search (budget, interrupt, callback error) by raising :class:`Abort` before a kernel call.
+to (7, 7) coefficient tables (each angle's mean and p-p set as
+:func:`mothbem.conventions.fourier.set_mean_pp` sets them) and evaluates them in one kernel
+call, through a :class:`~mothbem.model.evaluation.PreparedModel` made once per search. A
+:class:`Monitor`, shared by every local solve of a search, counts the evaluations, calls the
+user's callback, and stops the search (budget, interrupt, callback error) by raising
+:class:`Abort` before a kernel call.
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mothbem.conventions.constants import Constants
-from mothbem.conventions.fourier import set_mean_pp
 from mothbem.equilibrium.bounds import (
     INDEX,
     MEAN_INDEX,
@@ -34,12 +34,8 @@ from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import (
-    DEFAULT_N_SAMPLES,
-    ModelOptions,
-    evaluate_batch,
-    mean_jacobian,
-)
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, PreparedModel
+from mothbem.model.results import residuals
 
 Array = NDArray[np.float64]
 
@@ -184,43 +180,53 @@ class Problem:
         self.table0 = np.array(kin.as_array(), dtype=float)
         self.name = kin.name
         self.pp0 = np.array([kin.pp(v) for v in VARIABLES[:5]])
+        # Each angle's harmonics per unit p-p ratio (0 for a constant series, whose p-p the
+        # parameter space never moves): the tables are ``a0 = mean``, harmonics times pp/pp0.
+        self._flat = self.pp0 == 0.0
         self.x_ref = space.normalise(space.ref)
-        self.n_samples = n_samples
         self.model_options = model_options
         self.constants = constants or Constants()
+        self.kernel = PreparedModel(
+            moth,
+            n_samples=n_samples,
+            options=model_options,
+            constants=self.constants,
+            aerodynamics=aerodynamics,
+        )
+        self.n_samples = self.kernel.n_samples
         self.body_drag = body_drag
         self.inertial = inertial
         self.monitor = monitor or Monitor()
         self.weight = moth.body.mass * self.constants.g
 
     def tables(self, p: Array) -> Array:
-        """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised)."""
-        t = np.broadcast_to(self.table0, (p.shape[0], 7, 7)).copy()
-        t[:, :5] = set_mean_pp(self.table0[:5], p[:, MEAN_INDEX], p[:, PP_INDEX], pp0=self.pp0)
+        """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised; the
+        arithmetic of :func:`~mothbem.conventions.fourier.set_mean_pp`)."""
+        t = np.empty((p.shape[0], 7, 7))
+        t[:] = self.table0
+        scale = np.divide(
+            p[:, PP_INDEX], self.pp0, out=np.zeros((p.shape[0], 5)), where=~self._flat
+        )
+        t[:, :5] *= scale[:, :, None]
+        t[:, :5, 0] = p[:, MEAN_INDEX]
         return t
 
     def evaluate(self, p: Array) -> Array:
         """(B, 3) residuals at (B, 14) parameter vectors, possibly non-finite: one kernel call."""
-        out = evaluate_batch(
-            self.moth,
-            coeffs=self.tables(p),
-            n=p[:, 0],
-            beta_r=p[:, 1],
-            k_L=p[:, INDEX["k_L"]],
-            k_D=p[:, INDEX["k_D"]],
-            n_samples=self.n_samples,
-            options=self.model_options,
-            constants=self.constants,
-            aerodynamics=self.aerodynamics,
-            with_power=False,
+        out = self.kernel.means(
+            self.tables(p),
+            p[:, 0],
+            p[:, 1],
+            p[:, INDEX["k_L"]],
+            p[:, INDEX["k_D"]],
         )
-        res = np.array(out.residuals, dtype=float)
+        res = residuals(out["force_mean"], out["moment_mean"], self.weight, self.moth.wing.r2)
         if self.body_drag or self.inertial:
             extra = np.zeros((p.shape[0], 3))
             if self.body_drag:
-                extra += out.body_drag_mean
+                extra += out["body_drag_mean"]
             if self.inertial:
-                extra += out.inertial_force_mean
+                extra += out["inertial_force_mean"]
             res[:, 0] += extra[:, 0] / self.weight
             res[:, 1] += extra[:, 2] / self.weight
         return res
@@ -244,8 +250,7 @@ class Problem:
         self.monitor.check()
         p = self.space.full(np.asarray(x, dtype=float)[None])
         try:
-            jac = mean_jacobian(
-                self.moth,
+            jac = self.kernel.jacobian(
                 self.tables(p)[0],
                 p[0, 0],
                 p[0, 1],
@@ -253,9 +258,6 @@ class Problem:
                 k_L=p[0, INDEX["k_L"]],
                 k_D=p[0, INDEX["k_D"]],
                 n_samples=self.jacobian_samples,
-                options=self.model_options,
-                constants=self.constants,
-                aerodynamics=self.aerodynamics,
                 with_power=False,
             )
             d = np.asarray(jac["jacobian"])

@@ -77,7 +77,7 @@ class Kinematics:
     2.0
     """
 
-    __slots__ = ("_n", "_beta_r", "_c", "name")
+    __slots__ = ("_n", "_beta_r", "_c", "_pps", "name")
 
     def __init__(
         self,
@@ -118,6 +118,7 @@ class Kinematics:
                 table[i] = finite_array(f"coeffs[{v!r}]", raw, shape=(fourier.N_COEFFS,))
         table.setflags(write=False)
         self._c = table
+        self._pps: Array | None = None  # the peak-to-peaks, found on first use
         self.name = name
 
     @classmethod
@@ -180,8 +181,15 @@ class Kinematics:
         return float(self._row(name)[0])
 
     def pp(self, name: str) -> float:
-        """Peak-to-peak ``max - min`` of ``name`` over one period."""
-        return fourier.peak_to_peak(self._row(name), self._n)
+        """Peak-to-peak ``max - min`` of ``name`` over one period.
+
+        All seven are found together on the first call (the table is read-only, so they are
+        kept): one vectorised extremum search costs about what one series' does.
+        """
+        self._row(name)  # the name's check
+        if self._pps is None:
+            self._pps = fourier.peak_to_peaks(self._c)
+        return float(self._pps[VARIABLES.index(name)])
 
     # -- changes ------------------------------------------------------------------------------
     def replace(

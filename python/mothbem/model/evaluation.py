@@ -611,16 +611,138 @@ def _run_batch(
             with_power,
         )
     table, n_arr, br_arr = items
+    return _fourier_batch(model, table, n_arr, br_arr, kl, kd, n_samples, with_power)
+
+
+def _fourier_batch(
+    model: Any,
+    table: ArrayLike,
+    n: ArrayLike,
+    beta_r: ArrayLike,
+    kl: ArrayLike,
+    kd: ArrayLike,
+    n_samples: int,
+    with_power: bool,
+) -> Any:
+    """The kernel's batch call for Fourier kinematics (arrays made contiguous float64)."""
+
+    def f64(x: ArrayLike) -> NDArray[np.float64]:
+        return np.ascontiguousarray(x, dtype=np.float64)
+
     return _core.evaluate_batch(
-        model,
-        np.ascontiguousarray(table, dtype=np.float64),
-        np.ascontiguousarray(n_arr, dtype=np.float64),
-        np.ascontiguousarray(br_arr, dtype=np.float64),
-        kl,
-        kd,
-        n_samples,
-        with_power,
+        model, f64(table), f64(n), f64(beta_r), f64(kl), f64(kd), n_samples, with_power
     )
+
+
+class PreparedModel:
+    """A moth and its model settings, converted once into the kernel's input.
+
+    For callers that evaluate one moth many times, as the trim's inner loop does: the checks
+    and the conversion that :func:`evaluate_batch` and :func:`mean_jacobian` make on every
+    call are made here once, and each call passes its arrays straight to the kernel (which
+    checks them again, before any work).
+
+    Parameters
+    ----------
+    moth : Moth
+    n_samples : int
+        Samples per wingstroke of :meth:`means` (and of :meth:`jacobian` unless it is given
+        its own).
+    options, constants, aerodynamics
+        As for :func:`evaluate_batch` (``None`` for the defaults).
+
+    Raises
+    ------
+    InputError
+        As :func:`evaluate_batch` for the moth, ``n_samples`` and the settings.
+    """
+
+    __slots__ = ("constants", "model", "moth", "n_samples")
+
+    def __init__(
+        self,
+        moth: Moth,
+        *,
+        n_samples: int = DEFAULT_N_SAMPLES,
+        options: ModelOptions | None = None,
+        constants: Constants | None = None,
+        aerodynamics: Aerodynamics | None = None,
+    ) -> None:
+        if not isinstance(moth, Moth):
+            raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+        self.constants, self.model = _kernel_model(moth, constants, None, options, aerodynamics)
+        self.moth = moth
+        self.n_samples = _n_samples(n_samples)
+
+    def __repr__(self) -> str:
+        return (
+            f"PreparedModel({self.moth.name!r}, {self.moth.wing.n_strips} strips, "
+            f"{self.n_samples} samples)"
+        )
+
+    def means(
+        self,
+        coeffs: ArrayLike,
+        n: ArrayLike,
+        beta_r: ArrayLike,
+        k_L: ArrayLike,
+        k_D: ArrayLike,
+        *,
+        with_power: bool = False,
+    ) -> Any:
+        """The kernel's raw batch means (a dict of arrays: ``force_mean``, ``moment_mean``,
+        ``inertial_force_mean``, ``body_drag_mean``, ...) at ``coeffs`` (B, 7, 7), ``n``,
+        ``beta_r``, ``k_L``, ``k_D`` (B,).
+
+        Raises
+        ------
+        ValueError
+            The kernel's checks of the arrays (shapes, finiteness, sizes).
+        """
+        return _fourier_batch(self.model, coeffs, n, beta_r, k_L, k_D, self.n_samples, with_power)
+
+    def jacobian(
+        self,
+        coeffs: ArrayLike,
+        n: float,
+        beta_r: float,
+        directions: dict[str, Any],
+        *,
+        k_L: float,
+        k_D: float,
+        with_power: bool,
+        n_samples: int | None = None,
+    ) -> dict[str, Any]:
+        """:func:`mean_jacobian` of this moth (the same arguments and result), at
+        ``n_samples`` (default the model's).
+
+        Raises
+        ------
+        InputError
+            A bad ``n_samples``, the kernel's checks, or a direction array of the wrong shape.
+        """
+        n_samples = self.n_samples if n_samples is None else _n_samples(n_samples)
+        d = {k: np.ascontiguousarray(directions[k], dtype=float) for k in _DIRECTION_KEYS}
+        try:
+            return dict(
+                _core.mean_jacobian(
+                    self.model,
+                    np.ascontiguousarray(coeffs, dtype=float),
+                    float(n),
+                    float(beta_r),
+                    float(k_L),
+                    float(k_D),
+                    d["dcoeffs"],
+                    d["dn"],
+                    d["dbeta_r"],
+                    d["dk_l"],
+                    d["dk_d"],
+                    n_samples,
+                    bool(with_power),
+                )
+            )
+        except ValueError as exc:
+            raise InputError(f"mean_jacobian: {exc}") from None
 
 
 def _strip_samples(n_samples: int, n_strips: int) -> None:
@@ -834,31 +956,14 @@ def mean_jacobian(
         Bad inputs (the kernel's checks, before any work), or a direction array of the wrong
         shape.
     """
-    if not isinstance(moth, Moth):
-        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
-    _, model = _kernel_model(moth, constants, None, options, aerodynamics)
-    d = {k: np.ascontiguousarray(directions[k], dtype=float) for k in _DIRECTION_KEYS}
-    table = np.ascontiguousarray(coeffs, dtype=float)
-    try:
-        return dict(
-            _core.mean_jacobian(
-                model,
-                table,
-                float(n),
-                float(beta_r),
-                float(k_L),
-                float(k_D),
-                d["dcoeffs"],
-                d["dn"],
-                d["dbeta_r"],
-                d["dk_l"],
-                d["dk_d"],
-                _n_samples(n_samples),
-                bool(with_power),
-            )
-        )
-    except ValueError as exc:
-        raise InputError(f"mean_jacobian: {exc}") from None
+    kernel = PreparedModel(
+        moth,
+        n_samples=n_samples,
+        options=options,
+        constants=constants,
+        aerodynamics=aerodynamics,
+    )
+    return kernel.jacobian(coeffs, n, beta_r, directions, k_L=k_L, k_D=k_D, with_power=with_power)
 
 
 _DIRECTION_KEYS = ("dcoeffs", "dn", "dbeta_r", "dk_l", "dk_d")
@@ -866,6 +971,7 @@ _DIRECTION_KEYS = ("dcoeffs", "dn", "dbeta_r", "dk_l", "dk_d")
 
 __all__ = [
     "DEFAULT_N_SAMPLES",
+    "PreparedModel",
     "MAX_BATCH",
     "MAX_SAMPLES",
     "MAX_STRIPS",
