@@ -5,8 +5,8 @@ One run, one moth (the example hawkmoth, 200 strips, the default samples per win
 1. cost evaluations per second through the batch path (raw ``evaluate_batch`` and the trim's
    own parameter-vector -> residual map), by batch size;
 2. for the default method (least squares, with exact Jacobians and with the forward
-   differences they replace) and for bounded Nelder-Mead, with 1 and 2 worker threads: wall
-   time to 10 zeros, kernel evaluations used, evaluations per zero;
+   differences they replace, in alternating runs) and for bounded Nelder-Mead, with 1, 2 (and
+   4) worker threads: wall time to 10 zeros, kernel evaluations used, evaluations per zero;
 3. the closest-equilibrium mode against the multi-start pick.
 
 Usage: ``python benches/bench_trim.py [--strips 200] [--samples 256] [--repeats 3]``.
@@ -68,48 +68,57 @@ def batch_throughput(moth, kin, n_samples: int) -> None:
         )
 
 
+def _trim(moth, kin, n_samples: int, method: str, jacobian: str, workers: int):
+    return mb.trim(
+        moth,
+        kin,
+        n_zeros=10,
+        seed=0,
+        method=method,
+        n_samples=n_samples,
+        progress=False,
+        n_workers=workers,
+        options={"jacobian": jacobian},
+    )
+
+
+def _row(label: str, workers: int, runs: list) -> float:
+    wall = statistics.median(r.wall_time for r in runs)
+    r = runs[0]
+    per_zero = r.evaluations / max(1, len(r.zeros))
+    print(
+        f"   {label:<15}{workers:>8}{wall:>9.3f}{r.evaluations:>8d}{per_zero:>12.0f}"
+        f"{r.evaluations / wall:>9.0f}{r.starts:>8d}{len(r.zeros):>7d}  "
+        f"{r.best.max_residual:.1e}, {r.best.distance:.4f}" + ("" if r.trimmed else "  NOT TRIMMED")
+    )
+    if not r.trimmed:  # why, and what to try
+        print(textwrap.indent(r.diagnosis(), "      "))
+    return wall
+
+
 def searches(moth, kin, n_samples: int, repeats: int) -> None:
-    print("\n2. time to 10 zeros (seed 0; median of repeats; evaluations are per run)")
+    print(
+        "\n2. time to 10 zeros (seed 0; median of repeats; exact and forward runs alternate, "
+        "so that the shared machine's drift falls on both; evaluations are per run)"
+    )
     print(
         f"   {'method':<15}{'workers':>8}{'wall s':>9}{'evals':>8}{'evals/zero':>12}"
         f"{'evals/s':>9}{'starts':>8}{'zeros':>7}  best max|eps|, distance"
     )
-    for method, jacobian, workers, reps in (
-        ("least_squares", "exact", 1, repeats),
-        ("least_squares", "forward", 1, repeats),
-        ("least_squares", "exact", 2, repeats),
-        ("least_squares", "forward", 2, repeats),
-        ("least_squares", "exact", 4, repeats),
-        ("nelder-mead", "exact", 1, 1),
-        ("nelder-mead", "exact", 2, 1),
-    ):
-        runs = []
-        for _ in range(reps):
-            res = mb.trim(
-                moth,
-                kin,
-                n_zeros=10,
-                seed=0,
-                method=method,
-                n_samples=n_samples,
-                progress=False,
-                n_workers=workers,
-                options={"jacobian": jacobian},
-            )
-            runs.append(res)
-        if method == "least_squares":
-            method = f"ls, {jacobian}"
-        wall = statistics.median(r.wall_time for r in runs)
-        r = runs[0]
-        per_zero = r.evaluations / max(1, len(r.zeros))
+    for workers in (1, 2, 4):
+        runs: dict[str, list] = {"exact": [], "forward": []}
+        for _ in range(repeats):
+            for jac in runs:
+                runs[jac].append(_trim(moth, kin, n_samples, "least_squares", jac, workers))
+        walls = {jac: _row(f"ls, {jac}", workers, rs) for jac, rs in runs.items()}
+        pairs = [f.wall_time / e.wall_time for e, f in zip(runs["exact"], runs["forward"])]
         print(
-            f"   {method:<15}{workers:>8}{wall:>9.2f}{r.evaluations:>8d}{per_zero:>12.0f}"
-            f"{r.evaluations / wall:>9.0f}{r.starts:>8d}{len(r.zeros):>7d}  "
-            f"{r.best.max_residual:.1e}, {r.best.distance:.4f}"
-            + ("" if r.trimmed else "  NOT TRIMMED")
+            f"   {'':<15}{'':>8}  exact {walls['forward'] / walls['exact']:.2f}x faster "
+            f"(ratio of medians; of alternating pairs: median {statistics.median(pairs):.2f}x, "
+            f"range {min(pairs):.2f}-{max(pairs):.2f}x)"
         )
-        if not r.trimmed:  # why, and what to try
-            print(textwrap.indent(r.diagnosis(), "      "))
+    for workers in (1, 2):
+        _row("nelder-mead", workers, [_trim(moth, kin, n_samples, "nelder-mead", "exact", workers)])
 
 
 def closest(moth, kin, n_samples: int) -> None:

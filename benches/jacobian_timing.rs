@@ -64,7 +64,7 @@ fn main() {
     let fd = || evaluate_batch(&moth, &items, ns, &c0, &o, false).unwrap()[0].force().z;
     if std::env::var("ONLY").is_ok_and(|v| v == "exact") {
         // for `perf stat`: the exact Jacobian alone, 50 times
-        let acc: f64 = (0..50).map(|_| jacobian(&moth, &pt, &dirs, ns, &c0, &o, false).unwrap().d[0][2]).sum();
+        let acc: f64 = (0..50).map(|_| jacobian(&moth, &pt, &dirs, ns, &c0, &o, false, true).unwrap().d[0][2]).sum();
         println!("{acc:e}");
         return;
     }
@@ -75,7 +75,7 @@ fn main() {
     let tf = best_of(5, fd);
     println!("forward differences ({nd} evaluations): {:.3} ms ({:.1} evaluations)", tf * 1e3, tf / t1);
     for power in [false, true] {
-        let te = best_of(5, || jacobian(&moth, &pt, &dirs, ns, &c0, &o, power).unwrap().d[0][2]);
+        let te = best_of(5, || jacobian(&moth, &pt, &dirs, ns, &c0, &o, power, true).unwrap().d[0][2]);
         println!("exact Jacobian, with_power={power:<5}:   {:.3} ms ({:.1} evaluations; {:.2}x faster than the differences)", te * 1e3, te / t1, tf / te);
     }
 }

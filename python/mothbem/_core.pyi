@@ -215,6 +215,7 @@ def mean_jacobian(
     dk_d: _F64,
     n_samples: int,
     with_power: bool,
+    parallel: bool,
 ) -> _MeanJacobian: ...
 def evaluate_batch_states(
     model: Model,

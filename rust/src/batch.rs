@@ -17,7 +17,9 @@ pub struct Params {
 }
 
 /// Evaluate every parameter set at `n_samples` phases; means only. Inputs are all checked
-/// before any work; the first failing item is named by index.
+/// before any work; the first failing item is named by index. In parallel on rayon's pool;
+/// one item runs on the calling thread (there is nothing to share, and handing it to the pool
+/// only adds the latency of waking a worker).
 pub fn evaluate_batch(
     moth: &Moth,
     params: &[Params],
@@ -36,19 +38,16 @@ pub fn evaluate_batch(
             .map_err(|e| ModelError(format!("batch item {i}: {e}")))?;
     }
     let table = PhaseTable::new(n_samples);
-    params
-        .par_iter()
-        .enumerate()
-        .map_init(
-            // One set of buffers per worker: the items allocate nothing.
-            || (States::zeros(n_samples, 1.0, 0.0), Workspace::new(moth)),
-            |(st, ws), (i, p)| {
-                sample_fourier_into(&p.coeffs, p.n, p.beta_r, &table, st);
-                run_in(moth, st, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {})
-                    .map_err(|e| ModelError(format!("batch item {i}: {e}")))
-            },
-        )
-        .collect()
+    // One set of buffers per worker: the items allocate nothing.
+    let init = || (States::zeros(n_samples, 1.0, 0.0), Workspace::new(moth));
+    let item = |(st, ws): &mut (States, Workspace), (i, p): (usize, &Params)| {
+        sample_fourier_into(&p.coeffs, p.n, p.beta_r, &table, st);
+        run_in(moth, st, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {}).map_err(|e| ModelError(format!("batch item {i}: {e}")))
+    };
+    if params.len() == 1 {
+        return params.iter().enumerate().map(|x| item(&mut init(), x)).collect();
+    }
+    params.par_iter().enumerate().map_init(init, item).collect()
 }
 
 /// One sampled-states item of a batch: its states (any number of samples, any harmonic
@@ -60,8 +59,9 @@ pub struct StatesItem {
     pub k_d: f64,
 }
 
-/// Evaluate every sampled-states item (means only), in parallel. The states were checked when
-/// built ([`States::from_data`]); the trim factors are checked here, before any work.
+/// Evaluate every sampled-states item (means only), in parallel (one item on the calling
+/// thread). The states were checked when built ([`States::from_data`]); the trim factors are
+/// checked here, before any work.
 pub fn evaluate_batch_states(
     moth: &Moth,
     items: &[StatesItem],
@@ -77,15 +77,11 @@ pub fn evaluate_batch_states(
             .and_then(|_| crate::error::check_scalar("k_D", p.k_d, false))
             .map_err(|e| ModelError(format!("batch item {i}: {e}")))?;
     }
-    items
-        .par_iter()
-        .enumerate()
-        .map_init(
-            || Workspace::new(moth),
-            |ws, (i, p)| {
-                run_in(moth, &p.states, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {})
-                    .map_err(|e| ModelError(format!("batch item {i}: {e}")))
-            },
-        )
-        .collect()
+    let item = |ws: &mut Workspace, (i, p): (usize, &StatesItem)| {
+        run_in(moth, &p.states, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {}).map_err(|e| ModelError(format!("batch item {i}: {e}")))
+    };
+    if items.len() == 1 {
+        return items.iter().enumerate().map(|x| item(&mut Workspace::new(moth), x)).collect();
+    }
+    items.par_iter().enumerate().map_init(|| Workspace::new(moth), item).collect()
 }

@@ -260,13 +260,14 @@ fn evaluate_fourier<'py>(
 
 /// Exact derivatives of the wingstroke means (forward mode): at the Fourier point `(coeffs,
 /// n, beta_r, k_l, k_d)`, along the `P` directions `(dcoeffs[j], dn[j], dbeta_r[j], dk_l[j],
-/// dk_d[j])`. Returns `{"outputs": names, "values": (17,), "jacobian": (17, P)}`.
+/// dk_d[j])`. Returns `{"outputs": names, "values": (17,), "jacobian": (17, P)}`. `parallel`:
+/// on rayon's pool, or on the calling thread (the same result).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn mean_jacobian<'py>(
     py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, k_l: f64, k_d: f64,
     dcoeffs: PyReadonlyArray3<f64>, dn: PyReadonlyArray1<f64>, dbeta_r: PyReadonlyArray1<f64>, dk_l: PyReadonlyArray1<f64>,
-    dk_d: PyReadonlyArray1<f64>, n_samples: usize, with_power: bool,
+    dk_d: PyReadonlyArray1<f64>, n_samples: usize, with_power: bool, parallel: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
@@ -292,7 +293,7 @@ fn mean_jacobian<'py>(
                 tangent::Direction { coeffs: c, n: dn[j], beta_r: db[j], k_l: dl[j], k_d: dd[j] }
             })
             .collect();
-        let jac = py.detach(|| tangent::jacobian(&m.moth, &pt, &dirs, n_samples, &m.consts, &m.opts, with_power)).map_err(err)?;
+        let jac = py.detach(|| tangent::jacobian(&m.moth, &pt, &dirs, n_samples, &m.consts, &m.opts, with_power, parallel)).map_err(err)?;
         let flat: Vec<f64> = (0..tangent::N_OUT).flat_map(|q| jac.d.iter().map(move |d| d[q])).collect();
         let d = PyDict::new(py);
         d.set_item("outputs", tangent::OUTPUTS.to_vec())?;

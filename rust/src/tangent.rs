@@ -593,13 +593,14 @@ fn phi_pp<T: Real>(series: &Series) -> T {
 }
 
 /// The means and their derivatives along up to `N` directions (one pass).
-fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<Jacobian, ModelError> {
+#[allow(clippy::too_many_arguments)]
+fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, parallel: bool) -> Result<Jacobian, ModelError> {
     type D<const N: usize> = DualSVec64<N>;
     let seed = |re: f64, f: &dyn Fn(&Direction) -> f64| -> D<N> { D::<N>::seed(re, &dirs.iter().map(f).collect::<Vec<_>>()) };
     let series = Series::new(pt.coeffs, pt.n, dirs, n_samples);
     let beta_r = seed(pt.beta_r, &|d| d.beta_r);
     let (k_l, k_d) = (seed(pt.k_l, &|d| d.k_l), seed(pt.k_d, &|d| d.k_d));
-    let means = evaluate(moth, &series, beta_r, k_l, k_d, c, o, with_power)?;
+    let means = evaluate(moth, &series, beta_r, k_l, k_d, c, o, with_power, parallel)?;
     let mut out = Jacobian { value: means.map(|x| x.re), d: vec![[0.0; N_OUT]; dirs.len()] };
     for (q, x) in means.iter().enumerate() {
         let e = x.eps.clone().unwrap_generic(nalgebra::Const::<N>, nalgebra::U1);
@@ -612,7 +613,7 @@ fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: 
 
 /// The generic evaluation: the [`OUTPUTS`] at `T`.
 #[allow(clippy::too_many_arguments)]
-fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c: &Constants, o: &Options, with_power: bool) -> Result<[T; N_OUT], ModelError> {
+fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c: &Constants, o: &Options, with_power: bool, parallel: bool) -> Result<[T; N_OUT], ModelError> {
     let bd = &moth.body;
     let n = series.table.n;
     let (um, wm) = (series.mean::<T>(U), series.mean::<T>(W));
@@ -656,16 +657,15 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
     if let Some(scale) = o.aero.wagner {
         cx.wagner = wagner_factors(&cx, series, scale);
     }
-    // Fixed chunks of samples, summed in order: the same bits on any number of threads.
+    // Fixed chunks of samples, summed in order: the same bits on any number of threads, and
+    // on the calling thread alone.
     let cxr = &cx;
     let chunk = n.div_ceil(CHUNKS);
-    let parts: Vec<Acc<T>> = (0..n.div_ceil(chunk))
-        .into_par_iter()
-        .map(|c| {
-            let mut gt = GradTables::new(&moth.strips);
-            (c * chunk..((c + 1) * chunk).min(n)).fold(Acc::zero(), |acc, i| acc.add(&step(cxr, i, &series.state::<T>(i), &mut gt)))
-        })
-        .collect();
+    let part = |c: usize| {
+        let mut gt = GradTables::new(&moth.strips);
+        (c * chunk..((c + 1) * chunk).min(n)).fold(Acc::zero(), |acc, i| acc.add(&step(cxr, i, &series.state::<T>(i), &mut gt)))
+    };
+    let parts: Vec<Acc<T>> = if parallel { (0..n.div_ceil(chunk)).into_par_iter().map(part).collect() } else { (0..n.div_ceil(chunk)).map(part).collect() };
     let acc = parts.iter().fold(Acc::zero(), |a, b| a.add(b));
     let inv = 1.0 / n as f64;
     let v_mean_r2 = acc.v_r2 * inv;
@@ -691,9 +691,12 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
 
 /// The [`OUTPUTS`] and their derivatives along `dirs` at `pt`, sampled at `n_samples` phases.
 ///
-/// Checks the inputs as [`crate::batch::evaluate_batch`] does, before any work.
+/// Checks the inputs as [`crate::batch::evaluate_batch`] does, before any work. `parallel`:
+/// the chunks of samples on rayon's pool, or all on the calling thread (no cross-thread
+/// latency: for a caller that already keeps the cores busy, or calls many small Jacobians
+/// with other work between them); the result is the same to the bit.
 #[allow(clippy::too_many_arguments)]
-pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<Jacobian, ModelError> {
+pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, parallel: bool) -> Result<Jacobian, ModelError> {
     crate::limits::check_n_samples(n_samples)?;
     check_fourier(&pt.coeffs, pt.n, pt.beta_r)?;
     check_scalar("k_L", pt.k_l, false)?;
@@ -712,10 +715,10 @@ pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c
     let mut out = Jacobian { value: [0.0; N_OUT], d: Vec::with_capacity(dirs.len()) };
     for chunk in dirs.chunks(MAX_DIRECTIONS) {
         let j = match chunk.len() {
-            0..=4 => pass::<4>(moth, pt, chunk, n_samples, c, o, with_power)?,
-            5..=8 => pass::<8>(moth, pt, chunk, n_samples, c, o, with_power)?,
-            9..=12 => pass::<12>(moth, pt, chunk, n_samples, c, o, with_power)?,
-            _ => pass::<16>(moth, pt, chunk, n_samples, c, o, with_power)?,
+            0..=4 => pass::<4>(moth, pt, chunk, n_samples, c, o, with_power, parallel)?,
+            5..=8 => pass::<8>(moth, pt, chunk, n_samples, c, o, with_power, parallel)?,
+            9..=12 => pass::<12>(moth, pt, chunk, n_samples, c, o, with_power, parallel)?,
+            _ => pass::<16>(moth, pt, chunk, n_samples, c, o, with_power, parallel)?,
         };
         out.value = j.value;
         out.d.extend(j.d);
@@ -727,7 +730,7 @@ pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c
 /// evaluation independent of [`crate::model::run`], for tests.
 pub fn values(moth: &Moth, pt: &Point, n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<[f64; N_OUT], ModelError> {
     let series = Series::new(pt.coeffs, pt.n, &[], n_samples);
-    evaluate(moth, &series, pt.beta_r, pt.k_l, pt.k_d, c, o, with_power)
+    evaluate(moth, &series, pt.beta_r, pt.k_l, pt.k_d, c, o, with_power, true)
 }
 
 #[cfg(test)]
@@ -839,7 +842,11 @@ mod tests {
                 }
                 dirs.push(d);
             }
-            let jac = jacobian(&m, &pt, &dirs, 64, &Constants::default(), &o, true).unwrap();
+            let jac = jacobian(&m, &pt, &dirs, 64, &Constants::default(), &o, true, true).unwrap();
+            // On the calling thread: the same chunks summed in the same order, the same bits.
+            let alone = jacobian(&m, &pt, &dirs, 64, &Constants::default(), &o, true, false).unwrap();
+            prop_assert!(alone.value.iter().zip(&jac.value).all(|(a, b)| a.to_bits() == b.to_bits()));
+            prop_assert!(alone.d.iter().flatten().zip(jac.d.iter().flatten()).all(|(a, b)| a.to_bits() == b.to_bits()));
             let base = outputs(&kernel(&m, &pt, 64, &o));
             let sc = scales(&base);
             let mut checked = 0;

@@ -259,6 +259,7 @@ class Problem:
                 k_D=p[0, INDEX["k_D"]],
                 n_samples=self.jacobian_samples,
                 with_power=False,
+                parallel=False,  # small and frequent: waking the pool costs more than it gains
             )
             d = np.asarray(jac["jacobian"])
             ok = bool(np.all(np.isfinite(d[:12])))

@@ -712,9 +712,13 @@ class PreparedModel:
         k_D: float,
         with_power: bool,
         n_samples: int | None = None,
+        parallel: bool = True,
     ) -> dict[str, Any]:
         """:func:`mean_jacobian` of this moth (the same arguments and result), at
-        ``n_samples`` (default the model's).
+        ``n_samples`` (default the model's). ``parallel=False`` runs it on the calling thread
+        alone (the same result to the bit): for callers that keep the cores busy themselves
+        or make many small calls with other work between them, which would otherwise wait
+        for the kernel's worker threads to wake.
 
         Raises
         ------
@@ -739,6 +743,7 @@ class PreparedModel:
                     d["dk_d"],
                     n_samples,
                     bool(with_power),
+                    bool(parallel),
                 )
             )
         except ValueError as exc:
