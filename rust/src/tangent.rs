@@ -38,21 +38,25 @@ pub trait Real:
 }
 
 impl Real for f64 {
+    #[inline(always)]
     fn seed(re: f64, _eps: &[f64]) -> Self {
         re
     }
 
+    #[inline(always)]
     fn taylor(re: f64, _coef: &[f64; 6], _x: &[Self; 6]) -> Self {
         re
     }
 }
 
 impl<const N: usize> Real for DualSVec64<N> {
+    #[inline(always)]
     fn seed(re: f64, eps: &[f64]) -> Self {
         let e = SVector::<f64, N>::from_fn(|j, _| eps.get(j).copied().unwrap_or(0.0));
         DualSVec64::new(re, Derivative::some(e))
     }
 
+    #[inline(always)]
     fn taylor(re: f64, coef: &[f64; 6], x: &[Self; 6]) -> Self {
         let mut e = SVector::<f64, N>::zeros();
         for (c, xk) in coef.iter().zip(x) {
@@ -122,16 +126,21 @@ fn zero<T: Real>() -> T {
 
 /// `R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta)` (frames::r_wb) from the angles' sines and
 /// cosines, multiplied out (28 products instead of the 81 of three general 3x3 products).
+#[inline(always)]
 fn r_wb<T: Real>((sr, cr): (T, T), (sb, cb): (T, T), (sp, cp): (T, T), (st, ct): (T, T)) -> M<T> {
     // A = Rz(phi) Rx(theta), then B = Ry(-beta) A, then R = Rx(beta_r) B, row by row.
     let a = [[cp, -(sp * ct), sp * st], [sp, cp * ct, -(cp * st)], [zero(), st, ct]];
-    let b0: [T; 3] = std::array::from_fn(|j| cb * a[0][j] - sb * a[2][j]);
-    let b2: [T; 3] = std::array::from_fn(|j| sb * a[0][j] + cb * a[2][j]);
-    let r1: [T; 3] = std::array::from_fn(|j| cr * a[1][j] - sr * b2[j]);
-    let r2: [T; 3] = std::array::from_fn(|j| sr * a[1][j] + cr * b2[j]);
+    let (mut b0, mut b2, mut r1, mut r2) = ([zero(); 3], [zero(); 3], [zero(); 3], [zero(); 3]);
+    for j in 0..3 {
+        b0[j] = cb * a[0][j] - sb * a[2][j];
+        b2[j] = sb * a[0][j] + cb * a[2][j];
+        r1[j] = cr * a[1][j] - sr * b2[j];
+        r2[j] = sr * a[1][j] + cr * b2[j];
+    }
     M::new(b0[0], b0[1], b0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2])
 }
 
+#[inline(always)]
 fn norm<T: Real>(v: &V<T>) -> T {
     (v.x * v.x + v.y * v.y + v.z * v.z).sqrt()
 }
@@ -154,8 +163,11 @@ fn row<T: Real>(m: &M<T>, i: usize) -> V<T> {
 /// `m^T v`.
 #[inline(always)]
 fn mtv<T: Real>(m: &M<T>, v: &V<T>) -> V<T> {
-    let c = |j: usize| m[(0, j)] * v.x + m[(1, j)] * v.y + m[(2, j)] * v.z;
-    V::new(c(0), c(1), c(2))
+    V::new(
+        m[(0, 0)] * v.x + m[(1, 0)] * v.y + m[(2, 0)] * v.z,
+        m[(0, 1)] * v.x + m[(1, 1)] * v.y + m[(2, 1)] * v.z,
+        m[(0, 2)] * v.x + m[(1, 2)] * v.y + m[(2, 2)] * v.z,
+    )
 }
 
 #[inline(always)]
@@ -221,6 +233,7 @@ impl<'a> Series<'a> {
     }
 
     /// The basis of the series and of their first two time derivatives at sample `i`.
+    #[inline(always)]
     fn basis(&self, i: usize) -> [[f64; 7]; 3] {
         let mut basis = [[0.0; 7]; 3];
         basis[0][0] = 1.0;
@@ -238,6 +251,7 @@ impl<'a> Series<'a> {
     }
 
     /// `(x, x', x'')` of variable `v` on `basis` (of one sample).
+    #[inline(always)]
     fn var<T: Real>(&self, v: usize, basis: &[[f64; 7]; 3]) -> (T, T, T) {
         let dot = |c: &[f64; 7], b: &[f64; 7]| c.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let mut eps = [0.0; MAX_DIRECTIONS];
@@ -261,6 +275,7 @@ impl<'a> Series<'a> {
         self.var(v, &self.basis(i))
     }
 
+    #[inline(always)]
     fn state<T: Real>(&self, i: usize) -> State<T> {
         let b = self.basis(i);
         let (chi, dchi, _) = self.var(0, &b);
@@ -318,6 +333,7 @@ struct Wing<T> {
     ca: T,
 }
 
+#[inline(always)]
 fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Wing<T> {
     let bd = &cx.moth.body;
     let z = zero::<T>();
@@ -336,7 +352,7 @@ fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Wing<T> {
     let (sc, cc) = s.chi.sin_cos();
     let l1_b = V::new(cc * bd.hinge_x + sc * bd.hinge_z, z, cc * bd.hinge_z - sc * bd.hinge_x); // Ry(chi) (x_l, 0, z_l)
     let l1_w = mtv(&r, &l1_b);
-    let vb_w = row(&r, 0) * s.u + row(&r, 2) * s.w;
+    let vb_w = scale(&row(&r, 0), s.u) + scale(&row(&r, 2), s.w);
     let omb_w = scale(&row(&r, 1), s.dchi);
     let a_full = -(vb_w + cross(&omb_w, &l1_w));
     let b_full = V::new(omega.z, z, -omega.x); // -(Omega x y)
@@ -369,11 +385,13 @@ struct Acc<T> {
 }
 
 impl<T: Real> Acc<T> {
+    #[inline(always)]
     fn zero() -> Self {
         let (z, zv) = (zero::<T>(), V::new(zero(), zero(), zero()));
         Acc { force: zv, moment: zv, f_inr: zv, f_body: zv, p_inr: z, p_par: z, pro: z, fz: z, v_r2: z }
     }
 
+    #[inline(always)]
     fn add(mut self, o: &Self) -> Self {
         self.force += o.force;
         self.moment += o.moment;
@@ -392,54 +410,77 @@ impl<T: Real> Acc<T> {
 /// at the real point, with the derivatives of its first-order expansion in the projections
 /// `p` (from the derivative rows starting at `grad`).
 #[inline(always)]
-fn sum<T: Real>(m: &nalgebra::DMatrix<f64>, value: usize, grad: usize, w: usize, p: &[T; 6]) -> T {
+fn sum<T: Real>(m: &nalgebra::DMatrix<f64>, (value, grad): (usize, usize), w: usize, p: &[T; 6]) -> T {
     T::taylor(m[(value, w)], &gradient(m, grad, w), p)
 }
 
 /// The gradient in the six projections of a strip sum at weight `w` whose derivative rows
 /// start at `grad` (`dS/dA_x` at `w`, `dS/dB_x` at [`TIMES_R`] of it).
+#[inline(always)]
 fn gradient(m: &nalgebra::DMatrix<f64>, grad: usize, w: usize) -> [f64; 6] {
     let wr = TIMES_R[w].expect("a weight with an r column");
-    [0, 1, 2, 3, 4, 5].map(|k| m[(grad + k % 3, if k < 3 { w } else { wr })])
+    [m[(grad, w)], m[(grad + 1, w)], m[(grad + 2, w)], m[(grad, wr)], m[(grad + 1, wr)], m[(grad + 2, wr)]]
 }
 
 /// The translational and rotational strip sums of one sample at `T` (the layout of
 /// [`aero::Sums`]): `[tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth]`.
+#[inline(always)]
 fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables) -> [T; 11] {
     let proj = [ws.b_w.dot(&ws.a), ws.n_w.dot(&ws.a), ws.a.y, ws.b_w.dot(&ws.b), ws.n_w.dot(&ws.b), ws.b.y];
     let ae = &cx.o.aero;
     let (kl, kd) = (k_l.re(), cx.k_d.re());
-    let m = gt.translational(&cx.moth.strips, proj.map(|p| p.re()), (kl, kd), &ae.lift, &ae.drag);
+    let re = [proj[0].re(), proj[1].re(), proj[2].re(), proj[3].re(), proj[4].re(), proj[5].re()];
+    let m = gt.translational(&cx.moth.strips, re, (kl, kd), &ae.lift, &ae.drag);
     let dp = &proj;
-    let n = |w: usize| k_l * sum(m, row::NL, row::NL + 1, w, dp);
-    // k_L S_vL + k_D S_vD: the projections' part from the mixed rows, the factors' own part
-    // from the values.
-    let tv = |w: usize| {
-        let (svl, svd) = (m[(row::VL, w)], m[(row::VD, w)]);
-        T::taylor(kl * svl + kd * svd, &gradient(m, row::V_MIX, w), dp) + (k_l - kl) * svl + (cx.k_d - kd) * svd
-    };
-    let rot = |w: usize| sum(m, row::R, row::R + 1, w, dp);
-    [n(0), n(1), n(4), tv(0), tv(1), tv(2), tv(4), tv(5), rot(0), rot(1), rot(7)]
+    let k = (k_l, cx.k_d);
+    let (nl, r) = ((row::NL, row::NL + 1), (row::R, row::R + 1));
+    [
+        k_l * sum(m, nl, 0, dp),
+        k_l * sum(m, nl, 1, dp),
+        k_l * sum(m, nl, 4, dp),
+        mixed(m, 0, dp, k),
+        mixed(m, 1, dp, k),
+        mixed(m, 2, dp, k),
+        mixed(m, 4, dp, k),
+        mixed(m, 5, dp, k),
+        sum(m, r, 0, dp),
+        sum(m, r, 1, dp),
+        sum(m, r, 7, dp),
+    ]
+}
+
+/// `k_L S_vL + k_D S_vD` at weight `w`: the projections' part from the mixed rows, the
+/// factors' own part from the values.
+#[inline(always)]
+fn mixed<T: Real>(m: &nalgebra::DMatrix<f64>, w: usize, dp: &[T; 6], (k_l, k_d): (T, T)) -> T {
+    let (kl, kd) = (k_l.re(), k_d.re());
+    let (svl, svd) = (m[(row::VL, w)], m[(row::VD, w)]);
+    T::taylor(kl * svl + kd * svd, &gradient(m, row::V_MIX, w), dp) + (k_l - kl) * svl + (k_d - kd) * svd
 }
 
 /// Profile power per unit `C_D,pro` and the z_b force per unit `C_D,pro` of one sample.
+#[inline(always)]
 fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables) -> (T, T) {
     let g_w = row(&ws.r, 2); // R^T z_b
-    let ar = ws.a_full + g_w * vi;
-    let (a, b) = ([ar.x, ar.y, ar.z], [ws.b_full.x, ws.b_full.y, ws.b_full.z]);
-    let m = gt.profile(&cx.moth.strips, a.map(|x| x.re()), b.map(|x| x.re()));
-    let x = [a[0], a[1], a[2], b[0], b[1], b[2]];
-    // rows: |V|^3 (0..4), |V| (4..8); columns: weights 1, r, r^2 (dS/da at w, dS/db at w + 1)
-    let lin = |row: usize, w: usize| {
-        let g = [0, 1, 2, 3, 4, 5].map(|k| m[(row + 1 + k % 3, if k < 3 { w } else { w + 1 })]);
-        T::taylor(m[(row, w)], &g, &x)
-    };
-    let (p3, q0, q1) = (lin(0, 0), lin(4, 0), lin(4, 1));
+    let ar = ws.a_full + scale(&g_w, vi);
+    let bf = &ws.b_full;
+    let m = gt.profile(&cx.moth.strips, [ar.x.re(), ar.y.re(), ar.z.re()], [bf.x.re(), bf.y.re(), bf.z.re()]);
+    let x = [ar.x, ar.y, ar.z, bf.x, bf.y, bf.z];
+    let (p3, q0, q1) = (profile_sum(m, 0, 0, &x), profile_sum(m, 4, 0, &x), profile_sum(m, 4, 1, &x));
     let h2 = cx.c.rho; // 2 * (rho / 2)
     (p3 * h2, (q0 * ar.dot(&g_w) + q1 * ws.b_full.dot(&g_w)) * h2)
 }
 
+/// A profile sum at weight `w` with its derivatives in `V_r = a + b r` (`x = [a, b]`): rows
+/// `|V|^3` (0..4) and `|V|` (4..8) of the profile table; `dS/da` at `w`, `dS/db` at `w + 1`.
+#[inline(always)]
+fn profile_sum<T: Real>(m: &nalgebra::DMatrix<f64>, row: usize, w: usize, x: &[T; 6]) -> T {
+    let g = [m[(row + 1, w)], m[(row + 2, w)], m[(row + 3, w)], m[(row + 1, w + 1)], m[(row + 2, w + 1)], m[(row + 3, w + 1)]];
+    T::taylor(m[(row, w)], &g, x)
+}
+
 /// One sample's contributions to the means.
+#[inline(always)]
 fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables) -> Acc<T> {
     let tab = &cx.moth.strips;
     let bd = &cx.moth.body;
@@ -594,13 +635,13 @@ fn phi_pp<T: Real>(series: &Series) -> T {
 
 /// The means and their derivatives along up to `N` directions (one pass).
 #[allow(clippy::too_many_arguments)]
-fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, parallel: bool) -> Result<Jacobian, ModelError> {
+fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, exec: Exec) -> Result<Jacobian, ModelError> {
     type D<const N: usize> = DualSVec64<N>;
     let seed = |re: f64, f: &dyn Fn(&Direction) -> f64| -> D<N> { D::<N>::seed(re, &dirs.iter().map(f).collect::<Vec<_>>()) };
     let series = Series::new(pt.coeffs, pt.n, dirs, n_samples);
     let beta_r = seed(pt.beta_r, &|d| d.beta_r);
     let (k_l, k_d) = (seed(pt.k_l, &|d| d.k_l), seed(pt.k_d, &|d| d.k_d));
-    let means = evaluate(moth, &series, beta_r, k_l, k_d, c, o, with_power, parallel)?;
+    let means = evaluate(moth, &series, beta_r, k_l, k_d, c, o, with_power, exec)?;
     let mut out = Jacobian { value: means.map(|x| x.re), d: vec![[0.0; N_OUT]; dirs.len()] };
     for (q, x) in means.iter().enumerate() {
         let e = x.eps.clone().unwrap_generic(nalgebra::Const::<N>, nalgebra::U1);
@@ -611,9 +652,51 @@ fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: 
     Ok(out)
 }
 
+/// The sums of the samples in `range` (one chunk of the means), every step inlined.
+#[inline(always)]
+fn chunk<T: Real>(cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
+    let mut gt = GradTables::new(&cx.moth.strips);
+    let mut acc = Acc::zero();
+    for i in range {
+        acc = acc.add(&step(cx, i, &series.state::<T>(i), &mut gt));
+    }
+    acc
+}
+
+/// [`chunk`] compiled for the vector instruction set of [`crate::aero::simd_level`] `level`:
+/// the dual numbers' arithmetic on 4- or 8-lane registers instead of the baseline's 2. The
+/// compiler does not fuse multiplies and adds on its own, so every version computes the same
+/// bits (tested).
+fn chunk_sums<T: Real>(level: u8, cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
+    #[cfg(target_arch = "x86_64")]
+    match level {
+        // SAFETY: simd_level() 2 means AVX-512F/VL, AVX2 and FMA; 1 means AVX2 and FMA.
+        2 => return unsafe { x86::chunk_512(cx, series, range) },
+        1 => return unsafe { x86::chunk_avx2(cx, series, range) },
+        _ => {}
+    }
+    let _ = level;
+    chunk(cx, series, range)
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{chunk, Acc, Ctx, Real, Series};
+
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+    pub(super) unsafe fn chunk_512<T: Real>(cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
+        chunk(cx, series, range)
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn chunk_avx2<T: Real>(cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
+        chunk(cx, series, range)
+    }
+}
+
 /// The generic evaluation: the [`OUTPUTS`] at `T`.
 #[allow(clippy::too_many_arguments)]
-fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c: &Constants, o: &Options, with_power: bool, parallel: bool) -> Result<[T; N_OUT], ModelError> {
+fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c: &Constants, o: &Options, with_power: bool, exec: Exec) -> Result<[T; N_OUT], ModelError> {
     let bd = &moth.body;
     let n = series.table.n;
     let (um, wm) = (series.mean::<T>(U), series.mean::<T>(W));
@@ -661,11 +744,8 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
     // on the calling thread alone.
     let cxr = &cx;
     let chunk = n.div_ceil(CHUNKS);
-    let part = |c: usize| {
-        let mut gt = GradTables::new(&moth.strips);
-        (c * chunk..((c + 1) * chunk).min(n)).fold(Acc::zero(), |acc, i| acc.add(&step(cxr, i, &series.state::<T>(i), &mut gt)))
-    };
-    let parts: Vec<Acc<T>> = if parallel { (0..n.div_ceil(chunk)).into_par_iter().map(part).collect() } else { (0..n.div_ceil(chunk)).map(part).collect() };
+    let part = |c: usize| chunk_sums(exec.level, cxr, series, c * chunk..((c + 1) * chunk).min(n));
+    let parts: Vec<Acc<T>> = if exec.parallel { (0..n.div_ceil(chunk)).into_par_iter().map(part).collect() } else { (0..n.div_ceil(chunk)).map(part).collect() };
     let acc = parts.iter().fold(Acc::zero(), |a, b| a.add(b));
     let inv = 1.0 / n as f64;
     let v_mean_r2 = acc.v_r2 * inv;
@@ -697,6 +777,20 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
 /// with other work between them); the result is the same to the bit.
 #[allow(clippy::too_many_arguments)]
 pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, parallel: bool) -> Result<Jacobian, ModelError> {
+    jacobian_with(moth, pt, dirs, n_samples, c, o, with_power, Exec { parallel, level: crate::aero::simd_level() })
+}
+
+/// How an evaluation runs: on rayon's pool or the calling thread, and the vector instruction
+/// set of the per-sample work ([`crate::aero::simd_level`]'s levels). The result does not
+/// depend on either.
+#[derive(Debug, Clone, Copy)]
+struct Exec {
+    parallel: bool,
+    level: u8,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn jacobian_with(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, exec: Exec) -> Result<Jacobian, ModelError> {
     crate::limits::check_n_samples(n_samples)?;
     check_fourier(&pt.coeffs, pt.n, pt.beta_r)?;
     check_scalar("k_L", pt.k_l, false)?;
@@ -715,10 +809,10 @@ pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c
     let mut out = Jacobian { value: [0.0; N_OUT], d: Vec::with_capacity(dirs.len()) };
     for chunk in dirs.chunks(MAX_DIRECTIONS) {
         let j = match chunk.len() {
-            0..=4 => pass::<4>(moth, pt, chunk, n_samples, c, o, with_power, parallel)?,
-            5..=8 => pass::<8>(moth, pt, chunk, n_samples, c, o, with_power, parallel)?,
-            9..=12 => pass::<12>(moth, pt, chunk, n_samples, c, o, with_power, parallel)?,
-            _ => pass::<16>(moth, pt, chunk, n_samples, c, o, with_power, parallel)?,
+            0..=4 => pass::<4>(moth, pt, chunk, n_samples, c, o, with_power, exec)?,
+            5..=8 => pass::<8>(moth, pt, chunk, n_samples, c, o, with_power, exec)?,
+            9..=12 => pass::<12>(moth, pt, chunk, n_samples, c, o, with_power, exec)?,
+            _ => pass::<16>(moth, pt, chunk, n_samples, c, o, with_power, exec)?,
         };
         out.value = j.value;
         out.d.extend(j.d);
@@ -730,7 +824,7 @@ pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c
 /// evaluation independent of [`crate::model::run`], for tests.
 pub fn values(moth: &Moth, pt: &Point, n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<[f64; N_OUT], ModelError> {
     let series = Series::new(pt.coeffs, pt.n, &[], n_samples);
-    evaluate(moth, &series, pt.beta_r, pt.k_l, pt.k_d, c, o, with_power, true)
+    evaluate(moth, &series, pt.beta_r, pt.k_l, pt.k_d, c, o, with_power, Exec { parallel: true, level: crate::aero::simd_level() })
 }
 
 #[cfg(test)]
@@ -843,9 +937,15 @@ mod tests {
                 dirs.push(d);
             }
             let jac = jacobian(&m, &pt, &dirs, 64, &Constants::default(), &o, true, true).unwrap();
-            // On the calling thread: the same chunks summed in the same order, the same bits.
+            // On the calling thread, and at every vector instruction set this CPU has: the same
+            // chunks summed in the same order, the same operations, the same bits.
+            for level in 0..=crate::aero::simd_level() {
+                let exec = Exec { parallel: level % 2 == 0, level };
+                let other = jacobian_with(&m, &pt, &dirs, 64, &Constants::default(), &o, true, exec).unwrap();
+                prop_assert!(other.value.iter().zip(&jac.value).all(|(a, b)| a.to_bits() == b.to_bits()), "level {}", level);
+                prop_assert!(other.d.iter().flatten().zip(jac.d.iter().flatten()).all(|(a, b)| a.to_bits() == b.to_bits()), "level {}", level);
+            }
             let alone = jacobian(&m, &pt, &dirs, 64, &Constants::default(), &o, true, false).unwrap();
-            prop_assert!(alone.value.iter().zip(&jac.value).all(|(a, b)| a.to_bits() == b.to_bits()));
             prop_assert!(alone.d.iter().flatten().zip(jac.d.iter().flatten()).all(|(a, b)| a.to_bits() == b.to_bits()));
             let base = outputs(&kernel(&m, &pt, 64, &o));
             let sc = scales(&base);
