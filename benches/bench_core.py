@@ -220,8 +220,11 @@ def main(quick: bool) -> None:
         print("  " + line)
     single = run_worker("single", 1, quick)
     npy = run_worker("numpy", 1, quick)
-    b1 = run_worker("batch", 1, quick)
-    bn = run_worker("batch", ncpu, quick)
+    # 1- and all-thread batches in alternating processes, the fastest of each kept (the
+    # minimum is the cost on a shared machine; drift falls on both)
+    rounds = [(run_worker("batch", 1, quick), run_worker("batch", ncpu, quick)) for _ in range(3)]
+    b1 = {k: min(r[0][k] for r in rounds) for k in rounds[0][0]}
+    bn = {k: min(r[1][k] for r in rounds) for k in rounds[0][1]}
     ai = run_worker("all_in", 1, quick)
     N, ns = single["N"], single["n_strips"]
     cells = N * ns
@@ -243,7 +246,10 @@ def main(quick: bool) -> None:
             f"{tk / cells * 1e9:6.2f} ns/strip-sample"
         )
 
-    print(f"\n(b) batch of {size} evaluations (mb.evaluate_batch, means)")
+    print(
+        f"\n(b) batch of {size} evaluations (mb.evaluate_batch, means; the fastest of 3 "
+        "alternating rounds, each the median of 3 runs)"
+    )
     all_label = f"{bn['threads']} threads"
     print(f"  {'':18s}{'1 thread':>12s}{all_label:>12s}{'speed-up':>10s}")
     for wp in (True, False):
@@ -253,6 +259,10 @@ def main(quick: bool) -> None:
             f"   [target >= {TARGET_SPEEDUP:g}x on 2 threads]"
         )
     print(f"  (rayon pools: {b1['threads']} and {bn['threads']} threads)")
+    for wp in (True, False):
+        k = f"with_power={wp}"
+        each = ", ".join(f"{r[0][k] / r[1][k]:.2f}x" for r in rounds)
+        print(f"  with_power={wp!s:5s} round by round: {each}")
 
     print("\n(c) the same single evaluation in numpy (benches/numpy_model.py), single thread")
     tn = npy["numpy"]
