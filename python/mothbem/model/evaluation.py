@@ -696,10 +696,15 @@ class PreparedModel:
 
         Raises
         ------
-        ValueError
-            The kernel's checks of the arrays (shapes, finiteness, sizes).
+        InputError
+            The kernel's checks of the arrays (shapes, finiteness, sizes), before any work.
         """
-        return _fourier_batch(self.model, coeffs, n, beta_r, k_L, k_D, self.n_samples, with_power)
+        try:
+            return _fourier_batch(
+                self.model, coeffs, n, beta_r, k_L, k_D, self.n_samples, with_power
+            )
+        except ValueError as exc:
+            raise InputError(f"PreparedModel.means: {exc}") from None
 
     def jacobian(
         self,
