@@ -9,7 +9,7 @@ use crate::bail;
 use crate::error::{check_scalar, ModelError};
 use crate::frames::{both_wings_force, both_wings_moment, rx, rx_sc, ry_sc, rz_sc, M3, V3};
 use crate::inertia;
-use crate::kinematics::{State, States, ALPHA, BETA, CHI, PHI, THETA, U, W};
+use crate::kinematics::{State, States, ALPHA, BETA, CHI, N_VARS, PHI, THETA, U, W};
 use crate::power;
 use crate::strips::StripTable;
 use std::f64::consts::PI;
@@ -242,6 +242,12 @@ impl<'a> Ctx<'a> {
         Ok(cx)
     }
 
+    /// The profile sums are taken: power asked for, and the induced speed defined.
+    #[inline(always)]
+    fn profile(&self) -> bool {
+        self.with_power && self.v_ind.is_some()
+    }
+
     /// `k_L` times the Wagner factor of sample `i`.
     #[inline]
     fn k_l_at(&self, i: usize) -> f64 {
@@ -444,24 +450,47 @@ fn y_cross(v: &V3) -> V3 {
     V3::new(v.z, 0.0, -v.x)
 }
 
-/// Compute one time step (sample `i`), given the sines and cosines of its angles `tr` and
-/// the body's angle of attack `chi_e` (see [`Workspace`]).
+/// The frame, motion and airflow of one sample (wing frame): the first half of a time step,
+/// everything the strip loop's inputs and the combination of its sums need.
+#[derive(Clone, Copy)]
+struct Geom {
+    /// Rows of `R_w^b` (see [`flow_of`]).
+    r0: V3,
+    r1: V3,
+    r2: V3,
+    /// Angular velocity of the wing frame relative to b, and its time derivative.
+    omega: V3,
+    domega: V3,
+    /// Hinge from the COM.
+    l1_w: V3,
+    /// Airflow `V = A + B r`: full, and `a` as the forces see it (spanwise switch); `B`'s
+    /// spanwise component is always 0.
+    a_full: V3,
+    a: V3,
+    b_full: V3,
+    plate: Plate,
+    n_w: V3,
+    /// Pitching rate and its derivative.
+    ah1: f64,
+    ah2: f64,
+}
+
+/// The [`Geom`] of one sample, given the sines and cosines of its angles `tr` (see
+/// [`Workspace`]).
 ///
 /// The same quantities as [`wing_state`] builds with matrix products, written with the rows of
 /// `R_w^b = Rx(beta_r) M`, `M = Ry(-beta) Rz(phi) Rx(theta)`: a body-frame vector `v` is
 /// `v.x r0 + v.y r1 + v.z r2` in the wing frame, and of a wing-frame force only the body's x
 /// and z components (`r0 . f`, `r2 . f`) and of a moment only y (`r1 . m`) survive the mirror
-/// rule.
+/// rule. Branch-free (the options' choices are selects), so that a loop of it vectorises.
 #[inline(always)]
-fn step(cx: &Ctx, i: usize, s: &State, tr: &[f64; N_TRIG], chi_e: f64, sc: &mut aero::Scratch) -> SampleOut {
-    let tab = &cx.moth.strips;
-    let bd = &cx.moth.body;
+fn geom(k: &Kc, s: &State, tr: &[f64; N_TRIG]) -> Geom {
     let [sch, cch, sb, cb, sph, cph, sth, cth, sal, cal] = *tr;
     let (spct, spst) = (sph * cth, sph * sth);
     let m0 = V3::new(cb * cph, -(cb * spct) - sb * sth, cb * spst - sb * cth);
     let m1 = V3::new(sph, cph * cth, -(cph * sth));
     let m2 = V3::new(sb * cph, cb * sth - sb * spct, sb * spst + cb * cth);
-    let (sbr, cbr) = cx.sc_br;
+    let (sbr, cbr) = k.sc_br;
     let (r0, r1, r2) = (m0, m1 * cbr - m2 * sbr, m1 * sbr + m2 * cbr);
 
     // Angular velocity of the wing frame relative to b, in w: the stroke plane's -beta' about
@@ -472,88 +501,124 @@ fn step(cx: &Ctx, i: usize, s: &State, tr: &[f64; N_TRIG], chi_e: f64, sc: &mut 
     let domega = m1 * (-s.ddbeta) - omega.cross(&om_a) + dom_b;
 
     // Relative airflow V = A + B r in w [2]; the hinge l1 = Ry(chi) (x_l, 0, z_l) from the COM.
-    let (l1x, l1z) = (cch * bd.hinge_x + sch * bd.hinge_z, cch * bd.hinge_z - sch * bd.hinge_x);
+    let (l1x, l1z) = (cch * k.hinge_x + sch * k.hinge_z, cch * k.hinge_z - sch * k.hinge_x);
     let l1_w = r0 * l1x + r2 * l1z;
     let vb_w = r0 * s.u + r2 * s.w;
     let omb_w = r1 * s.dchi;
     let a_full = -(vb_w + omb_w.cross(&l1_w));
     let b_full = V3::new(omega.z, 0.0, -omega.x); // -(Omega x y)
-    let a = match cx.o.spanwise {
-        Spanwise::Kept => a_full,
-        Spanwise::Removed => V3::new(a_full.x, 0.0, a_full.z),
-    };
-    let b = b_full;
+    let a = if k.span_removed { V3::new(a_full.x, 0.0, a_full.z) } else { a_full };
     let plate = Plate { bx: cal, bz: -sal, nx: -sal, nz: -cal }; // Plate::new(alpha)
     let n_w = V3::new(plate.nx, 0.0, plate.nz);
-    let (ah1, ah2) = match cx.o.pitch_rate {
-        PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
-        PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
-    };
+    let ah1 = if k.planar { s.dalpha - s.dbeta } else { s.dalpha + omega.y };
+    let ah2 = if k.planar { s.ddalpha - s.ddbeta } else { s.ddalpha + domega.y };
+    Geom { r0, r1, r2, omega, domega, l1_w, a_full, a, b_full, plate, n_w, ah1, ah2 }
+}
 
-    let rho = cx.c.rho;
-    let h = 0.5 * rho;
-    // Translational and rotational [5]-[14], and the profile flow A_r = A + V_ind z_b [32]-[35].
-    let ae = &cx.o.aero;
+/// The profile flow `A_r = A + V_ind z_b` [32]-[35] (`z_b = r2` in w); `V_ind` is 0 where the
+/// profile sums are not taken ([`Ctx::profile`]).
+#[inline(always)]
+fn profile_flow(k: &Kc, g: &Geom) -> V3 {
+    g.a_full + g.r2 * k.v_ind
+}
+
+/// The fast strip loop's inputs of one sample: the [`aero::PlateFlow`] of `V = A + B r`
+/// (`b0, b1, n0, n1, y0`; `y1 = B . y = 0`) and the profile offset `V_r - V = A_r - A` in the
+/// plate's basis (`B_r = B = b_full`).
+#[inline(always)]
+fn flow_of(k: &Kc, g: &Geom) -> [f64; N_FLOW] {
+    let f = aero::PlateFlow::new(g.a.into(), g.b_full.into(), &g.plate);
+    let d = profile_flow(k, g) - g.a;
+    let p = &g.plate;
+    [f.b0, f.b1, f.n0, f.n1, f.y0, d.x * p.bx + d.z * p.bz, d.x * p.nx + d.z * p.nz, d.y]
+}
+
+const N_FLOW: usize = 8;
+
+/// The strip loop's 11 force sums ([`aero::Sums`], in field order) and 3 profile sums.
+const N_SUMS: usize = 14;
+
+/// The strip sums of one sample (the strip loop: [`aero::strip_sums_fused`] on the polars of
+/// the SI, the general loops otherwise), from its flow `fl` ([`flow_of`]) or, on the general
+/// path, its [`Geom`].
+#[inline(always)]
+fn sums_of(cx: &Ctx, i: usize, fl: &[f64; N_FLOW], g: impl Fn() -> Geom, sc: &mut aero::Scratch) -> [f64; N_SUMS] {
+    let tab = &cx.moth.strips;
     let k_l = cx.k_l_at(i);
-    let g_w = r2;
-    let ar = if cx.with_power { cx.v_ind.map(|vi| a_full + g_w * vi) } else { None };
     let (sm, pro) = if cx.fast {
-        let flow = aero::PlateFlow::new(a.into(), b.into(), &plate);
-        // V_r - V = A_r - A (B_r = B = b_full): in the plate's basis.
-        let d = ar.map(|ar| {
-            let d = ar - a;
-            [d.x * plate.bx + d.z * plate.bz, d.x * plate.nx + d.z * plate.nz, d.y]
-        });
+        let flow = aero::PlateFlow { b0: fl[0], b1: fl[1], n0: fl[2], n1: fl[3], y0: fl[4], y1: 0.0 };
+        let d = cx.profile().then_some([fl[5], fl[6], fl[7]]);
         aero::strip_sums_fused(tab, &flow, d, k_l, cx.k_d, sc)
     } else {
-        let sm = aero::strip_sums_polar(tab, a.into(), b.into(), &plate, ae, k_l, cx.k_d, sc);
-        let pro = ar.map_or((0.0, 0.0, 0.0), |ar| aero::profile_sums(tab, ar.into(), b_full.into(), sc));
+        let g = g();
+        let sm = aero::strip_sums_polar(tab, g.a.into(), g.b_full.into(), &g.plate, &cx.o.aero, k_l, cx.k_d, sc);
+        let ar = profile_flow(&Kc::new(cx), &g);
+        let pro = if cx.profile() { aero::profile_sums(tab, ar.into(), g.b_full.into(), sc) } else { (0.0, 0.0, 0.0) };
         (sm, [pro.0, pro.1, pro.2])
     };
-    let f_tra = h * (n_w * sm.tn0 + a * sm.tv0 + b * sm.tv1);
-    let r_tra = h * (n_w * sm.tn1 + a * sm.tv1 + b * sm.tv2);
-    let d_tra = h * (n_w * sm.tnd + a * sm.tvd + b * sm.tvrd);
-    let kr = rho * ah1 * ae.rotational;
-    let mut f_rot = n_w * (kr * sm.rot0);
-    let mut r_rot = n_w * (kr * sm.rot1);
-    let mut h_rot = n_w * (kr * sm.roth);
-    if ae.rotational_drag != 0.0 {
-        // Rotational damping (Whitney & Wood 2010), part of the rotational component.
-        let kd = -0.5 * rho * ae.rotational_drag * ah1.abs() * ah1;
-        f_rot += n_w * (kd * tab.rdamp[0]);
-        r_rot += n_w * (kd * tab.rdamp[1]);
-        h_rot += n_w * (kd * tab.rdamp[2]);
-    }
+    let s = sm;
+    [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth, pro[0], pro[1], pro[2]]
+}
+
+/// The second half of a time step: the strip sums `sm` ([`sums_of`]) combined with the
+/// sample's [`Geom`] `g` into forces and moments, with inertia, the flow at `r2`, the profile
+/// power and the body's drag (`chi_e` its angle of attack). Branch-free, as [`geom`].
+#[inline(always)]
+fn finish(k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom, sm: &[f64; N_SUMS]) -> SampleOut {
+    let (sch, cch, sal, cal) = (tr[0], tr[1], tr[8], tr[9]);
+    let [tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth, pro0, pro1, pro2] = *sm;
+    let (n_w, a, b, ah1, ah2, plate) = (g.n_w, g.a, g.b_full, g.ah1, g.ah2, &g.plate);
+    let rho = k.rho;
+    let h = 0.5 * rho;
+    // Translational and rotational [5]-[14].
+    let f_tra = h * (n_w * tn0 + a * tv0 + b * tv1);
+    let r_tra = h * (n_w * tn1 + a * tv1 + b * tv2);
+    let d_tra = h * (n_w * tnd + a * tvd + b * tvrd);
+    let kr = rho * ah1 * k.rotational;
+    let (f_rot, r_rot, h_rot) = (n_w * (kr * rot0), n_w * (kr * rot1), n_w * (kr * roth));
+    // Rotational damping (Whitney & Wood 2010), part of the rotational component.
+    let kd = -0.5 * rho * k.rotational_drag * ah1.abs() * ah1;
+    let damped = k.rotational_drag != 0.0;
+    let damp = |v: V3, i: usize| {
+        let vd = v + n_w * (kd * k.rdamp[i]);
+        if damped { vd } else { v }
+    };
+    let (f_rot, r_rot, h_rot) = (damp(f_rot, 0), damp(r_rot, 1), damp(h_rot, 2));
     // Added mass [15]-[16].
     let pterm = s.ddphi * sal + s.dphi * ah1 * cal;
-    let (k0, k1, kh) = aero::added_mass_sums(tab, pterm * ae.am_translational, ah2 * ae.am_pitch, cx.o.added_mass);
+    let (pt, qt, m) = (pterm * k.am_translational, ah2 * k.am_pitch, &k.am);
+    // aero::added_mass_sums, the form's moments chosen in Kc::new.
+    let (k0, k1, kh) = (pt * m[0] + qt * m[3], pt * m[1] + qt * m[4], pt * m[2] + qt * m[5]);
     let ka = -PI * rho / 4.0;
     let f_adm = n_w * (ka * k0);
     let r_adm = n_w * (ka * k1);
     let h_adm = n_w * (ka * kh);
     // Moments about the COM [25]-[27]: (l1 + r y + d b) x dF, summed.
-    let mom = |f: V3, rf: V3, df: V3| l1_w.cross(&f) + y_cross(&rf) - cross_xz(&df, plate.bx, plate.bz);
+    let mom = |f: V3, rf: V3, df: V3| g.l1_w.cross(&f) + y_cross(&rf) - cross_xz(&df, plate.bx, plate.bz);
     // Both wings, body frame: (2 r0 . f, 0, 2 r2 . f) and (0, 2 r1 . m, 0).
+    let (r0, r1, r2) = (g.r0, g.r1, g.r2);
     let both_f = |f: V3| V3::new(2.0 * r0.dot(&f), 0.0, 2.0 * r2.dot(&f));
     let both_m = |m: V3| V3::new(0.0, 2.0 * r1.dot(&m), 0.0);
 
     // Inertia (inertia::inertial with the rows of R).
-    let (fi_x, fi_z, p_inr) = inertia::inertial_rows(&r0, &r2, &omega, &domega, bd.wing_mass, tab.area, tab.s1, tab.s2);
+    let (fi_x, fi_z, p_inr) = inertia::inertial_rows(&r0, &r2, &g.omega, &g.domega, k.wing_mass, k.area, k.s1, k.s2);
 
     // |V| and angle of attack at r2 (full airflow).
-    let v2 = a_full + b_full * tab.r2;
+    let v2 = g.a_full + b * k.r2;
     let v_r2 = v2.norm();
     let b_w = V3::new(plate.bx, 0.0, plate.bz);
-    let cos_alpha_e_r2 = if v_r2 > 0.0 { (-b_w.dot(&v2) / v_r2).clamp(-1.0, 1.0) } else { 1.0 };
+    let cos_r2 = (-b_w.dot(&v2) / v_r2).clamp(-1.0, 1.0);
+    let cos_alpha_e_r2 = if v_r2 > 0.0 { cos_r2 } else { 1.0 };
 
     // Profile power per unit C_D,pro [32]-[35].
-    let (p_pro_unit, f_pro_z_unit) = match ar {
-        Some(ar) => (2.0 * h * pro[0], 2.0 * h * (pro[1] * ar.dot(&g_w) + pro[2] * b_full.dot(&g_w))),
-        None => (0.0, 0.0),
-    };
+    let ar = profile_flow(k, g);
+    let g_w = r2;
+    let pro = k.profile;
+    let (p_unit, fz_unit) = (2.0 * h * pro0, 2.0 * h * (pro1 * ar.dot(&g_w) + pro2 * b.dot(&g_w)));
+    let (p_pro_unit, f_pro_z_unit) = if pro { (p_unit, fz_unit) } else { (0.0, 0.0) };
     // Parasite [41]-[46].
     let cos_chi_e = power::cos_body_angle_of_attack(sch, cch, s.u, s.w);
-    let f_body = V3::from(power::body_drag_with_cos(rho, chi_e, cos_chi_e, bd.length, cx.width, s.u, s.w));
+    let f_body = V3::from(power::body_drag_with_cos(rho, chi_e, cos_chi_e, k.length, k.width, s.u, s.w));
     let p_par = -(f_body.x * s.u + f_body.z * s.w);
 
     SampleOut {
@@ -575,6 +640,69 @@ fn step(cx: &Ctx, i: usize, s: &State, tr: &[f64; N_TRIG], chi_e: f64, sc: &mut 
     }
 }
 
+/// The constants the vectorised passes read, copied out of [`Ctx`], the moth and the options
+/// into one flat value (loop-invariant loads the compiler hoists; the options as flags).
+#[derive(Clone, Copy)]
+struct Kc {
+    hinge_x: f64,
+    hinge_z: f64,
+    sc_br: (f64, f64),
+    span_removed: bool,
+    planar: bool,
+    /// The induced speed where the profile sums are taken, else 0.
+    v_ind: f64,
+    profile: bool,
+    rho: f64,
+    rotational: f64,
+    rotational_drag: f64,
+    rdamp: [f64; 3],
+    /// The added-mass moments of [`aero::added_mass_sums`]: `P`'s three, then the form's `Q`'s.
+    am: [f64; 6],
+    am_translational: f64,
+    am_pitch: f64,
+    wing_mass: f64,
+    area: f64,
+    s1: f64,
+    s2: f64,
+    r2: f64,
+    length: f64,
+    width: f64,
+}
+
+impl Kc {
+    fn new(cx: &Ctx) -> Self {
+        let (tab, bd, ae) = (&cx.moth.strips, &cx.moth.body, &cx.o.aero);
+        let m = &tab.am;
+        let q = match cx.o.added_mass {
+            AddedMassPitch::PotentialFlow => [m.hc2, m.hrc2, m.h2c2],
+            AddedMassPitch::AsPrinted => [m.c3, m.rc3, m.hc3],
+        };
+        Kc {
+            hinge_x: bd.hinge_x,
+            hinge_z: bd.hinge_z,
+            sc_br: cx.sc_br,
+            span_removed: cx.o.spanwise == Spanwise::Removed,
+            planar: cx.o.pitch_rate == PitchRate::Planar,
+            v_ind: if cx.profile() { cx.v_ind.unwrap_or(0.0) } else { 0.0 },
+            profile: cx.profile(),
+            rho: cx.c.rho,
+            rotational: ae.rotational,
+            rotational_drag: ae.rotational_drag,
+            rdamp: tab.rdamp,
+            am: [m.rc2, m.r2c2, m.hrc2, q[0], q[1], q[2]],
+            am_translational: ae.am_translational,
+            am_pitch: ae.am_pitch,
+            wing_mass: bd.wing_mass,
+            area: tab.area,
+            s1: tab.s1,
+            s2: tab.s2,
+            r2: tab.r2,
+            length: bd.length,
+            width: cx.width,
+        }
+    }
+}
+
 /// The sums over the samples of [`run_in`].
 #[derive(Default)]
 struct Acc {
@@ -584,44 +712,11 @@ struct Acc {
     vbar: f64,
 }
 
-/// The sample loop: every step, summed, and handed to `sink`.
-#[inline(always)]
-fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
-    let mut a = Acc::default();
-    let n = st.n;
-    // The 16 series the steps read, each sliced to n (no bounds checks in the loop).
-    let g = |v: usize, d: usize| &st.get(v, d)[..n];
-    let (chi, dchi) = (g(CHI, 0), g(CHI, 1));
-    let (beta, dbeta, ddbeta) = (g(BETA, 0), g(BETA, 1), g(BETA, 2));
-    let (phi, dphi, ddphi) = (g(PHI, 0), g(PHI, 1), g(PHI, 2));
-    let (theta, dtheta, ddtheta) = (g(THETA, 0), g(THETA, 1), g(THETA, 2));
-    let (alpha, dalpha, ddalpha) = (g(ALPHA, 0), g(ALPHA, 1), g(ALPHA, 2));
-    let (u, w) = (g(U, 0), g(W, 0));
-    let chi_e = &ws.chi_e[..n];
-    let trig: [&[f64]; N_TRIG] = std::array::from_fn(|k| &ws.trig[k * n..(k + 1) * n]);
-    for i in 0..n {
-        let tr: [f64; N_TRIG] = std::array::from_fn(|k| trig[k][i]);
-        let s = State {
-            chi: chi[i],
-            dchi: dchi[i],
-            beta: beta[i],
-            dbeta: dbeta[i],
-            ddbeta: ddbeta[i],
-            phi: phi[i],
-            dphi: dphi[i],
-            ddphi: ddphi[i],
-            theta: theta[i],
-            dtheta: dtheta[i],
-            ddtheta: ddtheta[i],
-            alpha: alpha[i],
-            dalpha: dalpha[i],
-            ddalpha: ddalpha[i],
-            u: u[i],
-            w: w[i],
-            beta_r: st.beta_r,
-        };
-        let out = step(cx, i, &s, &tr, chi_e[i], &mut ws.sc);
-        let m = &mut a.m;
+impl Acc {
+    /// Add one sample's output (in sample order: the means' summation order is fixed).
+    #[inline(always)]
+    fn add(&mut self, out: &SampleOut) {
+        let m = &mut self.m;
         m.f_tra += out.f_tra;
         m.f_rot += out.f_rot;
         m.f_adm += out.f_adm;
@@ -633,12 +728,149 @@ fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(
         m.p_inr_abs += out.p_inr.abs();
         m.p_par += out.p_par;
         m.f_body += out.f_body;
-        a.pro += out.p_pro_unit;
-        a.fz += out.f_pro_z_unit;
-        a.vbar += out.v_r2;
-        sink(i, &out);
+        self.pro += out.p_pro_unit;
+        self.fz += out.f_pro_z_unit;
+        self.vbar += out.v_r2;
     }
-    a
+}
+
+/// Samples per block of the sample loop: the AVX-512 vector width.
+const BLK: usize = 8;
+
+/// The rows of a block's inputs: the 21 state series (`var * 3 + deriv`), the 10 sines and
+/// cosines ([`Workspace`]) and `chi_e`.
+const N_IN: usize = 3 * N_VARS + N_TRIG + 1;
+
+/// The inputs of samples `i0..i0 + m` into the first `m` columns of `x` (the other columns keep
+/// what they held: valid numbers, whose results are not used).
+#[inline(always)]
+fn load_block(st: &States, ws: &Workspace, i0: usize, m: usize, x: &mut [[f64; BLK]; N_IN]) {
+    let n = st.n;
+    let rows = (0..3 * N_VARS).map(|k| &st.data[k * n..(k + 1) * n]);
+    let rows = rows.chain((0..N_TRIG).map(|k| &ws.trig[k * n..(k + 1) * n])).chain([&ws.chi_e[..n]]);
+    for (xr, src) in x.iter_mut().zip(rows) {
+        if m == BLK {
+            xr.copy_from_slice(&src[i0..i0 + BLK]); // fixed length: moves, not a memcpy call
+        } else {
+            xr[..m].copy_from_slice(&src[i0..i0 + m]);
+        }
+    }
+}
+
+/// Column `j` of a block's inputs: the state, its sines and cosines, `chi_e`.
+#[inline(always)]
+fn sample_at(x: &[[f64; BLK]; N_IN], j: usize, beta_r: f64) -> (State, [f64; N_TRIG], f64) {
+    let g = |v: usize, d: usize| x[v * 3 + d][j];
+    let s = State {
+        chi: g(CHI, 0),
+        dchi: g(CHI, 1),
+        beta: g(BETA, 0),
+        dbeta: g(BETA, 1),
+        ddbeta: g(BETA, 2),
+        phi: g(PHI, 0),
+        dphi: g(PHI, 1),
+        ddphi: g(PHI, 2),
+        theta: g(THETA, 0),
+        dtheta: g(THETA, 1),
+        ddtheta: g(THETA, 2),
+        alpha: g(ALPHA, 0),
+        dalpha: g(ALPHA, 1),
+        ddalpha: g(ALPHA, 2),
+        u: g(U, 0),
+        w: g(W, 0),
+        beta_r,
+    };
+    let tr = std::array::from_fn(|k| x[3 * N_VARS + k][j]);
+    (s, tr, x[N_IN - 1][j])
+}
+
+/// A block's outputs, one row per scalar of [`SampleOut`] that can be nonzero.
+const N_OUT: usize = 22;
+
+#[inline(always)]
+fn store_out(o: &mut [[f64; BLK]; N_OUT], j: usize, v: &SampleOut) {
+    let vals = [
+        v.f_tra.x, v.f_tra.z, v.f_rot.x, v.f_rot.z, v.f_adm.x, v.f_adm.z, v.m_tra.y, v.m_rot.y, v.m_adm.y, v.f_inr.x, v.f_inr.z,
+        v.p_inr, v.p_pro_unit, v.f_pro_z_unit, v.p_par, v.f_body.x, v.f_body.y, v.f_body.z, v.chi_e, v.v_r2, v.cos_alpha_e_r2, 0.0,
+    ];
+    for (row, x) in o.iter_mut().zip(vals) {
+        row[j] = x;
+    }
+}
+
+#[inline(always)]
+fn load_out(o: &[[f64; BLK]; N_OUT], j: usize) -> SampleOut {
+    let x = |k: usize| o[k][j];
+    let xz = |k: usize| V3::new(x(k), 0.0, x(k + 1));
+    let y = |k: usize| V3::new(0.0, x(k), 0.0);
+    SampleOut {
+        f_tra: xz(0),
+        f_rot: xz(2),
+        f_adm: xz(4),
+        m_tra: y(6),
+        m_rot: y(7),
+        m_adm: y(8),
+        f_inr: xz(9),
+        p_inr: x(11),
+        p_pro_unit: x(12),
+        f_pro_z_unit: x(13),
+        p_par: x(14),
+        f_body: V3::new(x(15), x(16), x(17)),
+        chi_e: x(18),
+        v_r2: x(19),
+        cos_alpha_e_r2: x(20),
+    }
+}
+
+/// The sample loop: every step, summed, and handed to `sink`.
+///
+/// Blocks of [`BLK`] samples, in three passes: the samples' [`Geom`] and strip-loop inputs
+/// ([`flow_of`]), the strip loop per sample ([`sums_of`]), then [`Geom`] again (cheaper
+/// than keeping it) and the sums combined ([`finish`]). The first and third are loops over a
+/// block's columns in stack arrays, without branches or aliasing, which the compiler
+/// vectorises across samples; the results are those of one sample at a time, bit for bit.
+#[inline(always)]
+fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+    let mut acc = Acc::default();
+    let n = st.n;
+    let k = Kc::new(cx);
+    let mut x = [[0.0; BLK]; N_IN];
+    let mut fl = [[0.0; BLK]; N_FLOW];
+    let mut sm = [[0.0; BLK]; N_SUMS];
+    let mut out = [[0.0; BLK]; N_OUT];
+    // The block's width, opaque to the compiler: the passes over its columns stay loops
+    // (not unrolled into scalar code), which the loop vectoriser takes.
+    let bw = std::hint::black_box(BLK).min(BLK);
+    for i0 in (0..n).step_by(BLK) {
+        let m = BLK.min(n - i0);
+        load_block(st, ws, i0, m, &mut x);
+        for j in 0..bw {
+            let (s, tr, _) = sample_at(&x, j, st.beta_r);
+            for (row, v) in fl.iter_mut().zip(flow_of(&k, &geom(&k, &s, &tr))) {
+                row[j] = v;
+            }
+        }
+        for j in 0..m {
+            let sums = sums_of(cx, i0 + j, &std::array::from_fn(|k| fl[k][j]), || {
+                let (s, tr, _) = sample_at(&x, j, st.beta_r);
+                geom(&k, &s, &tr)
+            }, &mut ws.sc);
+            for (row, v) in sm.iter_mut().zip(sums) {
+                row[j] = v;
+            }
+        }
+        for j in 0..bw {
+            let (s, tr, chi_e) = sample_at(&x, j, st.beta_r);
+            let sums = std::array::from_fn(|k| sm[k][j]);
+            store_out(&mut out, j, &finish(&k, &s, &tr, chi_e, &geom(&k, &s, &tr), &sums));
+        }
+        for j in 0..m {
+            let o = load_out(&out, j);
+            acc.add(&o);
+            sink(i0 + j, &o);
+        }
+    }
+    acc
 }
 
 /// [`sample_loop`] compiled for AVX2 + FMA (three-operand instructions: about a third fewer

@@ -46,8 +46,10 @@ pub fn reflect_body_angle(ce: f64) -> f64 {
 /// (the reflection into (-pi/2, pi/2] makes it non-negative); 1 at zero speed.
 pub fn cos_body_angle_of_attack(sin_chi: f64, cos_chi: f64, u: f64, w: f64) -> f64 {
     let speed = (u * u + w * w).sqrt();
+    // The quotient before the test: a select, which the kernel's sample loop vectorises.
+    let c = (u * cos_chi - w * sin_chi).abs() / speed;
     if speed > 0.0 {
-        (u * cos_chi - w * sin_chi).abs() / speed
+        c
     } else {
         1.0
     }
