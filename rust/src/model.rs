@@ -833,7 +833,7 @@ fn load_out(o: &[[f64; BLK]; N_OUT], j: usize) -> SampleOut {
 fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
     let mut acc = Acc::default();
     let n = st.n;
-    let k = Kc::new(cx);
+    let kc = Kc::new(cx);
     let mut x = [[0.0; BLK]; N_IN];
     let mut fl = [[0.0; BLK]; N_FLOW];
     let mut sm = [[0.0; BLK]; N_SUMS];
@@ -846,14 +846,14 @@ fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(
         load_block(st, ws, i0, m, &mut x);
         for j in 0..bw {
             let (s, tr, _) = sample_at(&x, j, st.beta_r);
-            for (row, v) in fl.iter_mut().zip(flow_of(&k, &geom(&k, &s, &tr))) {
+            for (row, v) in fl.iter_mut().zip(flow_of(&kc, &geom(&kc, &s, &tr))) {
                 row[j] = v;
             }
         }
         for j in 0..m {
             let sums = sums_of(cx, i0 + j, &std::array::from_fn(|k| fl[k][j]), || {
                 let (s, tr, _) = sample_at(&x, j, st.beta_r);
-                geom(&k, &s, &tr)
+                geom(&kc, &s, &tr)
             }, &mut ws.sc);
             for (row, v) in sm.iter_mut().zip(sums) {
                 row[j] = v;
@@ -862,7 +862,7 @@ fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(
         for j in 0..bw {
             let (s, tr, chi_e) = sample_at(&x, j, st.beta_r);
             let sums = std::array::from_fn(|k| sm[k][j]);
-            store_out(&mut out, j, &finish(&k, &s, &tr, chi_e, &geom(&k, &s, &tr), &sums));
+            store_out(&mut out, j, &finish(&kc, &s, &tr, chi_e, &geom(&kc, &s, &tr), &sums));
         }
         for j in 0..m {
             let o = load_out(&out, j);
