@@ -750,7 +750,9 @@ fn load_block(st: &States, ws: &Workspace, i0: usize, m: usize, x: &mut [[f64; B
     let rows = rows.chain((0..N_TRIG).map(|k| &ws.trig[k * n..(k + 1) * n])).chain([&ws.chi_e[..n]]);
     for (xr, src) in x.iter_mut().zip(rows) {
         if m == BLK {
-            xr.copy_from_slice(&src[i0..i0 + BLK]); // fixed length: moves, not a memcpy call
+            // Element by element: vector moves (a slice copy here became a memcpy call).
+            let s = &src[i0..i0 + BLK];
+            *xr = std::array::from_fn(|c| s[c]);
         } else {
             xr[..m].copy_from_slice(&src[i0..i0 + m]);
         }
