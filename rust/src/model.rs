@@ -542,7 +542,7 @@ const N_SUMS: usize = 14;
 /// the SI, the general loops otherwise), from its flow `fl` ([`flow_of`]) or, on the general
 /// path, its [`Geom`].
 #[inline(always)]
-fn sums_of(cx: &Ctx, i: usize, fl: &[f64; N_FLOW], g: impl Fn() -> Geom, sc: &mut aero::Scratch) -> [f64; N_SUMS] {
+fn sums_of(cx: &Ctx, kc: &Kc, i: usize, fl: &[f64; N_FLOW], g: impl Fn() -> Geom, sc: &mut aero::Scratch) -> [f64; N_SUMS] {
     let tab = &cx.moth.strips;
     let k_l = cx.k_l_at(i);
     let (sm, pro) = if cx.fast {
@@ -552,7 +552,7 @@ fn sums_of(cx: &Ctx, i: usize, fl: &[f64; N_FLOW], g: impl Fn() -> Geom, sc: &mu
     } else {
         let g = g();
         let sm = aero::strip_sums_polar(tab, g.a.into(), g.b_full.into(), &g.plate, &cx.o.aero, k_l, cx.k_d, sc);
-        let ar = profile_flow(&Kc::new(cx), &g);
+        let ar = profile_flow(kc, &g);
         let pro = if cx.profile() { aero::profile_sums(tab, ar.into(), g.b_full.into(), sc) } else { (0.0, 0.0, 0.0) };
         (sm, [pro.0, pro.1, pro.2])
     };
@@ -853,7 +853,7 @@ fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(
             }
         }
         for j in 0..m {
-            let sums = sums_of(cx, i0 + j, &std::array::from_fn(|k| fl[k][j]), || {
+            let sums = sums_of(cx, &kc, i0 + j, &std::array::from_fn(|k| fl[k][j]), || {
                 let (s, tr, _) = sample_at(&x, j, st.beta_r);
                 geom(&kc, &s, &tr)
             }, &mut ws.sc);
