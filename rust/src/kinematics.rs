@@ -75,26 +75,7 @@ impl States {
     /// The state at sample `i`.
     #[inline]
     pub fn at(&self, i: usize) -> State {
-        let g = |v: usize, d: usize| self.data[(v * 3 + d) * self.n + i];
-        State {
-            chi: g(CHI, 0),
-            dchi: g(CHI, 1),
-            beta: g(BETA, 0),
-            dbeta: g(BETA, 1),
-            ddbeta: g(BETA, 2),
-            phi: g(PHI, 0),
-            dphi: g(PHI, 1),
-            ddphi: g(PHI, 2),
-            theta: g(THETA, 0),
-            dtheta: g(THETA, 1),
-            ddtheta: g(THETA, 2),
-            alpha: g(ALPHA, 0),
-            dalpha: g(ALPHA, 1),
-            ddalpha: g(ALPHA, 2),
-            u: g(U, 0),
-            w: g(W, 0),
-            beta_r: self.beta_r,
-        }
+        State::from_rows(|row| self.data[row * self.n + i], self.beta_r)
     }
 
     /// Plain mean of a variable's samples.
@@ -135,6 +116,34 @@ pub struct State {
     pub u: f64,
     pub w: f64,
     pub beta_r: f64,
+}
+
+impl State {
+    /// The state from its series' values at one instant, `row(var * 3 + deriv)` (the row
+    /// layout of [`States`]), and the stroke-plane roll `beta_r`.
+    #[inline(always)]
+    pub fn from_rows(row: impl Fn(usize) -> f64, beta_r: f64) -> State {
+        let g = |v: usize, d: usize| row(v * 3 + d);
+        State {
+            chi: g(CHI, 0),
+            dchi: g(CHI, 1),
+            beta: g(BETA, 0),
+            dbeta: g(BETA, 1),
+            ddbeta: g(BETA, 2),
+            phi: g(PHI, 0),
+            dphi: g(PHI, 1),
+            ddphi: g(PHI, 2),
+            theta: g(THETA, 0),
+            dtheta: g(THETA, 1),
+            ddtheta: g(THETA, 2),
+            alpha: g(ALPHA, 0),
+            dalpha: g(ALPHA, 1),
+            ddalpha: g(ALPHA, 2),
+            u: g(U, 0),
+            w: g(W, 0),
+            beta_r,
+        }
+    }
 }
 
 /// `cos(k * 2 pi i / N)` and `sin(...)` for k = 1..3, i = 0..N: independent of the frequency,

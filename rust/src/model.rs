@@ -762,26 +762,7 @@ fn load_block(st: &States, ws: &Workspace, i0: usize, m: usize, x: &mut [[f64; B
 /// Column `j` of a block's inputs: the state, its sines and cosines, `chi_e`.
 #[inline(always)]
 fn sample_at(x: &[[f64; BLK]; N_IN], j: usize, beta_r: f64) -> (State, [f64; N_TRIG], f64) {
-    let g = |v: usize, d: usize| x[v * 3 + d][j];
-    let s = State {
-        chi: g(CHI, 0),
-        dchi: g(CHI, 1),
-        beta: g(BETA, 0),
-        dbeta: g(BETA, 1),
-        ddbeta: g(BETA, 2),
-        phi: g(PHI, 0),
-        dphi: g(PHI, 1),
-        ddphi: g(PHI, 2),
-        theta: g(THETA, 0),
-        dtheta: g(THETA, 1),
-        ddtheta: g(THETA, 2),
-        alpha: g(ALPHA, 0),
-        dalpha: g(ALPHA, 1),
-        ddalpha: g(ALPHA, 2),
-        u: g(U, 0),
-        w: g(W, 0),
-        beta_r,
-    };
+    let s = State::from_rows(|row| x[row][j], beta_r);
     let tr = std::array::from_fn(|k| x[3 * N_VARS + k][j]);
     (s, tr, x[N_IN - 1][j])
 }
