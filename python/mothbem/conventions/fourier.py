@@ -279,8 +279,15 @@ def set_mean_pp(
     flat = pp0_b == 0.0
     if np.any(flat & (pp_b != 0.0)):
         raise InputError("pp: cannot set a peak-to-peak on a constant series (pp0 = 0)")
-    scale = np.divide(pp_b, pp0_b, out=np.zeros(lead), where=~flat)
-    out = a * scale[..., None]
+    return scaled_series(a, mean, np.divide(pp_b, pp0_b, out=np.zeros(lead), where=~flat))
+
+
+def scaled_series(coeffs: Array, mean: ArrayLike, scale: Array) -> Array:
+    """Coefficients of ``mean + scale (x(t) - a0)``: every harmonic times ``scale``, ``a0 =
+    mean`` (broadcast as :func:`set_mean_pp`, which checks its inputs and calls this; the
+    trim's inner loop calls it directly with a ratio ``pp / pp0`` it has checked once).
+    """
+    out = coeffs * scale[..., None]
     out[..., 0] = mean
     return out
 
@@ -323,5 +330,6 @@ __all__ = [
     "peak_to_peak",
     "peak_to_peaks",
     "set_mean_pp",
+    "scaled_series",
     "phase_shift",
 ]

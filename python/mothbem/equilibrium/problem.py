@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mothbem.conventions.constants import Constants
+from mothbem.conventions.fourier import scaled_series
 from mothbem.equilibrium.bounds import (
     INDEX,
     MEAN_INDEX,
@@ -200,15 +201,15 @@ class Problem:
         self.weight = moth.body.mass * self.constants.g
 
     def tables(self, p: Array) -> Array:
-        """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised; the
-        arithmetic of :func:`~mothbem.conventions.fourier.set_mean_pp`)."""
+        """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised: the p-p
+        ratios to the start's, then :func:`~mothbem.conventions.fourier.scaled_series`, as
+        :func:`~mothbem.conventions.fourier.set_mean_pp` does after its checks)."""
         t = np.empty((p.shape[0], 7, 7))
         t[:] = self.table0
         scale = np.divide(
             p[:, PP_INDEX], self.pp0, out=np.zeros((p.shape[0], 5)), where=~self._flat
         )
-        t[:, :5] *= scale[:, :, None]
-        t[:, :5, 0] = p[:, MEAN_INDEX]
+        t[:, :5] = scaled_series(self.table0[:5], p[:, MEAN_INDEX], scale)
         return t
 
     def evaluate(self, p: Array) -> Array:
