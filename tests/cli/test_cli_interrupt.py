@@ -69,6 +69,9 @@ def test_interrupt_while_loading(tmp_path, after):
 
 
 def test_interrupt_during_trim_stops_every_condition(tmp_path):
+    # 5,000 zeros a condition: about 30 s each here, so the signal at 4 s lands mid-trim on
+    # any machine (200 zeros finished all three conditions in under 4 s once the kernel was
+    # faster, and the signal then found a process that had already written its table)
     files = example_files()
     argv = [
         "trim",
@@ -82,7 +85,7 @@ def test_interrupt_during_trim_stops_every_condition(tmp_path):
         "--condition",
         "3",
         "--n-zeros",
-        "200",
+        "5000",
         "--out",
         "t.csv",
         "--save-kinematics",
