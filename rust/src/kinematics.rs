@@ -183,11 +183,11 @@ pub fn sample_fourier_into(coeffs: &Coeffs, n_hz: f64, beta_r: f64, table: &Phas
     out.period = 1.0 / n_hz;
     out.beta_r = beta_r;
     #[cfg(target_arch = "x86_64")]
-    if crate::aero::simd_level() >= 1 {
-        // SAFETY: simd_level() >= 1 means the CPU has AVX2 and FMA.
-        unsafe { sample_series_avx2(coeffs, n_hz, table, out) };
-    } else {
-        sample_series(coeffs, n_hz, table, out);
+    match crate::aero::simd_level() {
+        // SAFETY: the level says the CPU has these features.
+        2 => unsafe { sample_series_512(coeffs, n_hz, table, out) },
+        1 => unsafe { sample_series_avx2(coeffs, n_hz, table, out) },
+        _ => sample_series(coeffs, n_hz, table, out),
     }
     #[cfg(not(target_arch = "x86_64"))]
     sample_series(coeffs, n_hz, table, out);
@@ -234,16 +234,28 @@ unsafe fn sample_series_avx2(coeffs: &Coeffs, n_hz: f64, table: &PhaseTable, out
     sample_series(coeffs, n_hz, table, out)
 }
 
-/// A series' value and first and second time derivatives at time `t` (s).
-///
-/// The second and third harmonics' `sin`, `cos` come from the first's by the double- and
-/// triple-angle formulas (one `sin_cos` a call; within a few ulp).
-pub fn series_at(c: &[f64; N_COEFFS], n_hz: f64, t: f64) -> (f64, f64, f64) {
-    let (mut x, mut dx, mut ddx) = (c[0], 0.0, 0.0);
+/// [`sample_series`] compiled for AVX-512 (8 lanes; no fused operations: the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn sample_series_512(coeffs: &Coeffs, n_hz: f64, table: &PhaseTable, out: &mut States) {
+    sample_series(coeffs, n_hz, table, out)
+}
+
+/// The sines and cosines of a series' three harmonics at the phase `2 pi n_hz t`: the first's
+/// from one `sin_cos`, the second's and third's by the double- and triple-angle formulas
+/// (within a few ulp).
+#[inline]
+fn harmonics(n_hz: f64, t: f64) -> [(f64, f64); ORDER] {
     let (s1, c1) = (2.0 * PI * n_hz * t).sin_cos();
     let s1sq = s1 * s1;
-    let harmonics = [(s1, c1), (2.0 * s1 * c1, 1.0 - 2.0 * s1sq), (s1 * (3.0 - 4.0 * s1sq), c1 * (1.0 - 4.0 * s1sq))];
-    for (k, &(sn, cs)) in harmonics.iter().enumerate() {
+    [(s1, c1), (2.0 * s1 * c1, 1.0 - 2.0 * s1sq), (s1 * (3.0 - 4.0 * s1sq), c1 * (1.0 - 4.0 * s1sq))]
+}
+
+/// A series' value and first and second time derivatives at time `t` (s), from the
+/// harmonics' sines and cosines ([`harmonics`]).
+pub fn series_at(c: &[f64; N_COEFFS], n_hz: f64, t: f64) -> (f64, f64, f64) {
+    let (mut x, mut dx, mut ddx) = (c[0], 0.0, 0.0);
+    for (k, &(sn, cs)) in harmonics(n_hz, t).iter().enumerate() {
         let wk = 2.0 * PI * (k + 1) as f64 * n_hz;
         let (ak, bk) = (c[1 + k], c[1 + ORDER + k]);
         let v = ak * cs + bk * sn;
@@ -257,6 +269,26 @@ pub fn series_at(c: &[f64; N_COEFFS], n_hz: f64, t: f64) -> (f64, f64, f64) {
 /// Phases of the grid that [`extremum`] refines.
 pub const EXTREMUM_GRID: usize = 256;
 
+/// The harmonics at the grid's phases `i / EXTREMUM_GRID` (periods), computed once: the same
+/// numbers as [`series_at`]'s at those phases, without a `sin_cos` per point and call.
+fn grid_harmonics() -> &'static [[(f64, f64); ORDER]] {
+    static GRID: std::sync::OnceLock<Vec<[(f64, f64); ORDER]>> = std::sync::OnceLock::new();
+    let h = 1.0 / EXTREMUM_GRID as f64;
+    GRID.get_or_init(|| (0..EXTREMUM_GRID).map(|i| harmonics(1.0, i as f64 * h)).collect())
+}
+
+/// A series' values on the extremum grid: [`series_at`]'s values there, bit for bit.
+fn grid_values(c: &[f64; N_COEFFS]) -> [f64; EXTREMUM_GRID] {
+    let grid = grid_harmonics();
+    std::array::from_fn(|i| {
+        let mut x = c[0];
+        for (k, &(sn, cs)) in grid[i].iter().enumerate() {
+            x += c[1 + k] * cs + c[1 + ORDER + k] * sn;
+        }
+        x
+    })
+}
+
 /// Phase (in periods) and value of a series' maximum (`sign = 1`) or minimum (`-1`) over one
 /// period: the one definition of a series' extremum, the same as Python's
 /// `mothbem.conventions.fourier.extremum` (tested on both sides). The grid of
@@ -266,9 +298,20 @@ pub const EXTREMUM_GRID: usize = 256;
 /// at least as good, and the best candidate wins (the grid's best on a tie). Independent of the
 /// samples an evaluation takes and of `n`.
 pub fn extremum(c: &[f64; N_COEFFS], sign: f64) -> (f64, f64) {
+    extremum_on(c, sign, &grid_values(c))
+}
+
+/// The maximum and the minimum of [`extremum`], from one evaluation of the grid.
+pub fn extrema(c: &[f64; N_COEFFS]) -> ((f64, f64), (f64, f64)) {
+    let v = grid_values(c);
+    (extremum_on(c, 1.0, &v), extremum_on(c, -1.0, &v))
+}
+
+/// [`extremum`] from the series' grid values `v` ([`grid_values`]).
+fn extremum_on(c: &[f64; N_COEFFS], sign: f64, v: &[f64; EXTREMUM_GRID]) -> (f64, f64) {
     let m = EXTREMUM_GRID;
     let h = 1.0 / m as f64;
-    let x: Vec<f64> = (0..m).map(|i| sign * series_at(c, 1.0, i as f64 * h).0).collect();
+    let x: [f64; EXTREMUM_GRID] = std::array::from_fn(|i| sign * v[i]);
     let refine = |i: usize| -> (f64, f64) {
         let mut s = i as f64 * h;
         for _ in 0..4 {
@@ -301,7 +344,8 @@ pub fn extremum(c: &[f64; N_COEFFS], sign: f64) -> (f64, f64) {
 /// Exact `max - min` of a series over one period, from [`extremum`] (`_samples` and `n_hz`
 /// do not enter: the p-p is that of the waveform).
 pub fn peak_to_peak_exact(c: &[f64; N_COEFFS], _n_hz: f64, _samples: &[f64]) -> f64 {
-    extremum(c, 1.0).1 - extremum(c, -1.0).1
+    let (hi, lo) = extrema(c);
+    hi.1 - lo.1
 }
 
 /// [`sample_fourier`] after checking the parameters and `n_samples` (before allocating).
@@ -378,6 +422,19 @@ mod tests {
             let amp: f64 = c[1..].iter().map(|a| a.abs()).sum();
             prop_assert!(pp >= hi - lo - 1e-13);
             prop_assert!(pp - (hi - lo) <= amp * 1e-8);
+        }
+
+        #[test]
+        fn extremum_grid_is_series_at_bit_for_bit(c in proptest::array::uniform7(-1.0f64..1.0)) {
+            // the precomputed grid against series_at at the grid's phases
+            let v = grid_values(&c);
+            let h = 1.0 / EXTREMUM_GRID as f64;
+            for (i, &vi) in v.iter().enumerate() {
+                prop_assert_eq!(vi.to_bits(), series_at(&c, 1.0, i as f64 * h).0.to_bits());
+            }
+            let (hi, lo) = extrema(&c);
+            prop_assert_eq!((hi.0.to_bits(), hi.1.to_bits()), (extremum(&c, 1.0).0.to_bits(), extremum(&c, 1.0).1.to_bits()));
+            prop_assert_eq!((lo.0.to_bits(), lo.1.to_bits()), (extremum(&c, -1.0).0.to_bits(), extremum(&c, -1.0).1.to_bits()));
         }
     }
 }

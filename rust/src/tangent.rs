@@ -16,7 +16,7 @@ use crate::aero::{AddedMassPitch, Aero};
 use crate::aero_grad::{row, GradTables, TIMES_R};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
-use crate::kinematics::{check_fourier, extremum, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
+use crate::kinematics::{check_fourier, extrema, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
 use crate::model::{Constants, Moth, Options, PitchRate, Spanwise};
 use crate::power;
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -614,7 +614,7 @@ fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64) -> Vec<T> {
 /// theorem, the phases' own derivatives do not enter; `n` does not change it).
 fn phi_pp<T: Real>(series: &Series) -> T {
     let c = &series.c[PHI];
-    let ((s_hi, x_hi), (s_lo, x_lo)) = (extremum(c, 1.0), extremum(c, -1.0));
+    let ((s_hi, x_hi), (s_lo, x_lo)) = extrema(c);
     let pp = x_hi - x_lo; // = peak_to_peak_exact, from the same two extrema
     if pp == 0.0 {
         return zero();
