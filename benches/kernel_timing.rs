@@ -4,7 +4,8 @@
 //!   rayon pool: Fourier sampling, the exact phi p-p, every sample, with power) at 200 strips x
 //!   256 samples, and without power;
 //! - one evaluation through `model::run` (states already sampled);
-//! - the strip loop alone, per 8 strips;
+//! - the strip loop alone (the model's path: 8 samples a call, one a vector lane), per 8
+//!   strip-samples;
 //! - the linear-cost table (strips at 256 samples, samples at 200 strips) and its least-squares
 //!   fit `t = c + N (a + b S)` per item: `a` the per-sample work, `b` the cost per strip-sample;
 //! - batch scaling from 1 to 2 threads.
@@ -12,8 +13,9 @@
 //! Every figure is the best of several repeats: the machine is shared, and the minimum is the
 //! cost. `QUICK=1` for a short run (not for the record). For profilers, one piece alone:
 //! `ONE_BATCH=1` (10 items at 200 x 256, e.g. under `valgrind --tool=callgrind`),
-//! `FOURIER_ONLY=1` (Fourier sampling), `RUN8_ONLY=1` (the per-sample work, 8-strip wing).
-use mothbem::aero::{strip_sums_fused, PlateFlow, Plate, Scratch};
+//! `FOURIER_ONLY=1` (Fourier sampling), `RUN8_ONLY=1` (the per-sample work, 8-strip wing),
+//! `STRIP_ONLY=1` (the strip loop, section 3).
+use mothbem::aero::{strip_sums_lanes, Plate, PlateFlow, Scratch, N_LANE_FLOW, SAMPLE_LANES};
 use mothbem::batch::{evaluate_batch, Params};
 use mothbem::kinematics::sample_fourier;
 use mothbem::model::{run, Constants, Moth, Options};
@@ -90,6 +92,11 @@ fn main() {
         println!("{acc}");
         return;
     }
+    if std::env::var("STRIP_ONLY").is_ok() {
+        // the strip loop alone (section 3), nothing else
+        strip_loop(&moth(200), 30);
+        return;
+    }
     let quick = std::env::var("QUICK").is_ok();
     let reps = if quick { 5 } else { 30 };
     let level = mothbem::aero::simd_level();
@@ -149,30 +156,7 @@ fn main() {
     }
 
     // (3) the strip loop alone.
-    println!("\n(3) the strip loop alone ({ns} strips, one call per sample):");
-    let tab = &m200.strips;
-    let mut sc = Scratch::new(tab);
-    let p = Plate::new(0.4);
-    for pro in [true, false] {
-        let r = 20_000;
-        let t = best_of(reps, || {
-            let mut acc = 0.0;
-            for k in 0..r {
-                let a = [1.0 + k as f64 * 1e-9, 0.3, -0.5];
-                let f = PlateFlow::new(a, [40.0, 0.0, -100.0], &p);
-                let (s, q) = strip_sums_fused(tab, &f, if pro { Some([0.3, -1.0, 0.2]) } else { None }, 1.0, 1.0, &mut sc);
-                acc += s.tn0 + q[0];
-            }
-            acc
-        }) / r as f64;
-        println!(
-            "  {}: {:6.1} ns per call, {:5.2} ns per strip, {:5.1} ns per 8 strips",
-            if pro { "forces + profile (fused)" } else { "forces only            " },
-            t * 1e9,
-            t * 1e9 / ns as f64,
-            t * 1e9 / ns as f64 * 8.0
-        );
-    }
+    strip_loop(&m200, reps);
 
     // (4) linear cost: strips at 256 samples, samples at 200 strips.
     println!("\n(4) cost per evaluation, batch path, 1 thread, with power:");
@@ -246,4 +230,40 @@ fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
         x[k] = (b[k] - (k + 1..3).map(|j| a[k][j] * x[j]).sum::<f64>()) / a[k][k];
     }
     x
+}
+
+/// Section (3): the strip loop alone, one call per block of 8 samples (the model's path), 200
+/// strips.
+fn strip_loop(m: &Moth, reps: usize) {
+    let tab = &m.strips;
+    let ns = tab.n_strips;
+    println!("\n(3) the strip loop alone ({ns} strips, {SAMPLE_LANES} samples a call, the samples in the vector lanes):");
+    let mut sc = Scratch::new(tab);
+    let p = Plate::new(0.4);
+    for pro in [true, false] {
+        let r = 5_000;
+        let t = best_of(reps, || {
+            let mut acc = 0.0;
+            for k in 0..r {
+                let mut fl = [[0.0; SAMPLE_LANES]; N_LANE_FLOW];
+                for j in 0..SAMPLE_LANES {
+                    let a = [1.0 + (k * SAMPLE_LANES + j) as f64 * 1e-9, 0.3, -0.5];
+                    let f = PlateFlow::new(a, [40.0, 0.0, -100.0], &p);
+                    for (row, x) in fl.iter_mut().zip([f.b0, f.b1, f.n0, f.n1, f.y0, 0.3, -1.0, 0.2]) {
+                        row[j] = x;
+                    }
+                }
+                let s = strip_sums_lanes(tab, &fl, &[1.0; SAMPLE_LANES], 1.0, pro, &mut sc);
+                acc += s[0][0] + s[11][7];
+            }
+            acc
+        }) / (r * SAMPLE_LANES) as f64;
+        println!(
+            "  {}: {:6.1} ns per sample, {:5.2} ns per strip-sample, {:5.1} ns per 8 strip-samples",
+            if pro { "forces + profile" } else { "forces only     " },
+            t * 1e9,
+            t * 1e9 / ns as f64,
+            t * 1e9 / ns as f64 * 8.0
+        );
+    }
 }

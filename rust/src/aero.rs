@@ -315,8 +315,15 @@ fn fused_profile_strip(br: f64, nr: f64, yr2: f64) -> (f64, f64) {
     (vv * vm, vm)
 }
 
-/// The portable fused loop: per-strip factors into `sc`, then the weighted sums.
-fn strip_sums_fused_impl(tab: &StripTable, f: &PlateFlow, pro: Option<[f64; 3]>, k_l: f64, k_d: f64, sc: &mut Scratch) -> (Sums, [f64; 3]) {
+/// The strip sums of [`strip_sums`] for the flow `flow` and, when `profile` is given, those of
+/// [`profile_sums`] for the flow `V_r = V + D`, `profile = [D . b, D . n, D . y]` a constant
+/// offset (the induced velocity, and the spanwise flow where the forces leave it out), in one
+/// pass over the strips: `(sums, [sum |V_r|^3 c dr, sum |V_r| c dr, sum |V_r| c dr r])`, zeros
+/// without `profile`. The forces do not depend on whether the profile sums are taken (the same
+/// operations on the same numbers). The portable loop, for one sample (per-strip factors into
+/// `sc`, then the weighted sums); the model's vector path is [`strip_sums_lanes`], which agrees
+/// with it to ~1e-15.
+pub fn strip_sums_fused(tab: &StripTable, f: &PlateFlow, pro: Option<[f64; 3]>, k_l: f64, k_d: f64, sc: &mut Scratch) -> (Sums, [f64; 3]) {
     let n = tab.n_padded;
     let g = &tab.geo;
     let k = Coef::new(k_l, k_d);
@@ -356,48 +363,79 @@ fn strip_sums_fused_impl(tab: &StripTable, f: &PlateFlow, pro: Option<[f64; 3]>,
     (sums, [dot(&sc.p3, &tab.c_dr), dot(&sc.pq, &tab.c_dr), dot(&sc.pq, &g.w_r)])
 }
 
-/// The strip sums of [`strip_sums`] for the flow `flow` and, when `profile` is given, those of
-/// [`profile_sums`] for the flow `V_r = V + D`, `profile = [D . b, D . n, D . y]` a constant
-/// offset (the induced velocity, and the spanwise flow where the forces leave it out), in one
-/// pass over the strips: `(sums, [sum |V_r|^3 c dr, sum |V_r| c dr, sum |V_r| c dr r])`, zeros
-/// without `profile`. The forces do not depend on whether the profile sums are taken (the same
-/// operations on the same numbers). On x86-64 it runs the widest vector loop the CPU has
-/// ([`simd_level`]), which agrees with the portable loop to ~1e-15; a span component constant
-/// along the span (`flow.y1 == 0`, as the model's always is) takes a shorter loop with the same
-/// results.
-pub fn strip_sums_fused(tab: &StripTable, flow: &PlateFlow, profile: Option<[f64; 3]>, k_l: f64, k_d: f64, sc: &mut Scratch) -> (Sums, [f64; 3]) {
+/// Samples per call of [`strip_sums_lanes`], one a lane.
+pub const SAMPLE_LANES: usize = 8;
+
+/// Rows of [`strip_sums_lanes`]'s flows: `b0, b1, n0, n1, y0` of each sample's [`PlateFlow`]
+/// (`y1 = 0`, the span component constant along the span, as the model's always is) and its
+/// profile offset `D . b, D . n, D . y`.
+pub const N_LANE_FLOW: usize = 8;
+
+/// Rows of [`strip_sums_lanes`]'s result: the 11 [`Sums`] in field order, then the 3 profile
+/// sums.
+pub const N_LANE_SUMS: usize = 14;
+
+/// One row per quantity, one column per sample.
+pub type LaneRows<const R: usize> = [[f64; SAMPLE_LANES]; R];
+
+impl Sums {
+    /// The sums in field order, then `pro`: one column of [`strip_sums_lanes`]'s result.
+    pub fn row(&self, pro: [f64; 3]) -> [f64; N_LANE_SUMS] {
+        let s = self;
+        [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth, pro[0], pro[1], pro[2]]
+    }
+}
+
+/// [`strip_sums_fused`] for [`SAMPLE_LANES`] samples at once: sample `j`'s flow in column `j`
+/// of `fl` ([`N_LANE_FLOW`]), its `k_L` in `k_l[j]`, and its sums in column `j` of the result
+/// ([`N_LANE_SUMS`]; the profile sums 0 unless `profile`). On x86-64 the widest vector loop the
+/// CPU has ([`simd_level`]) takes the samples in its lanes; elsewhere, or with
+/// `MOTHBEM_SIMD=0`, the portable loop runs once per sample. The two agree to ~1e-15 (the
+/// vector loop adds the strips in their order, the portable loop too, with roots that differ
+/// in the last bits).
+#[inline]
+pub fn strip_sums_lanes(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64, profile: bool, sc: &mut Scratch) -> LaneRows<N_LANE_SUMS> {
     #[cfg(target_arch = "x86_64")]
     {
-        let k = Coef::new(k_l, k_d);
-        let d = profile.unwrap_or([0.0; 3]);
-        let (f, p, y) = (flow, profile.is_some(), flow.y1 != 0.0);
         // SAFETY: the CPU supports the features the functions were compiled for.
         unsafe {
-            match (simd_level(), p, y) {
-                (2, true, false) => return x86::fused_512::<true, false>(tab, f, d, &k),
-                (2, false, false) => return x86::fused_512::<false, false>(tab, f, d, &k),
-                (2, true, true) => return x86::fused_512::<true, true>(tab, f, d, &k),
-                (2, false, true) => return x86::fused_512::<false, true>(tab, f, d, &k),
-                (1, true, false) => return x86::fused_avx2::<true, false>(tab, f, d, &k),
-                (1, false, false) => return x86::fused_avx2::<false, false>(tab, f, d, &k),
-                (1, true, true) => return x86::fused_avx2::<true, true>(tab, f, d, &k),
-                (1, false, true) => return x86::fused_avx2::<false, true>(tab, f, d, &k),
+            match (simd_level(), profile) {
+                (2, true) => return x86::lanes_512::<true>(tab, fl, k_l, k_d),
+                (2, false) => return x86::lanes_512::<false>(tab, fl, k_l, k_d),
+                (1, true) => return x86::lanes_avx2::<true>(tab, fl, k_l, k_d),
+                (1, false) => return x86::lanes_avx2::<false>(tab, fl, k_l, k_d),
                 _ => {}
             }
         }
     }
-    strip_sums_fused_impl(tab, flow, profile, k_l, k_d, sc)
+    strip_sums_lanes_portable(tab, fl, k_l, k_d, profile, sc)
+}
+
+/// [`strip_sums_lanes`] by the portable loop, one sample at a time (out of line: the
+/// dispatch in [`strip_sums_lanes`] stays small enough to inline into the sample loop).
+#[inline(never)]
+pub fn strip_sums_lanes_portable(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64, profile: bool, sc: &mut Scratch) -> LaneRows<N_LANE_SUMS> {
+    let mut out = [[0.0; SAMPLE_LANES]; N_LANE_SUMS];
+    for j in 0..SAMPLE_LANES {
+        let f = PlateFlow { b0: fl[0][j], b1: fl[1][j], n0: fl[2][j], n1: fl[3][j], y0: fl[4][j], y1: 0.0 };
+        let d = profile.then_some([fl[5][j], fl[6][j], fl[7][j]]);
+        let (s, pro) = strip_sums_fused(tab, &f, d, k_l[j], k_d, sc);
+        for (row, x) in out.iter_mut().zip(s.row(pro)) {
+            row[j] = x;
+        }
+    }
+    out
 }
 
 /// The strip loops with x86 intrinsics: the same formulas as [`translational`] and the
 /// portable profile loop, with the strip sums accumulated in registers. Each `1/sqrt(x)` is a
-/// hardware estimate refined by Newton steps in double precision (AVX-512: 8 lanes, 14-bit
-/// estimate, two steps; AVX2: 4 lanes, single-precision estimate, three steps), which agrees with
-/// `1 / x.sqrt()` to a few ulp; a square root and a division per call would share one slow
-/// unit and bound the loop.
+/// hardware estimate refined in double precision (AVX-512: 8 lanes, 14-bit estimate, two Newton
+/// steps, or one correction of fourth order in the lanes loops; AVX2: 4 lanes, single-precision
+/// estimate, three steps or one of fifth order), which agrees with `1 / x.sqrt()` to a few ulp;
+/// a square root and a division per call would share one slow unit and bound the loop.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{Coef, Plate, PlateFlow, Sums, CD1, CD3, CL1, CL2, TINY};
+    use super::{LaneRows, Plate, Sums, CD1, CD3, CL1, CL2, N_LANE_FLOW, N_LANE_SUMS, SAMPLE_LANES, TINY};
     use crate::strips::{StripTable, LANES};
     use std::arch::x86_64::*;
 
@@ -600,128 +638,134 @@ mod x86 {
     /// below 2^-14) and one correction of fourth order, `y (1 + e/2 + 3e^2/8 + 5e^3/16)` with
     /// `e = 1 - x y^2` (`|e| < 2^-13`), which leaves `35/128 e^4 < 1e-16`: the same accuracy as
     /// two Newton steps in one operation fewer and a shorter dependency chain. Lanes outside
-    /// `m` start from 0 and stay 0 (for finite `x`).
+    /// `m` are 0: the mask applies to the last operation, so that the comparison that makes
+    /// it is off the chain from `x` to the result (lanes outside it may hold inf or NaN before).
     #[inline]
     #[target_feature(enable = "avx512f")]
     unsafe fn rsqrt4_z(x: __m512d, m: __mmask8) -> __m512d {
         let s = _mm512_set1_pd;
-        let y = _mm512_maskz_rsqrt14_pd(m, x);
+        let y = _mm512_rsqrt14_pd(x);
         let e = _mm512_fnmadd_pd(x, _mm512_mul_pd(y, y), s(1.0));
         let p = _mm512_fmadd_pd(e, _mm512_fmadd_pd(e, s(5.0 / 16.0), s(3.0 / 8.0)), s(0.5));
-        _mm512_fmadd_pd(_mm512_mul_pd(y, e), p, y)
+        _mm512_maskz_fmadd_pd(m, _mm512_mul_pd(y, e), p, y)
     }
 
-    /// The lane sums of 8 vectors, `out[k] = sum of v[k]`, by three rounds of shuffles and adds
-    /// (21 operations where eight separate reductions take 48).
+    /// One strip's terms into the lanes loops' accumulators `$acc`: the 11 force sums
+    /// (`an` at `c dr`, `w_r`, `w_d`; `av` at `c dr`, `w_r`, `w_r2`, `w_d`, `w_rd`; `|V|` at
+    /// `C_R c^2 dr`, `wr_r`, `wr_h`) and, when `$pro` holds `(|V_r|^3, |V_r|)`, the profile
+    /// sums (at `c dr`, `c dr`, `w_r`), each one multiply-add (`$fma`) with the strip's weight
+    /// `$w(column)`, broadcast.
+    macro_rules! add_strip {
+        ($fma:ident, $acc:expr, $tab:expr, $w:expr, ($an:expr, $av:expr, $v:expr), $pro:expr) => {{
+            let (g, acc) = (&$tab.geo, &mut $acc);
+            let (cdr, wr, wd) = ($w(&$tab.c_dr), $w(&g.w_r), $w(&g.w_d));
+            let (an, av, v) = ($an, $av, $v);
+            acc[0] = $fma(an, cdr, acc[0]);
+            acc[1] = $fma(an, wr, acc[1]);
+            acc[2] = $fma(an, wd, acc[2]);
+            acc[3] = $fma(av, cdr, acc[3]);
+            acc[4] = $fma(av, wr, acc[4]);
+            acc[5] = $fma(av, $w(&g.w_r2), acc[5]);
+            acc[6] = $fma(av, wd, acc[6]);
+            acc[7] = $fma(av, $w(&g.w_rd), acc[7]);
+            acc[8] = $fma(v, $w(&$tab.crot_dr), acc[8]);
+            acc[9] = $fma(v, $w(&g.wr_r), acc[9]);
+            acc[10] = $fma(v, $w(&g.wr_h), acc[10]);
+            if let Some((p3, vm)) = $pro {
+                acc[11] = $fma(p3, cdr, acc[11]);
+                acc[12] = $fma(vm, cdr, acc[12]);
+                acc[13] = $fma(vm, wr, acc[13]);
+            }
+        }};
+    }
+
+    /// The per-call factors of [`lanes_512`]: the polynomial coefficients times each lane's
+    /// trim factors (`k_L CL1, k_L CL2, k_D CD1, k_D CD3`), the guard and the sign mask.
+    struct K512 {
+        cl1: __m512d,
+        cl2: __m512d,
+        cd1: __m512d,
+        cd3: __m512d,
+        tiny: __m512d,
+        abs_mask: __m512i,
+    }
+
+    /// [`super::fused_strip`] on 8 lanes: `(an, av, |V|)` from `B`, `N` and `Y^2`. Two
+    /// estimated reciprocal square roots (|V|, the lift's `1/sqrt(Q)`) and one hardware square
+    /// root (`sqrt(P)`, on the otherwise idle divider).
     #[inline]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn reduce8(v: &[__m512d]) -> [f64; 8] {
-        // [a_lo + a_hi, b_lo + b_hi] (256-bit halves) for the pairs (a, b).
-        let h1 = |a: __m512d, b: __m512d| {
-            _mm512_add_pd(_mm512_shuffle_f64x2::<0b01_00_01_00>(a, b), _mm512_shuffle_f64x2::<0b11_10_11_10>(a, b))
-        };
-        // 128-bit lanes [a, b, c, d], two partial sums each, from two of h1's results.
-        let h2 = |ab: __m512d, cd: __m512d| {
-            _mm512_add_pd(_mm512_shuffle_f64x2::<0b10_00_10_00>(ab, cd), _mm512_shuffle_f64x2::<0b11_01_11_01>(ab, cd))
-        };
-        let u = h2(h1(v[0], v[1]), h1(v[2], v[3]));
-        let w = h2(h1(v[4], v[5]), h1(v[6], v[7]));
-        // [s0, s4, s1, s5, s2, s6, s3, s7]
-        let z = _mm512_add_pd(_mm512_unpacklo_pd(u, w), _mm512_unpackhi_pd(u, w));
-        let mut t = [0.0f64; 8];
-        _mm512_storeu_pd(t.as_mut_ptr(), z);
-        [t[0], t[2], t[4], t[6], t[1], t[3], t[5], t[7]]
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+    unsafe fn strip_512(bc: __m512d, nc: __m512d, y2: __m512d, k: &K512) -> (__m512d, __m512d, __m512d) {
+        let gt = |x: __m512d, y: __m512d| _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x, y);
+        let n2 = _mm512_mul_pd(nc, nc);
+        let p = _mm512_add_pd(n2, y2);
+        let q = _mm512_fmadd_pd(bc, bc, y2);
+        let vv = _mm512_fmadd_pd(bc, bc, p);
+        let iv = rsqrt4_z(vv, gt(vv, k.tiny));
+        let v = _mm512_mul_pd(vv, iv);
+        let sp = _mm512_sqrt_pd(p);
+        let tv = _mm512_fmadd_pd(k.tiny, vv, k.tiny);
+        let rq = rsqrt4_z(q, _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(gt(n2, tv), q, tv));
+        // |B| with the sign of N: bits of bc under the mask, of nc elsewhere.
+        let bs = _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0xCA>(k.abs_mask, _mm512_castpd_si512(bc), _mm512_castpd_si512(nc)));
+        let sr = _mm512_mul_pd(bs, _mm512_mul_pd(sp, rq));
+        let an = _mm512_mul_pd(_mm512_fmadd_pd(_mm512_mul_pd(k.cl1, vv), iv, _mm512_mul_pd(k.cl2, sp)), sr);
+        let dd = _mm512_fmadd_pd(k.cd3, _mm512_mul_pd(p, iv), _mm512_mul_pd(k.cd1, _mm512_abs_pd(bc)));
+        let av = _mm512_mul_pd(iv, _mm512_fnmadd_pd(an, _mm512_mul_pd(nc, iv), _mm512_mul_pd(sp, dd)));
+        (an, av, v)
     }
 
-    /// The fused strip loop on 8 lanes ([`super::strip_sums_fused`]; `PRO`: with the profile
-    /// sums of the flow offset by `d`; `YLIN`: a span component that varies along the span).
-    /// Per 8 strips: two estimated reciprocal square roots (|V|, the lift's `1/sqrt(Q)`) and one
-    /// hardware square root (`sqrt(P)`, on the otherwise idle divider), a third estimate for the
-    /// profile flow, and every sum one multiply-add with a precomputed weight column.
+    /// [`super::fused_profile_strip`] on 8 lanes: `(|V_r|^3, |V_r|)`.
+    #[inline]
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    pub(super) unsafe fn fused_512<const PRO: bool, const YLIN: bool>(tab: &StripTable, f: &PlateFlow, d: [f64; 3], k: &Coef) -> (Sums, [f64; 3]) {
-        const W: usize = 8;
-        let n = tab.n_padded;
+    unsafe fn profile_512(br: __m512d, nr: __m512d, yr2: __m512d, tiny: __m512d) -> (__m512d, __m512d) {
+        let vv = _mm512_fmadd_pd(br, br, _mm512_fmadd_pd(nr, nr, yr2));
+        let vm = _mm512_mul_pd(vv, rsqrt4_z(vv, _mm512_cmp_pd_mask::<_CMP_GT_OQ>(vv, tiny)));
+        (_mm512_mul_pd(vv, vm), vm)
+    }
+
+    /// [`super::strip_sums_lanes`] on 8 lanes, one sample a lane: a pass over the strips with
+    /// each strip's radius and weights broadcast, and each sum one multiply-add into a lane per
+    /// sample, so the 14 sums of the 8 samples come out of the accumulators as they are (no
+    /// reduction across lanes, no call per sample). `PRO`: with the profile sums.
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+    pub(super) unsafe fn lanes_512<const PRO: bool>(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64) -> LaneRows<N_LANE_SUMS> {
+        let n = tab.n_strips;
         let g = &tab.geo;
         for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
-            assert!(col.len() >= n && n.is_multiple_of(W));
+            assert!(col.len() >= n);
         }
         let s = _mm512_set1_pd;
-        let (b0, b1, n0, n1, y0, y1) = (s(f.b0), s(f.b1), s(f.n0), s(f.n1), s(f.y0), s(f.y1));
-        let (db, dn, dy) = (s(d[0]), s(d[1]), s(d[2]));
-        // the span component and its square when constant along the span
-        let (yc0, yr0) = (f.y0, f.y0 + d[2]);
-        let (y2c, yr2c) = (s(yc0 * yc0), s(yr0 * yr0));
-        let (cl1, cl2, cd1, cd3) = (s(k.cl1), s(k.cl2), s(k.cd1), s(k.cd3));
-        let tiny = s(TINY);
-        let abs_mask = _mm512_set1_epi64(i64::MAX);
-        let gt = |x: __m512d, y: __m512d| _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x, y);
-        let mut acc = [_mm512_setzero_pd(); 16];
-        let mut i = 0;
-        while i < n {
-            // SAFETY: i + 8 <= n <= every column's length (asserted above).
-            let ld = |c: &Vec<f64>| _mm512_loadu_pd(c.as_ptr().add(i));
-            let rr = ld(&tab.r);
+        let row = |k: usize| _mm512_loadu_pd(fl[k].as_ptr());
+        let (b0, b1, n0, n1, y0, db, dn, dy) = (row(0), row(1), row(2), row(3), row(4), row(5), row(6), row(7));
+        let kl = _mm512_loadu_pd(k_l.as_ptr());
+        let k = K512 {
+            cl1: _mm512_mul_pd(kl, s(CL1)),
+            cl2: _mm512_mul_pd(kl, s(CL2)),
+            cd1: s(k_d * CD1),
+            cd3: s(k_d * CD3),
+            tiny: s(TINY),
+            abs_mask: _mm512_set1_epi64(i64::MAX),
+        };
+        let yr0 = _mm512_add_pd(y0, dy);
+        let (y2, yr2) = (_mm512_mul_pd(y0, y0), _mm512_mul_pd(yr0, yr0));
+        let mut acc = [_mm512_setzero_pd(); N_LANE_SUMS];
+        for i in 0..n {
+            // SAFETY: i < n <= every column's length (asserted above).
+            let w = |c: &Vec<f64>| s(*c.get_unchecked(i));
+            let rr = w(&tab.r);
             let bc = _mm512_fmadd_pd(b1, rr, b0);
             let nc = _mm512_fmadd_pd(n1, rr, n0);
-            let (yc, y2) = if YLIN {
-                let yc = _mm512_fmadd_pd(y1, rr, y0);
-                (yc, _mm512_mul_pd(yc, yc))
-            } else {
-                (y0, y2c)
-            };
-            let n2 = _mm512_mul_pd(nc, nc);
-            let p = _mm512_add_pd(n2, y2);
-            let q = _mm512_fmadd_pd(bc, bc, y2);
-            let vv = _mm512_fmadd_pd(bc, bc, p);
-            let iv = rsqrt4_z(vv, gt(vv, tiny));
-            let v = _mm512_mul_pd(vv, iv);
-            let sp = _mm512_sqrt_pd(p);
-            let tv = _mm512_fmadd_pd(tiny, vv, tiny);
-            let rq = rsqrt4_z(q, _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(gt(n2, tv), q, tv));
-            let t = _mm512_mul_pd(_mm512_mul_pd(sp, _mm512_fmadd_pd(cl2, sp, _mm512_mul_pd(cl1, v))), rq);
-            // |B| with the sign of N: bits of bc under the mask, of nc elsewhere.
-            let bs = _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0xCA>(abs_mask, _mm512_castpd_si512(bc), _mm512_castpd_si512(nc)));
-            let an = _mm512_mul_pd(bs, t);
-            let dd = _mm512_fmadd_pd(cd3, _mm512_mul_pd(p, iv), _mm512_mul_pd(cd1, _mm512_abs_pd(bc)));
-            let av = _mm512_mul_pd(iv, _mm512_fnmadd_pd(an, _mm512_mul_pd(nc, iv), _mm512_mul_pd(sp, dd)));
-            let cdr = ld(&tab.c_dr);
-            let wr = ld(&g.w_r);
-            let wd = ld(&g.w_d);
-            acc[0] = _mm512_fmadd_pd(an, cdr, acc[0]);
-            acc[1] = _mm512_fmadd_pd(an, wr, acc[1]);
-            acc[2] = _mm512_fmadd_pd(an, wd, acc[2]);
-            acc[3] = _mm512_fmadd_pd(av, cdr, acc[3]);
-            acc[4] = _mm512_fmadd_pd(av, wr, acc[4]);
-            acc[5] = _mm512_fmadd_pd(av, ld(&g.w_r2), acc[5]);
-            acc[6] = _mm512_fmadd_pd(av, wd, acc[6]);
-            acc[7] = _mm512_fmadd_pd(av, ld(&g.w_rd), acc[7]);
-            acc[8] = _mm512_fmadd_pd(v, ld(&tab.crot_dr), acc[8]);
-            acc[9] = _mm512_fmadd_pd(v, ld(&g.wr_r), acc[9]);
-            acc[10] = _mm512_fmadd_pd(v, ld(&g.wr_h), acc[10]);
-            if PRO {
-                let br = _mm512_add_pd(bc, db);
-                let nr = _mm512_add_pd(nc, dn);
-                let yr2 = if YLIN {
-                    let yr = _mm512_add_pd(yc, dy);
-                    _mm512_mul_pd(yr, yr)
-                } else {
-                    yr2c
-                };
-                let vvr = _mm512_fmadd_pd(br, br, _mm512_fmadd_pd(nr, nr, yr2));
-                let vm = _mm512_mul_pd(vvr, rsqrt4_z(vvr, gt(vvr, tiny)));
-                acc[11] = _mm512_fmadd_pd(_mm512_mul_pd(vvr, vm), cdr, acc[11]);
-                acc[12] = _mm512_fmadd_pd(vm, cdr, acc[12]);
-                acc[13] = _mm512_fmadd_pd(vm, wr, acc[13]);
-            }
-            i += W;
+            let (an, av, v) = strip_512(bc, nc, y2, &k);
+            let pro = PRO.then(|| profile_512(_mm512_add_pd(bc, db), _mm512_add_pd(nc, dn), yr2, k.tiny));
+            add_strip!(_mm512_fmadd_pd, acc, tab, w, (an, av, v), pro);
         }
-        let a = reduce8(&acc[..8]);
-        let b = reduce8(&acc[8..]);
-        let sums = Sums { tn0: a[0], tn1: a[1], tnd: a[2], tv0: a[3], tv1: a[4], tv2: a[5], tvd: a[6], tvrd: a[7], rot0: b[0], rot1: b[1], roth: b[2] };
-        (sums, [b[3], b[4], b[5]])
+        let mut out = [[0.0; SAMPLE_LANES]; N_LANE_SUMS];
+        for (o, a) in out.iter_mut().zip(acc) {
+            _mm512_storeu_pd(o.as_mut_ptr(), a);
+        }
+        out
     }
-
     /// `1/sqrt(x)` where `mask`, else 0, on 4 lanes: the single-precision estimate (relative
     /// error below 1.5 2^-12) and one correction through `e^4` (`35/128`), leaving
     /// `63/256 e^5 < 1e-16`. Lanes inside `mask` must lie in single-precision range (every
@@ -736,87 +780,85 @@ mod x86 {
         _mm256_fmadd_pd(_mm256_mul_pd(y, e), p, y)
     }
 
-    /// The fused strip loop on 4 lanes (AVX2 + FMA): [`fused_512`]'s formulas.
+    /// [`strip_512`] on 4 lanes (AVX2 + FMA).
+    #[inline]
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn fused_avx2<const PRO: bool, const YLIN: bool>(tab: &StripTable, f: &PlateFlow, d: [f64; 3], k: &Coef) -> (Sums, [f64; 3]) {
-        let n = tab.n_padded;
-        let g = &tab.geo;
-        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
-            assert!(col.len() >= n && n.is_multiple_of(LANES));
-        }
-        let s = _mm256_set1_pd;
-        let (b0, b1, n0, n1, y0, y1) = (s(f.b0), s(f.b1), s(f.n0), s(f.n1), s(f.y0), s(f.y1));
-        let (db, dn, dy) = (s(d[0]), s(d[1]), s(d[2]));
-        let (yc0, yr0) = (f.y0, f.y0 + d[2]);
-        let (y2c, yr2c) = (s(yc0 * yc0), s(yr0 * yr0));
-        let (cl1, cl2, cd1, cd3) = (s(k.cl1), s(k.cl2), s(k.cd1), s(k.cd3));
-        let tiny = s(TINY);
-        let abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
-        let mut acc = [_mm256_setzero_pd(); 14];
-        let mut i = 0;
-        while i < n {
-            // SAFETY: i + 4 <= n <= every column's length (asserted above).
-            let ld = |c: &Vec<f64>| _mm256_loadu_pd(c.as_ptr().add(i));
-            let rr = ld(&tab.r);
-            let bc = _mm256_fmadd_pd(b1, rr, b0);
-            let nc = _mm256_fmadd_pd(n1, rr, n0);
-            let (yc, y2) = if YLIN {
-                let yc = _mm256_fmadd_pd(y1, rr, y0);
-                (yc, _mm256_mul_pd(yc, yc))
-            } else {
-                (y0, y2c)
-            };
-            let n2 = _mm256_mul_pd(nc, nc);
-            let p = _mm256_add_pd(n2, y2);
-            let q = _mm256_fmadd_pd(bc, bc, y2);
-            let vv = _mm256_fmadd_pd(bc, bc, p);
-            let iv = rsqrt5_avx2(vv, gt(vv, tiny));
-            let v = _mm256_mul_pd(vv, iv);
-            let sp = _mm256_sqrt_pd(p);
-            let tv = _mm256_fmadd_pd(tiny, vv, tiny);
-            let rq = rsqrt5_avx2(q, _mm256_and_pd(gt(n2, tv), gt(q, tv)));
-            let t = _mm256_mul_pd(_mm256_mul_pd(sp, _mm256_fmadd_pd(cl2, sp, _mm256_mul_pd(cl1, v))), rq);
-            let babs = _mm256_and_pd(bc, abs_mask);
-            let bs = _mm256_or_pd(babs, _mm256_andnot_pd(abs_mask, nc));
-            let an = _mm256_mul_pd(bs, t);
-            let dd = _mm256_fmadd_pd(cd3, _mm256_mul_pd(p, iv), _mm256_mul_pd(cd1, babs));
-            let av = _mm256_mul_pd(iv, _mm256_fnmadd_pd(an, _mm256_mul_pd(nc, iv), _mm256_mul_pd(sp, dd)));
-            let cdr = ld(&tab.c_dr);
-            let wr = ld(&g.w_r);
-            let wd = ld(&g.w_d);
-            acc[0] = _mm256_fmadd_pd(an, cdr, acc[0]);
-            acc[1] = _mm256_fmadd_pd(an, wr, acc[1]);
-            acc[2] = _mm256_fmadd_pd(an, wd, acc[2]);
-            acc[3] = _mm256_fmadd_pd(av, cdr, acc[3]);
-            acc[4] = _mm256_fmadd_pd(av, wr, acc[4]);
-            acc[5] = _mm256_fmadd_pd(av, ld(&g.w_r2), acc[5]);
-            acc[6] = _mm256_fmadd_pd(av, wd, acc[6]);
-            acc[7] = _mm256_fmadd_pd(av, ld(&g.w_rd), acc[7]);
-            acc[8] = _mm256_fmadd_pd(v, ld(&tab.crot_dr), acc[8]);
-            acc[9] = _mm256_fmadd_pd(v, ld(&g.wr_r), acc[9]);
-            acc[10] = _mm256_fmadd_pd(v, ld(&g.wr_h), acc[10]);
-            if PRO {
-                let br = _mm256_add_pd(bc, db);
-                let nr = _mm256_add_pd(nc, dn);
-                let yr2 = if YLIN {
-                    let yr = _mm256_add_pd(yc, dy);
-                    _mm256_mul_pd(yr, yr)
-                } else {
-                    yr2c
-                };
-                let vvr = _mm256_fmadd_pd(br, br, _mm256_fmadd_pd(nr, nr, yr2));
-                let vm = _mm256_mul_pd(vvr, rsqrt5_avx2(vvr, gt(vvr, tiny)));
-                acc[11] = _mm256_fmadd_pd(_mm256_mul_pd(vvr, vm), cdr, acc[11]);
-                acc[12] = _mm256_fmadd_pd(vm, cdr, acc[12]);
-                acc[13] = _mm256_fmadd_pd(vm, wr, acc[13]);
-            }
-            i += LANES;
-        }
-        let t: [f64; 14] = std::array::from_fn(|k| hsum(acc[k]));
-        let sums = Sums { tn0: t[0], tn1: t[1], tnd: t[2], tv0: t[3], tv1: t[4], tv2: t[5], tvd: t[6], tvrd: t[7], rot0: t[8], rot1: t[9], roth: t[10] };
-        (sums, [t[11], t[12], t[13]])
+    unsafe fn strip_avx2(bc: __m256d, nc: __m256d, y2: __m256d, k: &[__m256d; 6]) -> (__m256d, __m256d, __m256d) {
+        let [cl1, cl2, cd1, cd3, tiny, abs_mask] = *k;
+        let n2 = _mm256_mul_pd(nc, nc);
+        let p = _mm256_add_pd(n2, y2);
+        let q = _mm256_fmadd_pd(bc, bc, y2);
+        let vv = _mm256_fmadd_pd(bc, bc, p);
+        let iv = rsqrt5_avx2(vv, gt(vv, tiny));
+        let v = _mm256_mul_pd(vv, iv);
+        let sp = _mm256_sqrt_pd(p);
+        let tv = _mm256_fmadd_pd(tiny, vv, tiny);
+        let rq = rsqrt5_avx2(q, _mm256_and_pd(gt(n2, tv), gt(q, tv)));
+        let t = _mm256_mul_pd(_mm256_mul_pd(sp, _mm256_fmadd_pd(cl2, sp, _mm256_mul_pd(cl1, v))), rq);
+        let babs = _mm256_and_pd(bc, abs_mask);
+        let bs = _mm256_or_pd(babs, _mm256_andnot_pd(abs_mask, nc));
+        let an = _mm256_mul_pd(bs, t);
+        let dd = _mm256_fmadd_pd(cd3, _mm256_mul_pd(p, iv), _mm256_mul_pd(cd1, babs));
+        let av = _mm256_mul_pd(iv, _mm256_fnmadd_pd(an, _mm256_mul_pd(nc, iv), _mm256_mul_pd(sp, dd)));
+        (an, av, v)
     }
 
+    /// [`profile_512`] on 4 lanes (AVX2 + FMA).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn profile_avx2(br: __m256d, nr: __m256d, yr2: __m256d, tiny: __m256d) -> (__m256d, __m256d) {
+        let vv = _mm256_fmadd_pd(br, br, _mm256_fmadd_pd(nr, nr, yr2));
+        let vm = _mm256_mul_pd(vv, rsqrt5_avx2(vv, gt(vv, tiny)));
+        (_mm256_mul_pd(vv, vm), vm)
+    }
+
+    /// [`lanes_512`] on AVX2 + FMA: the 8 samples as two halves of 4 lanes, both in each pass
+    /// over the strips.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn lanes_avx2<const PRO: bool>(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64) -> LaneRows<N_LANE_SUMS> {
+        const H: usize = SAMPLE_LANES / LANES;
+        let n = tab.n_strips;
+        let g = &tab.geo;
+        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
+            assert!(col.len() >= n);
+        }
+        let s = _mm256_set1_pd;
+        // row k, lanes 4h..4h + 4
+        let row = |k: usize, h: usize| _mm256_loadu_pd(fl[k].as_ptr().add(LANES * h));
+        let flow: [[__m256d; 8]; H] = std::array::from_fn(|h| std::array::from_fn(|k| row(k, h)));
+        let kf: [[__m256d; 6]; H] = std::array::from_fn(|h| {
+            let kl = _mm256_loadu_pd(k_l.as_ptr().add(LANES * h));
+            [_mm256_mul_pd(kl, s(CL1)), _mm256_mul_pd(kl, s(CL2)), s(k_d * CD1), s(k_d * CD3), s(TINY), _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX))]
+        });
+        let squares: [[__m256d; 2]; H] = std::array::from_fn(|h| {
+            let (y0, dy) = (flow[h][4], flow[h][7]);
+            let yr0 = _mm256_add_pd(y0, dy);
+            [_mm256_mul_pd(y0, y0), _mm256_mul_pd(yr0, yr0)]
+        });
+        let mut acc = [[_mm256_setzero_pd(); N_LANE_SUMS]; H];
+        for i in 0..n {
+            // SAFETY: i < n <= every column's length (asserted above).
+            let w = |c: &Vec<f64>| s(*c.get_unchecked(i));
+            let rr = w(&tab.r);
+            for h in 0..H {
+                let [b0, b1, n0, n1, _, db, dn, _] = flow[h];
+                let [y2, yr2] = squares[h];
+                let a = &mut acc[h];
+                let bc = _mm256_fmadd_pd(b1, rr, b0);
+                let nc = _mm256_fmadd_pd(n1, rr, n0);
+                let (an, av, v) = strip_avx2(bc, nc, y2, &kf[h]);
+                let pro = PRO.then(|| profile_avx2(_mm256_add_pd(bc, db), _mm256_add_pd(nc, dn), yr2, kf[h][4]));
+                add_strip!(_mm256_fmadd_pd, *a, tab, w, (an, av, v), pro);
+            }
+        }
+        let mut out = [[0.0; SAMPLE_LANES]; N_LANE_SUMS];
+        for (h, a) in acc.iter().enumerate() {
+            for (o, v) in out.iter_mut().zip(a) {
+                _mm256_storeu_pd(o.as_mut_ptr().add(LANES * h), *v);
+            }
+        }
+        out
+    }
     /// Profile sums on 8 lanes (AVX-512F).
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     pub(super) unsafe fn profile_sums_512(tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> (f64, f64, f64) {
@@ -1218,39 +1260,49 @@ mod tests {
         }
     }
 
-    /// The fused loop at every level the CPU has, `(level, sums, profile sums)`, portable first.
-    fn fused_all_levels(tab: &StripTable, f: &PlateFlow, d: Option<[f64; 3]>, kl: f64, kd: f64) -> Vec<(u8, Sums, [f64; 3])> {
-        let mut sc = Scratch::new(tab);
-        let (s, q) = strip_sums_fused_impl(tab, f, d, kl, kd, &mut sc);
-        let mut out = vec![(0, s, q)];
+    /// [`strip_sums_lanes`]'s vector loops at every level the CPU has, `(level, rows)`.
+    fn lanes_all_levels(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, kl: &[f64; SAMPLE_LANES], kd: f64, pro: bool) -> Vec<(u8, LaneRows<N_LANE_SUMS>)> {
+        #[allow(unused_mut)]
+        let mut out = vec![];
         #[cfg(target_arch = "x86_64")]
         {
-            let k = Coef::new(kl, kd);
-            let dd = d.unwrap_or([0.0; 3]);
-            let (p, y) = (d.is_some(), f.y1 != 0.0);
             if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
                 // SAFETY: the features were just detected.
-                let (s, q) = unsafe {
-                    match (p, y) {
-                        (true, true) => x86::fused_avx2::<true, true>(tab, f, dd, &k),
-                        (true, false) => x86::fused_avx2::<true, false>(tab, f, dd, &k),
-                        (false, true) => x86::fused_avx2::<false, true>(tab, f, dd, &k),
-                        (false, false) => x86::fused_avx2::<false, false>(tab, f, dd, &k),
-                    }
-                };
-                out.push((1, s, q));
+                let r = unsafe { if pro { x86::lanes_avx2::<true>(tab, fl, kl, kd) } else { x86::lanes_avx2::<false>(tab, fl, kl, kd) } };
+                out.push((1, r));
             }
             if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
                 // SAFETY: the features were just detected.
-                let (s, q) = unsafe {
-                    match (p, y) {
-                        (true, true) => x86::fused_512::<true, true>(tab, f, dd, &k),
-                        (true, false) => x86::fused_512::<true, false>(tab, f, dd, &k),
-                        (false, true) => x86::fused_512::<false, true>(tab, f, dd, &k),
-                        (false, false) => x86::fused_512::<false, false>(tab, f, dd, &k),
-                    }
-                };
-                out.push((2, s, q));
+                let r = unsafe { if pro { x86::lanes_512::<true>(tab, fl, kl, kd) } else { x86::lanes_512::<false>(tab, fl, kl, kd) } };
+                out.push((2, r));
+            }
+        }
+        out
+    }
+
+    /// Column `j` of [`strip_sums_lanes`]'s rows as `(sums, profile sums)`.
+    fn column(r: &LaneRows<N_LANE_SUMS>, j: usize) -> (Sums, [f64; 3]) {
+        let c = |k: usize| r[k][j];
+        let s = Sums { tn0: c(0), tn1: c(1), tnd: c(2), tv0: c(3), tv1: c(4), tv2: c(5), tvd: c(6), tvrd: c(7), rot0: c(8), rot1: c(9), roth: c(10) };
+        (s, [c(11), c(12), c(13)])
+    }
+
+    /// The fused loop at every level the CPU has for one flow, `(level, sums, profile sums)`:
+    /// the portable loop, then (for the model's flows, `y1 = 0`) the lanes loops with the flow
+    /// in every lane.
+    fn fused_all_levels(tab: &StripTable, f: &PlateFlow, d: Option<[f64; 3]>, kl: f64, kd: f64) -> Vec<(u8, Sums, [f64; 3])> {
+        let mut sc = Scratch::new(tab);
+        let (s, q) = strip_sums_fused(tab, f, d, kl, kd, &mut sc);
+        let mut out = vec![(0, s, q)];
+        if f.y1 == 0.0 {
+            let dd = d.unwrap_or([0.0; 3]);
+            let fl = [f.b0, f.b1, f.n0, f.n1, f.y0, dd[0], dd[1], dd[2]].map(|x| [x; SAMPLE_LANES]);
+            for (lv, r) in lanes_all_levels(tab, &fl, &[kl; SAMPLE_LANES], kd, d.is_some()) {
+                for j in 1..SAMPLE_LANES {
+                    assert_eq!(flat(&column(&r, j).0), flat(&column(&r, 0).0), "level {lv}: lanes of one flow differ");
+                }
+                let (s, q) = column(&r, 0);
+                out.push((lv, s, q));
             }
         }
         out
@@ -1300,6 +1352,45 @@ mod tests {
                 prop_assert_eq!(q0, &[0.0; 3]);
                 for (j, (x, y)) in q.iter().zip(pro.iter()).enumerate() {
                     prop_assert!((x - y).abs() <= 1e-12 * y.abs().max(1e-30), "level {lv}, profile {j}: {x} vs {y}");
+                }
+            }
+        }
+
+        /// The lanes loops with a different sample in each lane (the model's flows, `y1 = 0`,
+        /// and its own `k_L`) against the portable loop run on each sample alone; the forces
+        /// are bitwise the same with and without the profile sums, which are 0 without.
+        #[test]
+        fn lanes_match_the_portable_loop_sample_by_sample(alpha in proptest::array::uniform8(0.0f64..3.14),
+                                                          a in proptest::array::uniform8(proptest::array::uniform3(-3.0f64..3.0)),
+                                                          b in proptest::array::uniform8(proptest::array::uniform2(-300.0f64..300.0)),
+                                                          d in proptest::array::uniform8(proptest::array::uniform3(-1.0f64..1.0)),
+                                                          kl in proptest::array::uniform8(0.5f64..2.0), kd in 0.5f64..2.0, n in 1usize..70) {
+            let tab = test_table(n);
+            let flows: [PlateFlow; SAMPLE_LANES] = std::array::from_fn(|j| PlateFlow::new(a[j], [b[j][0], 0.0, b[j][1]], &Plate::new(alpha[j])));
+            let mut fl = [[0.0; SAMPLE_LANES]; N_LANE_FLOW];
+            for (j, f) in flows.iter().enumerate() {
+                for (k, x) in [f.b0, f.b1, f.n0, f.n1, f.y0, d[j][0], d[j][1], d[j][2]].into_iter().enumerate() {
+                    fl[k][j] = x;
+                }
+            }
+            let mut sc = Scratch::new(&tab);
+            let portable = strip_sums_lanes_portable(&tab, &fl, &kl, kd, true, &mut sc);
+            let without = lanes_all_levels(&tab, &fl, &kl, kd, false);
+            for (j, f) in flows.iter().enumerate() {
+                let (s, q) = strip_sums_fused(&tab, f, Some(d[j]), kl[j], kd, &mut sc);
+                prop_assert_eq!(flat(&column(&portable, j).0), flat(&s));
+                prop_assert_eq!(column(&portable, j).1, q);
+                let scale = flat(&s).iter().fold(1e-30f64, |m, v| m.max(v.abs()));
+                for ((lv, r), (_, r0)) in lanes_all_levels(&tab, &fl, &kl, kd, true).iter().zip(&without) {
+                    let ((sv, qv), (s0, q0)) = (column(r, j), column(r0, j));
+                    for (x, y) in flat(&sv).iter().zip(flat(&s).iter()) {
+                        prop_assert!((x - y).abs() <= 1e-12 * scale, "level {lv}, lane {j}: {x} vs {y}");
+                    }
+                    for (x, y) in qv.iter().zip(q.iter()) {
+                        prop_assert!((x - y).abs() <= 1e-12 * y.abs().max(1e-30), "level {lv}, lane {j}, profile: {x} vs {y}");
+                    }
+                    prop_assert_eq!(flat(&sv), flat(&s0));
+                    prop_assert_eq!(q0, [0.0; 3]);
                 }
             }
         }

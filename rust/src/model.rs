@@ -533,34 +533,36 @@ fn flow_of(k: &Kc, g: &Geom) -> [f64; N_FLOW] {
     [f.b0, f.b1, f.n0, f.n1, f.y0, d.x * p.bx + d.z * p.bz, d.x * p.nx + d.z * p.nz, d.y]
 }
 
-const N_FLOW: usize = 8;
+const N_FLOW: usize = aero::N_LANE_FLOW;
 
 /// The strip loop's 11 force sums ([`aero::Sums`], in field order) and 3 profile sums.
-const N_SUMS: usize = 14;
+const N_SUMS: usize = aero::N_LANE_SUMS;
 
-/// The strip sums of one sample (the strip loop: [`aero::strip_sums_fused`] on the polars of
-/// the SI, the general loops otherwise), from its flow `fl` ([`flow_of`]) or, on the general
-/// path, its [`Geom`].
+/// The strip sums of a block's samples `i0..i0 + m`, one column each: on the polars of the SI
+/// the strip loop for the whole block ([`aero::strip_sums_lanes`]), from the flows `fl`
+/// ([`flow_of`]; columns past `m` hold valid numbers, whose sums are not used); otherwise the
+/// general loops, a sample at a time, from its [`Geom`] (`g(j)`).
 #[inline(always)]
-fn sums_of(cx: &Ctx, kc: &Kc, i: usize, fl: &[f64; N_FLOW], g: impl Fn() -> Geom, sc: &mut aero::Scratch) -> [f64; N_SUMS] {
+fn block_sums(cx: &Ctx, kc: &Kc, i0: usize, m: usize, fl: &[[f64; BLK]; N_FLOW], g: impl Fn(usize) -> Geom, sc: &mut aero::Scratch) -> [[f64; BLK]; N_SUMS] {
     let tab = &cx.moth.strips;
-    let k_l = cx.k_l_at(i);
-    let (sm, pro) = if cx.fast {
-        let flow = aero::PlateFlow { b0: fl[0], b1: fl[1], n0: fl[2], n1: fl[3], y0: fl[4], y1: 0.0 };
-        let d = cx.profile().then_some([fl[5], fl[6], fl[7]]);
-        aero::strip_sums_fused(tab, &flow, d, k_l, cx.k_d, sc)
-    } else {
-        let g = g();
-        let sm = aero::strip_sums_polar(tab, g.a.into(), g.b_full.into(), &g.plate, &cx.o.aero, k_l, cx.k_d, sc);
+    if cx.fast {
+        let k_l = std::array::from_fn(|j| cx.k_l_at(i0 + j.min(m - 1)));
+        return aero::strip_sums_lanes(tab, fl, &k_l, cx.k_d, cx.profile(), sc);
+    }
+    let mut sm = [[0.0; BLK]; N_SUMS];
+    for j in 0..m {
+        let g = g(j);
+        let s = aero::strip_sums_polar(tab, g.a.into(), g.b_full.into(), &g.plate, &cx.o.aero, cx.k_l_at(i0 + j), cx.k_d, sc);
         let ar = profile_flow(kc, &g);
         let pro = if cx.profile() { aero::profile_sums(tab, ar.into(), g.b_full.into(), sc) } else { (0.0, 0.0, 0.0) };
-        (sm, [pro.0, pro.1, pro.2])
-    };
-    let s = sm;
-    [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth, pro[0], pro[1], pro[2]]
+        for (row, v) in sm.iter_mut().zip(s.row([pro.0, pro.1, pro.2])) {
+            row[j] = v;
+        }
+    }
+    sm
 }
 
-/// The second half of a time step: the strip sums `sm` ([`sums_of`]) combined with the
+/// The second half of a time step: the strip sums `sm` ([`block_sums`], one column) combined with the
 /// sample's [`Geom`] `g` into forces and moments, with inertia, the flow at `r2`, the profile
 /// power and the body's drag (`chi_e` its angle of attack). Branch-free, as [`geom`].
 #[inline(always)]
@@ -735,7 +737,7 @@ impl Acc {
 }
 
 /// Samples per block of the sample loop: the AVX-512 vector width.
-const BLK: usize = 8;
+const BLK: usize = aero::SAMPLE_LANES;
 
 /// The rows of a block's inputs: the 21 state series (`var * 3 + deriv`), the 10 sines and
 /// cosines ([`Workspace`]) and `chi_e`.
@@ -808,7 +810,7 @@ fn load_out(o: &[[f64; BLK]; N_OUT], j: usize) -> SampleOut {
 /// The sample loop: every step, summed, and handed to `sink`.
 ///
 /// Blocks of [`BLK`] samples, in three passes: the samples' [`Geom`] and strip-loop inputs
-/// ([`flow_of`]), the strip loop per sample ([`sums_of`]), then [`Geom`] again (cheaper
+/// ([`flow_of`]), the strip loop for the block ([`block_sums`]), then [`Geom`] again (cheaper
 /// than keeping it) and the sums combined ([`finish`]). The first and third are loops over a
 /// block's columns in stack arrays, without branches or aliasing, which the compiler
 /// vectorises across samples; the results are those of one sample at a time, bit for bit.
@@ -819,7 +821,6 @@ fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(
     let kc = Kc::new(cx);
     let mut x = [[0.0; BLK]; N_IN];
     let mut fl = [[0.0; BLK]; N_FLOW];
-    let mut sm = [[0.0; BLK]; N_SUMS];
     let mut out = [[0.0; BLK]; N_OUT];
     // The block's width, opaque to the compiler: the passes over its columns stay loops
     // (not unrolled into scalar code), which the loop vectoriser takes.
@@ -833,15 +834,10 @@ fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(
                 row[j] = v;
             }
         }
-        for j in 0..m {
-            let sums = sums_of(cx, &kc, i0 + j, &std::array::from_fn(|k| fl[k][j]), || {
-                let (s, tr, _) = sample_at(&x, j, st.beta_r);
-                geom(&kc, &s, &tr)
-            }, &mut ws.sc);
-            for (row, v) in sm.iter_mut().zip(sums) {
-                row[j] = v;
-            }
-        }
+        let sm = block_sums(cx, &kc, i0, m, &fl, |j| {
+            let (s, tr, _) = sample_at(&x, j, st.beta_r);
+            geom(&kc, &s, &tr)
+        }, &mut ws.sc);
         for j in 0..bw {
             let (s, tr, chi_e) = sample_at(&x, j, st.beta_r);
             let sums = std::array::from_fn(|k| sm[k][j]);
