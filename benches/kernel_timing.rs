@@ -12,7 +12,8 @@
 //!
 //! Every figure is the best of several repeats: the machine is shared, and the minimum is the
 //! cost. `QUICK=1` for a short run (not for the record). For profilers, one piece alone:
-//! `ONE_BATCH=1` (10 items at 200 x 256, e.g. under `valgrind --tool=callgrind`),
+//! `ONE_BATCH=1` (10 items at 200 x 256, e.g. under `valgrind --tool=callgrind`; `ONE_BATCH=k`
+//! repeats it k times, for `perf`),
 //! `FOURIER_ONLY=1` (Fourier sampling), `RUN8_ONLY=1` (the per-sample work, 8-strip wing),
 //! `STRIP_ONLY=1` (the strip loop, section 3).
 use mothbem::aero::{strip_sums_lanes, Plate, PlateFlow, Scratch, N_LANE_FLOW, SAMPLE_LANES};
@@ -68,7 +69,8 @@ fn main() {
     if std::env::var("ONE_BATCH").is_ok() {
         // for `valgrind --tool=callgrind`: 10 items at 200 x 256 with power, nothing else
         let m = moth(200);
-        let t = per_item(&m, &items(10), 256, true, 1, 1);
+        let reps = std::env::var("ONE_BATCH").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
+        let t = per_item(&m, &items(10), 256, true, 1, reps);
         println!("{t:e}");
         return;
     }
