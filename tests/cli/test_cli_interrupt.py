@@ -69,9 +69,10 @@ def test_interrupt_while_loading(tmp_path, after):
 
 
 def test_interrupt_during_trim_stops_every_condition(tmp_path):
-    # 5,000 zeros a condition: about 30 s each here, so the signal at 4 s lands mid-trim on
-    # any machine (200 zeros finished all three conditions in under 4 s once the kernel was
-    # faster, and the signal then found a process that had already written its table)
+    # 5,000 zeros and starts a condition: about 30 s each here, so the signal at 4 s lands
+    # mid-trim on any machine (the default 200 starts finished all three conditions in under
+    # 4 s once the kernel was faster, and the signal then found a process that had already
+    # written its table)
     files = example_files()
     argv = [
         "trim",
@@ -85,6 +86,8 @@ def test_interrupt_during_trim_stops_every_condition(tmp_path):
         "--condition",
         "3",
         "--n-zeros",
+        "5000",
+        "--max-starts",
         "5000",
         "--out",
         "t.csv",
