@@ -766,6 +766,7 @@ mod x86 {
         }
         out
     }
+
     /// `1/sqrt(x)` where `mask`, else 0, on 4 lanes: the single-precision estimate (relative
     /// error below 1.5 2^-12) and one correction through `e^4` (`35/128`), leaving
     /// `63/256 e^5 < 1e-16`. Lanes inside `mask` must lie in single-precision range (every
@@ -859,6 +860,7 @@ mod x86 {
         }
         out
     }
+
     /// Profile sums on 8 lanes (AVX-512F).
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     pub(super) unsafe fn profile_sums_512(tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> (f64, f64, f64) {
