@@ -69,7 +69,7 @@ fn main() {
     if std::env::var("ONE_BATCH").is_ok() {
         // for `valgrind --tool=callgrind`: 10 items at 200 x 256 with power, nothing else
         let m = moth(200);
-        let reps = std::env::var("ONE_BATCH").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
+        let reps = std::env::var("ONE_BATCH").ok().and_then(|v| v.parse().ok()).unwrap_or(1).max(1);
         let t = per_item(&m, &items(10), 256, true, 1, reps);
         println!("{t:e}");
         return;
@@ -137,7 +137,8 @@ fn main() {
     }
 
     // (2b) the per-item pieces of the batch path: Fourier sampling with the exact phi p-p,
-    // and the per-sample work (run on an 8-strip wing: one iteration of the strip loop).
+    // and the per-sample work (run on an 8-strip wing: 8 iterations of the lanes strip loop a
+    // block of 8 samples).
     let table = mothbem::kinematics::PhaseTable::new(nn);
     let mut st2 = mothbem::kinematics::States::zeros(nn, 1.0, 0.0);
     let r = 200;

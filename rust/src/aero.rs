@@ -391,8 +391,8 @@ impl Sums {
 /// ([`N_LANE_SUMS`]; the profile sums 0 unless `profile`). On x86-64 the widest vector loop the
 /// CPU has ([`simd_level`]) takes the samples in its lanes; elsewhere, or with
 /// `MOTHBEM_SIMD=0`, the portable loop runs once per sample. The two agree to ~1e-15 (the
-/// vector loop adds the strips in their order, the portable loop too, with roots that differ
-/// in the last bits).
+/// vector loop adds the strips in their order with fused multiply-adds, the portable loop in 8
+/// interleaved partial sums without; their roots differ in the last bits).
 #[inline]
 pub fn strip_sums_lanes(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64, profile: bool, sc: &mut Scratch) -> LaneRows<N_LANE_SUMS> {
     #[cfg(target_arch = "x86_64")]
@@ -428,7 +428,9 @@ pub fn strip_sums_lanes_portable(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k
 }
 
 /// The strip loops with x86 intrinsics: the same formulas as [`translational`] and the
-/// portable profile loop, with the strip sums accumulated in registers. Each `1/sqrt(x)` is a
+/// portable profile loop, with the strip sums accumulated in vector registers (on AVX2 the
+/// lanes loop's 28 accumulators exceed the 16 registers and partly live on the stack; one half
+/// of the samples a pass measured no faster). Each `1/sqrt(x)` is a
 /// hardware estimate refined in double precision (AVX-512: 8 lanes, 14-bit estimate, two Newton
 /// steps, or one correction of fourth order in the lanes loops; AVX2: 4 lanes, single-precision
 /// estimate, three steps or one of fifth order), which agrees with `1 / x.sqrt()` to a few ulp;
@@ -1324,9 +1326,9 @@ mod tests {
 
     proptest! {
         /// The fused loop (new algebra, weight columns, one pass) against the separate loops
-        /// of the literal formulas ([`translational`] per strip, then the profile loop), at
-        /// every level, with and without the profile sums; the forces are bitwise the same
-        /// with and without them.
+        /// of the literal formulas ([`translational`] per strip, then the profile loop), with
+        /// and without the profile sums: the portable loop for any flow, every vector level for
+        /// the model's (`B . y = 0`); the forces are bitwise the same with and without them.
         #[test]
         fn fused_loop_matches_the_separate_loops(alpha in 0.0f64..3.14, a in proptest::array::uniform3(-3.0f64..3.0),
                                                  b in proptest::array::uniform3(-300.0f64..300.0), g in proptest::array::uniform3(-1.0f64..1.0),
@@ -1334,7 +1336,7 @@ mod tests {
                                                  span_const in proptest::bool::ANY) {
             let tab = test_table(n);
             let p = Plate::new(alpha);
-            // the model's flows have B . y = 0: the loops' shorter branch
+            // the model's flows have B . y = 0, the only ones the vector loops take
             let b = if span_const { [b[0], 0.0, b[2]] } else { b };
             let mut sc = Scratch::new(&tab);
             let base = strip_sums_impl(&tab, a, b, &p, kl, kd, &mut sc);
@@ -1405,12 +1407,15 @@ mod tests {
         let tab = test_table(24);
         let p = Plate::new(0.4);
         let (nx, nz, bx, bz) = (p.nx, p.nz, p.bx, p.bz);
-        let cases: [([f64; 3], [f64; 3]); 5] = [
+        let cases: [([f64; 3], [f64; 3]); 7] = [
             ([0.0; 3], [0.0; 3]),
             ([2.0 * nx, 0.0, 2.0 * nz], [30.0 * nx, 0.0, 30.0 * nz]),
             ([2.0 * bx, 0.5, 2.0 * bz], [30.0 * bx, 3.0, 30.0 * bz]),
             ([0.0, 1.0, 0.0], [0.0, 10.0, 0.0]),
             ([2.0 * bx, 0.0, 2.0 * bz], [30.0 * bx, 0.0, 30.0 * bz]),
+            // the two spanwise cases above with B . y = 0, the model's flows (the vector loops)
+            ([2.0 * bx, 0.5, 2.0 * bz], [30.0 * bx, 0.0, 30.0 * bz]),
+            ([0.0, 1.0, 0.0], [0.0; 3]),
         ];
         for (k, (a, b)) in cases.iter().enumerate() {
             let mut sc = Scratch::new(&tab);
@@ -1429,6 +1434,51 @@ mod tests {
                     assert!(x.is_finite() && (x - y).abs() <= 1e-12 * y.abs().max(1e-30), "case {k} level {lv}: {x} vs {y}");
                 }
             }
+        }
+    }
+
+    /// Degenerate and ordinary flows side by side in the lanes of one call (each with its own
+    /// `k_L` and profile offset, lane 0 with no flow at all): every lane finite and the
+    /// portable loop's sums for its own sample.
+    #[test]
+    fn lanes_mix_degenerate_and_ordinary_flows() {
+        let tab = test_table(24);
+        let p = Plate::new(0.4);
+        let (nx, nz, bx, bz) = (p.nx, p.nz, p.bx, p.bz);
+        let flows: [([f64; 3], [f64; 3]); SAMPLE_LANES] = [
+            ([0.0; 3], [0.0; 3]),
+            ([1.0, 0.3, -0.5], [40.0, 0.0, -100.0]),
+            ([2.0 * nx, 0.0, 2.0 * nz], [30.0 * nx, 0.0, 30.0 * nz]),
+            ([-2.0, 0.1, 1.0], [-20.0, 0.0, 60.0]),
+            ([2.0 * bx, 0.5, 2.0 * bz], [30.0 * bx, 0.0, 30.0 * bz]),
+            ([0.0, 1.0, 0.0], [0.0; 3]),
+            ([2.0 * bx, 0.0, 2.0 * bz], [30.0 * bx, 0.0, 30.0 * bz]),
+            ([0.5, -0.2, 0.1], [5.0, 0.0, 3.0]),
+        ];
+        let fs = flows.map(|(a, b)| PlateFlow::new(a, b, &p));
+        let ds: [[f64; 3]; SAMPLE_LANES] = std::array::from_fn(|j| if j == 0 { [0.0; 3] } else { [0.2, -0.3 * j as f64, 0.1] });
+        let kl = [1.0, 0.7, 1.3, 1.0, 0.9, 1.1, 1.0, 2.0];
+        let mut fl = [[0.0; SAMPLE_LANES]; N_LANE_FLOW];
+        for (j, f) in fs.iter().enumerate() {
+            for (k, x) in [f.b0, f.b1, f.n0, f.n1, f.y0, ds[j][0], ds[j][1], ds[j][2]].into_iter().enumerate() {
+                fl[k][j] = x;
+            }
+        }
+        let mut sc = Scratch::new(&tab);
+        let levels = lanes_all_levels(&tab, &fl, &kl, 1.0, true);
+        for (lv, r) in &levels {
+            for (j, f) in fs.iter().enumerate() {
+                let (s, q) = strip_sums_fused(&tab, f, Some(ds[j]), kl[j], 1.0, &mut sc);
+                let (sv, qv) = column(r, j);
+                let scale = flat(&s).iter().fold(1e-30f64, |m, v| m.max(v.abs()));
+                for (x, y) in flat(&sv).iter().zip(flat(&s).iter()) {
+                    assert!(x.is_finite() && (x - y).abs() <= 1e-12 * scale, "level {lv}, lane {j}: {x} vs {y}");
+                }
+                for (x, y) in qv.iter().zip(q.iter()) {
+                    assert!(x.is_finite() && (x - y).abs() <= 1e-12 * y.abs().max(1e-30), "level {lv}, lane {j}, profile: {x} vs {y}");
+                }
+            }
+            assert_eq!(column(r, 0).0.row(column(r, 0).1), [0.0; N_LANE_SUMS], "level {lv}: no flow, no sums");
         }
     }
 

@@ -392,7 +392,7 @@ fn accumulate<const CLOSED: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, 
 
 /// [`accumulate`] compiled for the vector instruction sets of [`crate::aero::simd_level`]; on
 /// AVX-512 the reciprocal square roots are the hardware's 14-bit estimate refined by two
-/// Newton steps (as the kernel's strip loop), which agree with `1 / x.sqrt()` to a few ulp.
+/// Newton steps, which agree with `1 / x.sqrt()` to a few ulp.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::{accumulate, AccArgs, Exact, Lanes, Rsqrt, BLOCK, TINY};

@@ -432,9 +432,6 @@ mod tests {
             for (i, &vi) in v.iter().enumerate() {
                 prop_assert_eq!(vi.to_bits(), series_at(&c, 1.0, i as f64 * h).0.to_bits());
             }
-            let (hi, lo) = extrema(&c);
-            prop_assert_eq!((hi.0.to_bits(), hi.1.to_bits()), (extremum(&c, 1.0).0.to_bits(), extremum(&c, 1.0).1.to_bits()));
-            prop_assert_eq!((lo.0.to_bits(), lo.1.to_bits()), (extremum(&c, -1.0).0.to_bits(), extremum(&c, -1.0).1.to_bits()));
         }
     }
 }

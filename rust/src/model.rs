@@ -1402,16 +1402,18 @@ mod tests {
 
     proptest! {
         /// Every per-sample output of the evaluation (the lean `step`, the vectorised
-        /// pre-pass, the fused strip loop) against [`reference_sample`], for random kinematics
+        /// pre-pass, the lanes strip loop, a partial last block) against [`reference_sample`], for random kinematics
         /// with a rolled stroke plane and forward flight, every model switch, rotational damping
         /// and Wagner on or off: within 1e-12 of each output's scale over the wingstroke.
         #[test]
         fn every_sample_output_matches_the_matrix_formulation(p in proptest::array::uniform8(-0.6f64..0.6), beta_r in -0.3f64..0.3,
                                                                exact in proptest::bool::ANY, removed in proptest::bool::ANY,
                                                                printed in proptest::bool::ANY, damping in 0.0f64..2.0,
-                                                               wagner in proptest::option::of(0.5f64..3.0), n in 8usize..40) {
+                                                               wagner in proptest::option::of(0.5f64..3.0), n in 8usize..40,
+                                                               n_samples in 1usize..50) {
+            // any sample count: a last block of 1 to 8 samples, and wingstrokes shorter than one
             let m = moth(n, (0.003, -0.002));
-            let st = sample_fourier(&kin(&p), 27.0, beta_r, 48);
+            let st = sample_fourier(&kin(&p), 27.0, beta_r, n_samples);
             let o = Options {
                 added_mass: if printed { AddedMassPitch::AsPrinted } else { AddedMassPitch::PotentialFlow },
                 pitch_rate: if exact { PitchRate::Exact } else { PitchRate::Planar },
@@ -1422,6 +1424,7 @@ mod tests {
             let cx = Ctx::with_wagner(&m, &st, 1.2, 0.8, &c, &o, true).unwrap();
             let mut got = Vec::new();
             run(&m, &st, 1.2, 0.8, &c, &o, true, |_, out| got.push(*out)).unwrap();
+            prop_assert_eq!(got.len(), st.n);
             let want: Vec<SampleOut> = (0..st.n).map(|i| reference_sample(&cx, i, &st.at(i))).collect();
             type Field = fn(&SampleOut) -> Vec<f64>;
             let fields: [(&str, Field); 15] = [

@@ -65,8 +65,8 @@ pub fn damping_integrals(c: f64, e: f64) -> (f64, f64) {
 }
 
 /// Per-strip geometric columns the strip sums weight by: 1, r^2, r d; and the same weights
-/// times `c dr` or `C_R c^2 dr`, so that the fused strip loop ([`crate::aero::strip_sums_fused`])
-/// accumulates each sum with one multiply-add (`w_*`: `c dr` times r, d, r^2, r d; `wr_*`:
+/// times `c dr` or `C_R c^2 dr`, so that the strip loops ([`crate::aero::strip_sums_lanes`],
+/// [`crate::aero::strip_sums_fused`]) take each sum as one product per strip (`w_*`: `c dr` times r, d, r^2, r d; `wr_*`:
 /// `C_R c^2 dr` times r, h).
 #[derive(Debug, Clone)]
 pub struct Geometry {
