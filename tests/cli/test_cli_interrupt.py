@@ -32,7 +32,12 @@ def _interrupt(argv: list[str], after: float, cwd: Path) -> subprocess.Completed
     )
     time.sleep(after)
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
+    try:
+        out, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()  # the signal did not stop it: fail, and leave no trim running
+        proc.communicate()
+        raise
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
@@ -100,5 +105,7 @@ def test_interrupt_during_trim_stops_every_condition(tmp_path):
     assert "Traceback" not in p.stderr
     lines = [x for x in p.stderr.splitlines() if x.strip() and "it/s" not in x]
     assert lines[-1] == "mothbem trim: interrupted; nothing written", lines
-    assert time.perf_counter() - start < 30  # the remaining conditions did not run
+    # stopped soon after the signal at 4 s: each condition alone takes about 30 s, so neither
+    # the interrupted one nor the remaining two ran on
+    assert time.perf_counter() - start < 15
     assert list(tmp_path.iterdir()) == []
