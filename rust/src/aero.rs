@@ -681,6 +681,15 @@ mod x86 {
         }};
     }
 
+    /// Every column the lanes loops read unchecked (`add_strip!`'s and the radius) holds a value
+    /// for each strip: the safety condition of their `get_unchecked`.
+    fn assert_lane_columns(tab: &StripTable) {
+        let g = &tab.geo;
+        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
+            assert!(col.len() >= tab.n_strips);
+        }
+    }
+
     /// The per-call factors of [`lanes_512`]: the polynomial coefficients times each lane's
     /// trim factors (`k_L CL1, k_L CL2, k_D CD1, k_D CD3`), the guard and the sign mask.
     struct K512 {
@@ -733,10 +742,7 @@ mod x86 {
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     pub(super) unsafe fn lanes_512<const PRO: bool>(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64) -> LaneRows<N_LANE_SUMS> {
         let n = tab.n_strips;
-        let g = &tab.geo;
-        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
-            assert!(col.len() >= n);
-        }
+        assert_lane_columns(tab);
         let s = _mm512_set1_pd;
         let row = |k: usize| _mm512_loadu_pd(fl[k].as_ptr());
         let (b0, b1, n0, n1, y0, db, dn, dy) = (row(0), row(1), row(2), row(3), row(4), row(5), row(6), row(7));
@@ -753,7 +759,7 @@ mod x86 {
         let (y2, yr2) = (_mm512_mul_pd(y0, y0), _mm512_mul_pd(yr0, yr0));
         let mut acc = [_mm512_setzero_pd(); N_LANE_SUMS];
         for i in 0..n {
-            // SAFETY: i < n <= every column's length (asserted above).
+            // SAFETY: i < n <= every column's length (assert_lane_columns).
             let w = |c: &Vec<f64>| s(*c.get_unchecked(i));
             let rr = w(&tab.r);
             let bc = _mm512_fmadd_pd(b1, rr, b0);
@@ -783,7 +789,8 @@ mod x86 {
         _mm256_fmadd_pd(_mm256_mul_pd(y, e), p, y)
     }
 
-    /// [`strip_512`] on 4 lanes (AVX2 + FMA).
+    /// [`strip_512`]'s quantities on 4 lanes (AVX2 + FMA), the lift factor associated as in
+    /// the portable [`super::fused_strip`] (the last bits may differ from `strip_512`'s).
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn strip_avx2(bc: __m256d, nc: __m256d, y2: __m256d, k: &[__m256d; 6]) -> (__m256d, __m256d, __m256d) {
@@ -821,10 +828,7 @@ mod x86 {
     pub(super) unsafe fn lanes_avx2<const PRO: bool>(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64) -> LaneRows<N_LANE_SUMS> {
         const H: usize = SAMPLE_LANES / LANES;
         let n = tab.n_strips;
-        let g = &tab.geo;
-        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
-            assert!(col.len() >= n);
-        }
+        assert_lane_columns(tab);
         let s = _mm256_set1_pd;
         // row k, lanes 4h..4h + 4
         let row = |k: usize, h: usize| _mm256_loadu_pd(fl[k].as_ptr().add(LANES * h));
@@ -840,7 +844,7 @@ mod x86 {
         });
         let mut acc = [[_mm256_setzero_pd(); N_LANE_SUMS]; H];
         for i in 0..n {
-            // SAFETY: i < n <= every column's length (asserted above).
+            // SAFETY: i < n <= every column's length (assert_lane_columns).
             let w = |c: &Vec<f64>| s(*c.get_unchecked(i));
             let rr = w(&tab.r);
             for h in 0..H {
@@ -1125,19 +1129,26 @@ pub enum AddedMassPitch {
 /// `k_i = (pi rho/4) [ P r c^2 + Q (h c^2 | c^3/4) ] dr`, `P = phi'' sin a + phi' ah' cos a`,
 /// `Q = ah''`. Returns `(sum k, sum r k, sum h k)` without the `pi rho / 4`.
 pub fn added_mass_sums(tab: &StripTable, pterm: f64, qterm: f64, form: AddedMassPitch) -> (f64, f64, f64) {
+    added_mass_from(&added_mass_moments(tab, form), pterm, qterm)
+}
+
+/// The strip moments [`added_mass_sums`] weights: `P`'s `sum r c^2 dr, sum r^2 c^2 dr,
+/// sum h r c^2 dr`, then the form's `Q` moments (`sum h c^2 dr, sum h r c^2 dr, sum h^2 c^2 dr`
+/// or the same of `c^3 / 4` in place of `h c^2`).
+pub fn added_mass_moments(tab: &StripTable, form: AddedMassPitch) -> [f64; 6] {
     let m = &tab.am;
-    match form {
-        AddedMassPitch::PotentialFlow => (
-            pterm * m.rc2 + qterm * m.hc2,
-            pterm * m.r2c2 + qterm * m.hrc2,
-            pterm * m.hrc2 + qterm * m.h2c2,
-        ),
-        AddedMassPitch::AsPrinted => (
-            pterm * m.rc2 + qterm * m.c3,
-            pterm * m.r2c2 + qterm * m.rc3,
-            pterm * m.hrc2 + qterm * m.hc3,
-        ),
-    }
+    let q = match form {
+        AddedMassPitch::PotentialFlow => [m.hc2, m.hrc2, m.h2c2],
+        AddedMassPitch::AsPrinted => [m.c3, m.rc3, m.hc3],
+    };
+    [m.rc2, m.r2c2, m.hrc2, q[0], q[1], q[2]]
+}
+
+/// [`added_mass_sums`] from its moments `m` ([`added_mass_moments`]): branch-free, for loops
+/// that choose the form once.
+#[inline(always)]
+pub fn added_mass_from(m: &[f64; 6], pterm: f64, qterm: f64) -> (f64, f64, f64) {
+    (pterm * m[0] + qterm * m[3], pterm * m[1] + qterm * m[4], pterm * m[2] + qterm * m[5])
 }
 
 #[cfg(test)]

@@ -251,11 +251,16 @@ fn harmonics(n_hz: f64, t: f64) -> [(f64, f64); ORDER] {
     [(s1, c1), (2.0 * s1 * c1, 1.0 - 2.0 * s1sq), (s1 * (3.0 - 4.0 * s1sq), c1 * (1.0 - 4.0 * s1sq))]
 }
 
-/// A series' value and first and second time derivatives at time `t` (s), from the
-/// harmonics' sines and cosines ([`harmonics`]).
+/// A series' value and first and second time derivatives at time `t` (s).
 pub fn series_at(c: &[f64; N_COEFFS], n_hz: f64, t: f64) -> (f64, f64, f64) {
+    series_from(c, n_hz, &harmonics(n_hz, t))
+}
+
+/// [`series_at`] from the harmonics' sines and cosines `h` ([`harmonics`]).
+#[inline(always)]
+fn series_from(c: &[f64; N_COEFFS], n_hz: f64, h: &[(f64, f64); ORDER]) -> (f64, f64, f64) {
     let (mut x, mut dx, mut ddx) = (c[0], 0.0, 0.0);
-    for (k, &(sn, cs)) in harmonics(n_hz, t).iter().enumerate() {
+    for (k, &(sn, cs)) in h.iter().enumerate() {
         let wk = 2.0 * PI * (k + 1) as f64 * n_hz;
         let (ak, bk) = (c[1 + k], c[1 + ORDER + k]);
         let v = ak * cs + bk * sn;
@@ -280,13 +285,7 @@ fn grid_harmonics() -> &'static [[(f64, f64); ORDER]] {
 /// A series' values on the extremum grid: [`series_at`]'s values there, bit for bit.
 fn grid_values(c: &[f64; N_COEFFS]) -> [f64; EXTREMUM_GRID] {
     let grid = grid_harmonics();
-    std::array::from_fn(|i| {
-        let mut x = c[0];
-        for (k, &(sn, cs)) in grid[i].iter().enumerate() {
-            x += c[1 + k] * cs + c[1 + ORDER + k] * sn;
-        }
-        x
-    })
+    std::array::from_fn(|i| series_from(c, 1.0, &grid[i]).0)
 }
 
 /// Phase (in periods) and value of a series' maximum (`sign = 1`) or minimum (`-1`) over one

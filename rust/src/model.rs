@@ -588,9 +588,7 @@ fn finish(k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom, sm: &[f64
     let (f_rot, r_rot, h_rot) = (damp(f_rot, 0), damp(r_rot, 1), damp(h_rot, 2));
     // Added mass [15]-[16].
     let pterm = s.ddphi * sal + s.dphi * ah1 * cal;
-    let (pt, qt, m) = (pterm * k.am_translational, ah2 * k.am_pitch, &k.am);
-    // aero::added_mass_sums, the form's moments chosen in Kc::new.
-    let (k0, k1, kh) = (pt * m[0] + qt * m[3], pt * m[1] + qt * m[4], pt * m[2] + qt * m[5]);
+    let (k0, k1, kh) = aero::added_mass_from(&k.am, pterm * k.am_translational, ah2 * k.am_pitch);
     let ka = -PI * rho / 4.0;
     let f_adm = n_w * (ka * k0);
     let r_adm = n_w * (ka * k1);
@@ -658,7 +656,7 @@ struct Kc {
     rotational: f64,
     rotational_drag: f64,
     rdamp: [f64; 3],
-    /// The added-mass moments of [`aero::added_mass_sums`]: `P`'s three, then the form's `Q`'s.
+    /// The added-mass moments of the options' form ([`aero::added_mass_moments`]).
     am: [f64; 6],
     am_translational: f64,
     am_pitch: f64,
@@ -674,11 +672,6 @@ struct Kc {
 impl Kc {
     fn new(cx: &Ctx) -> Self {
         let (tab, bd, ae) = (&cx.moth.strips, &cx.moth.body, &cx.o.aero);
-        let m = &tab.am;
-        let q = match cx.o.added_mass {
-            AddedMassPitch::PotentialFlow => [m.hc2, m.hrc2, m.h2c2],
-            AddedMassPitch::AsPrinted => [m.c3, m.rc3, m.hc3],
-        };
         Kc {
             hinge_x: bd.hinge_x,
             hinge_z: bd.hinge_z,
@@ -691,7 +684,7 @@ impl Kc {
             rotational: ae.rotational,
             rotational_drag: ae.rotational_drag,
             rdamp: tab.rdamp,
-            am: [m.rc2, m.r2c2, m.hrc2, q[0], q[1], q[2]],
+            am: aero::added_mass_moments(tab, cx.o.added_mass),
             am_translational: ae.am_translational,
             am_pitch: ae.am_pitch,
             wing_mass: bd.wing_mass,
@@ -1401,8 +1394,8 @@ mod tests {
     }
 
     proptest! {
-        /// Every per-sample output of the evaluation (the lean `step`, the vectorised
-        /// pre-pass, the lanes strip loop, a partial last block) against [`reference_sample`], for random kinematics
+        /// Every per-sample output of the evaluation (the blocked sample loop, the lanes strip
+        /// loop, a partial last block) against [`reference_sample`], for random kinematics
         /// with a rolled stroke plane and forward flight, every model switch, rotational damping
         /// and Wagner on or off: within 1e-12 of each output's scale over the wingstroke.
         #[test]
