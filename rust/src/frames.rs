@@ -176,6 +176,10 @@ pub fn sin_cos_slice(x: &[f64], s: &mut [f64], c: &mut [f64]) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     sin_cos_loop(x, s, c);
+    // One vectorised pass to see whether any argument needs libm (almost never).
+    if x.iter().fold(true, |ok, xi| ok & (xi.abs() <= SINCOS_FAST_LIMIT)) {
+        return;
+    }
     for ((xi, si), ci) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
         if !(xi.abs() <= SINCOS_FAST_LIMIT) {
             (*si, *ci) = xi.sin_cos();
@@ -257,8 +261,12 @@ pub fn atan2_slice(y: &[f64], x: &[f64], out: &mut [f64]) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     atan2_loop(y, x, out);
+    let fast = |yi: f64, xi: f64| yi.is_finite() & xi.is_finite() & (yi != 0.0) & (xi != 0.0);
+    if y.iter().zip(x).fold(true, |ok, (&yi, &xi)| ok & fast(yi, xi)) {
+        return;
+    }
     for ((yi, xi), o) in y.iter().zip(x).zip(out.iter_mut()) {
-        if !(yi.is_finite() && xi.is_finite() && *yi != 0.0 && *xi != 0.0) {
+        if !fast(*yi, *xi) {
             *o = yi.atan2(*xi);
         }
     }

@@ -194,35 +194,63 @@ pub fn sample_fourier_into(coeffs: &Coeffs, n_hz: f64, beta_r: f64, table: &Phas
     out.phi_pp_exact = Some(peak_to_peak_exact(&coeffs[PHI], n_hz, out.get(PHI, 0)));
 }
 
-/// The series' values and two derivatives, one pass over the phases per parameter: for
-/// derivative d, `a0 [d = 0] + sum_k (C_dk cos_k + S_dk sin_k)` summed in the order k = 1, 2, 3,
-/// with `(C, S)` = `(a_k, b_k)`, `w_k (b_k, -a_k)`, `-w_k^2 (a_k, b_k)` (d/dt of `cos(w t)` is
-/// `-w sin`, of `sin(w t)` `w cos`).
-#[inline(always)]
-fn sample_series(coeffs: &Coeffs, n_hz: f64, table: &PhaseTable, out: &mut States) {
-    let n = table.n;
-    let (tc, ts) = (&table.cos, &table.sin);
-    let (c1, c2, c3, s1, s2, s3) = (&tc[0][..n], &tc[1][..n], &tc[2][..n], &ts[0][..n], &ts[1][..n], &ts[2][..n]);
+/// The factors of one output row of [`sample_series`]: `a0` (the mean, for the value only) and
+/// `(C_1, C_2, C_3, S_1, S_2, S_3)`.
+type RowFactors = [f64; 1 + 2 * ORDER];
+
+/// The 21 rows' factors: for derivative d of a series, `(C, S)` = `(a_k, b_k)`,
+/// `w_k (b_k, -a_k)`, `-w_k^2 (a_k, b_k)` (d/dt of `cos(w t)` is `-w sin`, of `sin(w t)`
+/// `w cos`).
+fn row_factors(coeffs: &Coeffs, n_hz: f64) -> [RowFactors; 3 * N_VARS] {
+    let mut rows = [[0.0; 1 + 2 * ORDER]; 3 * N_VARS];
     for (v, c) in coeffs.iter().enumerate() {
-        let mut cc = [[0.0; ORDER]; 3];
-        let mut ss = [[0.0; ORDER]; 3];
+        let [f0, f1, f2] = &mut rows[3 * v..3 * v + 3] else { unreachable!() };
+        f0[0] = c[0];
         for k in 0..ORDER {
             let wk = 2.0 * PI * (k + 1) as f64 * n_hz;
             let (ak, bk) = (c[1 + k], c[1 + ORDER + k]);
-            (cc[0][k], ss[0][k]) = (ak, bk);
-            (cc[1][k], ss[1][k]) = (wk * bk, -wk * ak);
-            (cc[2][k], ss[2][k]) = (-wk * wk * ak, -wk * wk * bk);
+            (f0[1 + k], f0[1 + ORDER + k]) = (ak, bk);
+            (f1[1 + k], f1[1 + ORDER + k]) = (wk * bk, -wk * ak);
+            (f2[1 + k], f2[1 + ORDER + k]) = (-wk * wk * ak, -wk * wk * bk);
         }
-        for d in 0..3 {
-            let (cc, ss) = (cc[d], ss[d]);
-            let a0 = if d == 0 { c[0] } else { 0.0 };
-            // one output row at a time: a plain element-wise loop, which vectorises
-            for (i, x) in out.data[(v * 3 + d) * n..(v * 3 + d + 1) * n].iter_mut().enumerate() {
-                let t1 = cc[0] * c1[i] + ss[0] * s1[i];
-                let t2 = cc[1] * c2[i] + ss[1] * s2[i];
-                let t3 = cc[2] * c3[i] + ss[2] * s3[i];
-                *x = ((a0 + t1) + t2) + t3;
-            }
+    }
+    rows
+}
+
+/// One row's value at a phase: `a0 + sum_k (C_k cos_k + S_k sin_k)`, summed in the order
+/// k = 1, 2, 3 (`h`: the phase's `cos_1, cos_2, cos_3, sin_1, sin_2, sin_3`).
+#[inline(always)]
+fn row_value(f: &RowFactors, h: [f64; 2 * ORDER]) -> f64 {
+    let t1 = f[1] * h[0] + f[4] * h[3];
+    let t2 = f[2] * h[1] + f[5] * h[4];
+    let t3 = f[3] * h[2] + f[6] * h[5];
+    ((f[0] + t1) + t2) + t3
+}
+
+/// The series' values and two derivatives ([`row_factors`], [`row_value`]), in blocks of 8
+/// phases: the block's six harmonics loaded once for all 21 rows (a row at a time over every
+/// phase re-read the table 21 times).
+#[inline(always)]
+fn sample_series(coeffs: &Coeffs, n_hz: f64, table: &PhaseTable, out: &mut States) {
+    const B: usize = 8;
+    let n = table.n;
+    let rows = row_factors(coeffs, n_hz);
+    let cols = [&table.cos[0], &table.cos[1], &table.cos[2], &table.sin[0], &table.sin[1], &table.sin[2]];
+    let whole = n - n % B;
+    for i0 in (0..whole).step_by(B) {
+        let mut h = [[0.0; B]; 2 * ORDER];
+        for (hk, col) in h.iter_mut().zip(cols) {
+            hk.copy_from_slice(&col[i0..i0 + B]);
+        }
+        for (f, o) in rows.iter().zip(out.data.chunks_exact_mut(n)) {
+            let o: &mut [f64; B] = (&mut o[i0..i0 + B]).try_into().unwrap();
+            *o = std::array::from_fn(|j| row_value(f, std::array::from_fn(|k| h[k][j])));
+        }
+    }
+    for i in whole..n {
+        let h = std::array::from_fn(|k| cols[k][i]);
+        for (f, o) in rows.iter().zip(out.data.chunks_exact_mut(n)) {
+            o[i] = row_value(f, h);
         }
     }
 }
@@ -274,18 +302,61 @@ fn series_from(c: &[f64; N_COEFFS], n_hz: f64, h: &[(f64, f64); ORDER]) -> (f64,
 /// Phases of the grid that [`extremum`] refines.
 pub const EXTREMUM_GRID: usize = 256;
 
-/// The harmonics at the grid's phases `i / EXTREMUM_GRID` (periods), computed once: the same
-/// numbers as [`series_at`]'s at those phases, without a `sin_cos` per point and call.
-fn grid_harmonics() -> &'static [[(f64, f64); ORDER]] {
-    static GRID: std::sync::OnceLock<Vec<[(f64, f64); ORDER]>> = std::sync::OnceLock::new();
-    let h = 1.0 / EXTREMUM_GRID as f64;
-    GRID.get_or_init(|| (0..EXTREMUM_GRID).map(|i| harmonics(1.0, i as f64 * h)).collect())
+/// The harmonics at the grid's phases `i / EXTREMUM_GRID` (periods), computed once, one row
+/// per `cos_k` then per `sin_k` (k = 1, 2, 3): the same numbers as [`series_at`]'s at those
+/// phases, without a `sin_cos` per point and call.
+fn grid_harmonics() -> &'static [[f64; EXTREMUM_GRID]; 2 * ORDER] {
+    static GRID: std::sync::OnceLock<[[f64; EXTREMUM_GRID]; 2 * ORDER]> = std::sync::OnceLock::new();
+    GRID.get_or_init(|| {
+        let mut g = [[0.0; EXTREMUM_GRID]; 2 * ORDER];
+        for i in 0..EXTREMUM_GRID {
+            for (k, (sn, cs)) in harmonics(1.0, i as f64 / EXTREMUM_GRID as f64).into_iter().enumerate() {
+                (g[k][i], g[ORDER + k][i]) = (cs, sn);
+            }
+        }
+        g
+    })
 }
 
-/// A series' values on the extremum grid: [`series_at`]'s values there, bit for bit.
+/// A series' values on the extremum grid: [`series_from`]'s value there (the same sum in the
+/// same order), so [`series_at`]'s, bit for bit; a loop over the grid, which vectorises.
+#[inline(always)]
 fn grid_values(c: &[f64; N_COEFFS]) -> [f64; EXTREMUM_GRID] {
-    let grid = grid_harmonics();
-    std::array::from_fn(|i| series_from(c, 1.0, &grid[i]).0)
+    let g = grid_harmonics();
+    let mut x = [c[0]; EXTREMUM_GRID];
+    for k in 0..ORDER {
+        let (ak, bk, cs, sn) = (c[1 + k], c[1 + ORDER + k], &g[k], &g[ORDER + k]);
+        for i in 0..EXTREMUM_GRID {
+            x[i] += ak * cs[i] + bk * sn[i];
+        }
+    }
+    x
+}
+
+/// The grid points that are local maxima of `x` on the periodic grid (`x[i] > x[i - 1]` and
+/// `x[i] >= x[i + 1]`), as bits (point `i` is bit `i % 64` of word `i / 64`).
+fn local_maxima(x: &[f64; EXTREMUM_GRID]) -> [u64; EXTREMUM_GRID / 64] {
+    let m = EXTREMUM_GRID;
+    std::array::from_fn(|w| {
+        (0..64).fold(0u64, |bits, j| {
+            let i = 64 * w + j;
+            let (l, r) = (x[(i + m - 1) % m], x[(i + 1) % m]);
+            bits | (((x[i] > l) & (x[i] >= r)) as u64) << j
+        })
+    })
+}
+
+/// The set bits of `words` in increasing order (see [`local_maxima`]).
+fn set_bits(words: [u64; EXTREMUM_GRID / 64]) -> impl Iterator<Item = usize> {
+    words.into_iter().enumerate().flat_map(|(w, mut b)| {
+        std::iter::from_fn(move || {
+            (b != 0).then(|| {
+                let j = b.trailing_zeros() as usize;
+                b &= b - 1;
+                64 * w + j
+            })
+        })
+    })
 }
 
 /// Phase (in periods) and value of a series' maximum (`sign = 1`) or minimum (`-1`) over one
@@ -300,16 +371,37 @@ pub fn extremum(c: &[f64; N_COEFFS], sign: f64) -> (f64, f64) {
     extremum_on(c, sign, &grid_values(c))
 }
 
-/// The maximum and the minimum of [`extremum`], from one evaluation of the grid.
+/// The maximum and the minimum of [`extremum`], from one evaluation of the grid (compiled for
+/// AVX-512 too, chosen at run time: the same operations, so the same bits).
 pub fn extrema(c: &[f64; N_COEFFS]) -> ((f64, f64), (f64, f64)) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::aero::simd_level() == 2 {
+        // SAFETY: level 2 means the CPU has AVX-512F and AVX2.
+        return unsafe { extrema_512(c) };
+    }
+    extrema_on_grid(c)
+}
+
+#[inline(always)]
+fn extrema_on_grid(c: &[f64; N_COEFFS]) -> ((f64, f64), (f64, f64)) {
     let v = grid_values(c);
     (extremum_on(c, 1.0, &v), extremum_on(c, -1.0, &v))
 }
 
-/// [`extremum`] from the series' grid values `v` ([`grid_values`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn extrema_512(c: &[f64; N_COEFFS]) -> ((f64, f64), (f64, f64)) {
+    extrema_on_grid(c)
+}
+
+/// [`extremum`] from the series' grid values `v` ([`grid_values`]; finite).
+///
+/// The grid's best point (the first of its maximum) is a local maximum or point 0 (every
+/// earlier point is lower, and only point 0 has a neighbour after it), so it is found among
+/// those: the same point as a search of the whole grid.
+#[inline(always)]
 fn extremum_on(c: &[f64; N_COEFFS], sign: f64, v: &[f64; EXTREMUM_GRID]) -> (f64, f64) {
-    let m = EXTREMUM_GRID;
-    let h = 1.0 / m as f64;
+    let h = 1.0 / EXTREMUM_GRID as f64;
     let x: [f64; EXTREMUM_GRID] = std::array::from_fn(|i| sign * v[i]);
     let refine = |i: usize| -> (f64, f64) {
         let mut s = i as f64 * h;
@@ -326,15 +418,13 @@ fn extremum_on(c: &[f64; N_COEFFS], sign: f64, v: &[f64; EXTREMUM_GRID]) -> (f64
             (i as f64 * h, x[i])
         }
     };
-    let top = (0..m).fold(0, |b, i| if x[i] > x[b] { i } else { b });
+    let peaks = local_maxima(&x);
+    let top = set_bits(peaks).fold(0, |b, i| if x[i] > x[b] { i } else { b });
     let mut best = refine(top);
-    for i in 0..m {
-        let (l, r) = (x[(i + m - 1) % m], x[(i + 1) % m]);
-        if i != top && x[i] > l && x[i] >= r {
-            let cand = refine(i);
-            if cand.1 > best.1 {
-                best = cand;
-            }
+    for i in set_bits(peaks).filter(|&i| i != top) {
+        let cand = refine(i);
+        if cand.1 > best.1 {
+            best = cand;
         }
     }
     (best.0, sign * best.1)
@@ -432,5 +522,52 @@ mod tests {
                 prop_assert_eq!(vi.to_bits(), series_at(&c, 1.0, i as f64 * h).0.to_bits());
             }
         }
+
+        #[test]
+        fn extrema_match_a_search_of_the_whole_grid(c in proptest::array::uniform7(-1.0f64..1.0), flat in 0usize..4) {
+            // Coefficients set to 0 (flat = 1: no third harmonic, 2: only the mean, 3: a pure
+            // third harmonic with ties between its three peaks): plateaus and equal maxima.
+            let mut c = c;
+            match flat {
+                1 => (c[3], c[6]) = (0.0, 0.0),
+                2 => c[1..].fill(0.0),
+                3 => (c[1], c[2], c[4], c[5]) = (0.0, 0.0, 0.0, 0.0),
+                _ => {}
+            }
+            let (hi, lo) = extrema(&c);
+            for (sign, got) in [(1.0, hi), (-1.0, lo)] {
+                let want = whole_grid_extremum(&c, sign);
+                prop_assert_eq!((got.0.to_bits(), got.1.to_bits()), (want.0.to_bits(), want.1.to_bits()));
+            }
+        }
+    }
+
+    /// The extremum as first written: the grid's best point by a scan of every point (the
+    /// first of the maximum), then each other local maximum, every value from `series_at`.
+    fn whole_grid_extremum(c: &[f64; N_COEFFS], sign: f64) -> (f64, f64) {
+        let m = EXTREMUM_GRID;
+        let h = 1.0 / m as f64;
+        let x: Vec<f64> = (0..m).map(|i| sign * series_at(c, 1.0, i as f64 * h).0).collect();
+        let refine = |i: usize| {
+            let mut s = i as f64 * h;
+            for _ in 0..4 {
+                let (_, d1, d2) = series_at(c, 1.0, s);
+                let step = if sign * d2 < 0.0 { -d1 / d2 } else { 0.0 };
+                s += step.clamp(-h, h);
+            }
+            let v = sign * series_at(c, 1.0, s).0;
+            if v >= x[i] { (s, v) } else { (i as f64 * h, x[i]) }
+        };
+        let top = (0..m).fold(0, |b, i| if x[i] > x[b] { i } else { b });
+        let mut best = refine(top);
+        for i in 0..m {
+            if i != top && x[i] > x[(i + m - 1) % m] && x[i] >= x[(i + 1) % m] {
+                let cand = refine(i);
+                if cand.1 > best.1 {
+                    best = cand;
+                }
+            }
+        }
+        (best.0, sign * best.1)
     }
 }
