@@ -720,7 +720,7 @@ mod x86 {
         // |B| with the sign of N: bits of bc under the mask, of nc elsewhere.
         let bs = _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0xCA>(k.abs_mask, _mm512_castpd_si512(bc), _mm512_castpd_si512(nc)));
         let sr = _mm512_mul_pd(bs, _mm512_mul_pd(sp, rq));
-        let an = _mm512_mul_pd(_mm512_fmadd_pd(_mm512_mul_pd(k.cl1, vv), iv, _mm512_mul_pd(k.cl2, sp)), sr);
+        let an = _mm512_mul_pd(_mm512_fmadd_pd(k.cl1, v, _mm512_mul_pd(k.cl2, sp)), sr);
         let dd = _mm512_fmadd_pd(k.cd3, _mm512_mul_pd(p, iv), _mm512_mul_pd(k.cd1, _mm512_abs_pd(bc)));
         let av = _mm512_mul_pd(iv, _mm512_fnmadd_pd(an, _mm512_mul_pd(nc, iv), _mm512_mul_pd(sp, dd)));
         (an, av, v)
