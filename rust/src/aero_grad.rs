@@ -153,22 +153,26 @@ impl GradTables {
     /// kernel's sums use are computed ([`NEEDED`]); the others are 0.
     pub fn translational(&mut self, tab: &StripTable, p: [f64; 6], k: (f64, f64), lift: &Polar, drag: &Polar) -> &DMatrix<f64> {
         let closed = closed_form(lift) && closed_form(drag);
+        let powers = powers_only(lift, drag);
         let args = (tab, p, k, lift, drag, &self.weights, &mut self.g, &mut self.m);
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: the CPU supports the features the functions were compiled for.
-            match (crate::aero::simd_level(), closed) {
-                (2, true) => unsafe { x86::accumulate_512(args) },
-                (1, true) => unsafe { x86::accumulate_avx2(args) },
-                (_, true) => accumulate::<true, Exact>(args),
-                (_, false) => accumulate::<false, Exact>(args),
+            match (crate::aero::simd_level(), closed, powers) {
+                (2, true, true) => unsafe { x86::accumulate_512::<true>(args) },
+                (2, true, false) => unsafe { x86::accumulate_512::<false>(args) },
+                (1, true, true) => unsafe { x86::accumulate_avx2::<true>(args) },
+                (1, true, false) => unsafe { x86::accumulate_avx2::<false>(args) },
+                (_, true, true) => accumulate::<true, true, Exact>(args),
+                (_, true, false) => accumulate::<true, false, Exact>(args),
+                (_, false, _) => accumulate::<false, false, Exact>(args),
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        if closed {
-            accumulate::<true, Exact>(args)
-        } else {
-            accumulate::<false, Exact>(args)
+        match (closed, powers) {
+            (true, true) => accumulate::<true, true, Exact>(args),
+            (true, false) => accumulate::<true, false, Exact>(args),
+            (false, _) => accumulate::<false, false, Exact>(args),
         }
         &self.m
     }
@@ -221,10 +225,16 @@ macro_rules! lanes {
     }};
 }
 
-/// `1/sqrt(x)` over a block where `gate > TINY`, else 0: how the block's reciprocal square
-/// roots are taken.
+/// How a block's vector work is done: its reciprocal square roots (`1/sqrt(x)` where
+/// `gate > TINY`, else 0) and the weighted sums over the blocks ([`weighted`], the same
+/// operations on any implementation: the same bits).
 trait Rsqrt {
     fn rsqrt(x: &Lanes, gate: &Lanes) -> Lanes;
+
+    #[inline(always)]
+    fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+        weighted::<H, K>(g, w, r0, ws, m)
+    }
 }
 
 /// `1 / x.sqrt()` (portable; a square root and a division per lane).
@@ -238,19 +248,39 @@ impl Rsqrt for Exact {
 }
 
 /// A closed-form polar's value and slope in `a` over a block (the `w = 2` basis of
-/// [`polar_and_slope`], written lane by lane).
+/// [`polar_and_slope`], written lane by lane); `POWERS`: the polar has only the three
+/// sine-power terms (`sa ca`, `sa^2 ca`, `sa^3`; [`powers_only`]), whose sums are then the
+/// same numbers without the other terms' zeros added.
 #[inline(always)]
-fn polar_lanes(p: &Polar, ca: &Lanes, sa: &Lanes) -> (Lanes, Lanes) {
+fn polar_lanes<const POWERS: bool>(p: &Polar, ca: &Lanes, sa: &Lanes) -> (Lanes, Lanes) {
     let c = &p.coef;
     let s2 = lanes!(|l| sa[l] * sa[l]);
     let c2 = lanes!(|l| ca[l] * ca[l]);
     let sc = lanes!(|l| sa[l] * ca[l]);
-    let v = lanes!(|l| c[0] * sc[l] + c[1] * s2[l] * ca[l] + c[2] * s2[l] * sa[l] + c[3] + c[4] * 2.0 * sc[l] + c[5] * (c2[l] - s2[l]));
+    let v = lanes!(|l| {
+        let x = c[0] * sc[l] + c[1] * s2[l] * ca[l] + c[2] * s2[l] * sa[l];
+        if POWERS {
+            x
+        } else {
+            x + c[3] + c[4] * 2.0 * sc[l] + c[5] * (c2[l] - s2[l])
+        }
+    });
     let d = lanes!(|l| {
         let dsc = c2[l] - s2[l];
-        c[0] * dsc + c[1] * (2.0 * sc[l] * ca[l] - s2[l] * sa[l]) + c[2] * 3.0 * s2[l] * ca[l] + c[4] * 2.0 * dsc - c[5] * 4.0 * sc[l]
+        let x = c[0] * dsc + c[1] * (2.0 * sc[l] * ca[l] - s2[l] * sa[l]) + c[2] * 3.0 * s2[l] * ca[l];
+        if POWERS {
+            x
+        } else {
+            x + c[4] * 2.0 * dsc - c[5] * 4.0 * sc[l]
+        }
     });
     (v, d)
+}
+
+/// Whether both polars have only the sine-power terms (the SI's, the default): the
+/// coefficients of `1`, `sin(w a)` and `cos(w a)` are 0.
+pub fn powers_only(lift: &Polar, drag: &Polar) -> bool {
+    lift.coef[3..] == [0.0; 3] && drag.coef[3..] == [0.0; 3]
 }
 
 /// One strip's rows of the table ([`row`]) from its [`strip_functions`] `f`, at trim
@@ -265,7 +295,7 @@ pub fn table_rows(f: &[[f64; 4]; 4], k: (f64, f64)) -> [f64; row::COUNT] {
 /// [`table_rows`] of [`strip_functions`] for a block of strips at radii `r`, closed-form
 /// polars, lane by lane.
 #[inline(always)]
-fn block_closed<R: Rsqrt>(p: [f64; 6], r: &Lanes, k: (f64, f64), lift: &Polar, drag: &Polar, out: &mut [Lanes; row::COUNT]) {
+fn block_closed<const POWERS: bool, R: Rsqrt>(p: [f64; 6], r: &Lanes, k: (f64, f64), lift: &Polar, drag: &Polar, out: &mut [Lanes; row::COUNT]) {
     let beta = lanes!(|l| p[0] + p[3] * r[l]);
     let nu = lanes!(|l| p[1] + p[4] * r[l]);
     let y = lanes!(|l| p[2] + p[5] * r[l]);
@@ -284,8 +314,8 @@ fn block_closed<R: Rsqrt>(p: [f64; 6], r: &Lanes, k: (f64, f64), lift: &Polar, d
         lanes!(|l| ab[l] * nu[l] * pinv[l] * inv2[l]),
         lanes!(|l| ab[l] * y[l] * pinv[l] * inv2[l]),
     ];
-    let (cl, dcl) = polar_lanes(lift, &ca, &sa);
-    let (cd, dcd) = polar_lanes(drag, &ca, &sa);
+    let (cl, dcl) = polar_lanes::<POWERS>(lift, &ca, &sa);
+    let (cd, dcd) = polar_lanes::<POWERS>(drag, &ca, &sa);
     let q2 = lanes!(|l| beta[l] * beta[l] + y[l] * y[l]);
     let qinv = R::rsqrt(&q2, &lanes!(|l| nu[l] * nu[l] * q2[l] * inv2[l] * inv2[l]));
     let sigma = lanes!(|l| 1f64.copysign(nu[l]));
@@ -357,7 +387,7 @@ type AccArgs<'a> = (&'a StripTable, [f64; 6], (f64, f64), &'a Polar, &'a Polar, 
 /// by strip, [`strip_functions`]), each scaled by its strip's `c dr` (the rotational rows by
 /// `c^2 dr`); then the weighted sums of [`NEEDED`], group by group.
 #[inline(always)]
-fn accumulate<const CLOSED: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, m): AccArgs<'_>) {
+fn accumulate<const CLOSED: bool, const POWERS: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, m): AccArgs<'_>) {
     let n = tab.n_padded;
     assert!(weights.nrows() == n && n.is_multiple_of(BLOCK) && tab.r.len() >= n && tab.c_dr.len() >= n && tab.crot_dr.len() >= n);
     let nb = n / BLOCK;
@@ -366,7 +396,7 @@ fn accumulate<const CLOSED: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, 
         let j0 = b * BLOCK;
         let r: &Lanes = tab.r[j0..j0 + BLOCK].try_into().expect("a block of strips");
         if CLOSED {
-            block_closed::<R>(p, r, k, lift, drag, blk);
+            block_closed::<POWERS, R>(p, r, k, lift, drag, blk);
         } else {
             for l in 0..BLOCK {
                 let rr = r[l];
@@ -384,10 +414,10 @@ fn accumulate<const CLOSED: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, 
         }
     }
     let w = weights.as_slice();
-    weighted::<4, 5>(g, w, row::NL, W_NL, m);
-    weighted::<2, 5>(g, w, row::VL, W_V, m);
-    weighted::<3, 7>(g, w, row::V_MIX, W_MIX, m);
-    weighted::<4, 5>(g, w, row::R, W_R, m);
+    R::weighted::<4, 5>(g, w, row::NL, W_NL, m);
+    R::weighted::<2, 5>(g, w, row::VL, W_V, m);
+    R::weighted::<3, 7>(g, w, row::V_MIX, W_MIX, m);
+    R::weighted::<4, 5>(g, w, row::R, W_R, m);
 }
 
 /// [`accumulate`] compiled for the vector instruction sets of [`crate::aero::simd_level`]; on
@@ -395,7 +425,7 @@ fn accumulate<const CLOSED: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, 
 /// Newton steps, which agree with `1 / x.sqrt()` to a few ulp.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{accumulate, AccArgs, Exact, Lanes, Rsqrt, BLOCK, TINY};
+    use super::{accumulate, row, AccArgs, DMatrix, Exact, Lanes, Rsqrt, BLOCK, TINY};
     use std::arch::x86_64::*;
 
     /// The AVX-512 reciprocal square root.
@@ -407,6 +437,41 @@ mod x86 {
             // SAFETY: only reached from `accumulate_512`, compiled for (and called on CPUs
             // with) AVX-512F; the loads and the store are of 8-lane arrays.
             unsafe { rsqrt_512(x, gate) }
+        }
+
+        #[inline(always)]
+        fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+            // SAFETY: as for `rsqrt`.
+            unsafe { weighted_512::<H, K>(g, w, r0, ws, m) }
+        }
+    }
+
+    /// [`super::weighted`] with the `H x K` accumulators in registers (the portable loops'
+    /// arrays of lanes stayed in memory, a load and a store per multiply-add): per lane the
+    /// same multiply-adds in the same order, and the same sum over the lanes.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn weighted_512<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+        let n = g.len() * BLOCK;
+        assert!(r0 + H <= row::COUNT && ws.iter().all(|&k| (k + 1) * n <= w.len()));
+        let mut a = [[_mm512_setzero_pd(); K]; H];
+        for (b, blk) in g.iter().enumerate() {
+            let j0 = b * BLOCK;
+            // SAFETY: j0 + BLOCK <= n and (ws[kk] + 1) n <= w.len() (asserted).
+            let wv: [__m512d; K] = std::array::from_fn(|kk| _mm512_loadu_pd(w.as_ptr().add(ws[kk] * n + j0)));
+            for h in 0..H {
+                let x = _mm512_loadu_pd(blk[r0 + h].as_ptr());
+                for kk in 0..K {
+                    a[h][kk] = _mm512_fmadd_pd(x, wv[kk], a[h][kk]);
+                }
+            }
+        }
+        for (h, ah) in a.iter().enumerate() {
+            for (kk, &k) in ws.iter().enumerate() {
+                let mut l = [0.0; BLOCK];
+                _mm512_storeu_pd(l.as_mut_ptr(), ah[kk]);
+                m[(r0 + h, k)] = l.iter().sum();
+            }
         }
     }
 
@@ -428,13 +493,13 @@ mod x86 {
     }
 
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    pub(super) unsafe fn accumulate_512(args: AccArgs<'_>) {
-        accumulate::<true, Avx512>(args)
+    pub(super) unsafe fn accumulate_512<const POWERS: bool>(args: AccArgs<'_>) {
+        accumulate::<true, POWERS, Avx512>(args)
     }
 
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn accumulate_avx2(args: AccArgs<'_>) {
-        accumulate::<true, Exact>(args)
+    pub(super) unsafe fn accumulate_avx2<const POWERS: bool>(args: AccArgs<'_>) {
+        accumulate::<true, POWERS, Exact>(args)
     }
 }
 
@@ -459,7 +524,14 @@ mod tests {
             let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }) };
             let r: Lanes = std::array::from_fn(|l| 0.005 * l as f64);
             let mut out = [[0.0; BLOCK]; row::COUNT];
-            block_closed::<Exact>(p, &r, k, &lift, &drag, &mut out);
+            block_closed::<false, Exact>(p, &r, k, &lift, &drag, &mut out);
+            // The SI's polars (which = 0) also through the sine powers alone: the same numbers.
+            prop_assert_eq!(powers_only(&lift, &drag), which == 0);
+            if which == 0 {
+                let mut short = [[0.0; BLOCK]; row::COUNT];
+                block_closed::<true, Exact>(p, &r, k, &lift, &drag, &mut short);
+                prop_assert_eq!(short, out);
+            }
             for l in 0..BLOCK {
                 let f = strip_functions::<true>(p[0] + p[3] * r[l], p[1] + p[4] * r[l], p[2] + p[5] * r[l], &lift, &drag);
                 // the layout of `row`, written out from the per-function table
