@@ -121,12 +121,36 @@ pub fn strip_functions<const CLOSED: bool>(beta: f64, nu: f64, y: f64, lift: &Po
     out
 }
 
-/// Strip weight columns for the gradient tables of one moth, and the tables' storage (sized
-/// once per evaluation; nothing is allocated per sample).
+/// The gradient tables' strip weights for one moth: `(n_padded, 18)`, column-major, the weight
+/// columns of [`WEIGHTS`] times each strip's `c dr` (the translational rows' scale), then
+/// times its `C_R c^2 dr` (the rotational rows'). Built once per evaluation and shared by the
+/// tables of all its chunks of samples.
 #[derive(Debug, Clone)]
-pub struct GradTables {
-    /// `(n_padded, 9)`, column-major: the weight columns of [`WEIGHTS`].
-    weights: DMatrix<f64>,
+pub struct GradWeights {
+    n: usize,
+    w: Vec<f64>,
+}
+
+impl GradWeights {
+    pub fn new(tab: &StripTable) -> Self {
+        let (n, nw) = (tab.n_padded, WEIGHTS.len());
+        let mut w = vec![0.0; 2 * nw * n];
+        for (k, col) in w.chunks_exact_mut(n).enumerate() {
+            let scale = if k < nw { &tab.c_dr } else { &tab.crot_dr };
+            for (j, x) in col.iter_mut().enumerate() {
+                let (r, d, h) = (tab.r[j], tab.d[j], tab.h[j]);
+                *x = [1.0, r, r * r, r * r * r, d, r * d, r * r * d, h, r * h][k % nw] * scale[j];
+            }
+        }
+        GradWeights { n, w }
+    }
+}
+
+/// The gradient tables' storage for one moth, with its [`GradWeights`] (sized once per chunk
+/// of samples; nothing is allocated per sample).
+#[derive(Debug, Clone)]
+pub struct GradTables<'a> {
+    weights: &'a GradWeights,
     /// The per-strip rows by block (scratch of [`accumulate`]).
     g: Vec<[Lanes; row::COUNT]>,
     /// `(13, 9)`: the translational and rotational table (entries no sum needs stay 0).
@@ -135,14 +159,9 @@ pub struct GradTables {
     mp: DMatrix<f64>,
 }
 
-impl GradTables {
-    pub fn new(tab: &StripTable) -> Self {
-        let n = tab.n_padded;
-        let weights = DMatrix::from_fn(n, WEIGHTS.len(), |j, k| {
-            let (r, d, h) = (tab.r[j], tab.d[j], tab.h[j]);
-            [1.0, r, r * r, r * r * r, d, r * d, r * r * d, h, r * h][k]
-        });
-        GradTables { weights, g: Vec::with_capacity(n / BLOCK), m: DMatrix::zeros(row::COUNT, WEIGHTS.len()), mp: DMatrix::zeros(8, 3) }
+impl<'a> GradTables<'a> {
+    pub fn new(weights: &'a GradWeights) -> Self {
+        GradTables { weights, g: Vec::with_capacity(weights.n / BLOCK), m: DMatrix::zeros(row::COUNT, WEIGHTS.len()), mp: DMatrix::zeros(8, 3) }
     }
 
     /// The translational and rotational strip sums and their gradients for the projections
@@ -154,7 +173,7 @@ impl GradTables {
     pub fn translational(&mut self, tab: &StripTable, p: [f64; 6], k: (f64, f64), lift: &Polar, drag: &Polar) -> &DMatrix<f64> {
         let closed = closed_form(lift) && closed_form(drag);
         let powers = powers_only(lift, drag);
-        let args = (tab, p, k, lift, drag, &self.weights, &mut self.g, &mut self.m);
+        let args = (tab, p, k, lift, drag, self.weights, &mut self.g, &mut self.m);
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: the CPU supports the features the functions were compiled for.
@@ -380,16 +399,16 @@ fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64]
 
 /// The arguments of [`accumulate`]: the strips, the projections, the trim factors, the
 /// polars, the weight columns, the block scratch and the table written.
-type AccArgs<'a> = (&'a StripTable, [f64; 6], (f64, f64), &'a Polar, &'a Polar, &'a DMatrix<f64>, &'a mut Vec<[Lanes; row::COUNT]>, &'a mut DMatrix<f64>);
+type AccArgs<'a> = (&'a StripTable, [f64; 6], (f64, f64), &'a Polar, &'a Polar, &'a GradWeights, &'a mut Vec<[Lanes; row::COUNT]>, &'a mut DMatrix<f64>);
 
 /// The table of [`GradTables::translational`]: first the per-strip rows of every block of
 /// [`BLOCK`] strips into `g` (closed-form polars lane by lane, [`block_closed`]; others strip
-/// by strip, [`strip_functions`]), each scaled by its strip's `c dr` (the rotational rows by
-/// `c^2 dr`); then the weighted sums of [`NEEDED`], group by group.
+/// by strip, [`strip_functions`]); then the weighted sums of [`NEEDED`], group by group, with
+/// the weights scaled by each strip's `c dr` (the rotational rows' by `C_R c^2 dr`).
 #[inline(always)]
 fn accumulate<const CLOSED: bool, const POWERS: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, m): AccArgs<'_>) {
     let n = tab.n_padded;
-    assert!(weights.nrows() == n && n.is_multiple_of(BLOCK) && tab.r.len() >= n && tab.c_dr.len() >= n && tab.crot_dr.len() >= n);
+    assert!(weights.n == n && weights.w.len() == 2 * WEIGHTS.len() * n && n.is_multiple_of(BLOCK) && tab.r.len() >= n);
     let nb = n / BLOCK;
     g.resize(nb, [[0.0; BLOCK]; row::COUNT]);
     for (b, blk) in g.iter_mut().enumerate() {
@@ -406,18 +425,12 @@ fn accumulate<const CLOSED: bool, const POWERS: bool, R: Rsqrt>((tab, p, k, lift
                 }
             }
         }
-        let cdr: &Lanes = tab.c_dr[j0..j0 + BLOCK].try_into().expect("a block of strips");
-        let crot: &Lanes = tab.crot_dr[j0..j0 + BLOCK].try_into().expect("a block of strips");
-        for (c, rw) in blk.iter_mut().enumerate() {
-            let scale = if c < row::R { cdr } else { crot };
-            *rw = lanes!(|l| rw[l] * scale[l]);
-        }
     }
-    let w = weights.as_slice();
+    let (w, w_rot) = weights.w.split_at(WEIGHTS.len() * n);
     R::weighted::<4, 5>(g, w, row::NL, W_NL, m);
     R::weighted::<2, 5>(g, w, row::VL, W_V, m);
     R::weighted::<3, 7>(g, w, row::V_MIX, W_MIX, m);
-    R::weighted::<4, 5>(g, w, row::R, W_R, m);
+    R::weighted::<4, 5>(g, w_rot, row::R, W_R, m);
 }
 
 /// [`accumulate`] compiled for the vector instruction sets of [`crate::aero::simd_level`]; on
@@ -558,7 +571,8 @@ mod tests {
             let c: Vec<f64> = r.iter().map(|x| 0.01 + 0.2 * x).collect();
             let e: Vec<f64> = c.iter().map(|x| 0.3 * x).collect();
             let tab = StripTable::new(&r, &c, &e, &vec![0.001; n]).unwrap();
-            let mut gt = GradTables::new(&tab);
+            let gw = GradWeights::new(&tab);
+            let mut gt = GradTables::new(&gw);
             let m = gt.translational(&tab, p, k, &lift, &drag).clone();
             let mut want = DMatrix::<f64>::zeros(row::COUNT, WEIGHTS.len());
             for j in 0..tab.n_padded {

@@ -13,7 +13,7 @@
 //! the kernel.
 
 use crate::aero::{AddedMassPitch, Aero};
-use crate::aero_grad::{row, GradTables, TIMES_R};
+use crate::aero_grad::{row, GradTables, GradWeights, TIMES_R};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
 use crate::kinematics::{check_fourier, extrema, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
@@ -313,6 +313,8 @@ struct Ctx<'a, T> {
     /// `sin`, `cos` of beta_r.
     sc_br: (T, T),
     wagner: Vec<T>,
+    /// The gradient tables' strip weights, shared by every chunk.
+    grad_weights: GradWeights,
 }
 
 /// The wing's frame, motion and airflow at one sample (as [`crate::model`]'s `WingState`).
@@ -425,7 +427,7 @@ fn gradient(m: &nalgebra::DMatrix<f64>, grad: usize, w: usize) -> [f64; 6] {
 /// The translational and rotational strip sums of one sample at `T` (the layout of
 /// [`aero::Sums`]): `[tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth]`.
 #[inline(always)]
-fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables) -> [T; 11] {
+fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables<'_>) -> [T; 11] {
     let proj = [ws.b_w.dot(&ws.a), ws.n_w.dot(&ws.a), ws.a.y, ws.b_w.dot(&ws.b), ws.n_w.dot(&ws.b), ws.b.y];
     let ae = &cx.o.aero;
     let (kl, kd) = (k_l.re(), cx.k_d.re());
@@ -460,7 +462,7 @@ fn mixed<T: Real>(m: &nalgebra::DMatrix<f64>, w: usize, dp: &[T; 6], (k_l, k_d):
 
 /// Profile power per unit `C_D,pro` and the z_b force per unit `C_D,pro` of one sample.
 #[inline(always)]
-fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables) -> (T, T) {
+fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables<'_>) -> (T, T) {
     let g_w = row(&ws.r, 2); // R^T z_b
     let ar = ws.a_full + scale(&g_w, vi);
     let bf = &ws.b_full;
@@ -481,7 +483,7 @@ fn profile_sum<T: Real>(m: &nalgebra::DMatrix<f64>, row: usize, w: usize, x: &[T
 
 /// One sample's contributions to the means.
 #[inline(always)]
-fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables) -> Acc<T> {
+fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -> Acc<T> {
     let tab = &cx.moth.strips;
     let bd = &cx.moth.body;
     let ws = wing_state(cx, s);
@@ -655,7 +657,7 @@ fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: 
 /// The sums of the samples in `range` (one chunk of the means), every step inlined.
 #[inline(always)]
 fn chunk<T: Real>(cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
-    let mut gt = GradTables::new(&cx.moth.strips);
+    let mut gt = GradTables::new(&cx.grad_weights);
     let mut acc = Acc::zero();
     for i in range {
         acc = acc.add(&step(cx, i, &series.state::<T>(i), &mut gt));
@@ -736,6 +738,7 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
         rx_br_y: V::new(z, sc_br.1, sc_br.0),
         sc_br,
         wagner: Vec::new(),
+        grad_weights: GradWeights::new(&moth.strips),
     };
     if let Some(scale) = o.aero.wagner {
         cx.wagner = wagner_factors(&cx, series, scale);
