@@ -143,18 +143,21 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
     (f64::from_bits(a.to_bits() ^ sign_s), f64::from_bits(b.to_bits() ^ sign_c))
 }
 
+/// [`sin_cos_reduced`] over the arrays; whether every argument was in its range (`|x| <=`
+/// [`SINCOS_FAST_LIMIT`]), from one pass that vectorises with the loop.
 #[inline(always)]
-fn sin_cos_loop(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+fn sin_cos_loop(x: &[f64], s: &mut [f64], c: &mut [f64]) -> bool {
     let n = x.len().min(s.len()).min(c.len());
     let (x, s, c) = (&x[..n], &mut s[..n], &mut c[..n]);
     for i in 0..n {
         (s[i], c[i]) = sin_cos_reduced(x[i]);
     }
+    x.iter().fold(true, |ok, xi| ok & (xi.abs() <= SINCOS_FAST_LIMIT))
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-unsafe fn sin_cos_loop_512(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+unsafe fn sin_cos_loop_512(x: &[f64], s: &mut [f64], c: &mut [f64]) -> bool {
     sin_cos_loop(x, s, c)
 }
 
@@ -163,22 +166,17 @@ unsafe fn sin_cos_loop_512(x: &[f64], s: &mut [f64], c: &mut [f64]) {
 /// for AVX-512 too, chosen at run time; the same operations, so the same bits), within 1 ulp
 /// of libm's; libm for `|x| > 1e5` and non-finite `x`.
 pub fn sin_cos_slice(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+    // SAFETY: simd_level() >= 2 means the CPU has AVX-512F/VL (and DQ, checked here).
     #[cfg(target_arch = "x86_64")]
-    if crate::aero::simd_level() >= 2 {
-        // SAFETY: simd_level() >= 2 means the CPU has AVX-512F/VL (and DQ, checked here).
-        if std::is_x86_feature_detected!("avx512dq") {
-            unsafe { sin_cos_loop_512(x, s, c) };
-        } else {
-            sin_cos_loop(x, s, c);
-        }
+    let all_fast = if crate::aero::simd_level() >= 2 && std::is_x86_feature_detected!("avx512dq") {
+        unsafe { sin_cos_loop_512(x, s, c) }
     } else {
-        sin_cos_loop(x, s, c);
-    }
+        sin_cos_loop(x, s, c)
+    };
     #[cfg(not(target_arch = "x86_64"))]
-    sin_cos_loop(x, s, c);
-    // One vectorised pass to see whether any argument needs libm (almost never).
-    if x.iter().fold(true, |ok, xi| ok & (xi.abs() <= SINCOS_FAST_LIMIT)) {
-        return;
+    let all_fast = sin_cos_loop(x, s, c);
+    if all_fast {
+        return; // almost always: no argument needs libm
     }
     for ((xi, si), ci) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
         if !(xi.abs() <= SINCOS_FAST_LIMIT) {
@@ -233,18 +231,27 @@ fn atan2_nonzero(y: f64, x: f64) -> f64 {
     q.copysign(y)
 }
 
+/// Whether [`atan2_nonzero`] serves `(y, x)`: both finite and nonzero.
 #[inline(always)]
-fn atan2_loop(y: &[f64], x: &[f64], out: &mut [f64]) {
+fn atan2_fast(y: f64, x: f64) -> bool {
+    y.is_finite() & x.is_finite() & (y != 0.0) & (x != 0.0)
+}
+
+/// [`atan2_nonzero`] over the arrays; whether it served every pair ([`atan2_fast`]), from one
+/// pass that vectorises with the loop.
+#[inline(always)]
+fn atan2_loop(y: &[f64], x: &[f64], out: &mut [f64]) -> bool {
     let n = y.len().min(x.len()).min(out.len());
     let (y, x, out) = (&y[..n], &x[..n], &mut out[..n]);
     for i in 0..n {
         out[i] = atan2_nonzero(y[i], x[i]);
     }
+    y.iter().zip(x).fold(true, |ok, (&yi, &xi)| ok & atan2_fast(yi, xi))
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-unsafe fn atan2_loop_512(y: &[f64], x: &[f64], out: &mut [f64]) {
+unsafe fn atan2_loop_512(y: &[f64], x: &[f64], out: &mut [f64]) -> bool {
     atan2_loop(y, x, out)
 }
 
@@ -252,21 +259,20 @@ unsafe fn atan2_loop_512(y: &[f64], x: &[f64], out: &mut [f64]) {
 /// before the sample loop): [`atan2_nonzero`], vectorised (and compiled for AVX-512 too, with
 /// the same bits), within an ulp of libm's; libm where `x` or `y` is zero or not finite.
 pub fn atan2_slice(y: &[f64], x: &[f64], out: &mut [f64]) {
+    // SAFETY: simd_level() >= 2 means the CPU has AVX-512F/VL; DQ was just checked.
     #[cfg(target_arch = "x86_64")]
-    if crate::aero::simd_level() >= 2 && std::is_x86_feature_detected!("avx512dq") {
-        // SAFETY: simd_level() >= 2 means the CPU has AVX-512F/VL; DQ was just checked.
-        unsafe { atan2_loop_512(y, x, out) };
+    let all_fast = if crate::aero::simd_level() >= 2 && std::is_x86_feature_detected!("avx512dq") {
+        unsafe { atan2_loop_512(y, x, out) }
     } else {
-        atan2_loop(y, x, out);
-    }
+        atan2_loop(y, x, out)
+    };
     #[cfg(not(target_arch = "x86_64"))]
-    atan2_loop(y, x, out);
-    let fast = |yi: f64, xi: f64| yi.is_finite() & xi.is_finite() & (yi != 0.0) & (xi != 0.0);
-    if y.iter().zip(x).fold(true, |ok, (&yi, &xi)| ok & fast(yi, xi)) {
+    let all_fast = atan2_loop(y, x, out);
+    if all_fast {
         return;
     }
     for ((yi, xi), o) in y.iter().zip(x).zip(out.iter_mut()) {
-        if !fast(*yi, *xi) {
+        if !atan2_fast(*yi, *xi) {
             *o = yi.atan2(*xi);
         }
     }

@@ -78,9 +78,20 @@ impl States {
         State::from_rows(|row| self.data[row * self.n + i], self.beta_r)
     }
 
-    /// Plain mean of a variable's samples.
+    /// Plain mean of a variable's samples: eight partial sums (the `j`-th of samples `j`,
+    /// `j + 8`, ...), then added in order, so the sum is not one chain of dependent additions.
     pub fn mean(&self, var: usize) -> f64 {
-        self.get(var, 0).iter().sum::<f64>() / self.n as f64
+        let x = self.get(var, 0);
+        let blocks = x.chunks_exact(8);
+        let rest = blocks.remainder();
+        let mut part = [0.0; 8];
+        for b in blocks {
+            for (p, v) in part.iter_mut().zip(b) {
+                *p += v;
+            }
+        }
+        let sum = part.iter().chain(rest).fold(0.0, |a, v| a + v);
+        sum / self.n as f64
     }
 
     /// Peak-to-peak of phi: exact for Fourier series, over the samples otherwise.
@@ -521,6 +532,18 @@ mod tests {
             for (i, &vi) in v.iter().enumerate() {
                 prop_assert_eq!(vi.to_bits(), series_at(&c, 1.0, i as f64 * h).0.to_bits());
             }
+        }
+
+        #[test]
+        fn mean_is_the_plain_sum_over_the_samples(x in proptest::collection::vec(-10.0f64..10.0, 1..40)) {
+            // every sample count, whole blocks of 8 and partial ones; the plain serial sum
+            let n = x.len();
+            let mut data = vec![0.0; N_VARS * 3 * n];
+            data[..n].copy_from_slice(&x);
+            let st = States::from_data(data, 1.0, 0.0).unwrap();
+            let want = x.iter().sum::<f64>() / n as f64;
+            let scale: f64 = x.iter().map(|v| v.abs()).sum::<f64>() / n as f64;
+            prop_assert!((st.mean(0) - want).abs() <= 1e-14 * scale, "{} vs {want}", st.mean(0));
         }
 
         #[test]

@@ -193,6 +193,10 @@ struct Ctx<'a> {
     k_d: f64,
     v_ind0: Option<f64>,
     v_ind: Option<f64>,
+    /// The means of the samples of beta and the flight speed `(u, w)` (taken once: each is a
+    /// serial sum over the samples).
+    beta_mean: f64,
+    uw_mean: (f64, f64),
     width: f64,
     with_power: bool,
     rx_br: M3,
@@ -214,8 +218,11 @@ impl<'a> Ctx<'a> {
         let bd = &moth.body;
         let (um, wm) = (st.mean(U), st.mean(W));
         let body_speed = (um * um + wm * wm).sqrt();
-        let v_ind0 = power::induced_speed_hover(bd.mass * c.g, c.rho, st.phi_pp(), moth.strips.length, st.mean(BETA));
+        let beta_mean = st.mean(BETA);
+        let v_ind0 = power::induced_speed_hover(bd.mass * c.g, c.rho, st.phi_pp(), moth.strips.length, beta_mean);
         Ok(Ctx {
+            beta_mean,
+            uw_mean: (um, wm),
             moth,
             c: *c,
             o: *o,
@@ -905,8 +912,7 @@ pub fn run_in(
     let bd = &moth.body;
     let weight = bd.mass * c.g;
     let phi_pp = st.phi_pp();
-    let beta_mean = st.mean(BETA);
-    let (um, wm) = (st.mean(U), st.mean(W));
+    let (beta_mean, (um, wm)) = (cx.beta_mean, cx.uw_mean);
     let body_speed = (um * um + wm * wm).sqrt();
     let (v_ind0, v_ind) = (cx.v_ind0, cx.v_ind);
     let acc = sample_loop_dispatch(&cx, st, ws, &mut sink);
