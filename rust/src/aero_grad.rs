@@ -375,7 +375,9 @@ const W_R: [usize; 5] = [0, 1, 2, 7, 8];
 pub const NEEDED: [(usize, usize, &[usize]); 4] = [(row::NL, 4, &W_NL), (row::VL, 2, &W_V), (row::V_MIX, 3, &W_MIX), (row::R, 4, &W_R)];
 
 /// The weighted sums of `H` rows from `r0` at weight columns `ws` over all blocks, each in
-/// its own accumulator (at most 21: they stay in registers), summed over the lanes into `m`.
+/// its own accumulator of lanes (at most 21), summed over the lanes into `m`: the portable
+/// loop (the compiler keeps these accumulators in memory; [`Rsqrt::weighted`] of the AVX-512
+/// path does the same operations in registers).
 #[inline(always)]
 fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
     let n = g.len() * BLOCK;
@@ -464,7 +466,7 @@ mod x86 {
     /// same multiply-adds in the same order, and the same sum over the lanes.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn weighted_512<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+    pub(super) unsafe fn weighted_512<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
         let n = g.len() * BLOCK;
         assert!(r0 + H <= row::COUNT && ws.iter().all(|&k| (k + 1) * n <= w.len()));
         let mut a = [[_mm512_setzero_pd(); K]; H];
@@ -531,6 +533,29 @@ mod tests {
     }
 
     proptest! {
+        /// The AVX-512 weighted sums are the portable ones, bit for bit (random rows and weights,
+        /// every group's shape).
+        #[test]
+        fn weighted_sums_in_registers_are_the_portable_ones(seed in proptest::array::uniform32(-1.0f64..1.0), nb in 1usize..6) {
+            #[cfg(target_arch = "x86_64")]
+            if crate::aero::simd_level() == 2 {
+                let n = nb * BLOCK;
+                let val = |i: usize| seed[i % 32] * (1.0 + (i / 32) as f64 * 0.37).sin();
+                let g: Vec<[Lanes; row::COUNT]> = (0..nb).map(|b| std::array::from_fn(|c| std::array::from_fn(|l| val(b * 131 + c * 17 + l)))).collect();
+                let w: Vec<f64> = (0..WEIGHTS.len() * n).map(|i| val(7 * i + 3)).collect();
+                let (mut a, mut b) = (DMatrix::zeros(row::COUNT, WEIGHTS.len()), DMatrix::zeros(row::COUNT, WEIGHTS.len()));
+                weighted::<4, 5>(&g, &w, row::NL, W_NL, &mut a);
+                weighted::<3, 7>(&g, &w, row::V_MIX, W_MIX, &mut a);
+                // SAFETY: level 2 means the CPU has AVX-512F.
+                unsafe {
+                    x86::weighted_512::<4, 5>(&g, &w, row::NL, W_NL, &mut b);
+                    x86::weighted_512::<3, 7>(&g, &w, row::V_MIX, W_MIX, &mut b);
+                }
+                prop_assert!(a.iter().any(|x| *x != 0.0));
+                prop_assert!(a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits()));
+            }
+        }
+
         /// The lane-by-lane block is the strip-by-strip function.
         #[test]
         fn block_is_the_strip_function(p in proptest::array::uniform6(-3.0f64..3.0), k in (0.2f64..3.0, 0.2f64..3.0), which in 0usize..2) {

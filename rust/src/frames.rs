@@ -166,9 +166,9 @@ unsafe fn sin_cos_loop_512(x: &[f64], s: &mut [f64], c: &mut [f64]) -> bool {
 /// for AVX-512 too, chosen at run time; the same operations, so the same bits), within 1 ulp
 /// of libm's; libm for `|x| > 1e5` and non-finite `x`.
 pub fn sin_cos_slice(x: &[f64], s: &mut [f64], c: &mut [f64]) {
-    // SAFETY: simd_level() >= 2 means the CPU has AVX-512F/VL (and DQ, checked here).
     #[cfg(target_arch = "x86_64")]
     let all_fast = if crate::aero::simd_level() >= 2 && std::is_x86_feature_detected!("avx512dq") {
+        // SAFETY: simd_level() >= 2 means the CPU has AVX-512F/VL (and DQ, checked here).
         unsafe { sin_cos_loop_512(x, s, c) }
     } else {
         sin_cos_loop(x, s, c)
@@ -259,9 +259,9 @@ unsafe fn atan2_loop_512(y: &[f64], x: &[f64], out: &mut [f64]) -> bool {
 /// before the sample loop): [`atan2_nonzero`], vectorised (and compiled for AVX-512 too, with
 /// the same bits), within an ulp of libm's; libm where `x` or `y` is zero or not finite.
 pub fn atan2_slice(y: &[f64], x: &[f64], out: &mut [f64]) {
-    // SAFETY: simd_level() >= 2 means the CPU has AVX-512F/VL; DQ was just checked.
     #[cfg(target_arch = "x86_64")]
     let all_fast = if crate::aero::simd_level() >= 2 && std::is_x86_feature_detected!("avx512dq") {
+        // SAFETY: simd_level() >= 2 means the CPU has AVX-512F/VL; DQ was just checked.
         unsafe { atan2_loop_512(y, x, out) }
     } else {
         atan2_loop(y, x, out)

@@ -413,9 +413,10 @@ unsafe fn extrema_512(c: &[f64; N_COEFFS]) -> ((f64, f64), (f64, f64)) {
 
 /// [`extremum`] from the series' grid values `v` ([`grid_values`]; finite).
 ///
-/// The grid's best point (the first of its maximum) is a local maximum or point 0 (every
-/// earlier point is lower, and only point 0 has a neighbour after it), so it is found among
-/// those: the same point as a search of the whole grid.
+/// The grid's best point (the first of its maximum) is a local maximum or point 0: every
+/// earlier point is lower, so it beats its left neighbour unless that neighbour comes after
+/// it, which only point 0's (point 255) does. So it is found among those: the same point as a
+/// search of the whole grid.
 #[inline(always)]
 fn extremum_on(c: &[f64; N_COEFFS], sign: f64, v: &[f64; EXTREMUM_GRID]) -> (f64, f64) {
     let h = 1.0 / EXTREMUM_GRID as f64;
@@ -553,14 +554,20 @@ mod tests {
         }
 
         #[test]
-        fn extrema_match_a_search_of_the_whole_grid(c in proptest::array::uniform7(-1.0f64..1.0), flat in 0usize..4) {
-            // Coefficients set to 0 (flat = 1: no third harmonic, 2: only the mean, 3: a pure
-            // third harmonic with ties between its three peaks): plateaus and equal maxima.
+        fn extrema_match_a_search_of_the_whole_grid(c in proptest::array::uniform7(-1.0f64..1.0), flat in 0usize..5) {
+            // Coefficients set to 0: flat = 1, no third harmonic; 2, only the mean (one
+            // plateau); 3, a pure third harmonic; 4, a pure cos(2 w t), whose two maxima (grid
+            // points 0 and 128) and two minima (64 and 192) are exactly equal on the grid.
             let mut c = c;
             match flat {
                 1 => (c[3], c[6]) = (0.0, 0.0),
                 2 => c[1..].fill(0.0),
                 3 => (c[1], c[2], c[4], c[5]) = (0.0, 0.0, 0.0, 0.0),
+                4 => {
+                    let a2 = c[2];
+                    c[1..].fill(0.0);
+                    c[2] = a2;
+                }
                 _ => {}
             }
             let (hi, lo) = extrema(&c);

@@ -288,7 +288,8 @@ impl<'a> Series<'a> {
         State { chi, dchi, beta, dbeta, ddbeta, phi, dphi, ddphi, theta, dtheta, ddtheta, alpha, dalpha, ddalpha, u, w }
     }
 
-    /// The mean of variable `v` over the samples (as the kernel: of the samples).
+    /// The mean of variable `v` over the samples (as the kernel: of the samples, summed in
+    /// sample order here, in eight partial sums there: the same to rounding).
     fn mean<T: Real>(&self, v: usize) -> T {
         let n = self.table.n;
         let mut s = zero::<T>();
