@@ -224,12 +224,23 @@ struct Series<'a> {
     table: PhaseTable,
     /// Per variable, the directions that move its coefficients (most move one variable).
     active: [Vec<usize>; 7],
+    /// The basis functions' means over the samples (the series are linear in their
+    /// coefficients, so a series' mean and its derivatives are its coefficients times these).
+    mean_basis: [f64; 7],
 }
 
 impl<'a> Series<'a> {
     fn new(c: Coeffs, n: f64, dirs: &'a [Direction], n_samples: usize) -> Self {
         let active = std::array::from_fn(|v| (0..dirs.len()).filter(|&j| dirs[j].coeffs[v].iter().any(|x| *x != 0.0)).collect());
-        Series { c, n, dirs, table: PhaseTable::new(n_samples), active }
+        let mut s = Series { c, n, dirs, table: PhaseTable::new(n_samples), active, mean_basis: [0.0; 7] };
+        let mut mb = [0.0; 7];
+        for i in 0..n_samples {
+            for (m, b) in mb.iter_mut().zip(s.basis(i)[0]) {
+                *m += b;
+            }
+        }
+        s.mean_basis = mb.map(|m| m / n_samples as f64);
+        s
     }
 
     /// The basis of the series and of their first two time derivatives at sample `i`.
@@ -288,15 +299,12 @@ impl<'a> Series<'a> {
         State { chi, dchi, beta, dbeta, ddbeta, phi, dphi, ddphi, theta, dtheta, ddtheta, alpha, dalpha, ddalpha, u, w }
     }
 
-    /// The mean of variable `v` over the samples (as the kernel: of the samples, summed in
-    /// sample order here, in eight partial sums there: the same to rounding).
+    /// The mean of variable `v` over the samples (as the kernel: of the samples, the same to
+    /// rounding), and its derivatives: the coefficients times the basis' means.
     fn mean<T: Real>(&self, v: usize) -> T {
-        let n = self.table.n;
-        let mut s = zero::<T>();
-        for i in 0..n {
-            s += self.at::<T>(v, i).0;
-        }
-        s * (1.0 / n as f64)
+        let dot = |c: &[f64; 7]| c.iter().zip(&self.mean_basis).map(|(x, y)| x * y).sum::<f64>();
+        let eps: Vec<f64> = self.dirs.iter().map(|d| dot(&d.coeffs[v])).collect();
+        T::seed(dot(&self.c[v]), &eps)
     }
 }
 
