@@ -244,10 +244,10 @@ macro_rules! lanes {
     }};
 }
 
-/// How a block's vector work is done: its reciprocal square roots (`1/sqrt(x)` where
-/// `gate > TINY`, else 0) and the weighted sums over the blocks ([`weighted`], the same
-/// operations on any implementation: the same bits).
-trait Rsqrt {
+/// How a block's vector work is done, portable or with intrinsics: its reciprocal square
+/// roots (`1/sqrt(x)` where `gate > TINY`, else 0) and the weighted sums over the blocks
+/// ([`weighted`], the same operations on any implementation: the same bits).
+trait BlockOps {
     fn rsqrt(x: &Lanes, gate: &Lanes) -> Lanes;
 
     #[inline(always)]
@@ -259,7 +259,7 @@ trait Rsqrt {
 /// `1 / x.sqrt()` (portable; a square root and a division per lane).
 struct Exact;
 
-impl Rsqrt for Exact {
+impl BlockOps for Exact {
     #[inline(always)]
     fn rsqrt(x: &Lanes, gate: &Lanes) -> Lanes {
         lanes!(|l| if gate[l] > TINY { 1.0 / x[l].sqrt() } else { 0.0 })
@@ -314,7 +314,7 @@ pub fn table_rows(f: &[[f64; 4]; 4], k: (f64, f64)) -> [f64; row::COUNT] {
 /// [`table_rows`] of [`strip_functions`] for a block of strips at radii `r`, closed-form
 /// polars, lane by lane.
 #[inline(always)]
-fn block_closed<const POWERS: bool, R: Rsqrt>(p: [f64; 6], r: &Lanes, k: (f64, f64), lift: &Polar, drag: &Polar, out: &mut [Lanes; row::COUNT]) {
+fn block_closed<const POWERS: bool, R: BlockOps>(p: [f64; 6], r: &Lanes, k: (f64, f64), lift: &Polar, drag: &Polar, out: &mut [Lanes; row::COUNT]) {
     let beta = lanes!(|l| p[0] + p[3] * r[l]);
     let nu = lanes!(|l| p[1] + p[4] * r[l]);
     let y = lanes!(|l| p[2] + p[5] * r[l]);
@@ -376,7 +376,7 @@ pub const NEEDED: [(usize, usize, &[usize]); 4] = [(row::NL, 4, &W_NL), (row::VL
 
 /// The weighted sums of `H` rows from `r0` at weight columns `ws` over all blocks, each in
 /// its own accumulator of lanes (at most 21), summed over the lanes into `m`: the portable
-/// loop (the compiler keeps these accumulators in memory; [`Rsqrt::weighted`] of the AVX-512
+/// loop (the compiler keeps these accumulators in memory; [`BlockOps::weighted`] of the AVX-512
 /// path does the same operations in registers).
 #[inline(always)]
 fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
@@ -408,7 +408,7 @@ type AccArgs<'a> = (&'a StripTable, [f64; 6], (f64, f64), &'a Polar, &'a Polar, 
 /// by strip, [`strip_functions`]); then the weighted sums of [`NEEDED`], group by group, with
 /// the weights scaled by each strip's `c dr` (the rotational rows' by `C_R c^2 dr`).
 #[inline(always)]
-fn accumulate<const CLOSED: bool, const POWERS: bool, R: Rsqrt>((tab, p, k, lift, drag, weights, g, m): AccArgs<'_>) {
+fn accumulate<const CLOSED: bool, const POWERS: bool, R: BlockOps>((tab, p, k, lift, drag, weights, g, m): AccArgs<'_>) {
     let n = tab.n_padded;
     assert!(weights.n == n && weights.w.len() == 2 * WEIGHTS.len() * n && n.is_multiple_of(BLOCK) && tab.r.len() >= n);
     let nb = n / BLOCK;
@@ -440,13 +440,13 @@ fn accumulate<const CLOSED: bool, const POWERS: bool, R: Rsqrt>((tab, p, k, lift
 /// Newton steps, which agree with `1 / x.sqrt()` to a few ulp.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{accumulate, row, AccArgs, DMatrix, Exact, Lanes, Rsqrt, BLOCK, TINY};
+    use super::{accumulate, row, AccArgs, BlockOps, DMatrix, Exact, Lanes, BLOCK, TINY};
     use std::arch::x86_64::*;
 
     /// The AVX-512 reciprocal square root.
     pub(super) struct Avx512;
 
-    impl Rsqrt for Avx512 {
+    impl BlockOps for Avx512 {
         #[inline(always)]
         fn rsqrt(x: &Lanes, gate: &Lanes) -> Lanes {
             // SAFETY: only reached from `accumulate_512`, compiled for (and called on CPUs

@@ -20,8 +20,9 @@ macro_rules! bail {
     ($($arg:tt)*) => { return Err($crate::error::ModelError(format!($($arg)*))) };
 }
 
-/// Check that every value of `xs` is finite.
-pub fn check_finite(name: &str, xs: &[f64]) -> Result<(), ModelError> {
+/// Check that every value of `xs` is finite. `name` is formatted only for the message (callers
+/// on hot paths pass `format_args!`, which costs nothing until then).
+pub fn check_finite(name: impl std::fmt::Display, xs: &[f64]) -> Result<(), ModelError> {
     if let Some((i, x)) = xs.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         bail!("{name} must be finite; entry {i} is {x}");
     }

@@ -57,12 +57,9 @@ impl States {
         check_scalar("beta_r", beta_r, false)?;
         let n = data.len() / (N_VARS * 3);
         let s = States { n, period, beta_r, data, phi_pp_exact: None };
-        if s.data.iter().any(|x| !x.is_finite()) {
-            // which series: the name formatted only for the message
-            for v in 0..N_VARS {
-                for d in 0..3 {
-                    check_finite(&format!("states[{:?}][{d}]", VAR_NAMES[v]), s.get(v, d))?;
-                }
+        for v in 0..N_VARS {
+            for d in 0..3 {
+                check_finite(format_args!("states[{:?}][{d}]", VAR_NAMES[v]), s.get(v, d))?;
             }
         }
         Ok(s)
@@ -185,10 +182,7 @@ pub fn check_fourier(coeffs: &Coeffs, n_hz: f64, beta_r: f64) -> Result<(), Mode
     check_scalar("n", n_hz, true)?;
     check_scalar("beta_r", beta_r, false)?;
     for (v, row) in coeffs.iter().enumerate() {
-        // the name formatted only for the message (this check runs for every batch item)
-        if row.iter().any(|x| !x.is_finite()) {
-            check_finite(&format!("coeffs[{:?}]", VAR_NAMES[v]), row)?;
-        }
+        check_finite(format_args!("coeffs[{:?}]", VAR_NAMES[v]), row)?;
     }
     Ok(())
 }

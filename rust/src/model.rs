@@ -193,10 +193,10 @@ struct Ctx<'a> {
     k_d: f64,
     v_ind0: Option<f64>,
     v_ind: Option<f64>,
-    /// The means of the samples of beta and the flight speed `(u, w)` (taken once: each is a
-    /// serial sum over the samples).
+    /// The mean of the samples of beta and the body's speed from the means of u and w (taken
+    /// once for the evaluation).
     beta_mean: f64,
-    uw_mean: (f64, f64),
+    body_speed: f64,
     width: f64,
     with_power: bool,
     rx_br: M3,
@@ -222,7 +222,7 @@ impl<'a> Ctx<'a> {
         let v_ind0 = power::induced_speed_hover(bd.mass * c.g, c.rho, st.phi_pp(), moth.strips.length, beta_mean);
         Ok(Ctx {
             beta_mean,
-            uw_mean: (um, wm),
+            body_speed,
             moth,
             c: *c,
             o: *o,
@@ -912,8 +912,7 @@ pub fn run_in(
     let bd = &moth.body;
     let weight = bd.mass * c.g;
     let phi_pp = st.phi_pp();
-    let (beta_mean, (um, wm)) = (cx.beta_mean, cx.uw_mean);
-    let body_speed = (um * um + wm * wm).sqrt();
+    let (beta_mean, body_speed) = (cx.beta_mean, cx.body_speed);
     let (v_ind0, v_ind) = (cx.v_ind0, cx.v_ind);
     let acc = sample_loop_dispatch(&cx, st, ws, &mut sink);
     let (mut m, pro, fz, vbar) = (acc.m, acc.pro, acc.fz, acc.vbar);
