@@ -7,9 +7,13 @@ One run, one moth (the example hawkmoth, 200 strips, the default samples per win
 2. for the default method (least squares, with exact Jacobians and with the forward
    differences they replace, in alternating runs) and for bounded Nelder-Mead, with 1, 2 (and
    4) worker threads: wall time to 10 zeros, kernel evaluations used, evaluations per zero;
-3. the closest-equilibrium mode against the multi-start pick.
+3. the closest-equilibrium mode against the multi-start pick;
+4. the exact Jacobian's samples per wingstroke (128 and the default 64) against forward
+   differences over illustrative perturbations of the kinematics: time, evaluations, trims,
+   zeros, and how far the chosen zero moves.
 
-Usage: ``python benches/bench_trim.py [--strips 200] [--samples 256] [--repeats 3]``.
+Usage: ``python benches/bench_trim.py [--strips 200] [--samples 512] [--repeats 3]
+[--cases 16]``.
 The machine's load average is printed first: other processes on the two cores slow it.
 """
 
@@ -149,11 +153,61 @@ def closest(moth, kin, n_samples: int) -> None:
         )
 
 
+def _perturbed(kin, rng, spread: float):
+    """Illustrative kinematics: the example's Fourier coefficients each scaled by
+    ``1 + spread N(0, 1)`` and its frequency by ``1 + 0.05 N(0, 1)`` (not data: a spread of
+    starting points for the search, to see whether a result holds beyond one moth's)."""
+    table = np.asarray(kin.as_array())
+    table = table * (1.0 + spread * rng.standard_normal(table.shape))
+    n = kin.n * (1.0 + 0.05 * rng.standard_normal())
+    return mb.Kinematics.from_array(n, kin.beta_r, table, name="perturbed (illustrative)")
+
+
+def jacobian_samples(moth, kin, n_samples: int, cases: int) -> None:
+    print(
+        f"\n4. exact Jacobian samples over {cases} illustrative perturbations of the kinematics "
+        "(coefficients x (1 + 0.2 N(0,1)), seeds 0..; body drag on every third, inertial "
+        "forces on every fourth; 1 worker, at most 40 starts; runs alternate)"
+    )
+    configs: list[tuple[str, int | None]] = [("forward", None), ("exact", 128), ("exact", 64)]
+    total = {c: [0.0, 0, 0, 0] for c in configs}  # wall, evaluations, trimmed, zeros
+    best: dict[tuple[str, int | None], list[float]] = {c: [] for c in configs}
+    rng = np.random.default_rng(0)
+    for case in range(cases):
+        k = _perturbed(kin, rng, 0.2)
+        for jac, js in configs:
+            opts: dict = {"jacobian": jac} | ({"jacobian_samples": js} if js else {})
+            r = mb.trim(
+                moth, k, n_zeros=10, seed=case, max_starts=40, n_samples=n_samples,
+                progress=False, n_workers=1, options=opts, body_drag=case % 3 == 1,
+                inertial=case % 4 == 2,
+            )  # fmt: skip
+            t = total[(jac, js)]
+            t[0] += r.wall_time
+            t[1] += r.evaluations
+            t[2] += int(r.trimmed)
+            t[3] += len(r.zeros)
+            best[(jac, js)].append(r.best.distance if r.trimmed else np.nan)
+    ref = np.array(best[("exact", 128)])
+    print(f"   {'Jacobian':<18}{'wall s':>9}{'evals':>9}{'trimmed':>9}{'zeros':>7}  "
+          "max |best distance - at 128|")  # fmt: skip
+    for c, (wall, evals, trimmed, zeros) in total.items():
+        label = c[0] if c[1] is None else f"{c[0]}, {c[1]} samples"
+        diff = np.nanmax(np.abs(np.array(best[c]) - ref)) if np.isfinite(ref).any() else np.nan
+        print(f"   {label:<18}{wall:>9.2f}{evals:>9d}{trimmed:>9d}{zeros:>7d}  {diff:.1e}")
+    fwd = total[("forward", None)][0]
+    print(
+        "   forward / exact wall time: "
+        + ", ".join(f"{fwd / total[c][0]:.2f}x at {c[1]} samples" for c in configs[1:])
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--strips", type=int, default=200)
     ap.add_argument("--samples", type=int, default=mb.DEFAULT_N_SAMPLES)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--cases", type=int, default=16, help="section 4's perturbed kinematics")
     args = ap.parse_args()
     moth = mb.example_moth(n_strips=args.strips)
     kin = mb.example_kinematics()
@@ -170,6 +224,8 @@ def main() -> None:
     batch_throughput(moth, kin, args.samples)
     searches(moth, kin, args.samples, args.repeats)
     closest(moth, kin, args.samples)
+    if args.cases:
+        jacobian_samples(moth, kin, args.samples, args.cases)
     print(f"\nload average at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 

@@ -55,8 +55,13 @@ def test_jacobian_samples_set_the_jacobians_sampling_only():
     assert coarse.n_samples == 512 and coarse.jacobian_samples == 128
     same = Problem(MOTH, KIN, space, n_samples=128).jacobian(x)
     np.testing.assert_array_equal(coarse.jacobian(x), same)
-    # the quadrature's error at 128 samples is small beside the Jacobian itself
+    # the quadrature's error at 128 samples is small beside the Jacobian itself (2.0e-4 here)
     assert np.max(np.abs(same - fine)) < 1e-3 * np.max(np.abs(fine))
+    # and at the trim's default (64 samples: 7.8e-4 here; at most ~3e-3 over perturbed
+    # kinematics): an inexact Newton step, not a different zero
+    n_default = mb.TrimOptions().jacobian_sample_count(512)
+    default = Problem(MOTH, KIN, space, n_samples=n_default).jacobian(x)
+    assert np.max(np.abs(default - fine)) < 3e-3 * np.max(np.abs(fine))
 
 
 def test_counted_as_the_evaluations_it_replaces():
@@ -84,14 +89,15 @@ def test_trim_with_exact_jacobians_finds_the_same_zeros():
         }
     assert mb.TrimOptions().jacobian == "exact"  # the default
     fd, ex = runs["forward"], runs["exact"]
-    assert ex.settings["jacobian_samples"] == 128 and fd.settings["jacobian_samples"] is None
+    assert ex.settings["jacobian_samples"] == 64 and fd.settings["jacobian_samples"] is None
     assert fd.trimmed and ex.trimmed
     assert len(ex.zeros) == len(fd.zeros) == 4
     # The zero set is 9-dimensional: a different Newton step ends a solve at a neighbouring
-    # point of it (every local solve stops at its first point with |eps| <= 1e-5).
+    # point of it (every local solve stops at its first point with |eps| <= 1e-5). Measured:
+    # at most 3.5e-4 of a bound's width apart at 64 samples, 7.5e-5 at 128 and at 512.
     for a, b in zip(fd.zeros, ex.zeros):
         assert all(
-            abs(a.params[k] - b.params[k]) <= 1e-4 * (1 + abs(a.params[k])) for k in a.params
+            abs(a.params[k] - b.params[k]) <= 1e-3 * (hi - lo) for k, (lo, hi) in fd.bounds.items()
         )
         assert np.max(np.abs(b.residuals)) <= 1e-5
     assert ex.best.distance == pytest.approx(fd.best.distance, abs=1e-5)

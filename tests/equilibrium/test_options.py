@@ -22,7 +22,7 @@ def test_defaults_are_the_documented_ones() -> None:
     assert TrimOptions(max_local_evaluations=77).local_budget("nelder-mead", 12) == 77
     assert TrimOptions(solve_tol=1e-4).solve_tolerance(1e-3) == 1e-4
     assert o.jacobian_samples is None
-    assert (o.jacobian_sample_count(512), o.jacobian_sample_count(64)) == (128, 64)
+    assert (o.jacobian_sample_count(512), o.jacobian_sample_count(48)) == (64, 48)
     assert TrimOptions(jacobian_samples=300).jacobian_sample_count(512) == 300
 
 

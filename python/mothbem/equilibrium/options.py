@@ -18,7 +18,7 @@ from mothbem.exceptions import InputError
 _JACOBIANS = ("exact", "forward", "central")
 
 #: The exact Jacobian's default samples per wingstroke (at most the search's own).
-JACOBIAN_SAMPLES = 128
+JACOBIAN_SAMPLES = 64
 _SAMPLERS = ("sobol", "lhs")
 _CLOSEST_ALGORITHMS = ("SLSQP", "trust-constr")
 
@@ -38,12 +38,17 @@ class TrimOptions:
         differences, ``n_free`` points (reusing the residuals at the current point) or
         ``2 n_free`` points in one batched kernel call.
     jacobian_samples : int or None
-        Samples per wingstroke of the exact Jacobian; None: ``min(n_samples, 128)``. The
+        Samples per wingstroke of the exact Jacobian; None: ``min(n_samples, 64)``. The
         residuals, the zero test and every reported number stay at the search's
         ``n_samples``: only the Gauss-Newton step uses the Jacobian of the means sampled this
-        finely (an inexact Newton method; on the example moth it takes the same 541
-        evaluations to the same 10 zeros as ``n_samples`` would, in a quarter of the time).
-        Give ``n_samples`` for the Jacobian of the residuals themselves.
+        finely (an inexact Newton method: its quadrature error, at most about 3e-3 of the
+        Jacobian at 64 samples, may slow the convergence; it does not move the zeros). On
+        the example moth at 512 samples it takes 554 evaluations to 10 zeros, against 541 at
+        128 or 512. Over 16 illustrative perturbations of its kinematics
+        (``benches/bench_trim.py``, section 4) it gives the same trims and zeros as 128, with
+        3 % fewer evaluations and a third less time. In one case, which needed 11 starts, a
+        different start's zero is picked. Give ``n_samples`` for the Jacobian of the
+        residuals themselves.
     step : float
         Finite-difference step in normalised parameters (a fraction of each bound width),
         ``0 < step < 0.1``.
