@@ -59,12 +59,34 @@ fn main() {
             d
         })
         .collect();
-    let eval = || evaluate_batch(&moth, &[Params { coeffs, n: pt.n, beta_r: 0.0, k_l: 1.0, k_d: 1.0 }], ns, &c0, &o, false).unwrap()[0].force().z;
-    let items: Vec<Params> = (0..nd).map(|j| Params { coeffs, n: pt.n * (1.0 + 1e-6 * j as f64), beta_r: 0.0, k_l: 1.0, k_d: 1.0 }).collect();
+    let eval = || {
+        evaluate_batch(
+            &moth,
+            &[Params { coeffs, n: pt.n, beta_r: 0.0, k_l: 1.0, k_d: 1.0 }],
+            ns,
+            &c0,
+            &o,
+            false,
+        )
+        .unwrap()[0]
+            .force()
+            .z
+    };
+    let items: Vec<Params> = (0..nd)
+        .map(|j| Params {
+            coeffs,
+            n: pt.n * (1.0 + 1e-6 * j as f64),
+            beta_r: 0.0,
+            k_l: 1.0,
+            k_d: 1.0,
+        })
+        .collect();
     let fd = || evaluate_batch(&moth, &items, ns, &c0, &o, false).unwrap()[0].force().z;
     if std::env::var("ONLY").is_ok_and(|v| v == "exact") {
         // for `perf stat`: the exact Jacobian alone, 50 times
-        let acc: f64 = (0..50).map(|_| jacobian(&moth, &pt, &dirs, ns, &c0, &o, false, true).unwrap().d[0][2]).sum();
+        let acc: f64 = (0..50)
+            .map(|_| jacobian(&moth, &pt, &dirs, ns, &c0, &o, false, true).unwrap().d[0][2])
+            .sum();
         println!("{acc:e}");
         return;
     }
@@ -73,9 +95,14 @@ fn main() {
     let t1 = best_of(20, eval);
     println!("one evaluation, forces only:           {:.3} ms", t1 * 1e3);
     let tf = best_of(5, fd);
-    println!("forward differences ({nd} evaluations): {:.3} ms ({:.1} evaluations)", tf * 1e3, tf / t1);
+    println!(
+        "forward differences ({nd} evaluations): {:.3} ms ({:.1} evaluations)",
+        tf * 1e3,
+        tf / t1
+    );
     for power in [false, true] {
-        let te = best_of(5, || jacobian(&moth, &pt, &dirs, ns, &c0, &o, power, true).unwrap().d[0][2]);
+        let te =
+            best_of(5, || jacobian(&moth, &pt, &dirs, ns, &c0, &o, power, true).unwrap().d[0][2]);
         println!("exact Jacobian, with_power={power:<5}:   {:.3} ms ({:.1} evaluations; {:.2}x faster than the differences)", te * 1e3, te / t1, tf / te);
     }
 }

@@ -34,7 +34,13 @@ fn items(m: usize) -> Vec<Params> {
             for row in c.iter_mut().take(5) {
                 row[0] += 0.05 * x;
             }
-            Params { coeffs: c, n: 26.1 * (1.0 + 0.05 * x), beta_r: 0.02 * x, k_l: 1.0 + 0.3 * x, k_d: 1.0 - 0.4 * x }
+            Params {
+                coeffs: c,
+                n: 26.1 * (1.0 + 0.05 * x),
+                beta_r: 0.02 * x,
+                k_l: 1.0 + 0.3 * x,
+                k_d: 1.0 - 0.4 * x,
+            }
         })
         .collect()
 }
@@ -58,11 +64,17 @@ fn best_of(repeats: usize, mut f: impl FnMut() -> f64) -> f64 {
 }
 
 /// Seconds per item of a batch of `m` items on `threads` threads.
-fn per_item(moth: &Moth, items: &[Params], n_samples: usize, with_power: bool, threads: usize, repeats: usize) -> f64 {
+fn per_item(
+    moth: &Moth, items: &[Params], n_samples: usize, with_power: bool, threads: usize,
+    repeats: usize,
+) -> f64 {
     let (c, o) = (Constants::default(), Options::default());
     let p = pool(threads);
-    best_of(repeats, || p.install(|| evaluate_batch(moth, items, n_samples, &c, &o, with_power).unwrap()[0].force().z))
-        / items.len() as f64
+    best_of(repeats, || {
+        p.install(|| {
+            evaluate_batch(moth, items, n_samples, &c, &o, with_power).unwrap()[0].force().z
+        })
+    }) / items.len() as f64
 }
 
 fn main() {
@@ -80,7 +92,13 @@ fn main() {
         let it = items(40);
         let mut acc = 0.0;
         for k in 0..200_000 {
-            mothbem::kinematics::sample_fourier_into(&it[k % it.len()].coeffs, 26.1, 0.0, &table, &mut st2);
+            mothbem::kinematics::sample_fourier_into(
+                &it[k % it.len()].coeffs,
+                26.1,
+                0.0,
+                &table,
+                &mut st2,
+            );
             acc += st2.data[7];
         }
         println!("{acc}");
@@ -90,7 +108,9 @@ fn main() {
         // for perf: the per-sample work (run on an 8-strip wing), nothing else
         let (m8, st) = (moth(8), sample_fourier(&coeffs(), 26.1, 0.0, 256));
         let (c0, o) = (Constants::default(), Options::default());
-        let acc: f64 = (0..20_000).map(|_| run(&m8, &st, 1.0, 1.0, &c0, &o, true, |_, _| {}).unwrap().force().z).sum();
+        let acc: f64 = (0..20_000)
+            .map(|_| run(&m8, &st, 1.0, 1.0, &c0, &o, true, |_, _| {}).unwrap().force().z)
+            .sum();
         println!("{acc}");
         return;
     }
@@ -105,7 +125,11 @@ fn main() {
     println!("mothbem kernel timings (simd level {level}: 2 = AVX-512, 1 = AVX2, 0 = portable; MOTHBEM_SIMD caps it)");
     if let Ok(cpu) = std::fs::read_to_string("/proc/cpuinfo") {
         if let Some(l) = cpu.lines().find(|l| l.starts_with("model name")) {
-            println!("  CPU: {}, {} threads available", l.split(':').nth(1).unwrap_or("").trim(), std::thread::available_parallelism().map_or(1, |n| n.get()));
+            println!(
+                "  CPU: {}, {} threads available",
+                l.split(':').nth(1).unwrap_or("").trim(),
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            );
         }
     }
 
@@ -122,7 +146,11 @@ fn main() {
         if wp {
             all_in = t;
         }
-        println!("  with_power={wp:5}: {:7.1} us per evaluation, {:5.2} ns per strip-sample", t * 1e6, t / cells * 1e9);
+        println!(
+            "  with_power={wp:5}: {:7.1} us per evaluation, {:5.2} ns per strip-sample",
+            t * 1e6,
+            t / cells * 1e9
+        );
     }
     println!("  [target: <= 2.0 ns per strip-sample with power]");
 
@@ -132,8 +160,16 @@ fn main() {
     println!("\n(2) model::run alone (states sampled beforehand), {ns} x {nn}:");
     for wp in [true, false] {
         let r = 40;
-        let t = best_of(reps, || (0..r).map(|_| run(&m200, &st, 1.0, 1.0, &c0, &o, wp, |_, _| {}).unwrap().force().z).sum()) / r as f64;
-        println!("  with_power={wp:5}: {:7.1} us per evaluation, {:5.2} ns per strip-sample", t * 1e6, t / cells * 1e9);
+        let t = best_of(reps, || {
+            (0..r)
+                .map(|_| run(&m200, &st, 1.0, 1.0, &c0, &o, wp, |_, _| {}).unwrap().force().z)
+                .sum()
+        }) / r as f64;
+        println!(
+            "  with_power={wp:5}: {:7.1} us per evaluation, {:5.2} ns per strip-sample",
+            t * 1e6,
+            t / cells * 1e9
+        );
     }
 
     // (2b) the per-item pieces of the batch path: Fourier sampling with the exact phi p-p,
@@ -145,7 +181,13 @@ fn main() {
     let t = best_of(reps, || {
         let mut acc = 0.0;
         for k in 0..r {
-            mothbem::kinematics::sample_fourier_into(&it[k % it.len()].coeffs, 26.1, 0.0, &table, &mut st2);
+            mothbem::kinematics::sample_fourier_into(
+                &it[k % it.len()].coeffs,
+                26.1,
+                0.0,
+                &table,
+                &mut st2,
+            );
             acc += st2.data[7];
         }
         acc
@@ -154,8 +196,13 @@ fn main() {
     let m8 = moth(8);
     for wp in [true, false] {
         let r = 100;
-        let t = best_of(reps, || (0..r).map(|_| run(&m8, &st, 1.0, 1.0, &c0, &o, wp, |_, _| {}).unwrap().force().z).sum()) / r as f64;
-        println!("  model::run on an 8-strip wing, with_power={wp:5}: {:5.1} ns per sample", t / nn as f64 * 1e9);
+        let t = best_of(reps, || {
+            (0..r).map(|_| run(&m8, &st, 1.0, 1.0, &c0, &o, wp, |_, _| {}).unwrap().force().z).sum()
+        }) / r as f64;
+        println!(
+            "  model::run on an 8-strip wing, with_power={wp:5}: {:5.1} ns per sample",
+            t / nn as f64 * 1e9
+        );
     }
 
     // (3) the strip loop alone.
@@ -165,7 +212,8 @@ fn main() {
     println!("\n(4) cost per evaluation, batch path, 1 thread, with power:");
     println!("  {:>7} {:>8} {:>12} {:>10} {:>10}", "strips", "samples", "us/eval", "ns/s-s", "fit");
     let small = items(400);
-    let mut grid: Vec<(usize, usize)> = [50, 100, 200, 400, 800].iter().map(|&s| (s, 256)).collect();
+    let mut grid: Vec<(usize, usize)> =
+        [50, 100, 200, 400, 800].iter().map(|&s| (s, 256)).collect();
     grid.extend([64, 128, 512, 1024].iter().map(|&n| (200, n)));
     let moths: Vec<Moth> = grid.iter().map(|&(s, _)| moth(s)).collect();
     // Rounds over the whole grid, the best of each point kept: other users' load spreads over
@@ -178,7 +226,8 @@ fn main() {
             best[k] = best[k].min(per_item(&moths[k], &small[..m], n, true, 1, 2));
         }
     }
-    let pts: Vec<(f64, f64, f64)> = grid.iter().zip(&best).map(|(&(s, n), &t)| (s as f64, n as f64, t)).collect();
+    let pts: Vec<(f64, f64, f64)> =
+        grid.iter().zip(&best).map(|(&(s, n), &t)| (s as f64, n as f64, t)).collect();
     // least squares t = c + a N + b N S
     let rows: Vec<[f64; 3]> = pts.iter().map(|&(s, n, _)| [1.0, n, n * s]).collect();
     let mut ata = [[0.0; 3]; 3];
@@ -196,7 +245,14 @@ fn main() {
     let x = solve3(ata, atb);
     for (&(s, n, t), row) in pts.iter().zip(&rows) {
         let fit = x[0] * row[0] + x[1] * row[1] + x[2] * row[2];
-        println!("  {:>7} {:>8} {:>12.1} {:>10.2} {:>9.1}%", s, n, t * 1e6, t / (s * n) * 1e9, (t / fit - 1.0) * 100.0);
+        println!(
+            "  {:>7} {:>8} {:>12.1} {:>10.2} {:>9.1}%",
+            s,
+            n,
+            t * 1e6,
+            t / (s * n) * 1e9,
+            (t / fit - 1.0) * 100.0
+        );
     }
     println!(
         "  fit t = c + N (a + b S): c = {:.2} us per item, a = {:.1} ns per sample, b = {:.3} ns per strip-sample",
@@ -252,7 +308,9 @@ fn strip_loop(m: &Moth, reps: usize) {
                 for j in 0..SAMPLE_LANES {
                     let a = [1.0 + (k * SAMPLE_LANES + j) as f64 * 1e-9, 0.3, -0.5];
                     let f = PlateFlow::new(a, [40.0, 0.0, -100.0], &p);
-                    for (row, x) in fl.iter_mut().zip([f.b0, f.b1, f.n0, f.n1, f.y0, 0.3, -1.0, 0.2]) {
+                    for (row, x) in
+                        fl.iter_mut().zip([f.b0, f.b1, f.n0, f.n1, f.y0, 0.3, -1.0, 0.2])
+                    {
                         row[j] = x;
                     }
                 }

@@ -19,7 +19,17 @@ pub fn moth(n: usize) -> Moth {
         .collect();
     let e: Vec<f64> = c.iter().map(|c| c / 4.0).collect();
     let tab = StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap();
-    Moth::new(tab, BodyParams { mass: 1.57e-3, wing_mass: 4e-5, length: 0.0455, hinge_x: 0.005, hinge_z: -0.003 }).unwrap()
+    Moth::new(
+        tab,
+        BodyParams {
+            mass: 1.57e-3,
+            wing_mass: 4e-5,
+            length: 0.0455,
+            hinge_x: 0.005,
+            hinge_z: -0.003,
+        },
+    )
+    .unwrap()
 }
 
 /// The benchmark kinematics (chi, beta, phi, theta, alpha, u, w).
@@ -34,4 +44,3 @@ pub fn coeffs() -> Coeffs {
     c[6] = [-0.2398, 0.1273, -0.0181, 0.0037, 0.0092, 0.0298, 0.0039];
     c
 }
-

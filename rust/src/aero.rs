@@ -46,7 +46,9 @@ impl Plate {
 /// the normal, or within 1e-15 rad of the plate's plane with a spanwise component, where the
 /// lift flips sides and its side is undefined.
 #[inline(always)]
-pub fn translational(vx: f64, vy: f64, vz: f64, p: &Plate, k_l: f64, k_d: f64) -> (f64, f64, f64, f64) {
+pub fn translational(
+    vx: f64, vy: f64, vz: f64, p: &Plate, k_l: f64, k_d: f64,
+) -> (f64, f64, f64, f64) {
     let vy2 = vy * vy;
     let vv = vx * vx + vy2 + vz * vz;
     let inv = if vv > TINY { 1.0 / vv.sqrt() } else { 0.0 };
@@ -99,9 +101,12 @@ pub fn simd_level() -> u8 {
     static LEVEL: OnceLock<u8> = OnceLock::new();
     *LEVEL.get_or_init(|| {
         let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
-        let avx512 = avx2 && std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl");
+        let avx512 = avx2
+            && std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512vl");
         let hw = if avx512 { 2 } else { u8::from(avx2) };
-        let cap = std::env::var("MOTHBEM_SIMD").ok().and_then(|v| v.parse::<u8>().ok()).unwrap_or(2);
+        let cap =
+            std::env::var("MOTHBEM_SIMD").ok().and_then(|v| v.parse::<u8>().ok()).unwrap_or(2);
         hw.min(cap)
     })
 }
@@ -132,13 +137,16 @@ impl Scratch {
 /// Per-strip force factors for `V = A + B r`: a plain element-wise loop that the compiler
 /// vectorises (no reductions, no branches).
 #[inline(always)]
-fn strip_factors(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) {
+fn strip_factors(
+    tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch,
+) {
     let n = tab.n_padded;
     let (r, cdr, crot) = (&tab.r[..n], &tab.c_dr[..n], &tab.crot_dr[..n]);
     let (an, av, ar) = (&mut sc.an[..n], &mut sc.av[..n], &mut sc.ar[..n]);
     for i in 0..n {
         let rr = r[i];
-        let (vmag, cn, cvl, cvd) = translational(a[0] + b[0] * rr, a[1] + b[1] * rr, a[2] + b[2] * rr, p, k_l, k_d);
+        let (vmag, cn, cvl, cvd) =
+            translational(a[0] + b[0] * rr, a[1] + b[1] * rr, a[2] + b[2] * rr, p, k_l, k_d);
         an[i] = cn * cdr[i];
         av[i] = (cvl + cvd) * cdr[i];
         ar[i] = vmag * crot[i];
@@ -183,7 +191,9 @@ fn sums_of(tab: &StripTable, sc: &Scratch) -> Sums {
 }
 
 #[inline(always)]
-fn strip_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
+fn strip_sums_impl(
+    tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch,
+) -> Sums {
     strip_factors(tab, a, b, p, k_l, k_d, sc);
     sums_of(tab, sc)
 }
@@ -191,7 +201,9 @@ fn strip_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f
 /// The inner loop: sums over strips for `V = A + B r` (wing frame). On x86-64 it uses the
 /// widest of AVX-512VL or AVX2 + FMA the CPU has (checked once at run time, see
 /// [`simd_level`]); elsewhere the portable loop. All give the same sums to ~1e-15.
-pub fn strip_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
+pub fn strip_sums(
+    tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64, sc: &mut Scratch,
+) -> Sums {
     #[cfg(target_arch = "x86_64")]
     {
         match simd_level() {
@@ -205,7 +217,9 @@ pub fn strip_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f6
 }
 
 #[inline(always)]
-fn profile_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch) -> (f64, f64, f64) {
+fn profile_sums_impl(
+    tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch,
+) -> (f64, f64, f64) {
     let n = tab.n_padded;
     let (r, cdr) = (&tab.r[..n], &tab.c_dr[..n]);
     let (p3, q) = (&mut sc.an[..n], &mut sc.av[..n]);
@@ -221,7 +235,9 @@ fn profile_sums_impl(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratc
 }
 
 /// Profile sums for `V_r = A + B r`: `(sum |V_r|^3 c dr, sum |V_r| c dr, sum |V_r| c dr r)`.
-pub fn profile_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch) -> (f64, f64, f64) {
+pub fn profile_sums(
+    tab: &StripTable, a: [f64; 3], b: [f64; 3], sc: &mut Scratch,
+) -> (f64, f64, f64) {
     #[cfg(target_arch = "x86_64")]
     {
         match simd_level() {
@@ -323,7 +339,9 @@ fn fused_profile_strip(br: f64, nr: f64, yr2: f64) -> (f64, f64) {
 /// operations on the same numbers). The portable loop, for one sample (per-strip factors into
 /// `sc`, then the weighted sums); the model's vector path is [`strip_sums_lanes`], which agrees
 /// with it to ~1e-15.
-pub fn strip_sums_fused(tab: &StripTable, f: &PlateFlow, pro: Option<[f64; 3]>, k_l: f64, k_d: f64, sc: &mut Scratch) -> (Sums, [f64; 3]) {
+pub fn strip_sums_fused(
+    tab: &StripTable, f: &PlateFlow, pro: Option<[f64; 3]>, k_l: f64, k_d: f64, sc: &mut Scratch,
+) -> (Sums, [f64; 3]) {
     let n = tab.n_padded;
     let g = &tab.geo;
     let k = Coef::new(k_l, k_d);
@@ -332,7 +350,8 @@ pub fn strip_sums_fused(tab: &StripTable, f: &PlateFlow, pro: Option<[f64; 3]>, 
         let (an, av, ar) = (&mut sc.an[..n], &mut sc.av[..n], &mut sc.ar[..n]);
         for i in 0..n {
             let rr = r[i];
-            (an[i], av[i], ar[i]) = fused_strip(f.b0 + f.b1 * rr, f.n0 + f.n1 * rr, f.y0 + f.y1 * rr, &k);
+            (an[i], av[i], ar[i]) =
+                fused_strip(f.b0 + f.b1 * rr, f.n0 + f.n1 * rr, f.y0 + f.y1 * rr, &k);
         }
     }
     let (an, av, ar) = (&sc.an, &sc.av, &sc.ar);
@@ -357,7 +376,8 @@ pub fn strip_sums_fused(tab: &StripTable, f: &PlateFlow, pro: Option<[f64; 3]>, 
         for i in 0..n {
             let rr = r[i];
             let yr = (f.y0 + f.y1 * rr) + dy;
-            (p3[i], pq[i]) = fused_profile_strip((f.b0 + f.b1 * rr) + db, (f.n0 + f.n1 * rr) + dn, yr * yr);
+            (p3[i], pq[i]) =
+                fused_profile_strip((f.b0 + f.b1 * rr) + db, (f.n0 + f.n1 * rr) + dn, yr * yr);
         }
     }
     (sums, [dot(&sc.p3, &tab.c_dr), dot(&sc.pq, &tab.c_dr), dot(&sc.pq, &g.w_r)])
@@ -382,7 +402,10 @@ impl Sums {
     /// The sums in field order, then `pro`: one column of [`strip_sums_lanes`]'s result.
     pub fn row(&self, pro: [f64; 3]) -> [f64; N_LANE_SUMS] {
         let s = self;
-        [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth, pro[0], pro[1], pro[2]]
+        [
+            s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth,
+            pro[0], pro[1], pro[2],
+        ]
     }
 }
 
@@ -394,7 +417,10 @@ impl Sums {
 /// vector loop adds the strips in their order with fused multiply-adds, the portable loop in 8
 /// interleaved partial sums without; their roots differ in the last bits).
 #[inline]
-pub fn strip_sums_lanes(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64, profile: bool, sc: &mut Scratch) -> LaneRows<N_LANE_SUMS> {
+pub fn strip_sums_lanes(
+    tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64,
+    profile: bool, sc: &mut Scratch,
+) -> LaneRows<N_LANE_SUMS> {
     #[cfg(target_arch = "x86_64")]
     {
         // SAFETY: the CPU supports the features the functions were compiled for.
@@ -414,10 +440,20 @@ pub fn strip_sums_lanes(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64
 /// [`strip_sums_lanes`] by the portable loop, one sample at a time (out of line: the
 /// dispatch in [`strip_sums_lanes`] stays small enough to inline into the sample loop).
 #[inline(never)]
-pub fn strip_sums_lanes_portable(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64, profile: bool, sc: &mut Scratch) -> LaneRows<N_LANE_SUMS> {
+pub fn strip_sums_lanes_portable(
+    tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64,
+    profile: bool, sc: &mut Scratch,
+) -> LaneRows<N_LANE_SUMS> {
     let mut out = [[0.0; SAMPLE_LANES]; N_LANE_SUMS];
     for j in 0..SAMPLE_LANES {
-        let f = PlateFlow { b0: fl[0][j], b1: fl[1][j], n0: fl[2][j], n1: fl[3][j], y0: fl[4][j], y1: 0.0 };
+        let f = PlateFlow {
+            b0: fl[0][j],
+            b1: fl[1][j],
+            n0: fl[2][j],
+            n1: fl[3][j],
+            y0: fl[4][j],
+            y1: 0.0,
+        };
         let d = profile.then_some([fl[5][j], fl[6][j], fl[7][j]]);
         let (s, pro) = strip_sums_fused(tab, &f, d, k_l[j], k_d, sc);
         for (row, x) in out.iter_mut().zip(s.row(pro)) {
@@ -437,7 +473,9 @@ pub fn strip_sums_lanes_portable(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k
 /// a square root and a division per call would share one slow unit and bound the loop.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{LaneRows, Plate, Sums, CD1, CD3, CL1, CL2, N_LANE_FLOW, N_LANE_SUMS, SAMPLE_LANES, TINY};
+    use super::{
+        LaneRows, Plate, Sums, CD1, CD3, CL1, CL2, N_LANE_FLOW, N_LANE_SUMS, SAMPLE_LANES, TINY,
+    };
     use crate::strips::{StripTable, LANES};
     use std::arch::x86_64::*;
 
@@ -475,14 +513,17 @@ mod x86 {
         ($sums:ident, $profile:ident, $feat:literal, $rsqrt:ident) => {
             /// Translational and rotational strip sums (see [`super::Sums`]).
             #[target_feature(enable = $feat)]
-            pub(super) unsafe fn $sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64) -> Sums {
+            pub(super) unsafe fn $sums(
+                tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64,
+            ) -> Sums {
                 let n = tab.n_padded;
                 let g = &tab.geo;
                 for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &tab.d, &tab.h, &g.r2, &g.rd] {
                     assert!(col.len() >= n && n % LANES == 0);
                 }
                 let s = _mm256_set1_pd;
-                let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
+                let (ax, ay, az, bx, by, bz) =
+                    (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
                 let (pbx, pbz, pnx, pnz) = (s(p.bx), s(p.bz), s(p.nx), s(p.nz));
                 let (zero, tiny) = (_mm256_setzero_pd(), s(TINY));
                 let (cl1, cl2, cd1, cd3) = (s(k_l * CL1), s(k_l * CL2), s(k_d * CD1), s(k_d * CD3));
@@ -491,7 +532,8 @@ mod x86 {
                 let mut i = 0;
                 while i < n {
                     let ld = |c: &Vec<f64>| _mm256_loadu_pd(c.as_ptr().add(i));
-                    let (rr, d, h, r2, rd) = (ld(&tab.r), ld(&tab.d), ld(&tab.h), ld(&g.r2), ld(&g.rd));
+                    let (rr, d, h, r2, rd) =
+                        (ld(&tab.r), ld(&tab.d), ld(&tab.h), ld(&g.r2), ld(&g.rd));
                     let vx = _mm256_fmadd_pd(bx, rr, ax);
                     let vy = _mm256_fmadd_pd(by, rr, ay);
                     let vz = _mm256_fmadd_pd(bz, rr, az);
@@ -507,8 +549,14 @@ mod x86 {
                     let x1 = _mm256_mul_pd(_mm256_fmadd_pd(nvr, nvr, vy2), inv2);
                     let sa = _mm256_mul_pd(x1, $rsqrt(x1, gt(x1, tiny)));
                     let cl = _mm256_mul_pd(_mm256_mul_pd(ca, sa), _mm256_fmadd_pd(cl2, sa, cl1));
-                    let cd = _mm256_mul_pd(sa, _mm256_fmadd_pd(cd3, _mm256_mul_pd(sa, sa), _mm256_mul_pd(cd1, ca)));
-                    let w = _mm256_mul_pd(_mm256_mul_pd(nv, nv), _mm256_mul_pd(_mm256_fmadd_pd(bvr, bvr, vy2), inv2));
+                    let cd = _mm256_mul_pd(
+                        sa,
+                        _mm256_fmadd_pd(cd3, _mm256_mul_pd(sa, sa), _mm256_mul_pd(cd1, ca)),
+                    );
+                    let w = _mm256_mul_pd(
+                        _mm256_mul_pd(nv, nv),
+                        _mm256_mul_pd(_mm256_fmadd_pd(bvr, bvr, vy2), inv2),
+                    );
                     let q = _mm256_mul_pd(nv, $rsqrt(w, gt(w, tiny)));
                     let gg = _mm256_mul_pd(_mm256_mul_pd(cl, vmag), q);
                     let cdr = ld(&tab.c_dr);
@@ -529,16 +577,31 @@ mod x86 {
                     i += LANES;
                 }
                 let t: [f64; 11] = std::array::from_fn(|k| hsum(acc[k]));
-                Sums { tn0: t[0], tn1: t[1], tnd: t[2], tv0: t[3], tv1: t[4], tv2: t[5], tvd: t[6], tvrd: t[7], rot0: t[8], rot1: t[9], roth: t[10] }
+                Sums {
+                    tn0: t[0],
+                    tn1: t[1],
+                    tnd: t[2],
+                    tv0: t[3],
+                    tv1: t[4],
+                    tv2: t[5],
+                    tvd: t[6],
+                    tvrd: t[7],
+                    rot0: t[8],
+                    rot1: t[9],
+                    roth: t[10],
+                }
             }
 
             /// Profile sums (see [`super::profile_sums`]).
             #[target_feature(enable = $feat)]
-            pub(super) unsafe fn $profile(tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> (f64, f64, f64) {
+            pub(super) unsafe fn $profile(
+                tab: &StripTable, a: [f64; 3], b: [f64; 3],
+            ) -> (f64, f64, f64) {
                 let n = tab.n_padded;
                 assert!(tab.r.len() >= n && tab.c_dr.len() >= n && n % LANES == 0);
                 let s = _mm256_set1_pd;
-                let (ax, ay, az, bx, by, bz) = (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
+                let (ax, ay, az, bx, by, bz) =
+                    (s(a[0]), s(a[1]), s(a[2]), s(b[0]), s(b[1]), s(b[2]));
                 let tiny = s(TINY);
                 let mut acc = [_mm256_setzero_pd(); 3];
                 let mut i = 0;
@@ -547,7 +610,8 @@ mod x86 {
                     let vx = _mm256_fmadd_pd(bx, rr, ax);
                     let vy = _mm256_fmadd_pd(by, rr, ay);
                     let vz = _mm256_fmadd_pd(bz, rr, az);
-                    let vv = _mm256_fmadd_pd(vx, vx, _mm256_fmadd_pd(vy, vy, _mm256_mul_pd(vz, vz)));
+                    let vv =
+                        _mm256_fmadd_pd(vx, vx, _mm256_fmadd_pd(vy, vy, _mm256_mul_pd(vz, vz)));
                     let vm = _mm256_mul_pd(vv, $rsqrt(vv, gt(vv, tiny)));
                     let q = _mm256_mul_pd(vm, _mm256_loadu_pd(tab.c_dr.as_ptr().add(i)));
                     acc[0] = _mm256_fmadd_pd(vv, q, acc[0]);
@@ -578,7 +642,9 @@ mod x86 {
 
     /// Translational and rotational strip sums on 8 lanes (AVX-512F).
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    pub(super) unsafe fn strip_sums_512(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64) -> Sums {
+    pub(super) unsafe fn strip_sums_512(
+        tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, k_l: f64, k_d: f64,
+    ) -> Sums {
         const W: usize = 8;
         let n = tab.n_padded;
         let g = &tab.geo;
@@ -611,8 +677,14 @@ mod x86 {
             let x1 = _mm512_mul_pd(_mm512_fmadd_pd(nvr, nvr, vy2), inv2);
             let sa = _mm512_mul_pd(x1, rsqrt_z(x1, gt(x1, tiny)));
             let cl = _mm512_mul_pd(_mm512_mul_pd(ca, sa), _mm512_fmadd_pd(cl2, sa, cl1));
-            let cd = _mm512_mul_pd(sa, _mm512_fmadd_pd(cd3, _mm512_mul_pd(sa, sa), _mm512_mul_pd(cd1, ca)));
-            let w = _mm512_mul_pd(_mm512_mul_pd(nv, nv), _mm512_mul_pd(_mm512_fmadd_pd(bvr, bvr, vy2), inv2));
+            let cd = _mm512_mul_pd(
+                sa,
+                _mm512_fmadd_pd(cd3, _mm512_mul_pd(sa, sa), _mm512_mul_pd(cd1, ca)),
+            );
+            let w = _mm512_mul_pd(
+                _mm512_mul_pd(nv, nv),
+                _mm512_mul_pd(_mm512_fmadd_pd(bvr, bvr, vy2), inv2),
+            );
             let q = _mm512_mul_pd(nv, rsqrt_z(w, gt(w, tiny)));
             let gg = _mm512_mul_pd(_mm512_mul_pd(cl, vmag), q);
             let cdr = ld(&tab.c_dr);
@@ -633,7 +705,19 @@ mod x86 {
             i += W;
         }
         let t: [f64; 11] = std::array::from_fn(|k| _mm512_reduce_add_pd(acc[k]));
-        Sums { tn0: t[0], tn1: t[1], tnd: t[2], tv0: t[3], tv1: t[4], tv2: t[5], tvd: t[6], tvrd: t[7], rot0: t[8], rot1: t[9], roth: t[10] }
+        Sums {
+            tn0: t[0],
+            tn1: t[1],
+            tnd: t[2],
+            tv0: t[3],
+            tv1: t[4],
+            tv2: t[5],
+            tvd: t[6],
+            tvrd: t[7],
+            rot0: t[8],
+            rot1: t[9],
+            roth: t[10],
+        }
     }
 
     /// `1/sqrt(x)` where `m`, else 0, on 8 lanes: the 14-bit estimate `y` (relative error
@@ -685,7 +769,9 @@ mod x86 {
     /// for each strip: the safety condition of their `get_unchecked`.
     fn assert_lane_columns(tab: &StripTable) {
         let g = &tab.geo;
-        for col in [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h] {
+        for col in
+            [&tab.r, &tab.c_dr, &tab.crot_dr, &g.w_r, &g.w_d, &g.w_r2, &g.w_rd, &g.wr_r, &g.wr_h]
+        {
             assert!(col.len() >= tab.n_strips);
         }
     }
@@ -706,7 +792,9 @@ mod x86 {
     /// root (`sqrt(P)`, on the otherwise idle divider).
     #[inline]
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    unsafe fn strip_512(bc: __m512d, nc: __m512d, y2: __m512d, k: &K512) -> (__m512d, __m512d, __m512d) {
+    unsafe fn strip_512(
+        bc: __m512d, nc: __m512d, y2: __m512d, k: &K512,
+    ) -> (__m512d, __m512d, __m512d) {
         let gt = |x: __m512d, y: __m512d| _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x, y);
         let n2 = _mm512_mul_pd(nc, nc);
         let p = _mm512_add_pd(n2, y2);
@@ -718,18 +806,26 @@ mod x86 {
         let tv = _mm512_fmadd_pd(k.tiny, vv, k.tiny);
         let rq = rsqrt4_z(q, _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(gt(n2, tv), q, tv));
         // |B| with the sign of N: bits of bc under the mask, of nc elsewhere.
-        let bs = _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0xCA>(k.abs_mask, _mm512_castpd_si512(bc), _mm512_castpd_si512(nc)));
+        let bs = _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0xCA>(
+            k.abs_mask,
+            _mm512_castpd_si512(bc),
+            _mm512_castpd_si512(nc),
+        ));
         let sr = _mm512_mul_pd(bs, _mm512_mul_pd(sp, rq));
         let an = _mm512_mul_pd(_mm512_fmadd_pd(k.cl1, v, _mm512_mul_pd(k.cl2, sp)), sr);
-        let dd = _mm512_fmadd_pd(k.cd3, _mm512_mul_pd(p, iv), _mm512_mul_pd(k.cd1, _mm512_abs_pd(bc)));
-        let av = _mm512_mul_pd(iv, _mm512_fnmadd_pd(an, _mm512_mul_pd(nc, iv), _mm512_mul_pd(sp, dd)));
+        let dd =
+            _mm512_fmadd_pd(k.cd3, _mm512_mul_pd(p, iv), _mm512_mul_pd(k.cd1, _mm512_abs_pd(bc)));
+        let av =
+            _mm512_mul_pd(iv, _mm512_fnmadd_pd(an, _mm512_mul_pd(nc, iv), _mm512_mul_pd(sp, dd)));
         (an, av, v)
     }
 
     /// [`super::fused_profile_strip`] on 8 lanes: `(|V_r|^3, |V_r|)`.
     #[inline]
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    unsafe fn profile_512(br: __m512d, nr: __m512d, yr2: __m512d, tiny: __m512d) -> (__m512d, __m512d) {
+    unsafe fn profile_512(
+        br: __m512d, nr: __m512d, yr2: __m512d, tiny: __m512d,
+    ) -> (__m512d, __m512d) {
         let vv = _mm512_fmadd_pd(br, br, _mm512_fmadd_pd(nr, nr, yr2));
         let vm = _mm512_mul_pd(vv, rsqrt4_z(vv, _mm512_cmp_pd_mask::<_CMP_GT_OQ>(vv, tiny)));
         (_mm512_mul_pd(vv, vm), vm)
@@ -740,12 +836,15 @@ mod x86 {
     /// sample, so the 14 sums of the 8 samples come out of the accumulators as they are (no
     /// reduction across lanes, no call per sample). `PRO`: with the profile sums.
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    pub(super) unsafe fn lanes_512<const PRO: bool>(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64) -> LaneRows<N_LANE_SUMS> {
+    pub(super) unsafe fn lanes_512<const PRO: bool>(
+        tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64,
+    ) -> LaneRows<N_LANE_SUMS> {
         let n = tab.n_strips;
         assert_lane_columns(tab);
         let s = _mm512_set1_pd;
         let row = |k: usize| _mm512_loadu_pd(fl[k].as_ptr());
-        let (b0, b1, n0, n1, y0, db, dn, dy) = (row(0), row(1), row(2), row(3), row(4), row(5), row(6), row(7));
+        let (b0, b1, n0, n1, y0, db, dn, dy) =
+            (row(0), row(1), row(2), row(3), row(4), row(5), row(6), row(7));
         let kl = _mm512_loadu_pd(k_l.as_ptr());
         let k = K512 {
             cl1: _mm512_mul_pd(kl, s(CL1)),
@@ -765,7 +864,8 @@ mod x86 {
             let bc = _mm512_fmadd_pd(b1, rr, b0);
             let nc = _mm512_fmadd_pd(n1, rr, n0);
             let (an, av, v) = strip_512(bc, nc, y2, &k);
-            let pro = PRO.then(|| profile_512(_mm512_add_pd(bc, db), _mm512_add_pd(nc, dn), yr2, k.tiny));
+            let pro =
+                PRO.then(|| profile_512(_mm512_add_pd(bc, db), _mm512_add_pd(nc, dn), yr2, k.tiny));
             add_strip!(_mm512_fmadd_pd, acc, tab, w, (an, av, v), pro);
         }
         let mut out = [[0.0; SAMPLE_LANES]; N_LANE_SUMS];
@@ -785,7 +885,11 @@ mod x86 {
         let s = _mm256_set1_pd;
         let y = _mm256_and_pd(_mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(x))), mask);
         let e = _mm256_fnmadd_pd(x, _mm256_mul_pd(y, y), s(1.0));
-        let p = _mm256_fmadd_pd(e, _mm256_fmadd_pd(e, _mm256_fmadd_pd(e, s(35.0 / 128.0), s(5.0 / 16.0)), s(3.0 / 8.0)), s(0.5));
+        let p = _mm256_fmadd_pd(
+            e,
+            _mm256_fmadd_pd(e, _mm256_fmadd_pd(e, s(35.0 / 128.0), s(5.0 / 16.0)), s(3.0 / 8.0)),
+            s(0.5),
+        );
         _mm256_fmadd_pd(_mm256_mul_pd(y, e), p, y)
     }
 
@@ -793,7 +897,9 @@ mod x86 {
     /// the portable [`super::fused_strip`] (the last bits may differ from `strip_512`'s).
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn strip_avx2(bc: __m256d, nc: __m256d, y2: __m256d, k: &[__m256d; 6]) -> (__m256d, __m256d, __m256d) {
+    unsafe fn strip_avx2(
+        bc: __m256d, nc: __m256d, y2: __m256d, k: &[__m256d; 6],
+    ) -> (__m256d, __m256d, __m256d) {
         let [cl1, cl2, cd1, cd3, tiny, abs_mask] = *k;
         let n2 = _mm256_mul_pd(nc, nc);
         let p = _mm256_add_pd(n2, y2);
@@ -804,19 +910,23 @@ mod x86 {
         let sp = _mm256_sqrt_pd(p);
         let tv = _mm256_fmadd_pd(tiny, vv, tiny);
         let rq = rsqrt5_avx2(q, _mm256_and_pd(gt(n2, tv), gt(q, tv)));
-        let t = _mm256_mul_pd(_mm256_mul_pd(sp, _mm256_fmadd_pd(cl2, sp, _mm256_mul_pd(cl1, v))), rq);
+        let t =
+            _mm256_mul_pd(_mm256_mul_pd(sp, _mm256_fmadd_pd(cl2, sp, _mm256_mul_pd(cl1, v))), rq);
         let babs = _mm256_and_pd(bc, abs_mask);
         let bs = _mm256_or_pd(babs, _mm256_andnot_pd(abs_mask, nc));
         let an = _mm256_mul_pd(bs, t);
         let dd = _mm256_fmadd_pd(cd3, _mm256_mul_pd(p, iv), _mm256_mul_pd(cd1, babs));
-        let av = _mm256_mul_pd(iv, _mm256_fnmadd_pd(an, _mm256_mul_pd(nc, iv), _mm256_mul_pd(sp, dd)));
+        let av =
+            _mm256_mul_pd(iv, _mm256_fnmadd_pd(an, _mm256_mul_pd(nc, iv), _mm256_mul_pd(sp, dd)));
         (an, av, v)
     }
 
     /// [`profile_512`] on 4 lanes (AVX2 + FMA).
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn profile_avx2(br: __m256d, nr: __m256d, yr2: __m256d, tiny: __m256d) -> (__m256d, __m256d) {
+    unsafe fn profile_avx2(
+        br: __m256d, nr: __m256d, yr2: __m256d, tiny: __m256d,
+    ) -> (__m256d, __m256d) {
         let vv = _mm256_fmadd_pd(br, br, _mm256_fmadd_pd(nr, nr, yr2));
         let vm = _mm256_mul_pd(vv, rsqrt5_avx2(vv, gt(vv, tiny)));
         (_mm256_mul_pd(vv, vm), vm)
@@ -825,7 +935,9 @@ mod x86 {
     /// [`lanes_512`] on AVX2 + FMA: the 8 samples as two halves of 4 lanes, both in each pass
     /// over the strips.
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn lanes_avx2<const PRO: bool>(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64) -> LaneRows<N_LANE_SUMS> {
+    pub(super) unsafe fn lanes_avx2<const PRO: bool>(
+        tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, k_l: &[f64; SAMPLE_LANES], k_d: f64,
+    ) -> LaneRows<N_LANE_SUMS> {
         const H: usize = SAMPLE_LANES / LANES;
         let n = tab.n_strips;
         assert_lane_columns(tab);
@@ -835,7 +947,14 @@ mod x86 {
         let flow: [[__m256d; 8]; H] = std::array::from_fn(|h| std::array::from_fn(|k| row(k, h)));
         let kf: [[__m256d; 6]; H] = std::array::from_fn(|h| {
             let kl = _mm256_loadu_pd(k_l.as_ptr().add(LANES * h));
-            [_mm256_mul_pd(kl, s(CL1)), _mm256_mul_pd(kl, s(CL2)), s(k_d * CD1), s(k_d * CD3), s(TINY), _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX))]
+            [
+                _mm256_mul_pd(kl, s(CL1)),
+                _mm256_mul_pd(kl, s(CL2)),
+                s(k_d * CD1),
+                s(k_d * CD3),
+                s(TINY),
+                _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX)),
+            ]
         });
         let squares: [[__m256d; 2]; H] = std::array::from_fn(|h| {
             let (y0, dy) = (flow[h][4], flow[h][7]);
@@ -854,7 +973,9 @@ mod x86 {
                 let bc = _mm256_fmadd_pd(b1, rr, b0);
                 let nc = _mm256_fmadd_pd(n1, rr, n0);
                 let (an, av, v) = strip_avx2(bc, nc, y2, &kf[h]);
-                let pro = PRO.then(|| profile_avx2(_mm256_add_pd(bc, db), _mm256_add_pd(nc, dn), yr2, kf[h][4]));
+                let pro = PRO.then(|| {
+                    profile_avx2(_mm256_add_pd(bc, db), _mm256_add_pd(nc, dn), yr2, kf[h][4])
+                });
                 add_strip!(_mm256_fmadd_pd, *a, tab, w, (an, av, v), pro);
             }
         }
@@ -869,7 +990,9 @@ mod x86 {
 
     /// Profile sums on 8 lanes (AVX-512F).
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    pub(super) unsafe fn profile_sums_512(tab: &StripTable, a: [f64; 3], b: [f64; 3]) -> (f64, f64, f64) {
+    pub(super) unsafe fn profile_sums_512(
+        tab: &StripTable, a: [f64; 3], b: [f64; 3],
+    ) -> (f64, f64, f64) {
         const W: usize = 8;
         let n = tab.n_padded;
         assert!(tab.r.len() >= n && tab.c_dr.len() >= n && n.is_multiple_of(W));
@@ -1033,7 +1156,9 @@ pub fn flow(vx: f64, vy: f64, vz: f64, p: &Plate) -> Flow {
 
 /// [`translational`] with general polars: the same `(|V|, cn, cv_lift, cv_drag)`.
 #[inline(always)]
-pub fn translational_polar(vx: f64, vy: f64, vz: f64, p: &Plate, lift: &Polar, drag: &Polar, k_l: f64, k_d: f64) -> (f64, f64, f64, f64) {
+pub fn translational_polar(
+    vx: f64, vy: f64, vz: f64, p: &Plate, lift: &Polar, drag: &Polar, k_l: f64, k_d: f64,
+) -> (f64, f64, f64, f64) {
     let f = flow(vx, vy, vz, p);
     let cl = k_l * lift.eval(f.ca, f.sa);
     let cd = k_d * drag.eval(f.ca, f.sa);
@@ -1042,7 +1167,10 @@ pub fn translational_polar(vx: f64, vy: f64, vz: f64, p: &Plate, lift: &Polar, d
 }
 
 /// [`strip_sums`] for general polars (portable loop; `k_l`, `k_d` multiply the polars).
-pub fn strip_sums_polar(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, aero: &Aero, k_l: f64, k_d: f64, sc: &mut Scratch) -> Sums {
+pub fn strip_sums_polar(
+    tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, aero: &Aero, k_l: f64, k_d: f64,
+    sc: &mut Scratch,
+) -> Sums {
     let n = tab.n_padded;
     {
         let (r, cdr, crot) = (&tab.r[..n], &tab.c_dr[..n], &tab.crot_dr[..n]);
@@ -1050,7 +1178,16 @@ pub fn strip_sums_polar(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, a
         let (lift, drag) = (&aero.lift, &aero.drag);
         for i in 0..n {
             let rr = r[i];
-            let (vmag, cn, cvl, cvd) = translational_polar(a[0] + b[0] * rr, a[1] + b[1] * rr, a[2] + b[2] * rr, p, lift, drag, k_l, k_d);
+            let (vmag, cn, cvl, cvd) = translational_polar(
+                a[0] + b[0] * rr,
+                a[1] + b[1] * rr,
+                a[2] + b[2] * rr,
+                p,
+                lift,
+                drag,
+                k_l,
+                k_d,
+            );
             an[i] = cn * cdr[i];
             av[i] = (cvl + cvd) * cdr[i];
             ar[i] = vmag * crot[i];
@@ -1074,7 +1211,9 @@ pub struct TermSums {
 }
 
 /// [`TermSums`] for `V = A + B r` (one pass over the strips, every basis function).
-pub fn term_sums(tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, w_lift: f64, w_drag: f64) -> TermSums {
+pub fn term_sums(
+    tab: &StripTable, a: [f64; 3], b: [f64; 3], p: &Plate, w_lift: f64, w_drag: f64,
+) -> TermSums {
     let mut t = TermSums::default();
     for i in 0..tab.n_strips {
         let cdr = tab.c_dr[i];
@@ -1128,7 +1267,9 @@ pub enum AddedMassPitch {
 /// Added-mass force coefficient sums: the strip force is `k_i (-n)` with
 /// `k_i = (pi rho/4) [ P r c^2 + Q (h c^2 | c^3/4) ] dr`, `P = phi'' sin a + phi' ah' cos a`,
 /// `Q = ah''`. Returns `(sum k, sum r k, sum h k)` without the `pi rho / 4`.
-pub fn added_mass_sums(tab: &StripTable, pterm: f64, qterm: f64, form: AddedMassPitch) -> (f64, f64, f64) {
+pub fn added_mass_sums(
+    tab: &StripTable, pterm: f64, qterm: f64, form: AddedMassPitch,
+) -> (f64, f64, f64) {
     added_mass_from(&added_mass_moments(tab, form), pterm, qterm)
 }
 
@@ -1251,7 +1392,9 @@ mod tests {
         for (k, (a, b)) in cases.iter().enumerate() {
             let mut sc = Scratch::new(&tab);
             let base = strip_sums_impl(&tab, *a, *b, &p, 1.0, 1.0, &mut sc);
-            let flat = |s: &Sums| [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth];
+            let flat = |s: &Sums| {
+                [s.tn0, s.tn1, s.tnd, s.tv0, s.tv1, s.tv2, s.tvd, s.tvrd, s.rot0, s.rot1, s.roth]
+            };
             let scale = flat(&base).iter().fold(1e-30f64, |m, v| m.max(v.abs()));
             // No lift: the normal-force sums vanish (to rounding: n . Vhat is 1 only to an ulp).
             for t in [base.tn0, base.tn1, base.tnd] {
@@ -1263,12 +1406,17 @@ mod tests {
                 if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
                     got.push(unsafe { x86::strip_sums_avx2(&tab, *a, *b, &p, 1.0, 1.0) });
                 }
-                if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
+                if std::is_x86_feature_detected!("avx512f")
+                    && std::is_x86_feature_detected!("avx512vl")
+                {
                     got.push(unsafe { x86::strip_sums_512(&tab, *a, *b, &p, 1.0, 1.0) });
                 }
                 for s in got {
                     for (x, y) in flat(&s).iter().zip(flat(&base).iter()) {
-                        assert!(x.is_finite() && (x - y).abs() <= 1e-12 * scale, "case {k}: {x} vs {y}");
+                        assert!(
+                            x.is_finite() && (x - y).abs() <= 1e-12 * scale,
+                            "case {k}: {x} vs {y}"
+                        );
                     }
                 }
             }
@@ -1276,19 +1424,34 @@ mod tests {
     }
 
     /// [`strip_sums_lanes`]'s vector loops at every level the CPU has, `(level, rows)`.
-    fn lanes_all_levels(tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, kl: &[f64; SAMPLE_LANES], kd: f64, pro: bool) -> Vec<(u8, LaneRows<N_LANE_SUMS>)> {
+    fn lanes_all_levels(
+        tab: &StripTable, fl: &LaneRows<N_LANE_FLOW>, kl: &[f64; SAMPLE_LANES], kd: f64, pro: bool,
+    ) -> Vec<(u8, LaneRows<N_LANE_SUMS>)> {
         #[allow(unused_mut)]
         let mut out = vec![];
         #[cfg(target_arch = "x86_64")]
         {
             if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
                 // SAFETY: the features were just detected.
-                let r = unsafe { if pro { x86::lanes_avx2::<true>(tab, fl, kl, kd) } else { x86::lanes_avx2::<false>(tab, fl, kl, kd) } };
+                let r = unsafe {
+                    if pro {
+                        x86::lanes_avx2::<true>(tab, fl, kl, kd)
+                    } else {
+                        x86::lanes_avx2::<false>(tab, fl, kl, kd)
+                    }
+                };
                 out.push((1, r));
             }
-            if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
+            if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl")
+            {
                 // SAFETY: the features were just detected.
-                let r = unsafe { if pro { x86::lanes_512::<true>(tab, fl, kl, kd) } else { x86::lanes_512::<false>(tab, fl, kl, kd) } };
+                let r = unsafe {
+                    if pro {
+                        x86::lanes_512::<true>(tab, fl, kl, kd)
+                    } else {
+                        x86::lanes_512::<false>(tab, fl, kl, kd)
+                    }
+                };
                 out.push((2, r));
             }
         }
@@ -1298,14 +1461,28 @@ mod tests {
     /// Column `j` of [`strip_sums_lanes`]'s rows as `(sums, profile sums)`.
     fn column(r: &LaneRows<N_LANE_SUMS>, j: usize) -> (Sums, [f64; 3]) {
         let c = |k: usize| r[k][j];
-        let s = Sums { tn0: c(0), tn1: c(1), tnd: c(2), tv0: c(3), tv1: c(4), tv2: c(5), tvd: c(6), tvrd: c(7), rot0: c(8), rot1: c(9), roth: c(10) };
+        let s = Sums {
+            tn0: c(0),
+            tn1: c(1),
+            tnd: c(2),
+            tv0: c(3),
+            tv1: c(4),
+            tv2: c(5),
+            tvd: c(6),
+            tvrd: c(7),
+            rot0: c(8),
+            rot1: c(9),
+            roth: c(10),
+        };
         (s, [c(11), c(12), c(13)])
     }
 
     /// The fused loop at every level the CPU has for one flow, `(level, sums, profile sums)`:
     /// the portable loop, then (for the model's flows, `y1 = 0`) the lanes loops with the flow
     /// in every lane.
-    fn fused_all_levels(tab: &StripTable, f: &PlateFlow, d: Option<[f64; 3]>, kl: f64, kd: f64) -> Vec<(u8, Sums, [f64; 3])> {
+    fn fused_all_levels(
+        tab: &StripTable, f: &PlateFlow, d: Option<[f64; 3]>, kl: f64, kd: f64,
+    ) -> Vec<(u8, Sums, [f64; 3])> {
         let mut sc = Scratch::new(tab);
         let (s, q) = strip_sums_fused(tab, f, d, kl, kd, &mut sc);
         let mut out = vec![(0, s, q)];
@@ -1314,7 +1491,11 @@ mod tests {
             let fl = [f.b0, f.b1, f.n0, f.n1, f.y0, dd[0], dd[1], dd[2]].map(|x| [x; SAMPLE_LANES]);
             for (lv, r) in lanes_all_levels(tab, &fl, &[kl; SAMPLE_LANES], kd, d.is_some()) {
                 for j in 1..SAMPLE_LANES {
-                    assert_eq!(flat(&column(&r, j).0), flat(&column(&r, 0).0), "level {lv}: lanes of one flow differ");
+                    assert_eq!(
+                        flat(&column(&r, j).0),
+                        flat(&column(&r, 0).0),
+                        "level {lv}: lanes of one flow differ"
+                    );
                 }
                 let (s, q) = column(&r, 0);
                 out.push((lv, s, q));
@@ -1330,7 +1511,8 @@ mod tests {
     fn test_table(n: usize) -> StripTable {
         let dr = 0.05 / n as f64;
         let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
-        let c: Vec<f64> = r.iter().map(|x| 0.02 * (1.0 - 8.0 * x)).map(|x: f64| x.max(0.0)).collect();
+        let c: Vec<f64> =
+            r.iter().map(|x| 0.02 * (1.0 - 8.0 * x)).map(|x: f64| x.max(0.0)).collect();
         let e: Vec<f64> = c.iter().zip(&r).map(|(c, x)| c * (0.1 + 6.0 * x)).collect();
         StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap()
     }
@@ -1436,13 +1618,22 @@ mod tests {
             let f = PlateFlow::new(*a, *b, &p);
             for (lv, s, q) in fused_all_levels(&tab, &f, Some([0.0; 3]), 1.0, 1.0) {
                 for t in [s.tn0, s.tn1, s.tnd] {
-                    assert!(t.abs() <= 1e-14 * scale, "case {k} level {lv}: lift sum {t} against {scale}");
+                    assert!(
+                        t.abs() <= 1e-14 * scale,
+                        "case {k} level {lv}: lift sum {t} against {scale}"
+                    );
                 }
                 for (x, y) in flat(&s).iter().zip(flat(&base).iter()) {
-                    assert!(x.is_finite() && (x - y).abs() <= 1e-12 * scale, "case {k} level {lv}: {x} vs {y}");
+                    assert!(
+                        x.is_finite() && (x - y).abs() <= 1e-12 * scale,
+                        "case {k} level {lv}: {x} vs {y}"
+                    );
                 }
                 for (x, y) in q.iter().zip([pro.0, pro.1, pro.2]) {
-                    assert!(x.is_finite() && (x - y).abs() <= 1e-12 * y.abs().max(1e-30), "case {k} level {lv}: {x} vs {y}");
+                    assert!(
+                        x.is_finite() && (x - y).abs() <= 1e-12 * y.abs().max(1e-30),
+                        "case {k} level {lv}: {x} vs {y}"
+                    );
                 }
             }
         }
@@ -1467,11 +1658,14 @@ mod tests {
             ([0.5, -0.2, 0.1], [5.0, 0.0, 3.0]),
         ];
         let fs = flows.map(|(a, b)| PlateFlow::new(a, b, &p));
-        let ds: [[f64; 3]; SAMPLE_LANES] = std::array::from_fn(|j| if j == 0 { [0.0; 3] } else { [0.2, -0.3 * j as f64, 0.1] });
+        let ds: [[f64; 3]; SAMPLE_LANES] =
+            std::array::from_fn(|j| if j == 0 { [0.0; 3] } else { [0.2, -0.3 * j as f64, 0.1] });
         let kl = [1.0, 0.7, 1.3, 1.0, 0.9, 1.1, 1.0, 2.0];
         let mut fl = [[0.0; SAMPLE_LANES]; N_LANE_FLOW];
         for (j, f) in fs.iter().enumerate() {
-            for (k, x) in [f.b0, f.b1, f.n0, f.n1, f.y0, ds[j][0], ds[j][1], ds[j][2]].into_iter().enumerate() {
+            for (k, x) in
+                [f.b0, f.b1, f.n0, f.n1, f.y0, ds[j][0], ds[j][1], ds[j][2]].into_iter().enumerate()
+            {
                 fl[k][j] = x;
             }
         }
@@ -1483,13 +1677,23 @@ mod tests {
                 let (sv, qv) = column(r, j);
                 let scale = flat(&s).iter().fold(1e-30f64, |m, v| m.max(v.abs()));
                 for (x, y) in flat(&sv).iter().zip(flat(&s).iter()) {
-                    assert!(x.is_finite() && (x - y).abs() <= 1e-12 * scale, "level {lv}, lane {j}: {x} vs {y}");
+                    assert!(
+                        x.is_finite() && (x - y).abs() <= 1e-12 * scale,
+                        "level {lv}, lane {j}: {x} vs {y}"
+                    );
                 }
                 for (x, y) in qv.iter().zip(q.iter()) {
-                    assert!(x.is_finite() && (x - y).abs() <= 1e-12 * y.abs().max(1e-30), "level {lv}, lane {j}, profile: {x} vs {y}");
+                    assert!(
+                        x.is_finite() && (x - y).abs() <= 1e-12 * y.abs().max(1e-30),
+                        "level {lv}, lane {j}, profile: {x} vs {y}"
+                    );
                 }
             }
-            assert_eq!(column(r, 0).0.row(column(r, 0).1), [0.0; N_LANE_SUMS], "level {lv}: no flow, no sums");
+            assert_eq!(
+                column(r, 0).0.row(column(r, 0).1),
+                [0.0; N_LANE_SUMS],
+                "level {lv}: no flow, no sums"
+            );
         }
     }
 

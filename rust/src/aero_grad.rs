@@ -28,7 +28,8 @@ pub const FUNCTIONS: [&str; 4] = ["f_nL", "f_vL", "f_vD", "f_r"];
 /// The strip weight columns: `1, r, r^2, r^3, d, r d, r^2 d, h, r h`.
 pub const WEIGHTS: [&str; 9] = ["1", "r", "r2", "r3", "d", "rd", "r2d", "h", "rh"];
 /// Column of `r w` for weight column `w` (`None` past `r^3`, `r^2 d` and `r h`).
-pub const TIMES_R: [Option<usize>; 9] = [Some(1), Some(2), Some(3), None, Some(5), Some(6), None, Some(8), None];
+pub const TIMES_R: [Option<usize>; 9] =
+    [Some(1), Some(2), Some(3), None, Some(5), Some(6), None, Some(8), None];
 
 /// Rows of the translational and rotational table ([`GradTables::translational`]).
 ///
@@ -87,7 +88,9 @@ fn polar_and_slope<const CLOSED: bool>(p: &Polar, ca: f64, sa: f64) -> (f64, f64
 ///
 /// Branch-free (the guards select zeros), so that the loop over strips vectorises.
 #[inline(always)]
-pub fn strip_functions<const CLOSED: bool>(beta: f64, nu: f64, y: f64, lift: &Polar, drag: &Polar) -> [[f64; 4]; 4] {
+pub fn strip_functions<const CLOSED: bool>(
+    beta: f64, nu: f64, y: f64, lift: &Polar, drag: &Polar,
+) -> [[f64; 4]; 4] {
     let vv = beta * beta + nu * nu + y * y;
     // 1/|V|, 0 without flow (then every function and derivative below is 0).
     let inv = if vv > TINY { 1.0 / vv.sqrt() } else { 0.0 };
@@ -111,11 +114,17 @@ pub fn strip_functions<const CLOSED: bool>(beta: f64, nu: f64, y: f64, lift: &Po
     let an = nu.abs();
     let dan = [0.0, sigma, 0.0];
     let (vq, v3q) = (v * qinv, v * vv * qinv);
-    let mut out = [[sigma * cl * v3q, 0.0, 0.0, 0.0], [-cl * an * vq, 0.0, 0.0, 0.0], [cd * v, 0.0, 0.0, 0.0], [v, dv[0], dv[1], dv[2]]];
+    let mut out = [
+        [sigma * cl * v3q, 0.0, 0.0, 0.0],
+        [-cl * an * vq, 0.0, 0.0, 0.0],
+        [cd * v, 0.0, 0.0, 0.0],
+        [v, dv[0], dv[1], dv[2]],
+    ];
     for x in 0..3 {
         let dcx = dcl * da[x];
         out[0][x + 1] = sigma * (dcx * v3q + 3.0 * cl * vq * v * dv[x] - cl * v3q * dq[x] * qinv);
-        out[1][x + 1] = -(dcx * an * vq + cl * dan[x] * vq + cl * an * dv[x] * qinv - cl * an * vq * dq[x] * qinv);
+        out[1][x + 1] = -(dcx * an * vq + cl * dan[x] * vq + cl * an * dv[x] * qinv
+            - cl * an * vq * dq[x] * qinv);
         out[2][x + 1] = dcd * da[x] * v + cd * dv[x];
     }
     out
@@ -161,7 +170,12 @@ pub struct GradTables<'a> {
 
 impl<'a> GradTables<'a> {
     pub fn new(weights: &'a GradWeights) -> Self {
-        GradTables { weights, g: Vec::with_capacity(weights.n / BLOCK), m: DMatrix::zeros(row::COUNT, WEIGHTS.len()), mp: DMatrix::zeros(8, 3) }
+        GradTables {
+            weights,
+            g: Vec::with_capacity(weights.n / BLOCK),
+            m: DMatrix::zeros(row::COUNT, WEIGHTS.len()),
+            mp: DMatrix::zeros(8, 3),
+        }
     }
 
     /// The translational and rotational strip sums and their gradients for the projections
@@ -170,7 +184,9 @@ impl<'a> GradTables<'a> {
     /// column, so for a function with derivative rows `d + x`, `dS/dA_x` is row `d + x` at the
     /// sum's weight and `dS/dB_x` the same row at [`TIMES_R`] of it. Only the entries the
     /// kernel's sums use are computed ([`NEEDED`]); the others are 0.
-    pub fn translational(&mut self, tab: &StripTable, p: [f64; 6], k: (f64, f64), lift: &Polar, drag: &Polar) -> &DMatrix<f64> {
+    pub fn translational(
+        &mut self, tab: &StripTable, p: [f64; 6], k: (f64, f64), lift: &Polar, drag: &Polar,
+    ) -> &DMatrix<f64> {
         let closed = closed_form(lift) && closed_form(drag);
         let powers = powers_only(lift, drag);
         let args = (tab, p, k, lift, drag, self.weights, &mut self.g, &mut self.m);
@@ -209,7 +225,16 @@ impl<'a> GradTables<'a> {
             let cdr = tab.c_dr[j];
             let inv = if vv > TINY { 1.0 / vv.sqrt() } else { 0.0 };
             let vm = vv * inv;
-            let row = [vv * vm * cdr, 3.0 * vm * v[0] * cdr, 3.0 * vm * v[1] * cdr, 3.0 * vm * v[2] * cdr, vm * cdr, v[0] * inv * cdr, v[1] * inv * cdr, v[2] * inv * cdr];
+            let row = [
+                vv * vm * cdr,
+                3.0 * vm * v[0] * cdr,
+                3.0 * vm * v[1] * cdr,
+                3.0 * vm * v[2] * cdr,
+                vm * cdr,
+                v[0] * inv * cdr,
+                v[1] * inv * cdr,
+                v[2] * inv * cdr,
+            ];
             let w = [1.0, r, r * r];
             for (c, x) in row.iter().enumerate() {
                 for k in 0..3 {
@@ -251,7 +276,9 @@ trait BlockOps {
     fn rsqrt(x: &Lanes, gate: &Lanes) -> Lanes;
 
     #[inline(always)]
-    fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+    fn weighted<const H: usize, const K: usize>(
+        g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>,
+    ) {
         weighted::<H, K>(g, w, r0, ws, m)
     }
 }
@@ -286,7 +313,8 @@ fn polar_lanes<const POWERS: bool>(p: &Polar, ca: &Lanes, sa: &Lanes) -> (Lanes,
     });
     let d = lanes!(|l| {
         let dsc = c2[l] - s2[l];
-        let x = c[0] * dsc + c[1] * (2.0 * sc[l] * ca[l] - s2[l] * sa[l]) + c[2] * 3.0 * s2[l] * ca[l];
+        let x =
+            c[0] * dsc + c[1] * (2.0 * sc[l] * ca[l] - s2[l] * sa[l]) + c[2] * 3.0 * s2[l] * ca[l];
         if POWERS {
             x
         } else {
@@ -314,7 +342,10 @@ pub fn table_rows(f: &[[f64; 4]; 4], k: (f64, f64)) -> [f64; row::COUNT] {
 /// [`table_rows`] of [`strip_functions`] for a block of strips at radii `r`, closed-form
 /// polars, lane by lane.
 #[inline(always)]
-fn block_closed<const POWERS: bool, R: BlockOps>(p: [f64; 6], r: &Lanes, k: (f64, f64), lift: &Polar, drag: &Polar, out: &mut [Lanes; row::COUNT]) {
+fn block_closed<const POWERS: bool, R: BlockOps>(
+    p: [f64; 6], r: &Lanes, k: (f64, f64), lift: &Polar, drag: &Polar,
+    out: &mut [Lanes; row::COUNT],
+) {
     let beta = lanes!(|l| p[0] + p[3] * r[l]);
     let nu = lanes!(|l| p[1] + p[4] * r[l]);
     let y = lanes!(|l| p[2] + p[5] * r[l]);
@@ -353,9 +384,14 @@ fn block_closed<const POWERS: bool, R: BlockOps>(p: [f64; 6], r: &Lanes, k: (f64
         let dqq = lanes!(|l| if x == 1 { 0.0 } else { c[l] * qinv[l] * qinv[l] });
         let dan = lanes!(|l| if x == 1 { sigma[l] } else { 0.0 });
         let dcx = lanes!(|l| dcl[l] * da[x][l]);
-        out[row::NL + 1 + x] = lanes!(|l| sigma[l] * (dcx[l] * v3q[l] + 3.0 * cl[l] * vq[l] * v[l] * dv[l] - cl[l] * v3q[l] * dqq[l]));
-        let dvl = lanes!(|l| -(dcx[l] * an[l] * vq[l] + cl[l] * dan[l] * vq[l] + cl[l] * an[l] * dv[l] * qinv[l] - cl[l] * an[l] * vq[l] * dqq[l]));
-        out[row::V_MIX + x] = lanes!(|l| k.0 * dvl[l] + k.1 * (dcd[l] * da[x][l] * v[l] + cd[l] * dv[l]));
+        out[row::NL + 1 + x] = lanes!(|l| sigma[l]
+            * (dcx[l] * v3q[l] + 3.0 * cl[l] * vq[l] * v[l] * dv[l] - cl[l] * v3q[l] * dqq[l]));
+        let dvl = lanes!(|l| -(dcx[l] * an[l] * vq[l]
+            + cl[l] * dan[l] * vq[l]
+            + cl[l] * an[l] * dv[l] * qinv[l]
+            - cl[l] * an[l] * vq[l] * dqq[l]));
+        out[row::V_MIX + x] =
+            lanes!(|l| k.0 * dvl[l] + k.1 * (dcd[l] * da[x][l] * v[l] + cd[l] * dv[l]));
         out[row::R + 1 + x] = dv;
     }
 }
@@ -372,20 +408,25 @@ const W_R: [usize; 5] = [0, 1, 2, 7, 8];
 /// The table's computed entries: `(first row, rows, weight columns)`. The kernel's sums use
 /// weights `1, r, d` of `f_nL`, `1, r, r^2, d, r d` of `f_vL` and `f_vD`, `1, r, h` of `f_r`,
 /// and the derivatives also at [`TIMES_R`] of those.
-pub const NEEDED: [(usize, usize, &[usize]); 4] = [(row::NL, 4, &W_NL), (row::VL, 2, &W_V), (row::V_MIX, 3, &W_MIX), (row::R, 4, &W_R)];
+pub const NEEDED: [(usize, usize, &[usize]); 4] =
+    [(row::NL, 4, &W_NL), (row::VL, 2, &W_V), (row::V_MIX, 3, &W_MIX), (row::R, 4, &W_R)];
 
 /// The weighted sums of `H` rows from `r0` at weight columns `ws` over all blocks, each in
 /// its own accumulator of lanes (at most 21), summed over the lanes into `m`: the portable
 /// loop (the compiler keeps these accumulators in memory; [`BlockOps::weighted`] of the AVX-512
 /// path does the same operations in registers).
 #[inline(always)]
-fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+fn weighted<const H: usize, const K: usize>(
+    g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>,
+) {
     let n = g.len() * BLOCK;
     let mut a = [[[0.0f64; BLOCK]; K]; H];
     for (b, blk) in g.iter().enumerate() {
         let j0 = b * BLOCK;
         let rows: [&Lanes; H] = std::array::from_fn(|h| &blk[r0 + h]);
-        let wv: [&Lanes; K] = std::array::from_fn(|kk| w[ws[kk] * n + j0..ws[kk] * n + j0 + BLOCK].try_into().expect("a block of strips"));
+        let wv: [&Lanes; K] = std::array::from_fn(|kk| {
+            w[ws[kk] * n + j0..ws[kk] * n + j0 + BLOCK].try_into().expect("a block of strips")
+        });
         for h in 0..H {
             for kk in 0..K {
                 a[h][kk] = lanes!(|l| rows[h][l].mul_add(wv[kk][l], a[h][kk][l]));
@@ -401,16 +442,32 @@ fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64]
 
 /// The arguments of [`accumulate`]: the strips, the projections, the trim factors, the
 /// polars, the weight columns, the block scratch and the table written.
-type AccArgs<'a> = (&'a StripTable, [f64; 6], (f64, f64), &'a Polar, &'a Polar, &'a GradWeights, &'a mut Vec<[Lanes; row::COUNT]>, &'a mut DMatrix<f64>);
+type AccArgs<'a> = (
+    &'a StripTable,
+    [f64; 6],
+    (f64, f64),
+    &'a Polar,
+    &'a Polar,
+    &'a GradWeights,
+    &'a mut Vec<[Lanes; row::COUNT]>,
+    &'a mut DMatrix<f64>,
+);
 
 /// The table of [`GradTables::translational`]: first the per-strip rows of every block of
 /// [`BLOCK`] strips into `g` (closed-form polars lane by lane, [`block_closed`]; others strip
 /// by strip, [`strip_functions`]); then the weighted sums of [`NEEDED`], group by group, with
 /// the weights scaled by each strip's `c dr` (the rotational rows' by `C_R c^2 dr`).
 #[inline(always)]
-fn accumulate<const CLOSED: bool, const POWERS: bool, R: BlockOps>((tab, p, k, lift, drag, weights, g, m): AccArgs<'_>) {
+fn accumulate<const CLOSED: bool, const POWERS: bool, R: BlockOps>(
+    (tab, p, k, lift, drag, weights, g, m): AccArgs<'_>,
+) {
     let n = tab.n_padded;
-    assert!(weights.n == n && weights.w.len() == 2 * WEIGHTS.len() * n && n.is_multiple_of(BLOCK) && tab.r.len() >= n);
+    assert!(
+        weights.n == n
+            && weights.w.len() == 2 * WEIGHTS.len() * n
+            && n.is_multiple_of(BLOCK)
+            && tab.r.len() >= n
+    );
     let nb = n / BLOCK;
     g.resize(nb, [[0.0; BLOCK]; row::COUNT]);
     for (b, blk) in g.iter_mut().enumerate() {
@@ -421,7 +478,13 @@ fn accumulate<const CLOSED: bool, const POWERS: bool, R: BlockOps>((tab, p, k, l
         } else {
             for l in 0..BLOCK {
                 let rr = r[l];
-                let f = strip_functions::<false>(p[0] + p[3] * rr, p[1] + p[4] * rr, p[2] + p[5] * rr, lift, drag);
+                let f = strip_functions::<false>(
+                    p[0] + p[3] * rr,
+                    p[1] + p[4] * rr,
+                    p[2] + p[5] * rr,
+                    lift,
+                    drag,
+                );
                 for (c, x) in table_rows(&f, k).into_iter().enumerate() {
                     blk[c][l] = x;
                 }
@@ -455,7 +518,9 @@ mod x86 {
         }
 
         #[inline(always)]
-        fn weighted<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+        fn weighted<const H: usize, const K: usize>(
+            g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>,
+        ) {
             // SAFETY: as for `rsqrt`.
             unsafe { weighted_512::<H, K>(g, w, r0, ws, m) }
         }
@@ -466,14 +531,17 @@ mod x86 {
     /// same multiply-adds in the same order, and the same sum over the lanes.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn weighted_512<const H: usize, const K: usize>(g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>) {
+    pub(super) unsafe fn weighted_512<const H: usize, const K: usize>(
+        g: &[[Lanes; row::COUNT]], w: &[f64], r0: usize, ws: [usize; K], m: &mut DMatrix<f64>,
+    ) {
         let n = g.len() * BLOCK;
         assert!(r0 + H <= row::COUNT && ws.iter().all(|&k| (k + 1) * n <= w.len()));
         let mut a = [[_mm512_setzero_pd(); K]; H];
         for (b, blk) in g.iter().enumerate() {
             let j0 = b * BLOCK;
             // SAFETY: j0 + BLOCK <= n and (ws[kk] + 1) n <= w.len() (asserted).
-            let wv: [__m512d; K] = std::array::from_fn(|kk| _mm512_loadu_pd(w.as_ptr().add(ws[kk] * n + j0)));
+            let wv: [__m512d; K] =
+                std::array::from_fn(|kk| _mm512_loadu_pd(w.as_ptr().add(ws[kk] * n + j0)));
             for h in 0..H {
                 let x = _mm512_loadu_pd(blk[r0 + h].as_ptr());
                 for kk in 0..K {
@@ -495,7 +563,8 @@ mod x86 {
     unsafe fn rsqrt_512(x: &Lanes, gate: &Lanes) -> Lanes {
         const _: () = assert!(BLOCK == 8);
         let xv = _mm512_loadu_pd(x.as_ptr());
-        let m = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(_mm512_loadu_pd(gate.as_ptr()), _mm512_set1_pd(TINY));
+        let m =
+            _mm512_cmp_pd_mask::<_CMP_GT_OQ>(_mm512_loadu_pd(gate.as_ptr()), _mm512_set1_pd(TINY));
         // Lanes outside `m` may turn to inf or NaN here; the mask zeroes them.
         let hx = _mm512_mul_pd(_mm512_set1_pd(0.5), xv);
         let mut y = _mm512_rsqrt14_pd(xv);

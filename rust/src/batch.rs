@@ -21,12 +21,7 @@ pub struct Params {
 /// one item runs on the calling thread (there is nothing to share, and handing it to the pool
 /// only adds the latency of waking a worker).
 pub fn evaluate_batch(
-    moth: &Moth,
-    params: &[Params],
-    n_samples: usize,
-    c: &Constants,
-    o: &Options,
-    with_power: bool,
+    moth: &Moth, params: &[Params], n_samples: usize, c: &Constants, o: &Options, with_power: bool,
 ) -> Result<Vec<Summary>, ModelError> {
     crate::limits::check_batch(params.len())?;
     crate::limits::check_n_samples(n_samples)?;
@@ -42,7 +37,8 @@ pub fn evaluate_batch(
     let init = || (States::zeros(n_samples, 1.0, 0.0), Workspace::new(moth));
     let item = |(st, ws): &mut (States, Workspace), (i, p): (usize, &Params)| {
         sample_fourier_into(&p.coeffs, p.n, p.beta_r, &table, st);
-        run_in(moth, st, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {}).map_err(|e| ModelError(format!("batch item {i}: {e}")))
+        run_in(moth, st, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {})
+            .map_err(|e| ModelError(format!("batch item {i}: {e}")))
     };
     if params.len() == 1 {
         return params.iter().enumerate().map(|x| item(&mut init(), x)).collect();
@@ -63,11 +59,7 @@ pub struct StatesItem {
 /// thread). The states were checked when built ([`States::from_data`]); the trim factors are
 /// checked here, before any work.
 pub fn evaluate_batch_states(
-    moth: &Moth,
-    items: &[StatesItem],
-    c: &Constants,
-    o: &Options,
-    with_power: bool,
+    moth: &Moth, items: &[StatesItem], c: &Constants, o: &Options, with_power: bool,
 ) -> Result<Vec<Summary>, ModelError> {
     crate::limits::check_batch(items.len())?;
     crate::limits::check_batch_samples(items.iter().map(|x| x.states.n).sum())?;
@@ -78,7 +70,8 @@ pub fn evaluate_batch_states(
             .map_err(|e| ModelError(format!("batch item {i}: {e}")))?;
     }
     let item = |ws: &mut Workspace, (i, p): (usize, &StatesItem)| {
-        run_in(moth, &p.states, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {}).map_err(|e| ModelError(format!("batch item {i}: {e}")))
+        run_in(moth, &p.states, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {})
+            .map_err(|e| ModelError(format!("batch item {i}: {e}")))
     };
     if items.len() == 1 {
         return items.iter().enumerate().map(|x| item(&mut Workspace::new(moth), x)).collect();

@@ -11,10 +11,15 @@ use crate::batch::{self, Params, StatesItem};
 use crate::error::{catch_panic, ModelError};
 use crate::kinematics::{self, Coeffs, States, N_COEFFS, N_VARS};
 use crate::limits;
-use crate::model::{self, BodyParams, Constants, Moth, Options, PitchRate, Series, Spanwise, Summary};
+use crate::model::{
+    self, BodyParams, Constants, Moth, Options, PitchRate, Series, Spanwise, Summary,
+};
 use crate::strips::StripTable;
 use crate::tangent;
-use numpy::{IntoPyArray, PyArrayMethods, PyUntypedArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{
+    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3,
+    PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -30,24 +35,37 @@ fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
 }
 
 fn slice<'a>(name: &str, a: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
-    a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
+    a.as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
 }
 
 fn options(added_mass: &str, pitch_rate: &str, spanwise: &str) -> PyResult<Options> {
     let added_mass = match added_mass {
         "potential_flow" => AddedMassPitch::PotentialFlow,
         "as_printed" => AddedMassPitch::AsPrinted,
-        x => return Err(PyValueError::new_err(format!("added_mass must be 'potential_flow' or 'as_printed', got {x:?}"))),
+        x => {
+            return Err(PyValueError::new_err(format!(
+                "added_mass must be 'potential_flow' or 'as_printed', got {x:?}"
+            )))
+        }
     };
     let pitch_rate = match pitch_rate {
         "planar" => PitchRate::Planar,
         "exact" => PitchRate::Exact,
-        x => return Err(PyValueError::new_err(format!("pitch_rate must be 'planar' or 'exact', got {x:?}"))),
+        x => {
+            return Err(PyValueError::new_err(format!(
+                "pitch_rate must be 'planar' or 'exact', got {x:?}"
+            )))
+        }
     };
     let spanwise = match spanwise {
         "kept" => Spanwise::Kept,
         "removed" => Spanwise::Removed,
-        x => return Err(PyValueError::new_err(format!("spanwise_flow must be 'kept' or 'removed', got {x:?}"))),
+        x => {
+            return Err(PyValueError::new_err(format!(
+                "spanwise_flow must be 'kept' or 'removed', got {x:?}"
+            )))
+        }
     };
     Ok(Options { added_mass, pitch_rate, spanwise, aero: Aero::default() })
 }
@@ -62,9 +80,18 @@ struct PyStripTable {
 #[pymethods]
 impl PyStripTable {
     #[new]
-    fn new(r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>, dr: PyReadonlyArray1<f64>) -> PyResult<Self> {
+    fn new(
+        r: PyReadonlyArray1<f64>, c: PyReadonlyArray1<f64>, e: PyReadonlyArray1<f64>,
+        dr: PyReadonlyArray1<f64>,
+    ) -> PyResult<Self> {
         guard(|| {
-            let inner = StripTable::new(slice("r", &r)?, slice("c", &c)?, slice("e", &e)?, slice("dr", &dr)?).map_err(err)?;
+            let inner = StripTable::new(
+                slice("r", &r)?,
+                slice("c", &c)?,
+                slice("e", &e)?,
+                slice("dr", &dr)?,
+            )
+            .map_err(err)?;
             Ok(PyStripTable { inner })
         })
     }
@@ -111,26 +138,35 @@ impl PyModel {
                         rotational_drag=0.0, wagner=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        strips: &Bound<'_, PyStripTable>, mass: f64, wing_mass: f64, length: f64, hinge_x: f64, hinge_z: f64,
-        rho: f64, mu: f64, g: f64, rho_body: f64, k_induced: f64, added_mass: &str, pitch_rate: &str, spanwise_flow: &str,
-        lift: Option<Vec<f64>>, lift_w: f64, drag: Option<Vec<f64>>, drag_w: f64, rotational: f64, added_mass_translational: f64,
+        strips: &Bound<'_, PyStripTable>, mass: f64, wing_mass: f64, length: f64, hinge_x: f64,
+        hinge_z: f64, rho: f64, mu: f64, g: f64, rho_body: f64, k_induced: f64, added_mass: &str,
+        pitch_rate: &str, spanwise_flow: &str, lift: Option<Vec<f64>>, lift_w: f64,
+        drag: Option<Vec<f64>>, drag_w: f64, rotational: f64, added_mass_translational: f64,
         added_mass_pitch: f64, rotational_drag: f64, wagner: Option<f64>,
     ) -> PyResult<Self> {
         guard(|| {
-            let moth = Moth::new(strips.get().inner.clone(), BodyParams { mass, wing_mass, length, hinge_x, hinge_z }).map_err(err)?;
+            let moth = Moth::new(
+                strips.get().inner.clone(),
+                BodyParams { mass, wing_mass, length, hinge_x, hinge_z },
+            )
+            .map_err(err)?;
             let consts = Constants { rho, mu, g, rho_body, k_induced };
             consts.check().map_err(err)?;
-            let polar = |name: &str, c: Option<Vec<f64>>, w: f64, default: Polar| -> PyResult<Polar> {
-                match c {
-                    None => Ok(Polar { w, ..default }),
-                    Some(v) => {
-                        let coef: [f64; N_BASIS] = v.as_slice().try_into().map_err(|_| {
-                            PyValueError::new_err(format!("{name} must have {N_BASIS} coefficients, got {}", v.len()))
-                        })?;
-                        Ok(Polar { coef, w })
+            let polar =
+                |name: &str, c: Option<Vec<f64>>, w: f64, default: Polar| -> PyResult<Polar> {
+                    match c {
+                        None => Ok(Polar { w, ..default }),
+                        Some(v) => {
+                            let coef: [f64; N_BASIS] = v.as_slice().try_into().map_err(|_| {
+                                PyValueError::new_err(format!(
+                                    "{name} must have {N_BASIS} coefficients, got {}",
+                                    v.len()
+                                ))
+                            })?;
+                            Ok(Polar { coef, w })
+                        }
                     }
-                }
-            };
+                };
             let aero = Aero {
                 lift: polar("lift", lift, lift_w, Polar::MANDUCA_LIFT)?,
                 drag: polar("drag", drag, drag_w, Polar::MANDUCA_DRAG)?,
@@ -206,10 +242,26 @@ fn series_dict<'py>(py: Python<'py>, s: Series, m: &Summary) -> PyResult<Bound<'
     let d = summary_dict(py, m)?;
     let n = s.n;
     let ser = PyDict::new(py);
-    for (k, x) in [("force_translational", s.f_tra), ("force_rotational", s.f_rot), ("force_added_mass", s.f_adm), ("moment_translational", s.m_tra), ("moment_rotational", s.m_rot), ("moment_added_mass", s.m_adm), ("inertial_force", s.f_inr), ("body_drag", s.f_body)] {
+    for (k, x) in [
+        ("force_translational", s.f_tra),
+        ("force_rotational", s.f_rot),
+        ("force_added_mass", s.f_adm),
+        ("moment_translational", s.m_tra),
+        ("moment_rotational", s.m_rot),
+        ("moment_added_mass", s.m_adm),
+        ("inertial_force", s.f_inr),
+        ("body_drag", s.f_body),
+    ] {
         ser.set_item(k, x.into_pyarray(py).reshape([n, 3])?)?;
     }
-    for (k, x) in [("inertial_power", s.p_inr), ("profile_power", s.p_pro), ("parasite_power", s.p_par), ("chi_e", s.chi_e), ("speed_r2", s.v_r2), ("alpha_e_r2", s.alpha_e_r2)] {
+    for (k, x) in [
+        ("inertial_power", s.p_inr),
+        ("profile_power", s.p_pro),
+        ("parasite_power", s.p_par),
+        ("chi_e", s.chi_e),
+        ("speed_r2", s.v_r2),
+        ("alpha_e_r2", s.alpha_e_r2),
+    ] {
         ser.set_item(k, x.into_pyarray(py))?;
     }
     d.set_item("series", ser)?;
@@ -218,16 +270,23 @@ fn series_dict<'py>(py: Python<'py>, s: Series, m: &Summary) -> PyResult<Bound<'
 
 /// The `(7, 7)` coefficient table as `Coeffs`.
 fn coeffs_arg(coeffs: &PyReadonlyArray2<f64>) -> PyResult<Coeffs> {
-    let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be a contiguous (7, 7) array"))?;
+    let a = coeffs
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("coeffs must be a contiguous (7, 7) array"))?;
     if a.len() != N_VARS * N_COEFFS || coeffs.shape()[0] != N_VARS {
-        return Err(PyValueError::new_err(format!("coeffs must have shape (7, 7), got {:?}", coeffs.shape())));
+        return Err(PyValueError::new_err(format!(
+            "coeffs must have shape (7, 7), got {:?}",
+            coeffs.shape()
+        )));
     }
     Ok(coeffs_from(a))
 }
 
 /// Sample Fourier kinematics: (7, 7) coefficients -> (7, 3, N) states.
 #[pyfunction]
-fn sample_fourier<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, n_samples: usize) -> PyResult<Bound<'py, PyAny>> {
+fn sample_fourier<'py>(
+    py: Python<'py>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, n_samples: usize,
+) -> PyResult<Bound<'py, PyAny>> {
     guard(|| {
         let c = coeffs_arg(&coeffs)?;
         let s = kinematics::try_sample_fourier(&c, n, beta_r, n_samples).map_err(err)?;
@@ -240,8 +299,8 @@ fn sample_fourier<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<f64>, n: f64, b
 #[pyo3(signature = (model, coeffs, n, beta_r, k_l, k_d, n_samples, with_power=true))]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_fourier<'py>(
-    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, k_l: f64, k_d: f64, n_samples: usize,
-    with_power: bool,
+    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64,
+    beta_r: f64, k_l: f64, k_d: f64, n_samples: usize, with_power: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
@@ -265,26 +324,41 @@ fn evaluate_fourier<'py>(
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn mean_jacobian<'py>(
-    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64, beta_r: f64, k_l: f64, k_d: f64,
-    dcoeffs: PyReadonlyArray3<f64>, dn: PyReadonlyArray1<f64>, dbeta_r: PyReadonlyArray1<f64>, dk_l: PyReadonlyArray1<f64>,
-    dk_d: PyReadonlyArray1<f64>, n_samples: usize, with_power: bool, parallel: bool,
+    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64,
+    beta_r: f64, k_l: f64, k_d: f64, dcoeffs: PyReadonlyArray3<f64>, dn: PyReadonlyArray1<f64>,
+    dbeta_r: PyReadonlyArray1<f64>, dk_l: PyReadonlyArray1<f64>, dk_d: PyReadonlyArray1<f64>,
+    n_samples: usize, with_power: bool, parallel: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
         let pt = tangent::Point { coeffs: coeffs_arg(&coeffs)?, n, beta_r, k_l, k_d };
         let shape = dcoeffs.shape().to_vec();
         if shape[1] != N_VARS || shape[2] != N_COEFFS {
-            return Err(PyValueError::new_err(format!("dcoeffs must have shape (P, 7, 7), got {shape:?}")));
+            return Err(PyValueError::new_err(format!(
+                "dcoeffs must have shape (P, 7, 7), got {shape:?}"
+            )));
         }
         let p = shape[0];
         if p > limits::MAX_DIRECTIONS {
-            return Err(PyValueError::new_err(format!("at most {} directions, got {p}", limits::MAX_DIRECTIONS)));
+            return Err(PyValueError::new_err(format!(
+                "at most {} directions, got {p}",
+                limits::MAX_DIRECTIONS
+            )));
         }
-        let a = dcoeffs.as_slice().map_err(|_| PyValueError::new_err("dcoeffs must be contiguous"))?;
-        let (dn, db, dl, dd) = (slice("dn", &dn)?, slice("dbeta_r", &dbeta_r)?, slice("dk_L", &dk_l)?, slice("dk_D", &dk_d)?);
+        let a =
+            dcoeffs.as_slice().map_err(|_| PyValueError::new_err("dcoeffs must be contiguous"))?;
+        let (dn, db, dl, dd) = (
+            slice("dn", &dn)?,
+            slice("dbeta_r", &dbeta_r)?,
+            slice("dk_L", &dk_l)?,
+            slice("dk_D", &dk_d)?,
+        );
         for (name, x) in [("dn", dn), ("dbeta_r", db), ("dk_L", dl), ("dk_D", dd)] {
             if x.len() != p {
-                return Err(PyValueError::new_err(format!("{name} has {} entries but there are {p} directions", x.len())));
+                return Err(PyValueError::new_err(format!(
+                    "{name} has {} entries but there are {p} directions",
+                    x.len()
+                )));
             }
         }
         let dirs: Vec<tangent::Direction> = (0..p)
@@ -293,8 +367,15 @@ fn mean_jacobian<'py>(
                 tangent::Direction { coeffs: c, n: dn[j], beta_r: db[j], k_l: dl[j], k_d: dd[j] }
             })
             .collect();
-        let jac = py.detach(|| tangent::jacobian(&m.moth, &pt, &dirs, n_samples, &m.consts, &m.opts, with_power, parallel)).map_err(err)?;
-        let flat: Vec<f64> = (0..tangent::N_OUT).flat_map(|q| jac.d.iter().map(move |d| d[q])).collect();
+        let jac = py
+            .detach(|| {
+                tangent::jacobian(
+                    &m.moth, &pt, &dirs, n_samples, &m.consts, &m.opts, with_power, parallel,
+                )
+            })
+            .map_err(err)?;
+        let flat: Vec<f64> =
+            (0..tangent::N_OUT).flat_map(|q| jac.d.iter().map(move |d| d[q])).collect();
         let d = PyDict::new(py);
         d.set_item("outputs", tangent::OUTPUTS.to_vec())?;
         d.set_item("values", jac.value.to_vec().into_pyarray(py))?;
@@ -307,10 +388,13 @@ fn mean_jacobian<'py>(
 fn states_arg(states: &PyReadonlyArray3<f64>, period: f64, beta_r: f64) -> PyResult<States> {
     let shape = states.shape().to_vec();
     if shape[0] != N_VARS || shape[1] != 3 {
-        return Err(PyValueError::new_err(format!("states must have shape (7, 3, N), got {shape:?}")));
+        return Err(PyValueError::new_err(format!(
+            "states must have shape (7, 3, N), got {shape:?}"
+        )));
     }
     limits::check_n_samples(shape[2]).map_err(err)?;
-    let data = states.as_slice().map_err(|_| PyValueError::new_err("states must be contiguous"))?.to_vec();
+    let data =
+        states.as_slice().map_err(|_| PyValueError::new_err("states must be contiguous"))?.to_vec();
     States::from_data(data, period, beta_r).map_err(err)
 }
 
@@ -319,13 +403,15 @@ fn states_arg(states: &PyReadonlyArray3<f64>, period: f64, beta_r: f64) -> PyRes
 #[pyo3(signature = (model, states, period, beta_r, k_l, k_d, with_power=true))]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_states<'py>(
-    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
-    with_power: bool,
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64,
+    beta_r: f64, k_l: f64, k_d: f64, with_power: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
         let st = states_arg(&states, period, beta_r)?;
-        let (s, sm) = py.detach(|| model::evaluate_with(&m.moth, &st, k_l, k_d, &m.consts, &m.opts, with_power)).map_err(err)?;
+        let (s, sm) = py
+            .detach(|| model::evaluate_with(&m.moth, &st, k_l, k_d, &m.consts, &m.opts, with_power))
+            .map_err(err)?;
         series_dict(py, s, &sm)
     })
 }
@@ -333,12 +419,15 @@ fn evaluate_states<'py>(
 /// Term forces and moments `(T, N, 3)` from sampled states (7, 3, N), with their names.
 #[pyfunction]
 fn term_forces<'py>(
-    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64,
+    beta_r: f64, k_l: f64, k_d: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
         let st = states_arg(&states, period, beta_r)?;
-        let out = py.detach(|| model::term_series(&m.moth, &st, k_l, k_d, &m.consts, &m.opts)).map_err(err)?;
+        let out = py
+            .detach(|| model::term_series(&m.moth, &st, k_l, k_d, &m.consts, &m.opts))
+            .map_err(err)?;
         let d = PyDict::new(py);
         let t = model::N_TERMS;
         d.set_item("names", model::TERM_NAMES.to_vec())?;
@@ -355,27 +444,43 @@ fn term_forces<'py>(
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_batch_states<'py>(
-    py: Python<'py>, model: &Bound<'py, PyModel>, states: Vec<PyReadonlyArray3<'py, f64>>, period: PyReadonlyArray1<f64>,
-    beta_r: PyReadonlyArray1<f64>, k_l: PyReadonlyArray1<f64>, k_d: PyReadonlyArray1<f64>, with_power: bool,
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: Vec<PyReadonlyArray3<'py, f64>>,
+    period: PyReadonlyArray1<f64>, beta_r: PyReadonlyArray1<f64>, k_l: PyReadonlyArray1<f64>,
+    k_d: PyReadonlyArray1<f64>, with_power: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
         let b = states.len();
         limits::check_batch(b).map_err(err)?;
-        let total = states.iter().fold(0usize, |acc, s| acc.saturating_add(s.shape().get(2).copied().unwrap_or(0)));
+        let total = states
+            .iter()
+            .fold(0usize, |acc, s| acc.saturating_add(s.shape().get(2).copied().unwrap_or(0)));
         limits::check_batch_samples(total).map_err(err)?;
-        let (period, beta_r, k_l, k_d) = (slice("period", &period)?, slice("beta_r", &beta_r)?, slice("k_L", &k_l)?, slice("k_D", &k_d)?);
+        let (period, beta_r, k_l, k_d) = (
+            slice("period", &period)?,
+            slice("beta_r", &beta_r)?,
+            slice("k_L", &k_l)?,
+            slice("k_D", &k_d)?,
+        );
         for (name, x) in [("period", period), ("beta_r", beta_r), ("k_L", k_l), ("k_D", k_d)] {
             if x.len() != b {
-                return Err(PyValueError::new_err(format!("{name} has {} entries but the batch has {b}", x.len())));
+                return Err(PyValueError::new_err(format!(
+                    "{name} has {} entries but the batch has {b}",
+                    x.len()
+                )));
             }
         }
         let mut items = Vec::with_capacity(b);
         for (i, s) in states.iter().enumerate() {
-            let st = states_arg(s, period[i], beta_r[i]).map_err(|e| PyValueError::new_err(format!("batch item {i}: {e}")))?;
+            let st = states_arg(s, period[i], beta_r[i])
+                .map_err(|e| PyValueError::new_err(format!("batch item {i}: {e}")))?;
             items.push(StatesItem { states: st, k_l: k_l[i], k_d: k_d[i] });
         }
-        let out = py.detach(|| batch::evaluate_batch_states(&m.moth, &items, &m.consts, &m.opts, with_power)).map_err(err)?;
+        let out = py
+            .detach(|| {
+                batch::evaluate_batch_states(&m.moth, &items, &m.consts, &m.opts, with_power)
+            })
+            .map_err(err)?;
         batch_dict(py, &out)
     })
 }
@@ -383,16 +488,24 @@ fn evaluate_batch_states<'py>(
 /// Per-strip forces of the right wing from sampled states (7, 3, N).
 #[pyfunction]
 fn strip_forces<'py>(
-    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64, beta_r: f64, k_l: f64, k_d: f64,
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64,
+    beta_r: f64, k_l: f64, k_d: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
         limits::check_strip_samples(states.shape()[2], m.moth.strips.n_strips).map_err(err)?;
         let st = states_arg(&states, period, beta_r)?;
-        let out = py.detach(|| model::strip_series(&m.moth, &st, k_l, k_d, &m.consts, &m.opts)).map_err(err)?;
+        let out = py
+            .detach(|| model::strip_series(&m.moth, &st, k_l, k_d, &m.consts, &m.opts))
+            .map_err(err)?;
         let (n, ns) = (out.n, out.n_strips);
         let d = PyDict::new(py);
-        for (name, v) in [("lift", out.lift), ("drag", out.drag), ("rotational", out.rotational), ("added_mass", out.added_mass)] {
+        for (name, v) in [
+            ("lift", out.lift),
+            ("drag", out.drag),
+            ("rotational", out.rotational),
+            ("added_mass", out.added_mass),
+        ] {
             d.set_item(name, v.into_pyarray(py).reshape([n, ns, 3])?)?;
         }
         d.set_item("alpha_e", out.alpha_e.into_pyarray(py).reshape([n, ns])?)?;
@@ -404,29 +517,47 @@ fn strip_forces<'py>(
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_batch<'py>(
-    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray3<f64>, n: PyReadonlyArray1<f64>, beta_r: PyReadonlyArray1<f64>,
-    k_l: PyReadonlyArray1<f64>, k_d: PyReadonlyArray1<f64>, n_samples: usize, with_power: bool,
+    py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray3<f64>,
+    n: PyReadonlyArray1<f64>, beta_r: PyReadonlyArray1<f64>, k_l: PyReadonlyArray1<f64>,
+    k_d: PyReadonlyArray1<f64>, n_samples: usize, with_power: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
         let shape = coeffs.shape().to_vec();
         if shape[1] != N_VARS || shape[2] != N_COEFFS {
-            return Err(PyValueError::new_err(format!("coeffs must have shape (B, 7, 7), got {shape:?}")));
+            return Err(PyValueError::new_err(format!(
+                "coeffs must have shape (B, 7, 7), got {shape:?}"
+            )));
         }
         let b = shape[0];
         limits::check_batch(b).map_err(err)?;
         limits::check_n_samples(n_samples).map_err(err)?;
-        let a = coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be contiguous"))?;
-        let (n, beta_r, k_l, k_d) = (slice("n", &n)?, slice("beta_r", &beta_r)?, slice("k_L", &k_l)?, slice("k_D", &k_d)?);
+        let a =
+            coeffs.as_slice().map_err(|_| PyValueError::new_err("coeffs must be contiguous"))?;
+        let (n, beta_r, k_l, k_d) =
+            (slice("n", &n)?, slice("beta_r", &beta_r)?, slice("k_L", &k_l)?, slice("k_D", &k_d)?);
         for (name, x) in [("n", n), ("beta_r", beta_r), ("k_L", k_l), ("k_D", k_d)] {
             if x.len() != b {
-                return Err(PyValueError::new_err(format!("{name} has {} entries but the batch has {b}", x.len())));
+                return Err(PyValueError::new_err(format!(
+                    "{name} has {} entries but the batch has {b}",
+                    x.len()
+                )));
             }
         }
         let params: Vec<Params> = (0..b)
-            .map(|i| Params { coeffs: coeffs_from(&a[i * N_VARS * N_COEFFS..(i + 1) * N_VARS * N_COEFFS]), n: n[i], beta_r: beta_r[i], k_l: k_l[i], k_d: k_d[i] })
+            .map(|i| Params {
+                coeffs: coeffs_from(&a[i * N_VARS * N_COEFFS..(i + 1) * N_VARS * N_COEFFS]),
+                n: n[i],
+                beta_r: beta_r[i],
+                k_l: k_l[i],
+                k_d: k_d[i],
+            })
             .collect();
-        let out = py.detach(|| batch::evaluate_batch(&m.moth, &params, n_samples, &m.consts, &m.opts, with_power)).map_err(err)?;
+        let out = py
+            .detach(|| {
+                batch::evaluate_batch(&m.moth, &params, n_samples, &m.consts, &m.opts, with_power)
+            })
+            .map_err(err)?;
         batch_dict(py, &out)
     })
 }
@@ -434,7 +565,9 @@ fn evaluate_batch<'py>(
 fn batch_dict<'py>(py: Python<'py>, out: &[Summary]) -> PyResult<Bound<'py, PyDict>> {
     let b = out.len();
     let d = PyDict::new(py);
-    let vec3 = |f: fn(&Summary) -> nalgebra::Vector3<f64>| -> Vec<f64> { out.iter().flat_map(|s| f(s).as_slice().to_vec()).collect() };
+    let vec3 = |f: fn(&Summary) -> nalgebra::Vector3<f64>| -> Vec<f64> {
+        out.iter().flat_map(|s| f(s).as_slice().to_vec()).collect()
+    };
     d.set_item("force_mean", vec3(|s| s.force()).into_pyarray(py).reshape([b, 3])?)?;
     d.set_item("moment_mean", vec3(|s| s.moment()).into_pyarray(py).reshape([b, 3])?)?;
     d.set_item("inertial_force_mean", vec3(|s| s.f_inr).into_pyarray(py).reshape([b, 3])?)?;
@@ -445,13 +578,18 @@ fn batch_dict<'py>(py: Python<'py>, out: &[Summary]) -> PyResult<Bound<'py, PyDi
     d.set_item("parasite", col(|s| s.p_par).into_pyarray(py))?;
     d.set_item("total", col(|s| s.p_tot).into_pyarray(py))?;
     d.set_item("mean_abs_inertial_power", col(|s| s.p_inr_abs).into_pyarray(py))?;
-    d.set_item("induced_defined", out.iter().map(|s| s.induced_defined).collect::<Vec<bool>>().into_pyarray(py))?;
+    d.set_item(
+        "induced_defined",
+        out.iter().map(|s| s.induced_defined).collect::<Vec<bool>>().into_pyarray(py),
+    )?;
     Ok(d)
 }
 
 /// The kernel's wing-to-body rotation `R_w^b` (for checking the conventions from Python).
 #[pyfunction]
-fn rotation_wb<'py>(py: Python<'py>, beta_r: f64, beta: f64, phi: f64, theta: f64) -> PyResult<Bound<'py, PyAny>> {
+fn rotation_wb<'py>(
+    py: Python<'py>, beta_r: f64, beta: f64, phi: f64, theta: f64,
+) -> PyResult<Bound<'py, PyAny>> {
     guard(|| {
         let r = crate::frames::r_wb(beta_r, beta, phi, theta);
         let rows: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])).collect();

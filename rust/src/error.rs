@@ -68,7 +68,13 @@ mod tests {
         assert!(e.contains(": static;"), "{e}");
         // A panic on a rayon worker is resumed on the caller, and caught there too.
         use rayon::prelude::*;
-        let e = catch_panic(|| (0..64).into_par_iter().map(|i| if i == 40 { panic!("item {i}") } else { i }).sum::<i32>()).unwrap_err();
+        let e = catch_panic(|| {
+            (0..64)
+                .into_par_iter()
+                .map(|i| if i == 40 { panic!("item {i}") } else { i })
+                .sum::<i32>()
+        })
+        .unwrap_err();
         assert!(e.contains("item 40"), "{e}");
     }
 }

@@ -10,7 +10,9 @@ use crate::frames::{M3, V3};
 /// Right wing's inertial force on the body (b frame, N) and power supplied to it (W).
 ///
 /// `s1 = sum c r dr`, `s2 = sum c r^2 dr` (moments of area, m^3 and m^4).
-pub fn inertial(r_wb: &M3, omega: &V3, domega: &V3, wing_mass: f64, area: f64, s1: f64, s2: f64) -> (V3, f64) {
+pub fn inertial(
+    r_wb: &M3, omega: &V3, domega: &V3, wing_mass: f64, area: f64, s1: f64, s2: f64,
+) -> (V3, f64) {
     let y = V3::new(0.0, 1.0, 0.0);
     let v_hat = omega.cross(&y);
     let a_hat = domega.cross(&y) + omega.cross(&v_hat);
@@ -23,7 +25,9 @@ pub fn inertial(r_wb: &M3, omega: &V3, domega: &V3, wing_mass: f64, area: f64, s
 /// [`inertial`] given only the rows `r0`, `r2` of `R_w^b`: the force's body x and z components
 /// (the y component cancels between the wings) and the power, `(f_x, f_z, power)`.
 #[inline]
-pub fn inertial_rows(r0: &V3, r2: &V3, omega: &V3, domega: &V3, wing_mass: f64, area: f64, s1: f64, s2: f64) -> (f64, f64, f64) {
+pub fn inertial_rows(
+    r0: &V3, r2: &V3, omega: &V3, domega: &V3, wing_mass: f64, area: f64, s1: f64, s2: f64,
+) -> (f64, f64, f64) {
     // Omega x y = (-Omega_z, 0, Omega_x)
     let v_hat = V3::new(-omega.z, 0.0, omega.x);
     let a_hat = V3::new(-domega.z, 0.0, domega.x) + omega.cross(&v_hat);

@@ -102,7 +102,8 @@ impl States {
     /// `max - min` of a variable's samples.
     pub fn peak_to_peak(&self, var: usize) -> f64 {
         let x = self.get(var, 0);
-        let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+        let (lo, hi) =
+            x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
         hi - lo
     }
 }
@@ -171,9 +172,14 @@ impl PhaseTable {
     /// `cos` and `sin` of `2 pi k i / n`: one `sin_cos` per phase, the harmonics by reducing
     /// `k i` modulo `n` (exact in integers, so harmonic k's values are harmonic 1's, reordered).
     pub fn new(n: usize) -> Self {
-        let (s1, c1): (Vec<f64>, Vec<f64>) = (0..n).map(|m| (2.0 * PI * m as f64 / n as f64).sin_cos()).unzip();
+        let (s1, c1): (Vec<f64>, Vec<f64>) =
+            (0..n).map(|m| (2.0 * PI * m as f64 / n as f64).sin_cos()).unzip();
         let pick = |k: usize, t: &[f64]| -> Vec<f64> { (0..n).map(|i| t[(k * i) % n]).collect() };
-        PhaseTable { n, cos: [pick(1, &c1), pick(2, &c1), pick(3, &c1)], sin: [pick(1, &s1), pick(2, &s1), pick(3, &s1)] }
+        PhaseTable {
+            n,
+            cos: [pick(1, &c1), pick(2, &c1), pick(3, &c1)],
+            sin: [pick(1, &s1), pick(2, &s1), pick(3, &s1)],
+        }
     }
 }
 
@@ -189,7 +195,9 @@ pub fn check_fourier(coeffs: &Coeffs, n_hz: f64, beta_r: f64) -> Result<(), Mode
 
 /// Sample Fourier series at `t_i = i / (n N)` into `out` (whose `n` must equal `table.n`),
 /// with analytic derivatives. Allocation-free.
-pub fn sample_fourier_into(coeffs: &Coeffs, n_hz: f64, beta_r: f64, table: &PhaseTable, out: &mut States) {
+pub fn sample_fourier_into(
+    coeffs: &Coeffs, n_hz: f64, beta_r: f64, table: &PhaseTable, out: &mut States,
+) {
     debug_assert_eq!(out.n, table.n);
     out.period = 1.0 / n_hz;
     out.beta_r = beta_r;
@@ -246,7 +254,8 @@ fn sample_series(coeffs: &Coeffs, n_hz: f64, table: &PhaseTable, out: &mut State
     const B: usize = 8;
     let n = table.n;
     let rows = row_factors(coeffs, n_hz);
-    let cols = [&table.cos[0], &table.cos[1], &table.cos[2], &table.sin[0], &table.sin[1], &table.sin[2]];
+    let cols =
+        [&table.cos[0], &table.cos[1], &table.cos[2], &table.sin[0], &table.sin[1], &table.sin[2]];
     let whole = n - n % B;
     for i0 in (0..whole).step_by(B) {
         let mut h = [[0.0; B]; 2 * ORDER];
@@ -287,7 +296,11 @@ unsafe fn sample_series_512(coeffs: &Coeffs, n_hz: f64, table: &PhaseTable, out:
 fn harmonics(n_hz: f64, t: f64) -> [(f64, f64); ORDER] {
     let (s1, c1) = (2.0 * PI * n_hz * t).sin_cos();
     let s1sq = s1 * s1;
-    [(s1, c1), (2.0 * s1 * c1, 1.0 - 2.0 * s1sq), (s1 * (3.0 - 4.0 * s1sq), c1 * (1.0 - 4.0 * s1sq))]
+    [
+        (s1, c1),
+        (2.0 * s1 * c1, 1.0 - 2.0 * s1sq),
+        (s1 * (3.0 - 4.0 * s1sq), c1 * (1.0 - 4.0 * s1sq)),
+    ]
 }
 
 /// A series' value and first and second time derivatives at time `t` (s).
@@ -317,11 +330,14 @@ pub const EXTREMUM_GRID: usize = 256;
 /// per `cos_k` then per `sin_k` (k = 1, 2, 3): the same numbers as [`series_at`]'s at those
 /// phases, without a `sin_cos` per point and call.
 fn grid_harmonics() -> &'static [[f64; EXTREMUM_GRID]; 2 * ORDER] {
-    static GRID: std::sync::OnceLock<[[f64; EXTREMUM_GRID]; 2 * ORDER]> = std::sync::OnceLock::new();
+    static GRID: std::sync::OnceLock<[[f64; EXTREMUM_GRID]; 2 * ORDER]> =
+        std::sync::OnceLock::new();
     GRID.get_or_init(|| {
         let mut g = [[0.0; EXTREMUM_GRID]; 2 * ORDER];
         for i in 0..EXTREMUM_GRID {
-            for (k, (sn, cs)) in harmonics(1.0, i as f64 / EXTREMUM_GRID as f64).into_iter().enumerate() {
+            for (k, (sn, cs)) in
+                harmonics(1.0, i as f64 / EXTREMUM_GRID as f64).into_iter().enumerate()
+            {
                 (g[k][i], g[ORDER + k][i]) = (cs, sn);
             }
         }
@@ -450,7 +466,9 @@ pub fn peak_to_peak_exact(c: &[f64; N_COEFFS], _n_hz: f64, _samples: &[f64]) -> 
 }
 
 /// [`sample_fourier`] after checking the parameters and `n_samples` (before allocating).
-pub fn try_sample_fourier(coeffs: &Coeffs, n_hz: f64, beta_r: f64, n_samples: usize) -> Result<States, ModelError> {
+pub fn try_sample_fourier(
+    coeffs: &Coeffs, n_hz: f64, beta_r: f64, n_samples: usize,
+) -> Result<States, ModelError> {
     crate::limits::check_n_samples(n_samples)?;
     check_fourier(coeffs, n_hz, beta_r)?;
     Ok(sample_fourier(coeffs, n_hz, beta_r, n_samples))
@@ -479,7 +497,16 @@ mod tests {
         let (s_min, _) = extremum(&c, -1.0);
         assert!((s_min - 0.49266).abs() < 1e-4 || (s_min - 0.50734).abs() < 1e-4, "{s_min}");
         for nn in [16, 64, 512] {
-            let st = sample_fourier(&{ let mut k = [[0.0; 7]; 7]; k[PHI] = c; k }, 25.0, 0.0, nn);
+            let st = sample_fourier(
+                &{
+                    let mut k = [[0.0; 7]; 7];
+                    k[PHI] = c;
+                    k
+                },
+                25.0,
+                0.0,
+                nn,
+            );
             assert_relative_eq!(st.phi_pp(), 1.480469789225722, epsilon = 1e-13);
         }
     }
@@ -586,7 +613,11 @@ mod tests {
                 s += step.clamp(-h, h);
             }
             let v = sign * series_at(c, 1.0, s).0;
-            if v >= x[i] { (s, v) } else { (i as f64 * h, x[i]) }
+            if v >= x[i] {
+                (s, v)
+            } else {
+                (i as f64 * h, x[i])
+            }
         };
         let top = (0..m).fold(0, |b, i| if x[i] > x[b] { i } else { b });
         let mut best = refine(top);

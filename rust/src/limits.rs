@@ -98,8 +98,14 @@ mod tests {
         assert!(check_n_samples(1).is_ok());
         assert!(check_n_samples(1_000_000).is_ok());
         assert_eq!(check_n_samples(0).unwrap_err().0, "n_samples must be >= 1");
-        assert_eq!(check_n_samples(1_000_001).unwrap_err().0, "n_samples must be <= 1000000, got 1000001");
-        assert!(check_n_samples(usize::MAX).unwrap_err().0.contains("n_samples must be <= 1000000"));
+        assert_eq!(
+            check_n_samples(1_000_001).unwrap_err().0,
+            "n_samples must be <= 1000000, got 1000001"
+        );
+        assert!(check_n_samples(usize::MAX)
+            .unwrap_err()
+            .0
+            .contains("n_samples must be <= 1000000"));
         assert!(check_n_strips(100_000).is_ok());
         assert!(check_n_strips(100_001).unwrap_err().0.contains("100001 strips; at most 100000"));
         assert!(check_batch(1_000_000).is_ok());
@@ -107,7 +113,10 @@ mod tests {
         assert!(check_batch(1_000_001).unwrap_err().0.contains("1000001 items; at most 1000000"));
         // 10^7 exactly is allowed; one more strip-sample is not; no overflow at usize::MAX.
         assert!(check_strip_samples(100_000, 100).is_ok());
-        assert!(check_strip_samples(100_001, 100).unwrap_err().0.contains("= 10000100 strip-samples"));
+        assert!(check_strip_samples(100_001, 100)
+            .unwrap_err()
+            .0
+            .contains("= 10000100 strip-samples"));
         assert!(check_strip_samples(usize::MAX, usize::MAX).is_err());
     }
 
@@ -138,7 +147,10 @@ mod model_tests {
         let dr = 0.05 / n as f64;
         let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
         let tab = StripTable::new(&r, &vec![0.01; n], &vec![0.0025; n], &vec![dr; n])?;
-        Moth::new(tab, BodyParams { mass: 1e-3, wing_mass: 2e-5, length: 0.04, hinge_x: 0.0, hinge_z: 0.0 })
+        Moth::new(
+            tab,
+            BodyParams { mass: 1e-3, wing_mass: 2e-5, length: 0.04, hinge_x: 0.0, hinge_z: 0.0 },
+        )
     }
 
     fn coeffs() -> Coeffs {
@@ -162,13 +174,27 @@ mod model_tests {
             let e = try_sample_fourier(&coeffs(), 25.0, 0.0, n).unwrap_err().0;
             assert_eq!(e, format!("n_samples must be <= 1000000, got {n}"));
         }
-        assert_eq!(try_sample_fourier(&coeffs(), 25.0, 0.0, 0).unwrap_err().0, "n_samples must be >= 1");
+        assert_eq!(
+            try_sample_fourier(&coeffs(), 25.0, 0.0, 0).unwrap_err().0,
+            "n_samples must be >= 1"
+        );
         assert_eq!(try_sample_fourier(&coeffs(), 25.0, 0.0, 4).unwrap().data.len(), 7 * 3 * 4);
         let m = moth(4).unwrap();
         let p = Params { coeffs: coeffs(), n: 25.0, beta_r: 0.0, k_l: 1.0, k_d: 1.0 };
-        let e = evaluate_batch(&m, &[p], 1usize << 63, &Constants::default(), &Options::default(), true).unwrap_err().0;
+        let e = evaluate_batch(
+            &m,
+            &[p],
+            1usize << 63,
+            &Constants::default(),
+            &Options::default(),
+            true,
+        )
+        .unwrap_err()
+        .0;
         assert_eq!(e, format!("n_samples must be <= 1000000, got {}", 1usize << 63));
-        let e = evaluate_batch(&m, &[], 16, &Constants::default(), &Options::default(), true).unwrap_err().0;
+        let e = evaluate_batch(&m, &[], 16, &Constants::default(), &Options::default(), true)
+            .unwrap_err()
+            .0;
         assert_eq!(e, "the batch is empty");
         let e = States::from_data(vec![0.0; 7 * 3 * (MAX_SAMPLES + 1)], 0.04, 0.0).unwrap_err().0;
         assert_eq!(e, "n_samples must be <= 1000000, got 1000001");
@@ -178,10 +204,13 @@ mod model_tests {
     fn per_strip_forces_bound_samples_times_strips() {
         let m = moth(100).unwrap();
         let st = try_sample_fourier(&coeffs(), 25.0, 0.0, 100_001).unwrap();
-        let e = strip_series(&m, &st, 1.0, 1.0, &Constants::default(), &Options::default()).unwrap_err().0;
+        let e = strip_series(&m, &st, 1.0, 1.0, &Constants::default(), &Options::default())
+            .unwrap_err()
+            .0;
         assert!(e.contains("n_samples=100001 x n_strips=100 = 10000100 strip-samples"), "{e}");
         let st = try_sample_fourier(&coeffs(), 25.0, 0.0, 8).unwrap();
-        let out = strip_series(&m, &st, 1.0, 1.0, &Constants::default(), &Options::default()).unwrap();
+        let out =
+            strip_series(&m, &st, 1.0, 1.0, &Constants::default(), &Options::default()).unwrap();
         assert_eq!(out.lift.len(), 8 * 100 * 3);
     }
 }

@@ -71,14 +71,24 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { added_mass: AddedMassPitch::PotentialFlow, pitch_rate: PitchRate::Planar, spanwise: Spanwise::Kept, aero: Aero::default() }
+        Options {
+            added_mass: AddedMassPitch::PotentialFlow,
+            pitch_rate: PitchRate::Planar,
+            spanwise: Spanwise::Kept,
+            aero: Aero::default(),
+        }
     }
 }
 
 impl Options {
     /// The SI as printed: printed added-mass pitch term, planar rate, spanwise flow kept.
     pub fn as_printed() -> Self {
-        Options { added_mass: AddedMassPitch::AsPrinted, pitch_rate: PitchRate::Planar, spanwise: Spanwise::Kept, aero: Aero::default() }
+        Options {
+            added_mass: AddedMassPitch::AsPrinted,
+            pitch_rate: PitchRate::Planar,
+            spanwise: Spanwise::Kept,
+            aero: Aero::default(),
+        }
     }
 }
 
@@ -100,7 +110,11 @@ impl Moth {
             bail!("wing_mass must be finite and >= 0, got {}", body.wing_mass);
         }
         if !(body.mass - 2.0 * body.wing_mass > 0.0) {
-            bail!("body mass m_t - 2 m_w must be > 0 (mass={}, wing_mass={})", body.mass, body.wing_mass);
+            bail!(
+                "body mass m_t - 2 m_w must be > 0 (mass={}, wing_mass={})",
+                body.mass,
+                body.wing_mass
+            );
         }
         Ok(Moth { strips, body })
     }
@@ -109,7 +123,13 @@ impl Moth {
 impl Constants {
     /// The field names (as Python spells them) and values, in declaration order.
     pub fn fields(&self) -> [(&'static str, f64); 5] {
-        [("rho", self.rho), ("mu", self.mu), ("g", self.g), ("rho_body", self.rho_body), ("k_induced", self.k_induced)]
+        [
+            ("rho", self.rho),
+            ("mu", self.mu),
+            ("g", self.g),
+            ("rho_body", self.rho_body),
+            ("k_induced", self.k_induced),
+        ]
     }
 
     pub fn check(&self) -> Result<(), ModelError> {
@@ -210,7 +230,10 @@ struct Ctx<'a> {
 }
 
 impl<'a> Ctx<'a> {
-    fn new(moth: &'a Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool) -> Result<Self, ModelError> {
+    fn new(
+        moth: &'a Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options,
+        with_power: bool,
+    ) -> Result<Self, ModelError> {
         check_scalar("k_L", k_l, false)?;
         check_scalar("k_D", k_d, false)?;
         c.check()?;
@@ -219,7 +242,13 @@ impl<'a> Ctx<'a> {
         let (um, wm) = (st.mean(U), st.mean(W));
         let body_speed = (um * um + wm * wm).sqrt();
         let beta_mean = st.mean(BETA);
-        let v_ind0 = power::induced_speed_hover(bd.mass * c.g, c.rho, st.phi_pp(), moth.strips.length, beta_mean);
+        let v_ind0 = power::induced_speed_hover(
+            bd.mass * c.g,
+            c.rho,
+            st.phi_pp(),
+            moth.strips.length,
+            beta_mean,
+        );
         Ok(Ctx {
             beta_mean,
             body_speed,
@@ -241,7 +270,10 @@ impl<'a> Ctx<'a> {
     }
 
     /// [`Ctx::new`] with the Wagner factors of `st` when the delay is on.
-    fn with_wagner(moth: &'a Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool) -> Result<Self, ModelError> {
+    fn with_wagner(
+        moth: &'a Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options,
+        with_power: bool,
+    ) -> Result<Self, ModelError> {
         let mut cx = Ctx::new(moth, st, k_l, k_d, c, o, with_power)?;
         if let Some(scale) = o.aero.wagner {
             cx.wagner = wagner_factors(&cx, st, scale);
@@ -421,7 +453,12 @@ pub struct Workspace {
 
 impl Workspace {
     pub fn new(moth: &Moth) -> Self {
-        Workspace { sc: aero::Scratch::new(&moth.strips), n_padded: moth.strips.n_padded, trig: Vec::new(), chi_e: Vec::new() }
+        Workspace {
+            sc: aero::Scratch::new(&moth.strips),
+            n_padded: moth.strips.n_padded,
+            trig: Vec::new(),
+            chi_e: Vec::new(),
+        }
     }
 
     /// Size the buffers for `moth` and `st`, and fill the sines and cosines.
@@ -504,7 +541,11 @@ fn geom(k: &Kc, s: &State, tr: &[f64; N_TRIG]) -> Geom {
     // Rx(beta_r) y, which is M^T y = m1 in w, plus sweep and deviation; and its derivative.
     let om_a = m1 * (-s.dbeta);
     let omega = om_a + V3::new(s.dtheta, s.dphi * sth, s.dphi * cth);
-    let dom_b = V3::new(s.ddtheta, s.ddphi * sth + s.dphi * s.dtheta * cth, s.ddphi * cth - s.dphi * s.dtheta * sth);
+    let dom_b = V3::new(
+        s.ddtheta,
+        s.ddphi * sth + s.dphi * s.dtheta * cth,
+        s.ddphi * cth - s.dphi * s.dtheta * sth,
+    );
     let domega = m1 * (-s.ddbeta) - omega.cross(&om_a) + dom_b;
 
     // Relative airflow V = A + B r in w [2]; the hinge l1 = Ry(chi) (x_l, 0, z_l) from the COM.
@@ -550,7 +591,10 @@ const N_SUMS: usize = aero::N_LANE_SUMS;
 /// ([`flow_of`]; columns past `m` hold valid numbers, whose sums are not used); otherwise the
 /// general loops, a sample at a time, from its [`Geom`] (`g(j)`).
 #[inline(always)]
-fn block_sums(cx: &Ctx, kc: &Kc, i0: usize, m: usize, fl: &[[f64; BLK]; N_FLOW], g: impl Fn(usize) -> Geom, sc: &mut aero::Scratch) -> [[f64; BLK]; N_SUMS] {
+fn block_sums(
+    cx: &Ctx, kc: &Kc, i0: usize, m: usize, fl: &[[f64; BLK]; N_FLOW], g: impl Fn(usize) -> Geom,
+    sc: &mut aero::Scratch,
+) -> [[f64; BLK]; N_SUMS] {
     let tab = &cx.moth.strips;
     if cx.fast {
         let k_l = std::array::from_fn(|j| cx.k_l_at(i0 + j.min(m - 1)));
@@ -559,9 +603,22 @@ fn block_sums(cx: &Ctx, kc: &Kc, i0: usize, m: usize, fl: &[[f64; BLK]; N_FLOW],
     let mut sm = [[0.0; BLK]; N_SUMS];
     for j in 0..m {
         let g = g(j);
-        let s = aero::strip_sums_polar(tab, g.a.into(), g.b_full.into(), &g.plate, &cx.o.aero, cx.k_l_at(i0 + j), cx.k_d, sc);
+        let s = aero::strip_sums_polar(
+            tab,
+            g.a.into(),
+            g.b_full.into(),
+            &g.plate,
+            &cx.o.aero,
+            cx.k_l_at(i0 + j),
+            cx.k_d,
+            sc,
+        );
         let ar = profile_flow(kc, &g);
-        let pro = if cx.profile() { aero::profile_sums(tab, ar.into(), g.b_full.into(), sc) } else { (0.0, 0.0, 0.0) };
+        let pro = if cx.profile() {
+            aero::profile_sums(tab, ar.into(), g.b_full.into(), sc)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
         for (row, v) in sm.iter_mut().zip(s.row([pro.0, pro.1, pro.2])) {
             row[j] = v;
         }
@@ -573,7 +630,9 @@ fn block_sums(cx: &Ctx, kc: &Kc, i0: usize, m: usize, fl: &[[f64; BLK]; N_FLOW],
 /// sample's [`Geom`] `g` into forces and moments, with inertia, the flow at `r2`, the profile
 /// power and the body's drag (`chi_e` its angle of attack). Branch-free, as [`geom`].
 #[inline(always)]
-fn finish(k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom, sm: &[f64; N_SUMS]) -> SampleOut {
+fn finish(
+    k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom, sm: &[f64; N_SUMS],
+) -> SampleOut {
     let (sch, cch, sal, cal) = (tr[0], tr[1], tr[8], tr[9]);
     let [tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth, pro0, pro1, pro2] = *sm;
     let (n_w, a, b, ah1, ah2, plate) = (g.n_w, g.a, g.b_full, g.ah1, g.ah2, &g.plate);
@@ -590,7 +649,11 @@ fn finish(k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom, sm: &[f64
     let damped = k.rotational_drag != 0.0;
     let damp = |v: V3, i: usize| {
         let vd = v + n_w * (kd * k.rdamp[i]);
-        if damped { vd } else { v }
+        if damped {
+            vd
+        } else {
+            v
+        }
     };
     let (f_rot, r_rot, h_rot) = (damp(f_rot, 0), damp(r_rot, 1), damp(h_rot, 2));
     // Added mass [15]-[16].
@@ -601,14 +664,16 @@ fn finish(k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom, sm: &[f64
     let r_adm = n_w * (ka * k1);
     let h_adm = n_w * (ka * kh);
     // Moments about the COM [25]-[27]: (l1 + r y + d b) x dF, summed.
-    let mom = |f: V3, rf: V3, df: V3| g.l1_w.cross(&f) + y_cross(&rf) - cross_xz(&df, plate.bx, plate.bz);
+    let mom =
+        |f: V3, rf: V3, df: V3| g.l1_w.cross(&f) + y_cross(&rf) - cross_xz(&df, plate.bx, plate.bz);
     // Both wings, body frame: (2 r0 . f, 0, 2 r2 . f) and (0, 2 r1 . m, 0).
     let (r0, r1, r2) = (g.r0, g.r1, g.r2);
     let both_f = |f: V3| V3::new(2.0 * r0.dot(&f), 0.0, 2.0 * r2.dot(&f));
     let both_m = |m: V3| V3::new(0.0, 2.0 * r1.dot(&m), 0.0);
 
     // Inertia (inertia::inertial with the rows of R).
-    let (fi_x, fi_z, p_inr) = inertia::inertial_rows(&r0, &r2, &g.omega, &g.domega, k.wing_mass, k.area, k.s1, k.s2);
+    let (fi_x, fi_z, p_inr) =
+        inertia::inertial_rows(&r0, &r2, &g.omega, &g.domega, k.wing_mass, k.area, k.s1, k.s2);
 
     // |V| and angle of attack at r2 (full airflow).
     let v2 = g.a_full + b * k.r2;
@@ -625,7 +690,8 @@ fn finish(k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom, sm: &[f64
     let (p_pro_unit, f_pro_z_unit) = if pro { (p_unit, fz_unit) } else { (0.0, 0.0) };
     // Parasite [41]-[46].
     let cos_chi_e = power::cos_body_angle_of_attack(sch, cch, s.u, s.w);
-    let f_body = V3::from(power::body_drag_with_cos(rho, chi_e, cos_chi_e, k.length, k.width, s.u, s.w));
+    let f_body =
+        V3::from(power::body_drag_with_cos(rho, chi_e, cos_chi_e, k.length, k.width, s.u, s.w));
     let p_par = -(f_body.x * s.u + f_body.z * s.w);
 
     SampleOut {
@@ -749,7 +815,8 @@ const N_IN: usize = 3 * N_VARS + N_TRIG + 1;
 fn load_block(st: &States, ws: &Workspace, i0: usize, m: usize, x: &mut [[f64; BLK]; N_IN]) {
     let n = st.n;
     let rows = (0..3 * N_VARS).map(|k| &st.data[k * n..(k + 1) * n]);
-    let rows = rows.chain((0..N_TRIG).map(|k| &ws.trig[k * n..(k + 1) * n])).chain([&ws.chi_e[..n]]);
+    let rows =
+        rows.chain((0..N_TRIG).map(|k| &ws.trig[k * n..(k + 1) * n])).chain([&ws.chi_e[..n]]);
     for (xr, src) in x.iter_mut().zip(rows) {
         if m == BLK {
             // Element by element: vector moves (a slice copy here became a memcpy call).
@@ -775,8 +842,28 @@ const N_OUT: usize = 22;
 #[inline(always)]
 fn store_out(o: &mut [[f64; BLK]; N_OUT], j: usize, v: &SampleOut) {
     let vals = [
-        v.f_tra.x, v.f_tra.z, v.f_rot.x, v.f_rot.z, v.f_adm.x, v.f_adm.z, v.m_tra.y, v.m_rot.y, v.m_adm.y, v.f_inr.x, v.f_inr.z,
-        v.p_inr, v.p_pro_unit, v.f_pro_z_unit, v.p_par, v.f_body.x, v.f_body.y, v.f_body.z, v.chi_e, v.v_r2, v.cos_alpha_e_r2, 0.0,
+        v.f_tra.x,
+        v.f_tra.z,
+        v.f_rot.x,
+        v.f_rot.z,
+        v.f_adm.x,
+        v.f_adm.z,
+        v.m_tra.y,
+        v.m_rot.y,
+        v.m_adm.y,
+        v.f_inr.x,
+        v.f_inr.z,
+        v.p_inr,
+        v.p_pro_unit,
+        v.f_pro_z_unit,
+        v.p_par,
+        v.f_body.x,
+        v.f_body.y,
+        v.f_body.z,
+        v.chi_e,
+        v.v_r2,
+        v.cos_alpha_e_r2,
+        0.0,
     ];
     for (row, x) in o.iter_mut().zip(vals) {
         row[j] = x;
@@ -815,7 +902,9 @@ fn load_out(o: &[[f64; BLK]; N_OUT], j: usize) -> SampleOut {
 /// block's columns in stack arrays, without branches or aliasing, which the compiler
 /// vectorises across samples; the results are those of one sample at a time, bit for bit.
 #[inline(always)]
-fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+fn sample_loop(
+    cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut),
+) -> Acc {
     let mut acc = Acc::default();
     let n = st.n;
     let kc = Kc::new(cx);
@@ -834,10 +923,18 @@ fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(
                 row[j] = v;
             }
         }
-        let sm = block_sums(cx, &kc, i0, m, &fl, |j| {
-            let (s, tr, _) = sample_at(&x, j, st.beta_r);
-            geom(&kc, &s, &tr)
-        }, &mut ws.sc);
+        let sm = block_sums(
+            cx,
+            &kc,
+            i0,
+            m,
+            &fl,
+            |j| {
+                let (s, tr, _) = sample_at(&x, j, st.beta_r);
+                geom(&kc, &s, &tr)
+            },
+            &mut ws.sc,
+        );
         for j in 0..bw {
             let (s, tr, chi_e) = sample_at(&x, j, st.beta_r);
             let sums = std::array::from_fn(|k| sm[k][j]);
@@ -858,17 +955,23 @@ fn sample_loop(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(
 /// computes the same bits.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn sample_loop_avx2(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+unsafe fn sample_loop_avx2(
+    cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut),
+) -> Acc {
     sample_loop(cx, st, ws, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-unsafe fn sample_loop_512(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+unsafe fn sample_loop_512(
+    cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut),
+) -> Acc {
     sample_loop(cx, st, ws, sink)
 }
 
-fn sample_loop_dispatch(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut)) -> Acc {
+fn sample_loop_dispatch(
+    cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut),
+) -> Acc {
     #[cfg(target_arch = "x86_64")]
     match aero::simd_level() {
         // SAFETY: simd_level() 2 means AVX-512F/VL, AVX2 and FMA; 1 means AVX2 and FMA.
@@ -883,13 +986,7 @@ fn sample_loop_dispatch(cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut im
 ///
 /// `with_power = false` skips the profile-power strip loop (the trim needs only forces).
 pub fn run(
-    moth: &Moth,
-    st: &States,
-    k_l: f64,
-    k_d: f64,
-    c: &Constants,
-    o: &Options,
-    with_power: bool,
+    moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool,
     sink: impl FnMut(usize, &SampleOut),
 ) -> Result<Summary, ModelError> {
     run_in(moth, st, k_l, k_d, c, o, with_power, &mut Workspace::new(moth), sink)
@@ -897,15 +994,8 @@ pub fn run(
 
 /// [`run`] with the buffers of `ws` (a batch keeps one per thread).
 pub fn run_in(
-    moth: &Moth,
-    st: &States,
-    k_l: f64,
-    k_d: f64,
-    c: &Constants,
-    o: &Options,
-    with_power: bool,
-    ws: &mut Workspace,
-    mut sink: impl FnMut(usize, &SampleOut),
+    moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool,
+    ws: &mut Workspace, mut sink: impl FnMut(usize, &SampleOut),
 ) -> Result<Summary, ModelError> {
     let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, with_power)?;
     ws.prepare(moth, st);
@@ -918,7 +1008,16 @@ pub fn run_in(
     let (mut m, pro, fz, vbar) = (acc.m, acc.pro, acc.fz, acc.vbar);
     m.n_samples = st.n;
     let inv = 1.0 / st.n as f64;
-    for v in [&mut m.f_tra, &mut m.f_rot, &mut m.f_adm, &mut m.m_tra, &mut m.m_rot, &mut m.m_adm, &mut m.f_inr, &mut m.f_body] {
+    for v in [
+        &mut m.f_tra,
+        &mut m.f_rot,
+        &mut m.f_adm,
+        &mut m.m_tra,
+        &mut m.m_rot,
+        &mut m.m_adm,
+        &mut m.f_inr,
+        &mut m.f_body,
+    ] {
         *v *= inv;
     }
     m.p_inr *= inv;
@@ -950,7 +1049,10 @@ pub fn run_in(
     }
     let f = m.force();
     let mo = m.moment();
-    if !(f.iter().chain(mo.iter()).all(|x| x.is_finite()) && m.p_inr_abs.is_finite() && m.p_par.is_finite()) {
+    if !(f.iter().chain(mo.iter()).all(|x| x.is_finite())
+        && m.p_inr_abs.is_finite()
+        && m.p_par.is_finite())
+    {
         bail!("the model produced a non-finite mean force or moment; check the inputs' magnitudes");
     }
     Ok(m)
@@ -978,13 +1080,17 @@ pub struct Series {
 }
 
 /// Evaluate and keep the time series.
-pub fn evaluate(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options) -> Result<(Series, Summary), ModelError> {
+pub fn evaluate(
+    moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options,
+) -> Result<(Series, Summary), ModelError> {
     evaluate_with(moth, st, k_l, k_d, c, o, true)
 }
 
 /// [`evaluate`], skipping the profile-power loop when `with_power` is false (the powers are
 /// then NaN).
-pub fn evaluate_with(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool) -> Result<(Series, Summary), ModelError> {
+pub fn evaluate_with(
+    moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool,
+) -> Result<(Series, Summary), ModelError> {
     let n = st.n;
     let mut s = Series {
         n,
@@ -1024,9 +1130,21 @@ pub fn evaluate_with(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants
     for (p, u) in s.p_pro.iter_mut().zip(&pro_unit) {
         *p = m.cd_pro * u;
     }
-    for (name, v) in [("force", &s.f_tra), ("force", &s.f_rot), ("force", &s.f_adm), ("moment", &s.m_tra), ("moment", &s.m_rot), ("moment", &s.m_adm), ("inertial force", &s.f_inr), ("inertial power", &s.p_inr)] {
+    for (name, v) in [
+        ("force", &s.f_tra),
+        ("force", &s.f_rot),
+        ("force", &s.f_adm),
+        ("moment", &s.m_tra),
+        ("moment", &s.m_rot),
+        ("moment", &s.m_adm),
+        ("inertial force", &s.f_inr),
+        ("inertial power", &s.p_inr),
+    ] {
         if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            bail!("the model produced a non-finite {name} at sample {}", i / if v.len() == n { 1 } else { 3 });
+            bail!(
+                "the model produced a non-finite {name} at sample {}",
+                i / if v.len() == n { 1 } else { 3 }
+            );
         }
     }
     Ok((s, m))
@@ -1049,7 +1167,9 @@ pub struct StripSeries {
 /// Per-strip lift, drag, rotational and added-mass forces (a slow, explicit loop that uses the
 /// same per-strip formulas as the summed kernel: [`aero::translational`] and the factors of
 /// [`aero::added_mass_sums`]).
-pub fn strip_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options) -> Result<StripSeries, ModelError> {
+pub fn strip_series(
+    moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options,
+) -> Result<StripSeries, ModelError> {
     crate::limits::check_strip_samples(st.n, moth.strips.n_strips)?;
     let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, false)?;
     let tab = &moth.strips;
@@ -1093,16 +1213,28 @@ pub fn strip_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants,
                 };
             let adm = ws.n_w * (-PI * rho / 4.0 * (pterm * rr * tab.c2_dr[j] + qterm));
             let k = (i * ns + j) * 3;
-            for (dst, f) in [(&mut out.lift, lift), (&mut out.drag, drag), (&mut out.rotational, rot), (&mut out.added_mass, adm)] {
+            for (dst, f) in [
+                (&mut out.lift, lift),
+                (&mut out.drag, drag),
+                (&mut out.rotational, rot),
+                (&mut out.added_mass, adm),
+            ] {
                 dst[k..k + 3].copy_from_slice((ws.r * f).as_slice());
             }
             let cos_ae = if vmag > 0.0 { (-ws.b_w.dot(&v) / vmag).clamp(-1.0, 1.0) } else { 1.0 };
             out.alpha_e[i * ns + j] = cos_ae.acos();
         }
     }
-    for (name, v) in [("lift", &out.lift), ("drag", &out.drag), ("rotational", &out.rotational), ("added_mass", &out.added_mass)] {
+    for (name, v) in [
+        ("lift", &out.lift),
+        ("drag", &out.drag),
+        ("rotational", &out.rotational),
+        ("added_mass", &out.added_mass),
+    ] {
         if v.iter().any(|x| !x.is_finite()) {
-            bail!("the model produced a non-finite {name} strip force; check the inputs' magnitudes");
+            bail!(
+                "the model produced a non-finite {name} strip force; check the inputs' magnitudes"
+            );
         }
     }
     Ok(out)
@@ -1159,7 +1291,9 @@ pub struct TermSeries {
 }
 
 /// The term decomposition of docs/model.md section 4.8, from one pass of per-term strip sums.
-pub fn term_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options) -> Result<TermSeries, ModelError> {
+pub fn term_series(
+    moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options,
+) -> Result<TermSeries, ModelError> {
     crate::limits::check_term_samples(st.n)?;
     let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, false)?;
     let tab = &moth.strips;
@@ -1169,7 +1303,12 @@ pub fn term_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, 
         Some(scale) => wagner_scale_slopes(&cx, st, scale),
         None => vec![0.0; n],
     };
-    let mut out = TermSeries { n, force: vec![0.0; N_TERMS * n * 3], moment: vec![0.0; N_TERMS * n * 3], wagner_dscale };
+    let mut out = TermSeries {
+        n,
+        force: vec![0.0; N_TERMS * n * 3],
+        moment: vec![0.0; N_TERMS * n * 3],
+        wagner_dscale,
+    };
     let rho = c.rho;
     let h = 0.5 * rho;
     let y = V3::new(0.0, 1.0, 0.0);
@@ -1188,9 +1327,19 @@ pub fn term_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, 
         };
         for k in 0..aero::N_BASIS {
             let l = &t.lift[k];
-            put(k, kl * (n_w * l[0] + a * l[3] + b * l[4]), kl * (n_w * l[1] + a * l[4] + b * l[5]), kl * (n_w * l[2] + a * l[6] + b * l[7]));
+            put(
+                k,
+                kl * (n_w * l[0] + a * l[3] + b * l[4]),
+                kl * (n_w * l[1] + a * l[4] + b * l[5]),
+                kl * (n_w * l[2] + a * l[6] + b * l[7]),
+            );
             let d = &t.drag[k];
-            put(aero::N_BASIS + k, kd * (a * d[0] + b * d[1]), kd * (a * d[1] + b * d[2]), kd * (a * d[3] + b * d[4]));
+            put(
+                aero::N_BASIS + k,
+                kd * (a * d[0] + b * d[1]),
+                kd * (a * d[1] + b * d[2]),
+                kd * (a * d[3] + b * d[4]),
+            );
         }
         let kr = rho * ws.ah1;
         put(12, n_w * (kr * t.rot[0]), n_w * (kr * t.rot[1]), n_w * (kr * t.rot[2]));
@@ -1201,7 +1350,12 @@ pub fn term_series(moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, 
             put(k, n_w * (ka * k0), n_w * (ka * k1), n_w * (ka * kh));
         }
         let kdamp = -0.5 * rho * ws.ah1.abs() * ws.ah1;
-        put(15, n_w * (kdamp * tab.rdamp[0]), n_w * (kdamp * tab.rdamp[1]), n_w * (kdamp * tab.rdamp[2]));
+        put(
+            15,
+            n_w * (kdamp * tab.rdamp[0]),
+            n_w * (kdamp * tab.rdamp[1]),
+            n_w * (kdamp * tab.rdamp[2]),
+        );
     }
     if out.force.iter().chain(out.moment.iter()).any(|x| !x.is_finite()) {
         bail!("the model produced a non-finite term force; check the inputs' magnitudes");
@@ -1224,7 +1378,17 @@ mod tests {
         let c: Vec<f64> = r.iter().map(|x| (0.02 * (1.0 - 15.0 * x * x)).max(0.0)).collect();
         let e: Vec<f64> = c.iter().zip(&r).map(|(c, x)| c * (0.2 + 3.0 * x)).collect();
         let tab = StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap();
-        Moth::new(tab, BodyParams { mass: 1.5e-3, wing_mass: 4e-5, length: 0.04, hinge_x: hinge.0, hinge_z: hinge.1 }).unwrap()
+        Moth::new(
+            tab,
+            BodyParams {
+                mass: 1.5e-3,
+                wing_mass: 4e-5,
+                length: 0.04,
+                hinge_x: hinge.0,
+                hinge_z: hinge.1,
+            },
+        )
+        .unwrap()
     }
 
     fn kin(p: &[f64; 8]) -> Coeffs {
@@ -1244,8 +1408,14 @@ mod tests {
     fn dickinson() -> Aero {
         let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
         Aero {
-            lift: Polar { coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()], w: 2.13 },
-            drag: Polar { coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()], w: 2.04 },
+            lift: Polar {
+                coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()],
+                w: 2.13,
+            },
+            drag: Polar {
+                coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()],
+                w: 2.04,
+            },
             ..Aero::default()
         }
     }
@@ -1343,7 +1513,8 @@ mod tests {
         let rho = cx.c.rho;
         let h = 0.5 * rho;
         let mut sc = aero::Scratch::new(tab);
-        let sm = aero::strip_sums(tab, a.into(), b.into(), &ws.plate, cx.k_l_at(i), cx.k_d, &mut sc);
+        let sm =
+            aero::strip_sums(tab, a.into(), b.into(), &ws.plate, cx.k_l_at(i), cx.k_d, &mut sc);
         let ae = &cx.o.aero;
         let f_tra = h * (n_w * sm.tn0 + a * sm.tv0 + b * sm.tv1);
         let r_tra = h * (n_w * sm.tn1 + a * sm.tv1 + b * sm.tv2);
@@ -1354,7 +1525,12 @@ mod tests {
         let r_rot = n_w * (kr * sm.rot1 + kd * tab.rdamp[1]);
         let h_rot = n_w * (kr * sm.roth + kd * tab.rdamp[2]);
         let pterm = s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca;
-        let (k0, k1, kh) = aero::added_mass_sums(tab, pterm * ae.am_translational, ws.ah2 * ae.am_pitch, cx.o.added_mass);
+        let (k0, k1, kh) = aero::added_mass_sums(
+            tab,
+            pterm * ae.am_translational,
+            ws.ah2 * ae.am_pitch,
+            cx.o.added_mass,
+        );
         let ka = -PI * rho / 4.0;
         let (f_adm, r_adm, h_adm) = (n_w * (ka * k0), n_w * (ka * k1), n_w * (ka * kh));
         let y = V3::new(0.0, 1.0, 0.0);
@@ -1366,8 +1542,13 @@ mod tests {
         let om_a = rt * (-s.dbeta * (rx_br * y));
         let omega = om_a + V3::new(s.dtheta, s.dphi * s.theta.sin(), s.dphi * s.theta.cos());
         let domega = rt * (-s.ddbeta * (rx_br * y)) - omega.cross(&om_a)
-            + V3::new(s.ddtheta, s.ddphi * s.theta.sin() + s.dphi * s.dtheta * s.theta.cos(), s.ddphi * s.theta.cos() - s.dphi * s.dtheta * s.theta.sin());
-        let (fi, pi_) = inertia::inertial(&r, &omega, &domega, bd.wing_mass, tab.area, tab.s1, tab.s2);
+            + V3::new(
+                s.ddtheta,
+                s.ddphi * s.theta.sin() + s.dphi * s.dtheta * s.theta.cos(),
+                s.ddphi * s.theta.cos() - s.dphi * s.dtheta * s.theta.sin(),
+            );
+        let (fi, pi_) =
+            inertia::inertial(&r, &omega, &domega, bd.wing_mass, tab.area, tab.s1, tab.s2);
         let v2 = ws.a_full + ws.b_full * tab.r2;
         let (mut p_pro_unit, mut f_pro_z_unit) = (0.0, 0.0);
         if let (true, Some(vi)) = (cx.with_power, cx.v_ind) {

@@ -8,7 +8,9 @@ pub fn cd_profile(reynolds: f64) -> f64 {
 
 /// Hover induced speed `sqrt(m g / (2 rho phi_pp R^2 cos beta_bar))` [39], or `None` where it
 /// is undefined (no sweep, or a stroke plane at or beyond vertical).
-pub fn induced_speed_hover(weight: f64, rho: f64, phi_pp: f64, length: f64, beta_mean: f64) -> Option<f64> {
+pub fn induced_speed_hover(
+    weight: f64, rho: f64, phi_pp: f64, length: f64, beta_mean: f64,
+) -> Option<f64> {
     let cb = beta_mean.cos();
     if !(phi_pp > 0.0) || !(cb > 0.0) {
         return None;
@@ -78,7 +80,9 @@ pub fn body_drag(rho: f64, chi_e: f64, length: f64, width: f64, u: f64, w: f64) 
 
 /// [`body_drag`] given `cos(chi_e)` as well (the kernel has it without a `cos` call:
 /// see [`cos_body_angle_of_attack`]).
-pub fn body_drag_with_cos(rho: f64, chi_e: f64, cos_chi_e: f64, length: f64, width: f64, u: f64, w: f64) -> [f64; 3] {
+pub fn body_drag_with_cos(
+    rho: f64, chi_e: f64, cos_chi_e: f64, length: f64, width: f64, u: f64, w: f64,
+) -> [f64; 3] {
     let sb = std::f64::consts::PI / 4.0 * length * width * cos_chi_e;
     let q = 0.5 * rho * cd_body(chi_e) * sb * (u * u + w * w).sqrt();
     [-q * u, 0.0, -q * w]
@@ -103,14 +107,20 @@ mod tests {
         let v = induced_speed(1.0, 1.0, 100.0);
         assert_relative_eq!(v, 1.0 / 100.0, epsilon = 1e-6);
         assert!(induced_speed_hover(1.0, 1.2, 0.0, 0.05, 0.3).is_none());
-        assert!(induced_speed_hover(1.0, 1.2, 2.0, 0.05, std::f64::consts::FRAC_PI_2 + 0.1).is_none());
+        assert!(
+            induced_speed_hover(1.0, 1.2, 2.0, 0.05, std::f64::consts::FRAC_PI_2 + 0.1).is_none()
+        );
     }
 
     #[test]
     fn cos_of_body_angle_without_cos() {
         for (chi, u, w) in [(0.3, 2.0, 0.1), (1.2, 0.5, 1.5), (1.0, -1.0, 0.2), (-0.4, 0.1, -2.0)] {
             let ce = body_angle_of_attack(chi, u, w);
-            assert_relative_eq!(cos_body_angle_of_attack(f64::sin(chi), f64::cos(chi), u, w), ce.cos(), epsilon = 1e-12);
+            assert_relative_eq!(
+                cos_body_angle_of_attack(f64::sin(chi), f64::cos(chi), u, w),
+                ce.cos(),
+                epsilon = 1e-12
+            );
         }
     }
 

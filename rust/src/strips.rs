@@ -161,7 +161,9 @@ impl StripTable {
             w_r2: pad(it().map(|(r, c, _, dr)| c * dr * (r * r)).collect()),
             w_rd: pad(it().map(|(r, c, e, dr)| c * dr * (r * (e - c / 4.0))).collect()),
             wr_r: pad(it().map(|(r, c, e, dr)| PI * (0.75 * c - e) * c * dr * r).collect()),
-            wr_h: pad(it().map(|(_, c, e, dr)| PI * (0.75 * c - e) * c * dr * (e - c / 2.0)).collect()),
+            wr_h: pad(it()
+                .map(|(_, c, e, dr)| PI * (0.75 * c - e) * c * dr * (e - c / 2.0))
+                .collect()),
         };
         Ok(StripTable {
             geo,

@@ -26,7 +26,14 @@ use std::f64::consts::PI;
 
 /// The scalar types the generic evaluation runs on: `f64` and `num_dual`'s dual numbers.
 pub trait Real:
-    DualNum<Primitive = f64> + Copy + nalgebra::Scalar + nalgebra::ClosedAddAssign + nalgebra::ClosedSubAssign + nalgebra::ClosedMulAssign + Send + Sync
+    DualNum<Primitive = f64>
+    + Copy
+    + nalgebra::Scalar
+    + nalgebra::ClosedAddAssign
+    + nalgebra::ClosedSubAssign
+    + nalgebra::ClosedMulAssign
+    + Send
+    + Sync
 {
     /// The value `re` with derivatives `eps` along the directions (`f64` has none).
     fn seed(re: f64, eps: &[f64]) -> Self;
@@ -82,8 +89,23 @@ pub const MAX_DIRECTIONS: usize = 16;
 /// drag, and the mean powers (NaN, with NaN derivatives, where the induced speed is undefined
 /// or `with_power` is false).
 pub const OUTPUTS: [&str; N_OUT] = [
-    "F_x", "F_y", "F_z", "M_x", "M_y", "M_z", "F_inertial_x", "F_inertial_y", "F_inertial_z", "F_body_x", "F_body_y", "F_body_z",
-    "P_inertial", "P_profile", "P_induced", "P_parasite", "P_total",
+    "F_x",
+    "F_y",
+    "F_z",
+    "M_x",
+    "M_y",
+    "M_z",
+    "F_inertial_x",
+    "F_inertial_y",
+    "F_inertial_z",
+    "F_body_x",
+    "F_body_y",
+    "F_body_z",
+    "P_inertial",
+    "P_profile",
+    "P_induced",
+    "P_parasite",
+    "P_total",
 ];
 pub const N_OUT: usize = 17;
 
@@ -189,7 +211,11 @@ fn scale<T: Real>(v: &V<T>, s: T) -> V<T> {
 /// `(a x + b y + c z) h`, component by component.
 #[inline(always)]
 fn comb<T: Real>((a, x): (&V<T>, T), (b, y): (&V<T>, T), (c, z): (&V<T>, T), h: f64) -> V<T> {
-    V::new((a.x * x + b.x * y + c.x * z) * h, (a.y * x + b.y * y + c.y * z) * h, (a.z * x + b.z * y + c.z * z) * h)
+    V::new(
+        (a.x * x + b.x * y + c.x * z) * h,
+        (a.y * x + b.y * y + c.y * z) * h,
+        (a.z * x + b.z * y + c.z * z) * h,
+    )
 }
 
 /// The kinematic state at one sample.
@@ -231,8 +257,11 @@ struct Series<'a> {
 
 impl<'a> Series<'a> {
     fn new(c: Coeffs, n: f64, dirs: &'a [Direction], n_samples: usize) -> Self {
-        let active = std::array::from_fn(|v| (0..dirs.len()).filter(|&j| dirs[j].coeffs[v].iter().any(|x| *x != 0.0)).collect());
-        let mut s = Series { c, n, dirs, table: PhaseTable::new(n_samples), active, mean_basis: [0.0; 7] };
+        let active = std::array::from_fn(|v| {
+            (0..dirs.len()).filter(|&j| dirs[j].coeffs[v].iter().any(|x| *x != 0.0)).collect()
+        });
+        let mut s =
+            Series { c, n, dirs, table: PhaseTable::new(n_samples), active, mean_basis: [0.0; 7] };
         let mut mb = [0.0; 7];
         for i in 0..n_samples {
             for (m, b) in mb.iter_mut().zip(s.basis(i)[0]) {
@@ -296,7 +325,24 @@ impl<'a> Series<'a> {
         let (alpha, dalpha, ddalpha) = self.var(4, &b);
         let (u, _, _) = self.var(U, &b);
         let (w, _, _) = self.var(W, &b);
-        State { chi, dchi, beta, dbeta, ddbeta, phi, dphi, ddphi, theta, dtheta, ddtheta, alpha, dalpha, ddalpha, u, w }
+        State {
+            chi,
+            dchi,
+            beta,
+            dbeta,
+            ddbeta,
+            phi,
+            dphi,
+            ddphi,
+            theta,
+            dtheta,
+            ddtheta,
+            alpha,
+            dalpha,
+            ddalpha,
+            u,
+            w,
+        }
     }
 
     /// The mean of variable `v` over the samples (as the kernel: of the samples, the same to
@@ -357,7 +403,11 @@ fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Wing<T> {
     let om_b_w = V::new(s.dtheta, s.dphi * st, s.dphi * ct);
     let omega = om_a_w + om_b_w;
     let dom_a_w = scale(&br_y_w, -s.ddbeta) - cross(&omega, &om_a_w);
-    let dom_b_w = V::new(s.ddtheta, s.ddphi * st + s.dphi * s.dtheta * ct, s.ddphi * ct - s.dphi * s.dtheta * st);
+    let dom_b_w = V::new(
+        s.ddtheta,
+        s.ddphi * st + s.dphi * s.dtheta * ct,
+        s.ddphi * ct - s.dphi * s.dtheta * st,
+    );
     let domega = dom_a_w + dom_b_w;
     // Relative airflow V = A + B r in w [2].
     let (sc, cc) = s.chi.sin_cos();
@@ -399,7 +449,17 @@ impl<T: Real> Acc<T> {
     #[inline(always)]
     fn zero() -> Self {
         let (z, zv) = (zero::<T>(), V::new(zero(), zero(), zero()));
-        Acc { force: zv, moment: zv, f_inr: zv, f_body: zv, p_inr: z, p_par: z, pro: z, fz: z, v_r2: z }
+        Acc {
+            force: zv,
+            moment: zv,
+            f_inr: zv,
+            f_body: zv,
+            p_inr: z,
+            p_par: z,
+            pro: z,
+            fz: z,
+            v_r2: z,
+        }
     }
 
     #[inline(always)]
@@ -421,7 +481,9 @@ impl<T: Real> Acc<T> {
 /// at the real point, with the derivatives of its first-order expansion in the projections
 /// `p` (from the derivative rows starting at `grad`).
 #[inline(always)]
-fn sum<T: Real>(m: &nalgebra::DMatrix<f64>, (value, grad): (usize, usize), w: usize, p: &[T; 6]) -> T {
+fn sum<T: Real>(
+    m: &nalgebra::DMatrix<f64>, (value, grad): (usize, usize), w: usize, p: &[T; 6],
+) -> T {
     T::taylor(m[(value, w)], &gradient(m, grad, w), p)
 }
 
@@ -430,14 +492,28 @@ fn sum<T: Real>(m: &nalgebra::DMatrix<f64>, (value, grad): (usize, usize), w: us
 #[inline(always)]
 fn gradient(m: &nalgebra::DMatrix<f64>, grad: usize, w: usize) -> [f64; 6] {
     let wr = TIMES_R[w].expect("a weight with an r column");
-    [m[(grad, w)], m[(grad + 1, w)], m[(grad + 2, w)], m[(grad, wr)], m[(grad + 1, wr)], m[(grad + 2, wr)]]
+    [
+        m[(grad, w)],
+        m[(grad + 1, w)],
+        m[(grad + 2, w)],
+        m[(grad, wr)],
+        m[(grad + 1, wr)],
+        m[(grad + 2, wr)],
+    ]
 }
 
 /// The translational and rotational strip sums of one sample at `T` (the layout of
 /// [`aero::Sums`]): `[tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth]`.
 #[inline(always)]
 fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables<'_>) -> [T; 11] {
-    let proj = [ws.b_w.dot(&ws.a), ws.n_w.dot(&ws.a), ws.a.y, ws.b_w.dot(&ws.b), ws.n_w.dot(&ws.b), ws.b.y];
+    let proj = [
+        ws.b_w.dot(&ws.a),
+        ws.n_w.dot(&ws.a),
+        ws.a.y,
+        ws.b_w.dot(&ws.b),
+        ws.n_w.dot(&ws.b),
+        ws.b.y,
+    ];
     let ae = &cx.o.aero;
     let (kl, kd) = (k_l.re(), cx.k_d.re());
     let re = [proj[0].re(), proj[1].re(), proj[2].re(), proj[3].re(), proj[4].re(), proj[5].re()];
@@ -466,7 +542,9 @@ fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables<'_
 fn mixed<T: Real>(m: &nalgebra::DMatrix<f64>, w: usize, dp: &[T; 6], (k_l, k_d): (T, T)) -> T {
     let (kl, kd) = (k_l.re(), k_d.re());
     let (svl, svd) = (m[(row::VL, w)], m[(row::VD, w)]);
-    T::taylor(kl * svl + kd * svd, &gradient(m, row::V_MIX, w), dp) + (k_l - kl) * svl + (k_d - kd) * svd
+    T::taylor(kl * svl + kd * svd, &gradient(m, row::V_MIX, w), dp)
+        + (k_l - kl) * svl
+        + (k_d - kd) * svd
 }
 
 /// Profile power per unit `C_D,pro` and the z_b force per unit `C_D,pro` of one sample.
@@ -475,9 +553,14 @@ fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables<'_>) -
     let g_w = row(&ws.r, 2); // R^T z_b
     let ar = ws.a_full + scale(&g_w, vi);
     let bf = &ws.b_full;
-    let m = gt.profile(&cx.moth.strips, [ar.x.re(), ar.y.re(), ar.z.re()], [bf.x.re(), bf.y.re(), bf.z.re()]);
+    let m = gt.profile(
+        &cx.moth.strips,
+        [ar.x.re(), ar.y.re(), ar.z.re()],
+        [bf.x.re(), bf.y.re(), bf.z.re()],
+    );
     let x = [ar.x, ar.y, ar.z, bf.x, bf.y, bf.z];
-    let (p3, q0, q1) = (profile_sum(m, 0, 0, &x), profile_sum(m, 4, 0, &x), profile_sum(m, 4, 1, &x));
+    let (p3, q0, q1) =
+        (profile_sum(m, 0, 0, &x), profile_sum(m, 4, 0, &x), profile_sum(m, 4, 1, &x));
     let h2 = cx.c.rho; // 2 * (rho / 2)
     (p3 * h2, (q0 * ar.dot(&g_w) + q1 * ws.b_full.dot(&g_w)) * h2)
 }
@@ -486,7 +569,14 @@ fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables<'_>) -
 /// `|V|^3` (0..4) and `|V|` (4..8) of the profile table; `dS/da` at `w`, `dS/db` at `w + 1`.
 #[inline(always)]
 fn profile_sum<T: Real>(m: &nalgebra::DMatrix<f64>, row: usize, w: usize, x: &[T; 6]) -> T {
-    let g = [m[(row + 1, w)], m[(row + 2, w)], m[(row + 3, w)], m[(row + 1, w + 1)], m[(row + 2, w + 1)], m[(row + 3, w + 1)]];
+    let g = [
+        m[(row + 1, w)],
+        m[(row + 2, w)],
+        m[(row + 3, w)],
+        m[(row + 1, w + 1)],
+        m[(row + 2, w + 1)],
+        m[(row + 3, w + 1)],
+    ];
     T::taylor(m[(row, w)], &g, x)
 }
 
@@ -519,15 +609,25 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -
     let qterm = ws.ah2 * ae.am_pitch;
     let m = &tab.am;
     let (k0, k1, kh) = match cx.o.added_mass {
-        AddedMassPitch::PotentialFlow => (pterm * m.rc2 + qterm * m.hc2, pterm * m.r2c2 + qterm * m.hrc2, pterm * m.hrc2 + qterm * m.h2c2),
-        AddedMassPitch::AsPrinted => (pterm * m.rc2 + qterm * m.c3, pterm * m.r2c2 + qterm * m.rc3, pterm * m.hrc2 + qterm * m.hc3),
+        AddedMassPitch::PotentialFlow => (
+            pterm * m.rc2 + qterm * m.hc2,
+            pterm * m.r2c2 + qterm * m.hrc2,
+            pterm * m.hrc2 + qterm * m.h2c2,
+        ),
+        AddedMassPitch::AsPrinted => (
+            pterm * m.rc2 + qterm * m.c3,
+            pterm * m.r2c2 + qterm * m.rc3,
+            pterm * m.hrc2 + qterm * m.hc3,
+        ),
     };
     let ka = -PI * rho / 4.0;
     let (fn_, rn, hn) = (f_rot + k0 * ka, r_rot + k1 * ka, h_rot + kh * ka);
     // Moments about the COM [25]-[27]: (l1 + r y + d b) x dF, summed.
     let f_n = scale(&n_w, fn_);
     let force = f_tra + f_n;
-    let moment = cross(&ws.l1_w, &force) + y_cross(&(r_tra + scale(&n_w, rn))) + cross(&ws.b_w, &(d_tra + scale(&n_w, hn)));
+    let moment = cross(&ws.l1_w, &force)
+        + y_cross(&(r_tra + scale(&n_w, rn)))
+        + cross(&ws.b_w, &(d_tra + scale(&n_w, hn)));
 
     // Inertia (crate::inertia): v = Omega x y, a = Omega' x y + Omega x v.
     let v_hat = V::new(-ws.omega.z, z, ws.omega.x);
@@ -640,15 +740,24 @@ fn phi_pp<T: Real>(series: &Series) -> T {
         b
     };
     let (bh, bl) = (basis(s_hi), basis(s_lo));
-    let eps: Vec<f64> = series.dirs.iter().map(|d| (0..7).map(|j| d.coeffs[PHI][j] * (bh[j] - bl[j])).sum()).collect();
+    let eps: Vec<f64> = series
+        .dirs
+        .iter()
+        .map(|d| (0..7).map(|j| d.coeffs[PHI][j] * (bh[j] - bl[j])).sum())
+        .collect();
     T::seed(pp, &eps)
 }
 
 /// The means and their derivatives along up to `N` directions (one pass).
 #[allow(clippy::too_many_arguments)]
-fn pass<const N: usize>(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, exec: Exec) -> Result<Jacobian, ModelError> {
+fn pass<const N: usize>(
+    moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options,
+    with_power: bool, exec: Exec,
+) -> Result<Jacobian, ModelError> {
     type D<const N: usize> = DualSVec64<N>;
-    let seed = |re: f64, f: &dyn Fn(&Direction) -> f64| -> D<N> { D::<N>::seed(re, &dirs.iter().map(f).collect::<Vec<_>>()) };
+    let seed = |re: f64, f: &dyn Fn(&Direction) -> f64| -> D<N> {
+        D::<N>::seed(re, &dirs.iter().map(f).collect::<Vec<_>>())
+    };
     let series = Series::new(pt.coeffs, pt.n, dirs, n_samples);
     let beta_r = seed(pt.beta_r, &|d| d.beta_r);
     let (k_l, k_d) = (seed(pt.k_l, &|d| d.k_l), seed(pt.k_d, &|d| d.k_d));
@@ -678,7 +787,9 @@ fn chunk<T: Real>(cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -
 /// the dual numbers' arithmetic on 4- or 8-lane registers instead of the baseline's 2. The
 /// compiler does not fuse multiplies and adds on its own, so every version computes the same
 /// bits (tested).
-fn chunk_sums<T: Real>(level: u8, cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
+fn chunk_sums<T: Real>(
+    level: u8, cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>,
+) -> Acc<T> {
     #[cfg(target_arch = "x86_64")]
     match level {
         // SAFETY: simd_level() 2 means AVX-512F/VL, AVX2 and FMA; 1 means AVX2 and FMA.
@@ -695,19 +806,26 @@ mod x86 {
     use super::{chunk, Acc, Ctx, Real, Series};
 
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-    pub(super) unsafe fn chunk_512<T: Real>(cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
+    pub(super) unsafe fn chunk_512<T: Real>(
+        cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>,
+    ) -> Acc<T> {
         chunk(cx, series, range)
     }
 
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn chunk_avx2<T: Real>(cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
+    pub(super) unsafe fn chunk_avx2<T: Real>(
+        cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>,
+    ) -> Acc<T> {
         chunk(cx, series, range)
     }
 }
 
 /// The generic evaluation: the [`OUTPUTS`] at `T`.
 #[allow(clippy::too_many_arguments)]
-fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c: &Constants, o: &Options, with_power: bool, exec: Exec) -> Result<[T; N_OUT], ModelError> {
+fn evaluate<T: Real>(
+    moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c: &Constants, o: &Options,
+    with_power: bool, exec: Exec,
+) -> Result<[T; N_OUT], ModelError> {
     let bd = &moth.body;
     let n = series.table.n;
     let (um, wm) = (series.mean::<T>(U), series.mean::<T>(W));
@@ -718,7 +836,12 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
     let v_ind0 = {
         let cb = beta_mean.cos();
         if phi_pp.re() > 0.0 && cb.re() > 0.0 {
-            Some((phi_pp * cb * (2.0 * c.rho * moth.strips.length * moth.strips.length)).recip().sqrt() * weight.sqrt())
+            Some(
+                (phi_pp * cb * (2.0 * c.rho * moth.strips.length * moth.strips.length))
+                    .recip()
+                    .sqrt()
+                    * weight.sqrt(),
+            )
         } else {
             None
         }
@@ -757,7 +880,11 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
     let cxr = &cx;
     let chunk = n.div_ceil(CHUNKS);
     let part = |c: usize| chunk_sums(exec.level, cxr, series, c * chunk..((c + 1) * chunk).min(n));
-    let parts: Vec<Acc<T>> = if exec.parallel { (0..n.div_ceil(chunk)).into_par_iter().map(part).collect() } else { (0..n.div_ceil(chunk)).map(part).collect() };
+    let parts: Vec<Acc<T>> = if exec.parallel {
+        (0..n.div_ceil(chunk)).into_par_iter().map(part).collect()
+    } else {
+        (0..n.div_ceil(chunk)).map(part).collect()
+    };
     let acc = parts.iter().fold(Acc::zero(), |a, b| a.add(b));
     let inv = 1.0 / n as f64;
     let v_mean_r2 = acc.v_r2 * inv;
@@ -774,7 +901,25 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
     }
     let ki = k::<T>(inv);
     let (f, m, fi, fb) = (acc.force * ki, acc.moment * ki, acc.f_inr * ki, acc.f_body * ki);
-    let out = [f.x, f.y, f.z, m.x, m.y, m.z, fi.x, fi.y, fi.z, fb.x, fb.y, fb.z, acc.p_inr * inv, p_pro, p_ind, p_par, p_tot];
+    let out = [
+        f.x,
+        f.y,
+        f.z,
+        m.x,
+        m.y,
+        m.z,
+        fi.x,
+        fi.y,
+        fi.z,
+        fb.x,
+        fb.y,
+        fb.z,
+        acc.p_inr * inv,
+        p_pro,
+        p_ind,
+        p_par,
+        p_tot,
+    ];
     if !out[..13].iter().all(|x| x.re().is_finite()) {
         bail!("the model produced a non-finite mean force or moment; check the inputs' magnitudes");
     }
@@ -788,8 +933,20 @@ fn evaluate<T: Real>(moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c:
 /// latency: for a caller that already keeps the cores busy, or calls many small Jacobians
 /// with other work between them); the result is the same to the bit.
 #[allow(clippy::too_many_arguments)]
-pub fn jacobian(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, parallel: bool) -> Result<Jacobian, ModelError> {
-    jacobian_with(moth, pt, dirs, n_samples, c, o, with_power, Exec { parallel, level: crate::aero::simd_level() })
+pub fn jacobian(
+    moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options,
+    with_power: bool, parallel: bool,
+) -> Result<Jacobian, ModelError> {
+    jacobian_with(
+        moth,
+        pt,
+        dirs,
+        n_samples,
+        c,
+        o,
+        with_power,
+        Exec { parallel, level: crate::aero::simd_level() },
+    )
 }
 
 /// How an evaluation runs: on rayon's pool or the calling thread, and the vector instruction
@@ -802,7 +959,10 @@ struct Exec {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn jacobian_with(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options, with_power: bool, exec: Exec) -> Result<Jacobian, ModelError> {
+fn jacobian_with(
+    moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, c: &Constants, o: &Options,
+    with_power: bool, exec: Exec,
+) -> Result<Jacobian, ModelError> {
     crate::limits::check_n_samples(n_samples)?;
     check_fourier(&pt.coeffs, pt.n, pt.beta_r)?;
     check_scalar("k_L", pt.k_l, false)?;
@@ -834,9 +994,21 @@ fn jacobian_with(moth: &Moth, pt: &Point, dirs: &[Direction], n_samples: usize, 
 
 /// The [`OUTPUTS`] at `pt` from the generic evaluation on `f64` (no derivatives): an
 /// evaluation independent of [`crate::model::run`], for tests.
-pub fn values(moth: &Moth, pt: &Point, n_samples: usize, c: &Constants, o: &Options, with_power: bool) -> Result<[f64; N_OUT], ModelError> {
+pub fn values(
+    moth: &Moth, pt: &Point, n_samples: usize, c: &Constants, o: &Options, with_power: bool,
+) -> Result<[f64; N_OUT], ModelError> {
     let series = Series::new(pt.coeffs, pt.n, &[], n_samples);
-    evaluate(moth, &series, pt.beta_r, pt.k_l, pt.k_d, c, o, with_power, Exec { parallel: true, level: crate::aero::simd_level() })
+    evaluate(
+        moth,
+        &series,
+        pt.beta_r,
+        pt.k_l,
+        pt.k_d,
+        c,
+        o,
+        with_power,
+        Exec { parallel: true, level: crate::aero::simd_level() },
+    )
 }
 
 #[cfg(test)]
@@ -854,10 +1026,23 @@ mod tests {
         let big_r = 0.048;
         let dr = big_r / n as f64;
         let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
-        let c: Vec<f64> = r.iter().map(|&x| 0.03 * (x / big_r).powf(0.7) * (1.0 - x / big_r).powf(0.45)).collect();
+        let c: Vec<f64> = r
+            .iter()
+            .map(|&x| 0.03 * (x / big_r).powf(0.7) * (1.0 - x / big_r).powf(0.45))
+            .collect();
         let e: Vec<f64> = c.iter().zip(&r).map(|(c, x)| c * (0.2 + 3.0 * x)).collect();
         let tab = StripTable::new(&r, &c, &e, &vec![dr; n]).unwrap();
-        Moth::new(tab, BodyParams { mass: 1.57e-3, wing_mass: 4e-5, length: 0.0455, hinge_x: 0.005, hinge_z: -0.003 }).unwrap()
+        Moth::new(
+            tab,
+            BodyParams {
+                mass: 1.57e-3,
+                wing_mass: 4e-5,
+                length: 0.0455,
+                hinge_x: 0.005,
+                hinge_z: -0.003,
+            },
+        )
+        .unwrap()
     }
 
     /// Hawkmoth-like kinematics, perturbed by `p`.
@@ -877,16 +1062,29 @@ mod tests {
     fn options(which: usize) -> Options {
         let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
         let dickinson = Aero {
-            lift: Polar { coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()], w: 2.13 },
-            drag: Polar { coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()], w: 2.04 },
+            lift: Polar {
+                coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()],
+                w: 2.13,
+            },
+            drag: Polar {
+                coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()],
+                w: 2.04,
+            },
             ..Aero::default()
         };
         match which {
             0 => Options::default(),
             1 => Options::as_printed(),
-            2 => Options { pitch_rate: PitchRate::Exact, spanwise: Spanwise::Removed, ..Options::default() },
+            2 => Options {
+                pitch_rate: PitchRate::Exact,
+                spanwise: Spanwise::Removed,
+                ..Options::default()
+            },
             3 => Options { aero: dickinson, ..Options::default() },
-            _ => Options { aero: Aero { rotational_drag: 1.5, wagner: Some(1.3), ..Aero::default() }, ..Options::default() },
+            _ => Options {
+                aero: Aero { rotational_drag: 1.5, wagner: Some(1.3), ..Aero::default() },
+                ..Options::default()
+            },
         }
     }
 
@@ -897,7 +1095,10 @@ mod tests {
 
     fn outputs(s: &Summary) -> [f64; N_OUT] {
         let (f, m) = (s.force(), s.moment());
-        [f.x, f.y, f.z, m.x, m.y, m.z, s.f_inr.x, s.f_inr.y, s.f_inr.z, s.f_body.x, s.f_body.y, s.f_body.z, s.p_inr, s.p_pro, s.p_ind, s.p_par, s.p_tot]
+        [
+            f.x, f.y, f.z, m.x, m.y, m.z, s.f_inr.x, s.f_inr.y, s.f_inr.z, s.f_body.x, s.f_body.y,
+            s.f_body.z, s.p_inr, s.p_pro, s.p_ind, s.p_par, s.p_tot,
+        ]
     }
 
     /// Each output's scale: forces by the largest force, moments by the largest moment, powers
