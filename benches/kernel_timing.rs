@@ -16,6 +16,7 @@
 //! repeats it k times, for `perf`),
 //! `FOURIER_ONLY=1` (Fourier sampling), `RUN8_ONLY=1` (the per-sample work, 8-strip wing),
 //! `STRIP_ONLY=1` (the strip loop, section 3).
+#![allow(clippy::needless_range_loop)]
 use mothbem::aero::{strip_sums_lanes, Plate, PlateFlow, Scratch, N_LANE_FLOW, SAMPLE_LANES};
 use mothbem::batch::{evaluate_batch, Params};
 use mothbem::kinematics::sample_fourier;

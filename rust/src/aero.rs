@@ -1293,6 +1293,8 @@ pub fn added_mass_from(m: &[f64; 6], pterm: f64, qterm: f64) -> (f64, f64, f64) 
 }
 
 #[cfg(test)]
+// The angles' ranges stop at 3.14, just short of pi.
+#[allow(clippy::approx_constant)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;

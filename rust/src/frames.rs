@@ -94,6 +94,8 @@ const SINCOS_FAST_LIMIT: f64 = 1.0e5;
 /// `sin x` and `cos x` for `|x| <= SINCOS_FAST_LIMIT`: reduction to `r` in `[-pi/4, pi/4]`,
 /// `x = r + k pi/2`, and the fdlibm/musl kernels on `r` (errors below 1 ulp on the interval),
 /// with the quadrant chosen by bit operations: no branches, so loops of it vectorise.
+// fdlibm's constants digit for digit as in its source, to be checked against it.
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 #[inline(always)]
 fn sin_cos_reduced(x: f64) -> (f64, f64) {
     const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
@@ -188,6 +190,8 @@ pub fn sin_cos_slice(x: &[f64], s: &mut [f64], c: &mut [f64]) {
 /// `atan2(y, x)` for finite, nonzero `x` and `y`: fdlibm's `atan` of `|y / x|` (reduction to
 /// one of five intervals, chosen by comparisons instead of branches) and the quadrant from the
 /// signs, as fdlibm's `atan2` does it; loops of it vectorise.
+// fdlibm's constants digit for digit as in its source, to be checked against it.
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 #[inline(always)]
 fn atan2_nonzero(y: f64, x: f64) -> f64 {
     const ATANHI: [f64; 4] = [

@@ -19,6 +19,11 @@
 
 // Checks are written `!(x > 0.0)` on purpose: NaN must fail them.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Numerical loops over parallel arrays index several of them at once: the index is the
+// clearer form, and the one the vectoriser is known to handle.
+#![allow(clippy::needless_range_loop)]
+// The kernel's entry points take the model's quantities one by one, named as in docs/model.md.
+#![allow(clippy::too_many_arguments)]
 
 pub mod aero;
 pub mod aero_grad;

@@ -52,6 +52,17 @@ pub const MAX_BATCH_SAMPLES: usize = 6_000_000;
 /// Terms of one term decomposition (`model::N_TERMS`), for the size of its arrays.
 pub const TERMS: usize = 16;
 
+// The limits bound the allocations to about a gigabyte, checked when the crate compiles.
+// States: 7 variables x 3 derivatives x 8 B per sample.
+const _: () = assert!(MAX_SAMPLES * 7 * 3 * 8 <= 200_000_000);
+// Per-strip forces: 4 vectors of 3 plus alpha_e, 8 B each.
+const _: () = assert!(MAX_STRIP_SAMPLES * 13 * 8 <= 1_100_000_000);
+// Term forces: TERMS x (force + moment) x 3 x 8 B per sample.
+const _: () = assert!(TERMS == crate::model::N_TERMS);
+const _: () = assert!(MAX_SAMPLES * TERMS * 6 * 8 <= 800_000_000);
+// Batches of sampled states: 7 x 3 x 8 B per sample, copied once.
+const _: () = assert!(MAX_BATCH_SAMPLES * 7 * 3 * 8 <= 1_100_000_000);
+
 /// `n_samples <= MAX_SAMPLES` for the term forces: `TERMS` forces and moments of 3 values per
 /// sample (768 B per sample: at most about 0.8 GB).
 pub fn check_term_samples(n_samples: usize) -> Result<(), ModelError> {
@@ -118,19 +129,6 @@ mod tests {
             .0
             .contains("= 10000100 strip-samples"));
         assert!(check_strip_samples(usize::MAX, usize::MAX).is_err());
-    }
-
-    #[test]
-    fn limits_bound_the_allocations_to_about_a_gigabyte() {
-        // States: 7 variables x 3 derivatives x 8 B per sample.
-        assert!(MAX_SAMPLES * 7 * 3 * 8 <= 200_000_000);
-        // Per-strip forces: 4 vectors of 3 plus alpha_e, 8 B each.
-        assert!(MAX_STRIP_SAMPLES * 13 * 8 <= 1_100_000_000);
-        // Term forces: TERMS x (force + moment) x 3 x 8 B per sample.
-        assert_eq!(TERMS, crate::model::N_TERMS);
-        assert!(MAX_SAMPLES * TERMS * 6 * 8 <= 800_000_000);
-        // Batches of sampled states: 7 x 3 x 8 B per sample, copied once.
-        assert!(MAX_BATCH_SAMPLES * 7 * 3 * 8 <= 1_100_000_000);
     }
 }
 

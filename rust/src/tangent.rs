@@ -764,7 +764,7 @@ fn pass<const N: usize>(
     let means = evaluate(moth, &series, beta_r, k_l, k_d, c, o, with_power, exec)?;
     let mut out = Jacobian { value: means.map(|x| x.re), d: vec![[0.0; N_OUT]; dirs.len()] };
     for (q, x) in means.iter().enumerate() {
-        let e = x.eps.clone().unwrap_generic(nalgebra::Const::<N>, nalgebra::U1);
+        let e = x.eps.unwrap_generic(nalgebra::Const::<N>, nalgebra::U1);
         for j in 0..dirs.len() {
             out.d[j][q] = if x.re.is_finite() { e[j] } else { f64::NAN };
         }
