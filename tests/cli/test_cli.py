@@ -614,7 +614,8 @@ def test_trim_negative_answer_exits_1(capsys, tmp_path, inputs, monkeypatch):
 
 
 def test_trim_search_flags_reach_the_search(capsys, tmp_path, inputs, monkeypatch):
-    """--max-starts, --max-time, --max-evaluations, --n-workers, --bounds-margin, --free."""
+    """--max-starts, --max-time, --max-evaluations, --n-workers, --bounds-margin, --free,
+    --jacobian, --jacobian-samples."""
     real, seen = TRIM.trim, []
 
     def spy(*args, **kwargs):
@@ -627,15 +628,18 @@ def test_trim_search_flags_reach_the_search(capsys, tmp_path, inputs, monkeypatc
     kfile = mb.write_kinematics(kin, tmp_path / "k.toml", bounds=bounds)
     flags = ["--max-starts", "3", "--max-time", "30", "--max-evaluations", "5000"]
     flags += ["--n-workers", "1", "--bounds-margin", "0.25", "--free", "chi_pp, beta_pp"]
+    flags += ["--jacobian-samples", "32"]
     rc, out, err = run(capsys, "trim", inputs["moth"], "--kinematics", kfile, "--json", *flags)
     assert rc in (0, 1), err
     (kw,) = seen
     assert kw["max_starts"] == 3 and kw["max_time"] == 30.0 and kw["max_evaluations"] == 5000
     assert kw["n_workers"] == 1 and kw["bounds_margin"] == 0.25
     assert kw["fixed"] == [] and kw["clip_start"] is True
+    assert kw["options"] == mb.TrimOptions(jacobian="exact", jacobian_samples=32)
     (g,) = json.loads(out).values()
     s = g["provenance"]["settings"]
     assert s["max_starts"] == 3 and s["bounds_margin"] == 0.25 and s["fixed"] == []
+    assert s["solver_options"]["jacobian"] == "exact" and s["jacobian_samples"] == 32
     w = kin.n * 0.2
     assert s["bounds"]["n"] == [kin.n * 0.9 - 0.25 * w, kin.n * 1.1 + 0.25 * w]
     assert "chi_pp" in g["params"] and "chi_pp" in s["bounds"]  # freed: searched over
@@ -644,6 +648,25 @@ def test_trim_search_flags_reach_the_search(capsys, tmp_path, inputs, monkeypatc
     (kw,) = seen
     assert kw["fixed"] == ["beta_pp", "chi_pp"] and kw["bounds_margin"] == 0.0
     assert kw["max_starts"] == 200 and kw["max_time"] is None and kw["n_workers"] is None
+    assert kw["options"] == mb.TrimOptions()  # exact, at min(n_samples, 64)
+    (g,) = json.loads(out).values()
+    assert g["provenance"]["settings"]["jacobian_samples"] == 64
+
+
+def test_trim_jacobian_flag_gives_the_libraries_forward_difference_search(capsys, inputs):
+    """--jacobian forward: the same search as mb.trim(..., options={"jacobian": "forward"})."""
+    moth, (kin, _) = mb.read_moth(inputs["moth"]), mb.read_kinematics(inputs["kin"])
+    direct = mb.trim(
+        moth, kin, n_zeros=3, seed=0, n_workers=1, progress=False, options={"jacobian": "forward"}
+    )
+    flags = ["--n-zeros", "3", "--n-workers", "1", "--jacobian", "forward", "--json"]
+    rc, out, err = run(capsys, "trim", inputs["moth"], "--kinematics", inputs["kin"], *flags)
+    assert rc == 0, err
+    (g,) = json.loads(out).values()
+    s = g["provenance"]["settings"]
+    assert s["solver_options"]["jacobian"] == "forward" and s["jacobian_samples"] is None
+    assert g["evaluations"] == direct.evaluations
+    assert g["residuals"] == pytest.approx(list(direct.best.residuals), abs=1e-15)
 
 
 @pytest.mark.parametrize(
@@ -660,6 +683,8 @@ def test_trim_search_flags_reach_the_search(capsys, tmp_path, inputs, monkeypatc
         (["--free", "n"], "--free"),
         (["--free", ","], "--free"),
         (["--free", "chi_pp,phi_pp"], "--free"),
+        (["--jacobian-samples", "0"], "--jacobian-samples"),
+        (["--jacobian", "exakt"], "--jacobian"),
     ],
 )
 def test_trim_bad_search_flags(capsys, tmp_path, inputs, flags, match):

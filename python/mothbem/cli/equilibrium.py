@@ -72,9 +72,9 @@ def register(sub: Any) -> None:
 
 
 def add_search_flags(p: argparse.ArgumentParser) -> None:
-    """The trim search's budget and bounds flags: ``--max-starts``, ``--max-time``,
-    ``--max-evaluations``, ``--n-workers``, ``--bounds-margin``, ``--free`` (read them with
-    :func:`search_options`)."""
+    """The trim search's budget, bounds and solver flags: ``--max-starts``, ``--max-time``,
+    ``--max-evaluations``, ``--n-workers``, ``--bounds-margin``, ``--jacobian``,
+    ``--jacobian-samples``, ``--free`` (read them with :func:`search_options`)."""
     p.add_argument(
         "--max-starts",
         type=int,
@@ -110,6 +110,20 @@ def add_search_flags(p: argparse.ArgumentParser) -> None:
         "wingstrokes are narrow: 0.1-0.5 lets the search leave them a little",
     )
     p.add_argument(
+        "--jacobian",
+        default="exact",
+        metavar="KIND",
+        help="least squares' Jacobian: exact (the kernel's forward mode, default), or finite "
+        "differences, forward or central (TrimOptions.jacobian)",
+    )
+    p.add_argument(
+        "--jacobian-samples",
+        type=int,
+        metavar="N",
+        help="samples per wingstroke of the exact Jacobian (default min(--n-samples, 64); "
+        "TrimOptions.jacobian_samples)",
+    )
+    p.add_argument(
         "--free",
         metavar="NAMES",
         help="comma-separated held peak-to-peaks to free: chi_pp, beta_pp (held at the start "
@@ -120,7 +134,9 @@ def add_search_flags(p: argparse.ArgumentParser) -> None:
 def search_options(args: argparse.Namespace) -> dict[str, Any]:
     """The keyword arguments of :func:`mothbem.trim` from :func:`add_search_flags`' flags:
     ``max_starts``, ``max_time``, ``max_evaluations``, ``n_workers``, ``bounds_margin``,
-    ``fixed`` and ``clip_start`` (True when ``--free`` frees a held p-p).
+    ``fixed``, ``clip_start`` (True when ``--free`` frees a held p-p) and ``options`` (a
+    :class:`~mothbem.equilibrium.options.TrimOptions` of ``--jacobian`` and
+    ``--jacobian-samples``).
 
     Raises
     ------
@@ -128,17 +144,21 @@ def search_options(args: argparse.Namespace) -> dict[str, Any]:
         A flag out of range (the message names it).
     """
     from mothbem.equilibrium.bounds import DEFAULT_FIXED
+    from mothbem.equilibrium.options import JACOBIANS, TrimOptions
     from mothbem.exceptions import InputError
 
     for flag, value in (
         ("--max-starts", args.max_starts),
         ("--max-evaluations", args.max_evaluations),
         ("--n-workers", args.n_workers),
+        ("--jacobian-samples", args.jacobian_samples),
     ):
         if value is not None and value < 1:
             raise InputError(f"{flag} must be an integer >= 1, got {value}")
     if args.max_time is not None and not (math.isfinite(args.max_time) and args.max_time > 0):
         raise InputError(f"--max-time must be a number of seconds > 0, got {args.max_time}")
+    if args.jacobian not in JACOBIANS:
+        raise InputError(f"--jacobian must be one of {', '.join(JACOBIANS)}, got {args.jacobian!r}")
     margin = args.bounds_margin
     if not (math.isfinite(margin) and margin >= 0):
         raise InputError(f"--bounds-margin must be a fraction >= 0 of each width, got {margin}")
@@ -160,6 +180,7 @@ def search_options(args: argparse.Namespace) -> dict[str, Any]:
         "bounds_margin": margin,
         "fixed": sorted(DEFAULT_FIXED - set(free)),
         "clip_start": bool(free),
+        "options": TrimOptions(jacobian=args.jacobian, jacobian_samples=args.jacobian_samples),
     }
 
 
