@@ -78,7 +78,7 @@ def test_trim_with_exact_jacobians_finds_the_same_zeros():
             jac: mb.trim(
                 MOTH,
                 KIN,
-                n_zeros=4,
+                n_zeros=10,
                 seed=0,
                 progress=False,
                 n_workers=1,
@@ -91,7 +91,8 @@ def test_trim_with_exact_jacobians_finds_the_same_zeros():
     fd, ex = runs["forward"], runs["exact"]
     assert ex.settings["jacobian_samples"] == 64 and fd.settings["jacobian_samples"] is None
     assert fd.trimmed and ex.trimmed
-    assert len(ex.zeros) == len(fd.zeros) == 4
+    assert len(ex.zeros) == len(fd.zeros) == 10
+    assert [z.start for z in ex.zeros] == [z.start for z in fd.zeros]  # the same starts
     # The zero set is 9-dimensional: a different Newton step ends a solve at a neighbouring
     # point of it (every local solve stops at its first point with |eps| <= 1e-5). Measured:
     # at most 3.5e-4 of a bound's width apart at 64 samples, 7.5e-5 at 128 and at 512.
