@@ -44,10 +44,12 @@ def grid(cases: int) -> dict[str, np.ndarray]:
 
 
 def trim_grid(count: int) -> dict[str, np.ndarray]:
-    side = max(1, int(round(count**0.5)))
+    """A grid of exactly ``count`` cases: phi_pp x mass, the sides the divisor pair of
+    ``count`` nearest its square root (1,000 = 25 x 40)."""
+    side = max(d for d in range(1, int(count**0.5) + 1) if count % d == 0)
     return {
         "phi_pp": np.linspace(1.85, 2.15, side),
-        "mass": np.linspace(1.45e-3, 1.7e-3, max(1, count // side)),
+        "mass": np.linspace(1.45e-3, 1.7e-3, count // side),
     }
 
 
