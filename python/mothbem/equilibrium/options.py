@@ -47,7 +47,7 @@ class TrimOptions:
         the example moth at 512 samples it takes 554 evaluations to 10 zeros, against 541 at
         128 or 512. Over 16 illustrative perturbations of its kinematics
         (``benches/bench_trim.py``, section 4) it gives the same trims and zeros as 128, with
-        3 % fewer evaluations and a third less time. In one case, which needed 11 starts, a
+        3 % fewer evaluations and 20-34 % less time in three runs. In one case, which needed 11 starts, a
         different start's zero is picked. Give ``n_samples`` for the Jacobian of the
         residuals themselves.
     step : float
