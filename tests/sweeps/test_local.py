@@ -101,3 +101,36 @@ def test_parquet_is_written_with_provenance(base, tmp_path):
     assert df.attrs["provenance"]["status"] == "complete"
     assert list(df.columns) == ["n", *EVALUATE_OUTPUTS, "status", "message"]
     assert [p.name for p in tmp_path.iterdir()] == ["s.parquet"]  # no temporary left
+
+
+TRIM = dict(n_zeros=1, max_starts=10, n_samples=N_SAMPLES, seed=0)
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        {"aerodynamics": mb.Aerodynamics().with_coefficients({"C_L.sin_cos": 1.2})},
+        {"body_drag": True, "inertial": True},
+    ],
+    ids=["aerodynamics", "body_drag+inertial"],
+)
+def test_trim_sweep_forces_are_those_of_the_trims_model(base, model):
+    df = mb.sweep(*base, {"phi_pp": [1.9, 2.1]}, task="trim", progress=False, **TRIM, **model)
+    aero = model.get("aerodynamics")
+    for _, r in df.iterrows():
+        moth, kin, _, _ = direct_case(base, None, r.to_dict())
+        res = mb.trim(moth, kin, progress=False, n_workers=1, **TRIM, **model)
+        b = res.best
+        ev = mb.evaluate(moth, b.kinematics, b.k_L, b.k_D, n_samples=N_SAMPLES, aerodynamics=aero)
+        force = ev.force_mean.copy()
+        if model.get("body_drag"):
+            force += ev.body_drag.mean(axis=0) + ev.inertial_force.mean(axis=0)
+        w = moth.body.mass * mb.Constants().g
+        np.testing.assert_allclose(
+            [r.Fx_over_mg, r.Fz_over_mg], force[[0, 2]] / w, rtol=1e-12, atol=1e-15
+        )
+        assert r.My_Nm == pytest.approx(ev.moment_mean[1], rel=1e-12)
+        assert r.P_total_W == pytest.approx(ev.power.total, rel=1e-12)
+        # the force columns are the force of the row's own residuals
+        np.testing.assert_allclose([r.Fx_over_mg, r.Fz_over_mg], [r.eps1, r.eps2 - 1], atol=1e-9)
+        np.testing.assert_array_equal([r.eps1, r.eps2, r.eps3], b.residuals)

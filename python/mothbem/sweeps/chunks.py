@@ -15,10 +15,12 @@ import numpy as np
 
 from mothbem.conventions.constants import Constants
 from mothbem.equilibrium.bounds import PARAMETERS
+from mothbem.equilibrium.result import TrimSolution
 from mothbem.equilibrium.search import trim
 from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth, Wing
 from mothbem.kinematics.series import Kinematics
+from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.evaluation import DEFAULT_N_SAMPLES, evaluate, evaluate_batch
 from mothbem.sweeps.cases import MOTH_LEVEL, batch_arrays, case_kinematics, case_moth, check_rows
 from mothbem.sweeps.grid import Columns, n_cases, take
@@ -235,17 +237,9 @@ def _trim_one(
     if res.interrupted:
         raise KeyboardInterrupt
     best = res.best
-    model = {"options": opts.get("model_options"), "constants": opts.get("constants")}
-    ev = evaluate(
-        m,
-        best.kinematics,
-        best.k_L,
-        best.k_D,
-        n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
-        **model,
-    )
+    force, moment, power = _trimmed_means(m, best, opts.get("aerodynamics"), opts)
     eps = np.asarray(best.residuals)
-    _fill(out, j, ev.force_mean, ev.moment_mean, eps, ev.powers.total, m, _g(opts))
+    _fill(out, j, force, moment, eps, power, m, _g(opts))
     out["trimmed"][j] = bool(res.trimmed)
     for p in PARAMETERS:
         out[f"trimmed_{p}"][j] = best.params[p]
@@ -256,11 +250,38 @@ def _trim_one(
         out["message"][j] = f"no zero: {res.stop_reason}, max |eps| = {best.max_residual:.3g}"
 
 
+def _trimmed_means(
+    moth: Moth, best: TrimSolution, aero: Aerodynamics | None, opts: Mapping[str, Any]
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """The mean force (with the body drag and inertial force when the trim counted them, so
+    that it is the force of the residuals), moment and total power of the trim's answer, by
+    the trim's model (options, constants, samples, coefficient set)."""
+    bm = evaluate_batch(
+        moth,
+        [best.kinematics],
+        best.k_L,
+        best.k_D,
+        n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
+        options=opts.get("model_options"),
+        constants=opts.get("constants"),
+        aerodynamics=aero,
+    )
+    force = np.array(bm.force_mean[0])
+    if opts.get("body_drag"):
+        force += bm.body_drag_mean[0]
+    if opts.get("inertial"):
+        force += bm.inertial_force_mean[0]
+    assert bm.power is not None
+    return force, bm.moment_mean[0], float(bm.power["total"][0])
+
+
 def trim_chunk(moth: Moth, kin: Kinematics, cols: Columns, options: Mapping[str, Any]) -> Columns:
     """Trim the cases ``cols`` one after the other (:func:`mothbem.trim`, no progress bar).
 
-    The forces and power are those of the best solution, re-evaluated with
-    :func:`mothbem.evaluate`; ``eps1..3`` are the trim's own residuals.
+    The forces and power are those of the best solution, re-evaluated with the trim's model
+    (:func:`mothbem.evaluate_batch` with its options, constants, samples and coefficients; the
+    force with the body drag and inertial force when the trim counted them); ``eps1..3`` are
+    the trim's own residuals.
 
     Returns
     -------
