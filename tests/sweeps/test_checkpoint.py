@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 import mothbem as mb
+from mothbem.kinematics import FitQuality, KinematicsSet, Wingstroke
 from mothbem.sweeps import SweepInterrupted, chunks
 
 VARY = {"n": [24.0, 25.0, 26.0, 27.0], "alpha_mean": [1.4, 1.5]}
@@ -70,7 +71,8 @@ def test_another_sweeps_folder_is_refused(base, tmp_path):
     with pytest.raises(mb.InputError, match="different sweep.*moth"):
         moth = base[0].replace(name="other")
         mb.sweep(moth, base[1], VARY, checkpoint=ck, **KW)
-    with pytest.raises(mb.InputError, match="different sweep.*options"):
+    samples = r"option 'n_samples' \(n_samples here 128, in the checkpoint 64\)"
+    with pytest.raises(mb.InputError, match=f"different sweep.*{samples}"):
         mb.sweep(*base, VARY, checkpoint=ck, **{**KW, "n_samples": 128})
     with pytest.raises(mb.InputError, match="different sweep.*task"):
         mb.sweep(*base, VARY, checkpoint=ck, task="trim", **KW)
@@ -79,3 +81,35 @@ def test_another_sweeps_folder_is_refused(base, tmp_path):
     (other / "notes.txt").write_text("mine")
     with pytest.raises(mb.InputError, match="not a sweep checkpoint"):
         mb.sweep(*base, VARY, checkpoint=other, **KW)
+
+
+def _stroke(kin, i, n, alpha_pp):
+    angles = ("chi", "beta", "phi", "alpha", "theta")
+    k = kin.replace(n=n)
+    for v in angles:
+        k = k.with_mean_pp(v, kin.mean(v) + 0.02 * (2 * i - 1))
+    pp = {v: kin.pp(v) * (0.9 + 0.2 * i) for v in angles} | {"alpha": alpha_pp}
+    zero = dict.fromkeys(angles, 0.0)
+    quality = FitQuality(zero, zero, zero, zero, pp, 100, 0.0, 0.0, 0.0)
+    return Wingstroke(k, 0.0, n, 0.0, 0.0, quality, True, (), i, "r", (0, 99))
+
+
+@pytest.mark.filterwarnings("ignore::mothbem.exceptions.MothbemWarning")
+def test_bounds_sets_that_look_alike_are_told_apart(base, tmp_path):
+    moth, kin = base
+    a = kin.pp("alpha")
+    ks1 = KinematicsSet([_stroke(kin, 0, 25.0, 0.9 * a), _stroke(kin, 1, 27.0, 1.1 * a)], name="s")
+    ks2 = KinematicsSet([_stroke(kin, 0, 25.0, 0.9 * a), _stroke(kin, 1, 27.0, 1.2 * a)], name="s")
+    assert repr(ks1) == repr(ks2) and ks1.bounds != ks2.bounds  # the same summary
+    ck = tmp_path / "ck"
+    kw = dict(task="trim", n_zeros=1, max_starts=1, n_samples=64, progress=False, checkpoint=ck)
+    mb.sweep(moth, kin, {"n": [26.0]}, bounds=ks1, **kw)
+    manifest = json.loads((ck / "manifest.json").read_text())
+    shown = manifest["options"]["bounds"]
+    assert shown["bounds"]["n"] == [25.0, 27.0] and shown["wingstrokes"] == 2
+    assert shown["bounds"]["alpha_pp"] == [0.9 * a, 1.1 * a]
+    moved = rf"bounds\.bounds\.alpha_pp here \[{0.9 * a!r}, {1.2 * a!r}\], in the checkpoint"
+    with pytest.raises(mb.InputError, match=rf"different sweep: its option 'bounds' \({moved}"):
+        mb.sweep(moth, kin, {"n": [26.0]}, bounds=ks2, **kw)
+    same = KinematicsSet([_stroke(kin, 0, 25.0, 0.9 * a), _stroke(kin, 1, 27.0, 1.1 * a)], name="s")
+    mb.sweep(moth, kin, {"n": [26.0]}, bounds=same, **kw)  # the same content is accepted

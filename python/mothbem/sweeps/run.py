@@ -30,7 +30,7 @@ from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
 from mothbem.provenance import Provenance
 from mothbem.sweeps import chunks
-from mothbem.sweeps.checkpoint import Checkpoint, atomic_write_parquet, fingerprint
+from mothbem.sweeps.checkpoint import Checkpoint, atomic_write_parquet, describe, fingerprint
 from mothbem.sweeps.grid import Columns, make_cases, n_cases, take
 
 #: Default cases a chunk: evaluations (one batch call a moth each) and trims.
@@ -130,9 +130,6 @@ def provenance_of(
     moth: Moth, kin: Kinematics, cols: Columns, task: str, opts: Mapping[str, Any], status: str
 ) -> Provenance:
     """The provenance of a sweep (its settings; no input files)."""
-    shown = {k: v for k, v in opts.items() if k != "donor"}
-    if opts.get("donor") is not None:
-        shown["donor"] = [opts["donor"][0].name, opts["donor"][1].name]
     return Provenance(
         settings={
             "sweep_task": task,
@@ -140,9 +137,7 @@ def provenance_of(
             "kinematics": kin.name,
             "vary": sorted(cols),
             "n_cases": n_cases(cols),
-            "options": {
-                k: repr(v) if not isinstance(v, (int, float, str)) else v for k, v in shown.items()
-            },
+            "options": describe(dict(opts)),
         },
         status=status,
     )
@@ -228,7 +223,7 @@ def sweep(
     ckpt = None
     if checkpoint is not None:
         fp = fingerprint(moth, kinematics, cols, task, opts, csize)
-        ckpt = Checkpoint(checkpoint, fp, len(slices))
+        ckpt = Checkpoint(checkpoint, fp, len(slices), opts)
     made = False
     if client is not None:
         from mothbem.sweeps.distributed import connect
