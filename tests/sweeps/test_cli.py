@@ -56,6 +56,7 @@ def test_sweep_cases_csv(files, tmp_path, capsys):
         (["--vary", "n"], "NAME=v1"),
         ([], "--vary NAME"),
         (["--vary", "n=25", "--out", "x.txt"], ".parquet or .csv"),
+        (["--vary", "n=25", "--scheduler", "tcp://localhost:abc"], "--scheduler: 'tcp://loc"),
     ],
 )
 def test_sweep_bad_input(files, extra, match, capsys):

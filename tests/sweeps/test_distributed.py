@@ -62,10 +62,31 @@ def test_closed_client_is_refused_before_any_work(base, client):
         mb.sweep(*base, VARY, client=other, **KW)
 
 
-def test_unreachable_scheduler_is_refused(base, monkeypatch):
+@pytest.fixture
+def no_work(monkeypatch, tmp_path):
+    """No chunk may run, and nothing may be written under tmp_path."""
+
+    def fail(*args):
+        raise AssertionError("work started")
+
+    monkeypatch.setattr(distributed.chunks, "run_chunk", fail)
+    yield tmp_path
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unreachable_scheduler_is_refused_before_the_checkpoint(base, monkeypatch, no_work):
     monkeypatch.setattr(distributed, "TIMEOUT", 1.0)
     with pytest.raises(ClusterError, match="cannot reach"):
-        mb.sweep(*base, VARY, client="tcp://127.0.0.1:9", **KW)
+        mb.sweep(*base, VARY, client="tcp://127.0.0.1:9", checkpoint=no_work / "ck", **KW)
+
+
+@pytest.mark.parametrize(
+    "address, why",
+    [("foo", "missing port"), ("tcp://localhost:abc", "invalid literal"), ("xyz://a:1", "scheme")],
+)
+def test_malformed_address_names_client(base, no_work, address, why):
+    with pytest.raises(mb.InputError, match=f"client: '{address}' is not a Dask scheduler.*{why}"):
+        mb.sweep(*base, VARY, client=address, checkpoint=no_work / "ck", **KW)
 
 
 def test_not_a_client(base):

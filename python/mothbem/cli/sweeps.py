@@ -128,13 +128,17 @@ def run_sweep(args: argparse.Namespace) -> int:
     CliError
         A bad ``--vary`` or ``--cases`` spec, or options that do not go together.
     InputError
-        A bad input file or output path.
+        A bad input file, output path or ``--scheduler`` address.
     """
     from mothbem.io.kinematics_file import read_kinematics
     from mothbem.sweeps.run import SweepInterrupted, provenance_of, sweep
 
     if args.out is not None and Path(args.out).suffix not in (".parquet", ".csv"):
         raise CliError(f"--out must end in .parquet or .csv, got {args.out!r}")
+    if args.scheduler is not None:
+        from mothbem.sweeps.distributed import check_address
+
+        check_address(args.scheduler, "--scheduler")
     moth = moth_arg(args.moth)
     kin, bounds = read_kinematics(args.kinematics)
     opts: dict[str, Any] = {}

@@ -33,6 +33,28 @@ def _distributed() -> Any:
     return distributed
 
 
+def check_address(address: str, name: str = "client") -> None:
+    """Raise :class:`InputError` naming ``name`` when ``address`` is not a scheduler address
+    (``[scheme://]host:port``, a scheme dask.distributed knows), before any connection.
+
+    Raises
+    ------
+    InputError
+        A malformed address (or dask.distributed is not installed).
+    """
+    _distributed()
+    from distributed.comm import get_address_host_port
+
+    try:
+        host, port = get_address_host_port(address)
+        if not host or not 0 < int(port) < 65536:
+            raise ValueError(f"no host, or port {port} out of range")
+    except (ValueError, TypeError) as exc:
+        raise InputError(
+            f"{name}: {address!r} is not a Dask scheduler address (tcp://host:port): {exc}"
+        ) from None
+
+
 def connect(client: Any, *, timeout: float | None = None) -> tuple[Any, bool]:
     """A running client with at least one worker, and whether it was made here.
 
@@ -52,7 +74,7 @@ def connect(client: Any, *, timeout: float | None = None) -> tuple[Any, bool]:
     ------
     InputError
         dask.distributed is not installed (the message names the extra), or ``client`` is
-        neither a Client nor an address.
+        neither a Client nor an address (a malformed address: the message names ``client``).
     ClusterError
         The client is closed, the scheduler does not answer, or no worker joins in time.
     """
@@ -60,10 +82,13 @@ def connect(client: Any, *, timeout: float | None = None) -> tuple[Any, bool]:
     timeout = TIMEOUT if timeout is None else timeout
     made = False
     if isinstance(client, str):
+        check_address(client)
         try:
             client = distributed.Client(client, timeout=timeout)
         except (OSError, TimeoutError) as exc:
             raise ClusterError(f"cannot reach the Dask scheduler at {client}: {exc}") from None
+        except ValueError as exc:  # an address distributed refuses past check_address
+            raise InputError(f"client: {client!r} is refused by dask.distributed: {exc}") from None
         made = True
     if not isinstance(client, distributed.Client):
         raise InputError(
@@ -108,4 +133,4 @@ def run_on_cluster(
         client.cancel(list(futures))
 
 
-__all__ = ["INSTALL", "TIMEOUT", "ClusterError", "connect", "run_on_cluster"]
+__all__ = ["INSTALL", "TIMEOUT", "ClusterError", "check_address", "connect", "run_on_cluster"]

@@ -143,6 +143,14 @@ def provenance_of(
     )
 
 
+def _connect(client: Any) -> tuple[Any, bool]:
+    if client is None:
+        return None, False
+    from mothbem.sweeps.distributed import connect
+
+    return connect(client)
+
+
 def sweep(
     moth: Moth,
     kinematics: Kinematics,
@@ -202,11 +210,11 @@ def sweep(
     ------
     InputError
         Before any work: an unknown name (the known ones listed), an empty grid, more than
-        ``MAX_CASES`` cases without ``chunk_size``, an unknown option, a checkpoint folder of
-        another sweep (naming what differs), an output that cannot be written, pandas or dask
-        missing (naming the extra to install).
+        ``MAX_CASES`` cases without ``chunk_size``, an unknown option, a malformed client
+        address, a checkpoint folder of another sweep (naming what differs), an output that
+        cannot be written, pandas or dask missing (naming the extra to install).
     ClusterError
-        The client is closed or its cluster unreachable (before any work).
+        The client is closed or its cluster unreachable (before any work or checkpoint).
     SweepInterrupted
         On Ctrl-C, after keeping the finished chunks (a KeyboardInterrupt).
     """
@@ -220,16 +228,12 @@ def sweep(
     if parquet is not None:
         check_writable(Path(parquet))
     slices = [slice(a, min(a + csize, size)) for a in range(0, size, csize)]
-    ckpt = None
-    if checkpoint is not None:
-        fp = fingerprint(moth, kinematics, cols, task, opts, csize)
-        ckpt = Checkpoint(checkpoint, fp, len(slices), opts)
-    made = False
-    if client is not None:
-        from mothbem.sweeps.distributed import connect
-
-        client, made = connect(client)
+    client, made = _connect(client)  # before the checkpoint: a bad client writes nothing
     try:
+        ckpt = None
+        if checkpoint is not None:
+            fp = fingerprint(moth, kinematics, cols, task, opts, csize)
+            ckpt = Checkpoint(checkpoint, fp, len(slices), opts)
         parts = _execute(
             pd, task, (moth, kinematics, opts), cols, slices, ckpt, client, n_jobs, progress
         )
