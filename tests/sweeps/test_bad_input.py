@@ -29,6 +29,8 @@ def no_work(monkeypatch):
         ({"swap": [("body",)]}, "donor"),
         (pd.DataFrame({"n": []}), "empty table"),
         (pd.DataFrame({"bogus": [1.0]}), "unknown parameter.*bogus"),
+        ({"C_L.sin4": [1.0]}, r"unknown parameter.*C_L\.sin4.*C_L\.sin_cos"),
+        ({"wagner.scale": [1.0, 0.0]}, r"vary\['wagner\.scale'\] = 0\.0.*wagner_scale must be > 0"),
         ("n=1", "mapping of name -> values or a DataFrame"),
     ],
 )

@@ -48,6 +48,18 @@ def test_sweep_cases_csv(files, tmp_path, capsys):
     assert list(df.status) == ["ok", "failed"]
 
 
+def test_sweep_varies_a_coefficient(files, tmp_path, capsys):
+    out = tmp_path / "s.csv"
+    args = ["sweep", *files, "--vary", "C_L.sin_cos=1.2,1.5", "--n-samples", "64", "--out", out]
+    assert main([str(a) for a in args]) == 0, capsys.readouterr().err
+    df = pd.read_csv(out, comment="#")
+    moth, kin = mb.read_moth(files[0]), mb.read_kinematics(files[1])[0]
+    for value, eps2 in zip([1.2, 1.5], df.eps2):
+        aero = mb.Aerodynamics(lift=mb.model.Polar(sin_cos=value, sin2_cos=1.725))
+        res = mb.evaluate(moth, kin, n_samples=64, aerodynamics=aero)
+        assert eps2 == pytest.approx(res.residuals[1], rel=1e-12)
+
+
 @pytest.mark.parametrize(
     "extra, match",
     [

@@ -3,6 +3,8 @@ independently (Body, scale_to, configure, Kinematics.with_mean_pp), and failed c
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -103,6 +105,13 @@ def test_parquet_is_written_with_provenance(base, tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["s.parquet"]  # no temporary left
 
 
+def _aero(base, **changes):
+    """``base`` with coefficients changed by dataclasses.replace (not with_coefficients)."""
+    lift = {k[4:]: v for k, v in changes.items() if k.startswith("C_L.")}
+    top = {"rotational": changes["C_R"]} if "C_R" in changes else {}
+    return dataclasses.replace(base, lift=dataclasses.replace(base.lift, **lift), **top)
+
+
 TRIM = dict(n_zeros=1, max_starts=10, n_samples=N_SAMPLES, seed=0)
 
 
@@ -134,3 +143,29 @@ def test_trim_sweep_forces_are_those_of_the_trims_model(base, model):
         # the force columns are the force of the row's own residuals
         np.testing.assert_allclose([r.Fx_over_mg, r.Fz_over_mg], [r.eps1, r.eps2 - 1], atol=1e-9)
         np.testing.assert_array_equal([r.eps1, r.eps2, r.eps3], b.residuals)
+
+
+def test_swept_coefficients_equal_direct_evaluations(base):
+    start = mb.Aerodynamics.dickinson_1999()
+    vary = {"C_L.sin_cos": [0.5, 1.2], "C_R": [0.8, 1.3], "n": [25.0, 26.0]}
+    df = mb.sweep(*base, vary, aerodynamics=start, n_samples=N_SAMPLES, progress=False)
+    assert (df.status == "ok").all() and len(df) == 8
+    for _, r in df.iterrows():
+        aero = _aero(start, **{"C_L.sin_cos": r["C_L.sin_cos"], "C_R": r.C_R})
+        res = mb.evaluate(base[0], base[1].replace(n=r.n), n_samples=N_SAMPLES, aerodynamics=aero)
+        np.testing.assert_allclose([r.eps1, r.eps2, r.eps3], res.residuals, rtol=1e-12, atol=1e-15)
+        assert r.P_total_W == pytest.approx(res.power.total, rel=1e-12)
+    table = mb.sweep(*base, df[list(vary)], aerodynamics=start, n_samples=N_SAMPLES, progress=False)
+    pd.testing.assert_frame_equal(table, df)  # a table of cases gives the same rows
+
+
+def test_aerodynamics_option_and_a_swept_coefficient_in_a_trim(base):
+    start = mb.Aerodynamics.dickinson_1999()
+    plain = mb.sweep(*base, {"n": [25.0]}, aerodynamics=start, n_samples=N_SAMPLES, progress=False)
+    res = mb.evaluate(base[0], base[1].replace(n=25.0), n_samples=N_SAMPLES, aerodynamics=start)
+    np.testing.assert_allclose(plain.loc[0, ["eps1", "eps2", "eps3"]], res.residuals, rtol=1e-12)
+    df = mb.sweep(*base, {"C_R": [0.7]}, task="trim", progress=False, **TRIM)
+    aero = _aero(mb.Aerodynamics(), C_R=0.7)
+    direct = mb.trim(*base, progress=False, n_workers=1, aerodynamics=aero, **TRIM)
+    np.testing.assert_array_equal(df.loc[0, ["eps1", "eps2", "eps3"]], direct.best.residuals)
+    assert df.trimmed_alpha_mean[0] == direct.best.params["alpha_mean"]

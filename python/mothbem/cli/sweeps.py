@@ -23,9 +23,10 @@ def register(sub: Any) -> None:
         "sweep",
         help="evaluate or trim a grid (or a table) of cases, locally or on a Dask cluster",
         description="Vary trim unknowns (n, beta_r, chi_mean ... theta_pp, k_L, k_D), "
-        "wing_scale, mass or swap over a full grid (--vary, repeatable) or a table of cases "
-        "(--cases), evaluate or trim each case, and write one row a case. With --checkpoint, "
-        "a sweep run again recomputes only the chunks it lacks. Ctrl-C keeps the chunks done.",
+        "wing_scale, mass, swap or aerodynamic coefficients (C_L.sin_cos, C_D.sin3, C_R, ...) "
+        "over a full grid (--vary, repeatable) or a table of cases (--cases), evaluate or trim "
+        "each case, and write one row a case. With --checkpoint, a sweep run again recomputes "
+        "only the chunks it lacks. Ctrl-C keeps the chunks done.",
     )
     p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
     p.add_argument("kinematics", metavar="KIN.toml", help="a kinematics file")

@@ -6,11 +6,14 @@ wing isometrically (:func:`mothbem.geometry.outline.scale_to`: lengths times s, 
 s^2); then ``mass`` sets the total mass (the wing mass kept); then ``n`` and ``beta_r`` replace
 the frequency and the stroke-plane roll, and each angle's ``_mean`` and ``_pp`` set its mean
 and peak-to-peak with its waveform kept (:func:`mothbem.conventions.fourier.set_mean_pp`);
-``k_L`` and ``k_D`` are the trim factors.
+``k_L`` and ``k_D`` are the trim factors. The aerodynamic coefficients
+(:data:`mothbem.sweeps.grid.COEFFICIENTS`) replace those of the sweep's ``aerodynamics=``
+option (default the SI's Manduca set) by :meth:`mothbem.Aerodynamics.with_coefficients`.
 
-:func:`case_moth` is the moth-level part (what cases grouped into one batch share);
-:func:`case_kinematics` the rest as objects (for a trim, or a direct check);
-:func:`batch_arrays` the same for many cases at once as the batch kernel's arrays.
+:func:`case_moth` is the moth-level part and :func:`case_aerodynamics` the coefficient set
+(what cases grouped into one batch share); :func:`case_kinematics` the rest as objects (for a
+trim, or a direct check); :func:`batch_arrays` the same for many cases at once as the batch
+kernel's arrays.
 """
 
 from __future__ import annotations
@@ -28,10 +31,15 @@ from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Body, Moth
 from mothbem.geometry.outline import scale_to
 from mothbem.kinematics.series import ANGLES, Kinematics
+from mothbem.model.aerodynamics import Aerodynamics
+from mothbem.sweeps.grid import COEFFICIENTS
 
-#: The parameters that change the moth (or, through a swap, the base kinematics): cases that
-#: agree on them share one batch call.
+#: The parameters that change the moth (or, through a swap, the base kinematics).
 MOTH_LEVEL: tuple[str, ...] = ("swap", "wing_scale", "mass")
+
+#: The parameters that cases of one batch call must share: the moth-level ones and the
+#: aerodynamic coefficients (a batch call has one coefficient set).
+BATCH_LEVEL: tuple[str, ...] = (*MOTH_LEVEL, *COEFFICIENTS)
 
 
 def _given(case: Mapping[str, Any], name: str) -> bool:
@@ -86,6 +94,43 @@ def case_moth(
         body = Body(mass=float(case["mass"]), wing_mass=b.wing_mass, length=b.length, hinge=b.hinge)
         moth = moth.replace(body=body)
     return moth, kin
+
+
+def case_aerodynamics(
+    aerodynamics: Aerodynamics | None, case: Mapping[str, Any]
+) -> Aerodynamics | None:
+    """The coefficient set of ``case``: ``aerodynamics`` (None: the SI's Manduca set) with the
+    case's coefficients (:data:`~mothbem.sweeps.grid.COEFFICIENTS`) replaced; ``aerodynamics``
+    itself when the case gives none.
+
+    Raises
+    ------
+    InputError
+        A coefficient value :meth:`mothbem.Aerodynamics.with_coefficients` refuses.
+    """
+    changes = {k: float(case[k]) for k in COEFFICIENTS if _given(case, k)}
+    if not changes:
+        return aerodynamics
+    return (aerodynamics or Aerodynamics()).with_coefficients(changes)
+
+
+def check_coefficients(aerodynamics: Aerodynamics | None, cols: Mapping[str, Any]) -> None:
+    """Raise for a varied coefficient value the coefficient set refuses (before any work).
+
+    Each coefficient is checked on its own (:meth:`~mothbem.Aerodynamics.with_coefficients`
+    checks each value independently of the others), once a distinct value.
+
+    Raises
+    ------
+    InputError
+        Naming ``vary[name]`` and why (e.g. ``wagner.scale`` not > 0).
+    """
+    for name in (k for k in COEFFICIENTS if k in cols):
+        for v in dict.fromkeys(np.asarray(cols[name], dtype=float).tolist()):
+            try:
+                case_aerodynamics(aerodynamics, {name: v})
+            except InputError as exc:
+                raise InputError(f"vary[{name!r}] = {v!r}: {exc}") from None
 
 
 def _check_kinematic(kin: Kinematics, case: Mapping[str, Any]) -> None:
@@ -195,4 +240,13 @@ def check_rows(kin: Kinematics, cols: Mapping[str, NDArray[Any]]) -> list[str | 
     return out
 
 
-__all__ = ["MOTH_LEVEL", "batch_arrays", "case_kinematics", "case_moth", "check_rows"]
+__all__ = [
+    "BATCH_LEVEL",
+    "MOTH_LEVEL",
+    "batch_arrays",
+    "case_aerodynamics",
+    "case_kinematics",
+    "case_moth",
+    "check_coefficients",
+    "check_rows",
+]

@@ -22,7 +22,14 @@ from mothbem.geometry.morphology import Moth, Wing
 from mothbem.kinematics.series import Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.evaluation import DEFAULT_N_SAMPLES, evaluate, evaluate_batch
-from mothbem.sweeps.cases import MOTH_LEVEL, batch_arrays, case_kinematics, case_moth, check_rows
+from mothbem.sweeps.cases import (
+    BATCH_LEVEL,
+    batch_arrays,
+    case_aerodynamics,
+    case_kinematics,
+    case_moth,
+    check_rows,
+)
 from mothbem.sweeps.grid import Columns, n_cases, take
 
 #: The tasks a sweep runs.
@@ -55,7 +62,15 @@ TRIM_OUTPUTS: tuple[str, ...] = (
 STATUSES: tuple[str, ...] = ("ok", "failed", "not trimmed")
 
 #: Options of ``task="evaluate"`` (besides ``donor``): as for :func:`mothbem.evaluate`.
-EVALUATE_OPTIONS: tuple[str, ...] = ("k_L", "k_D", "n_samples", "options", "constants", "rho")
+EVALUATE_OPTIONS: tuple[str, ...] = (
+    "k_L",
+    "k_D",
+    "n_samples",
+    "options",
+    "constants",
+    "rho",
+    "aerodynamics",
+)
 
 #: Options of ``task="trim"`` (besides ``donor``): as for :func:`mothbem.trim`.
 TRIM_OPTIONS: tuple[str, ...] = tuple(
@@ -121,8 +136,9 @@ def _error(exc: BaseException) -> str:
 
 
 def _groups(cols: Columns) -> list[np.ndarray]:
-    """Indices of the cases that share their moth-level values, in order of first appearance."""
-    keys = [k for k in MOTH_LEVEL if k in cols]
+    """Indices of the cases that share their moth-level values and aerodynamic coefficients
+    (:data:`~mothbem.sweeps.cases.BATCH_LEVEL`), in order of first appearance."""
+    keys = [k for k in BATCH_LEVEL if k in cols]
     size = n_cases(cols)
     if not keys:
         return [np.arange(size)]
@@ -163,7 +179,7 @@ def _evaluate_group(
     arr: dict[str, Any] = batch_arrays(
         kin, take(cols, good), opts.get("k_L", 1.0), opts.get("k_D", 1.0)
     )
-    model = {k: opts[k] for k in ("options", "constants", "rho") if k in opts}
+    model = {k: opts[k] for k in ("options", "constants", "rho", "aerodynamics") if k in opts}
     n_samples = opts.get("n_samples", DEFAULT_N_SAMPLES)
     try:
         bm = evaluate_batch(moth, n_samples=n_samples, **arr, **model)
@@ -215,13 +231,14 @@ def evaluate_chunk(
     opts = dict(options)
     out = _empty("evaluate", n_cases(cols))
     for idx in _groups(cols):
-        first = {k: cols[k][idx[0]] for k in MOTH_LEVEL if k in cols}
+        first = {k: cols[k][idx[0]] for k in BATCH_LEVEL if k in cols}
         try:
             m, k = case_moth(moth, kin, first, opts.get("donor"))
+            aero = case_aerodynamics(opts.get("aerodynamics"), first)
         except Exception as exc:
             _fail(out, idx, _error(exc))
             continue
-        _evaluate_group(out, idx, m, k, cols, opts)
+        _evaluate_group(out, idx, m, k, cols, {**opts, "aerodynamics": aero})
     bad = (out["status"] == "ok") & ~np.isfinite(out["eps1"] + out["eps2"] + out["eps3"])
     _fail(out, np.flatnonzero(bad), "non-finite model output")
     return out
@@ -231,13 +248,14 @@ def _trim_one(
     out: Columns, j: int, moth: Moth, kin: Kinematics, case: dict[str, Any], opts: dict[str, Any]
 ) -> None:
     m, k = case_moth(moth, kin, case, opts.get("donor"))
+    aero = case_aerodynamics(opts.get("aerodynamics"), case)
     k0, kl, kd = case_kinematics(k, case, opts.get("k_L", 1.0), opts.get("k_D", 1.0))
-    topts = {x: v for x, v in opts.items() if x not in ("donor", "k_L", "k_D")}
-    res = trim(m, k0, k_L=kl, k_D=kd, progress=False, **topts)
+    topts = {x: v for x, v in opts.items() if x not in ("donor", "k_L", "k_D", "aerodynamics")}
+    res = trim(m, k0, k_L=kl, k_D=kd, aerodynamics=aero, progress=False, **topts)
     if res.interrupted:
         raise KeyboardInterrupt
     best = res.best
-    force, moment, power = _trimmed_means(m, best, opts.get("aerodynamics"), opts)
+    force, moment, power = _trimmed_means(m, best, aero, opts)
     eps = np.asarray(best.residuals)
     _fill(out, j, force, moment, eps, power, m, _g(opts))
     out["trimmed"][j] = bool(res.trimmed)

@@ -17,11 +17,19 @@ import numpy as np
 from mothbem.configurations import PARTS
 from mothbem.equilibrium.bounds import PARAMETERS
 from mothbem.exceptions import InputError
+from mothbem.model.aerodynamics import Aerodynamics
+
+#: The aerodynamic coefficients a sweep may vary (:meth:`mothbem.Aerodynamics.coefficients`
+#: names: ``C_L.sin_cos`` ... ``C_D.cos_w``, ``C_R``, ``added_mass.translational``,
+#: ``added_mass.pitch``, ``rotational_drag``, ``wagner.scale``), each set on the sweep's
+#: ``aerodynamics=`` option (default the SI's Manduca set).
+COEFFICIENTS: tuple[str, ...] = Aerodynamics.coefficient_names(wagner=True)
 
 #: What a sweep may vary: the fourteen trim unknowns (Hz, rad, dimensionless k), ``wing_scale``
 #: (an isometric change of wing size: lengths times s, area times s^2), ``mass`` (total mass,
-#: kg, wing mass kept) and ``swap`` (parts taken from a donor moth).
-NAMES: tuple[str, ...] = (*PARAMETERS, "wing_scale", "mass", "swap")
+#: kg, wing mass kept), ``swap`` (parts taken from a donor moth) and the aerodynamic
+#: :data:`COEFFICIENTS`.
+NAMES: tuple[str, ...] = (*PARAMETERS, "wing_scale", "mass", "swap", *COEFFICIENTS)
 
 #: The most cases a sweep runs without an explicit ``chunk_size`` (a guard against a grid
 #: that multiplies out far beyond what was meant).
@@ -169,6 +177,7 @@ def take(cols: Columns, sl: slice | np.ndarray) -> Columns:
 
 
 __all__ = [
+    "COEFFICIENTS",
     "MAX_CASES",
     "NAMES",
     "Columns",

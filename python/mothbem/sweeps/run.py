@@ -1,10 +1,10 @@
 """``sweep``: many cases of one moth and kinematics, evaluated or trimmed, locally or on Dask.
 
-Locally, evaluations run chunk after chunk in this process (each chunk one batch call a moth,
-on the kernel's threads); trims run on a pool of worker threads, one chunk a task (the
-kernel releases the GIL). With a
-``dask.distributed`` client the chunks run on its cluster instead. Each finished chunk can be
-kept in a checkpoint folder (:mod:`mothbem.sweeps.checkpoint`).
+Locally, evaluations run chunk after chunk in this process (each chunk one batch call a moth
+and coefficient set, on the kernel's threads); trims run on a pool of worker threads, one chunk
+a task (the kernel releases the GIL). With a ``dask.distributed`` client the chunks run on its
+cluster instead. Each finished chunk can be kept in a checkpoint folder
+(:mod:`mothbem.sweeps.checkpoint`).
 
 Ctrl-C: the chunks finished are kept (in the checkpoint when one is given; local trim threads
 finish the chunk they are on first) and :class:`SweepInterrupted` (a :class:`KeyboardInterrupt`)
@@ -30,6 +30,7 @@ from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
 from mothbem.provenance import Provenance
 from mothbem.sweeps import chunks
+from mothbem.sweeps.cases import check_coefficients
 from mothbem.sweeps.checkpoint import Checkpoint, atomic_write_parquet, describe, fingerprint
 from mothbem.sweeps.grid import Columns, make_cases, n_cases, take
 
@@ -110,13 +111,17 @@ def _chunk_size(task: str, size: int, chunk_size: Any, n_jobs: int) -> int:
     return max(1, min(TRIM_CHUNK, math.ceil(size / (4 * n_jobs))))
 
 
-def _check_base(moth: Any, kin: Any, cols: Columns, opts: Mapping[str, Any]) -> None:
+def _check_base(moth: Any, kin: Any) -> None:
     if not isinstance(moth, Moth):
         raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
     if not isinstance(kin, Kinematics):
         raise InputError(f"kinematics must be a mothbem.Kinematics, got {type(kin).__name__}")
+
+
+def _check_cases(cols: Columns, opts: Mapping[str, Any]) -> None:
     if "swap" in cols and any(cols["swap"]) and opts.get("donor") is None:
         raise InputError("vary swaps parts: give donor=(moth, kinematics)")
+    check_coefficients(opts.get("aerodynamics"), cols)
 
 
 def _frame(pd: Any, parts: Mapping[int, Any], columns: Sequence[str]) -> Any:
@@ -175,9 +180,11 @@ def sweep(
         Parameter name to values, taken as a full grid (the first name varies slowest), or one
         case a row. Names: the fourteen trim unknowns (``n``, ``beta_r``, ``chi_mean``, ...,
         ``theta_pp``, ``k_L``, ``k_D``; Hz, rad), ``wing_scale`` (isometric: lengths times s,
-        area times s^2), ``mass`` (total, kg; wing mass kept) and ``swap`` (tuples of
-        :data:`mothbem.configurations.PARTS` from ``donor``). See :mod:`mothbem.sweeps.cases`
-        for the order they are applied in.
+        area times s^2), ``mass`` (total, kg; wing mass kept), ``swap`` (tuples of
+        :data:`mothbem.configurations.PARTS` from ``donor``) and the aerodynamic coefficients
+        (:data:`mothbem.sweeps.grid.COEFFICIENTS`: ``C_L.sin_cos``, ``C_D.sin3``, ``C_R``,
+        ``added_mass.translational``, ``rotational_drag``, ...; set on ``aerodynamics``). See
+        :mod:`mothbem.sweeps.cases` for the order they are applied in.
     task : {"evaluate", "trim"}
         :func:`mothbem.evaluate` (batched) or :func:`mothbem.trim` each case.
     client : dask.distributed.Client or str, optional
@@ -195,7 +202,8 @@ def sweep(
     n_jobs : int, optional
         Worker threads of local trims (default: the cores available).
     **task_options
-        ``donor=(moth, kinematics)`` for swaps; for evaluations ``k_L``, ``k_D``,
+        ``donor=(moth, kinematics)`` for swaps; ``aerodynamics`` (a :class:`mothbem.Aerodynamics`,
+        default the SI's Manduca set) for both tasks; for evaluations ``k_L``, ``k_D``,
         ``n_samples``, ``options``, ``constants``, ``rho``; for trims :func:`mothbem.trim`'s
         keywords (``k_L``/``k_D`` are its start values; ``n_workers`` defaults to 1).
 
@@ -220,7 +228,8 @@ def sweep(
     """
     opts = chunks.check_options(task, task_options)
     cols = make_cases(vary, chunk_size=chunk_size)
-    _check_base(moth, kinematics, cols, opts)
+    _check_base(moth, kinematics)
+    _check_cases(cols, opts)
     pd = _pandas()
     n_jobs = _workers() if n_jobs is None else positive_int("n_jobs", n_jobs)
     size = n_cases(cols)
