@@ -63,3 +63,38 @@ def test_bad_options(base, kw, match):
 def test_bad_moth(base):
     with pytest.raises(mb.InputError, match="moth must be"):
         mb.sweep("moth", base[1], {"n": [25.0]}, progress=False)
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"n_samples": 0}, "n_samples must be >= 1"),
+        ({"n_samples": 10**9}, "n_samples must be <="),
+        ({"k_L": float("nan")}, "k_L must be finite"),
+        ({"k_D": -1.0}, "k_D must be > 0"),
+        ({"rho": "air"}, "rho must be a real number"),
+        ({"options": "x"}, "options must be a mothbem.ModelOptions"),
+        ({"constants": {}}, "constants must be a mothbem.Constants"),
+        ({"aerodynamics": "manduca"}, "aerodynamics must be a mothbem.Aerodynamics"),
+        ({"task": "trim", "options": {"jacobian": "exakt"}}, "options: jacobian must be one of"),
+        ({"task": "trim", "options": {"jacobain": "exact"}}, "options has unknown key.*jacobain"),
+        ({"task": "trim", "n_zeros": -1}, "n_zeros must be >= 1"),
+        ({"task": "trim", "n_samples": 0}, "n_samples must be >= 1"),
+        ({"task": "trim", "tol": 0.0}, "tol must be > 0"),
+        ({"task": "trim", "max_starts": 0}, "max_starts must be >= 1"),
+        ({"task": "trim", "k_L": float("inf")}, "k_L must be finite"),
+        ({"task": "trim", "seed": 1.5}, "seed must be an integer"),
+        ({"task": "trim", "method": "newton"}, "method must be one of"),
+        ({"task": "trim", "condition": "fast"}, "condition"),
+        ({"task": "trim", "bounds": {"n": (30.0, 20.0)}}, r"bounds\['n'\]: lower"),
+        ({"task": "trim", "bounds_margin": -0.1}, "bounds_margin must be >= 0"),
+        ({"task": "trim", "fixed": ["phi_amp"]}, "fixed has unknown parameter"),
+        ({"task": "trim", "model_options": "x"}, "model_options: options must be"),
+        ({"task": "trim", "aerodynamics": 1}, "aerodynamics must be a mothbem.Aerodynamics"),
+    ],
+)
+def test_bad_option_values_are_refused_before_anything_is_written(base, tmp_path, kw, match):
+    where = dict(checkpoint=tmp_path / "ck", parquet=tmp_path / "s.parquet")
+    with pytest.raises(mb.InputError, match=match):
+        mb.sweep(*base, {"n": [25.0]}, progress=False, **where, **kw)
+    assert list(tmp_path.iterdir()) == []

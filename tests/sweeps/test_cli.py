@@ -68,12 +68,15 @@ def test_sweep_varies_a_coefficient(files, tmp_path, capsys):
         (["--vary", "n"], "NAME=v1"),
         ([], "--vary NAME"),
         (["--vary", "n=25", "--out", "x.txt"], ".parquet or .csv"),
+        (["--vary", "n=25", "--n-samples", "0"], "n_samples must be >= 1"),
+        (["--vary", "n=25", "--task", "trim", "--n-samples", "-2"], "n_samples must be >= 1"),
         (["--vary", "n=25", "--scheduler", "tcp://localhost:abc"], "--scheduler: 'tcp://loc"),
     ],
 )
 def test_sweep_bad_input(files, extra, match, capsys):
     assert main(["sweep", *files, *extra]) == 2
-    assert match in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert match in err and len(err.splitlines()) == 1
 
 
 def test_sensitivity(files, tmp_path, capsys):

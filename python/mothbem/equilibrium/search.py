@@ -114,6 +114,7 @@ Ctrl-C (KeyboardInterrupt) during a search stops it and returns what was found s
 
 from __future__ import annotations
 
+import inspect
 import time
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -128,6 +129,7 @@ from mothbem.equilibrium.bounds import (
     MIN_BOUND_WINGSTROKES,
     ParameterSpace,
     check_bounds,
+    check_fixed,
     resolve_space,
     widen_bounds,
 )
@@ -147,7 +149,7 @@ from mothbem.exceptions import InputError, TrimWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics, check_condition
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, PreparedModel
 from mothbem.provenance import model_settings
 
 if TYPE_CHECKING:
@@ -276,6 +278,44 @@ def trim(
     return search.finish(found, start, name=name or moth.name)
 
 
+def check_trim_options(moth: Moth, kinematics: Kinematics, **options: Any) -> None:
+    """Check :func:`trim`'s keywords ``options`` with trim's own checks, before any search, as
+    far as they do not depend on the start kinematics' parameter space (a start outside its
+    bounds, a free p-p of a constant series are found by :func:`trim` itself): what a sweep
+    checks once for all its cases.
+
+    Raises
+    ------
+    InputError
+        An unknown keyword, or any value :func:`trim` refuses (the message names it).
+    """
+    try:
+        bound = inspect.signature(trim).bind(moth, kinematics, **options)
+    except TypeError as exc:
+        raise InputError(f"trim: {exc}") from None
+    bound.apply_defaults()
+    a = bound.arguments
+    _check_problem(moth, kinematics, a["method"], a["condition"])
+    Budget.check(a["max_starts"], a["max_evaluations"], a["max_time"], time.perf_counter())
+    _, tol, n_samples, _ = _check_counts(a["n_zeros"], a["tol"], a["n_samples"], a["n_workers"])
+    for k in ("k_L", "k_D"):
+        finite_scalar(k, a[k], positive=True)
+    _check_seed_and_callback(a["seed"], a["callback"])
+    _given_bounds(a["bounds"], a["bounds_margin"], a["bounds_count"])
+    check_fixed(a["fixed"])
+    for name, check in (
+        ("options", lambda: TrimOptions.from_value(a["options"]).solve_tolerance(tol)),
+        ("model_options", lambda: PreparedModel(moth, options=a["model_options"])),
+    ):
+        try:
+            check()
+        except InputError as exc:
+            raise (exc if str(exc).startswith(name) else InputError(f"{name}: {exc}")) from None
+    PreparedModel(
+        moth, n_samples=n_samples, constants=a["constants"], aerodynamics=a["aerodynamics"]
+    )
+
+
 def _check_counts(
     n_zeros: Any, tol: Any, n_samples: Any, n_workers: Any
 ) -> tuple[int, float, int, int]:
@@ -311,6 +351,29 @@ def _space(
         integer >= 1, or given without bounds; a start outside its bounds (see
         :func:`~mothbem.equilibrium.bounds.resolve_space`).
     """
+    given, widened, margin, count = _given_bounds(bounds, margin, count)
+    space = resolve_space(kin, bounds=widened, fixed=fixed, k_L=k_L, k_D=k_D, clip_start=clip_start)
+    if count is not None and count < MIN_BOUND_WINGSTROKES and margin == 0:
+        _warn_few_wingstrokes(count)
+    record: dict[str, Any] = {"bounds_margin": margin, "bounds_count": count}
+    if margin > 0:  # the bounds before the margin (TrimResult.bounds are the widened ones)
+        record["bounds_given"] = {k: [lo, hi] for k, (lo, hi) in given.items()}
+    return space, record
+
+
+def _given_bounds(
+    bounds: Any, margin: Any, count: Any
+) -> tuple[dict[str, tuple[float, float]], dict[str, tuple[float, float]], float, int | None]:
+    """The bounds as given (a KinematicsSet's own bounds and wingstroke count), widened by
+    ``margin``; the margin and the count, checked (independent of the start kinematics).
+
+    Raises
+    ------
+    InputError
+        Bad bounds (:func:`~mothbem.equilibrium.bounds.check_bounds`) or margin
+        (:func:`~mothbem.equilibrium.bounds.widen_bounds`); ``bounds_count`` not an integer
+        >= 1, or given without bounds.
+    """
     from mothbem.kinematics.wingstrokes import KinematicsSet
 
     if isinstance(bounds, KinematicsSet):
@@ -323,14 +386,7 @@ def _space(
             raise InputError("bounds_count is the wingstrokes behind bounds=, but no bounds given")
     given = check_bounds(bounds)
     widened = widen_bounds(given, margin)
-    margin = float(margin)
-    space = resolve_space(kin, bounds=widened, fixed=fixed, k_L=k_L, k_D=k_D, clip_start=clip_start)
-    if count is not None and count < MIN_BOUND_WINGSTROKES and margin == 0:
-        _warn_few_wingstrokes(count)
-    record: dict[str, Any] = {"bounds_margin": margin, "bounds_count": count}
-    if margin > 0:  # the bounds before the margin (TrimResult.bounds are the widened ones)
-        record["bounds_given"] = {k: [lo, hi] for k, (lo, hi) in given.items()}
-    return space, record
+    return given, widened, float(margin), count
 
 
 def _problem(
@@ -553,4 +609,4 @@ def _warn_nonfinite(count: int) -> None:
     )
 
 
-__all__ = ["METHODS", "trim"]
+__all__ = ["METHODS", "check_trim_options", "trim"]

@@ -13,15 +13,16 @@ from typing import Any
 
 import numpy as np
 
+from mothbem._util.validate import finite_scalar
 from mothbem.conventions.constants import Constants
 from mothbem.equilibrium.bounds import PARAMETERS
 from mothbem.equilibrium.result import TrimSolution
-from mothbem.equilibrium.search import trim
+from mothbem.equilibrium.search import check_trim_options, trim
 from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth, Wing
 from mothbem.kinematics.series import Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, evaluate, evaluate_batch
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, PreparedModel, evaluate, evaluate_batch
 from mothbem.sweeps.cases import (
     BATCH_LEVEL,
     batch_arrays,
@@ -86,14 +87,19 @@ def output_columns(task: str) -> tuple[str, ...]:
     return (*EVALUATE_OUTPUTS, *extra, "status", "message")
 
 
-def check_options(task: str, options: Mapping[str, Any]) -> dict[str, Any]:
-    """``options`` checked for ``task``; a trim's get ``n_workers=1`` unless given.
+def check_options(
+    task: str, options: Mapping[str, Any], moth: Moth, kinematics: Kinematics
+) -> dict[str, Any]:
+    """``options`` checked for ``task`` on the base ``moth`` and ``kinematics`` (names and
+    values, by the checks of :func:`mothbem.evaluate` and :func:`mothbem.trim`); a trim's get
+    ``n_workers=1`` unless given.
 
     Raises
     ------
     InputError
-        An unknown task, an unknown option (the message lists the known ones), or a ``donor``
-        that is not a (Moth, Kinematics) pair.
+        An unknown task, an unknown option (the message lists the known ones), a value the
+        task refuses (the message names the option), or a ``donor`` that is not a (Moth,
+        Kinematics) pair.
     """
     if task not in TASKS:
         raise InputError(f"task must be one of {TASKS}, got {task!r}")
@@ -114,7 +120,24 @@ def check_options(task: str, options: Mapping[str, Any]) -> dict[str, Any]:
     out = dict(options)
     if task == "trim":
         out.setdefault("n_workers", 1)
+        check_trim_options(moth, kinematics, **{k: v for k, v in out.items() if k != "donor"})
+    else:
+        _check_evaluate(moth, out)
     return out
+
+
+def _check_evaluate(moth: Moth, opts: Mapping[str, Any]) -> None:
+    """The evaluation options' values, by the checks :func:`mothbem.evaluate_batch` makes."""
+    for k in ("k_L", "k_D", "rho"):
+        if opts.get(k) is not None:
+            finite_scalar(k, opts[k], positive=True)
+    PreparedModel(
+        moth,
+        n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
+        options=opts.get("options"),
+        constants=opts.get("constants"),
+        aerodynamics=opts.get("aerodynamics"),
+    )
 
 
 def _empty(task: str, size: int) -> Columns:

@@ -218,17 +218,18 @@ def sweep(
     ------
     InputError
         Before any work: an unknown name (the known ones listed), an empty grid, more than
-        ``MAX_CASES`` cases without ``chunk_size``, an unknown option, a malformed client
-        address, a checkpoint folder of another sweep (naming what differs), an output that
-        cannot be written, pandas or dask missing (naming the extra to install).
+        ``MAX_CASES`` cases without ``chunk_size``, an unknown option or a bad value of one
+        (named), a malformed client address, a checkpoint folder of another sweep (naming what
+        differs), an output that cannot be written, pandas or dask missing (naming the extra
+        to install).
     ClusterError
         The client is closed or its cluster unreachable (before any work or checkpoint).
     SweepInterrupted
         On Ctrl-C, after keeping the finished chunks (a KeyboardInterrupt).
     """
-    opts = chunks.check_options(task, task_options)
-    cols = make_cases(vary, chunk_size=chunk_size)
     _check_base(moth, kinematics)
+    opts = chunks.check_options(task, task_options, moth, kinematics)
+    cols = make_cases(vary, chunk_size=chunk_size)
     _check_cases(cols, opts)
     pd = _pandas()
     n_jobs = _workers() if n_jobs is None else positive_int("n_jobs", n_jobs)
