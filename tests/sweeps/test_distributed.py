@@ -62,6 +62,24 @@ def test_closed_client_is_refused_before_any_work(base, client):
         mb.sweep(*base, VARY, client=other, **KW)
 
 
+def test_coefficients_and_undefined_power_on_cluster_equal_local(base, client):
+    vary = {"C_L.sin_cos": [1.2, 1.5], "phi_pp": [0.0, 2.0]}
+    with pytest.warns(mb.exceptions.UndefinedPowerWarning, match="2 of 4"):
+        local = mb.sweep(*base, vary, chunk_size=2, **KW)
+    with pytest.warns(mb.exceptions.UndefinedPowerWarning, match="2 of 4"):
+        remote = mb.sweep(*base, vary, chunk_size=2, client=client, **KW)
+    pd.testing.assert_frame_equal(remote, local)
+    with pytest.warns(mb.exceptions.UndefinedPowerWarning):
+        direct = mb.evaluate(
+            base[0],
+            base[1].with_mean_pp("phi", None, 0.0),
+            n_samples=KW["n_samples"],
+            aerodynamics=mb.Aerodynamics(lift=mb.model.Polar(sin_cos=1.2, sin2_cos=1.725)),
+        )
+    assert remote.eps2[0] == pytest.approx(direct.residuals[1], rel=1e-12)
+    assert remote.message[0].startswith("power undefined: ")  # said on the worker's rows too
+
+
 @pytest.fixture
 def no_work(monkeypatch, tmp_path):
     """No chunk may run, and nothing may be written under tmp_path."""

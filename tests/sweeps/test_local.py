@@ -4,6 +4,7 @@ independently (Body, scale_to, configure, Kinematics.with_mean_pp), and failed c
 from __future__ import annotations
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -12,6 +13,7 @@ import pytest
 import mothbem as mb
 from mothbem.configurations import configure
 from mothbem.equilibrium import PARAMETERS
+from mothbem.exceptions import UndefinedPowerWarning
 from mothbem.sweeps import EVALUATE_OUTPUTS, TRIM_OUTPUTS, read_provenance
 
 N_SAMPLES = 128
@@ -169,3 +171,24 @@ def test_aerodynamics_option_and_a_swept_coefficient_in_a_trim(base):
     direct = mb.trim(*base, progress=False, n_workers=1, aerodynamics=aero, **TRIM)
     np.testing.assert_array_equal(df.loc[0, ["eps1", "eps2", "eps3"]], direct.best.residuals)
     assert df.trimmed_alpha_mean[0] == direct.best.params["alpha_mean"]
+
+
+def test_undefined_power_is_said_in_the_message(base):
+    vary = {"phi_pp": [0.0, 2.0], "beta_mean": [0.5, 1.8]}
+    with pytest.warns(UndefinedPowerWarning, match="3 of 4 case"):
+        df = mb.sweep(*base, vary, n_samples=N_SAMPLES, progress=False)
+    for _, r in df.iterrows():
+        moth, kin, _, _ = direct_case(base, None, r.to_dict())
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            res = mb.evaluate(moth, kin, n_samples=N_SAMPLES)
+        undefined = any(issubclass(w.category, UndefinedPowerWarning) for w in seen)
+        assert np.isnan(res.power.total) == undefined
+        assert r.status == "ok"  # the forces are fine
+        np.testing.assert_allclose([r.eps1, r.eps2, r.eps3], res.residuals, rtol=1e-12, atol=1e-15)
+        if undefined:
+            assert np.isnan(r.P_total_W) and np.isnan(r.P_total_per_kg)
+            assert r.message.startswith("power undefined: induced and profile power")
+        else:
+            assert r.message == "" and r.P_total_W == pytest.approx(res.power.total, rel=1e-12)
+    assert sum(np.isnan(df.P_total_W)) == 3

@@ -210,11 +210,18 @@ def _total(parts: list[NDArray[np.float64]]) -> NDArray[np.float64]:
     return total
 
 
+#: Why induced and profile power can be undefined (the text of :class:`UndefinedPowerWarning`,
+#: and of a sweep row's message).
+UNDEFINED_POWER = (
+    "induced and profile power are undefined (no sweep, phi_pp = 0, or a stroke plane at or "
+    "past vertical, cos(beta_mean) <= 0)"
+)
+
+
 def _warn_undefined(defined: bool | NDArray[np.bool_], what: str) -> None:
     if not np.all(defined):
         warnings.warn(
-            f"{what}: induced and profile power are undefined (no sweep, phi_pp = 0, "
-            "or a stroke plane at or past vertical, cos(beta_mean) <= 0); they are "
+            f"{what}: {UNDEFINED_POWER}; they are "
             "reported as NaN. Forces, moments and the other powers are unaffected.",
             UndefinedPowerWarning,
             stacklevel=3,
@@ -987,6 +994,7 @@ __all__ = [
     "MAX_STRIPS",
     "MAX_STRIP_SAMPLES",
     "MAX_BATCH_SAMPLES",
+    "UNDEFINED_POWER",
     "UndefinedPowerWarning",
     "ModelOptions",
     "evaluate",

@@ -3,6 +3,9 @@
 :func:`run_chunk` is what a local loop, a process pool or a Dask worker calls: a plain function
 of picklable arguments returning the chunk's output columns. A case that fails is a row with
 ``status = "failed"`` and the error's ``message``, never a failed chunk; Ctrl-C is not caught.
+No NaN leaves a chunk silently: a case whose forces, moment or residuals are not finite is
+``failed``, and one whose power is undefined (no sweep, or a stroke plane at or past vertical)
+keeps its status but its ``message`` says so (:data:`POWER_UNDEFINED`).
 """
 
 from __future__ import annotations
@@ -22,7 +25,13 @@ from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth, Wing
 from mothbem.kinematics.series import Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, PreparedModel, evaluate, evaluate_batch
+from mothbem.model.evaluation import (
+    DEFAULT_N_SAMPLES,
+    UNDEFINED_POWER,
+    PreparedModel,
+    evaluate,
+    evaluate_batch,
+)
 from mothbem.sweeps.cases import (
     BATCH_LEVEL,
     batch_arrays,
@@ -61,6 +70,15 @@ TRIM_OUTPUTS: tuple[str, ...] = (
 #: The status of a case: evaluated (or trimmed), failed (``message`` says why), or a trim
 #: that found no zero.
 STATUSES: tuple[str, ...] = ("ok", "failed", "not trimmed")
+
+#: The output columns a case's forces, moment and residuals are in (not finite: ``failed``).
+FORCE_OUTPUTS: tuple[str, ...] = EVALUATE_OUTPUTS[:6]
+
+#: The message of a case whose power is undefined (its status is kept: forces are fine).
+POWER_UNDEFINED = (
+    f"power undefined: {UNDEFINED_POWER}; P_total_W and P_total_per_kg are NaN (forces, "
+    "moment and residuals are unaffected)"
+)
 
 #: Options of ``task="evaluate"`` (besides ``donor``): as for :func:`mothbem.evaluate`.
 EVALUATE_OPTIONS: tuple[str, ...] = (
@@ -262,9 +280,26 @@ def evaluate_chunk(
             _fail(out, idx, _error(exc))
             continue
         _evaluate_group(out, idx, m, k, cols, {**opts, "aerodynamics": aero})
-    bad = (out["status"] == "ok") & ~np.isfinite(out["eps1"] + out["eps2"] + out["eps3"])
-    _fail(out, np.flatnonzero(bad), "non-finite model output")
+    check_outputs(out)
     return out
+
+
+def _note(out: Columns, j: int, message: str) -> None:
+    old = out["message"][j]
+    out["message"][j] = f"{old}; {message}" if old else message
+
+
+def check_outputs(out: Columns) -> None:
+    """Mark the cases whose outputs are not finite: ``failed`` when a force, the moment or a
+    residual is (naming them), :data:`POWER_UNDEFINED` added to the message when the power
+    is."""
+    live = out["status"] != "failed"
+    for j in map(int, np.flatnonzero(live)):
+        bad = [c for c in FORCE_OUTPUTS if not np.isfinite(out[c][j])]
+        if bad:
+            _fail(out, j, f"non-finite model output: {', '.join(bad)}")
+        elif not np.isfinite(out["P_total_W"][j]):
+            _note(out, j, POWER_UNDEFINED)
 
 
 def _trim_one(
@@ -344,6 +379,7 @@ def trim_chunk(moth: Moth, kin: Kinematics, cols: Columns, options: Mapping[str,
             _trim_one(out, j, moth, kin, case, opts)
         except Exception as exc:
             _fail(out, j, _error(exc))
+    check_outputs(out)
     return out
 
 
@@ -386,11 +422,14 @@ def run_chunk(
 __all__ = [
     "EVALUATE_OPTIONS",
     "EVALUATE_OUTPUTS",
+    "FORCE_OUTPUTS",
+    "POWER_UNDEFINED",
     "STATUSES",
     "TASKS",
     "TRIM_OPTIONS",
     "TRIM_OUTPUTS",
     "check_options",
+    "check_outputs",
     "evaluate_chunk",
     "output_columns",
     "run_chunk",

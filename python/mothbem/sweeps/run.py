@@ -18,6 +18,7 @@ import importlib
 import math
 import os
 import sys
+import warnings
 from collections.abc import Generator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
@@ -25,9 +26,10 @@ from typing import Any
 
 from mothbem._util.files import check_writable
 from mothbem._util.validate import positive_int
-from mothbem.exceptions import InputError
+from mothbem.exceptions import InputError, UndefinedPowerWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
+from mothbem.model.evaluation import UNDEFINED_POWER
 from mothbem.provenance import Provenance
 from mothbem.sweeps import chunks
 from mothbem.sweeps.cases import check_coefficients
@@ -148,6 +150,19 @@ def provenance_of(
     )
 
 
+def _warn_undefined_power(frame: Any) -> None:
+    """One warning for the cases whose power is undefined (their messages say so)."""
+    n = int(frame["message"].str.contains(chunks.POWER_UNDEFINED, regex=False).sum())
+    if n:
+        warnings.warn(
+            f"sweep: {n} of {len(frame)} case(s): {UNDEFINED_POWER}; their P_total_W and "
+            "P_total_per_kg are NaN (their message says so). Forces, moments and residuals "
+            "are unaffected.",
+            UndefinedPowerWarning,
+            stacklevel=3,
+        )
+
+
 def _connect(client: Any) -> tuple[Any, bool]:
     if client is None:
         return None, False
@@ -211,7 +226,8 @@ def sweep(
     -------
     pandas.DataFrame
         One row a case: the inputs, then :func:`mothbem.sweeps.chunks.output_columns`
-        (``status`` is ``"ok"``, ``"failed"`` or ``"not trimmed"``; ``message`` says why).
+        (``status`` is ``"ok"``, ``"failed"`` or ``"not trimmed"``; ``message`` says why, and
+        says when a case's power is undefined, NaN).
         ``attrs["provenance"]`` holds the provenance.
 
     Raises
@@ -226,6 +242,11 @@ def sweep(
         The client is closed or its cluster unreachable (before any work or checkpoint).
     SweepInterrupted
         On Ctrl-C, after keeping the finished chunks (a KeyboardInterrupt).
+
+    Warns
+    -----
+    UndefinedPowerWarning
+        Once, when some cases' power is undefined (how many).
     """
     _check_base(moth, kinematics)
     opts = chunks.check_options(task, task_options, moth, kinematics)
@@ -253,6 +274,7 @@ def sweep(
     frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
     prov = provenance_of(moth, kinematics, cols, task, opts, "complete")
     frame.attrs["provenance"] = prov.as_dict()
+    _warn_undefined_power(frame)
     if parquet is not None:
         atomic_write_parquet(frame, Path(parquet), prov)
     return frame
@@ -286,22 +308,24 @@ def _execute(
         runner = _local(task, base, todo)
     bar = _progress(n_cases(cols), progress)
     bar.update(sum(len(p) for p in parts.values()))
-    try:
-        for i, out in runner:
-            part = pd.DataFrame({**take(cols, slices[i]), **out})
-            if ckpt is not None:
-                ckpt.save(i, part)
-            parts[i] = part
-            bar.update(len(part))
-    except KeyboardInterrupt:
-        runner.close()
-        frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
-        raise SweepInterrupted(
-            frame, None if ckpt is None else ckpt.folder, len(parts), len(slices)
-        ) from None
-    finally:
-        runner.close()
-        bar.close()
+    with warnings.catch_warnings():  # in the rows' messages, and warned once at the end
+        warnings.simplefilter("ignore", UndefinedPowerWarning)
+        try:
+            for i, out in runner:
+                part = pd.DataFrame({**take(cols, slices[i]), **out})
+                if ckpt is not None:
+                    ckpt.save(i, part)
+                parts[i] = part
+                bar.update(len(part))
+        except KeyboardInterrupt:
+            runner.close()
+            frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
+            raise SweepInterrupted(
+                frame, None if ckpt is None else ckpt.folder, len(parts), len(slices)
+            ) from None
+        finally:
+            runner.close()
+            bar.close()
     return parts
 
 
