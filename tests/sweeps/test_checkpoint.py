@@ -47,6 +47,9 @@ def test_rerun_recomputes_nothing_it_has(base, tmp_path, monkeypatch, reference,
         assert isinstance(info.value, SweepInterrupted)
         assert len(info.value.frame) == 4 and info.value.checkpoint == ck
         pd.testing.assert_frame_equal(info.value.frame, reference.iloc[:4])
+        prov = info.value.frame.attrs["provenance"]
+        assert prov["status"] == "interrupted" and (info.value.done, info.value.total) == (2, 4)
+        assert prov["settings"]["cases_by_status"] == {"ok": 4, "failed": 0, "not trimmed": 0}
     assert sorted(p.name for p in ck.glob("chunk-*.parquet")) == [
         "chunk-000000.parquet",
         "chunk-000001.parquet",

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -37,15 +39,46 @@ def test_sweep_grid_to_parquet(files, tmp_path, capsys):
     assert "6 ok" in capsys.readouterr().out
 
 
-def test_sweep_cases_csv(files, tmp_path, capsys):
+def test_sweep_cases_csv_with_a_failed_case_exits_1(files, tmp_path, capsys):
     cases = tmp_path / "cases.csv"
     pd.DataFrame({"mass": [1.5e-3, 1e-6], "k_D": [1.0, 1.2]}).to_csv(cases, index=False)
     out = tmp_path / "s.csv"
-    assert (
-        main(["sweep", *files, "--cases", str(cases), "--n-samples", "64", "--out", str(out)]) == 0
-    )
+    code = main(["sweep", *files, "--cases", str(cases), "--n-samples", "64", "--out", str(out)])
+    assert code == 1  # the job ran, but a case failed (1e-6 kg leaves no body mass)
     df = pd.read_csv(out, comment="#")
     assert list(df.status) == ["ok", "failed"]
+    assert "status: failed" in out.read_text().splitlines()[0]
+    assert '# cases_by_status: {"ok": 1, "failed": 1, "not trimmed": 0}' in out.read_text()
+    assert "1 of 2 case(s) not ok (1 failed" in capsys.readouterr().err
+
+
+def _cli(*args, cwd):
+    """The real command line in a subprocess: (exit code, stderr)."""
+    p = subprocess.run(
+        [sys.executable, "-m", "mothbem.cli", "sweep", *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    return p.returncode, p.stderr
+
+
+def test_sweep_exit_codes_in_a_subprocess(files, tmp_path):
+    cases = tmp_path / "cases.csv"
+    pd.DataFrame({"mass": [1.5e-3, 1e-6]}).to_csv(cases, index=False)
+    code, err = _cli(*files, "--cases", cases, "--n-samples", "64", cwd=tmp_path)
+    assert code == 1 and err.strip() == (
+        "mothbem sweep: 1 of 2 case(s) not ok (1 failed; see their status and message)"
+    )
+    out = tmp_path / "x.parquet"
+    for bad, named in (
+        (["--n-samples", "0"], "n_samples must be >= 1, got 0"),
+        (["--scheduler", "foo"], "--scheduler: 'foo' is not a Dask scheduler address"),
+    ):
+        code, err = _cli(*files, "--vary", "n=25", "--out", out, *bad, cwd=tmp_path)
+        assert code == 2 and len(err.splitlines()) == 1 and named in err, err
+        assert not out.exists()
 
 
 def test_sweep_varies_a_coefficient(files, tmp_path, capsys):

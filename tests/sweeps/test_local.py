@@ -192,3 +192,20 @@ def test_undefined_power_is_said_in_the_message(base):
         else:
             assert r.message == "" and r.P_total_W == pytest.approx(res.power.total, rel=1e-12)
     assert sum(np.isnan(df.P_total_W)) == 3
+
+
+def test_provenance_counts_the_statuses(base, tmp_path):
+    cases = pd.DataFrame({"mass": [1.5e-3, 1e-6, 1.6e-3]})
+    path = tmp_path / "s.parquet"
+    df = mb.sweep(*base, cases, n_samples=N_SAMPLES, progress=False, parquet=path)
+    for prov in (df.attrs["provenance"], read_provenance(path)):
+        assert prov["status"] == "failed"
+        assert prov["settings"]["cases_by_status"] == {"ok": 2, "failed": 1, "not trimmed": 0}
+    # a trim with a budget of one evaluation cannot find a zero
+    budget = dict(max_evaluations=1, n_samples=64, progress=False)
+    tr = mb.sweep(*base, {"n": [25.0]}, task="trim", **budget)
+    direct = mb.trim(base[0], base[1].replace(n=25.0), n_workers=1, **budget)
+    assert not direct.trimmed and list(tr.status) == ["not trimmed"]
+    assert tr.max_abs_eps[0] == direct.best.max_residual
+    assert tr.attrs["provenance"]["status"] == "not trimmed"
+    assert tr.attrs["provenance"]["settings"]["cases_by_status"]["not trimmed"] == 1

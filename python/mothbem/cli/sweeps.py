@@ -13,7 +13,14 @@ from typing import Any
 import numpy as np
 
 from mothbem._util.files import check_writable, jsonable, write_rows_csv
-from mothbem.cli.common import EXIT_INTERRUPTED, EXIT_OK, CliError, input_files, moth_arg
+from mothbem.cli.common import (
+    EXIT_INTERRUPTED,
+    EXIT_NEGATIVE,
+    EXIT_OK,
+    CliError,
+    input_files,
+    moth_arg,
+)
 from mothbem.provenance import Provenance
 
 
@@ -25,8 +32,9 @@ def register(sub: Any) -> None:
         description="Vary trim unknowns (n, beta_r, chi_mean ... theta_pp, k_L, k_D), "
         "wing_scale, mass, swap or aerodynamic coefficients (C_L.sin_cos, C_D.sin3, C_R, ...) "
         "over a full grid (--vary, repeatable) or a table of cases (--cases), evaluate or trim "
-        "each case, and write one row a case. With --checkpoint, a sweep run again recomputes "
-        "only the chunks it lacks. Ctrl-C keeps the chunks done.",
+        "each case, and write one row a case. Exit 1 when a case failed or a trim found no "
+        "zero (the counts on stderr). With --checkpoint, a sweep run again recomputes only the "
+        "chunks it lacks. Ctrl-C keeps the chunks done (in the checkpoint) and writes no --out.",
     )
     p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
     p.add_argument("kinematics", metavar="KIN.toml", help="a kinematics file")
@@ -121,18 +129,33 @@ def _write(frame: Any, out: str, prov: Provenance) -> None:
         raise CliError(f"--out must end in .parquet or .csv, got {out!r}")
 
 
+def _report(frame: Any, record: dict[str, Any]) -> int:
+    """Print the cases by status; exit 1 (the counts on stderr) unless every case is ok."""
+    counts = record["settings"]["cases_by_status"]
+    print(f"{len(frame)} case(s): " + ", ".join(f"{v} {k}" for k, v in counts.items() if v))
+    if record["status"] == "complete":
+        return EXIT_OK
+    bad = ", ".join(f"{counts[k]} {k}" for k in ("failed", "not trimmed") if counts[k])
+    print(
+        f"mothbem sweep: {len(frame) - counts['ok']} of {len(frame)} case(s) not ok ({bad}; "
+        "see their status and message)",
+        file=sys.stderr,
+    )
+    return EXIT_NEGATIVE
+
+
 def run_sweep(args: argparse.Namespace) -> int:
-    """Run a sweep.
+    """Run a sweep; exit 1 when a case failed or a trim found no zero, 130 when interrupted.
 
     Raises
     ------
     CliError
         A bad ``--vary`` or ``--cases`` spec, or options that do not go together.
     InputError
-        A bad input file, output path or ``--scheduler`` address.
+        A bad input file, output path, option value or ``--scheduler`` address.
     """
     from mothbem.io.kinematics_file import read_kinematics
-    from mothbem.sweeps.run import SweepInterrupted, provenance_of, sweep
+    from mothbem.sweeps.run import SweepInterrupted, sweep
 
     if args.out is not None and Path(args.out).suffix not in (".parquet", ".csv"):
         raise CliError(f"--out must end in .parquet or .csv, got {args.out!r}")
@@ -162,22 +185,18 @@ def run_sweep(args: argparse.Namespace) -> int:
             **opts,
         )
     except SweepInterrupted as exc:
-        print(f"mothbem sweep: {exc}", file=sys.stderr)
+        unwritten = f"; {args.out} not written" if args.out else ""
+        print(f"mothbem sweep: {exc}{unwritten}", file=sys.stderr)
         return EXIT_INTERRUPTED
     files = input_files(args, "moth", "kinematics", "cases") + list(args.donor or [])
-    base = provenance_of(moth, kin, {}, args.task, opts, "complete")  # settings only
-    from mothbem.sweeps.grid import NAMES
-
-    varied = [c for c in frame.columns if c in NAMES]
-    prov = Provenance.of(files, **{**base.settings, "n_cases": len(frame), "vary": varied})
-    counts = frame["status"].value_counts().to_dict()
-    print(f"{len(frame)} case(s): " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    record = frame.attrs["provenance"]
+    prov = Provenance.of(files, status=record["status"], **record["settings"])
     if args.out is not None:
         _write(frame, args.out, prov)
         print(f"wrote {args.out}")
     else:
         print(frame.to_string(max_rows=20))
-    return EXIT_OK
+    return _report(frame, record)
 
 
 def _ranges(specs: list[str]) -> dict[str, tuple[float, float]]:

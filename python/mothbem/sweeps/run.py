@@ -6,10 +6,18 @@ a task (the kernel releases the GIL). With a ``dask.distributed`` client the chu
 cluster instead. Each finished chunk can be kept in a checkpoint folder
 (:mod:`mothbem.sweeps.checkpoint`).
 
+Every check comes before any work: the options' names and values, the cases, the output path,
+the client (connected before the checkpoint folder is made), the checkpoint folder.
+
+The result says how it went: ``attrs["provenance"]`` (also in a Parquet file's metadata) has
+status ``"complete"`` only when every case is ``ok``, else ``"failed"`` (some case failed) or
+``"not trimmed"`` (some trim found no zero), with the count of each status in its settings
+(``cases_by_status``).
+
 Ctrl-C: the chunks finished are kept (in the checkpoint when one is given; local trim threads
 finish the chunk they are on first) and :class:`SweepInterrupted` (a :class:`KeyboardInterrupt`)
-is raised, holding them as a DataFrame in its ``frame``; run the same sweep again with the same
-checkpoint to go on.
+is raised, holding them as a DataFrame in its ``frame`` (provenance status ``"interrupted"``);
+nothing is written to ``parquet``. Run the same sweep again with the same checkpoint to go on.
 """
 
 from __future__ import annotations
@@ -47,9 +55,12 @@ class SweepInterrupted(KeyboardInterrupt):
     Attributes
     ----------
     frame : pandas.DataFrame
-        The finished chunks' rows (inputs and outputs), in case order.
+        The finished chunks' rows (inputs and outputs), in case order; its
+        ``attrs["provenance"]`` has status ``"interrupted"``.
     checkpoint : Path or None
         The checkpoint folder that holds them, if one was given.
+    done, total : int
+        Chunks finished, and in all.
     """
 
     def __init__(self, frame: Any, checkpoint: Path | None, done: int, total: int) -> None:
@@ -57,6 +68,7 @@ class SweepInterrupted(KeyboardInterrupt):
         super().__init__(f"sweep interrupted: {done} of {total} chunk(s) finished ({where})")
         self.frame = frame
         self.checkpoint = checkpoint
+        self.done, self.total = done, total
 
 
 def _pandas() -> Any:
@@ -133,10 +145,33 @@ def _frame(pd: Any, parts: Mapping[int, Any], columns: Sequence[str]) -> Any:
     return frame
 
 
+def status_of(frame: Any, interrupted: bool = False) -> tuple[str, dict[str, int]]:
+    """A sweep's :data:`mothbem.provenance.STATUSES` value and its cases by status.
+
+    ``"interrupted"`` when it was; else ``"failed"`` when a case failed, ``"not trimmed"`` when
+    a trim found no zero, ``"complete"`` when every case is ``ok``.
+    """
+    counts = {s: int((frame["status"] == s).sum()) for s in chunks.STATUSES}
+    if interrupted:
+        return "interrupted", counts
+    for status in ("failed", "not trimmed"):
+        if counts[status]:
+            return status, counts
+    return "complete", counts
+
+
 def provenance_of(
-    moth: Moth, kin: Kinematics, cols: Columns, task: str, opts: Mapping[str, Any], status: str
+    moth: Moth,
+    kin: Kinematics,
+    cols: Columns,
+    task: str,
+    opts: Mapping[str, Any],
+    frame: Any,
+    interrupted: bool = False,
 ) -> Provenance:
-    """The provenance of a sweep (its settings; no input files)."""
+    """The provenance of a sweep (its settings; no input files), its status from ``frame``'s
+    (:func:`status_of`)."""
+    status, counts = status_of(frame, interrupted)
     return Provenance(
         settings={
             "sweep_task": task,
@@ -144,6 +179,7 @@ def provenance_of(
             "kinematics": kin.name,
             "vary": sorted(cols),
             "n_cases": n_cases(cols),
+            "cases_by_status": counts,
             "options": describe(dict(opts)),
         },
         status=status,
@@ -213,7 +249,8 @@ def sweep(
     progress : bool
         A progress bar on stderr (when it is a terminal).
     parquet : path-like, optional
-        Also write the table there as Parquet (atomically; provenance in its metadata).
+        Also write the table there as Parquet (atomically; provenance, with the status, in its
+        metadata). Not written when the sweep is interrupted.
     n_jobs : int, optional
         Worker threads of local trims (default: the cores available).
     **task_options
@@ -227,8 +264,8 @@ def sweep(
     pandas.DataFrame
         One row a case: the inputs, then :func:`mothbem.sweeps.chunks.output_columns`
         (``status`` is ``"ok"``, ``"failed"`` or ``"not trimmed"``; ``message`` says why, and
-        says when a case's power is undefined, NaN).
-        ``attrs["provenance"]`` holds the provenance.
+        says when a case's power is undefined, NaN). ``attrs["provenance"]`` holds the
+        provenance: status ``"complete"`` only when every case is ok (:func:`status_of`).
 
     Raises
     ------
@@ -259,6 +296,10 @@ def sweep(
     if parquet is not None:
         check_writable(Path(parquet))
     slices = [slice(a, min(a + csize, size)) for a in range(0, size, csize)]
+
+    def prov(frame: Any, interrupted: bool = False) -> Provenance:
+        return provenance_of(moth, kinematics, cols, task, opts, frame, interrupted)
+
     client, made = _connect(client)  # before the checkpoint: a bad client writes nothing
     try:
         ckpt = None
@@ -268,15 +309,18 @@ def sweep(
         parts = _execute(
             pd, task, (moth, kinematics, opts), cols, slices, ckpt, client, n_jobs, progress
         )
+    except SweepInterrupted as exc:
+        exc.frame.attrs["provenance"] = prov(exc.frame, interrupted=True).as_dict()
+        raise
     finally:
         if made:
             client.close()
     frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
-    prov = provenance_of(moth, kinematics, cols, task, opts, "complete")
-    frame.attrs["provenance"] = prov.as_dict()
+    record = prov(frame)
+    frame.attrs["provenance"] = record.as_dict()
     _warn_undefined_power(frame)
     if parquet is not None:
-        atomic_write_parquet(frame, Path(parquet), prov)
+        atomic_write_parquet(frame, Path(parquet), record)
     return frame
 
 
@@ -329,4 +373,11 @@ def _execute(
     return parts
 
 
-__all__ = ["EVALUATE_CHUNK", "TRIM_CHUNK", "SweepInterrupted", "provenance_of", "sweep"]
+__all__ = [
+    "EVALUATE_CHUNK",
+    "TRIM_CHUNK",
+    "SweepInterrupted",
+    "provenance_of",
+    "status_of",
+    "sweep",
+]
