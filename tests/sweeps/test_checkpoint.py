@@ -4,13 +4,14 @@ calls counted) and loses nothing; another sweep's folder is refused, naming what
 from __future__ import annotations
 
 import json
+import threading
 
 import pandas as pd
 import pytest
 
 import mothbem as mb
 from mothbem.kinematics import FitQuality, KinematicsSet, Wingstroke
-from mothbem.sweeps import SweepInterrupted, chunks
+from mothbem.sweeps import SweepInterrupted, chunks, run
 
 VARY = {"n": [24.0, 25.0, 26.0, 27.0], "alpha_mean": [1.4, 1.5]}
 KW = dict(chunk_size=2, n_samples=64, progress=False)
@@ -116,3 +117,55 @@ def test_bounds_sets_that_look_alike_are_told_apart(base, tmp_path):
         mb.sweep(moth, kin, {"n": [26.0]}, bounds=ks2, **kw)
     same = KinematicsSet([_stroke(kin, 0, 25.0, 0.9 * a), _stroke(kin, 1, 27.0, 1.1 * a)], name="s")
     mb.sweep(moth, kin, {"n": [26.0]}, bounds=same, **kw)  # the same content is accepted
+
+
+class _Bar:
+    """A progress bar whose first update after a chunk raises KeyboardInterrupt (Ctrl-C in
+    the main thread, while the worker threads are on their chunks)."""
+
+    def __init__(self, release):
+        self.calls, self.release = 0, release
+
+    def update(self, n):
+        self.calls += 1
+        if self.calls == 2:  # the first is the count loaded from the checkpoint
+            self.release.set()
+            raise KeyboardInterrupt
+
+    def close(self):
+        pass
+
+
+def test_ctrl_c_keeps_the_trims_the_threads_are_on(base, tmp_path, monkeypatch):
+    vary = {"n": [24.0, 25.0, 26.0, 27.0]}
+    kw = dict(task="trim", n_zeros=1, max_starts=3, n_samples=64, chunk_size=1, progress=False)
+    reference = mb.sweep(*base, vary, n_jobs=1, **kw)
+    release, started = threading.Event(), []
+    real, real_progress = chunks.run_chunk, run._progress
+
+    def chunk(task, shared, cols):
+        i = vary["n"].index(float(cols["n"][0]))
+        started.append(i)
+        if i != 0:  # the others run until Ctrl-C has come
+            assert release.wait(60)
+        return real(task, shared, cols)
+
+    monkeypatch.setattr(chunks, "run_chunk", chunk)
+    monkeypatch.setattr(run, "_progress", lambda total, enabled: _Bar(release))
+    ck = tmp_path / "ck"
+    with pytest.raises(SweepInterrupted) as info:
+        mb.sweep(*base, vary, n_jobs=2, checkpoint=ck, **kw)
+    kept = sorted(started)
+    assert 0 in kept and 1 in kept and 2 in kept  # chunk 0 done; 1 and 2 were running
+    assert sorted(int(p.stem[-6:]) for p in ck.glob("chunk-*.parquet")) == kept
+    rows = [vary["n"].index(n) for n in info.value.frame.n]
+    assert rows == kept and info.value.done == len(kept)
+    pd.testing.assert_frame_equal(
+        info.value.frame, reference.iloc[kept].reset_index(drop=True), check_dtype=False
+    )
+    again = []
+    monkeypatch.setattr(chunks, "run_chunk", lambda *a: again.append(1) or real(*a))
+    monkeypatch.setattr(run, "_progress", real_progress)
+    df = mb.sweep(*base, vary, n_jobs=2, checkpoint=ck, **kw)
+    assert len(again) == 4 - len(kept)  # only the chunks that never started
+    pd.testing.assert_frame_equal(df, reference)

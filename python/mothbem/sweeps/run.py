@@ -15,9 +15,10 @@ status ``"complete"`` only when every case is ``ok``, else ``"failed"`` (some ca
 (``cases_by_status``).
 
 Ctrl-C: the chunks finished are kept (in the checkpoint when one is given; local trim threads
-finish the chunk they are on first) and :class:`SweepInterrupted` (a :class:`KeyboardInterrupt`)
-is raised, holding them as a DataFrame in its ``frame`` (provenance status ``"interrupted"``);
-nothing is written to ``parquet``. Run the same sweep again with the same checkpoint to go on.
+finish the chunk they are on first, and it is kept too; a second Ctrl-C stops the wait) and
+:class:`SweepInterrupted` (a :class:`KeyboardInterrupt`) is raised, holding them as a DataFrame
+in its ``frame`` (provenance status ``"interrupted"``); nothing is written to ``parquet``. Run
+the same sweep again with the same checkpoint to go on.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import math
 import os
 import sys
 import warnings
-from collections.abc import Generator, Mapping, Sequence
+from collections.abc import Callable, Generator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
@@ -88,25 +89,59 @@ def _workers() -> int:
         return os.cpu_count() or 1
 
 
-def _local(
-    task: str, base: Any, todo: Sequence[tuple[int, Columns]]
-) -> Generator[tuple[int, Columns], None, None]:
-    for i, cols in todo:
-        yield i, chunks.run_chunk(task, base, cols)
+class _Runner:
+    """The chunks to run, yielded as ``(index, outputs)`` as they finish; :meth:`drain` (after
+    an interrupt) yields the chunks that were running then, once they finish."""
+
+    def __init__(self, gen: Generator[tuple[int, Columns], None, None]) -> None:
+        self.gen = gen
+
+    def __iter__(self) -> Generator[tuple[int, Columns], None, None]:
+        return self.gen
+
+    def drain(self) -> Generator[tuple[int, Columns], None, None]:
+        """Nothing is running in the background of a local loop or a cluster (cancelled)."""
+        yield from ()
+
+    def close(self) -> None:
+        """Stop: cancel what has not started."""
+        self.gen.close()
 
 
-def _pool(
-    task: str, base: Any, todo: Sequence[tuple[int, Columns]], n_jobs: int
-) -> Generator[tuple[int, Columns], None, None]:
-    # threads: a trim spends most of its time in the kernel, which releases the GIL (and a
-    # thread pool needs no ``if __name__ == "__main__"`` guard, unlike spawned processes)
-    pool = ThreadPoolExecutor(max_workers=n_jobs, thread_name_prefix="mothbem-sweep")
-    futures = {pool.submit(chunks.run_chunk, task, base, cols): i for i, cols in todo}
-    try:
-        for fut in as_completed(futures):
-            yield futures[fut], fut.result()
-    finally:
-        pool.shutdown(wait=False, cancel_futures=True)
+def _local(task: str, base: Any, todo: Sequence[tuple[int, Columns]]) -> _Runner:
+    return _Runner(((i, chunks.run_chunk(task, base, cols)) for i, cols in todo))
+
+
+class _Pool(_Runner):
+    """Trims on a pool of worker threads, one chunk a task: a trim spends most of its time in
+    the kernel, which releases the GIL (and a thread pool needs no ``if __name__ ==
+    "__main__"`` guard, unlike spawned processes). Ctrl-C reaches only the main thread: the
+    chunks running in the threads finish, and :meth:`drain` yields them."""
+
+    def __init__(
+        self, task: str, base: Any, todo: Sequence[tuple[int, Columns]], n_jobs: int
+    ) -> None:
+        self.pool = ThreadPoolExecutor(max_workers=n_jobs, thread_name_prefix="mothbem-sweep")
+        self.futures = {self.pool.submit(chunks.run_chunk, task, base, c): i for i, c in todo}
+        super().__init__(self._finished())
+
+    def _finished(self) -> Generator[tuple[int, Columns], None, None]:
+        for fut in as_completed(self.futures):
+            yield self.futures[fut], fut.result()
+
+    def drain(self) -> Generator[tuple[int, Columns], None, None]:
+        """Cancel the chunks not started; yield those running as they finish (a chunk that
+        raised is left out: the interrupt is what is reported)."""
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        running = [f for f in self.futures if not f.cancelled()]
+        for fut in as_completed(running):
+            if fut.exception() is None:
+                yield self.futures[fut], fut.result()
+
+    def close(self) -> None:
+        """Cancel the chunks not started (the threads end with the chunk they are on)."""
+        super().close()
+        self.pool.shutdown(wait=False, cancel_futures=True)
 
 
 def _progress(total: int, enabled: bool) -> Any:
@@ -324,6 +359,33 @@ def sweep(
     return frame
 
 
+def _runner(
+    task: str,
+    base: Any,
+    todo: Sequence[tuple[int, Columns]],
+    client: Any,
+    n_jobs: int,
+) -> _Runner:
+    if client is not None:
+        from mothbem.sweeps.distributed import run_on_cluster
+
+        return _Runner(run_on_cluster(client, task, base, todo))
+    if task == "trim" and n_jobs > 1 and len(todo) > 1:
+        return _Pool(task, base, todo, min(n_jobs, len(todo)))
+    return _local(task, base, todo)
+
+
+def _drain(runner: _Runner, parts: Mapping[int, Any], keep: Callable[[int, Columns], None]) -> None:
+    """Keep the chunks that were running at an interrupt, as they finish (a second Ctrl-C
+    stops the wait)."""
+    try:
+        for i, out in runner.drain():
+            if i not in parts:
+                keep(i, out)
+    except KeyboardInterrupt:
+        pass
+
+
 def _execute(
     pd: Any,
     task: str,
@@ -341,28 +403,24 @@ def _execute(
         for i in ckpt.done():
             parts[i] = ckpt.load(i)
     todo = [(i, take(cols, sl)) for i, sl in enumerate(slices) if i not in parts]
-    runner: Generator[tuple[int, Columns], None, None]
-    if client is not None:
-        from mothbem.sweeps.distributed import run_on_cluster
-
-        runner = run_on_cluster(client, task, base, todo)
-    elif task == "trim" and n_jobs > 1 and len(todo) > 1:
-        runner = _pool(task, base, todo, min(n_jobs, len(todo)))
-    else:
-        runner = _local(task, base, todo)
     bar = _progress(n_cases(cols), progress)
     bar.update(sum(len(p) for p in parts.values()))
+
+    def keep(i: int, out: Columns) -> None:
+        part = pd.DataFrame({**take(cols, slices[i]), **out})
+        if ckpt is not None:
+            ckpt.save(i, part)
+        parts[i] = part
+        bar.update(len(part))
+
+    runner = _runner(task, base, todo, client, n_jobs)
     with warnings.catch_warnings():  # in the rows' messages, and warned once at the end
         warnings.simplefilter("ignore", UndefinedPowerWarning)
         try:
             for i, out in runner:
-                part = pd.DataFrame({**take(cols, slices[i]), **out})
-                if ckpt is not None:
-                    ckpt.save(i, part)
-                parts[i] = part
-                bar.update(len(part))
+                keep(i, out)
         except KeyboardInterrupt:
-            runner.close()
+            _drain(runner, parts, keep)
             frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
             raise SweepInterrupted(
                 frame, None if ckpt is None else ckpt.folder, len(parts), len(slices)
