@@ -4,12 +4,14 @@ calls counted) and loses nothing; another sweep's folder is refused, naming what
 from __future__ import annotations
 
 import json
+import threading
 
 import pandas as pd
 import pytest
 
 import mothbem as mb
-from mothbem.sweeps import SweepInterrupted, chunks
+from mothbem.kinematics import FitQuality, KinematicsSet, Wingstroke
+from mothbem.sweeps import SweepInterrupted, chunks, run
 
 VARY = {"n": [24.0, 25.0, 26.0, 27.0], "alpha_mean": [1.4, 1.5]}
 KW = dict(chunk_size=2, n_samples=64, progress=False)
@@ -46,6 +48,9 @@ def test_rerun_recomputes_nothing_it_has(base, tmp_path, monkeypatch, reference,
         assert isinstance(info.value, SweepInterrupted)
         assert len(info.value.frame) == 4 and info.value.checkpoint == ck
         pd.testing.assert_frame_equal(info.value.frame, reference.iloc[:4])
+        prov = info.value.frame.attrs["provenance"]
+        assert prov["status"] == "interrupted" and (info.value.done, info.value.total) == (2, 4)
+        assert prov["settings"]["cases_by_status"] == {"ok": 4, "failed": 0, "not trimmed": 0}
     assert sorted(p.name for p in ck.glob("chunk-*.parquet")) == [
         "chunk-000000.parquet",
         "chunk-000001.parquet",
@@ -70,7 +75,8 @@ def test_another_sweeps_folder_is_refused(base, tmp_path):
     with pytest.raises(mb.InputError, match="different sweep.*moth"):
         moth = base[0].replace(name="other")
         mb.sweep(moth, base[1], VARY, checkpoint=ck, **KW)
-    with pytest.raises(mb.InputError, match="different sweep.*options"):
+    samples = r"option 'n_samples' \(n_samples here 128, in the checkpoint 64\)"
+    with pytest.raises(mb.InputError, match=f"different sweep.*{samples}"):
         mb.sweep(*base, VARY, checkpoint=ck, **{**KW, "n_samples": 128})
     with pytest.raises(mb.InputError, match="different sweep.*task"):
         mb.sweep(*base, VARY, checkpoint=ck, task="trim", **KW)
@@ -79,3 +85,87 @@ def test_another_sweeps_folder_is_refused(base, tmp_path):
     (other / "notes.txt").write_text("mine")
     with pytest.raises(mb.InputError, match="not a sweep checkpoint"):
         mb.sweep(*base, VARY, checkpoint=other, **KW)
+
+
+def _stroke(kin, i, n, alpha_pp):
+    angles = ("chi", "beta", "phi", "alpha", "theta")
+    k = kin.replace(n=n)
+    for v in angles:
+        k = k.with_mean_pp(v, kin.mean(v) + 0.02 * (2 * i - 1))
+    pp = {v: kin.pp(v) * (0.9 + 0.2 * i) for v in angles} | {"alpha": alpha_pp}
+    zero = dict.fromkeys(angles, 0.0)
+    quality = FitQuality(zero, zero, zero, zero, pp, 100, 0.0, 0.0, 0.0)
+    return Wingstroke(k, 0.0, n, 0.0, 0.0, quality, True, (), i, "r", (0, 99))
+
+
+@pytest.mark.filterwarnings("ignore::mothbem.exceptions.MothbemWarning")
+def test_bounds_sets_that_look_alike_are_told_apart(base, tmp_path):
+    moth, kin = base
+    a = kin.pp("alpha")
+    ks1 = KinematicsSet([_stroke(kin, 0, 25.0, 0.9 * a), _stroke(kin, 1, 27.0, 1.1 * a)], name="s")
+    ks2 = KinematicsSet([_stroke(kin, 0, 25.0, 0.9 * a), _stroke(kin, 1, 27.0, 1.2 * a)], name="s")
+    assert repr(ks1) == repr(ks2) and ks1.bounds != ks2.bounds  # the same summary
+    ck = tmp_path / "ck"
+    kw = dict(task="trim", n_zeros=1, max_starts=1, n_samples=64, progress=False, checkpoint=ck)
+    mb.sweep(moth, kin, {"n": [26.0]}, bounds=ks1, **kw)
+    manifest = json.loads((ck / "manifest.json").read_text())
+    shown = manifest["options"]["bounds"]
+    assert shown["bounds"]["n"] == [25.0, 27.0] and shown["wingstrokes"] == 2
+    assert shown["bounds"]["alpha_pp"] == [0.9 * a, 1.1 * a]
+    moved = rf"bounds\.bounds\.alpha_pp here \[{0.9 * a!r}, {1.2 * a!r}\], in the checkpoint"
+    with pytest.raises(mb.InputError, match=rf"different sweep: its option 'bounds' \({moved}"):
+        mb.sweep(moth, kin, {"n": [26.0]}, bounds=ks2, **kw)
+    same = KinematicsSet([_stroke(kin, 0, 25.0, 0.9 * a), _stroke(kin, 1, 27.0, 1.1 * a)], name="s")
+    mb.sweep(moth, kin, {"n": [26.0]}, bounds=same, **kw)  # the same content is accepted
+
+
+class _Bar:
+    """A progress bar whose first update after a chunk raises KeyboardInterrupt (Ctrl-C in
+    the main thread, while the worker threads are on their chunks)."""
+
+    def __init__(self, release):
+        self.calls, self.release = 0, release
+
+    def update(self, n):
+        self.calls += 1
+        if self.calls == 2:  # the first is the count loaded from the checkpoint
+            self.release.set()
+            raise KeyboardInterrupt
+
+    def close(self):
+        pass
+
+
+def test_ctrl_c_keeps_the_trims_the_threads_are_on(base, tmp_path, monkeypatch):
+    vary = {"n": [24.0, 25.0, 26.0, 27.0]}
+    kw = dict(task="trim", n_zeros=1, max_starts=3, n_samples=64, chunk_size=1, progress=False)
+    reference = mb.sweep(*base, vary, n_jobs=1, **kw)
+    release, started = threading.Event(), []
+    real, real_progress = chunks.run_chunk, run._progress
+
+    def chunk(task, shared, cols):
+        i = vary["n"].index(float(cols["n"][0]))
+        started.append(i)
+        if i != 0:  # the others run until Ctrl-C has come
+            assert release.wait(60)
+        return real(task, shared, cols)
+
+    monkeypatch.setattr(chunks, "run_chunk", chunk)
+    monkeypatch.setattr(run, "_progress", lambda total, enabled: _Bar(release))
+    ck = tmp_path / "ck"
+    with pytest.raises(SweepInterrupted) as info:
+        mb.sweep(*base, vary, n_jobs=2, checkpoint=ck, **kw)
+    kept = sorted(started)
+    assert 0 in kept and 1 in kept and 2 in kept  # chunk 0 done; 1 and 2 were running
+    assert sorted(int(p.stem[-6:]) for p in ck.glob("chunk-*.parquet")) == kept
+    rows = [vary["n"].index(n) for n in info.value.frame.n]
+    assert rows == kept and info.value.done == len(kept)
+    pd.testing.assert_frame_equal(
+        info.value.frame, reference.iloc[kept].reset_index(drop=True), check_dtype=False
+    )
+    again = []
+    monkeypatch.setattr(chunks, "run_chunk", lambda *a: again.append(1) or real(*a))
+    monkeypatch.setattr(run, "_progress", real_progress)
+    df = mb.sweep(*base, vary, n_jobs=2, checkpoint=ck, **kw)
+    assert len(again) == 4 - len(kept)  # only the chunks that never started
+    pd.testing.assert_frame_equal(df, reference)

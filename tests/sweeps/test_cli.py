@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -37,15 +39,58 @@ def test_sweep_grid_to_parquet(files, tmp_path, capsys):
     assert "6 ok" in capsys.readouterr().out
 
 
-def test_sweep_cases_csv(files, tmp_path, capsys):
+def test_sweep_cases_csv_with_a_failed_case_exits_1(files, tmp_path, capsys):
     cases = tmp_path / "cases.csv"
     pd.DataFrame({"mass": [1.5e-3, 1e-6], "k_D": [1.0, 1.2]}).to_csv(cases, index=False)
     out = tmp_path / "s.csv"
-    assert (
-        main(["sweep", *files, "--cases", str(cases), "--n-samples", "64", "--out", str(out)]) == 0
-    )
+    code = main(["sweep", *files, "--cases", str(cases), "--n-samples", "64", "--out", str(out)])
+    assert code == 1  # the job ran, but a case failed (1e-6 kg leaves no body mass)
     df = pd.read_csv(out, comment="#")
     assert list(df.status) == ["ok", "failed"]
+    assert "status: failed" in out.read_text().splitlines()[0]
+    assert '# cases_by_status: {"ok": 1, "failed": 1, "not trimmed": 0}' in out.read_text()
+    assert "1 of 2 case(s) not ok (1 failed" in capsys.readouterr().err
+
+
+def _cli(*args, cwd):
+    """The real command line in a subprocess: (exit code, stderr)."""
+    p = subprocess.run(
+        [sys.executable, "-m", "mothbem.cli", "sweep", *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    return p.returncode, p.stderr
+
+
+def test_sweep_exit_codes_in_a_subprocess(files, tmp_path):
+    cases = tmp_path / "cases.csv"
+    pd.DataFrame({"mass": [1.5e-3, 1e-6]}).to_csv(cases, index=False)
+    code, err = _cli(*files, "--cases", cases, "--n-samples", "64", cwd=tmp_path)
+    assert code == 1 and err.strip() == (
+        "mothbem sweep: 1 of 2 case(s) not ok (1 failed; see their status and message)"
+    )
+    out = tmp_path / "x.parquet"
+    for bad, named in (
+        (["--n-samples", "0"], "n_samples must be >= 1, got 0"),
+        (["--scheduler", "foo"], "--scheduler: 'foo' is not a Dask scheduler address"),
+    ):
+        code, err = _cli(*files, "--vary", "n=25", "--out", out, *bad, cwd=tmp_path)
+        assert code == 2 and len(err.splitlines()) == 1 and named in err, err
+        assert not out.exists()
+
+
+def test_sweep_varies_a_coefficient(files, tmp_path, capsys):
+    out = tmp_path / "s.csv"
+    args = ["sweep", *files, "--vary", "C_L.sin_cos=1.2,1.5", "--n-samples", "64", "--out", out]
+    assert main([str(a) for a in args]) == 0, capsys.readouterr().err
+    df = pd.read_csv(out, comment="#")
+    moth, kin = mb.read_moth(files[0]), mb.read_kinematics(files[1])[0]
+    for value, eps2 in zip([1.2, 1.5], df.eps2):
+        aero = mb.Aerodynamics(lift=mb.model.Polar(sin_cos=value, sin2_cos=1.725))
+        res = mb.evaluate(moth, kin, n_samples=64, aerodynamics=aero)
+        assert eps2 == pytest.approx(res.residuals[1], rel=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -56,11 +101,15 @@ def test_sweep_cases_csv(files, tmp_path, capsys):
         (["--vary", "n"], "NAME=v1"),
         ([], "--vary NAME"),
         (["--vary", "n=25", "--out", "x.txt"], ".parquet or .csv"),
+        (["--vary", "n=25", "--n-samples", "0"], "n_samples must be >= 1"),
+        (["--vary", "n=25", "--task", "trim", "--n-samples", "-2"], "n_samples must be >= 1"),
+        (["--vary", "n=25", "--scheduler", "tcp://localhost:abc"], "--scheduler: 'tcp://loc"),
     ],
 )
 def test_sweep_bad_input(files, extra, match, capsys):
     assert main(["sweep", *files, *extra]) == 2
-    assert match in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert match in err and len(err.splitlines()) == 1
 
 
 def test_sensitivity(files, tmp_path, capsys):

@@ -3,6 +3,9 @@ independently (Body, scale_to, configure, Kinematics.with_mean_pp), and failed c
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -10,6 +13,7 @@ import pytest
 import mothbem as mb
 from mothbem.configurations import configure
 from mothbem.equilibrium import PARAMETERS
+from mothbem.exceptions import UndefinedPowerWarning
 from mothbem.sweeps import EVALUATE_OUTPUTS, TRIM_OUTPUTS, read_provenance
 
 N_SAMPLES = 128
@@ -101,3 +105,107 @@ def test_parquet_is_written_with_provenance(base, tmp_path):
     assert df.attrs["provenance"]["status"] == "complete"
     assert list(df.columns) == ["n", *EVALUATE_OUTPUTS, "status", "message"]
     assert [p.name for p in tmp_path.iterdir()] == ["s.parquet"]  # no temporary left
+
+
+def _aero(base, **changes):
+    """``base`` with coefficients changed by dataclasses.replace (not with_coefficients)."""
+    lift = {k[4:]: v for k, v in changes.items() if k.startswith("C_L.")}
+    top = {"rotational": changes["C_R"]} if "C_R" in changes else {}
+    return dataclasses.replace(base, lift=dataclasses.replace(base.lift, **lift), **top)
+
+
+TRIM = dict(n_zeros=1, max_starts=10, n_samples=N_SAMPLES, seed=0)
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        {"aerodynamics": mb.Aerodynamics().with_coefficients({"C_L.sin_cos": 1.2})},
+        {"body_drag": True, "inertial": True},
+    ],
+    ids=["aerodynamics", "body_drag+inertial"],
+)
+def test_trim_sweep_forces_are_those_of_the_trims_model(base, model):
+    df = mb.sweep(*base, {"phi_pp": [1.9, 2.1]}, task="trim", progress=False, **TRIM, **model)
+    aero = model.get("aerodynamics")
+    for _, r in df.iterrows():
+        moth, kin, _, _ = direct_case(base, None, r.to_dict())
+        res = mb.trim(moth, kin, progress=False, n_workers=1, **TRIM, **model)
+        b = res.best
+        ev = mb.evaluate(moth, b.kinematics, b.k_L, b.k_D, n_samples=N_SAMPLES, aerodynamics=aero)
+        force = ev.force_mean.copy()
+        if model.get("body_drag"):
+            force += ev.body_drag.mean(axis=0) + ev.inertial_force.mean(axis=0)
+        w = moth.body.mass * mb.Constants().g
+        np.testing.assert_allclose(
+            [r.Fx_over_mg, r.Fz_over_mg], force[[0, 2]] / w, rtol=1e-12, atol=1e-15
+        )
+        assert r.My_Nm == pytest.approx(ev.moment_mean[1], rel=1e-12)
+        assert r.P_total_W == pytest.approx(ev.power.total, rel=1e-12)
+        # the force columns are the force of the row's own residuals
+        np.testing.assert_allclose([r.Fx_over_mg, r.Fz_over_mg], [r.eps1, r.eps2 - 1], atol=1e-9)
+        np.testing.assert_array_equal([r.eps1, r.eps2, r.eps3], b.residuals)
+
+
+def test_swept_coefficients_equal_direct_evaluations(base):
+    start = mb.Aerodynamics.dickinson_1999()
+    vary = {"C_L.sin_cos": [0.5, 1.2], "C_R": [0.8, 1.3], "n": [25.0, 26.0]}
+    df = mb.sweep(*base, vary, aerodynamics=start, n_samples=N_SAMPLES, progress=False)
+    assert (df.status == "ok").all() and len(df) == 8
+    for _, r in df.iterrows():
+        aero = _aero(start, **{"C_L.sin_cos": r["C_L.sin_cos"], "C_R": r.C_R})
+        res = mb.evaluate(base[0], base[1].replace(n=r.n), n_samples=N_SAMPLES, aerodynamics=aero)
+        np.testing.assert_allclose([r.eps1, r.eps2, r.eps3], res.residuals, rtol=1e-12, atol=1e-15)
+        assert r.P_total_W == pytest.approx(res.power.total, rel=1e-12)
+    table = mb.sweep(*base, df[list(vary)], aerodynamics=start, n_samples=N_SAMPLES, progress=False)
+    pd.testing.assert_frame_equal(table, df)  # a table of cases gives the same rows
+
+
+def test_aerodynamics_option_and_a_swept_coefficient_in_a_trim(base):
+    start = mb.Aerodynamics.dickinson_1999()
+    plain = mb.sweep(*base, {"n": [25.0]}, aerodynamics=start, n_samples=N_SAMPLES, progress=False)
+    res = mb.evaluate(base[0], base[1].replace(n=25.0), n_samples=N_SAMPLES, aerodynamics=start)
+    np.testing.assert_allclose(plain.loc[0, ["eps1", "eps2", "eps3"]], res.residuals, rtol=1e-12)
+    df = mb.sweep(*base, {"C_R": [0.7]}, task="trim", progress=False, **TRIM)
+    aero = _aero(mb.Aerodynamics(), C_R=0.7)
+    direct = mb.trim(*base, progress=False, n_workers=1, aerodynamics=aero, **TRIM)
+    np.testing.assert_array_equal(df.loc[0, ["eps1", "eps2", "eps3"]], direct.best.residuals)
+    assert df.trimmed_alpha_mean[0] == direct.best.params["alpha_mean"]
+
+
+def test_undefined_power_is_said_in_the_message(base):
+    vary = {"phi_pp": [0.0, 2.0], "beta_mean": [0.5, 1.8]}
+    with pytest.warns(UndefinedPowerWarning, match="3 of 4 case"):
+        df = mb.sweep(*base, vary, n_samples=N_SAMPLES, progress=False)
+    for _, r in df.iterrows():
+        moth, kin, _, _ = direct_case(base, None, r.to_dict())
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            res = mb.evaluate(moth, kin, n_samples=N_SAMPLES)
+        undefined = any(issubclass(w.category, UndefinedPowerWarning) for w in seen)
+        assert np.isnan(res.power.total) == undefined
+        assert r.status == "ok"  # the forces are fine
+        np.testing.assert_allclose([r.eps1, r.eps2, r.eps3], res.residuals, rtol=1e-12, atol=1e-15)
+        if undefined:
+            assert np.isnan(r.P_total_W) and np.isnan(r.P_total_per_kg)
+            assert r.message.startswith("power undefined: induced and profile power")
+        else:
+            assert r.message == "" and r.P_total_W == pytest.approx(res.power.total, rel=1e-12)
+    assert sum(np.isnan(df.P_total_W)) == 3
+
+
+def test_provenance_counts_the_statuses(base, tmp_path):
+    cases = pd.DataFrame({"mass": [1.5e-3, 1e-6, 1.6e-3]})
+    path = tmp_path / "s.parquet"
+    df = mb.sweep(*base, cases, n_samples=N_SAMPLES, progress=False, parquet=path)
+    for prov in (df.attrs["provenance"], read_provenance(path)):
+        assert prov["status"] == "failed"
+        assert prov["settings"]["cases_by_status"] == {"ok": 2, "failed": 1, "not trimmed": 0}
+    # a trim with a budget of one evaluation cannot find a zero
+    budget = dict(max_evaluations=1, n_samples=64, progress=False)
+    tr = mb.sweep(*base, {"n": [25.0]}, task="trim", **budget)
+    direct = mb.trim(base[0], base[1].replace(n=25.0), n_workers=1, **budget)
+    assert not direct.trimmed and list(tr.status) == ["not trimmed"]
+    assert tr.max_abs_eps[0] == direct.best.max_residual
+    assert tr.attrs["provenance"]["status"] == "not trimmed"
+    assert tr.attrs["provenance"]["settings"]["cases_by_status"]["not trimmed"] == 1

@@ -3,6 +3,9 @@
 :func:`run_chunk` is what a local loop, a process pool or a Dask worker calls: a plain function
 of picklable arguments returning the chunk's output columns. A case that fails is a row with
 ``status = "failed"`` and the error's ``message``, never a failed chunk; Ctrl-C is not caught.
+No NaN leaves a chunk silently: a case whose forces, moment or residuals are not finite is
+``failed``, and one whose power is undefined (no sweep, or a stroke plane at or past vertical)
+keeps its status but its ``message`` says so (:data:`POWER_UNDEFINED`).
 """
 
 from __future__ import annotations
@@ -13,14 +16,30 @@ from typing import Any
 
 import numpy as np
 
+from mothbem._util.validate import finite_scalar
 from mothbem.conventions.constants import Constants
 from mothbem.equilibrium.bounds import PARAMETERS
-from mothbem.equilibrium.search import trim
+from mothbem.equilibrium.result import TrimSolution
+from mothbem.equilibrium.search import check_trim_options, trim
 from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth, Wing
 from mothbem.kinematics.series import Kinematics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, evaluate, evaluate_batch
-from mothbem.sweeps.cases import MOTH_LEVEL, batch_arrays, case_kinematics, case_moth, check_rows
+from mothbem.model.aerodynamics import Aerodynamics
+from mothbem.model.evaluation import (
+    DEFAULT_N_SAMPLES,
+    UNDEFINED_POWER,
+    PreparedModel,
+    evaluate,
+    evaluate_batch,
+)
+from mothbem.sweeps.cases import (
+    BATCH_LEVEL,
+    batch_arrays,
+    case_aerodynamics,
+    case_kinematics,
+    case_moth,
+    check_rows,
+)
 from mothbem.sweeps.grid import Columns, n_cases, take
 
 #: The tasks a sweep runs.
@@ -52,8 +71,25 @@ TRIM_OUTPUTS: tuple[str, ...] = (
 #: that found no zero.
 STATUSES: tuple[str, ...] = ("ok", "failed", "not trimmed")
 
+#: The output columns a case's forces, moment and residuals are in (not finite: ``failed``).
+FORCE_OUTPUTS: tuple[str, ...] = EVALUATE_OUTPUTS[:6]
+
+#: The message of a case whose power is undefined (its status is kept: forces are fine).
+POWER_UNDEFINED = (
+    f"power undefined: {UNDEFINED_POWER}; P_total_W and P_total_per_kg are NaN (forces, "
+    "moment and residuals are unaffected)"
+)
+
 #: Options of ``task="evaluate"`` (besides ``donor``): as for :func:`mothbem.evaluate`.
-EVALUATE_OPTIONS: tuple[str, ...] = ("k_L", "k_D", "n_samples", "options", "constants", "rho")
+EVALUATE_OPTIONS: tuple[str, ...] = (
+    "k_L",
+    "k_D",
+    "n_samples",
+    "options",
+    "constants",
+    "rho",
+    "aerodynamics",
+)
 
 #: Options of ``task="trim"`` (besides ``donor``): as for :func:`mothbem.trim`.
 TRIM_OPTIONS: tuple[str, ...] = tuple(
@@ -69,14 +105,19 @@ def output_columns(task: str) -> tuple[str, ...]:
     return (*EVALUATE_OUTPUTS, *extra, "status", "message")
 
 
-def check_options(task: str, options: Mapping[str, Any]) -> dict[str, Any]:
-    """``options`` checked for ``task``; a trim's get ``n_workers=1`` unless given.
+def check_options(
+    task: str, options: Mapping[str, Any], moth: Moth, kinematics: Kinematics
+) -> dict[str, Any]:
+    """``options`` checked for ``task`` on the base ``moth`` and ``kinematics`` (names and
+    values, by the checks of :func:`mothbem.evaluate` and :func:`mothbem.trim`); a trim's get
+    ``n_workers=1`` unless given.
 
     Raises
     ------
     InputError
-        An unknown task, an unknown option (the message lists the known ones), or a ``donor``
-        that is not a (Moth, Kinematics) pair.
+        An unknown task, an unknown option (the message lists the known ones), a value the
+        task refuses (the message names the option), or a ``donor`` that is not a (Moth,
+        Kinematics) pair.
     """
     if task not in TASKS:
         raise InputError(f"task must be one of {TASKS}, got {task!r}")
@@ -97,7 +138,24 @@ def check_options(task: str, options: Mapping[str, Any]) -> dict[str, Any]:
     out = dict(options)
     if task == "trim":
         out.setdefault("n_workers", 1)
+        check_trim_options(moth, kinematics, **{k: v for k, v in out.items() if k != "donor"})
+    else:
+        _check_evaluate(moth, out)
     return out
+
+
+def _check_evaluate(moth: Moth, opts: Mapping[str, Any]) -> None:
+    """The evaluation options' values, by the checks :func:`mothbem.evaluate_batch` makes."""
+    for k in ("k_L", "k_D", "rho"):
+        if opts.get(k) is not None:
+            finite_scalar(k, opts[k], positive=True)
+    PreparedModel(
+        moth,
+        n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
+        options=opts.get("options"),
+        constants=opts.get("constants"),
+        aerodynamics=opts.get("aerodynamics"),
+    )
 
 
 def _empty(task: str, size: int) -> Columns:
@@ -119,8 +177,9 @@ def _error(exc: BaseException) -> str:
 
 
 def _groups(cols: Columns) -> list[np.ndarray]:
-    """Indices of the cases that share their moth-level values, in order of first appearance."""
-    keys = [k for k in MOTH_LEVEL if k in cols]
+    """Indices of the cases that share their moth-level values and aerodynamic coefficients
+    (:data:`~mothbem.sweeps.cases.BATCH_LEVEL`), in order of first appearance."""
+    keys = [k for k in BATCH_LEVEL if k in cols]
     size = n_cases(cols)
     if not keys:
         return [np.arange(size)]
@@ -161,7 +220,7 @@ def _evaluate_group(
     arr: dict[str, Any] = batch_arrays(
         kin, take(cols, good), opts.get("k_L", 1.0), opts.get("k_D", 1.0)
     )
-    model = {k: opts[k] for k in ("options", "constants", "rho") if k in opts}
+    model = {k: opts[k] for k in ("options", "constants", "rho", "aerodynamics") if k in opts}
     n_samples = opts.get("n_samples", DEFAULT_N_SAMPLES)
     try:
         bm = evaluate_batch(moth, n_samples=n_samples, **arr, **model)
@@ -213,39 +272,50 @@ def evaluate_chunk(
     opts = dict(options)
     out = _empty("evaluate", n_cases(cols))
     for idx in _groups(cols):
-        first = {k: cols[k][idx[0]] for k in MOTH_LEVEL if k in cols}
+        first = {k: cols[k][idx[0]] for k in BATCH_LEVEL if k in cols}
         try:
             m, k = case_moth(moth, kin, first, opts.get("donor"))
+            aero = case_aerodynamics(opts.get("aerodynamics"), first)
         except Exception as exc:
             _fail(out, idx, _error(exc))
             continue
-        _evaluate_group(out, idx, m, k, cols, opts)
-    bad = (out["status"] == "ok") & ~np.isfinite(out["eps1"] + out["eps2"] + out["eps3"])
-    _fail(out, np.flatnonzero(bad), "non-finite model output")
+        _evaluate_group(out, idx, m, k, cols, {**opts, "aerodynamics": aero})
+    check_outputs(out)
     return out
+
+
+def _note(out: Columns, j: int, message: str) -> None:
+    old = out["message"][j]
+    out["message"][j] = f"{old}; {message}" if old else message
+
+
+def check_outputs(out: Columns) -> None:
+    """Mark the cases whose outputs are not finite: ``failed`` when a force, the moment or a
+    residual is (naming them), :data:`POWER_UNDEFINED` added to the message when the power
+    is."""
+    live = out["status"] != "failed"
+    for j in map(int, np.flatnonzero(live)):
+        bad = [c for c in FORCE_OUTPUTS if not np.isfinite(out[c][j])]
+        if bad:
+            _fail(out, j, f"non-finite model output: {', '.join(bad)}")
+        elif not np.isfinite(out["P_total_W"][j]):
+            _note(out, j, POWER_UNDEFINED)
 
 
 def _trim_one(
     out: Columns, j: int, moth: Moth, kin: Kinematics, case: dict[str, Any], opts: dict[str, Any]
 ) -> None:
     m, k = case_moth(moth, kin, case, opts.get("donor"))
+    aero = case_aerodynamics(opts.get("aerodynamics"), case)
     k0, kl, kd = case_kinematics(k, case, opts.get("k_L", 1.0), opts.get("k_D", 1.0))
-    topts = {x: v for x, v in opts.items() if x not in ("donor", "k_L", "k_D")}
-    res = trim(m, k0, k_L=kl, k_D=kd, progress=False, **topts)
+    topts = {x: v for x, v in opts.items() if x not in ("donor", "k_L", "k_D", "aerodynamics")}
+    res = trim(m, k0, k_L=kl, k_D=kd, aerodynamics=aero, progress=False, **topts)
     if res.interrupted:
         raise KeyboardInterrupt
     best = res.best
-    model = {"options": opts.get("model_options"), "constants": opts.get("constants")}
-    ev = evaluate(
-        m,
-        best.kinematics,
-        best.k_L,
-        best.k_D,
-        n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
-        **model,
-    )
+    force, moment, power = _trimmed_means(m, best, aero, opts)
     eps = np.asarray(best.residuals)
-    _fill(out, j, ev.force_mean, ev.moment_mean, eps, ev.powers.total, m, _g(opts))
+    _fill(out, j, force, moment, eps, power, m, _g(opts))
     out["trimmed"][j] = bool(res.trimmed)
     for p in PARAMETERS:
         out[f"trimmed_{p}"][j] = best.params[p]
@@ -256,11 +326,38 @@ def _trim_one(
         out["message"][j] = f"no zero: {res.stop_reason}, max |eps| = {best.max_residual:.3g}"
 
 
+def _trimmed_means(
+    moth: Moth, best: TrimSolution, aero: Aerodynamics | None, opts: Mapping[str, Any]
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """The mean force (with the body drag and inertial force when the trim counted them, so
+    that it is the force of the residuals), moment and total power of the trim's answer, by
+    the trim's model (options, constants, samples, coefficient set)."""
+    bm = evaluate_batch(
+        moth,
+        [best.kinematics],
+        best.k_L,
+        best.k_D,
+        n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
+        options=opts.get("model_options"),
+        constants=opts.get("constants"),
+        aerodynamics=aero,
+    )
+    force = np.array(bm.force_mean[0])
+    if opts.get("body_drag"):
+        force += bm.body_drag_mean[0]
+    if opts.get("inertial"):
+        force += bm.inertial_force_mean[0]
+    assert bm.power is not None
+    return force, bm.moment_mean[0], float(bm.power["total"][0])
+
+
 def trim_chunk(moth: Moth, kin: Kinematics, cols: Columns, options: Mapping[str, Any]) -> Columns:
     """Trim the cases ``cols`` one after the other (:func:`mothbem.trim`, no progress bar).
 
-    The forces and power are those of the best solution, re-evaluated with
-    :func:`mothbem.evaluate`; ``eps1..3`` are the trim's own residuals.
+    The forces and power are those of the best solution, re-evaluated with the trim's model
+    (:func:`mothbem.evaluate_batch` with its options, constants, samples and coefficients; the
+    force with the body drag and inertial force when the trim counted them); ``eps1..3`` are
+    the trim's own residuals.
 
     Returns
     -------
@@ -282,6 +379,7 @@ def trim_chunk(moth: Moth, kin: Kinematics, cols: Columns, options: Mapping[str,
             _trim_one(out, j, moth, kin, case, opts)
         except Exception as exc:
             _fail(out, j, _error(exc))
+    check_outputs(out)
     return out
 
 
@@ -324,11 +422,14 @@ def run_chunk(
 __all__ = [
     "EVALUATE_OPTIONS",
     "EVALUATE_OUTPUTS",
+    "FORCE_OUTPUTS",
+    "POWER_UNDEFINED",
     "STATUSES",
     "TASKS",
     "TRIM_OPTIONS",
     "TRIM_OUTPUTS",
     "check_options",
+    "check_outputs",
     "evaluate_chunk",
     "output_columns",
     "run_chunk",

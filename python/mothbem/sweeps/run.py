@@ -1,15 +1,24 @@
 """``sweep``: many cases of one moth and kinematics, evaluated or trimmed, locally or on Dask.
 
-Locally, evaluations run chunk after chunk in this process (each chunk one batch call a moth,
-on the kernel's threads); trims run on a pool of worker threads, one chunk a task (the
-kernel releases the GIL). With a
-``dask.distributed`` client the chunks run on its cluster instead. Each finished chunk can be
-kept in a checkpoint folder (:mod:`mothbem.sweeps.checkpoint`).
+Locally, evaluations run chunk after chunk in this process (each chunk one batch call a moth
+and coefficient set, on the kernel's threads); trims run on a pool of worker threads, one chunk
+a task (the kernel releases the GIL). With a ``dask.distributed`` client the chunks run on its
+cluster instead. Each finished chunk can be kept in a checkpoint folder
+(:mod:`mothbem.sweeps.checkpoint`).
+
+Every check comes before any work: the options' names and values, the cases, the output path,
+the client (connected before the checkpoint folder is made), the checkpoint folder.
+
+The result says how it went: ``attrs["provenance"]`` (also in a Parquet file's metadata) has
+status ``"complete"`` only when every case is ``ok``, else ``"failed"`` (some case failed) or
+``"not trimmed"`` (some trim found no zero), with the count of each status in its settings
+(``cases_by_status``).
 
 Ctrl-C: the chunks finished are kept (in the checkpoint when one is given; local trim threads
-finish the chunk they are on first) and :class:`SweepInterrupted` (a :class:`KeyboardInterrupt`)
-is raised, holding them as a DataFrame in its ``frame``; run the same sweep again with the same
-checkpoint to go on.
+finish the chunk they are on first, and it is kept too; a second Ctrl-C stops the wait) and
+:class:`SweepInterrupted` (a :class:`KeyboardInterrupt`) is raised, holding them as a DataFrame
+in its ``frame`` (provenance status ``"interrupted"``); nothing is written to ``parquet``. Run
+the same sweep again with the same checkpoint to go on.
 """
 
 from __future__ import annotations
@@ -18,19 +27,22 @@ import importlib
 import math
 import os
 import sys
-from collections.abc import Generator, Mapping, Sequence
+import warnings
+from collections.abc import Callable, Generator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
 from mothbem._util.files import check_writable
 from mothbem._util.validate import positive_int
-from mothbem.exceptions import InputError
+from mothbem.exceptions import InputError, UndefinedPowerWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
+from mothbem.model.evaluation import UNDEFINED_POWER
 from mothbem.provenance import Provenance
 from mothbem.sweeps import chunks
-from mothbem.sweeps.checkpoint import Checkpoint, atomic_write_parquet, fingerprint
+from mothbem.sweeps.cases import check_coefficients
+from mothbem.sweeps.checkpoint import Checkpoint, atomic_write_parquet, describe, fingerprint
 from mothbem.sweeps.grid import Columns, make_cases, n_cases, take
 
 #: Default cases a chunk: evaluations (one batch call a moth each) and trims.
@@ -44,9 +56,12 @@ class SweepInterrupted(KeyboardInterrupt):
     Attributes
     ----------
     frame : pandas.DataFrame
-        The finished chunks' rows (inputs and outputs), in case order.
+        The finished chunks' rows (inputs and outputs), in case order; its
+        ``attrs["provenance"]`` has status ``"interrupted"``.
     checkpoint : Path or None
         The checkpoint folder that holds them, if one was given.
+    done, total : int
+        Chunks finished, and in all.
     """
 
     def __init__(self, frame: Any, checkpoint: Path | None, done: int, total: int) -> None:
@@ -54,6 +69,7 @@ class SweepInterrupted(KeyboardInterrupt):
         super().__init__(f"sweep interrupted: {done} of {total} chunk(s) finished ({where})")
         self.frame = frame
         self.checkpoint = checkpoint
+        self.done, self.total = done, total
 
 
 def _pandas() -> Any:
@@ -73,25 +89,59 @@ def _workers() -> int:
         return os.cpu_count() or 1
 
 
-def _local(
-    task: str, base: Any, todo: Sequence[tuple[int, Columns]]
-) -> Generator[tuple[int, Columns], None, None]:
-    for i, cols in todo:
-        yield i, chunks.run_chunk(task, base, cols)
+class _Runner:
+    """The chunks to run, yielded as ``(index, outputs)`` as they finish; :meth:`drain` (after
+    an interrupt) yields the chunks that were running then, once they finish."""
+
+    def __init__(self, gen: Generator[tuple[int, Columns], None, None]) -> None:
+        self.gen = gen
+
+    def __iter__(self) -> Generator[tuple[int, Columns], None, None]:
+        return self.gen
+
+    def drain(self) -> Generator[tuple[int, Columns], None, None]:
+        """Nothing is running in the background of a local loop or a cluster (cancelled)."""
+        yield from ()
+
+    def close(self) -> None:
+        """Stop: cancel what has not started."""
+        self.gen.close()
 
 
-def _pool(
-    task: str, base: Any, todo: Sequence[tuple[int, Columns]], n_jobs: int
-) -> Generator[tuple[int, Columns], None, None]:
-    # threads: a trim spends most of its time in the kernel, which releases the GIL (and a
-    # thread pool needs no ``if __name__ == "__main__"`` guard, unlike spawned processes)
-    pool = ThreadPoolExecutor(max_workers=n_jobs, thread_name_prefix="mothbem-sweep")
-    futures = {pool.submit(chunks.run_chunk, task, base, cols): i for i, cols in todo}
-    try:
-        for fut in as_completed(futures):
-            yield futures[fut], fut.result()
-    finally:
-        pool.shutdown(wait=False, cancel_futures=True)
+def _local(task: str, base: Any, todo: Sequence[tuple[int, Columns]]) -> _Runner:
+    return _Runner(((i, chunks.run_chunk(task, base, cols)) for i, cols in todo))
+
+
+class _Pool(_Runner):
+    """Trims on a pool of worker threads, one chunk a task: a trim spends most of its time in
+    the kernel, which releases the GIL (and a thread pool needs no ``if __name__ ==
+    "__main__"`` guard, unlike spawned processes). Ctrl-C reaches only the main thread: the
+    chunks running in the threads finish, and :meth:`drain` yields them."""
+
+    def __init__(
+        self, task: str, base: Any, todo: Sequence[tuple[int, Columns]], n_jobs: int
+    ) -> None:
+        self.pool = ThreadPoolExecutor(max_workers=n_jobs, thread_name_prefix="mothbem-sweep")
+        self.futures = {self.pool.submit(chunks.run_chunk, task, base, c): i for i, c in todo}
+        super().__init__(self._finished())
+
+    def _finished(self) -> Generator[tuple[int, Columns], None, None]:
+        for fut in as_completed(self.futures):
+            yield self.futures[fut], fut.result()
+
+    def drain(self) -> Generator[tuple[int, Columns], None, None]:
+        """Cancel the chunks not started; yield those running as they finish (a chunk that
+        raised is left out: the interrupt is what is reported)."""
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        running = [f for f in self.futures if not f.cancelled()]
+        for fut in as_completed(running):
+            if fut.exception() is None:
+                yield self.futures[fut], fut.result()
+
+    def close(self) -> None:
+        """Cancel the chunks not started (the threads end with the chunk they are on)."""
+        super().close()
+        self.pool.shutdown(wait=False, cancel_futures=True)
 
 
 def _progress(total: int, enabled: bool) -> Any:
@@ -110,13 +160,17 @@ def _chunk_size(task: str, size: int, chunk_size: Any, n_jobs: int) -> int:
     return max(1, min(TRIM_CHUNK, math.ceil(size / (4 * n_jobs))))
 
 
-def _check_base(moth: Any, kin: Any, cols: Columns, opts: Mapping[str, Any]) -> None:
+def _check_base(moth: Any, kin: Any) -> None:
     if not isinstance(moth, Moth):
         raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
     if not isinstance(kin, Kinematics):
         raise InputError(f"kinematics must be a mothbem.Kinematics, got {type(kin).__name__}")
+
+
+def _check_cases(cols: Columns, opts: Mapping[str, Any]) -> None:
     if "swap" in cols and any(cols["swap"]) and opts.get("donor") is None:
         raise InputError("vary swaps parts: give donor=(moth, kinematics)")
+    check_coefficients(opts.get("aerodynamics"), cols)
 
 
 def _frame(pd: Any, parts: Mapping[int, Any], columns: Sequence[str]) -> Any:
@@ -126,13 +180,33 @@ def _frame(pd: Any, parts: Mapping[int, Any], columns: Sequence[str]) -> Any:
     return frame
 
 
+def status_of(frame: Any, interrupted: bool = False) -> tuple[str, dict[str, int]]:
+    """A sweep's :data:`mothbem.provenance.STATUSES` value and its cases by status.
+
+    ``"interrupted"`` when it was; else ``"failed"`` when a case failed, ``"not trimmed"`` when
+    a trim found no zero, ``"complete"`` when every case is ``ok``.
+    """
+    counts = {s: int((frame["status"] == s).sum()) for s in chunks.STATUSES}
+    if interrupted:
+        return "interrupted", counts
+    for status in ("failed", "not trimmed"):
+        if counts[status]:
+            return status, counts
+    return "complete", counts
+
+
 def provenance_of(
-    moth: Moth, kin: Kinematics, cols: Columns, task: str, opts: Mapping[str, Any], status: str
+    moth: Moth,
+    kin: Kinematics,
+    cols: Columns,
+    task: str,
+    opts: Mapping[str, Any],
+    frame: Any,
+    interrupted: bool = False,
 ) -> Provenance:
-    """The provenance of a sweep (its settings; no input files)."""
-    shown = {k: v for k, v in opts.items() if k != "donor"}
-    if opts.get("donor") is not None:
-        shown["donor"] = [opts["donor"][0].name, opts["donor"][1].name]
+    """The provenance of a sweep (its settings; no input files), its status from ``frame``'s
+    (:func:`status_of`)."""
+    status, counts = status_of(frame, interrupted)
     return Provenance(
         settings={
             "sweep_task": task,
@@ -140,12 +214,32 @@ def provenance_of(
             "kinematics": kin.name,
             "vary": sorted(cols),
             "n_cases": n_cases(cols),
-            "options": {
-                k: repr(v) if not isinstance(v, (int, float, str)) else v for k, v in shown.items()
-            },
+            "cases_by_status": counts,
+            "options": describe(dict(opts)),
         },
         status=status,
     )
+
+
+def _warn_undefined_power(frame: Any) -> None:
+    """One warning for the cases whose power is undefined (their messages say so)."""
+    n = int(frame["message"].str.contains(chunks.POWER_UNDEFINED, regex=False).sum())
+    if n:
+        warnings.warn(
+            f"sweep: {n} of {len(frame)} case(s): {UNDEFINED_POWER}; their P_total_W and "
+            "P_total_per_kg are NaN (their message says so). Forces, moments and residuals "
+            "are unaffected.",
+            UndefinedPowerWarning,
+            stacklevel=3,
+        )
+
+
+def _connect(client: Any) -> tuple[Any, bool]:
+    if client is None:
+        return None, False
+    from mothbem.sweeps.distributed import connect
+
+    return connect(client)
 
 
 def sweep(
@@ -172,9 +266,11 @@ def sweep(
         Parameter name to values, taken as a full grid (the first name varies slowest), or one
         case a row. Names: the fourteen trim unknowns (``n``, ``beta_r``, ``chi_mean``, ...,
         ``theta_pp``, ``k_L``, ``k_D``; Hz, rad), ``wing_scale`` (isometric: lengths times s,
-        area times s^2), ``mass`` (total, kg; wing mass kept) and ``swap`` (tuples of
-        :data:`mothbem.configurations.PARTS` from ``donor``). See :mod:`mothbem.sweeps.cases`
-        for the order they are applied in.
+        area times s^2), ``mass`` (total, kg; wing mass kept), ``swap`` (tuples of
+        :data:`mothbem.configurations.PARTS` from ``donor``) and the aerodynamic coefficients
+        (:data:`mothbem.sweeps.grid.COEFFICIENTS`: ``C_L.sin_cos``, ``C_D.sin3``, ``C_R``,
+        ``added_mass.translational``, ``rotational_drag``, ...; set on ``aerodynamics``). See
+        :mod:`mothbem.sweeps.cases` for the order they are applied in.
     task : {"evaluate", "trim"}
         :func:`mothbem.evaluate` (batched) or :func:`mothbem.trim` each case.
     client : dask.distributed.Client or str, optional
@@ -188,11 +284,13 @@ def sweep(
     progress : bool
         A progress bar on stderr (when it is a terminal).
     parquet : path-like, optional
-        Also write the table there as Parquet (atomically; provenance in its metadata).
+        Also write the table there as Parquet (atomically; provenance, with the status, in its
+        metadata). Not written when the sweep is interrupted.
     n_jobs : int, optional
         Worker threads of local trims (default: the cores available).
     **task_options
-        ``donor=(moth, kinematics)`` for swaps; for evaluations ``k_L``, ``k_D``,
+        ``donor=(moth, kinematics)`` for swaps; ``aerodynamics`` (a :class:`mothbem.Aerodynamics`,
+        default the SI's Manduca set) for both tasks; for evaluations ``k_L``, ``k_D``,
         ``n_samples``, ``options``, ``constants``, ``rho``; for trims :func:`mothbem.trim`'s
         keywords (``k_L``/``k_D`` are its start values; ``n_workers`` defaults to 1).
 
@@ -200,24 +298,32 @@ def sweep(
     -------
     pandas.DataFrame
         One row a case: the inputs, then :func:`mothbem.sweeps.chunks.output_columns`
-        (``status`` is ``"ok"``, ``"failed"`` or ``"not trimmed"``; ``message`` says why).
-        ``attrs["provenance"]`` holds the provenance.
+        (``status`` is ``"ok"``, ``"failed"`` or ``"not trimmed"``; ``message`` says why, and
+        says when a case's power is undefined, NaN). ``attrs["provenance"]`` holds the
+        provenance: status ``"complete"`` only when every case is ok (:func:`status_of`).
 
     Raises
     ------
     InputError
         Before any work: an unknown name (the known ones listed), an empty grid, more than
-        ``MAX_CASES`` cases without ``chunk_size``, an unknown option, a checkpoint folder of
-        another sweep (naming what differs), an output that cannot be written, pandas or dask
-        missing (naming the extra to install).
+        ``MAX_CASES`` cases without ``chunk_size``, an unknown option or a bad value of one
+        (named), a malformed client address, a checkpoint folder of another sweep (naming what
+        differs), an output that cannot be written, pandas or dask missing (naming the extra
+        to install).
     ClusterError
-        The client is closed or its cluster unreachable (before any work).
+        The client is closed or its cluster unreachable (before any work or checkpoint).
     SweepInterrupted
         On Ctrl-C, after keeping the finished chunks (a KeyboardInterrupt).
+
+    Warns
+    -----
+    UndefinedPowerWarning
+        Once, when some cases' power is undefined (how many).
     """
-    opts = chunks.check_options(task, task_options)
+    _check_base(moth, kinematics)
+    opts = chunks.check_options(task, task_options, moth, kinematics)
     cols = make_cases(vary, chunk_size=chunk_size)
-    _check_base(moth, kinematics, cols, opts)
+    _check_cases(cols, opts)
     pd = _pandas()
     n_jobs = _workers() if n_jobs is None else positive_int("n_jobs", n_jobs)
     size = n_cases(cols)
@@ -225,28 +331,59 @@ def sweep(
     if parquet is not None:
         check_writable(Path(parquet))
     slices = [slice(a, min(a + csize, size)) for a in range(0, size, csize)]
-    ckpt = None
-    if checkpoint is not None:
-        fp = fingerprint(moth, kinematics, cols, task, opts, csize)
-        ckpt = Checkpoint(checkpoint, fp, len(slices))
-    made = False
-    if client is not None:
-        from mothbem.sweeps.distributed import connect
 
-        client, made = connect(client)
+    def prov(frame: Any, interrupted: bool = False) -> Provenance:
+        return provenance_of(moth, kinematics, cols, task, opts, frame, interrupted)
+
+    client, made = _connect(client)  # before the checkpoint: a bad client writes nothing
     try:
+        ckpt = None
+        if checkpoint is not None:
+            fp = fingerprint(moth, kinematics, cols, task, opts, csize)
+            ckpt = Checkpoint(checkpoint, fp, len(slices), opts)
         parts = _execute(
             pd, task, (moth, kinematics, opts), cols, slices, ckpt, client, n_jobs, progress
         )
+    except SweepInterrupted as exc:
+        exc.frame.attrs["provenance"] = prov(exc.frame, interrupted=True).as_dict()
+        raise
     finally:
         if made:
             client.close()
     frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
-    prov = provenance_of(moth, kinematics, cols, task, opts, "complete")
-    frame.attrs["provenance"] = prov.as_dict()
+    record = prov(frame)
+    frame.attrs["provenance"] = record.as_dict()
+    _warn_undefined_power(frame)
     if parquet is not None:
-        atomic_write_parquet(frame, Path(parquet), prov)
+        atomic_write_parquet(frame, Path(parquet), record)
     return frame
+
+
+def _runner(
+    task: str,
+    base: Any,
+    todo: Sequence[tuple[int, Columns]],
+    client: Any,
+    n_jobs: int,
+) -> _Runner:
+    if client is not None:
+        from mothbem.sweeps.distributed import run_on_cluster
+
+        return _Runner(run_on_cluster(client, task, base, todo))
+    if task == "trim" and n_jobs > 1 and len(todo) > 1:
+        return _Pool(task, base, todo, min(n_jobs, len(todo)))
+    return _local(task, base, todo)
+
+
+def _drain(runner: _Runner, parts: Mapping[int, Any], keep: Callable[[int, Columns], None]) -> None:
+    """Keep the chunks that were running at an interrupt, as they finish (a second Ctrl-C
+    stops the wait)."""
+    try:
+        for i, out in runner.drain():
+            if i not in parts:
+                keep(i, out)
+    except KeyboardInterrupt:
+        pass
 
 
 def _execute(
@@ -266,34 +403,39 @@ def _execute(
         for i in ckpt.done():
             parts[i] = ckpt.load(i)
     todo = [(i, take(cols, sl)) for i, sl in enumerate(slices) if i not in parts]
-    runner: Generator[tuple[int, Columns], None, None]
-    if client is not None:
-        from mothbem.sweeps.distributed import run_on_cluster
-
-        runner = run_on_cluster(client, task, base, todo)
-    elif task == "trim" and n_jobs > 1 and len(todo) > 1:
-        runner = _pool(task, base, todo, min(n_jobs, len(todo)))
-    else:
-        runner = _local(task, base, todo)
     bar = _progress(n_cases(cols), progress)
     bar.update(sum(len(p) for p in parts.values()))
-    try:
-        for i, out in runner:
-            part = pd.DataFrame({**take(cols, slices[i]), **out})
-            if ckpt is not None:
-                ckpt.save(i, part)
-            parts[i] = part
-            bar.update(len(part))
-    except KeyboardInterrupt:
-        runner.close()
-        frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
-        raise SweepInterrupted(
-            frame, None if ckpt is None else ckpt.folder, len(parts), len(slices)
-        ) from None
-    finally:
-        runner.close()
-        bar.close()
+
+    def keep(i: int, out: Columns) -> None:
+        part = pd.DataFrame({**take(cols, slices[i]), **out})
+        if ckpt is not None:
+            ckpt.save(i, part)
+        parts[i] = part
+        bar.update(len(part))
+
+    runner = _runner(task, base, todo, client, n_jobs)
+    with warnings.catch_warnings():  # in the rows' messages, and warned once at the end
+        warnings.simplefilter("ignore", UndefinedPowerWarning)
+        try:
+            for i, out in runner:
+                keep(i, out)
+        except KeyboardInterrupt:
+            _drain(runner, parts, keep)
+            frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
+            raise SweepInterrupted(
+                frame, None if ckpt is None else ckpt.folder, len(parts), len(slices)
+            ) from None
+        finally:
+            runner.close()
+            bar.close()
     return parts
 
 
-__all__ = ["EVALUATE_CHUNK", "TRIM_CHUNK", "SweepInterrupted", "provenance_of", "sweep"]
+__all__ = [
+    "EVALUATE_CHUNK",
+    "TRIM_CHUNK",
+    "SweepInterrupted",
+    "provenance_of",
+    "status_of",
+    "sweep",
+]
