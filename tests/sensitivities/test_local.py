@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 import mothbem as mb
 from mothbem.exceptions import InputError
-from mothbem.sensitivities.local import DEFAULT_WRT, OUTPUTS
+from mothbem.sensitivities.local import DEFAULT_WRT, OUTPUTS, Sensitivity
 
 MOTH = mb.example_moth()
 KIN = mb.example_kinematics()
@@ -98,6 +98,17 @@ def test_aerodynamic_coefficients_match_differences():
     # nothing but the aerodynamic force and moment depends on them
     for out in ("P_total", "P_inertial", "F_inertial_z", "F_body_x"):
         assert np.all(s.jacobian[OUTPUTS.index(out), :5] == 0.0)
+
+
+def test_arrays_are_read_only_copies():
+    s = mb.sensitivity(MOTH, KIN, wrt=["n", "phi_pp"])
+    for a in (s.point, s.values, s.jacobian):
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 1.0
+    point = np.array([1.0, 2.0])
+    t = Sensitivity(s.names, point, s.outputs, s.values, s.jacobian)
+    point[0] = 5.0
+    assert t.point[0] == 1.0
 
 
 def test_general_polars_and_model_switches_match_differences():

@@ -61,6 +61,8 @@ OUTPUTS: tuple[str, ...] = (
 class Sensitivity:
     """Exact first derivatives of the wingstroke means at one point.
 
+    The arrays are read-only copies.
+
     Attributes
     ----------
     names : tuple of str
@@ -79,6 +81,12 @@ class Sensitivity:
     values: Array
     jacobian: Array
     settings: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("point", "values", "jacobian"):
+            a = np.array(getattr(self, name), dtype=float)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
 
     @property
     def elasticities(self) -> Array:
