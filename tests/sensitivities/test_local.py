@@ -3,9 +3,10 @@
 The differences are taken through :func:`mothbem.evaluate_batch` (the kernel's value path,
 which shares no code with the forward mode) by moving each parameter as the trim does
 (:meth:`Kinematics.with_mean_pp`, ``replace(n=...)``, the trim factors, and
-:meth:`Aerodynamics.with_coefficients`). The model has kinks (a strip's lift changes sides as
-its flow crosses the plate's normal), so a difference is compared only where it has converged:
-where two step sizes agree.
+:meth:`Aerodynamics.with_coefficients`). The model has jumps and kinks (a strip's lift changes
+sides as its flow crosses the plate's normal), which a difference must not straddle: the fixed
+points compare a difference where two step sizes agree; the random test compares every
+derivative, with the central difference or, past a jump on one side, a one-sided one.
 """
 
 from __future__ import annotations
@@ -70,25 +71,109 @@ def test_default_parameters_are_the_trims_twelve_and_match_differences():
     check_against_differences(s, KIN)
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    n=st.floats(20.0, 32.0),
-    phi_pp=st.floats(1.6, 2.2),
-    alpha_mean=st.floats(1.2, 1.7),
-    theta_mean=st.floats(-0.1, 0.1),
-    k_L=st.floats(0.7, 1.3),
-    k_D=st.floats(0.6, 1.8),
-)
-def test_random_kinematics_match_differences(n, phi_pp, alpha_mean, theta_mean, k_L, k_D):
-    kin = (
-        KIN.replace(n=n)
-        .with_mean_pp("phi", pp=phi_pp)
-        .with_mean_pp("alpha", mean=alpha_mean)
-        .with_mean_pp("theta", mean=theta_mean)
+#: Rows that are the mean of a time derivative of a periodic quantity (the wings' momentum,
+#: their kinetic energy): 0 analytically at every point, so their derivatives are 0 too.
+ZERO_MEAN = ("F_inertial_x", "F_inertial_y", "F_inertial_z", "P_inertial")
+
+
+def batch_outputs(bm):
+    """:data:`OUTPUTS` (but :data:`ZERO_MEAN`, NaN) of each item of a batch, (20, B)."""
+    f, m, p = bm.force_mean, bm.moment_mean, bm.power
+    cols = [bm.residuals[:, 0], bm.residuals[:, 1], bm.residuals[:, 2]]
+    cols += [f[:, 0], f[:, 1], f[:, 2], m[:, 0], m[:, 1], m[:, 2]]
+    cols += [np.full(len(bm), np.nan)] * 3 + [bm.body_drag_mean[:, k] for k in range(3)]
+    cols += [np.full(len(bm), np.nan), p["profile"], p["induced"], p["parasite"], p["total"]]
+    return np.array(cols)
+
+
+def moved(kin, name, x, k_L, k_D):
+    """``kin``, ``k_L``, ``k_D`` with trim unknown ``name`` set to ``x``, as the trim does."""
+    if name in ("k_L", "k_D"):
+        return kin, (x if name == "k_L" else k_L), (x if name == "k_D" else k_D)
+    if name in ("n", "beta_r"):
+        return kin.replace(**{name: x}), k_L, k_D
+    var, kind = name.rsplit("_", 1)
+    return kin.with_mean_pp(var, **{kind: x}), k_L, k_D
+
+
+def differences(kin, s, k_L, k_D, h=1e-7):
+    """Central, forward and backward differences (the one-sided ones of second order) of every
+    output in every parameter of ``s``, from one batch by the kernel's value path: (3, 20, P),
+    and the outputs at the point. The step is ``h max(1, |x|)``."""
+    steps = h * np.maximum(1.0, np.abs(s.point))
+    cases = [(kin, k_L, k_D)]
+    for name, x0, d in zip(s.names, s.point, steps):
+        cases += [moved(kin, name, x0 + k * d, k_L, k_D) for k in (-2, -1, 1, 2)]
+    bm = mb.evaluate_batch(
+        MOTH, [c[0] for c in cases], np.array([c[1] for c in cases]), [c[2] for c in cases]
     )
-    wrt = ["n", "beta_r", "beta_mean", "phi_pp", "alpha_mean", "alpha_pp", "chi_pp", "k_L", "k_D"]
+    y = batch_outputs(bm)
+    y0, ym2, ym1, yp1, yp2 = y[:, :1], y[:, 1::4], y[:, 2::4], y[:, 3::4], y[:, 4::4]
+    central = (yp1 - ym1) / (2 * steps)
+    forward = (-3 * y0 + 4 * yp1 - yp2) / (2 * steps)
+    backward = (3 * y0 - 4 * ym1 + ym2) / (2 * steps)
+    return np.stack([central, forward, backward]), y0[:, 0]
+
+
+def _f(lo, hi):
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+@st.composite
+def series(draw, a0, harm, lead):
+    """Seven Fourier coefficients: ``a0`` in its range, the first sine harmonic ``b1`` in
+    ``lead`` (away from 0: every angle has a waveform, so each p-p is a parameter), the other
+    five harmonics in ``+-harm``."""
+    co = [draw(_f(*a0))] + [draw(_f(-harm, harm)) for _ in range(6)]
+    co[4] = draw(_f(*lead))
+    return co
+
+
+@st.composite
+def points(draw):
+    """Random Table S6-like kinematics, every harmonic drawn, in ranges where the model is
+    smooth and defined (phi sweeps, the stroke plane short of vertical, alpha near 90 deg),
+    and trim factors."""
+    table = [
+        draw(series((0.3, 0.8), 0.02, (0.01, 0.04))),  # chi
+        draw(series((0.3, 0.8), 0.02, (0.01, 0.04))),  # beta
+        draw(series((0.2, 0.5), 0.1, (-0.15, -0.02))),  # phi (its a1 below)
+        draw(series((-0.1, 0.1), 0.06, (-0.1, -0.03))),  # theta
+        draw(series((1.2, 1.6), 0.1, (-0.8, -0.4))),  # alpha
+        draw(series((0.5, 2.5), 0.05, (-0.05, 0.05))),  # u
+        draw(series((-0.3, 0.3), 0.05, (-0.05, 0.05))),  # w
+    ]
+    table[2][1] = draw(_f(0.7, 1.1))  # the stroke
+    kin = mb.Kinematics.from_array(draw(_f(20.0, 32.0)), draw(_f(-0.1, 0.1)), table)
+    return kin, draw(_f(0.7, 1.3)), draw(_f(0.6, 1.8))
+
+
+# About 0.1 s an example: one sensitivity and one batch of 57 evaluations.
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(point=points())
+def test_random_kinematics_every_derivative_matches_differences(point):
+    kin, k_L, k_D = point
+    wrt = [*DEFAULT_WRT, "chi_pp", "beta_pp"]  # every trim unknown: no series is constant
     s = mb.sensitivity(MOTH, kin, wrt=wrt, k_L=k_L, k_D=k_D)
-    check_against_differences(s, kin, k_L=k_L, k_D=k_D)
+    fd, y = differences(kin, s, k_L, k_D)
+    # Tolerance: 1e-6 of the row's largest derivative, for the order of the kernel's sums and
+    # the truncation of the differences (h^2 times a third derivative, ~1e-14 at h = 1e-7),
+    # plus 4e-8 |y|, over four times the rounding of a difference (eps |y| / h = 2.2e-9 |y|
+    # central, up to four times that one-sided). A wrong derivative misses it by orders of
+    # magnitude. The strip lift changes sides discontinuously where a strip's flow crosses
+    # the plate's normal, and the model has kinks (docs/model.md 11); a difference across a
+    # jump is off by ~jump / h. So each derivative must match the central difference or,
+    # where a jump or kink lies within 2 h on one side, the one-sided difference of the other
+    # side. Measured on 1000 random examples (HYPOTHESIS_PROFILE=explore): the central
+    # difference alone missed in 11, this rule in none (at h = 1e-6: 105 and 7).
+    compared = [i for i, o in enumerate(OUTPUTS) if o not in ZERO_MEAN]
+    exact = s.jacobian[compared]
+    tol = 1e-6 * np.abs(exact).max(axis=1, keepdims=True) + 4e-8 * np.abs(y[compared, None])
+    ok = (np.abs(fd[:, compared] - exact) <= tol).any(axis=0)
+    assert ok.all(), [(OUTPUTS[compared[i]], s.names[j]) for i, j in zip(*np.nonzero(~ok))]
+    weight = MOTH.body.mass * 9.81
+    for o in ZERO_MEAN:  # the analytic 0, to the rounding of terms of size m g
+        assert np.all(np.abs(s.jacobian[OUTPUTS.index(o)]) <= 1e-12 * weight), o
 
 
 def test_aerodynamic_coefficients_match_differences():
