@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 import mothbem as mb
 from mothbem.exceptions import InputError
-from mothbem.sensitivities.local import DEFAULT_WRT, OUTPUTS, Sensitivity
+from mothbem.sensitivities.local import DEFAULT_WRT, OUTPUTS, UNDEFINED_POWER, Sensitivity
 
 MOTH = mb.example_moth()
 KIN = mb.example_kinematics()
@@ -183,6 +183,26 @@ def test_aerodynamic_coefficients_match_differences():
     # nothing but the aerodynamic force and moment depends on them
     for out in ("P_total", "P_inertial", "F_inertial_z", "F_body_x"):
         assert np.all(s.jacobian[OUTPUTS.index(out), :5] == 0.0)
+
+
+def test_undefined_power_warns_and_keeps_the_forces():
+    kin = KIN.with_mean_pp("phi", pp=0.0)  # no sweep: no actuator disc, no induced power
+    wrt = ["n", "alpha_mean", "theta_mean", "k_L", "k_D"]
+    with pytest.warns(mb.UndefinedPowerWarning, match="induced and profile power are undef"):
+        s = mb.sensitivity(MOTH, kin, wrt=wrt)
+    assert s.settings["power_defined"] is False
+    bad = [OUTPUTS.index(o) for o in UNDEFINED_POWER]
+    assert np.all(np.isnan(s.values[bad])) and np.all(np.isnan(s.jacobian[bad]))
+    good = [i for i, o in enumerate(OUTPUTS) if o not in UNDEFINED_POWER]
+    assert np.all(np.isfinite(s.values[good])) and np.all(np.isfinite(s.jacobian[good]))
+    with pytest.warns(mb.UndefinedPowerWarning):  # the value path says the same
+        fd, y = differences(kin, s, 1.0, 1.0)
+    rows = [i for i in good if OUTPUTS[i] not in ZERO_MEAN]
+    exact = s.jacobian[rows]
+    # the tolerance of the random test below
+    tol = 1e-6 * np.abs(exact).max(axis=1, keepdims=True) + 4e-8 * np.abs(y[rows, None])
+    assert (np.abs(fd[:, rows] - exact) <= tol).any(axis=0).all()
+    assert np.abs(s["F_z", "n"]) > 1e-6  # the forces are there to compare
 
 
 def test_arrays_are_read_only_copies():

@@ -210,7 +210,16 @@ def _total(parts: list[NDArray[np.float64]]) -> NDArray[np.float64]:
     return total
 
 
-def _warn_undefined(defined: bool | NDArray[np.bool_], what: str) -> None:
+def warn_undefined_power(defined: bool | NDArray[np.bool_], what: str) -> None:
+    """Issue :class:`UndefinedPowerWarning`, explaining why, unless every item is ``defined``.
+
+    Parameters
+    ----------
+    defined : bool or ndarray of bool
+        Whether induced power is defined (per item of a batch).
+    what : str
+        The caller's name, at the head of the message (the warning points at its caller).
+    """
     if not np.all(defined):
         warnings.warn(
             f"{what}: induced and profile power are undefined (no sweep, phi_pp = 0, "
@@ -374,7 +383,7 @@ def _evaluate_one(
 
 def _power(raw: Any, mass: float) -> Power:
     """The aerodynamic powers of one evaluation (warning where induced power is undefined)."""
-    _warn_undefined(raw["induced_defined"], "evaluate")
+    warn_undefined_power(raw["induced_defined"], "evaluate")
     return Power(
         profile=raw["profile"],
         induced=raw["induced"],
@@ -518,7 +527,7 @@ def evaluate_batch(
     raw = _run_batch(model, items, kl, kd, n_samples, with_power)
     power: dict[str, NDArray[np.float64]] | None = None
     if with_power:
-        _warn_undefined(raw["induced_defined"], "evaluate_batch")
+        warn_undefined_power(raw["induced_defined"], "evaluate_batch")
         power = {k: raw[k] for k in ("profile", "induced", "parasite", "total")}
         power["mean_abs_inertial"] = raw["mean_abs_inertial_power"]
     weight = moth.body.mass * c.g if has_body else np.nan
@@ -994,4 +1003,5 @@ __all__ = [
     "mean_jacobian",
     "strip_forces",
     "term_forces",
+    "warn_undefined_power",
 ]

@@ -22,12 +22,23 @@ from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, mean_jacobian, term_forces
+from mothbem.model.evaluation import (
+    DEFAULT_N_SAMPLES,
+    ModelOptions,
+    mean_jacobian,
+    term_forces,
+    warn_undefined_power,
+)
 
 Array = NDArray[np.float64]
 
 #: The default parameters: the trim's twelve default unknowns.
 DEFAULT_WRT: tuple[str, ...] = tuple(p for p in PARAMETERS if p not in DEFAULT_FIXED)
+
+#: The outputs that are NaN (value and row) where induced power is undefined (no sweep,
+#: ``phi_pp = 0``, or a stroke plane at or past vertical): induced power needs the actuator
+#: disc's swept area, profile power the induced speed, and the total sums them.
+UNDEFINED_POWER: tuple[str, ...] = ("P_profile", "P_induced", "P_total")
 
 #: The outputs, in the rows of :attr:`Sensitivity.jacobian`: the trim residuals
 #: ``eps1 = F_x/(m g)``, ``eps2 = F_z/(m g) + 1``, ``eps3 = M_y/(m g r2)`` (aerodynamic forces
@@ -70,9 +81,12 @@ class Sensitivity:
     outputs : tuple of str
         The outputs (rows, :data:`OUTPUTS`), with :attr:`values` their values.
     jacobian : ndarray, shape (len(outputs), len(names))
-        ``d output / d parameter``, in the outputs' and parameters' units.
+        ``d output / d parameter``, in the outputs' and parameters' units. Where induced power
+        is undefined (``settings["power_defined"]`` False) the values and rows of
+        :data:`UNDEFINED_POWER` are NaN; every other entry is defined.
     settings : dict
-        What the derivatives were taken at: ``condition``, ``n_samples``, ``k_L``, ``k_D``.
+        What the derivatives were taken at: ``condition``, ``n_samples``, ``k_L``, ``k_D``,
+        and ``power_defined``.
     """
 
     names: tuple[str, ...]
@@ -181,6 +195,10 @@ def sensitivity(
     Returns
     -------
     Sensitivity
+        Where induced power is undefined (no sweep, ``phi_pp = 0``, or a stroke plane at or
+        past vertical) the values and rows of :data:`UNDEFINED_POWER` are NaN, with an
+        :class:`~mothbem.exceptions.UndefinedPowerWarning`, as :func:`mothbem.evaluate` reports
+        them; the forces, moments, residuals and other powers and their rows are defined.
 
     Raises
     ------
@@ -222,8 +240,16 @@ def sensitivity(
     c = constants or Constants()
     weight = moth.body.mass * c.g
     values, rows = _with_residuals(np.asarray(jac["values"]), d_means[:, order], weight, moth)
+    defined = bool(np.isfinite(values[OUTPUTS.index("P_induced")]))
+    warn_undefined_power(defined, "sensitivity")
     point = np.array([_value(n, kin, k_L, k_D, aero) for n in names])
-    settings = {"condition": condition, "n_samples": n_samples, "k_L": k_L, "k_D": k_D}
+    settings = {
+        "condition": condition,
+        "n_samples": n_samples,
+        "k_L": k_L,
+        "k_D": k_D,
+        "power_defined": defined,
+    }
     return Sensitivity(tuple(names), point, OUTPUTS, values, rows, settings)
 
 
@@ -280,4 +306,4 @@ def _value(name: str, kin: Kinematics, k_L: float, k_D: float, aero: Aerodynamic
     return float(aero.coefficients()[name])
 
 
-__all__ = ["DEFAULT_WRT", "OUTPUTS", "Sensitivity", "sensitivity"]
+__all__ = ["DEFAULT_WRT", "OUTPUTS", "UNDEFINED_POWER", "Sensitivity", "sensitivity"]
