@@ -32,7 +32,7 @@ def values_at(kin, name, x, k_L=1.0, k_D=1.0, aero=None):
         kw[name] = x
     elif name in ("n", "beta_r"):
         kin = kin.replace(**{name: x})
-    elif name in mb.Aerodynamics.coefficient_names():
+    elif name in (aero or mb.Aerodynamics.manduca()).coefficients():
         aero = (aero or mb.Aerodynamics.manduca()).with_coefficients({name: x})
     else:
         var, kind = name.rsplit("_", 1)
@@ -185,6 +185,22 @@ def test_aerodynamic_coefficients_match_differences():
         assert np.all(s.jacobian[OUTPUTS.index(out), :5] == 0.0)
 
 
+def test_wagner_scale_matches_differences():
+    # the delay's scale enters nonlinearly; its exact derivative is the per-sample slope of
+    # the Wagner factor (as the calibration uses it): against central differences in it
+    aero = mb.Aerodynamics(wagner=True, wagner_scale=1.3)
+    s = mb.sensitivity(MOTH, KIN, wrt=["wagner.scale", "C_L.sin_cos", "n"], aerodynamics=aero)
+    assert s.point[0] == 1.3
+    fd = central(KIN, "wagner.scale", 1.3, 1e-6, aero=aero)
+    exact = s.jacobian[[OUTPUTS.index(r) for r in ROWS], 0]
+    # rounding eps |y| / h ~ 2e-10 |y|, truncation h^2 times a third derivative ~ 1e-12:
+    # within 1e-7 of the largest
+    assert np.all(np.abs(exact - fd) <= 1e-7 * np.abs(exact).max()), (exact, fd)
+    assert abs(s["eps2", "wagner.scale"]) > 1e-3  # the delay does move the lift
+    assert s["P_total", "wagner.scale"] == 0.0  # the model's powers ignore the coefficients
+    check_against_differences(s, KIN, aero=aero)
+
+
 def test_undefined_power_warns_and_keeps_the_forces():
     kin = KIN.with_mean_pp("phi", pp=0.0)  # no sweep: no actuator disc, no induced power
     wrt = ["n", "alpha_mean", "theta_mean", "k_L", "k_D"]
@@ -271,7 +287,7 @@ def test_forward_speed_condition_is_the_kinematics_at_that_speed():
     ("kwargs", "match"),
     [
         ({"wrt": ["phi_amplitude"]}, r"unknown parameter\(s\) \['phi_amplitude'\]; known: \['n'"),
-        ({"wrt": ["wagner.scale"]}, "enters nonlinearly"),
+        ({"wrt": ["wagner.scale"]}, r"'wagner.scale' needs the Wagner delay on"),
         ({"wrt": ["n", "n"]}, "each parameter once"),
         ({"wrt": []}, "at least one"),
         ({"condition": "hover"}, "condition must be 'recorded' or a forward speed"),

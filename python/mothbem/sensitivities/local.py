@@ -1,9 +1,9 @@
 """Exact local sensitivities of the wingstroke means (docs/model.md section 11).
 
 :func:`sensitivity` differentiates the residuals, the mean forces and moments and the powers
-with respect to the trim unknowns (and the linear aerodynamic coefficients) at one point, by
-the kernel's forward mode (dual numbers, :func:`mothbem.model.evaluation.mean_jacobian`): no
-step size, no truncation error.
+with respect to the trim unknowns and the aerodynamic coefficients at one point, by the
+kernel's forward mode (dual numbers, :func:`mothbem.model.evaluation.mean_jacobian`) and, for
+the coefficients, the kernel's per-term forces: no step size, no truncation error.
 """
 
 from __future__ import annotations
@@ -183,8 +183,9 @@ def sensitivity(
         Fourier kinematics: the point.
     wrt : sequence of str, optional
         The parameters: trim unknowns (:data:`mothbem.equilibrium.bounds.PARAMETERS`) and the
-        linear aerodynamic coefficients (:meth:`Aerodynamics.coefficient_names`, without
-        ``"wagner.scale"``); default :data:`DEFAULT_WRT`, the trim's twelve default unknowns.
+        coefficients of the set (:meth:`Aerodynamics.coefficients`: the linear ones, and
+        ``"wagner.scale"`` when its Wagner delay is on); default :data:`DEFAULT_WRT`, the
+        trim's twelve default unknowns.
     k_L, k_D : float
         Trim factors at the point.
     condition : "recorded" or float
@@ -235,7 +236,8 @@ def sensitivity(
     )
     d_means = np.asarray(jac["jacobian"])[:, : len(trim_names)]
     if coef_names:
-        d_means = np.hstack([d_means, _coefficient_columns(moth, kin, coef_names, k_L, k_D, kw)])
+        cols = _coefficient_columns(moth, kin, coef_names, aero, k_L, k_D, kw)
+        d_means = np.hstack([d_means, cols])
     order = [(trim_names + coef_names).index(n) for n in names]
     c = constants or Constants()
     weight = moth.body.mass * c.g
@@ -262,12 +264,15 @@ def _names(wrt: Sequence[str] | None, aero: Aerodynamics) -> list[str]:
     if not isinstance(wrt, Sequence) or not all(isinstance(n, str) for n in wrt):
         raise InputError(f"wrt must be a sequence of parameter names (str), got {wrt!r}")
     names = list(wrt)
-    known = list(PARAMETERS) + list(aero.coefficient_names())
+    known = list(PARAMETERS) + list(aero.coefficients())
     unknown = [n for n in names if n not in known]
     if unknown:
         hint = ""
         if "wagner.scale" in unknown:
-            hint = " ('wagner.scale' enters nonlinearly: not supported)"
+            hint = (
+                " ('wagner.scale' needs the Wagner delay on: "
+                "aerodynamics=Aerodynamics(wagner=True))"
+            )
         raise InputError(f"wrt: unknown parameter(s) {unknown}{hint}; known: {known}")
     if len(set(names)) != len(names) or not names:
         raise InputError(f"wrt must name each parameter once (and at least one), got {names}")
@@ -275,14 +280,39 @@ def _names(wrt: Sequence[str] | None, aero: Aerodynamics) -> list[str]:
 
 
 def _coefficient_columns(
-    moth: Moth, kin: Kinematics, names: list[str], k_L: float, k_D: float, kw: dict[str, Any]
+    moth: Moth,
+    kin: Kinematics,
+    names: list[str],
+    aero: Aerodynamics,
+    k_L: float,
+    k_D: float,
+    kw: dict[str, Any],
 ) -> Array:
-    """(17, K) derivatives of the kernel's outputs in the linear coefficients: the term forces'
-    and moments' means (the model is linear in each); nothing else depends on them."""
-    tf = term_forces(moth, kin, terms=names, k_L=k_L, k_D=k_D, **kw)
+    """(17, K) derivatives of the kernel's outputs in the coefficients: the term forces' and
+    moments' means; nothing else depends on them.
+
+    The model is linear in each linear coefficient, so its column is its term's mean. The
+    Wagner factor ``W_i`` of sample ``i`` multiplies every lift term of that sample, so
+    ``d F / d scale = mean_i(sum_{k lift} v_k F_ki (d ln W_i / d scale))``, the derivative
+    the calibration uses.
+    """
+    terms = [n for n in names if n != "wagner.scale"]
+    lift = [n for n in aero.coefficients() if n.startswith("C_L.")]
+    if "wagner.scale" in names:
+        terms += [n for n in lift if n not in terms]
+    tf = term_forces(moth, kin, terms=terms, k_L=k_L, k_D=k_D, **kw)
+    force, moment = np.asarray(tf.force), np.asarray(tf.moment)
+    if "wagner.scale" in names:
+        v = np.array([aero.coefficients()[n] for n in lift])
+        slope = np.asarray(tf.wagner_dscale)[None, :, None] * v[:, None, None]
+        idx = [terms.index(n) for n in lift]
+        force = np.concatenate([force, (force[idx] * slope).sum(axis=0)[None]])
+        moment = np.concatenate([moment, (moment[idx] * slope).sum(axis=0)[None]])
+        terms.append("wagner.scale")
+    pick = [terms.index(n) for n in names]
     out = np.zeros((17, len(names)))
-    out[0:3] = np.asarray(tf.force).mean(axis=1).T
-    out[3:6] = np.asarray(tf.moment).mean(axis=1).T
+    out[0:3] = force[pick].mean(axis=1).T
+    out[3:6] = moment[pick].mean(axis=1).T
     return out
 
 
