@@ -44,6 +44,19 @@ def test_additive_function_first_equals_total():
     assert r.converged
 
 
+def test_the_same_seed_gives_the_same_intervals():
+    # SALib leaves its bootstrap unseeded for seed=0 (falsy): the default must still repeat
+    def run(seed):
+        return sobol_function(
+            lambda x: {"y": 2 * x[:, 0] + x[:, 1]}, {"a": (0, 1), "b": (0, 1)}, n=64, seed=seed
+        )
+
+    a, b = run(0), run(0)
+    np.testing.assert_array_equal(a.first_conf, b.first_conf)
+    np.testing.assert_array_equal(a.total_conf, b.total_conf)
+    assert not np.array_equal(a.first_conf, run(1).first_conf)
+
+
 @pytest.fixture(scope="module")
 def model_result():
     ranges = {
@@ -103,6 +116,8 @@ def test_table_pandas_plot(model_result, tmp_path):
         ({"n": 100}, "power of two"),
         ({"outputs": ["lift"]}, "unknown output"),
         ({"k_Q": 1.0}, "unknown option"),
+        ({"seed": -1}, "seed must be an int >= 0"),
+        ({"seed": 1.5}, "seed must be an int >= 0"),
         ({"ranges": {"mass": (1e-6, 1e-5)}}, "could not be evaluated"),
     ],
 )

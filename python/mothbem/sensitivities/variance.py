@@ -190,10 +190,18 @@ def _check_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
     return out
 
 
+def _check_seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed must be an int >= 0, got {seed!r}")
+    return int(seed)
+
+
 def _indices(analyze: Any, problem: dict[str, Any], y: Array, level: float, seed: int) -> Any:
+    # SALib seeds its bootstrap only with a truthy seed (seed=0 would draw from numpy's global
+    # generator, and the intervals would change from run to run): seed + 1 is never 0
     with np.errstate(all="ignore"):
         r = analyze.analyze(
-            problem, y, calc_second_order=False, conf_level=level, num_resamples=200, seed=seed
+            problem, y, calc_second_order=False, conf_level=level, num_resamples=200, seed=seed + 1
         )
     return r["S1"], r["S1_conf"], r["ST"], r["ST_conf"]
 
@@ -219,7 +227,8 @@ def sobol_function(
     n : int
         Base sample size, a power of two >= 4 (``n (D + 2)`` evaluations).
     seed : int
-        Seeds the scrambled Sobol' sequence and the bootstrap.
+        Seeds the scrambled Sobol' sequence and the bootstrap (>= 0): the same seed, the same
+        result.
     conf_level : float
         Of the bootstrap confidence intervals.
 
@@ -230,14 +239,15 @@ def sobol_function(
     Raises
     ------
     InputError
-        Bad ranges, ``n`` not a power of two >= 4, an unknown output, non-finite outputs
-        (how many), or SALib missing.
+        Bad ranges, ``n`` not a power of two >= 4, ``seed`` not an int >= 0, an unknown output,
+        non-finite outputs (how many), or SALib missing.
     """
     sample, analyze = _salib()
     rng = _check_ranges(ranges)
     n = positive_int("n", n)
     if n < 4 or n & (n - 1):
         raise InputError(f"n must be a power of two >= 4 (Sobol' sequence), got {n}")
+    seed = _check_seed(seed)
     names = list(rng)
     problem = {"num_vars": len(names), "names": names, "bounds": [list(rng[k]) for k in names]}
     x = sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
@@ -330,6 +340,7 @@ def sobol(
         bad = [o for o in outputs if o not in EVALUATE_OUTPUTS]
         if bad:
             raise InputError(f"unknown output(s) {bad}; known: {', '.join(EVALUATE_OUTPUTS)}")
+    _check_seed(seed)
     names = list(rng)
 
     def model(x: Array) -> dict[str, Array]:
