@@ -44,6 +44,50 @@ def test_additive_function_first_equals_total():
     assert r.converged
 
 
+def additive(x):
+    return {"y": 2 * x[:, 0] + x[:, 1]}
+
+
+def rule(r):
+    """The convergence rule, from the result's own arrays: moved <= CI and CI <= tolerance."""
+    moved = (np.abs(r.first - r.first_half) <= r.first_conf) & (
+        np.abs(r.total - r.total_half) <= r.total_conf
+    )
+    narrow = (r.first_conf <= r.ci_tolerance) & (r.total_conf <= r.ci_tolerance)
+    return moved & narrow
+
+
+def test_under_sampled_is_not_converged_and_says_why():
+    r = sobol_function(additive, {"a": (0, 1), "b": (0, 1)}, n=4)
+    assert r.ci_tolerance == 0.1 and r.first_conf.max() > 0.1  # four points: wide intervals
+    assert r.converged is False and r.converged_by_output == {"y": False}
+    assert "converged=False (y, " in repr(r) and "> ci_tolerance 0.1" in repr(r)
+    rows = r.table()
+    np.testing.assert_array_equal([row["converged"] for row in rows], rule(r)[0])
+    for row in rows:
+        wide = [k for k in ("S1", "ST") if row[f"{k}_conf"] > 0.1]
+        assert all(f"{k} CI +-" in row["reason"] for k in wide)
+        assert row["converged"] == (row["reason"] == "")
+    # with a tolerance no interval reaches, only the movement between N/2 and N is left
+    loose = sobol_function(additive, {"a": (0, 1), "b": (0, 1)}, n=4, ci_tolerance=1e3)
+    assert loose.converged == bool(rule(loose).all())
+    assert "ci_tolerance" not in repr(loose)
+
+
+def test_well_sampled_converges():
+    # y = 2 a + b: V = 4/12 + 1/12, so S1 = ST = (0.8, 0.2)
+    r = sobol_function(additive, {"a": (0, 1), "b": (0, 1)}, n=4096)
+    assert r.first_conf.max() < 0.05 and r.total_conf.max() < 0.05
+    np.testing.assert_allclose(r.first[0], [0.8, 0.2], atol=float(r.first_conf.max()))
+    np.testing.assert_allclose(r.total[0], [0.8, 0.2], atol=float(r.total_conf.max()))
+    assert r.converged and rule(r).all() and all(row["reason"] == "" for row in r.table())
+    assert repr(r).endswith("converged=True)")
+    # the same sample judged by a tolerance below its intervals is not converged
+    assert not sobol_function(
+        additive, {"a": (0, 1), "b": (0, 1)}, n=4096, ci_tolerance=1e-3
+    ).converged
+
+
 def test_the_same_seed_gives_the_same_intervals():
     # SALib leaves its bootstrap unseeded for seed=0 (falsy): the default must still repeat
     def run(seed):
@@ -118,6 +162,8 @@ def test_table_pandas_plot(model_result, tmp_path):
         ({"k_Q": 1.0}, "unknown option"),
         ({"seed": -1}, "seed must be an int >= 0"),
         ({"seed": 1.5}, "seed must be an int >= 0"),
+        ({"ci_tolerance": 0.0}, "ci_tolerance"),
+        ({"ci_tolerance": float("nan")}, "ci_tolerance"),
         ({"ranges": {"mass": (1e-6, 1e-5)}}, "could not be evaluated"),
     ],
 )

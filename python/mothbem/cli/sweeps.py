@@ -54,7 +54,8 @@ def register(sub: Any) -> None:
         "sensitivity",
         help="Sobol indices of forces, residuals and power to parameter ranges",
         description="First-order and total Sobol indices (SALib) with bootstrap confidence "
-        "intervals and a convergence check (indices at N/2 and N), on the batch path.",
+        "intervals and a convergence check (indices at N/2 and N within their CIs, every CI "
+        "no wider than --ci-tolerance), on the batch path.",
     )
     p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
     p.add_argument("kinematics", metavar="KIN.toml", help="a kinematics file")
@@ -64,6 +65,12 @@ def register(sub: Any) -> None:
     p.add_argument("--output", action="append", metavar="NAME", help="an output (default all)")
     p.add_argument("--n", type=int, default=1024, help="base sample size, a power of 2 (1024)")
     p.add_argument("--seed", type=int, default=0, help="seed (0)")
+    p.add_argument(
+        "--ci-tolerance",
+        type=float,
+        default=0.1,
+        help="largest CI half-width of a converged index (0.1)",
+    )
     p.add_argument("--plot", metavar="FIG.png", help="draw the indices with their CIs")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--out", metavar="FILE.csv", help="write the table")
@@ -198,10 +205,22 @@ def run_sensitivity(args: argparse.Namespace) -> int:
         check_writable(Path(args.plot))
     moth = moth_arg(args.moth)
     kin = read_kinematics(args.kinematics)[0]
-    res = sobol(moth, kin, _ranges(args.range), outputs=args.output, n=args.n, seed=args.seed)
+    res = sobol(
+        moth,
+        kin,
+        _ranges(args.range),
+        outputs=args.output,
+        n=args.n,
+        seed=args.seed,
+        ci_tolerance=args.ci_tolerance,
+    )
     rows = res.table()
     prov = Provenance.of(
-        input_files(args, "moth", "kinematics"), ranges=res.ranges, n=res.n, seed=res.seed
+        input_files(args, "moth", "kinematics"),
+        ranges=res.ranges,
+        n=res.n,
+        seed=res.seed,
+        ci_tolerance=res.ci_tolerance,
     )
     if args.out:
         write_rows_csv(Path(args.out), rows, header=prov.csv_header())
@@ -212,7 +231,10 @@ def run_sensitivity(args: argparse.Namespace) -> int:
         print(json.dumps(jsonable(payload), indent=2))
     else:
         print(res.to_pandas().to_string(index=False, float_format=lambda v: f"{v:.4f}"))
-        print(f"converged (every index moved <= its CI between N/2 and N): {res.converged}")
+        print(
+            "converged (every index moved <= its CI between N/2 and N, every CI half-width "
+            f"<= {res.ci_tolerance:g}): {res.converged}"
+        )
     return EXIT_OK
 
 

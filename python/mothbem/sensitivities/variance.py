@@ -9,7 +9,8 @@ function (the tests pass the Ishigami function through it).
 
 The convergence check costs no extra evaluation: a Saltelli sample of base size N starts with
 the sample of base size N/2, so the indices are estimated again from that first half;
-``converged`` says every index moved by at most its confidence interval between N/2 and N.
+``converged`` says every index moved by at most its confidence interval between N/2 and N
+and every confidence interval's half-width is at most ``ci_tolerance``.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mothbem._util.validate import positive_int
+from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
@@ -33,6 +34,12 @@ Array = NDArray[np.float64]
 
 #: Default outputs of :func:`sobol`.
 DEFAULT_OUTPUTS: tuple[str, ...] = EVALUATE_OUTPUTS
+
+#: Default largest half-width of a confidence interval of a converged index: the indices are
+#: shares of the variance, in [0, 1]; known to +-0.1 they rank the parameters and tell a
+#: large index from a small one. (The half-widths shrink as 1/sqrt(n): about 0.05-0.09 at
+#: n = 1024 for the example moth and four parameters.)
+DEFAULT_CI_TOLERANCE = 0.1
 
 
 def _salib() -> tuple[Any, Any]:
@@ -61,6 +68,8 @@ class SobolResult:
         Base sample size (model evaluations: ``n (D + 2)``).
     seed : int
     conf_level : float
+    ci_tolerance : float
+        The largest confidence-interval half-width of a converged index.
     """
 
     parameters: tuple[str, ...]
@@ -75,6 +84,7 @@ class SobolResult:
     n: int
     seed: int
     conf_level: float
+    ci_tolerance: float = DEFAULT_CI_TOLERANCE
 
     def __post_init__(self) -> None:
         for a in (self.first, self.first_conf, self.total, self.total_conf):
@@ -82,22 +92,44 @@ class SobolResult:
         self.first_half.flags.writeable = False
         self.total_half.flags.writeable = False
 
+    def reasons(self) -> list[list[list[str]]]:
+        """Why each index is not converged, per output and parameter (empty lists where it is):
+        it moved by more than its CI between base sizes n/2 and n, or its CI's half-width is
+        above :attr:`ci_tolerance`."""
+        out: list[list[list[str]]] = []
+        for i in range(len(self.outputs)):
+            out.append([self._cell_reasons(i, j) for j in range(len(self.parameters))])
+        return out
+
+    def _cell_reasons(self, i: int, j: int) -> list[str]:
+        why = []
+        for kind, s, half, conf in (
+            ("S1", self.first, self.first_half, self.first_conf),
+            ("ST", self.total, self.total_half, self.total_conf),
+        ):
+            c, moved = float(conf[i, j]), abs(float(s[i, j] - half[i, j]))
+            if not c <= self.ci_tolerance:
+                why.append(f"{kind} CI +-{c:.4g} > ci_tolerance {self.ci_tolerance:g}")
+            if not moved <= c:
+                why.append(f"{kind} moved {moved:.4g} > its CI +-{c:.4g} from N/2 to N")
+        return why
+
     @property
     def converged_by_output(self) -> dict[str, bool]:
-        """Per output: every index moved by at most its CI between base sizes n/2 and n."""
-        moved1 = np.abs(self.first - self.first_half) <= self.first_conf
-        movedt = np.abs(self.total - self.total_half) <= self.total_conf
-        ok = (moved1 & movedt).all(axis=1)
-        return {o: bool(v) for o, v in zip(self.outputs, np.atleast_1d(ok).tolist())}
+        """Per output: every index moved by at most its CI between base sizes n/2 and n, and
+        every CI's half-width is at most :attr:`ci_tolerance`."""
+        return {o: not any(r) for o, r in zip(self.outputs, self.reasons())}
 
     @property
     def converged(self) -> bool:
-        """Every index of every output moved by at most its CI between n/2 and n."""
+        """Every index of every output converged (:attr:`converged_by_output`)."""
         return all(self.converged_by_output.values())
 
     def table(self) -> list[dict[str, Any]]:
-        """One row an (output, parameter): S1, its CI, ST, its CI, the n/2 values, converged."""
+        """One row an (output, parameter): S1, its CI, ST, its CI, the n/2 values, converged
+        and, where not, why (``reason``)."""
         rows = []
+        reasons = self.reasons()
         for i, o in enumerate(self.outputs):
             for j, p in enumerate(self.parameters):
                 rows.append(
@@ -110,11 +142,8 @@ class SobolResult:
                         "ST_conf": float(self.total_conf[i, j]),
                         "S1_half": float(self.first_half[i, j]),
                         "ST_half": float(self.total_half[i, j]),
-                        "converged": bool(
-                            abs(self.first[i, j] - self.first_half[i, j]) <= self.first_conf[i, j]
-                            and abs(self.total[i, j] - self.total_half[i, j])
-                            <= self.total_conf[i, j]
-                        ),
+                        "converged": not reasons[i][j],
+                        "reason": "; ".join(reasons[i][j]),
                     }
                 )
         return rows
@@ -169,9 +198,20 @@ class SobolResult:
         return fig
 
     def __repr__(self) -> str:
+        why = [
+            (o, p, r)
+            for o, row in zip(self.outputs, self.reasons())
+            for p, r in zip(self.parameters, row)
+            if r
+        ]
+        tail = ""
+        if why:
+            o, p, r = why[0]
+            more = f"; {len(why) - 1} more index pair(s)" if len(why) > 1 else ""
+            tail = f" ({o}, {p}: {'; '.join(r)}{more})"
         return (
             f"SobolResult({len(self.outputs)} output(s) x {len(self.parameters)} parameter(s), "
-            f"N={self.n}, converged={self.converged})"
+            f"N={self.n}, converged={not why}{tail})"
         )
 
 
@@ -214,6 +254,7 @@ def sobol_function(
     n: int = 1024,
     seed: int = 0,
     conf_level: float = 0.95,
+    ci_tolerance: float = DEFAULT_CI_TOLERANCE,
 ) -> SobolResult:
     """Sobol indices of a vectorised function's outputs over uniform ``ranges``.
 
@@ -231,6 +272,9 @@ def sobol_function(
         result.
     conf_level : float
         Of the bootstrap confidence intervals.
+    ci_tolerance : float
+        The largest half-width of a converged index's confidence interval (> 0, default
+        :data:`DEFAULT_CI_TOLERANCE`): see :attr:`SobolResult.converged`.
 
     Returns
     -------
@@ -239,8 +283,8 @@ def sobol_function(
     Raises
     ------
     InputError
-        Bad ranges, ``n`` not a power of two >= 4, ``seed`` not an int >= 0, an unknown output,
-        non-finite outputs (how many), or SALib missing.
+        Bad ranges, ``n`` not a power of two >= 4, ``seed`` not an int >= 0, ``ci_tolerance``
+        not > 0, an unknown output, non-finite outputs (how many), or SALib missing.
     """
     sample, analyze = _salib()
     rng = _check_ranges(ranges)
@@ -248,6 +292,7 @@ def sobol_function(
     if n < 4 or n & (n - 1):
         raise InputError(f"n must be a power of two >= 4 (Sobol' sequence), got {n}")
     seed = _check_seed(seed)
+    ci_tolerance = finite_scalar("ci_tolerance", ci_tolerance, positive=True)
     names = list(rng)
     problem = {"num_vars": len(names), "names": names, "bounds": [list(rng[k]) for k in names]}
     x = sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
@@ -283,6 +328,7 @@ def sobol_function(
         n,
         seed,
         conf_level,
+        ci_tolerance,
     )
 
 
@@ -295,6 +341,7 @@ def sobol(
     n: int = 1024,
     seed: int = 0,
     conf_level: float = 0.95,
+    ci_tolerance: float = DEFAULT_CI_TOLERANCE,
     **options: Any,
 ) -> SobolResult:
     """Sobol indices of the mean forces, residuals and power to parameters over ``ranges``.
@@ -315,6 +362,9 @@ def sobol(
         Seeds the sample and the bootstrap.
     conf_level : float
         Of the confidence intervals.
+    ci_tolerance : float
+        The largest half-width of a converged index's confidence interval (> 0, default
+        :data:`DEFAULT_CI_TOLERANCE`).
     **options
         ``k_L``, ``k_D``, ``n_samples``, ``options``, ``constants``, ``rho`` as for
         :func:`mothbem.evaluate`.
@@ -355,7 +405,15 @@ def sobol(
             )
         return {k: out[k] for k in EVALUATE_OUTPUTS}
 
-    return sobol_function(model, rng, outputs=outputs, n=n, seed=seed, conf_level=conf_level)
+    return sobol_function(
+        model,
+        rng,
+        outputs=outputs,
+        n=n,
+        seed=seed,
+        conf_level=conf_level,
+        ci_tolerance=ci_tolerance,
+    )
 
 
-__all__ = ["DEFAULT_OUTPUTS", "SobolResult", "sobol", "sobol_function"]
+__all__ = ["DEFAULT_CI_TOLERANCE", "DEFAULT_OUTPUTS", "SobolResult", "sobol", "sobol_function"]
