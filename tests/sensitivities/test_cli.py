@@ -9,6 +9,7 @@ import sys
 import pytest
 
 import mothbem as mb
+from tests.sensitivities.helpers import linear_shares
 
 
 def sensitivity(*args, cwd):
@@ -51,3 +52,28 @@ def test_under_sampled_run_is_not_converged_and_says_why(files, tmp_path):
     rows = json.loads(out)["rows"]
     assert all("ci_tolerance" not in r["reason"] for r in rows)
     assert json.loads(out)["provenance"]["settings"]["ci_tolerance"] == 1e3
+
+
+def test_coefficient_ranges_on_top_of_an_aerodynamics_file(files, tmp_path):
+    # the forces are linear in each coefficient, so the shares are known (helpers.py); the
+    # file's Wagner delay scales the lift terms, which moves the lift's share by more than
+    # its CI
+    moth, kin = mb.example_moth(), mb.example_kinematics()
+    aero = mb.Aerodynamics(wagner=True, wagner_scale=3.0)
+    aero.to_toml(tmp_path / "aero.toml")
+    ranges = {"C_L.sin_cos": (1.2, 1.9), "C_D.sin3": (3.0, 4.2)}
+    spec = [a for k, (lo, hi) in ranges.items() for a in ("--range", f"{k}={lo}:{hi}")]
+    args = [*files, *spec, "--aerodynamics", "aero.toml", "--n", "128", "--output", "eps1"]
+    rc, out, err = sensitivity(*args, "--json", cwd=tmp_path)
+    assert rc == 0, err
+    payload = json.loads(out)
+    want = linear_shares(moth, kin, aero, ranges, ["eps1"])[0]
+    without = linear_shares(moth, kin, mb.Aerodynamics(), ranges, ["eps1"])[0]
+    rows = payload["rows"]
+    assert [r["parameter"] for r in rows] == list(ranges)
+    for row, share in zip(rows, want):
+        assert abs(row["S1"] - share) <= row["S1_conf"] and abs(row["ST"] - share) <= row["ST_conf"]
+    assert abs(rows[0]["S1"] - without[0]) > rows[0]["S1_conf"]  # the lift's share, undelayed
+    assert "aero.toml" in json.dumps(payload["provenance"])
+    rc, _, err = sensitivity(*files, "--range", "C_L.bogus=0:1", "--n", "4", cwd=tmp_path)
+    assert rc == 2 and "unknown parameter(s) ['C_L.bogus']" in err

@@ -15,6 +15,7 @@ import pytest
 
 import mothbem as mb
 from mothbem.sensitivities import SobolResult, sobol_function
+from tests.sensitivities.helpers import linear_shares
 
 PI = np.pi
 S1_ISHIGAMI = [0.314, 0.442, 0.0]
@@ -101,6 +102,65 @@ def test_the_same_seed_gives_the_same_intervals():
     assert not np.array_equal(a.first_conf, run(1).first_conf)
 
 
+def test_coefficient_ranges_give_the_variance_shares_of_the_linear_model():
+    moth, kin = mb.example_moth(), mb.example_kinematics()
+    ranges = {"C_L.sin_cos": (1.2, 1.9), "C_D.sin3": (3.0, 4.2)}
+    outputs = ["Fz_over_mg", "My_Nm", "eps1"]
+    r = mb.sobol(moth, kin, ranges, outputs=outputs, n=512, n_samples=64)
+    want = linear_shares(moth, kin, mb.Aerodynamics(), ranges, outputs, n_samples=64)
+    assert 0.2 < want[2, 0] < 0.8  # eps1 shares the variance: a case to get right
+    assert np.all(np.abs(r.first - want) <= r.first_conf)
+    assert np.all(np.abs(r.total - want) <= r.total_conf)
+
+
+def test_coefficients_on_top_of_the_set_and_mixed_ranges_match_a_slow_implementation():
+    # the Dickinson set with the Wagner delay on; a kinematic, a morphological and three
+    # aerodynamic parameters: every sample point evaluated by mb.evaluate, one at a time
+    moth, kin = mb.example_moth(), mb.example_kinematics()
+    aero = mb.Aerodynamics.dickinson_1999().with_coefficients({"wagner.scale": 1.0})
+    ranges = {
+        "phi_pp": (1.8, 2.1),
+        "C_R": (0.5, 1.5),
+        "mass": (1.4e-3, 1.7e-3),
+        "C_L.one": (0.1, 0.3),
+        "wagner.scale": (0.5, 2.0),
+    }
+    names, g = list(ranges), mb.Constants().g
+
+    def slow(x):
+        out = {k: [] for k in mb.sensitivities.variance.DEFAULT_OUTPUTS}
+        for row in x:
+            p = dict(zip(names, row))
+            b = moth.body
+            m = moth.replace(
+                body=mb.Body(mass=p["mass"], wing_mass=b.wing_mass, length=b.length, hinge=b.hinge)
+            )
+            a = aero.with_coefficients({k: p[k] for k in ("C_R", "C_L.one", "wagner.scale")})
+            r = mb.evaluate(
+                m, kin.with_mean_pp("phi", pp=p["phi_pp"]), aerodynamics=a, n_samples=64
+            )
+            w = p["mass"] * g
+            for k, v in zip(
+                out,
+                (
+                    r.force_mean[0] / w,
+                    r.force_mean[2] / w,
+                    r.moment_mean[1],
+                    *r.residuals,
+                    r.powers.total,
+                    r.powers.total / p["mass"],
+                ),
+            ):
+                out[k].append(v)
+        return {k: np.array(v) for k, v in out.items()}
+
+    got = mb.sobol(moth, kin, ranges, n=8, aerodynamics=aero, n_samples=64)
+    want = sobol_function(slow, ranges, n=8)
+    for k in ("first", "total", "first_conf", "total_conf", "first_half", "total_half"):
+        np.testing.assert_allclose(getattr(got, k), getattr(want, k), rtol=1e-9, atol=1e-12)
+    assert got.parameters == tuple(names) and got.outputs == want.outputs
+
+
 @pytest.fixture(scope="module")
 def model_result():
     ranges = {
@@ -150,6 +210,13 @@ def test_table_pandas_plot(model_result, tmp_path):
         r.first[0, 0] = 1.0
 
 
+def test_not_a_moth_or_kinematics():
+    with pytest.raises(mb.InputError, match="kinematics must be a mothbem.Kinematics"):
+        mb.sobol(mb.example_moth(), mb.example_kinematics().sample(64), {"n": (24, 28)}, n=4)
+    with pytest.raises(mb.InputError, match="moth must be a mothbem.Moth"):
+        mb.sobol(mb.example_moth().wing, mb.example_kinematics(), {"n": (24, 28)}, n=4)
+
+
 @pytest.mark.parametrize(
     "kw, match",
     [
@@ -165,6 +232,13 @@ def test_table_pandas_plot(model_result, tmp_path):
         ({"ci_tolerance": 0.0}, "ci_tolerance"),
         ({"ci_tolerance": float("nan")}, "ci_tolerance"),
         ({"ranges": {"mass": (1e-6, 1e-5)}}, "could not be evaluated"),
+        ({"ranges": {"C_L.sin_cos_": (1, 2)}}, r"unknown parameter.*the coefficients C_L.sin_cos"),
+        ({"ranges": {"wagner.scale": (1, 2)}}, "'wagner.scale' needs the Wagner delay on"),
+        (
+            {"ranges": {"wagner.scale": (-1, 2)}, "aerodynamics": mb.Aerodynamics(wagner=True)},
+            r"ranges\['wagner.scale'\]: wagner_scale must be > 0",
+        ),
+        ({"aerodynamics": "manduca"}, "aerodynamics must be a mothbem.Aerodynamics"),
     ],
 )
 def test_bad_input(kw, match):

@@ -13,7 +13,15 @@ from typing import Any
 import numpy as np
 
 from mothbem._util.files import check_writable, jsonable, write_rows_csv
-from mothbem.cli.common import EXIT_INTERRUPTED, EXIT_OK, CliError, input_files, moth_arg
+from mothbem.cli.common import (
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    CliError,
+    add_aerodynamics,
+    aerodynamics_arg,
+    input_files,
+    moth_arg,
+)
 from mothbem.provenance import Provenance
 
 
@@ -60,7 +68,12 @@ def register(sub: Any) -> None:
     p.add_argument("moth", metavar="MOTH.toml", help="a moth file")
     p.add_argument("kinematics", metavar="KIN.toml", help="a kinematics file")
     p.add_argument(
-        "--range", action="append", required=True, metavar="NAME=LO:HI", help="repeatable"
+        "--range",
+        action="append",
+        required=True,
+        metavar="NAME=LO:HI",
+        help="repeatable: a sweep parameter (n, phi_pp, ..., k_L, wing_scale, mass) or an "
+        "aerodynamic coefficient (C_L.sin_cos, C_D.sin3, C_R, ..., rotational_drag)",
     )
     p.add_argument("--output", action="append", metavar="NAME", help="an output (default all)")
     p.add_argument("--n", type=int, default=1024, help="base sample size, a power of 2 (1024)")
@@ -74,6 +87,7 @@ def register(sub: Any) -> None:
     p.add_argument("--plot", metavar="FIG.png", help="draw the indices with their CIs")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--out", metavar="FILE.csv", help="write the table")
+    add_aerodynamics(p)
     p.set_defaults(func=run_sensitivity)
 
 
@@ -213,10 +227,11 @@ def run_sensitivity(args: argparse.Namespace) -> int:
         n=args.n,
         seed=args.seed,
         ci_tolerance=args.ci_tolerance,
+        aerodynamics=aerodynamics_arg(args),
     )
     rows = res.table()
     prov = Provenance.of(
-        input_files(args, "moth", "kinematics"),
+        input_files(args, "moth", "kinematics", "aerodynamics"),
         ranges=res.ranges,
         n=res.n,
         seed=res.seed,

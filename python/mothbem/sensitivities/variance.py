@@ -1,9 +1,10 @@
 """Variance-based global sensitivity: Sobol indices computed with SALib on the batch path.
 
 :func:`sobol` samples the parameter ranges with SALib's Saltelli/Sobol' sampler
-(``SALib.sample.sobol.sample``), evaluates every point of the moth in one pass of the batch
-kernel (:func:`mothbem.sweeps.chunks.evaluate_chunk`: one :func:`mothbem.evaluate_batch` call
-a moth) and estimates first-order and total indices with bootstrap confidence intervals
+(``SALib.sample.sobol.sample``), evaluates the points on the batch kernel (one
+:func:`mothbem.evaluate_batch` call for all points that share a moth and a coefficient set:
+one call in all when only kinematic parameters and trim factors vary) and estimates
+first-order and total indices with bootstrap confidence intervals
 (``SALib.analyze.sobol.analyze``). :func:`sobol_function` does the same for any vectorised
 function (the tests pass the Ishigami function through it).
 
@@ -24,11 +25,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mothbem._util.validate import finite_scalar, positive_int
+from mothbem.conventions.constants import Constants
 from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
-from mothbem.sweeps.chunks import EVALUATE_OPTIONS, EVALUATE_OUTPUTS, evaluate_chunk
-from mothbem.sweeps.grid import check_names
+from mothbem.model.aerodynamics import Aerodynamics
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, evaluate_batch
+from mothbem.sweeps.cases import MOTH_LEVEL, batch_arrays, case_moth, check_rows
+from mothbem.sweeps.chunks import EVALUATE_OPTIONS, EVALUATE_OUTPUTS
+from mothbem.sweeps.grid import NAMES, take
 
 Array = NDArray[np.float64]
 
@@ -230,6 +235,13 @@ def _check_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
     return out
 
 
+def _check_n(n: Any) -> int:
+    n = positive_int("n", n)
+    if n < 4 or n & (n - 1):
+        raise InputError(f"n must be a power of two >= 4 (Sobol' sequence), got {n}")
+    return n
+
+
 def _check_seed(seed: Any) -> int:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError(f"seed must be an int >= 0, got {seed!r}")
@@ -288,9 +300,7 @@ def sobol_function(
     """
     sample, analyze = _salib()
     rng = _check_ranges(ranges)
-    n = positive_int("n", n)
-    if n < 4 or n & (n - 1):
-        raise InputError(f"n must be a power of two >= 4 (Sobol' sequence), got {n}")
+    n = _check_n(n)
     seed = _check_seed(seed)
     ci_tolerance = finite_scalar("ci_tolerance", ci_tolerance, positive=True)
     names = list(rng)
@@ -342,6 +352,7 @@ def sobol(
     seed: int = 0,
     conf_level: float = 0.95,
     ci_tolerance: float = DEFAULT_CI_TOLERANCE,
+    aerodynamics: Aerodynamics | None = None,
     **options: Any,
 ) -> SobolResult:
     """Sobol indices of the mean forces, residuals and power to parameters over ``ranges``.
@@ -351,9 +362,13 @@ def sobol(
     moth, kinematics : Moth, Kinematics
         The base.
     ranges : mapping of str to (lo, hi)
-        Uniform ranges of sweep parameters (:data:`mothbem.sweeps.grid.NAMES` but ``swap``):
-        kinematic (``n``, ``phi_pp``, ...; Hz, rad), morphological (``wing_scale``, ``mass``)
-        and aerodynamic (``k_L``, ``k_D``).
+        Uniform ranges of parameters: kinematic (``n``, ``phi_pp``, ...; Hz, rad) and
+        morphological (``wing_scale``, ``mass``) sweep parameters
+        (:data:`mothbem.sweeps.grid.NAMES` but ``swap``), the trim factors ``k_L``, ``k_D``,
+        and aerodynamic coefficients of ``aerodynamics`` (:meth:`Aerodynamics.coefficients`:
+        ``"C_L.sin_cos"``, ``"C_D.sin3"``, ``"C_R"``, ``"added_mass.translational"``,
+        ``"rotational_drag"``, ...; ``"wagner.scale"`` when its Wagner delay is on), each set
+        on top of ``aerodynamics``.
     outputs : sequence of str, optional
         Some of :data:`mothbem.sweeps.chunks.EVALUATE_OUTPUTS` (default all).
     n : int
@@ -365,6 +380,8 @@ def sobol(
     ci_tolerance : float
         The largest half-width of a converged index's confidence interval (> 0, default
         :data:`DEFAULT_CI_TOLERANCE`).
+    aerodynamics : Aerodynamics, optional
+        The coefficient set (default the SI's Manduca set, ``mb.Aerodynamics()``).
     **options
         ``k_L``, ``k_D``, ``n_samples``, ``options``, ``constants``, ``rho`` as for
         :func:`mothbem.evaluate`.
@@ -376,34 +393,38 @@ def sobol(
     Raises
     ------
     InputError
-        An unknown parameter (the known ones listed), ``swap``, bad ranges, an unknown output
-        or option, a sample point the model cannot evaluate (how many, and why), SALib missing.
+        Not a Moth or Kinematics, an unknown parameter (the known ones listed), ``swap``, bad
+        ranges (also a coefficient
+        value the set refuses, e.g. ``wagner.scale <= 0``), an unknown output or option, a
+        sample point the model cannot evaluate (how many, and why), SALib missing.
+
+    Notes
+    -----
+    Points that share their moth (``wing_scale``, ``mass``) and their coefficients are
+    evaluated in one batch call; the batch kernel takes one coefficient set a call, so with
+    coefficient ranges there are about ``n (K + 2)`` calls for ``K`` varied coefficients.
     """
+    if not isinstance(moth, Moth):
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+    if not isinstance(kinematics, Kinematics):
+        raise InputError(
+            f"kinematics must be a mothbem.Kinematics, got {type(kinematics).__name__}"
+        )
     rng = _check_ranges(ranges)
-    check_names(rng, "ranges")
-    if "swap" in rng:
-        raise InputError("ranges: swap is not a numeric parameter")
-    unknown = sorted(set(options) - set(EVALUATE_OPTIONS))
-    if unknown:
-        raise InputError(f"unknown option(s) {unknown}; known: {', '.join(EVALUATE_OPTIONS)}")
+    aero = Aerodynamics() if aerodynamics is None else aerodynamics
+    coefs = _check_parameters(rng, aero)
+    opts = _check_options(options)
     if outputs is not None:
         bad = [o for o in outputs if o not in EVALUATE_OUTPUTS]
         if bad:
             raise InputError(f"unknown output(s) {bad}; known: {', '.join(EVALUATE_OUTPUTS)}")
+    _check_n(n)
     _check_seed(seed)
     names = list(rng)
+    power = outputs is None or any(o.startswith("P_") for o in outputs)
 
     def model(x: Array) -> dict[str, Array]:
-        cols = {k: np.ascontiguousarray(x[:, j]) for j, k in enumerate(names)}
-        out = evaluate_chunk(moth, kinematics, cols, options)
-        failed = out["status"] != "ok"
-        if failed.any():
-            first = out["message"][np.flatnonzero(failed)[0]]
-            raise InputError(
-                f"{int(failed.sum())} of {failed.size} sample points could not be evaluated "
-                f"(first: {first}): narrow the ranges"
-            )
-        return {k: out[k] for k in EVALUATE_OUTPUTS}
+        return _evaluate_points(moth, kinematics, x, names, coefs, aero, opts, power)
 
     return sobol_function(
         model,
@@ -414,6 +435,169 @@ def sobol(
         conf_level=conf_level,
         ci_tolerance=ci_tolerance,
     )
+
+
+def _check_parameters(rng: Mapping[str, tuple[float, float]], aero: Any) -> list[str]:
+    """The coefficient names among ``rng``'s, each range's ends checked against the set.
+
+    Raises
+    ------
+    InputError
+        ``aero`` not an Aerodynamics, ``swap``, an unknown name, or an end the set refuses.
+    """
+    if not isinstance(aero, Aerodynamics):
+        raise InputError(f"aerodynamics must be a mothbem.Aerodynamics, got {type(aero).__name__}")
+    if "swap" in rng:
+        raise InputError("ranges: swap is not a numeric parameter")
+    sweep = [k for k in NAMES if k != "swap"]
+    coefficients = list(aero.coefficients())
+    unknown = [k for k in rng if k not in sweep and k not in coefficients]
+    if unknown:
+        hint = ""
+        if "wagner.scale" in unknown:
+            hint = " ('wagner.scale' needs the Wagner delay on: Aerodynamics(wagner=True))"
+        raise InputError(
+            f"ranges has unknown parameter(s) {unknown}{hint}; known: {', '.join(sweep)} and "
+            f"the coefficients {', '.join(coefficients)}"
+        )
+    coefs = [k for k in rng if k in coefficients]
+    for k in coefs:
+        for v in rng[k]:
+            try:
+                aero.with_coefficients({k: v})
+            except InputError as exc:
+                raise InputError(f"ranges[{k!r}]: {exc}") from None
+    return coefs
+
+
+def _check_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    unknown = sorted(set(options) - set(EVALUATE_OPTIONS))
+    if unknown:
+        raise InputError(
+            f"unknown option(s) {unknown}; known: aerodynamics, {', '.join(EVALUATE_OPTIONS)}"
+        )
+    return dict(options)
+
+
+def _evaluate_points(
+    moth: Moth,
+    kin: Kinematics,
+    x: Array,
+    names: list[str],
+    coefs: list[str],
+    aero: Aerodynamics,
+    opts: dict[str, Any],
+    power: bool,
+) -> dict[str, Array]:
+    """The outputs at the sample points ``x`` (M, D): one batch call a group of points that
+    share the moth-level values and the coefficients.
+
+    Raises
+    ------
+    InputError
+        Points whose parameters the model refuses (how many, and the first reason), before any
+        evaluation; or a batch call that fails.
+    """
+    cols = {k: np.ascontiguousarray(x[:, j]) for j, k in enumerate(names) if k not in coefs}
+    _refuse_points([r for r in check_rows(kin, cols) if r is not None] if cols else [], len(x))
+    cols = cols or {"n": np.full(len(x), kin.n)}  # (the batch's size)
+    groups = _groups(x, names, coefs)
+    moths = _group_moths(moth, kin, groups, len(x))
+    out = {k: np.full(len(x), np.nan) for k in EVALUATE_OUTPUTS}
+    for (values, idx), (m, k) in zip(groups, moths):
+        a = aero.with_coefficients({c: values[c] for c in coefs}) if coefs else aero
+        _evaluate_group(m, k, a, take(cols, idx), values, opts, power, out, idx)
+    return out
+
+
+def _groups(
+    x: Array, names: list[str], coefs: list[str]
+) -> list[tuple[dict[str, float], NDArray[np.intp]]]:
+    """The points that share their moth-level values and coefficients: (those values, the
+    points' indices), one a group."""
+    shared = [k for k in names if k in MOTH_LEVEL or k in coefs]
+    if not shared:
+        return [({}, np.arange(len(x)))]
+    keys = x[:, [names.index(k) for k in shared]]
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.cumsum(np.bincount(inverse, minlength=len(first)))[:-1]
+    return [
+        (dict(zip(shared, keys[row].tolist())), idx)
+        for row, idx in zip(first, np.split(order, bounds))
+    ]
+
+
+def _group_moths(
+    moth: Moth,
+    kin: Kinematics,
+    groups: list[tuple[dict[str, float], NDArray[np.intp]]],
+    size: int,
+) -> list[tuple[Moth, Kinematics]]:
+    """Each group's moth (:func:`mothbem.sweeps.cases.case_moth`), all made before any
+    evaluation.
+
+    Raises
+    ------
+    InputError
+        Points whose moth-level values the model refuses (how many, and the first reason).
+    """
+    out, refused = [], []
+    for values, idx in groups:
+        try:
+            out.append(case_moth(moth, kin, {k: v for k, v in values.items() if k in MOTH_LEVEL}))
+        except InputError as exc:
+            refused += [str(exc)] * len(idx)
+    _refuse_points(refused, size)
+    return out
+
+
+def _refuse_points(reasons: list[str], size: int) -> None:
+    if reasons:
+        raise InputError(
+            f"{len(reasons)} of {size} sample points could not be evaluated "
+            f"(first: {reasons[0]}): narrow the ranges"
+        )
+
+
+def _evaluate_group(
+    m: Moth,
+    k: Kinematics,
+    aero: Aerodynamics,
+    cols: dict[str, Array],
+    values: dict[str, float],
+    opts: dict[str, Any],
+    power: bool,
+    out: dict[str, Array],
+    idx: NDArray[np.intp],
+) -> None:
+    """One batch call: the points ``idx`` of one moth and one coefficient set, into ``out``."""
+    arr: dict[str, Any] = batch_arrays(k, cols, opts.get("k_L", 1.0), opts.get("k_D", 1.0))
+    model = {key: opts[key] for key in ("options", "constants", "rho") if key in opts}
+    try:
+        bm = evaluate_batch(
+            m,
+            n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
+            aerodynamics=aero,
+            with_power=power,
+            **arr,
+            **model,
+        )
+    except InputError as exc:
+        raise InputError(
+            f"sample points at {values or 'the base'} could not be evaluated ({exc}): "
+            "narrow the ranges"
+        ) from None
+    weight = m.body.mass * (opts.get("constants") or Constants()).g
+    out["Fx_over_mg"][idx] = bm.force_mean[:, 0] / weight
+    out["Fz_over_mg"][idx] = bm.force_mean[:, 2] / weight
+    out["My_Nm"][idx] = bm.moment_mean[:, 1]
+    for j in range(3):
+        out[f"eps{j + 1}"][idx] = bm.residuals[:, j]
+    if bm.power is not None:
+        out["P_total_W"][idx] = bm.power["total"]
+        out["P_total_per_kg"][idx] = bm.power["total"] / m.body.mass
 
 
 __all__ = ["DEFAULT_CI_TOLERANCE", "DEFAULT_OUTPUTS", "SobolResult", "sobol", "sobol_function"]
