@@ -1,9 +1,9 @@
 """Exact local sensitivities of the wingstroke means (docs/model.md section 11).
 
 :func:`sensitivity` differentiates the residuals, the mean forces and moments and the powers
-with respect to the trim unknowns (and the linear aerodynamic coefficients) at one point, by
-the kernel's forward mode (dual numbers, :func:`mothbem.model.evaluation.mean_jacobian`): no
-step size, no truncation error.
+with respect to the trim unknowns and the aerodynamic coefficients at one point, by the
+kernel's forward mode (dual numbers, :func:`mothbem.model.evaluation.mean_jacobian`) and, for
+the coefficients, the kernel's per-term forces: no step size, no truncation error.
 """
 
 from __future__ import annotations
@@ -22,12 +22,23 @@ from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, mean_jacobian, term_forces
+from mothbem.model.evaluation import (
+    DEFAULT_N_SAMPLES,
+    ModelOptions,
+    mean_jacobian,
+    term_forces,
+    warn_undefined_power,
+)
 
 Array = NDArray[np.float64]
 
 #: The default parameters: the trim's twelve default unknowns.
 DEFAULT_WRT: tuple[str, ...] = tuple(p for p in PARAMETERS if p not in DEFAULT_FIXED)
+
+#: The outputs that are NaN (value and row) where induced power is undefined (no sweep,
+#: ``phi_pp = 0``, or a stroke plane at or past vertical): induced power needs the actuator
+#: disc's swept area, profile power the induced speed, and the total sums them.
+POWER_OUTPUTS_UNDEFINED: tuple[str, ...] = ("P_profile", "P_induced", "P_total")
 
 #: The outputs, in the rows of :attr:`Sensitivity.jacobian`: the trim residuals
 #: ``eps1 = F_x/(m g)``, ``eps2 = F_z/(m g) + 1``, ``eps3 = M_y/(m g r2)`` (aerodynamic forces
@@ -61,6 +72,8 @@ OUTPUTS: tuple[str, ...] = (
 class Sensitivity:
     """Exact first derivatives of the wingstroke means at one point.
 
+    The arrays are read-only copies.
+
     Attributes
     ----------
     names : tuple of str
@@ -68,9 +81,12 @@ class Sensitivity:
     outputs : tuple of str
         The outputs (rows, :data:`OUTPUTS`), with :attr:`values` their values.
     jacobian : ndarray, shape (len(outputs), len(names))
-        ``d output / d parameter``, in the outputs' and parameters' units.
+        ``d output / d parameter``, in the outputs' and parameters' units. Where induced power
+        is undefined (``settings["power_defined"]`` False) the values and rows of
+        :data:`POWER_OUTPUTS_UNDEFINED` are NaN; every other entry is defined.
     settings : dict
-        What the derivatives were taken at: ``condition``, ``n_samples``, ``k_L``, ``k_D``.
+        What the derivatives were taken at: ``condition``, ``n_samples``, ``k_L``, ``k_D``,
+        and ``power_defined``.
     """
 
     names: tuple[str, ...]
@@ -79,6 +95,12 @@ class Sensitivity:
     values: Array
     jacobian: Array
     settings: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("point", "values", "jacobian"):
+            a = np.array(getattr(self, name), dtype=float)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
 
     @property
     def elasticities(self) -> Array:
@@ -161,8 +183,9 @@ def sensitivity(
         Fourier kinematics: the point.
     wrt : sequence of str, optional
         The parameters: trim unknowns (:data:`mothbem.equilibrium.bounds.PARAMETERS`) and the
-        linear aerodynamic coefficients (:meth:`Aerodynamics.coefficient_names`, without
-        ``"wagner.scale"``); default :data:`DEFAULT_WRT`, the trim's twelve default unknowns.
+        coefficients of the set (:meth:`Aerodynamics.coefficients`: the linear ones, and
+        ``"wagner.scale"`` when its Wagner delay is on); default :data:`DEFAULT_WRT`, the
+        trim's twelve default unknowns.
     k_L, k_D : float
         Trim factors at the point.
     condition : "recorded" or float
@@ -173,6 +196,10 @@ def sensitivity(
     Returns
     -------
     Sensitivity
+        Where induced power is undefined (no sweep, ``phi_pp = 0``, or a stroke plane at or
+        past vertical) the values and rows of :data:`POWER_OUTPUTS_UNDEFINED` are NaN, with an
+        :class:`~mothbem.exceptions.UndefinedPowerWarning`, as :func:`mothbem.evaluate` reports
+        them; the forces, moments, residuals and other powers and their rows are defined.
 
     Raises
     ------
@@ -209,13 +236,22 @@ def sensitivity(
     )
     d_means = np.asarray(jac["jacobian"])[:, : len(trim_names)]
     if coef_names:
-        d_means = np.hstack([d_means, _coefficient_columns(moth, kin, coef_names, k_L, k_D, kw)])
+        cols = _coefficient_columns(moth, kin, coef_names, aero, k_L, k_D, kw)
+        d_means = np.hstack([d_means, cols])
     order = [(trim_names + coef_names).index(n) for n in names]
     c = constants or Constants()
     weight = moth.body.mass * c.g
     values, rows = _with_residuals(np.asarray(jac["values"]), d_means[:, order], weight, moth)
+    defined = bool(np.isfinite(values[OUTPUTS.index("P_induced")]))
+    warn_undefined_power(defined, "sensitivity")
     point = np.array([_value(n, kin, k_L, k_D, aero) for n in names])
-    settings = {"condition": condition, "n_samples": n_samples, "k_L": k_L, "k_D": k_D}
+    settings = {
+        "condition": condition,
+        "n_samples": n_samples,
+        "k_L": k_L,
+        "k_D": k_D,
+        "power_defined": defined,
+    }
     return Sensitivity(tuple(names), point, OUTPUTS, values, rows, settings)
 
 
@@ -228,12 +264,15 @@ def _names(wrt: Sequence[str] | None, aero: Aerodynamics) -> list[str]:
     if not isinstance(wrt, Sequence) or not all(isinstance(n, str) for n in wrt):
         raise InputError(f"wrt must be a sequence of parameter names (str), got {wrt!r}")
     names = list(wrt)
-    known = list(PARAMETERS) + list(aero.coefficient_names())
+    known = list(PARAMETERS) + list(aero.coefficients())
     unknown = [n for n in names if n not in known]
     if unknown:
         hint = ""
         if "wagner.scale" in unknown:
-            hint = " ('wagner.scale' enters nonlinearly: not supported)"
+            hint = (
+                " ('wagner.scale' needs the Wagner delay on: "
+                "aerodynamics=Aerodynamics(wagner=True))"
+            )
         raise InputError(f"wrt: unknown parameter(s) {unknown}{hint}; known: {known}")
     if len(set(names)) != len(names) or not names:
         raise InputError(f"wrt must name each parameter once (and at least one), got {names}")
@@ -241,14 +280,39 @@ def _names(wrt: Sequence[str] | None, aero: Aerodynamics) -> list[str]:
 
 
 def _coefficient_columns(
-    moth: Moth, kin: Kinematics, names: list[str], k_L: float, k_D: float, kw: dict[str, Any]
+    moth: Moth,
+    kin: Kinematics,
+    names: list[str],
+    aero: Aerodynamics,
+    k_L: float,
+    k_D: float,
+    kw: dict[str, Any],
 ) -> Array:
-    """(17, K) derivatives of the kernel's outputs in the linear coefficients: the term forces'
-    and moments' means (the model is linear in each); nothing else depends on them."""
-    tf = term_forces(moth, kin, terms=names, k_L=k_L, k_D=k_D, **kw)
+    """(17, K) derivatives of the kernel's outputs in the coefficients: the term forces' and
+    moments' means; nothing else depends on them.
+
+    The model is linear in each linear coefficient, so its column is its term's mean. The
+    Wagner factor ``W_i`` of sample ``i`` multiplies every lift term of that sample, so
+    ``d F / d scale = mean_i(sum_{k lift} v_k F_ki (d ln W_i / d scale))``, the derivative
+    the calibration uses.
+    """
+    terms = [n for n in names if n != "wagner.scale"]
+    lift = [n for n in aero.coefficients() if n.startswith("C_L.")]
+    if "wagner.scale" in names:
+        terms += [n for n in lift if n not in terms]
+    tf = term_forces(moth, kin, terms=terms, k_L=k_L, k_D=k_D, **kw)
+    force, moment = np.asarray(tf.force), np.asarray(tf.moment)
+    if "wagner.scale" in names:
+        v = np.array([aero.coefficients()[n] for n in lift])
+        slope = np.asarray(tf.wagner_dscale)[None, :, None] * v[:, None, None]
+        idx = [terms.index(n) for n in lift]
+        force = np.concatenate([force, (force[idx] * slope).sum(axis=0)[None]])
+        moment = np.concatenate([moment, (moment[idx] * slope).sum(axis=0)[None]])
+        terms.append("wagner.scale")
+    pick = [terms.index(n) for n in names]
     out = np.zeros((17, len(names)))
-    out[0:3] = np.asarray(tf.force).mean(axis=1).T
-    out[3:6] = np.asarray(tf.moment).mean(axis=1).T
+    out[0:3] = force[pick].mean(axis=1).T
+    out[3:6] = moment[pick].mean(axis=1).T
     return out
 
 
@@ -272,4 +336,4 @@ def _value(name: str, kin: Kinematics, k_L: float, k_D: float, aero: Aerodynamic
     return float(aero.coefficients()[name])
 
 
-__all__ = ["DEFAULT_WRT", "OUTPUTS", "Sensitivity", "sensitivity"]
+__all__ = ["DEFAULT_WRT", "OUTPUTS", "POWER_OUTPUTS_UNDEFINED", "Sensitivity", "sensitivity"]

@@ -1,15 +1,17 @@
 """Variance-based global sensitivity: Sobol indices computed with SALib on the batch path.
 
 :func:`sobol` samples the parameter ranges with SALib's Saltelli/Sobol' sampler
-(``SALib.sample.sobol.sample``), evaluates every point of the moth in one pass of the batch
-kernel (:func:`mothbem.sweeps.chunks.evaluate_chunk`: one :func:`mothbem.evaluate_batch` call
-a moth) and estimates first-order and total indices with bootstrap confidence intervals
+(``SALib.sample.sobol.sample``), evaluates the points on the batch kernel (one
+:func:`mothbem.evaluate_batch` call for all points that share a moth and a coefficient set:
+one call in all when only kinematic parameters and trim factors vary) and estimates
+first-order and total indices with bootstrap confidence intervals
 (``SALib.analyze.sobol.analyze``). :func:`sobol_function` does the same for any vectorised
 function (the tests pass the Ishigami function through it).
 
 The convergence check costs no extra evaluation: a Saltelli sample of base size N starts with
 the sample of base size N/2, so the indices are estimated again from that first half;
-``converged`` says every index moved by at most its confidence interval between N/2 and N.
+``converged`` says every index moved by at most its confidence interval between N/2 and N
+and every confidence interval's half-width is at most ``ci_tolerance``.
 """
 
 from __future__ import annotations
@@ -22,17 +24,29 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mothbem._util.validate import positive_int
+from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
-from mothbem.sweeps.chunks import EVALUATE_OPTIONS, EVALUATE_OUTPUTS, evaluate_chunk
-from mothbem.sweeps.grid import check_names
+from mothbem.model.aerodynamics import Aerodynamics
+from mothbem.sweeps.chunks import (
+    EVALUATE_OPTIONS,
+    EVALUATE_OUTPUTS,
+    check_options,
+    evaluate_chunk,
+)
+from mothbem.sweeps.grid import COEFFICIENTS, NAMES
 
 Array = NDArray[np.float64]
 
 #: Default outputs of :func:`sobol`.
 DEFAULT_OUTPUTS: tuple[str, ...] = EVALUATE_OUTPUTS
+
+#: Default largest half-width of a confidence interval of a converged index: the indices are
+#: shares of the variance, in [0, 1]; known to +-0.1 they rank the parameters and tell a
+#: large index from a small one. (The half-widths shrink as 1/sqrt(n): about 0.05-0.09 at
+#: n = 1024 for the example moth and four parameters.)
+DEFAULT_CI_TOLERANCE = 0.1
 
 
 def _salib() -> tuple[Any, Any]:
@@ -61,6 +75,8 @@ class SobolResult:
         Base sample size (model evaluations: ``n (D + 2)``).
     seed : int
     conf_level : float
+    ci_tolerance : float
+        The largest confidence-interval half-width of a converged index.
     """
 
     parameters: tuple[str, ...]
@@ -75,6 +91,7 @@ class SobolResult:
     n: int
     seed: int
     conf_level: float
+    ci_tolerance: float = DEFAULT_CI_TOLERANCE
 
     def __post_init__(self) -> None:
         for a in (self.first, self.first_conf, self.total, self.total_conf):
@@ -82,22 +99,44 @@ class SobolResult:
         self.first_half.flags.writeable = False
         self.total_half.flags.writeable = False
 
+    def reasons(self) -> list[list[list[str]]]:
+        """Why each index is not converged, per output and parameter (empty lists where it is):
+        it moved by more than its CI between base sizes n/2 and n, or its CI's half-width is
+        above :attr:`ci_tolerance`."""
+        out: list[list[list[str]]] = []
+        for i in range(len(self.outputs)):
+            out.append([self._cell_reasons(i, j) for j in range(len(self.parameters))])
+        return out
+
+    def _cell_reasons(self, i: int, j: int) -> list[str]:
+        why = []
+        for kind, s, half, conf in (
+            ("S1", self.first, self.first_half, self.first_conf),
+            ("ST", self.total, self.total_half, self.total_conf),
+        ):
+            c, moved = float(conf[i, j]), abs(float(s[i, j] - half[i, j]))
+            if not c <= self.ci_tolerance:
+                why.append(f"{kind} CI +-{c:.4g} > ci_tolerance {self.ci_tolerance:g}")
+            if not moved <= c:
+                why.append(f"{kind} moved {moved:.4g} > its CI +-{c:.4g} from N/2 to N")
+        return why
+
     @property
     def converged_by_output(self) -> dict[str, bool]:
-        """Per output: every index moved by at most its CI between base sizes n/2 and n."""
-        moved1 = np.abs(self.first - self.first_half) <= self.first_conf
-        movedt = np.abs(self.total - self.total_half) <= self.total_conf
-        ok = (moved1 & movedt).all(axis=1)
-        return {o: bool(v) for o, v in zip(self.outputs, np.atleast_1d(ok).tolist())}
+        """Per output: every index moved by at most its CI between base sizes n/2 and n, and
+        every CI's half-width is at most :attr:`ci_tolerance`."""
+        return {o: not any(r) for o, r in zip(self.outputs, self.reasons())}
 
     @property
     def converged(self) -> bool:
-        """Every index of every output moved by at most its CI between n/2 and n."""
+        """Every index of every output converged (:attr:`converged_by_output`)."""
         return all(self.converged_by_output.values())
 
     def table(self) -> list[dict[str, Any]]:
-        """One row an (output, parameter): S1, its CI, ST, its CI, the n/2 values, converged."""
+        """One row an (output, parameter): S1, its CI, ST, its CI, the n/2 values, converged
+        and, where not, why (``reason``)."""
         rows = []
+        reasons = self.reasons()
         for i, o in enumerate(self.outputs):
             for j, p in enumerate(self.parameters):
                 rows.append(
@@ -110,11 +149,8 @@ class SobolResult:
                         "ST_conf": float(self.total_conf[i, j]),
                         "S1_half": float(self.first_half[i, j]),
                         "ST_half": float(self.total_half[i, j]),
-                        "converged": bool(
-                            abs(self.first[i, j] - self.first_half[i, j]) <= self.first_conf[i, j]
-                            and abs(self.total[i, j] - self.total_half[i, j])
-                            <= self.total_conf[i, j]
-                        ),
+                        "converged": not reasons[i][j],
+                        "reason": "; ".join(reasons[i][j]),
                     }
                 )
         return rows
@@ -169,9 +205,20 @@ class SobolResult:
         return fig
 
     def __repr__(self) -> str:
+        why = [
+            (o, p, r)
+            for o, row in zip(self.outputs, self.reasons())
+            for p, r in zip(self.parameters, row)
+            if r
+        ]
+        tail = ""
+        if why:
+            o, p, r = why[0]
+            more = f"; {len(why) - 1} more index pair(s)" if len(why) > 1 else ""
+            tail = f" ({o}, {p}: {'; '.join(r)}{more})"
         return (
             f"SobolResult({len(self.outputs)} output(s) x {len(self.parameters)} parameter(s), "
-            f"N={self.n}, converged={self.converged})"
+            f"N={self.n}, converged={not why}{tail})"
         )
 
 
@@ -190,10 +237,25 @@ def _check_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
     return out
 
 
+def _check_n(n: Any) -> int:
+    n = positive_int("n", n)
+    if n < 4 or n & (n - 1):
+        raise InputError(f"n must be a power of two >= 4 (Sobol' sequence), got {n}")
+    return n
+
+
+def _check_seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed must be an int >= 0, got {seed!r}")
+    return int(seed)
+
+
 def _indices(analyze: Any, problem: dict[str, Any], y: Array, level: float, seed: int) -> Any:
+    # SALib seeds its bootstrap only with a truthy seed (seed=0 would draw from numpy's global
+    # generator, and the intervals would change from run to run): seed + 1 is never 0
     with np.errstate(all="ignore"):
         r = analyze.analyze(
-            problem, y, calc_second_order=False, conf_level=level, num_resamples=200, seed=seed
+            problem, y, calc_second_order=False, conf_level=level, num_resamples=200, seed=seed + 1
         )
     return r["S1"], r["S1_conf"], r["ST"], r["ST_conf"]
 
@@ -206,6 +268,7 @@ def sobol_function(
     n: int = 1024,
     seed: int = 0,
     conf_level: float = 0.95,
+    ci_tolerance: float = DEFAULT_CI_TOLERANCE,
 ) -> SobolResult:
     """Sobol indices of a vectorised function's outputs over uniform ``ranges``.
 
@@ -219,9 +282,13 @@ def sobol_function(
     n : int
         Base sample size, a power of two >= 4 (``n (D + 2)`` evaluations).
     seed : int
-        Seeds the scrambled Sobol' sequence and the bootstrap.
+        Seeds the scrambled Sobol' sequence and the bootstrap (>= 0): the same seed, the same
+        result.
     conf_level : float
         Of the bootstrap confidence intervals.
+    ci_tolerance : float
+        The largest half-width of a converged index's confidence interval (> 0, default
+        :data:`DEFAULT_CI_TOLERANCE`): see :attr:`SobolResult.converged`.
 
     Returns
     -------
@@ -230,14 +297,14 @@ def sobol_function(
     Raises
     ------
     InputError
-        Bad ranges, ``n`` not a power of two >= 4, an unknown output, non-finite outputs
-        (how many), or SALib missing.
+        Bad ranges, ``n`` not a power of two >= 4, ``seed`` not an int >= 0, ``ci_tolerance``
+        not > 0, an unknown output, non-finite outputs (how many), or SALib missing.
     """
     sample, analyze = _salib()
     rng = _check_ranges(ranges)
-    n = positive_int("n", n)
-    if n < 4 or n & (n - 1):
-        raise InputError(f"n must be a power of two >= 4 (Sobol' sequence), got {n}")
+    n = _check_n(n)
+    seed = _check_seed(seed)
+    ci_tolerance = finite_scalar("ci_tolerance", ci_tolerance, positive=True)
     names = list(rng)
     problem = {"num_vars": len(names), "names": names, "bounds": [list(rng[k]) for k in names]}
     x = sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
@@ -273,6 +340,7 @@ def sobol_function(
         n,
         seed,
         conf_level,
+        ci_tolerance,
     )
 
 
@@ -285,6 +353,8 @@ def sobol(
     n: int = 1024,
     seed: int = 0,
     conf_level: float = 0.95,
+    ci_tolerance: float = DEFAULT_CI_TOLERANCE,
+    aerodynamics: Aerodynamics | None = None,
     **options: Any,
 ) -> SobolResult:
     """Sobol indices of the mean forces, residuals and power to parameters over ``ranges``.
@@ -294,9 +364,13 @@ def sobol(
     moth, kinematics : Moth, Kinematics
         The base.
     ranges : mapping of str to (lo, hi)
-        Uniform ranges of sweep parameters (:data:`mothbem.sweeps.grid.NAMES` but ``swap``):
-        kinematic (``n``, ``phi_pp``, ...; Hz, rad), morphological (``wing_scale``, ``mass``)
-        and aerodynamic (``k_L``, ``k_D``).
+        Uniform ranges of parameters: kinematic (``n``, ``phi_pp``, ...; Hz, rad) and
+        morphological (``wing_scale``, ``mass``) sweep parameters
+        (:data:`mothbem.sweeps.grid.NAMES` but ``swap``), the trim factors ``k_L``, ``k_D``,
+        and aerodynamic coefficients of ``aerodynamics`` (:meth:`Aerodynamics.coefficients`:
+        ``"C_L.sin_cos"``, ``"C_D.sin3"``, ``"C_R"``, ``"added_mass.translational"``,
+        ``"rotational_drag"``, ...; ``"wagner.scale"`` when its Wagner delay is on), each set
+        on top of ``aerodynamics``.
     outputs : sequence of str, optional
         Some of :data:`mothbem.sweeps.chunks.EVALUATE_OUTPUTS` (default all).
     n : int
@@ -305,6 +379,11 @@ def sobol(
         Seeds the sample and the bootstrap.
     conf_level : float
         Of the confidence intervals.
+    ci_tolerance : float
+        The largest half-width of a converged index's confidence interval (> 0, default
+        :data:`DEFAULT_CI_TOLERANCE`).
+    aerodynamics : Aerodynamics, optional
+        The coefficient set (default the SI's Manduca set, ``mb.Aerodynamics()``).
     **options
         ``k_L``, ``k_D``, ``n_samples``, ``options``, ``constants``, ``rho`` as for
         :func:`mothbem.evaluate`.
@@ -316,35 +395,114 @@ def sobol(
     Raises
     ------
     InputError
-        An unknown parameter (the known ones listed), ``swap``, bad ranges, an unknown output
-        or option, a sample point the model cannot evaluate (how many, and why), SALib missing.
+        Not a Moth or Kinematics, an unknown parameter (the known ones listed), ``swap``, bad
+        ranges (also a coefficient
+        value the set refuses, e.g. ``wagner.scale <= 0``), an unknown output or option, a
+        sample point the model cannot evaluate (how many, and why), SALib missing.
+
+    Notes
+    -----
+    Points that share their moth (``wing_scale``, ``mass``) and their coefficients are
+    evaluated in one batch call; the batch kernel takes one coefficient set a call, so with
+    coefficient ranges there are about ``n (K + 2)`` calls for ``K`` varied coefficients.
     """
+    if not isinstance(moth, Moth):
+        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
+    if not isinstance(kinematics, Kinematics):
+        raise InputError(
+            f"kinematics must be a mothbem.Kinematics, got {type(kinematics).__name__}"
+        )
     rng = _check_ranges(ranges)
-    check_names(rng, "ranges")
-    if "swap" in rng:
-        raise InputError("ranges: swap is not a numeric parameter")
-    unknown = sorted(set(options) - set(EVALUATE_OPTIONS))
-    if unknown:
-        raise InputError(f"unknown option(s) {unknown}; known: {', '.join(EVALUATE_OPTIONS)}")
+    aero = Aerodynamics() if aerodynamics is None else aerodynamics
+    _check_parameters(rng, aero)
+    opts = _check_options(options, moth, kinematics, aero)
     if outputs is not None:
         bad = [o for o in outputs if o not in EVALUATE_OUTPUTS]
         if bad:
             raise InputError(f"unknown output(s) {bad}; known: {', '.join(EVALUATE_OUTPUTS)}")
+    _check_n(n)
+    _check_seed(seed)
     names = list(rng)
 
     def model(x: Array) -> dict[str, Array]:
-        cols = {k: np.ascontiguousarray(x[:, j]) for j, k in enumerate(names)}
-        out = evaluate_chunk(moth, kinematics, cols, options)
-        failed = out["status"] != "ok"
-        if failed.any():
-            first = out["message"][np.flatnonzero(failed)[0]]
-            raise InputError(
-                f"{int(failed.sum())} of {failed.size} sample points could not be evaluated "
-                f"(first: {first}): narrow the ranges"
-            )
-        return {k: out[k] for k in EVALUATE_OUTPUTS}
+        return _evaluate_points(moth, kinematics, x, names, opts)
 
-    return sobol_function(model, rng, outputs=outputs, n=n, seed=seed, conf_level=conf_level)
+    return sobol_function(
+        model,
+        rng,
+        outputs=outputs,
+        n=n,
+        seed=seed,
+        conf_level=conf_level,
+        ci_tolerance=ci_tolerance,
+    )
 
 
-__all__ = ["DEFAULT_OUTPUTS", "SobolResult", "sobol", "sobol_function"]
+def _check_parameters(rng: Mapping[str, tuple[float, float]], aero: Any) -> None:
+    """``rng``'s names known, and each coefficient range's ends checked against the set.
+
+    Raises
+    ------
+    InputError
+        ``aero`` not an Aerodynamics, ``swap``, an unknown name, or an end the set refuses.
+    """
+    if not isinstance(aero, Aerodynamics):
+        raise InputError(f"aerodynamics must be a mothbem.Aerodynamics, got {type(aero).__name__}")
+    if "swap" in rng:
+        raise InputError("ranges: swap is not a numeric parameter")
+    sweep = [k for k in NAMES if k != "swap" and k not in COEFFICIENTS]
+    coefficients = list(aero.coefficients())
+    unknown = [k for k in rng if k not in sweep and k not in coefficients]
+    if unknown:
+        hint = ""
+        if "wagner.scale" in unknown:
+            hint = " ('wagner.scale' needs the Wagner delay on: Aerodynamics(wagner=True))"
+        raise InputError(
+            f"ranges has unknown parameter(s) {unknown}{hint}; known: {', '.join(sweep)} and "
+            f"the coefficients {', '.join(coefficients)}"
+        )
+    coefs = [k for k in rng if k in coefficients]
+    for k in coefs:
+        for v in rng[k]:
+            try:
+                aero.with_coefficients({k: v})
+            except InputError as exc:
+                raise InputError(f"ranges[{k!r}]: {exc}") from None
+
+
+def _check_options(
+    options: Mapping[str, Any], moth: Moth, kin: Kinematics, aero: Aerodynamics
+) -> dict[str, Any]:
+    """The evaluation options, names and values checked as a sweep's
+    (:func:`mothbem.sweeps.chunks.check_options`), with ``aerodynamics`` set."""
+    known = [k for k in EVALUATE_OPTIONS if k != "aerodynamics"]
+    unknown = sorted(set(options) - set(known))
+    if unknown:
+        raise InputError(f"unknown option(s) {unknown}; known: aerodynamics, {', '.join(known)}")
+    return check_options("evaluate", {**options, "aerodynamics": aero}, moth, kin)
+
+
+def _evaluate_points(
+    moth: Moth, kin: Kinematics, x: Array, names: list[str], opts: dict[str, Any]
+) -> dict[str, Array]:
+    """The outputs at the sample points ``x`` (M, D), evaluated as the cases of a sweep
+    (:func:`mothbem.sweeps.chunks.evaluate_chunk`: one batch call a group of points that share
+    their moth-level values and coefficients).
+
+    Raises
+    ------
+    InputError
+        Points the model could not evaluate (how many, and the first reason).
+    """
+    cols = {k: np.ascontiguousarray(x[:, j]) for j, k in enumerate(names)}
+    out = evaluate_chunk(moth, kin, cols, opts)
+    failed = np.flatnonzero(out["status"] != "ok")
+    if failed.size:
+        raise InputError(
+            f"{failed.size} of {len(x)} sample points could not be evaluated "
+            f"(first: {out['message'][failed[0]]}): narrow the ranges"
+        )
+    return {k: out[k] for k in EVALUATE_OUTPUTS}
+
+
+__all__ = ["DEFAULT_CI_TOLERANCE", "DEFAULT_OUTPUTS", "SobolResult", "sobol", "sobol_function"]
