@@ -3,24 +3,17 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 import mothbem as mb
+from tests.cli_process import run_cli
 from tests.sensitivities.helpers import linear_shares
 
 
 def sensitivity(*args, cwd):
     """``python -m mothbem.cli sensitivity ARGS``: (exit code, stdout, stderr)."""
-    p = subprocess.run(
-        [sys.executable, "-m", "mothbem.cli", "sensitivity", *map(str, args)],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    p = run_cli("sensitivity", *args, cwd=cwd)
     return p.returncode, p.stdout, p.stderr
 
 

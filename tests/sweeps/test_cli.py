@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pandas as pd
 import pytest
@@ -12,6 +10,7 @@ import pytest
 import mothbem as mb
 from mothbem.cli.app import main
 from mothbem.sweeps import read_provenance
+from tests.cli_process import run_cli
 
 
 @pytest.fixture
@@ -54,13 +53,7 @@ def test_sweep_cases_csv_with_a_failed_case_exits_1(files, tmp_path, capsys):
 
 def _cli(*args, cwd):
     """The real command line in a subprocess: (exit code, stderr)."""
-    p = subprocess.run(
-        [sys.executable, "-m", "mothbem.cli", "sweep", *map(str, args)],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    p = run_cli("sweep", *args, cwd=cwd)
     return p.returncode, p.stderr
 
 
