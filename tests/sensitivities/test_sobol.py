@@ -239,6 +239,10 @@ def test_not_a_moth_or_kinematics():
             r"ranges\['wagner.scale'\]: wagner_scale must be > 0",
         ),
         ({"aerodynamics": "manduca"}, "aerodynamics must be a mothbem.Aerodynamics"),
+        ({"k_L": None}, "k_L must be"),
+        ({"rho": -1.0}, "rho must be > 0"),
+        # a stroke plane past vertical (cos(beta_mean) <= 0 above pi/2): no induced power
+        ({"ranges": {"beta_mean": (1.2, 1.9)}}, r"power at \d+ of 24 sample points: induced"),
     ],
 )
 def test_bad_input(kw, match):
@@ -246,3 +250,21 @@ def test_bad_input(kw, match):
     ranges = args.pop("ranges")
     with pytest.raises(mb.InputError, match=match):
         mb.sobol(mb.example_moth(), mb.example_kinematics(), ranges, n_samples=32, **args)
+
+
+def test_undefined_power_is_no_matter_for_the_force_outputs():
+    """Past a vertical stroke plane power is undefined; indices of forces alone are still
+    computed, without a warning about power nobody asked for (the points' mean F_z/mg against
+    direct evaluations)."""
+    import warnings
+
+    moth, kin = mb.example_moth(), mb.example_kinematics()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", mb.exceptions.UndefinedPowerWarning)
+        res = mb.sobol(
+            moth, kin, {"beta_mean": (1.2, 1.9)}, n=8, n_samples=32, outputs=["Fz_over_mg"]
+        )
+    assert res.outputs == ("Fz_over_mg",) and np.all(np.isfinite(res.first))
+    with pytest.warns(mb.exceptions.UndefinedPowerWarning):  # the points do lack power
+        r = mb.evaluate(moth, kin.with_mean_pp("beta", 1.8, kin.pp("beta")), n_samples=32)
+    assert np.isnan(r.powers.total) and np.isfinite(r.force_mean[2])

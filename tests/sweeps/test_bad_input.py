@@ -71,6 +71,7 @@ def test_bad_moth(base):
         ({"n_samples": 0}, "n_samples must be >= 1"),
         ({"n_samples": 10**9}, "n_samples must be <="),
         ({"k_L": float("nan")}, "k_L must be finite"),
+        ({"k_L": None}, "k_L must be a real number"),
         ({"k_D": -1.0}, "k_D must be > 0"),
         ({"rho": "air"}, "rho must be a real number"),
         ({"options": "x"}, "options must be a mothbem.ModelOptions"),

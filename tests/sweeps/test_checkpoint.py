@@ -6,12 +6,13 @@ from __future__ import annotations
 import json
 import threading
 
+import numpy as np
 import pandas as pd
 import pytest
 
 import mothbem as mb
 from mothbem.kinematics import FitQuality, KinematicsSet, Wingstroke
-from mothbem.sweeps import SweepInterrupted, chunks, run
+from mothbem.sweeps import SweepInterrupted, checkpoint, chunks, run
 
 VARY = {"n": [24.0, 25.0, 26.0, 27.0], "alpha_mean": [1.4, 1.5]}
 KW = dict(chunk_size=2, n_samples=64, progress=False)
@@ -143,12 +144,12 @@ def test_ctrl_c_keeps_the_trims_the_threads_are_on(base, tmp_path, monkeypatch):
     release, started = threading.Event(), []
     real, real_progress = chunks.run_chunk, run._progress
 
-    def chunk(task, shared, cols):
+    def chunk(task, shared, cols, *halted):
         i = vary["n"].index(float(cols["n"][0]))
         started.append(i)
         if i != 0:  # the others run until Ctrl-C has come
             assert release.wait(60)
-        return real(task, shared, cols)
+        return real(task, shared, cols, *halted)
 
     monkeypatch.setattr(chunks, "run_chunk", chunk)
     monkeypatch.setattr(run, "_progress", lambda total, enabled: _Bar(release))
@@ -169,3 +170,44 @@ def test_ctrl_c_keeps_the_trims_the_threads_are_on(base, tmp_path, monkeypatch):
     df = mb.sweep(*base, vary, n_jobs=2, checkpoint=ck, **kw)
     assert len(again) == 4 - len(kept)  # only the chunks that never started
     pd.testing.assert_frame_equal(df, reference)
+
+
+def test_the_same_sweep_under_other_labels_or_cores_is_recognised(base, tmp_path, monkeypatch):
+    """Equal coefficient sets under two names, and a trim sweep resumed on another number of
+    cores without chunk_size (whose default depends on them): the same sweep, nothing
+    recomputed, the same rows."""
+    ck = tmp_path / "ck"
+    vary = {"n": [24.0, 25.0, 26.0, 27.0], "phi_pp": [1.9, 2.0]}
+    kw = dict(task="trim", n_zeros=1, n_samples=64, progress=False, checkpoint=ck)
+    first = mb.sweep(*base, vary, aerodynamics=mb.Aerodynamics(), n_jobs=1, **kw)
+    assert mb.Aerodynamics() == mb.Aerodynamics.manduca()  # equal, but named differently
+    counting = Counting()
+    monkeypatch.setattr(chunks, "run_chunk", counting)
+    again = mb.sweep(*base, vary, aerodynamics=mb.Aerodynamics.manduca(), n_jobs=2, **kw)
+    assert counting.calls == 0
+    pd.testing.assert_frame_equal(again, first)
+    # a numpy bool is the bool it holds; a different value is another sweep
+    assert checkpoint.digest(np.True_) == checkpoint.digest(True) != checkpoint.digest(False)
+
+
+def test_a_folder_of_an_older_format_is_refused(base, tmp_path):
+    ck = tmp_path / "ck"
+    mb.sweep(*base, VARY, checkpoint=ck, **KW)
+    manifest = ck / "manifest.json"
+    data = json.loads(manifest.read_text())
+    manifest.write_text(json.dumps({**data, "mothbem_sweep": 1}))
+    with pytest.raises(mb.InputError, match="another mothbem .manifest format 1, this one"):
+        mb.sweep(*base, VARY, checkpoint=ck, **KW)
+
+
+def test_a_halted_trim_chunk_stops_its_trim_and_keeps_nothing(base):
+    """The second Ctrl-C's signal: a chunk whose event is set stops at the trim's first kernel
+    call, as Ctrl-C would (an unset event: the chunk's rows, trimmed)."""
+    cols = {"n": np.array([25.0, 26.0])}
+    opts = {"n_samples": 64, "n_zeros": 1, "n_workers": 1}
+    halted = threading.Event()
+    rows = chunks.trim_chunk(*base, cols, opts, halted)
+    assert list(rows["status"]) == ["ok", "ok"]
+    halted.set()
+    with pytest.raises(KeyboardInterrupt):
+        chunks.trim_chunk(*base, cols, opts, halted)

@@ -4,10 +4,12 @@ Subcommands follow the analysis: kinematics (landmark CSVs to per-wingstroke and
 kinematics), evaluate (a moth and kinematics to forces, moments and power), trim
 (equilibrium search, one moth or many, recorded speed and/or a set speed), configure
 (swap wing shape, size, kinematics, frequency, stroke plane between two moths), plot,
-report, species (what is bundled) and demo (all of it on the bundled example).
+report, sweep (many cases, locally or on Dask), sensitivity (Sobol indices), calibrate,
+species (what is bundled) and demo (all of it on the bundled example).
 
 Exit codes: 0 success; 1 the job ran but its answer is negative (a trim that found no
-equilibrium); 2 bad input or usage (one line on stderr, nothing written); 130 interrupted.
+equilibrium, a sweep with failed or untrimmed cases); 2 bad input or usage (one line on
+stderr, nothing written); 130 interrupted.
 """
 
 from __future__ import annotations

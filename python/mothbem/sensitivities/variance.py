@@ -17,6 +17,7 @@ and every confidence interval's half-width is at most ``ci_tolerance``.
 from __future__ import annotations
 
 import importlib
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -25,10 +26,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mothbem._util.validate import finite_scalar, positive_int
-from mothbem.exceptions import InputError
+from mothbem.exceptions import InputError, UndefinedPowerWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
+from mothbem.model.evaluation import UNDEFINED_POWER
 from mothbem.sweeps.chunks import (
     EVALUATE_OPTIONS,
     EVALUATE_OUTPUTS,
@@ -425,7 +427,7 @@ def sobol(
     names = list(rng)
 
     def model(x: Array) -> dict[str, Array]:
-        return _evaluate_points(moth, kinematics, x, names, opts)
+        return _evaluate_points(moth, kinematics, x, names, opts, outputs)
 
     return sobol_function(
         model,
@@ -483,7 +485,12 @@ def _check_options(
 
 
 def _evaluate_points(
-    moth: Moth, kin: Kinematics, x: Array, names: list[str], opts: dict[str, Any]
+    moth: Moth,
+    kin: Kinematics,
+    x: Array,
+    names: list[str],
+    opts: dict[str, Any],
+    outputs: Sequence[str] | None,
 ) -> dict[str, Array]:
     """The outputs at the sample points ``x`` (M, D), evaluated as the cases of a sweep
     (:func:`mothbem.sweeps.chunks.evaluate_chunk`: one batch call a group of points that share
@@ -492,15 +499,25 @@ def _evaluate_points(
     Raises
     ------
     InputError
-        Points the model could not evaluate (how many, and the first reason).
+        Points the model could not evaluate (how many, and the first reason); points where
+        power is undefined when a power output is asked for (how many, and why).
     """
     cols = {k: np.ascontiguousarray(x[:, j]) for j, k in enumerate(names)}
-    out = evaluate_chunk(moth, kin, cols, opts)
+    with warnings.catch_warnings():  # said below, and only if a power output is asked for
+        warnings.simplefilter("ignore", UndefinedPowerWarning)
+        out = evaluate_chunk(moth, kin, cols, opts)
     failed = np.flatnonzero(out["status"] != "ok")
     if failed.size:
         raise InputError(
             f"{failed.size} of {len(x)} sample points could not be evaluated "
             f"(first: {out['message'][failed[0]]}): narrow the ranges"
+        )
+    wanted = EVALUATE_OUTPUTS if outputs is None else outputs
+    undefined = int((~np.isfinite(out["P_total_W"])).sum())
+    if undefined and any(o.startswith("P_") for o in wanted):
+        raise InputError(
+            f"power at {undefined} of {len(x)} sample points: {UNDEFINED_POWER}; narrow the "
+            "ranges, or leave the power out (outputs=...)"
         )
     return {k: out[k] for k in EVALUATE_OUTPUTS}
 

@@ -61,7 +61,7 @@ def _feed(h: Any, x: Any) -> None:
     elif isinstance(x, KinematicsSet):  # what a trim takes of it: its bounds and count
         _feed(h, ("KinematicsSet", x.bounds, len(x.wingstrokes)))
     elif isinstance(x, (bool, np.bool_)) or x is None:
-        h.update(f"{x!r};".encode())
+        h.update(f"{None if x is None else bool(x)!r};".encode())  # np.True_ as True
     elif isinstance(x, (int, float, np.integer, np.floating)):
         h.update(f"num:{_number(x)};".encode())
     elif isinstance(x, str):
@@ -87,7 +87,9 @@ def _feed(h: Any, x: Any) -> None:
             _feed(h, v)
         h.update(b"]")
     elif dataclasses.is_dataclass(x) and not isinstance(x, type):
-        _feed(h, (type(x).__name__, {f.name: getattr(x, f.name) for f in dataclasses.fields(x)}))
+        # the fields equality compares (a label with compare=False does not change a result)
+        fields = {f.name: getattr(x, f.name) for f in dataclasses.fields(x) if f.compare}
+        _feed(h, (type(x).__name__, fields))
     else:  # no other type is a sweep option
         h.update(f"{type(x).__name__}:{x!r};".encode())
 
@@ -268,6 +270,19 @@ class Checkpoint:
                 "n_chunks": n_chunks,
             }
             atomic_write_text(manifest, json.dumps(data, indent=2) + "\n")
+
+    @staticmethod
+    def stored_chunk_size(folder: str | os.PathLike[str]) -> int | None:
+        """The chunk size of the checkpoint in ``folder`` (None: no readable manifest of this
+        format there), for a sweep resumed without ``chunk_size`` on another number of cores."""
+        try:
+            data = json.loads((Path(folder) / MANIFEST).read_text(encoding="utf-8"))
+            if data["mothbem_sweep"] != MANIFEST_VERSION:
+                return None
+            size = int(data["fingerprint"]["chunk_size"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+        return size if size >= 1 else None
 
     def _check(self, manifest: Path) -> None:
         try:

@@ -11,7 +11,8 @@ keeps its status but its ``message`` says so (:data:`POWER_UNDEFINED`).
 from __future__ import annotations
 
 import inspect
-from collections.abc import Mapping
+import threading
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -146,9 +147,11 @@ def check_options(
 
 def _check_evaluate(moth: Moth, opts: Mapping[str, Any]) -> None:
     """The evaluation options' values, by the checks :func:`mothbem.evaluate_batch` makes."""
-    for k in ("k_L", "k_D", "rho"):
-        if opts.get(k) is not None:
+    for k in ("k_L", "k_D"):
+        if k in opts:
             finite_scalar(k, opts[k], positive=True)
+    if opts.get("rho") is not None:  # None: the constants' air density
+        finite_scalar("rho", opts["rho"], positive=True)
     PreparedModel(
         moth,
         n_samples=opts.get("n_samples", DEFAULT_N_SAMPLES),
@@ -302,14 +305,34 @@ def check_outputs(out: Columns) -> None:
             _note(out, j, POWER_UNDEFINED)
 
 
+def _halt_on(halted: threading.Event | None) -> Callable[[dict[str, int]], None] | None:
+    """A trim callback that stops the search (as Ctrl-C would) once ``halted`` is set."""
+    if halted is None:
+        return None
+
+    def check(_info: dict[str, int]) -> None:
+        if halted.is_set():
+            raise KeyboardInterrupt
+
+    return check
+
+
 def _trim_one(
-    out: Columns, j: int, moth: Moth, kin: Kinematics, case: dict[str, Any], opts: dict[str, Any]
+    out: Columns,
+    j: int,
+    moth: Moth,
+    kin: Kinematics,
+    case: dict[str, Any],
+    opts: dict[str, Any],
+    halted: threading.Event | None = None,
 ) -> None:
     m, k = case_moth(moth, kin, case, opts.get("donor"))
     aero = case_aerodynamics(opts.get("aerodynamics"), case)
     k0, kl, kd = case_kinematics(k, case, opts.get("k_L", 1.0), opts.get("k_D", 1.0))
     topts = {x: v for x, v in opts.items() if x not in ("donor", "k_L", "k_D", "aerodynamics")}
-    res = trim(m, k0, k_L=kl, k_D=kd, aerodynamics=aero, progress=False, **topts)
+    res = trim(
+        m, k0, k_L=kl, k_D=kd, aerodynamics=aero, progress=False, callback=_halt_on(halted), **topts
+    )
     if res.interrupted:
         raise KeyboardInterrupt
     best = res.best
@@ -351,8 +374,15 @@ def _trimmed_means(
     return force, bm.moment_mean[0], float(bm.power["total"][0])
 
 
-def trim_chunk(moth: Moth, kin: Kinematics, cols: Columns, options: Mapping[str, Any]) -> Columns:
-    """Trim the cases ``cols`` one after the other (:func:`mothbem.trim`, no progress bar).
+def trim_chunk(
+    moth: Moth,
+    kin: Kinematics,
+    cols: Columns,
+    options: Mapping[str, Any],
+    halted: threading.Event | None = None,
+) -> Columns:
+    """Trim the cases ``cols`` one after the other (:func:`mothbem.trim`, no progress bar);
+    once ``halted`` is set, the running trim stops as on Ctrl-C.
 
     The forces and power are those of the best solution, re-evaluated with the trim's model
     (:func:`mothbem.evaluate_batch` with its options, constants, samples and coefficients; the
@@ -376,7 +406,7 @@ def trim_chunk(moth: Moth, kin: Kinematics, cols: Columns, options: Mapping[str,
     for j in range(size):
         case = {k: cols[k][j] for k in cols}
         try:
-            _trim_one(out, j, moth, kin, case, opts)
+            _trim_one(out, j, moth, kin, case, opts, halted)
         except Exception as exc:
             _fail(out, j, _error(exc))
     check_outputs(out)
@@ -401,9 +431,13 @@ def own_arrays(moth: Moth) -> Moth:
 
 
 def run_chunk(
-    task: str, base: tuple[Moth, Kinematics, Mapping[str, Any]], cols: Columns
+    task: str,
+    base: tuple[Moth, Kinematics, Mapping[str, Any]],
+    cols: Columns,
+    halted: threading.Event | None = None,
 ) -> Columns:
-    """The outputs of one chunk: ``base`` is ``(moth, kinematics, options)``.
+    """The outputs of one chunk: ``base`` is ``(moth, kinematics, options)``; ``halted``
+    (trims on local threads) stops a running trim once set.
 
     Raises
     ------
@@ -415,7 +449,7 @@ def run_chunk(
     if options.get("donor") is not None:
         options = {**options, "donor": (own_arrays(options["donor"][0]), options["donor"][1])}
     if task == "trim":
-        return trim_chunk(moth, kin, cols, options)
+        return trim_chunk(moth, kin, cols, options, halted)
     return evaluate_chunk(moth, kin, cols, options)
 
 

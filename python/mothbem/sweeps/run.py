@@ -15,7 +15,8 @@ status ``"complete"`` only when every case is ``ok``, else ``"failed"`` (some ca
 (``cases_by_status``).
 
 Ctrl-C: the chunks finished are kept (in the checkpoint when one is given; local trim threads
-finish the chunk they are on first, and it is kept too; a second Ctrl-C stops the wait) and
+finish the chunk they are on first, and it is kept too; a second Ctrl-C stops those trims at
+their next kernel call, and their chunks are not kept) and
 :class:`SweepInterrupted` (a :class:`KeyboardInterrupt`) is raised, holding them as a DataFrame
 in its ``frame`` (provenance status ``"interrupted"``); nothing is written to ``parquet``. Run
 the same sweep again with the same checkpoint to go on.
@@ -27,6 +28,7 @@ import importlib
 import math
 import os
 import sys
+import threading
 import warnings
 from collections.abc import Callable, Generator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
@@ -103,6 +105,9 @@ class _Runner:
         """Nothing is running in the background of a local loop or a cluster (cancelled)."""
         yield from ()
 
+    def halt(self) -> None:
+        """Stop what is still running (a second Ctrl-C); nothing runs in the background here."""
+
     def close(self) -> None:
         """Stop: cancel what has not started."""
         self.gen.close()
@@ -122,7 +127,10 @@ class _Pool(_Runner):
         self, task: str, base: Any, todo: Sequence[tuple[int, Columns]], n_jobs: int
     ) -> None:
         self.pool = ThreadPoolExecutor(max_workers=n_jobs, thread_name_prefix="mothbem-sweep")
-        self.futures = {self.pool.submit(chunks.run_chunk, task, base, c): i for i, c in todo}
+        self.halted = threading.Event()  # set: the running trims stop at their next kernel call
+        self.futures = {
+            self.pool.submit(chunks.run_chunk, task, base, c, self.halted): i for i, c in todo
+        }
         super().__init__(self._finished())
 
     def _finished(self) -> Generator[tuple[int, Columns], None, None]:
@@ -137,6 +145,11 @@ class _Pool(_Runner):
         for fut in as_completed(running):
             if fut.exception() is None:
                 yield self.futures[fut], fut.result()
+
+    def halt(self) -> None:
+        """Stop the running trims too (their chunks are not kept), and cancel the rest."""
+        self.halted.set()
+        self.pool.shutdown(wait=False, cancel_futures=True)
 
     def close(self) -> None:
         """Cancel the chunks not started (the threads end with the chunk they are on)."""
@@ -328,6 +341,8 @@ def sweep(
     n_jobs = _workers() if n_jobs is None else positive_int("n_jobs", n_jobs)
     size = n_cases(cols)
     csize = _chunk_size(task, size, chunk_size, n_jobs)
+    if chunk_size is None and checkpoint is not None:  # resumed: the chunks it has
+        csize = Checkpoint.stored_chunk_size(checkpoint) or csize
     if parquet is not None:
         check_writable(Path(parquet))
     slices = [slice(a, min(a + csize, size)) for a in range(0, size, csize)]
@@ -377,13 +392,13 @@ def _runner(
 
 def _drain(runner: _Runner, parts: Mapping[int, Any], keep: Callable[[int, Columns], None]) -> None:
     """Keep the chunks that were running at an interrupt, as they finish (a second Ctrl-C
-    stops the wait)."""
+    stops them, and they are not kept)."""
     try:
         for i, out in runner.drain():
             if i not in parts:
                 keep(i, out)
     except KeyboardInterrupt:
-        pass
+        runner.halt()
 
 
 def _execute(
