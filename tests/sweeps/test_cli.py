@@ -86,6 +86,25 @@ def test_sweep_varies_a_coefficient(files, tmp_path, capsys):
         assert eps2 == pytest.approx(res.residuals[1], rel=1e-12)
 
 
+def test_sweep_varies_a_coefficient_on_an_aerodynamics_file(files, tmp_path, capsys):
+    """--aerodynamics: the file's set, with the swept coefficient set on it (the Wagner delay
+    kept), against direct evaluations with a set built by hand; the file in the provenance."""
+    aero = mb.Aerodynamics(wagner=True, wagner_scale=3.0)
+    aero.to_toml(tmp_path / "aero.toml")
+    out = tmp_path / "s.csv"
+    args = ["sweep", *files, "--vary", "C_D.sin3=3.0,4.0", "--n-samples", "64", "--out", out]
+    args += ["--aerodynamics", tmp_path / "aero.toml"]
+    assert main([str(a) for a in args]) == 0, capsys.readouterr().err
+    df = pd.read_csv(out, comment="#")
+    moth, kin = mb.read_moth(files[0]), mb.read_kinematics(files[1])[0]
+    for value, eps1 in zip([3.0, 4.0], df.eps1):
+        drag = mb.model.Polar(sin_cos=0.0596, sin3=value)
+        by_hand = mb.Aerodynamics(drag=drag, wagner=True, wagner_scale=3.0)
+        res = mb.evaluate(moth, kin, n_samples=64, aerodynamics=by_hand)
+        assert eps1 == pytest.approx(res.residuals[0], rel=1e-12)
+    assert "aero.toml" in out.read_text().split("\nn,")[0]  # the # header's inputs
+
+
 @pytest.mark.parametrize(
     "extra, match",
     [

@@ -59,6 +59,7 @@ def register(sub: Any) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:8786)")
     p.add_argument("--n-samples", type=int, help="samples per wingstroke")
     p.add_argument("--out", metavar="FILE.parquet|.csv", help="write the table")
+    add_aerodynamics(p)
     p.set_defaults(func=run_sweep)
 
     p = sub.add_parser(
@@ -187,6 +188,9 @@ def run_sweep(args: argparse.Namespace) -> int:
         opts["n_samples"] = args.n_samples
     if args.task == "trim" and bounds:
         opts["bounds"] = bounds
+    aero = aerodynamics_arg(args)  # the set a swept coefficient is set on (None: the default)
+    if aero is not None:
+        opts["aerodynamics"] = aero
     vary = _vary(args)
     try:
         frame = sweep(
@@ -203,7 +207,8 @@ def run_sweep(args: argparse.Namespace) -> int:
         unwritten = f"; {args.out} not written" if args.out else ""
         print(f"mothbem sweep: {exc}{unwritten}", file=sys.stderr)
         return EXIT_INTERRUPTED
-    files = input_files(args, "moth", "kinematics", "cases") + list(args.donor or [])
+    files = input_files(args, "moth", "kinematics", "cases", "aerodynamics")
+    files += list(args.donor or [])
     record = frame.attrs["provenance"]
     prov = Provenance.of(files, status=record["status"], **record["settings"])
     if args.out is not None:
