@@ -231,6 +231,8 @@ def test_not_a_moth_or_kinematics():
         ({"seed": 1.5}, "seed must be an int >= 0"),
         ({"ci_tolerance": 0.0}, "ci_tolerance"),
         ({"ci_tolerance": float("nan")}, "ci_tolerance"),
+        ({"conf_level": 1.0}, r"conf_level must be in \(0, 1\), got 1.0"),
+        ({"conf_level": 0.0}, "conf_level must be > 0"),
         ({"ranges": {"mass": (1e-6, 1e-5)}}, "could not be evaluated"),
         ({"ranges": {"C_L.sin_cos_": (1, 2)}}, r"unknown parameter.*the coefficients C_L.sin_cos"),
         ({"ranges": {"wagner.scale": (1, 2)}}, "'wagner.scale' needs the Wagner delay on"),

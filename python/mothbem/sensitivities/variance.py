@@ -252,6 +252,13 @@ def _check_seed(seed: Any) -> int:
     return int(seed)
 
 
+def _check_conf_level(level: Any) -> float:
+    level = finite_scalar("conf_level", level, positive=True)
+    if not level < 1.0:
+        raise InputError(f"conf_level must be in (0, 1), got {level!r}")
+    return level
+
+
 def _indices(analyze: Any, problem: dict[str, Any], y: Array, level: float, seed: int) -> Any:
     # SALib seeds its bootstrap only with a truthy seed (seed=0 would draw from numpy's global
     # generator, and the intervals would change from run to run): seed + 1 is never 0
@@ -300,13 +307,15 @@ def sobol_function(
     ------
     InputError
         Bad ranges, ``n`` not a power of two >= 4, ``seed`` not an int >= 0, ``ci_tolerance``
-        not > 0, an unknown output, non-finite outputs (how many), or SALib missing.
+        not > 0, ``conf_level`` not in (0, 1), an unknown output, non-finite outputs (how
+        many), or SALib missing.
     """
     sample, analyze = _salib()
     rng = _check_ranges(ranges)
     n = _check_n(n)
     seed = _check_seed(seed)
     ci_tolerance = finite_scalar("ci_tolerance", ci_tolerance, positive=True)
+    conf_level = _check_conf_level(conf_level)
     names = list(rng)
     problem = {"num_vars": len(names), "names": names, "bounds": [list(rng[k]) for k in names]}
     x = sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
