@@ -303,3 +303,22 @@ def test_bad_input_names_the_parameter(kwargs, match):
 def test_not_kinematics():
     with pytest.raises(InputError, match="kin must be a mothbem.Kinematics"):
         mb.sensitivity(MOTH, KIN.sample(64))
+
+
+def test_output_names_are_the_kernels_after_the_residuals():
+    """OUTPUTS (Python) puts the three residuals before the kernel's own 17 outputs, by name
+    and in the kernel's order (rust/src/tangent.rs OUTPUTS), which the rows are read by."""
+    from mothbem.equilibrium.problem import parameter_directions
+    from mothbem.model.evaluation import mean_jacobian
+
+    kin = mb.example_kinematics()
+    table = np.array(kin.as_array())
+    pp = np.array([kin.pp(v) for v in ("chi", "beta", "phi", "alpha", "theta")])
+    jac = mean_jacobian(
+        mb.example_moth(n_strips=20), table, kin.n, kin.beta_r,
+        parameter_directions(table, pp, ["k_L"]), n_samples=16,
+    )  # fmt: skip
+    assert OUTPUTS[:3] == ("eps1", "eps2", "eps3")
+    assert list(OUTPUTS[3:]) == list(jac["outputs"])
+    # the residuals are read from rows 0, 2, 4 of the kernel's: F_x, F_z, M_y
+    assert [OUTPUTS[3 + i] for i in (0, 2, 4)] == ["F_x", "F_z", "M_y"]
