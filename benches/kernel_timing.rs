@@ -78,6 +78,20 @@ fn per_item(
     }) / items.len() as f64
 }
 
+/// Fourier sampling (with the exact phi p-p) of `count` items, cycling through `it`: a sum
+/// of one output, so that the work is not optimised away.
+fn sample_items(
+    it: &[Params], table: &mothbem::kinematics::PhaseTable, st: &mut mothbem::kinematics::States,
+    count: usize,
+) -> f64 {
+    let mut acc = 0.0;
+    for k in 0..count {
+        mothbem::kinematics::sample_fourier_into(&it[k % it.len()].coeffs, 26.1, 0.0, table, st);
+        acc += st.data[7];
+    }
+    acc
+}
+
 fn main() {
     if std::env::var("ONE_BATCH").is_ok() {
         // for `valgrind --tool=callgrind`: 10 items at 200 x 256 with power, nothing else
@@ -91,18 +105,7 @@ fn main() {
         let table = mothbem::kinematics::PhaseTable::new(256);
         let mut st2 = mothbem::kinematics::States::zeros(256, 1.0, 0.0);
         let it = items(40);
-        let mut acc = 0.0;
-        for k in 0..200_000 {
-            mothbem::kinematics::sample_fourier_into(
-                &it[k % it.len()].coeffs,
-                26.1,
-                0.0,
-                &table,
-                &mut st2,
-            );
-            acc += st2.data[7];
-        }
-        println!("{acc}");
+        println!("{}", sample_items(&it, &table, &mut st2, 200_000));
         return;
     }
     if std::env::var("RUN8_ONLY").is_ok() {
@@ -179,20 +182,7 @@ fn main() {
     let table = mothbem::kinematics::PhaseTable::new(nn);
     let mut st2 = mothbem::kinematics::States::zeros(nn, 1.0, 0.0);
     let r = 200;
-    let t = best_of(reps, || {
-        let mut acc = 0.0;
-        for k in 0..r {
-            mothbem::kinematics::sample_fourier_into(
-                &it[k % it.len()].coeffs,
-                26.1,
-                0.0,
-                &table,
-                &mut st2,
-            );
-            acc += st2.data[7];
-        }
-        acc
-    }) / r as f64;
+    let t = best_of(reps, || sample_items(&it, &table, &mut st2, r)) / r as f64;
     println!("  Fourier sampling of the 7 x 3 series and the exact phi p-p: {:5.2} us per item, {:5.1} ns per sample", t * 1e6, t / nn as f64 * 1e9);
     let m8 = moth(8);
     for wp in [true, false] {

@@ -399,6 +399,13 @@ pub const N_LANE_SUMS: usize = 14;
 pub type LaneRows<const R: usize> = [[f64; SAMPLE_LANES]; R];
 
 impl Sums {
+    /// The sums from their 11 values in field order (the vector loops' reduced accumulators).
+    #[inline(always)]
+    pub fn from_array(t: [f64; 11]) -> Sums {
+        let [tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth] = t;
+        Sums { tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth }
+    }
+
     /// The sums in field order, then `pro`: one column of [`strip_sums_lanes`]'s result.
     pub fn row(&self, pro: [f64; 3]) -> [f64; N_LANE_SUMS] {
         let s = self;
@@ -576,20 +583,7 @@ mod x86 {
                     acc[10] = _mm256_fmadd_pd(ar, h, acc[10]);
                     i += LANES;
                 }
-                let t: [f64; 11] = std::array::from_fn(|k| hsum(acc[k]));
-                Sums {
-                    tn0: t[0],
-                    tn1: t[1],
-                    tnd: t[2],
-                    tv0: t[3],
-                    tv1: t[4],
-                    tv2: t[5],
-                    tvd: t[6],
-                    tvrd: t[7],
-                    rot0: t[8],
-                    rot1: t[9],
-                    roth: t[10],
-                }
+                Sums::from_array(std::array::from_fn(|k| hsum(acc[k])))
             }
 
             /// Profile sums (see [`super::profile_sums`]).
@@ -704,20 +698,7 @@ mod x86 {
             acc[10] = _mm512_fmadd_pd(ar, h, acc[10]);
             i += W;
         }
-        let t: [f64; 11] = std::array::from_fn(|k| _mm512_reduce_add_pd(acc[k]));
-        Sums {
-            tn0: t[0],
-            tn1: t[1],
-            tnd: t[2],
-            tv0: t[3],
-            tv1: t[4],
-            tv2: t[5],
-            tvd: t[6],
-            tvrd: t[7],
-            rot0: t[8],
-            rot1: t[9],
-            roth: t[10],
-        }
+        Sums::from_array(std::array::from_fn(|k| _mm512_reduce_add_pd(acc[k])))
     }
 
     /// `1/sqrt(x)` where `m`, else 0, on 8 lanes: the 14-bit estimate `y` (relative error
@@ -1037,6 +1018,18 @@ impl Polar {
     pub const MANDUCA_LIFT: Polar = Polar { coef: [CL1, CL2, 0.0, 0.0, 0.0, 0.0], w: 2.0 };
     /// The SI's drag polar [8]: `0.0596 sin a cos a + 3.598 sin^3 a`.
     pub const MANDUCA_DRAG: Polar = Polar { coef: [CD1, 0.0, CD3, 0.0, 0.0, 0.0], w: 2.0 };
+
+    /// Dickinson, Lehmann & Sane (1999)'s fitted polars, `C_L = 0.225 + 1.58 sin(2.13 a -
+    /// 7.20 deg)` and `C_D = 1.92 - 1.55 cos(2.04 a - 9.82 deg)` (a in degrees), in the basis:
+    /// the general-polar case of the crate's tests, `(lift, drag)`.
+    #[cfg(test)]
+    pub(crate) fn dickinson() -> (Polar, Polar) {
+        let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
+        (
+            Polar { coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()], w: 2.13 },
+            Polar { coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()], w: 2.04 },
+        )
+    }
 
     /// Whether the `sin(w a)`, `cos(w a)` terms are used.
     #[inline(always)]

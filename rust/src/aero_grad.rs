@@ -593,14 +593,6 @@ mod tests {
     use crate::aero::{translational_polar, Plate};
     use proptest::prelude::*;
 
-    fn dickinson() -> (Polar, Polar) {
-        let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
-        (
-            Polar { coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()], w: 2.13 },
-            Polar { coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()], w: 2.04 },
-        )
-    }
-
     proptest! {
         /// The AVX-512 weighted sums are the portable ones, bit for bit (random rows and weights,
         /// every group's shape).
@@ -628,7 +620,7 @@ mod tests {
         /// The lane-by-lane block is the strip-by-strip function.
         #[test]
         fn block_is_the_strip_function(p in proptest::array::uniform6(-3.0f64..3.0), k in (0.2f64..3.0, 0.2f64..3.0), which in 0usize..2) {
-            let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }) };
+            let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { (Polar { w: 2.0, ..Polar::dickinson().0 }, Polar { w: 2.0, ..Polar::dickinson().1 }) };
             let r: Lanes = std::array::from_fn(|l| 0.005 * l as f64);
             let mut out = [[0.0; BLOCK]; row::COUNT];
             block_closed::<false, Exact>(p, &r, k, &lift, &drag, &mut out);
@@ -657,8 +649,8 @@ mod tests {
         fn table_is_the_sum_over_strips(p in proptest::array::uniform6(-3.0f64..3.0), k in (0.2f64..3.0, 0.2f64..3.0), which in 0usize..3) {
             let (lift, drag) = match which {
                 0 => (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG),
-                1 => dickinson(),
-                _ => (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }),
+                1 => Polar::dickinson(),
+                _ => (Polar { w: 2.0, ..Polar::dickinson().0 }, Polar { w: 2.0, ..Polar::dickinson().1 }),
             };
             let n = 37; // padded to a multiple of BLOCK
             let r: Vec<f64> = (0..n).map(|i| 0.001 * (i as f64 + 0.5)).collect();
@@ -697,8 +689,8 @@ mod tests {
             let p = Plate::new(alpha);
             let (lift, drag) = match which {
                 0 => (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG),
-                1 => dickinson(),
-                _ => (Polar { w: 2.0, ..dickinson().0 }, Polar { w: 2.0, ..dickinson().1 }),
+                1 => Polar::dickinson(),
+                _ => (Polar { w: 2.0, ..Polar::dickinson().0 }, Polar { w: 2.0, ..Polar::dickinson().1 }),
             };
             let (vmag, cn, cvl, cvd) = translational_polar(v[0], v[1], v[2], &p, &lift, &drag, 1.0, 1.0);
             let beta = v[0] * p.bx + v[2] * p.bz;
@@ -716,7 +708,7 @@ mod tests {
         #[test]
         fn gradients_match_central_differences(b in proptest::array::uniform3(-3.0f64..3.0), which in 0usize..2) {
             prop_assume!(b[1].abs() > 0.05 && (b[0] * b[0] + b[2] * b[2]).sqrt() > 0.05 && (b[1] * b[1] + b[2] * b[2]).sqrt() > 0.05);
-            let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { dickinson() };
+            let (lift, drag) = if which == 0 { (Polar::MANDUCA_LIFT, Polar::MANDUCA_DRAG) } else { Polar::dickinson() };
             prop_assume!(b[0].abs() > 0.05);
             // alpha = 0: b = x, n = -z, so (beta, nu, y) = (vx, -vz, vy).
             let p = Plate::new(0.0);

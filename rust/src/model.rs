@@ -1406,18 +1406,8 @@ mod tests {
     }
 
     fn dickinson() -> Aero {
-        let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
-        Aero {
-            lift: Polar {
-                coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()],
-                w: 2.13,
-            },
-            drag: Polar {
-                coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()],
-                w: 2.04,
-            },
-            ..Aero::default()
-        }
+        let (lift, drag) = Polar::dickinson();
+        Aero { lift, drag, ..Aero::default() }
     }
 
     fn max_abs(v: &[f64]) -> f64 {

@@ -1060,18 +1060,8 @@ mod tests {
     }
 
     fn options(which: usize) -> Options {
-        let (pl, pd) = (7.20f64.to_radians(), 9.82f64.to_radians());
-        let dickinson = Aero {
-            lift: Polar {
-                coef: [0.0, 0.0, 0.0, 0.225, 1.58 * pl.cos(), -1.58 * pl.sin()],
-                w: 2.13,
-            },
-            drag: Polar {
-                coef: [0.0, 0.0, 0.0, 1.92, -1.55 * pd.sin(), -1.55 * pd.cos()],
-                w: 2.04,
-            },
-            ..Aero::default()
-        };
+        let (lift, drag) = Polar::dickinson();
+        let dickinson = Aero { lift, drag, ..Aero::default() };
         match which {
             0 => Options::default(),
             1 => Options::as_printed(),
