@@ -118,6 +118,7 @@ import inspect
 import time
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -256,12 +257,12 @@ def trim(
         evaluations.
     """
     t_begin = time.perf_counter()
-    kin0, condition = _check_problem(moth, kinematics, method, condition)
-    budget = Budget.check(max_starts, max_evaluations, max_time, t_begin)
-    n_zeros, tol, n_samples, n_workers = _check_counts(n_zeros, tol, n_samples, n_workers)
-    solve_tol = (opts := TrimOptions.from_value(options)).solve_tolerance(tol)
-    k_L, k_D = (finite_scalar(k, v, positive=True) for k, v in (("k_L", k_L), ("k_D", k_D)))
-    _check_seed_and_callback(seed, callback)
+    a = _Arguments.check(
+        moth, kinematics, method, condition, (max_starts, max_evaluations, max_time, t_begin),
+        (n_zeros, tol, n_samples, n_workers), options, k_L, k_D, seed, callback,
+    )  # fmt: skip
+    kin0, condition, budget, opts, solve_tol = a.kin0, a.condition, a.budget, a.opts, a.solve_tol
+    n_zeros, tol, n_samples, n_workers, k_L, k_D = a.counts + (a.k_L, a.k_D)
     space, record = _space(kin0, bounds, bounds_margin, bounds_count, fixed, k_L, k_D, clip_start)
     monitor = Monitor(callback, budget.max_evaluations, budget.deadline)
     model = (model_options, constants, body_drag, inertial)
@@ -295,25 +296,71 @@ def check_trim_options(moth: Moth, kinematics: Kinematics, **options: Any) -> No
         raise InputError(f"trim: {exc}") from None
     bound.apply_defaults()
     a = bound.arguments
-    _check_problem(moth, kinematics, a["method"], a["condition"])
-    Budget.check(a["max_starts"], a["max_evaluations"], a["max_time"], time.perf_counter())
-    _, tol, n_samples, _ = _check_counts(a["n_zeros"], a["tol"], a["n_samples"], a["n_workers"])
-    for k in ("k_L", "k_D"):
-        finite_scalar(k, a[k], positive=True)
-    _check_seed_and_callback(a["seed"], a["callback"])
-    _given_bounds(a["bounds"], a["bounds_margin"], a["bounds_count"])
-    check_fixed(a["fixed"])
-    for name, check in (
-        ("options", lambda: TrimOptions.from_value(a["options"]).solve_tolerance(tol)),
-        ("model_options", lambda: PreparedModel(moth, options=a["model_options"])),
-    ):
+
+    def named(name: str, check: Callable[[], Any]) -> Any:
         try:
-            check()
+            return check()
         except InputError as exc:
             raise (exc if str(exc).startswith(name) else InputError(f"{name}: {exc}")) from None
+
+    budget = (a["max_starts"], a["max_evaluations"], a["max_time"], time.perf_counter())
+    counts = (a["n_zeros"], a["tol"], a["n_samples"], a["n_workers"])
+    checked = _Arguments.check(  # the options below, so that their messages say "options"
+        moth, kinematics, a["method"], a["condition"], budget, counts, None, a["k_L"], a["k_D"],
+        a["seed"], a["callback"],
+    )  # fmt: skip
+    _given_bounds(a["bounds"], a["bounds_margin"], a["bounds_count"])
+    check_fixed(a["fixed"])
+    tol = checked.counts[1]
+    named("options", lambda: TrimOptions.from_value(a["options"]).solve_tolerance(tol))
+    named("model_options", lambda: PreparedModel(moth, options=a["model_options"]))
     PreparedModel(
-        moth, n_samples=n_samples, constants=a["constants"], aerodynamics=a["aerodynamics"]
+        moth,
+        n_samples=checked.counts[2],
+        constants=a["constants"],
+        aerodynamics=a["aerodynamics"],
     )
+
+
+@dataclass(frozen=True)
+class _Arguments:
+    """:func:`trim`'s arguments checked before any work (those that do not need the parameter
+    space), by :meth:`check`: the one sequence of checks :func:`trim` and
+    :func:`check_trim_options` both run."""
+
+    kin0: Kinematics
+    condition: str | float
+    budget: Budget
+    counts: tuple[int, float, int, int]  # n_zeros, tol, n_samples, n_workers
+    opts: TrimOptions
+    solve_tol: float
+    k_L: float
+    k_D: float
+
+    @classmethod
+    def check(
+        cls,
+        moth: Moth,
+        kinematics: Kinematics,
+        method: Any,
+        condition: Any,
+        budget: tuple[Any, Any, Any, float],
+        counts: tuple[Any, Any, Any, Any],
+        options: Any,
+        k_L: Any,
+        k_D: Any,
+        seed: Any,
+        callback: Any,
+    ) -> _Arguments:
+        """Raises InputError naming the first argument that is wrong."""
+        kin0, condition = _check_problem(moth, kinematics, method, condition)
+        checked_budget = Budget.check(*budget)
+        checked = _check_counts(*counts)
+        opts = TrimOptions.from_value(options)
+        solve_tol = opts.solve_tolerance(checked[1])
+        k_L, k_D = (finite_scalar(k, v, positive=True) for k, v in (("k_L", k_L), ("k_D", k_D)))
+        _check_seed_and_callback(seed, callback)
+        return cls(kin0, condition, checked_budget, checked, opts, solve_tol, k_L, k_D)
 
 
 def _check_counts(
