@@ -297,12 +297,15 @@ def check_outputs(out: Columns) -> None:
     residual is (naming them), :data:`POWER_UNDEFINED` added to the message when the power
     is."""
     live = out["status"] != "failed"
-    for j in map(int, np.flatnonzero(live)):
-        bad = [c for c in FORCE_OUTPUTS if not np.isfinite(out[c][j])]
-        if bad:
-            _fail(out, j, f"non-finite model output: {', '.join(bad)}")
-        elif not np.isfinite(out["P_total_W"][j]):
-            _note(out, j, POWER_UNDEFINED)
+    finite = {c: np.isfinite(np.asarray(out[c], dtype=float)) for c in FORCE_OUTPUTS}
+    forces_ok = np.logical_and.reduce(list(finite.values()))
+    # a Python loop over the few cases that need a message, not over every case
+    for j in map(int, np.flatnonzero(live & ~forces_ok)):
+        bad = [c for c in FORCE_OUTPUTS if not finite[c][j]]
+        _fail(out, j, f"non-finite model output: {', '.join(bad)}")
+    no_power = live & forces_ok & ~np.isfinite(np.asarray(out["P_total_W"], dtype=float))
+    for j in map(int, np.flatnonzero(no_power)):
+        _note(out, j, POWER_UNDEFINED)
 
 
 def _halt_on(halted: threading.Event | None) -> Callable[[dict[str, int]], None] | None:
