@@ -144,7 +144,7 @@ def search_options(args: argparse.Namespace) -> dict[str, Any]:
         A flag out of range (the message names it).
     """
     from mothbem.equilibrium.bounds import DEFAULT_FIXED
-    from mothbem.equilibrium.options import JACOBIANS, TrimOptions
+    from mothbem.equilibrium.options import TrimOptions
     from mothbem.exceptions import InputError
 
     for flag, value in (
@@ -157,8 +157,10 @@ def search_options(args: argparse.Namespace) -> dict[str, Any]:
             raise InputError(f"{flag} must be an integer >= 1, got {value}")
     if args.max_time is not None and not (math.isfinite(args.max_time) and args.max_time > 0):
         raise InputError(f"--max-time must be a number of seconds > 0, got {args.max_time}")
-    if args.jacobian not in JACOBIANS:
-        raise InputError(f"--jacobian must be one of {', '.join(JACOBIANS)}, got {args.jacobian!r}")
+    try:  # TrimOptions checks the kind; the message names the flag
+        options = TrimOptions(jacobian=args.jacobian, jacobian_samples=args.jacobian_samples)
+    except InputError as exc:
+        raise InputError(f"--jacobian: {exc}") from None
     margin = args.bounds_margin
     if not (math.isfinite(margin) and margin >= 0):
         raise InputError(f"--bounds-margin must be a fraction >= 0 of each width, got {margin}")
@@ -180,7 +182,7 @@ def search_options(args: argparse.Namespace) -> dict[str, Any]:
         "bounds_margin": margin,
         "fixed": sorted(DEFAULT_FIXED - set(free)),
         "clip_start": bool(free),
-        "options": TrimOptions(jacobian=args.jacobian, jacobian_samples=args.jacobian_samples),
+        "options": options,
     }
 
 

@@ -15,8 +15,7 @@ from typing import Any, Literal
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.exceptions import InputError
 
-#: The least-squares Jacobians: exact (the kernel's forward mode) or finite differences.
-JACOBIANS = ("exact", "forward", "central")
+_JACOBIANS = ("exact", "forward", "central")
 
 #: The exact Jacobian's default samples per wingstroke (at most the search's own).
 JACOBIAN_SAMPLES = 64
@@ -97,7 +96,7 @@ class TrimOptions:
             _set(self, "max_local_evaluations", n)
         _set(self, "closest_starts", positive_int("closest_starts", self.closest_starts))
         for name, choices in (
-            ("jacobian", JACOBIANS),
+            ("jacobian", _JACOBIANS),
             ("sampler", _SAMPLERS),
             ("closest_algorithm", _CLOSEST_ALGORITHMS),
         ):
@@ -171,4 +170,4 @@ def _set(obj: TrimOptions, name: str, value: Any) -> None:
     object.__setattr__(obj, name, value)
 
 
-__all__ = ["JACOBIANS", "JACOBIAN_SAMPLES", "TrimOptions"]
+__all__ = ["JACOBIAN_SAMPLES", "TrimOptions"]
