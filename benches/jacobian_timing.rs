@@ -37,7 +37,7 @@ fn main() {
     let moth = moth(n);
     let coeffs = coeffs();
     let (c0, o) = (Constants::default(), Options::default());
-    let pt = Point { coeffs, n: 26.1, beta_r: 0.0, k_l: 1.0, k_d: 1.0 };
+    let pt = Point { coeffs, n: 26.1, beta_r: 0.0, k_l: 1.0, k_d: 1.0, body: Default::default() };
     // The trim's unknowns: n, beta_r, the means of chi and beta, the means and p-p scales of
     // phi, alpha and theta, k_L, k_D (repeated cyclically past 12).
     let dirs: Vec<Direction> = (0..nd)

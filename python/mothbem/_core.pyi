@@ -218,6 +218,8 @@ def mean_jacobian(
     n_samples: int,
     with_power: bool,
     parallel: bool,
+    body: _F64 | None = None,
+    dbody: _F64 | None = None,
 ) -> _MeanJacobian: ...
 def evaluate_batch_states(
     model: Model,

@@ -330,19 +330,36 @@ fn evaluate_fourier<'py>(
 
 /// Exact derivatives of the wingstroke means (forward mode): at the Fourier point `(coeffs,
 /// n, beta_r, k_l, k_d)`, along the `P` directions `(dcoeffs[j], dn[j], dbeta_r[j], dk_l[j],
-/// dk_d[j])`. Returns `{"outputs": names, "values": (17,), "jacobian": (17, P)}`. `parallel`:
-/// on rayon's pool, or on the calling thread (the same result).
+/// dk_d[j])`, and of the body's motion `body` (5,: v, p, q, r, roll; default zero) along
+/// `dbody` (P, 5; default zero). Returns `{"outputs": names, "values": (17,), "jacobian":
+/// (17, P)}`. `parallel`: on rayon's pool, or on the calling thread (the same result).
 #[pyfunction]
+#[pyo3(signature = (model, coeffs, n, beta_r, k_l, k_d, dcoeffs, dn, dbeta_r, dk_l, dk_d,
+                    n_samples, with_power, parallel, body=None, dbody=None))]
 #[allow(clippy::too_many_arguments)]
 fn mean_jacobian<'py>(
     py: Python<'py>, model: &Bound<'py, PyModel>, coeffs: PyReadonlyArray2<f64>, n: f64,
     beta_r: f64, k_l: f64, k_d: f64, dcoeffs: PyReadonlyArray3<f64>, dn: PyReadonlyArray1<f64>,
     dbeta_r: PyReadonlyArray1<f64>, dk_l: PyReadonlyArray1<f64>, dk_d: PyReadonlyArray1<f64>,
-    n_samples: usize, with_power: bool, parallel: bool,
+    n_samples: usize, with_power: bool, parallel: bool, body: Option<PyReadonlyArray1<f64>>,
+    dbody: Option<PyReadonlyArray2<f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let m = model.get();
-        let pt = tangent::Point { coeffs: coeffs_arg(&coeffs)?, n, beta_r, k_l, k_d };
+        let body = match &body {
+            None => tangent::Body::default(),
+            Some(b) => {
+                let b = slice("body", b)?;
+                let a: [f64; 5] = b.try_into().map_err(|_| {
+                    input_err(format!(
+                        "body must have 5 entries (v, p, q, r, roll), got {}",
+                        b.len()
+                    ))
+                })?;
+                tangent::Body::from_array(a)
+            }
+        };
+        let pt = tangent::Point { coeffs: coeffs_arg(&coeffs)?, n, beta_r, k_l, k_d, body };
         let shape = dcoeffs.shape().to_vec();
         if shape[1] != N_VARS || shape[2] != N_COEFFS {
             return Err(input_err(format!("dcoeffs must have shape (P, 7, 7), got {shape:?}")));
@@ -369,10 +386,30 @@ fn mean_jacobian<'py>(
                 )));
             }
         }
+        let db5: Vec<f64> = match &dbody {
+            None => vec![0.0; 5 * p],
+            Some(x) => {
+                if x.shape() != [p, 5] {
+                    return Err(input_err(format!(
+                        "dbody must have shape ({p}, 5), got {:?}",
+                        x.shape()
+                    )));
+                }
+                x.as_slice().map_err(|_| input_err("dbody must be contiguous"))?.to_vec()
+            }
+        };
         let dirs: Vec<tangent::Direction> = (0..p)
             .map(|j| {
                 let c = coeffs_from(&a[j * N_VARS * N_COEFFS..(j + 1) * N_VARS * N_COEFFS]);
-                tangent::Direction { coeffs: c, n: dn[j], beta_r: db[j], k_l: dl[j], k_d: dd[j] }
+                let b: [f64; 5] = std::array::from_fn(|k| db5[5 * j + k]);
+                tangent::Direction {
+                    coeffs: c,
+                    n: dn[j],
+                    beta_r: db[j],
+                    k_l: dl[j],
+                    k_d: dd[j],
+                    body: tangent::Body::from_array(b),
+                }
             })
             .collect();
         let jac = py

@@ -7,7 +7,7 @@ use crate::aero::{Aero, Polar};
 use crate::kinematics::{sample_fourier, Coeffs};
 use crate::model::{evaluate, BodyParams, Constants, Moth, Options, PitchRate, Series};
 use crate::strips::StripTable;
-use crate::tangent::{jacobian, values, Direction, Point, N_OUT};
+use crate::tangent::{jacobian, values, Body, Direction, Point, N_OUT};
 
 /// The agreement asked of every level with the portable one (relative to each output's scale).
 const REL: f64 = 1e-13;
@@ -60,7 +60,14 @@ fn options() -> [Options; 4] {
 /// named vector each.
 fn outputs() -> Vec<(String, Vec<f64>)> {
     let m = moth(37);
-    let pt = Point { coeffs: coeffs(), n: 26.1, beta_r: 0.03, k_l: 1.1, k_d: 0.9 };
+    let pt = Point {
+        coeffs: coeffs(),
+        n: 26.1,
+        beta_r: 0.03,
+        k_l: 1.1,
+        k_d: 0.9,
+        body: Body::default(),
+    };
     let st = sample_fourier(&pt.coeffs, pt.n, pt.beta_r, 100);
     let mut out = vec![("kinematics".to_string(), st.data.clone())];
     for (k, o) in options().iter().enumerate() {
@@ -137,7 +144,14 @@ fn agrees_with_portable(level: Level) {
 #[test]
 fn level_portable_matches_the_generic_evaluation() {
     let m = moth(37);
-    let pt = Point { coeffs: coeffs(), n: 26.1, beta_r: 0.03, k_l: 1.1, k_d: 0.9 };
+    let pt = Point {
+        coeffs: coeffs(),
+        n: 26.1,
+        beta_r: 0.03,
+        k_l: 1.1,
+        k_d: 0.9,
+        body: Body::default(),
+    };
     for o in options() {
         let (a, b) = run(Level::Portable, || {
             let st = sample_fourier(&pt.coeffs, pt.n, pt.beta_r, 64);

@@ -25,6 +25,12 @@ use rayon::prelude::*;
 use std::f64::consts::PI;
 
 pub use crate::real::Real;
+pub use body::Body;
+use body::{mirror_force, mirror_moment, mirrored, moved, unroll, BodyT};
+use series::{phi_pp, Series, State};
+
+mod body;
+mod series;
 
 type V<T> = Vector3<T>;
 type M<T> = Matrix3<T>;
@@ -68,6 +74,8 @@ pub struct Direction {
     pub beta_r: f64,
     pub k_l: f64,
     pub k_d: f64,
+    /// The body's motion beyond the series ([`Body`]).
+    pub body: Body,
 }
 
 /// The outputs' values and their derivatives along each direction, `d[direction][output]`.
@@ -85,6 +93,8 @@ pub struct Point {
     pub beta_r: f64,
     pub k_l: f64,
     pub k_d: f64,
+    /// The body's motion beyond the series ([`Body`]; zero: the source's).
+    pub body: Body,
 }
 
 #[inline(always)]
@@ -169,142 +179,6 @@ fn comb<T: Real>((a, x): (&V<T>, T), (b, y): (&V<T>, T), (c, z): (&V<T>, T), h: 
     )
 }
 
-/// The kinematic state at one sample.
-#[derive(Debug, Clone, Copy)]
-struct State<T> {
-    chi: T,
-    dchi: T,
-    beta: T,
-    dbeta: T,
-    ddbeta: T,
-    phi: T,
-    dphi: T,
-    ddphi: T,
-    theta: T,
-    dtheta: T,
-    ddtheta: T,
-    alpha: T,
-    dalpha: T,
-    ddalpha: T,
-    u: T,
-    w: T,
-}
-
-/// The Fourier series of the seven variables, sampled as [`crate::kinematics`] does, with their
-/// derivatives along the directions: values in `f64`, each direction's derivative of a
-/// sample from the same basis (the series are linear in their coefficients, and `n` scales
-/// the first and second time derivatives by `n` and `n^2`), then seeded into `T`.
-struct Series<'a> {
-    c: Coeffs,
-    n: f64,
-    dirs: &'a [Direction],
-    table: PhaseTable,
-    /// Per variable, the directions that move its coefficients (most move one variable).
-    active: [Vec<usize>; 7],
-    /// The basis functions' means over the samples (the series are linear in their
-    /// coefficients, so a series' mean and its derivatives are its coefficients times these).
-    mean_basis: [f64; 7],
-}
-
-impl<'a> Series<'a> {
-    fn new(c: Coeffs, n: f64, dirs: &'a [Direction], n_samples: usize) -> Self {
-        let active = std::array::from_fn(|v| {
-            (0..dirs.len()).filter(|&j| dirs[j].coeffs[v].iter().any(|x| *x != 0.0)).collect()
-        });
-        let mut s =
-            Series { c, n, dirs, table: PhaseTable::new(n_samples), active, mean_basis: [0.0; 7] };
-        let mut mb = [0.0; 7];
-        for i in 0..n_samples {
-            for (m, b) in mb.iter_mut().zip(s.basis(i)[0]) {
-                *m += b;
-            }
-        }
-        s.mean_basis = mb.map(|m| m / n_samples as f64);
-        s
-    }
-
-    /// The basis of the series and of their first two time derivatives at sample `i`.
-    #[inline(always)]
-    fn basis(&self, i: usize) -> [[f64; 7]; 3] {
-        let mut basis = [[0.0; 7]; 3];
-        basis[0][0] = 1.0;
-        for kk in 0..ORDER {
-            let wk = 2.0 * PI * (kk + 1) as f64 * self.n;
-            let (tc, ts) = (self.table.cos[kk][i], self.table.sin[kk][i]);
-            basis[0][1 + kk] = tc;
-            basis[0][1 + ORDER + kk] = ts;
-            basis[1][1 + kk] = -wk * ts;
-            basis[1][1 + ORDER + kk] = wk * tc;
-            basis[2][1 + kk] = -wk * wk * tc;
-            basis[2][1 + ORDER + kk] = -wk * wk * ts;
-        }
-        basis
-    }
-
-    /// `(x, x', x'')` of variable `v` on `basis` (of one sample).
-    #[inline(always)]
-    fn var<T: Real>(&self, v: usize, basis: &[[f64; 7]; 3]) -> (T, T, T) {
-        let dot = |c: &[f64; 7], b: &[f64; 7]| c.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        let mut eps = [0.0; MAX_DIRECTIONS];
-        let mut out = [zero::<T>(); 3];
-        for (d, b) in basis.iter().enumerate() {
-            let x = dot(&self.c[v], b);
-            let xn = d as f64 / self.n * x; // d x / d n: x' ~ n, x'' ~ n^2
-            for (j, dir) in self.dirs.iter().enumerate() {
-                eps[j] = dir.n * xn;
-            }
-            for &j in &self.active[v] {
-                eps[j] += dot(&self.dirs[j].coeffs[v], b);
-            }
-            out[d] = T::seed(x, &eps[..self.dirs.len()]);
-        }
-        (out[0], out[1], out[2])
-    }
-
-    /// `(x, x', x'')` of variable `v` at sample `i`.
-    fn at<T: Real>(&self, v: usize, i: usize) -> (T, T, T) {
-        self.var(v, &self.basis(i))
-    }
-
-    #[inline(always)]
-    fn state<T: Real>(&self, i: usize) -> State<T> {
-        let b = self.basis(i);
-        let (chi, dchi, _) = self.var(0, &b);
-        let (beta, dbeta, ddbeta) = self.var(BETA, &b);
-        let (phi, dphi, ddphi) = self.var(PHI, &b);
-        let (theta, dtheta, ddtheta) = self.var(3, &b);
-        let (alpha, dalpha, ddalpha) = self.var(4, &b);
-        let (u, _, _) = self.var(U, &b);
-        let (w, _, _) = self.var(W, &b);
-        State {
-            chi,
-            dchi,
-            beta,
-            dbeta,
-            ddbeta,
-            phi,
-            dphi,
-            ddphi,
-            theta,
-            dtheta,
-            ddtheta,
-            alpha,
-            dalpha,
-            ddalpha,
-            u,
-            w,
-        }
-    }
-
-    /// The mean of variable `v` over the samples (as the kernel: of the samples, the same to
-    /// rounding), and its derivatives: the coefficients times the basis' means.
-    fn mean<T: Real>(&self, v: usize) -> T {
-        let dot = |c: &[f64; 7]| c.iter().zip(&self.mean_basis).map(|(x, y)| x * y).sum::<f64>();
-        let eps: Vec<f64> = self.dirs.iter().map(|d| dot(&d.coeffs[v])).collect();
-        T::seed(dot(&self.c[v]), &eps)
-    }
-}
-
 /// Per-evaluation constants at `T`.
 struct Ctx<'a, T> {
     moth: &'a Moth,
@@ -318,7 +192,10 @@ struct Ctx<'a, T> {
     rx_br_y: V<T>,
     /// `sin`, `cos` of beta_r.
     sc_br: (T, T),
-    wagner: Vec<T>,
+    /// The Wagner factors of the right wing and (with lateral motion) the left, per sample.
+    wagner: [Vec<T>; 2],
+    /// The body's motion beyond the series.
+    body: BodyT<T>,
     /// The gradient tables' strip weights, shared by every chunk.
     grad_weights: GradWeights,
 }
@@ -352,20 +229,30 @@ fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Wing<T> {
     let br_y_w = mtv(&r, &cx.rx_br_y);
     let om_a_w = scale(&br_y_w, -s.dbeta);
     let om_b_w = V::new(s.dtheta, s.dphi * st, s.dphi * ct);
-    let omega = om_a_w + om_b_w;
+    let mut omega = om_a_w + om_b_w;
     let dom_a_w = scale(&br_y_w, -s.ddbeta) - cross(&omega, &om_a_w);
     let dom_b_w = V::new(
         s.ddtheta,
         s.ddphi * st + s.dphi * s.dtheta * ct,
         s.ddphi * ct - s.dphi * s.dtheta * st,
     );
-    let domega = dom_a_w + dom_b_w;
+    let mut domega = dom_a_w + dom_b_w;
     // Relative airflow V = A + B r in w [2].
     let (sc, cc) = s.chi.sin_cos();
     let l1_b = V::new(cc * bd.hinge_x + sc * bd.hinge_z, z, cc * bd.hinge_z - sc * bd.hinge_x); // Ry(chi) (x_l, 0, z_l)
     let l1_w = mtv(&r, &l1_b);
-    let vb_w = scale(&row(&r, 0), s.u) + scale(&row(&r, 2), s.w);
-    let omb_w = scale(&row(&r, 1), s.dchi);
+    let mut vb_w = scale(&row(&r, 0), s.u) + scale(&row(&r, 2), s.w);
+    let mut omb_w = scale(&row(&r, 1), s.dchi);
+    if cx.body.lateral {
+        // The side-slip; the roll and yaw rates (fixed in b, turning in w) move the hinge and
+        // the span, and turn the wing with the body (body::moved has put them in s).
+        let (x_w, z_w) = (row(&r, 0), row(&r, 2));
+        let om_pr = scale(&x_w, s.p) + scale(&z_w, s.r);
+        vb_w += scale(&row(&r, 1), s.v);
+        omb_w += om_pr;
+        domega += scale(&z_w, s.dr) - cross(&omega, &om_pr);
+        omega += om_pr;
+    }
     let a_full = -(vb_w + cross(&omb_w, &l1_w));
     let b_full = V::new(omega.z, z, -omega.x); // -(Omega x y)
     let (a, b) = match cx.o.spanwise {
@@ -531,16 +418,62 @@ fn profile_sum<T: Real>(m: &nalgebra::DMatrix<f64>, row: usize, w: usize, x: &[T
     T::taylor(m[(row, w)], &g, x)
 }
 
-/// One sample's contributions to the means.
+/// One sample's contributions to the means: the wings' (the fast mirror rule, or each wing in
+/// its own airflow) and the body's drag.
 #[inline(always)]
 fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -> Acc<T> {
+    let s = moved(&cx.body, s);
+    let right = wing_loads(cx, i, &s, 0, gt);
+    let z = zero::<T>();
+    let mut acc = if cx.body.lateral {
+        let left = wing_loads(cx, i, &mirrored(&s), 1, gt);
+        let both = |a: V<T>, b: V<T>| unroll(cx.body.sc_roll, &scale(&(a + b), k(0.5)));
+        Acc {
+            force: both(right.force, mirror_force(&left.force)),
+            moment: both(right.moment, mirror_moment(&left.moment)),
+            f_inr: both(right.f_inr, mirror_force(&left.f_inr)),
+            p_inr: (right.p_inr + left.p_inr) * 0.5,
+            pro: (right.pro + left.pro) * 0.5,
+            fz: (right.fz + left.fz) * 0.5,
+            v_r2: (right.v_r2 + left.v_r2) * 0.5,
+            ..right
+        }
+    } else {
+        // Both wings by the mirror rule: x and z of the forces, y of the moment, in b.
+        Acc {
+            force: V::new(right.force.x, z, right.force.z),
+            moment: V::new(z, right.moment.y, z),
+            f_inr: V::new(right.f_inr.x, z, right.f_inr.z),
+            ..right
+        }
+    };
+    let bd = &cx.moth.body;
+    let chi_e = power::body_angle_of_attack(s.chi, s.u, s.w);
+    let fb = power::body_drag(cx.c.rho, chi_e, bd.length, cx.width, s.u, s.w);
+    acc.f_body = V::new(fb[0], fb[1], fb[2]);
+    if cx.body.lateral {
+        acc.f_body = unroll(cx.body.sc_roll, &acc.f_body);
+    }
+    acc.p_par = power::parasite_power_of(&fb, s.u, s.w);
+    acc
+}
+
+/// One wing's loads in b as if both wings saw its airflow (twice the wing's force, moment,
+/// inertial force and power; the profile sums are both wings' already); `side` 0 the right
+/// wing, 1 the left (as a right wing in the mirrored airflow, [`mirrored`]). The body's drag
+/// and parasite power are [`step`]'s.
+#[inline(always)]
+fn wing_loads<T: Real>(
+    cx: &Ctx<T>, i: usize, s: &State<T>, side: usize, gt: &mut GradTables<'_>,
+) -> Acc<T> {
     let tab = &cx.moth.strips;
     let bd = &cx.moth.body;
     let ws = wing_state(cx, s);
     let z = zero::<T>();
     let rho = cx.c.rho;
     let ae: &Aero = &cx.o.aero;
-    let k_l = if cx.wagner.is_empty() { cx.k_l } else { cx.k_l * cx.wagner[i] };
+    let wagner = &cx.wagner[side];
+    let k_l = if wagner.is_empty() { cx.k_l } else { cx.k_l * wagner[i] };
     let t = strip_sums(cx, &ws, k_l, gt);
     let h = 0.5 * rho;
     let (n_w, a, b) = (ws.n_w, ws.a, ws.b);
@@ -585,7 +518,11 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -
     let a_hat = V::new(-ws.domega.z, z, ws.domega.x) + cross(&ws.omega, &v_hat);
     let sigma = bd.wing_mass / tab.area;
     let ki = -(sigma * tab.s1) * 2.0;
-    let f_inr = V::new(row_dot(&ws.r, 0, &a_hat) * ki, z, row_dot(&ws.r, 2, &a_hat) * ki);
+    let f_inr = V::new(
+        row_dot(&ws.r, 0, &a_hat) * ki,
+        row_dot(&ws.r, 1, &a_hat) * ki,
+        row_dot(&ws.r, 2, &a_hat) * ki,
+    );
     let p_inr = (a_hat.x * v_hat.x + a_hat.y * v_hat.y + a_hat.z * v_hat.z) * (sigma * tab.s2);
 
     let v_r2 = norm(&(ws.a_full + scale(&ws.b_full, k::<T>(tab.r2))));
@@ -595,26 +532,23 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -
             (pro, fz) = profile(cx, &ws, vi, gt);
         }
     }
-    let chi_e = power::body_angle_of_attack(s.chi, s.u, s.w);
-    let fb = power::body_drag(rho, chi_e, bd.length, cx.width, s.u, s.w);
-    let f_body = V::new(fb[0], fb[1], fb[2]);
-    let p_par = power::parasite_power_of(&fb, s.u, s.w);
-    // Both wings (the mirror rule): 2 x and 2 z of the force, 2 y of the moment, in b.
+    let in_b = |v: &V<T>| V::new(row_dot(&ws.r, 0, v), row_dot(&ws.r, 1, v), row_dot(&ws.r, 2, v));
     Acc {
-        force: V::new(row_dot(&ws.r, 0, &force) * 2.0, z, row_dot(&ws.r, 2, &force) * 2.0),
-        moment: V::new(z, row_dot(&ws.r, 1, &moment) * 2.0, z),
+        force: scale(&in_b(&force), k(2.0)),
+        moment: scale(&in_b(&moment), k(2.0)),
         f_inr,
-        f_body,
+        f_body: V::new(z, z, z),
         p_inr: p_inr * 2.0,
-        p_par,
+        p_par: z,
         pro,
         fz,
         v_r2,
     }
 }
 
-/// The Wagner factors at every sample (as [`crate::model`]'s `wagner_factors`, at `T`).
-fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64) -> Vec<T> {
+/// The Wagner factors at every sample (as [`crate::model`]'s `wagner_factors`, at `T`) of the
+/// right wing (`side` 0) or the left (1, in its mirrored airflow).
+fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64, side: usize) -> Vec<T> {
     let n = series.table.n;
     let tab = &cx.moth.strips;
     let n_hz = T::seed(series.n, &series.dirs.iter().map(|d| d.n).collect::<Vec<_>>());
@@ -622,7 +556,8 @@ fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64) -> Vec<T> {
     let semichord = 0.5 * tab.mean_chord();
     let speed: Vec<T> = (0..n)
         .map(|i| {
-            let ws = wing_state(cx, &series.state::<T>(i));
+            let s = moved(&cx.body, &series.state::<T>(i));
+            let ws = wing_state(cx, &if side == 0 { s } else { mirrored(&s) });
             norm(&(ws.a_full + ws.b_full * k::<T>(tab.r2)))
         })
         .collect();
@@ -661,33 +596,6 @@ fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64) -> Vec<T> {
     out
 }
 
-/// The exact peak-to-peak of phi at `T`: its value at the extremum phases (by the envelope
-/// theorem, the phases' own derivatives do not enter; `n` does not change it).
-fn phi_pp<T: Real>(series: &Series) -> T {
-    let c = &series.c[PHI];
-    let ((s_hi, x_hi), (s_lo, x_lo)) = extrema(c);
-    let pp = x_hi - x_lo; // = peak_to_peak_exact, from the same two extrema
-    if pp == 0.0 {
-        return zero();
-    }
-    let basis = |phase: f64| -> [f64; 7] {
-        let mut b = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        for kk in 0..ORDER {
-            let (s, co) = (2.0 * PI * (kk + 1) as f64 * phase).sin_cos();
-            b[1 + kk] = co;
-            b[1 + ORDER + kk] = s;
-        }
-        b
-    };
-    let (bh, bl) = (basis(s_hi), basis(s_lo));
-    let eps: Vec<f64> = series
-        .dirs
-        .iter()
-        .map(|d| (0..7).map(|j| d.coeffs[PHI][j] * (bh[j] - bl[j])).sum())
-        .collect();
-    T::seed(pp, &eps)
-}
-
 /// The means and their derivatives along up to `N` directions (one pass).
 #[allow(clippy::too_many_arguments)]
 fn pass<const N: usize>(
@@ -701,7 +609,8 @@ fn pass<const N: usize>(
     let series = Series::new(pt.coeffs, pt.n, dirs, n_samples);
     let beta_r = seed(pt.beta_r, &|d| d.beta_r);
     let (k_l, k_d) = (seed(pt.k_l, &|d| d.k_l), seed(pt.k_d, &|d| d.k_d));
-    let means = evaluate(moth, &series, beta_r, k_l, k_d, c, o, with_power, exec)?;
+    let body = BodyT::seed(&pt.body, dirs);
+    let means = evaluate(moth, &series, beta_r, k_l, k_d, body, c, o, with_power, exec)?;
     let mut out = Jacobian { value: means.map(|x| x.re), d: vec![[0.0; N_OUT]; dirs.len()] };
     for (q, x) in means.iter().enumerate() {
         let e = x.eps.unwrap_generic(nalgebra::Const::<N>, nalgebra::U1);
@@ -750,13 +659,13 @@ impl<T: Real> crate::simd::Kernel for Chunk<'_, '_, T> {
 /// The generic evaluation: the [`OUTPUTS`] at `T`.
 #[allow(clippy::too_many_arguments)]
 fn evaluate<T: Real>(
-    moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, c: &Constants, o: &Options,
-    with_power: bool, exec: Exec,
+    moth: &Moth, series: &Series, beta_r: T, k_l: T, k_d: T, body: BodyT<T>, c: &Constants,
+    o: &Options, with_power: bool, exec: Exec,
 ) -> Result<[T; N_OUT], ModelError> {
     let bd = &moth.body;
     let n = series.table.n;
     let (um, wm) = (series.mean::<T>(U), series.mean::<T>(W));
-    let body_speed = (um * um + wm * wm).sqrt();
+    let body_speed = (um * um + wm * wm + body.v * body.v).sqrt();
     let phi_pp = phi_pp::<T>(series);
     let beta_mean = series.mean::<T>(BETA);
     let weight = bd.mass * c.g;
@@ -775,11 +684,15 @@ fn evaluate<T: Real>(
         with_power,
         rx_br_y: V::new(z, sc_br.1, sc_br.0),
         sc_br,
-        wagner: Vec::new(),
+        wagner: [Vec::new(), Vec::new()],
+        body,
         grad_weights: GradWeights::new(&moth.strips),
     };
     if let Some(scale) = o.aero.wagner {
-        cx.wagner = wagner_factors(&cx, series, scale);
+        cx.wagner[0] = wagner_factors(&cx, series, scale, 0);
+        if cx.body.lateral {
+            cx.wagner[1] = wagner_factors(&cx, series, scale, 1);
+        }
     }
     // Fixed chunks of samples, summed in order: the same bits on any number of threads, and
     // on the calling thread alone.
@@ -873,13 +786,15 @@ fn jacobian_with(
     check_fourier(&pt.coeffs, pt.n, pt.beta_r)?;
     check_scalar("k_L", pt.k_l, false)?;
     check_scalar("k_D", pt.k_d, false)?;
+    pt.body.check()?;
     c.check()?;
     o.aero.check()?;
     if dirs.is_empty() {
         bail!("no directions to differentiate along");
     }
     for (j, d) in dirs.iter().enumerate() {
-        let scalars = [d.n, d.beta_r, d.k_l, d.k_d];
+        let [dv, dp, dq, dr, droll] = d.body.to_array();
+        let scalars = [d.n, d.beta_r, d.k_l, d.k_d, dv, dp, dq, dr, droll];
         if let Some(x) = d.coeffs.iter().flatten().chain(scalars.iter()).find(|x| !x.is_finite()) {
             bail!("direction {j}: a non-finite component ({x})");
         }
@@ -910,6 +825,7 @@ pub fn values(
         pt.beta_r,
         pt.k_l,
         pt.k_d,
+        BodyT::seed(&pt.body, &[]),
         c,
         o,
         with_power,
@@ -917,5 +833,7 @@ pub fn values(
     )
 }
 
+#[cfg(test)]
+mod body_tests;
 #[cfg(test)]
 mod tests;

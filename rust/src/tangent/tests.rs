@@ -7,7 +7,7 @@ use crate::model::{run, BodyParams, Summary};
 use crate::strips::StripTable;
 use proptest::prelude::*;
 
-fn moth(n: usize) -> Moth {
+pub(super) fn moth(n: usize) -> Moth {
     let big_r = 0.048;
     let dr = big_r / n as f64;
     let r: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dr).collect();
@@ -29,7 +29,7 @@ fn moth(n: usize) -> Moth {
 }
 
 /// Hawkmoth-like kinematics, perturbed by `p`.
-fn coeffs(p: &[f64; 8]) -> Coeffs {
+pub(super) fn coeffs(p: &[f64; 8]) -> Coeffs {
     let mut c = [[0.0; 7]; 7];
     c[0] = [0.60 + p[0], -0.0025, 0.0027, -0.0007, -0.0194, -0.0037, -0.0025];
     c[1] = [0.4741 + p[1], 0.0021, -0.0033, 0.0007, 0.0211, 0.0037, 0.0030];
@@ -42,7 +42,7 @@ fn coeffs(p: &[f64; 8]) -> Coeffs {
     c
 }
 
-fn options(which: usize) -> Options {
+pub(super) fn options(which: usize) -> Options {
     let (lift, drag) = Polar::dickinson();
     let dickinson = Aero { lift, drag, ..Aero::default() };
     match which {
@@ -61,12 +61,12 @@ fn options(which: usize) -> Options {
     }
 }
 
-fn kernel(moth: &Moth, pt: &Point, n_samples: usize, o: &Options) -> Summary {
+pub(super) fn kernel(moth: &Moth, pt: &Point, n_samples: usize, o: &Options) -> Summary {
     let st = sample_fourier(&pt.coeffs, pt.n, pt.beta_r, n_samples);
     run(moth, &st, pt.k_l, pt.k_d, &Constants::default(), o, true, |_, _| {}).unwrap()
 }
 
-fn outputs(s: &Summary) -> [f64; N_OUT] {
+pub(super) fn outputs(s: &Summary) -> [f64; N_OUT] {
     let (f, m) = (s.force(), s.moment());
     [
         f.x, f.y, f.z, m.x, m.y, m.z, s.f_inr.x, s.f_inr.y, s.f_inr.z, s.f_body.x, s.f_body.y,
@@ -76,7 +76,7 @@ fn outputs(s: &Summary) -> [f64; N_OUT] {
 
 /// Each output's scale: forces by the largest force, moments by the largest moment, powers
 /// by the largest power (components that vanish by symmetry are compared on that scale).
-fn scales(x: &[f64; N_OUT]) -> [f64; N_OUT] {
+pub(super) fn scales(x: &[f64; N_OUT]) -> [f64; N_OUT] {
     let top = |r: std::ops::Range<usize>| x[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let (f, m, p) = (top(0..3).max(top(6..12)), top(3..6), top(12..17));
     std::array::from_fn(|q| match q {
@@ -92,7 +92,7 @@ proptest! {
     fn generic_evaluation_on_f64_is_the_kernels(p in proptest::array::uniform8(-0.3f64..0.3), n in 18.0f64..40.0,
                                                 beta_r in -0.3f64..0.3, kl in 0.6f64..1.4, kd in 0.5f64..2.0, which in 0usize..5) {
         let m = moth(40);
-        let pt = Point { coeffs: coeffs(&p), n, beta_r, k_l: kl, k_d: kd };
+        let pt = Point { coeffs: coeffs(&p), n, beta_r, k_l: kl, k_d: kd, body: Body::default() };
         let o = options(which);
         let want = outputs(&kernel(&m, &pt, 64, &o));
         let got = values(&m, &pt, 64, &Constants::default(), &o, true).unwrap();
@@ -107,7 +107,7 @@ proptest! {
                                                            beta_r in -0.3f64..0.3, kl in 0.6f64..1.4, kd in 0.5f64..2.0,
                                                            which in 0usize..5, seed in proptest::array::uniform12(-1.0f64..1.0)) {
         let m = moth(40);
-        let pt = Point { coeffs: coeffs(&p), n, beta_r, k_l: kl, k_d: kd };
+        let pt = Point { coeffs: coeffs(&p), n, beta_r, k_l: kl, k_d: kd, body: Body::default() };
         let o = options(which);
         // Five directions: n, beta_r, k_L and k_D together, and two random ones in the coefficients.
         let mut dirs = vec![
