@@ -46,7 +46,8 @@ def test_stability_json_csv_and_plot(tmp_path):
     s = mb.stability(moth, res)
     np.testing.assert_allclose(np.array(data["A"]), s.A, rtol=1e-9)
     assert data["equilibrium"] is True and data["inertia"]["estimated"] is True
-    assert "issue 21" in data["lateral"]["note"]
+    assert "each wing in its own airflow" in data["lateral"]["note"]
+    assert data["states"] == ["u", "w", "q", "chi", "v", "p", "r", "roll"]
     back = pd.read_csv(out, comment="#")
     assert list(back["mode"]) == [m.name for m in s.modes]
     np.testing.assert_allclose(back["real_1_s"], [m.eigenvalue.real for m in s.modes], rtol=1e-12)

@@ -1,5 +1,5 @@
-"""The body derivatives against central differences through mb.evaluate, a rigid rotation at
-zero airspeed, and a closed form for a flapping paddle's translational damping."""
+"""The body derivatives against central differences through mb.evaluate and mean_jacobian, rigid
+rotations at zero airspeed, and closed forms for a flapping paddle's translational damping."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import mothbem as mb
-from mothbem.dynamics.derivatives import LATERAL, body_derivatives, sampled_loads
-from mothbem.model.evaluation import PreparedModel
+from mothbem.dynamics.derivatives import LATERAL, LONGITUDINAL, body_derivatives, sampled_loads
+from mothbem.model.evaluation import PreparedModel, mean_jacobian
 
 
 def _loads(moth, kin, **kw):
@@ -65,8 +65,64 @@ def test_pitch_rate_difference_matches_sampled_evaluation(moth):
     np.testing.assert_allclose(fds[0], fds[1], rtol=0, atol=1e-6 * scale)  # converged
     col = d.jacobian[:, d.states.index("q")]
     np.testing.assert_allclose(col, fds[0], rtol=0, atol=1e-6 * scale)
-    assert d.methods["q"].startswith("central difference")
-    assert d.missing == LATERAL and "issue 21" in d.missing_reason
+    assert d.methods["q"] == "exact"
+    assert d.missing == () and d.states == LONGITUDINAL + LATERAL
+
+
+def _body_loads(moth, kin, body):
+    """Mean F (aero + body drag + inertial) and M at a body motion, from mean_jacobian's values."""
+    directions = {
+        "dcoeffs": np.zeros((1, 7, 7)),
+        "dn": np.ones(1),
+        "dbeta_r": np.zeros(1),
+        "dk_L": np.zeros(1),
+        "dk_D": np.zeros(1),
+    }
+    args = (moth, np.array(kin.as_array()), kin.n, kin.beta_r, directions)
+    raw = np.asarray(mean_jacobian(*args, body=body, with_power=False)["values"])
+    return np.concatenate([raw[0:3] + raw[6:9] + raw[9:12], raw[3:6]])
+
+
+@pytest.mark.parametrize("state", LATERAL)
+def test_lateral_derivatives_match_central_differences(moth, state):
+    # the value path at v, p, r or roll = +-h (each wing in its own airflow) against the
+    # forward mode's column; the longitudinal loads do not move (mirror symmetry)
+    kin = mb.example_kinematics()
+    d = body_derivatives(moth, kin)
+    fds = [
+        (_body_loads(moth, kin, {state: h}) - _body_loads(moth, kin, {state: -h})) / (2 * h)
+        for h in (1e-6, 2e-6)
+    ]
+    scale = np.abs(d.jacobian).max()
+    np.testing.assert_allclose(fds[0], fds[1], rtol=0, atol=1e-6 * scale)  # converged
+    col = d.jacobian[:, d.states.index(state)]
+    np.testing.assert_allclose(col, fds[0], rtol=0, atol=1e-6 * scale)
+    assert np.all(col[[0, 2, 4]] == 0.0)  # F_x, F_z, M_y: exactly symmetric
+    assert np.abs(col[[1, 3, 5]]).max() > 1e-3 * scale
+
+
+def test_symmetric_motion_is_the_mirror_rule(moth):
+    # no lateral motion through the both-wings path gives mb.evaluate's loads
+    kin = mb.example_kinematics()
+    both = _body_loads(moth, kin, {"v": 0.0, "roll": 0.0})
+    lateral = _body_loads(moth, kin, {"v": 1e-300})
+    expected = _loads(moth, kin)
+    np.testing.assert_allclose(both, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(lateral, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
+def test_roll_at_zero_airspeed_is_a_rigid_rotation(moth):
+    # no airflow, a constant body angle: rolling the body turns every force and moment about
+    # x, dF/droll = x^ F = (0, -F_z, F_y), dM/droll = (0, -M_z, M_y), exactly
+    kin = mb.example_kinematics()
+    kin = kin.replace(coeffs={"u": 0.0, "w": 0.0, "chi": kin.mean("chi")})
+    d = body_derivatives(moth, kin)
+    f, m = d.force, d.moment
+    col = d.jacobian[:, d.states.index("roll")]
+    np.testing.assert_allclose(col[:3], [0.0, -f[2], f[1]], rtol=0, atol=1e-12 * np.abs(f).max())
+    np.testing.assert_allclose(
+        col[3:], [0.0, -m[2], m[1]], rtol=0, atol=1e-12 * np.abs(f).max() * moth.wing.length
+    )
 
 
 def test_sampled_loads_are_the_fourier_means(moth):
@@ -134,6 +190,24 @@ def test_flapping_paddle_translational_damping_closed_form():
     assert d["F_x", "u"] == pytest.approx(x_u, rel=1e-5)
     assert abs(d["F_z", "u"]) <= 1e-9 * abs(x_u)
     assert abs(d["M_y", "u"]) <= 1e-9 * abs(x_u) * wing.length
+
+
+def test_flapping_paddle_side_slip_damping_closed_form():
+    # The paddle of the test above in a side-slip v: v adds -v sin(phi)... to the normal flow,
+    # so dF_y/dv per strip is -rho C_D c dr r |phi'| sin^2(phi), whose period mean is
+    # n (2A - sin 2A): both wings Y_v = -2 rho C_D n (2A - sin 2A) sum(c r dr). The forces are
+    # horizontal and the stroke plane holds the COM, so L_v = dM_x/dv = 0.
+    wing = mb.Wing.rectangle(0.05, 0.02, n_strips=100)
+    moth = mb.Moth(wing, mb.Body(mass=1e-3, wing_mass=0.0, length=0.04, hinge=(0.0, 0.0)))
+    amp, n = 1.0, 25.0
+    coeffs = {"chi": 0.0, "beta": 0.0, "phi": [0, amp, 0, 0, 0, 0, 0], "theta": 0.0}
+    kin = mb.Kinematics(n, 0.0, {**coeffs, "alpha": math.pi / 2, "u": 0.0, "w": 0.0})
+    opts = mb.ModelOptions(spanwise_flow="removed")
+    d = body_derivatives(moth, kin, options=opts, n_samples=4096, body_drag=False, controls=())
+    rho = mb.Constants().rho
+    y_v = -2 * rho * 3.598 * n * (2 * amp - math.sin(2 * amp)) * np.sum(wing.c * wing.r * wing.dr)
+    assert d["F_y", "v"] == pytest.approx(y_v, rel=1e-5)
+    assert abs(d["M_x", "v"]) <= 1e-9 * abs(y_v) * wing.length
 
 
 def test_signs_of_the_hovering_hawkmoth(moth, hover_trim):

@@ -68,13 +68,15 @@ def _growth(moth, trim, n_samples, wingbeats=5, amplitude=1e-3):
     left = np.linalg.inv(s.eigenvectors)
     out = {}
     for m in s.modes:
+        if m.name.startswith("lateral"):
+            continue  # the simulation is longitudinal
         i = int(np.argmin(np.abs(s.eigenvalues - m.eigenvalue)))
         v = np.array([m.shape[x] for x in LONGITUDINAL])
         pert = dict(zip(LONGITUDINAL, (amplitude * v.real).tolist()))
         sim = mb.simulate(
             moth, trim, wingbeats=wingbeats + 1, n_samples=n_samples, perturbation=pert
         )
-        c = (sim.wingbeat_mean - ref.wingbeat_mean) @ left[i]
+        c = (sim.wingbeat_mean - ref.wingbeat_mean) @ left[i][:4]
         factor = abs(c[wingbeats] / c[1]) ** (1.0 / (wingbeats - 1))
         out[m.name] = (factor, float(np.exp(m.eigenvalue.real * s.wingbeat_period)), m)
     return out

@@ -20,15 +20,25 @@ def test_system_matrix_is_the_equations_of_motion(moth, forward_trim):
     best = forward_trim.best
     d = body_derivatives(moth, best.kinematics, k_L=best.k_L, k_D=best.k_D)
     m, iyy = s.inertia.mass, s.inertia.I_yy
-    expected = np.array(
-        [
-            d.jacobian[0] / m,
-            d.jacobian[2] / m,
-            d.jacobian[4] / iyy,
-            [0.0, 0.0, 1.0, 0.0],
-        ]
-    )
-    np.testing.assert_allclose(s.A, expected, rtol=1e-12, atol=0)
+    lon, lat = d.jacobian[:, :4], d.jacobian[:, 4:]
+    expected = np.zeros((8, 8))
+    expected[:4, :4] = [lon[0] / m, lon[2] / m, lon[4] / iyy, [0.0, 0.0, 1.0, 0.0]]
+    # lateral: m (v' + u r) = Y; [[Ixx, Ixz], [Ixz, Izz]] (p', r') = (L, N); roll' = p, with
+    # the body-long principal moments turned by the mean body angle into the frame
+    chi = best.kinematics.mean("chi")
+    ixx, _, izz = s.inertia.moments
+    c, sn = math.cos(chi), math.sin(chi)
+    j = np.array(
+        [[c * c * ixx + sn * sn * izz, -c * sn * (ixx - izz)],
+         [-c * sn * (ixx - izz), sn * sn * ixx + c * c * izz]]
+    )  # fmt: skip
+    expected[4, 4:] = lat[1] / m
+    expected[4, 6] -= best.kinematics.mean("u")
+    expected[5:7, 4:] = np.linalg.inv(j) @ lat[[3, 5]]
+    expected[7, 5] = 1.0
+    np.testing.assert_allclose(s.A, expected, rtol=1e-12, atol=1e-12 * np.abs(s.A).max())
+    assert s.states == ("u", "w", "q", "chi", "v", "p", "r", "roll")
+    assert np.all(s.B[4:] == 0.0) and s.controllable <= 4
     # A v = lambda v for each eigenpair
     for lam, v in zip(s.eigenvalues, s.eigenvectors.T):
         np.testing.assert_allclose(s.A @ v, lam * v, atol=1e-9 * np.abs(s.A).max())
@@ -39,7 +49,8 @@ def test_system_matrix_is_the_equations_of_motion(moth, forward_trim):
 def test_modes_numbers_from_their_eigenvalues(moth, hover_trim):
     s = mb.stability(moth, hover_trim)
     t = s.wingbeat_period
-    assert len(s.modes) == 3  # at hover: an oscillatory pair and two real modes
+    longitudinal = [m for m in s.modes if not m.name.startswith("lateral")]
+    assert len(longitudinal) == 3  # at hover: an oscillatory pair and two real modes
     for m in s.modes:
         lam = m.eigenvalue
         if m.kind == "oscillatory":
@@ -51,18 +62,18 @@ def test_modes_numbers_from_their_eigenvalues(moth, hover_trim):
         else:
             assert m.time_to_half == pytest.approx(math.log(2) / -lam.real, rel=1e-14)
         # the shape is the eigenvector, largest non-dimensional component 1
-        v = np.array([m.shape[x] for x in s.states])
+        v = np.array([m.shape.get(x, 0.0) for x in s.states])
         np.testing.assert_allclose(
             s.A @ v, lam * v, atol=1e-9 * np.abs(s.A).max() * np.abs(v).max()
         )
         scales = np.array([s.reference.state_scale(x) for x in s.states])
         assert np.abs(v / scales).max() == pytest.approx(1.0, rel=1e-12)
-    names = [m.name for m in s.modes]
+    names = [m.name for m in longitudinal]
     assert names == ["oscillatory", "fast subsidence", "slow subsidence"]
     text = repr(s)
     for name in names:
         assert name in text
-    assert "lateral: not analysed" in text
+    assert "controllable rank 4/8" in text and "lateral oscillatory" in text
 
 
 def test_nondimensional_derivatives_and_reference(moth, hover_trim):
@@ -120,7 +131,8 @@ def test_tables_json_and_plot(tmp_path, moth, forward_trim):
     assert list(modes.index) == [m.name for m in s.modes]
     der = s.table("derivatives")
     assert der.loc["X_u", "value"] == s.derivatives["X_u"]
-    assert der.loc["X_q", "method"].startswith("central difference")
+    assert set(der["method"]) == {"exact"}
+    assert der.loc["Y_v", "unit"] == "N per m/s" and der.loc["N_r", "unit"] == "N m per rad/s"
     assert set(s.table("control").columns) == {"X", "Z", "M"}
     with pytest.raises(mb.InputError, match="kind"):
         s.table("nope")

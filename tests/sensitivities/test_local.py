@@ -322,3 +322,48 @@ def test_output_names_are_the_kernels_after_the_residuals():
     assert list(OUTPUTS[3:]) == list(jac["outputs"])
     # the residuals are read from rows 0, 2, 4 of the kernel's: F_x, F_z, M_y
     assert [OUTPUTS[3 + i] for i in (0, 2, 4)] == ["F_x", "F_z", "M_y"]
+
+
+def test_body_states_match_central_differences():
+    # wrt the body's motion (docs/model.md section 12): u and chi by mb.evaluate of shifted
+    # kinematics (the fast kernel path), v and roll by mean_jacobian's values at +-h of the
+    # body motion (each wing in its own airflow); q's column against the sampled states whose
+    # chi' and beta' carry it is tests/dynamics/test_derivatives.py's
+    from mothbem.model.evaluation import mean_jacobian
+
+    moth, kin = mb.example_moth(), mb.example_kinematics()
+    s = mb.sensitivity(moth, kin, wrt=["u", "v", "chi", "roll", "q"])
+    rows = [OUTPUTS.index(n) for n in ("F_x", "F_y", "F_z", "M_x", "M_y", "M_z")]
+
+    def evaluated(k):
+        r = mb.evaluate(moth, k)
+        return np.concatenate([r.force_mean, r.moment_mean])
+
+    def shifted(d, **shift):
+        c = kin.coeffs
+        return kin.replace(
+            coeffs={v: c[v] + np.r_[x * d, 0, 0, 0, 0, 0, 0] for v, x in shift.items()}
+        )
+
+    def body(b):
+        dirs = {"dcoeffs": np.zeros((1, 7, 7)), "dn": np.ones(1)}
+        dirs.update({k: np.zeros(1) for k in ("dbeta_r", "dk_L", "dk_D")})
+        raw = mean_jacobian(moth, np.array(kin.as_array()), kin.n, kin.beta_r, dirs, body=b)
+        return np.asarray(raw["values"])[:6]
+
+    h = 1e-6
+    fd = {
+        "u": (evaluated(shifted(h, u=1)) - evaluated(shifted(-h, u=1))) / (2 * h),
+        "chi": (evaluated(shifted(h, chi=1, beta=-1)) - evaluated(shifted(-h, chi=1, beta=-1)))
+        / (2 * h),
+        "v": (body({"v": h}) - body({"v": -h})) / (2 * h),
+        "roll": (body({"roll": h}) - body({"roll": -h})) / (2 * h),
+    }
+    scale = np.abs(s.jacobian[rows]).max()
+    for name, want in fd.items():
+        got = s.jacobian[rows, s.names.index(name)]
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-6 * scale, err_msg=name)
+    assert s.point[s.names.index("u")] == pytest.approx(kin.mean("u"))
+    assert s.point[s.names.index("v")] == 0.0
+    with pytest.raises(InputError, match="unknown parameter"):
+        mb.sensitivity(moth, kin, wrt=["yaw"])

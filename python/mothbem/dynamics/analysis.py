@@ -19,9 +19,15 @@ from numpy.typing import NDArray
 
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.conventions.constants import Constants
-from mothbem.dynamics.derivatives import LONGITUDINAL, BodyDerivatives, body_derivatives
+from mothbem.dynamics.derivatives import LATERAL, LONGITUDINAL, BodyDerivatives, body_derivatives
 from mothbem.dynamics.inertia import Inertia, moth_inertia
-from mothbem.dynamics.linear import Mode, controllability_rank, modes_of, system_matrix
+from mothbem.dynamics.linear import (
+    Mode,
+    controllability_rank,
+    lateral_matrix,
+    modes_of,
+    system_matrix,
+)
 from mothbem.exceptions import InputError, NotEquilibriumWarning
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics, check_condition
@@ -30,12 +36,24 @@ from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions
 
 Array = NDArray[np.float64]
 
-#: The dimensional derivatives: load letter x state. X, Z: force along x, z (N per unit of the
-#: state); M: pitching moment (N m per unit).
+#: The dimensional derivatives: load letter x state. X, Y, Z: force along x, y, z (N per unit
+#: of the state); L, M, N: rolling, pitching, yawing moment (N m per unit). The longitudinal
+#: loads with the longitudinal states, the lateral with the lateral (the cross derivatives
+#: vanish by the mirror symmetry of a symmetric equilibrium).
 _LETTERS = (("X", 0), ("Z", 2), ("M", 4))
+_LATERAL_LETTERS = (("Y", 1), ("L", 3), ("N", 5))
 
 #: Units of the state each derivative is taken in.
-_STATE_UNITS = {"u": "m/s", "w": "m/s", "q": "rad/s", "chi": "rad"}
+_STATE_UNITS = {
+    "u": "m/s",
+    "w": "m/s",
+    "q": "rad/s",
+    "chi": "rad",
+    "v": "m/s",
+    "p": "rad/s",
+    "r": "rad/s",
+    "roll": "rad",
+}
 
 
 @dataclass(frozen=True)
@@ -69,11 +87,14 @@ class Reference:
 
     def state_scale(self, state: str) -> float:
         """What divides the state to make it non-dimensional."""
-        return {"u": self.speed, "w": self.speed, "q": 1.0 / self.time, "chi": 1.0}[state]
+        rate, angle = 1.0 / self.time, 1.0
+        return {"u": self.speed, "w": self.speed, "v": self.speed, "chi": angle, "roll": angle}.get(
+            state, rate
+        )
 
     def load_scale(self, letter: str) -> float:
-        """What divides a force (X, Z) or moment (M)."""
-        return self.force * (self.length if letter == "M" else 1.0)
+        """What divides a force (X, Y, Z) or moment (L, M, N)."""
+        return self.force * (self.length if letter in ("L", "M", "N") else 1.0)
 
 
 @dataclass(frozen=True, repr=False)
@@ -83,18 +104,21 @@ class Stability:
     Attributes
     ----------
     states : tuple of str
-        The analysed states, ``("u", "w", "q", "chi")`` (m/s, m/s, rad/s, rad).
+        The analysed states: longitudinal ``("u", "w", "q", "chi")`` (m/s, m/s, rad/s, rad),
+        then lateral ``("v", "p", "r", "roll")`` (m/s, rad/s, rad/s, rad).
     lateral_states : tuple of str
-        ``("v", "p", "r", "roll")``, not analysed yet: :attr:`lateral_note` says why.
+        ``("v", "p", "r", "roll")``; :attr:`lateral_note` says how they were analysed.
     derivatives : dict of str to float
         Dimensional stability derivatives ``X_u``, ``X_w``, ``X_q``, ``X_chi``, ``Z_u``, ...,
-        ``M_chi`` (N or N m per unit of the state).
+        ``M_chi`` and ``Y_v``, ``Y_p``, ..., ``N_roll`` (N or N m per unit of the state; L, M,
+        N the rolling, pitching and yawing moments).
     nondimensional : dict of str to float
         The same in the normalisation of :attr:`reference`.
     methods : dict of str to str
         Per state: ``"exact"`` or the central difference used.
-    A : ndarray, shape (4, 4)
-        The system matrix (gravity and inertia included).
+    A : ndarray, shape (8, 8)
+        The system matrix (gravity and inertia included): the longitudinal block, then the
+        lateral (they decouple about a symmetric equilibrium).
     eigenvalues : ndarray (complex)
         The eigenvalues of ``A``, 1/s.
     eigenvectors : ndarray (complex)
@@ -106,11 +130,12 @@ class Stability:
     control : dict of str to dict
         Per kinematic parameter, ``{"X": ..., "Z": ..., "M": ...}``: the mean loads' derivatives
         (N or N m per Hz or rad), exact.
-    B : ndarray, shape (4, n_controls)
-        The input matrix of the controls (columns in :attr:`control`'s order).
+    B : ndarray, shape (8, n_controls)
+        The input matrix of the controls (columns in :attr:`control`'s order); its lateral
+        rows are zero: the controls are symmetric kinematic changes.
     controllable : int
-        Rank of the controllability matrix ``[B, AB, A^2 B, A^3 B]`` (4: every mode can be
-        reached by the controls).
+        Rank of the controllability matrix ``[B, AB, ..., A^7 B]`` over all the states (at
+        most 4: symmetric controls reach only the longitudinal modes).
     residuals : ndarray, shape (3,)
         ``(F_x/(m g), F_z/(m g) + 1, M_y/(m g r2))`` of the loads the model counts.
     equilibrium : bool
@@ -184,7 +209,7 @@ class Stability:
             rows = []
             for key, value in self.derivatives.items():
                 letter, state = key.split("_", 1)
-                unit = ("N m" if letter == "M" else "N") + f" per {_STATE_UNITS[state]}"
+                unit = ("N m" if letter in "LMN" else "N") + f" per {_STATE_UNITS[state]}"
                 rows.append(
                     {
                         "derivative": key,
@@ -255,7 +280,7 @@ class Stability:
         lines = [
             f"Stability({head}, {'stable' if self.stable else 'unstable'}, "
             f"I_yy={self.inertia.I_yy:.4g} kg m^2 ({est}), controllable rank "
-            f"{self.controllable}/4; lateral: not analysed)"
+            f"{self.controllable}/{len(self.states)})"
         ]
         lines += ["  " + m.describe() for m in self.modes]
         return "\n".join(lines)
@@ -455,16 +480,24 @@ def _assemble(
     )
     dims: dict[str, float] = {}
     nondim: dict[str, float] = {}
-    for letter, row in _LETTERS:
-        for j, state in enumerate(LONGITUDINAL):
-            key = f"{letter}_{state}"
-            dims[key] = float(d.jacobian[row, j])
-            nondim[key] = dims[key] * ref.state_scale(state) / ref.load_scale(letter)
-    a = system_matrix(d.jacobian, inertia.mass, inertia.I_yy)
-    values, vectors = np.linalg.eig(a)
-    scales = np.array([ref.state_scale(s) for s in LONGITUDINAL])
-    modes = modes_of(values, vectors, LONGITUDINAL, scales, kinematics.period)
-    b = np.zeros((4, len(d.controls)))
+    groups = [(_LETTERS, LONGITUDINAL)]
+    if LATERAL[0] in d.states:
+        groups.append((_LATERAL_LETTERS, LATERAL))
+    for letters, states in groups:
+        for letter, row in letters:
+            for state in states:
+                key = f"{letter}_{state}"
+                dims[key] = float(d.jacobian[row, d.states.index(state)])
+                nondim[key] = dims[key] * ref.state_scale(state) / ref.load_scale(letter)
+    blocks = [system_matrix(d.jacobian, inertia.mass, inertia.I_yy)]
+    if len(groups) == 2:
+        lat = d.jacobian[:, [d.states.index(x) for x in LATERAL]]
+        j = inertia.tensor(kinematics.mean("chi"))[np.ix_([0, 2], [0, 2])]
+        blocks.append(lateral_matrix(lat, inertia.mass, j, kinematics.mean("u")))
+    states = tuple(x for _, group in groups for x in group)
+    a, values, vectors, modes = _decompose(blocks, groups, ref, kinematics.period)
+    scales = np.array([ref.state_scale(x) for x in states])
+    b = np.zeros((len(states), len(d.controls)))
     b[0] = d.control_jacobian[0] / inertia.mass
     b[1] = d.control_jacobian[2] / inertia.mass
     b[2] = d.control_jacobian[4] / inertia.I_yy
@@ -477,10 +510,14 @@ def _assemble(
         for j, name in enumerate(d.controls)
     }
     settings = {**d.settings, "condition": kw.get("condition"), "tol": tol}
+    note = d.missing_reason or (
+        "analysed: each wing in its own airflow (docs/dynamics.md section 4); the lateral "
+        "rows of B are zero, as the controls are symmetric"
+    )
     return Stability(
-        states=LONGITUDINAL,
-        lateral_states=d.missing,
-        lateral_note=d.missing_reason,
+        states=states,
+        lateral_states=LATERAL,
+        lateral_note=note,
         derivatives=dims,
         nondimensional=nondim,
         methods=dict(d.methods),
@@ -498,6 +535,30 @@ def _assemble(
         wingbeat_period=kinematics.period,
         settings=settings,
     )
+
+
+def _decompose(
+    blocks: list[Array], groups: list[Any], ref: Reference, period: float
+) -> tuple[Array, NDArray[np.complex128], NDArray[np.complex128], tuple[Mode, ...]]:
+    """The block-diagonal A, and its eigenvalues, eigenvectors and modes block by block (the
+    blocks decouple exactly, so each mode lives in one)."""
+    size = sum(x.shape[0] for x in blocks)
+    a = np.zeros((size, size))
+    vectors = np.zeros((size, size), dtype=complex)
+    values: list[complex] = []
+    modes: list[Mode] = []
+    at = 0
+    for block, (_, states) in zip(blocks, groups):
+        k = block.shape[0]
+        a[at : at + k, at : at + k] = block
+        lam, vec = np.linalg.eig(block)
+        vectors[at : at + k, at : at + k] = vec
+        values.extend(complex(x) for x in lam)
+        scales = np.array([ref.state_scale(x) for x in states])
+        group = "lateral" if states == LATERAL else ""
+        modes.extend(modes_of(lam, vec, states, scales, period, group))
+        at += k
+    return a, np.array(values), vectors, tuple(modes)
 
 
 __all__ = ["Reference", "Stability", "stability"]

@@ -1,24 +1,23 @@
 """The wingstroke-mean force and moment on the body and their derivatives in the body's states.
 
 :func:`body_derivatives` is the ONE place the flight dynamics asks the model for its
-derivatives (docs/dynamics.md section 3). Today's kernel takes the body's forward and vertical
-speeds ``u``, ``w`` and its pitch attitude ``chi`` as Fourier series, so their derivatives are
-exact (the kernel's forward mode, :func:`mothbem.model.evaluation.mean_jacobian`, along the
-series' means); the body's pitch rate ``q`` enters as a constant offset of ``chi'`` in sampled
-states, so its derivative is a central difference through the kernel; the lateral states
-``v``, ``p``, ``r`` and ``roll`` need the left and right wings in different airflow, which the
-kernel (left wing = mirror of the right) cannot represent yet, so they are reported missing,
-never invented. When the kernel takes the body's full motion (issue 21) with exact derivatives,
-only this module's internals change: :class:`BodyDerivatives` stays the interface.
+derivatives (docs/dynamics.md section 3). Every derivative is exact: the kernel's forward mode
+(:func:`mothbem.model.evaluation.mean_jacobian`) along the body's states of
+:data:`mothbem.model.motion.BODY_STATES`. The longitudinal ones (``u``, ``w``, ``q``,
+``chi``) and the controls take the kernel's mirror rule (the left wing the mirror image of the
+right); the lateral ones (``v``, ``p``, ``r``, ``roll``) a second pass in which each wing sees
+its own airflow (docs/model.md section 12).
 
 A body attitude change turns the wings with the body: ``chi`` up by ``d`` moves the stroke
 plane's angle ``beta`` (measured from the horizontal) down by ``d``, so ``beta + chi``, the
 stroke plane relative to the body, is kept; a body pitch rate ``q`` likewise adds ``q`` to
-``chi'`` and ``-q`` to ``beta'``.
+``chi'`` and ``-q`` to ``beta'``; a roll turns the body, the wings and their loads about the
+frame's x axis.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -34,6 +33,7 @@ from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, PreparedModel
+from mothbem.model.motion import state_directions
 
 Array = NDArray[np.float64]
 
@@ -58,12 +58,8 @@ CONTROLS: tuple[str, ...] = (
     "theta_mean",
     "theta_pp",
 )
-#: Why the lateral derivatives are missing.
-LATERAL_MISSING = (
-    "the lateral states (v, p, r, roll) need the left and right wings in different airflow; "
-    "the kernel computes the right wing and mirrors it, so the lateral analysis waits for the "
-    "kernel's lateral input (issue 21)"
-)
+#: Why the lateral derivatives are missing when ``lateral=False`` is asked for.
+LATERAL_MISSING = "the lateral states (v, p, r, roll) were not asked for (lateral=False)"
 
 _ROW = {v: i for i, v in enumerate(VARIABLES)}
 
@@ -155,17 +151,12 @@ def _model_kwargs(
 
 
 def _state_directions(table: Array, pp: Array, controls: Sequence[str]) -> dict[str, Array]:
-    """Directions of u, w, chi (the stroke plane kept on the body) and the controls."""
+    """Directions of the longitudinal states (u, w, q, chi) and then the controls."""
     d = parameter_directions(table, pp, list(controls) or ["n"])
     k = len(controls)
-    state = np.zeros((3, 7, 7))
-    state[0, _ROW["u"], 0] = 1.0
-    state[1, _ROW["w"], 0] = 1.0
-    state[2, _ROW["chi"], 0] = 1.0
-    state[2, _ROW["beta"], 0] = -1.0
-    out = {"dcoeffs": np.concatenate([state, d["dcoeffs"][:k]])}
-    for key in ("dn", "dbeta_r", "dk_L", "dk_D"):
-        out[key] = np.concatenate([np.zeros(3), d[key][:k]])
+    state = state_directions(LONGITUDINAL)
+    out = {key: np.concatenate([state[key], np.asarray(d[key])[:k]]) for key in d}
+    out["dbody"] = np.concatenate([state["dbody"], np.zeros((k, state["dbody"].shape[1]))])
     return out
 
 
@@ -217,39 +208,6 @@ def sampled_loads(
     return np.hstack([force, moment])
 
 
-def with_pitch_rate(states: Array, q: float) -> Array:
-    """Sampled states with the body turning at ``q`` (rad/s) and the stroke plane with it."""
-    out = np.array(states, dtype=float)
-    out[_ROW["chi"], 1] += q
-    out[_ROW["beta"], 1] -= q
-    return out
-
-
-def _pitch_rate_column(
-    kernel: PreparedModel,
-    kinematics: Kinematics,
-    h: float,
-    factors: tuple[float, float],
-    body_drag: bool,
-    inertial: bool,
-) -> Array:
-    """``d loads / d q`` by a central difference of step ``h`` (rad/s) through the kernel."""
-    sampled = kinematics.sample(kernel.n_samples).states
-    plus, minus = (
-        sampled_loads(
-            kernel,
-            with_pitch_rate(sampled, s * h),
-            kinematics.period,
-            kinematics.beta_r,
-            *factors,
-            body_drag=body_drag,
-            inertial=inertial,
-        ).mean(axis=0)
-        for s in (1.0, -1.0)
-    )
-    return np.asarray((plus - minus) / (2.0 * h))
-
-
 def body_derivatives(
     moth: Moth,
     kinematics: Kinematics,
@@ -263,6 +221,7 @@ def body_derivatives(
     body_drag: bool = True,
     inertial: bool = True,
     controls: Sequence[str] | None = None,
+    lateral: bool = True,
     q_step: float | None = None,
 ) -> BodyDerivatives:
     """Mean loads on the body and their derivatives in its states (the module docstring).
@@ -292,10 +251,12 @@ def body_derivatives(
     controls : sequence of str, optional
         Kinematic parameters for :attr:`BodyDerivatives.control_jacobian` (default
         :data:`CONTROLS`; a p-p of a constant series is left out).
+    lateral : bool
+        Also the lateral states ``v``, ``p``, ``r``, ``roll`` (a second kernel pass, each
+        wing in its own airflow); without, they are :attr:`BodyDerivatives.missing`.
     q_step : float, optional
-        Step of the pitch rate's central difference, rad/s (default ``1e-5`` of the wing's
-        mean angular speed ``2 phi_pp n``: small enough that the difference has converged to
-        the local slope; the mean is not smooth at coarser scales, docs/model.md section 11).
+        Deprecated and ignored: the pitch rate's derivative is exact now (it was a central
+        difference of this step before 0.3).
 
     Returns
     -------
@@ -309,6 +270,13 @@ def body_derivatives(
     if not isinstance(kinematics, Kinematics):
         raise InputError(
             f"kinematics must be a mothbem.Kinematics, got {type(kinematics).__name__}"
+        )
+    if q_step is not None:
+        warnings.warn(
+            "body_derivatives(q_step=) is deprecated and ignored: the pitch rate's derivative "
+            "is exact (the kernel's forward mode)",
+            DeprecationWarning,
+            stacklevel=2,
         )
     if aerodynamics is not None and getattr(aerodynamics, "wagner", False):
         raise InputError(
@@ -335,27 +303,39 @@ def body_derivatives(
     still = _still(table)
     values = _loads(np.asarray(jac["values"]), body_drag, inertial, still)
     rows = _loads(np.asarray(jac["jacobian"]), body_drag, inertial, still)
-    h = q_step if q_step is not None else 1e-5 * 2.0 * max(pp[_ROW["phi"]], 1e-3) * kinematics.n
-    d_q = _pitch_rate_column(kernel, kinematics, h, (k_L, k_D), body_drag, inertial)
-    if not (np.all(np.isfinite(rows)) and np.all(np.isfinite(d_q)) and np.all(np.isfinite(values))):
+    n_long = len(LONGITUDINAL)
+    columns, states = [rows[:, :n_long]], LONGITUDINAL
+    if lateral:
+        side = kernel.jacobian(
+            table,
+            kinematics.n,
+            kinematics.beta_r,
+            state_directions(LATERAL),
+            k_L=k_L,
+            k_D=k_D,
+            with_power=False,
+        )
+        columns.append(_loads(np.asarray(side["jacobian"]), body_drag, inertial, still))
+        states = LONGITUDINAL + LATERAL
+    jacobian = np.hstack(columns)
+    if not (
+        np.all(np.isfinite(rows)) and np.all(np.isfinite(jacobian)) and np.all(np.isfinite(values))
+    ):
         raise MothbemError(
             "body_derivatives: the kernel gave non-finite loads or derivatives at this point "
             f"(u = {kinematics.mean('u')!r} m/s, w = {kinematics.mean('w')!r} m/s); "
             "please report it"
         )
-    jacobian = np.column_stack([rows[:, 0], rows[:, 1], d_q, rows[:, 2]])
-    methods = {"u": "exact", "w": "exact", "q": f"central difference (h={h:.3g} rad/s)"}
-    methods["chi"] = "exact"
     return BodyDerivatives(
         force=values[:3],
         moment=values[3:],
-        states=LONGITUDINAL,
+        states=states,
         jacobian=jacobian,
-        methods=methods,
-        missing=LATERAL,
-        missing_reason=LATERAL_MISSING,
+        methods=dict.fromkeys(states, "exact"),
+        missing=() if lateral else LATERAL,
+        missing_reason="" if lateral else LATERAL_MISSING,
         controls=tuple(names),
-        control_jacobian=rows[:, 3:],
+        control_jacobian=rows[:, n_long:],
         settings={
             "k_L": float(k_L),
             "k_D": float(k_D),
@@ -375,5 +355,4 @@ __all__ = [
     "BodyDerivatives",
     "body_derivatives",
     "sampled_loads",
-    "with_pitch_rate",
 ]

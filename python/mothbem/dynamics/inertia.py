@@ -52,6 +52,14 @@ class Inertia:
         """Pitch moment of inertia, kg m^2."""
         return self.moments[1]
 
+    def tensor(self, chi: float) -> Array:
+        """The inertia tensor (3, 3) in the source's body frame at body angle ``chi`` (rad):
+        ``Ry(chi) diag(I_xx, I_yy, I_zz) Ry(chi)^T``, kg m^2 (its x-z block is the lateral
+        dynamics' ``J``; the body-long frame's products of inertia are taken as 0)."""
+        c, s = np.cos(chi), np.sin(chi)
+        ry = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # v_b = Ry(chi) v_l
+        return np.asarray(ry @ np.diag(self.moments) @ ry.T)
+
     def __repr__(self) -> str:
         how = "estimated: ellipsoidal body + strips" if self.estimated else "from the Body"
         m = ", ".join(f"{v:.4g}" for v in self.moments)

@@ -12,6 +12,11 @@ matrix is ``A = [[X_u/m, X_w/m, X_q/m, X_chi/m], [Z_u/m, ...], [M_u/I_yy, ...], 
 Gravity is the constant ``m g``; the ``-g cos(theta)`` terms of the body-axis form appear here
 as ``X_chi``, ``Z_chi``: the force turning with the wings. The eigenvalues do not depend on the
 frame (the body-axis states are a linear transformation of these).
+
+The lateral equations (:func:`lateral_matrix`), in the same frame turning with the body's yaw
+(not its roll): ``m (dv/dt + u r) = Y``, ``J [dp/dt, dr/dt] = [L, N]`` (``J`` the inertia
+tensor's x-z block in this frame) and ``droll/dt = p``. Gravity enters through ``Y_roll``, the
+wings' force turning with the body; ``u`` is the equilibrium's mean forward speed.
 """
 
 from __future__ import annotations
@@ -34,18 +39,42 @@ def system_matrix(jacobian: Array, mass: float, I_yy: float) -> Array:
 
     Parameters
     ----------
-    jacobian : ndarray, shape (6, 4)
-        ``d (F_x, F_y, F_z, M_x, M_y, M_z) / d (u, w, q, chi)``.
+    jacobian : ndarray, shape (6, 4) or (6, 8)
+        ``d (F_x, F_y, F_z, M_x, M_y, M_z) / d (u, w, q, chi)`` (the first four columns).
     mass : float
         Total mass, kg.
     I_yy : float
         Pitch moment of inertia, kg m^2.
     """
+    jac = np.asarray(jacobian)[:, :4]
     a = np.zeros((4, 4))
-    a[0] = jacobian[0] / mass
-    a[1] = jacobian[2] / mass
-    a[2] = jacobian[4] / I_yy
+    a[0] = jac[0] / mass
+    a[1] = jac[2] / mass
+    a[2] = jac[4] / I_yy
     a[3, 2] = 1.0
+    return a
+
+
+def lateral_matrix(jacobian: Array, mass: float, inertia_xz: Array, u: float) -> Array:
+    """The lateral ``A`` (4, 4) in the states ``(v, p, r, roll)``.
+
+    Parameters
+    ----------
+    jacobian : ndarray, shape (6, 4)
+        ``d (F_x, F_y, F_z, M_x, M_y, M_z) / d (v, p, r, roll)``.
+    mass : float
+        Total mass, kg.
+    inertia_xz : ndarray, shape (2, 2)
+        ``[[J_xx, J_xz], [J_xz, J_zz]]``, the inertia tensor's x-z block in the frame, kg m^2.
+    u : float
+        The equilibrium's mean forward speed, m/s.
+    """
+    jac = np.asarray(jacobian)
+    a = np.zeros((4, 4))
+    a[0] = jac[1] / mass
+    a[0, 2] -= u
+    a[1:3] = np.linalg.solve(np.asarray(inertia_xz), jac[[3, 5]])
+    a[3, 1] = 1.0
     return a
 
 
@@ -121,11 +150,13 @@ def modes_of(
     states: tuple[str, ...],
     scales: Array,
     wingbeat_period: float,
+    group: str = "",
 ) -> tuple[Mode, ...]:
     """The modes of an eigen-decomposition (one per real eigenvalue or complex pair).
 
     ``scales`` divides each state to make it non-dimensional (for the shapes' normalisation).
-    Modes are ordered by kind (oscillatory first), then by ``|Re(lambda)|`` falling.
+    Modes are ordered by kind (oscillatory first), then by ``|Re(lambda)|`` falling; ``group``
+    (e.g. ``"lateral"``) starts each name.
     """
     picked = []
     for i, lam in enumerate(eigenvalues):
@@ -150,7 +181,7 @@ def modes_of(
         re = lam.real
         out.append(
             Mode(
-                name=prefix + kind,
+                name=(f"{group} " if group else "") + prefix + kind,
                 kind=kind,
                 eigenvalue=lam,
                 period=2.0 * math.pi / lam.imag if kind == "oscillatory" else None,
@@ -182,4 +213,4 @@ def controllability_rank(a: Array, b: Array, scales: Array) -> int:
     return int(np.linalg.matrix_rank(c, tol=1e-9 * max(c.shape)))
 
 
-__all__ = ["Mode", "controllability_rank", "modes_of", "system_matrix"]
+__all__ = ["Mode", "controllability_rank", "lateral_matrix", "modes_of", "system_matrix"]

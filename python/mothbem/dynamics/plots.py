@@ -29,7 +29,7 @@ def plot_stability(stab: Any, path: str | os.PathLike[str] | None = None) -> Any
     """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(10.0, 4.2))
+    fig = Figure(figsize=(12.0, 4.6))
     ax, ax2 = fig.subplots(1, 2)
     ev = stab.eigenvalues
     ax.axvline(0.0, color="0.6", lw=0.8)
@@ -45,10 +45,11 @@ def plot_stability(stab: Any, path: str | os.PathLike[str] | None = None) -> Any
     width = 0.8 / max(len(stab.modes), 1)
     x = np.arange(len(stab.states))
     for k, m in enumerate(stab.modes):
-        vals = np.array([abs(m.shape[s]) / ref.state_scale(s) for s in stab.states])
+        vals = np.array([abs(m.shape.get(s, 0.0)) / ref.state_scale(s) for s in stab.states])
         ax2.bar(x + k * width, vals, width, label=m.name)
     ax2.set_xticks(x + width * (len(stab.modes) - 1) / 2)
-    ax2.set_xticklabels(["u/U", "w/U", "q c/U", "chi"])
+    labels = {"q": "q c/U", "p": "p c/U", "r": "r c/U", "chi": "chi", "roll": "roll"}
+    ax2.set_xticklabels([labels.get(s, f"{s}/U") for s in stab.states])
     ax2.set_ylabel("|component| (largest = 1)")
     ax2.set_title("mode shapes")
     ax2.legend(fontsize=8)

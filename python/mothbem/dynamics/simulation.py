@@ -536,7 +536,9 @@ def _averaged_matrix(
     from mothbem.dynamics.linear import system_matrix
 
     keys = ("k_L", "k_D", "aerodynamics", "options", "constants", "body_drag", "inertial")
-    d = body_derivatives(moth, kin, n_samples=n, controls=(), **{k: kw[k] for k in keys})
+    d = body_derivatives(
+        moth, kin, n_samples=n, controls=(), lateral=False, **{k: kw[k] for k in keys}
+    )
     return system_matrix(d.jacobian, inertia.mass, inertia.I_yy)
 
 

@@ -24,6 +24,7 @@ from mothbem.exceptions import InputError, UndefinedPowerWarning
 from mothbem.geometry.morphology import Body, Moth, Wing
 from mothbem.kinematics.series import Kinematics, SampledKinematics
 from mothbem.model.aerodynamics import Aerodynamics
+from mothbem.model.motion import body_array
 from mothbem.model.options import ModelOptions
 from mothbem.model.overflow import largest_coefficient, largest_state, named_overflow
 from mothbem.model.record import KinematicsRecord, unwrap
@@ -842,6 +843,7 @@ class PreparedModel:
         with_power: bool,
         n_samples: int | None = None,
         parallel: bool = True,
+        body: Mapping[str, float] | None = None,
     ) -> dict[str, Any]:
         """:func:`mean_jacobian` of this moth (the same arguments and result), at
         ``n_samples`` (default the model's). ``parallel=False`` runs it on the calling thread
@@ -856,6 +858,9 @@ class PreparedModel:
         """
         n_samples = self.n_samples if n_samples is None else _n_samples(n_samples)
         d = _direction_arrays(directions)
+        extra = {"body": body_array(body)}
+        if "dbody" in d:
+            extra["dbody"] = np.ascontiguousarray(d["dbody"])
         return dict(
             _core.mean_jacobian(
                 self.model,
@@ -872,6 +877,7 @@ class PreparedModel:
                 n_samples,
                 bool(with_power),
                 bool(parallel),
+                **extra,
             )
         )
 
@@ -1071,6 +1077,7 @@ def mean_jacobian(
     constants: Constants | None = None,
     aerodynamics: Aerodynamics | None = None,
     with_power: bool = True,
+    body: Mapping[str, float] | None = None,
 ) -> dict[str, Any]:
     """Exact derivatives of the wingstroke means along given directions (docs/model.md 11).
 
@@ -1093,7 +1100,8 @@ def mean_jacobian(
     directions : dict
         ``dcoeffs`` (P, 7, 7) and ``dn``, ``dbeta_r``, ``dk_L``, ``dk_D`` (P,): the
         derivative keys are ``d`` and the parameter's name (``dk_l``, ``dk_d`` before 0.2, with
-        a DeprecationWarning).
+        a DeprecationWarning); optionally ``dbody`` (P, 5), the directions in the body's
+        motion :data:`~mothbem.model.motion.BODY_MOTION` ``(v, p, q, r, roll)``.
     k_L : float
         Lift factor, as for :func:`evaluate_batch`.
     k_D : float
@@ -1108,6 +1116,9 @@ def mean_jacobian(
         The coefficient set, as for :func:`evaluate_batch`.
     with_power : bool
         Also the powers' derivatives, as for :func:`evaluate_batch`.
+    body : mapping of str to float, optional
+        The body's motion beyond the kinematics' series (docs/model.md section 12): any of
+        ``v`` (m/s), ``p``, ``q``, ``r`` (rad/s) and ``roll`` (rad); default all 0.
 
     Returns
     -------
@@ -1128,7 +1139,9 @@ def mean_jacobian(
         constants=constants,
         aerodynamics=aerodynamics,
     )
-    return kernel.jacobian(coeffs, n, beta_r, directions, k_L=k_L, k_D=k_D, with_power=with_power)
+    return kernel.jacobian(
+        coeffs, n, beta_r, directions, k_L=k_L, k_D=k_D, with_power=with_power, body=body
+    )
 
 
 _DIRECTION_KEYS = ("dcoeffs", "dn", "dbeta_r", "dk_L", "dk_D")
@@ -1153,12 +1166,13 @@ def _direction_arrays(directions: Any) -> dict[str, NDArray[np.float64]]:
                 raise InputError(f"directions: give {new!r} only ({old!r} is its old spelling)")
             deprecated(f"directions[{old!r}]", f"directions[{new!r}]", "mean_jacobian", 5)
             d[new] = d.pop(old)
-    wrong = sorted(set(_DIRECTION_KEYS) ^ set(d))
+    wrong = sorted((set(_DIRECTION_KEYS) ^ set(d)) - {"dbody"})
     if wrong:
         raise InputError(
             f"directions has missing or unknown key(s) {wrong}; it takes {list(_DIRECTION_KEYS)}"
         )
-    return {k: _f64(f"directions[{k!r}]", d[k], 3 if k == "dcoeffs" else 1) for k in d}
+    ndim = {"dcoeffs": 3, "dbody": 2}
+    return {k: _f64(f"directions[{k!r}]", d[k], ndim.get(k, 1)) for k in d}
 
 
 __all__ = [

@@ -31,6 +31,7 @@ from mothbem.model.evaluation import (
     term_forces,
     warn_undefined_power,
 )
+from mothbem.model.motion import BODY_STATES, state_directions
 from mothbem.model.record import KinematicsRecord
 
 Array = NDArray[np.float64]
@@ -80,7 +81,8 @@ class Sensitivity:
     Attributes
     ----------
     names : tuple of str
-        The parameters (columns), with :attr:`point` their values (Hz, rad, or 1).
+        The parameters (columns), with :attr:`point` their values (Hz, rad, 1, or for the
+        body states m/s, rad/s, rad).
     outputs : tuple of str
         The outputs (rows, :data:`OUTPUTS`), with :attr:`values` their values.
     jacobian : ndarray, shape (len(outputs), len(names))
@@ -191,8 +193,11 @@ def sensitivity(
     wrt : sequence of str, optional
         The parameters: trim unknowns (:data:`mothbem.equilibrium.bounds.PARAMETERS`) and the
         coefficients of the set (:meth:`Aerodynamics.coefficients`: the linear ones, and
-        ``"wagner.scale"`` when its Wagner delay is on); default :data:`DEFAULT_WRT`, the
-        trim's twelve default unknowns.
+        ``"wagner.scale"`` when its Wagner delay is on) and the body's states
+        (:data:`mothbem.model.motion.BODY_STATES`: ``"u"``, ``"v"``, ``"w"`` in m/s, ``"p"``,
+        ``"q"``, ``"r"`` in rad/s, ``"chi"`` and ``"roll"`` in rad, each from the
+        kinematics' own motion, where ``v``, ``p``, ``q``, ``r`` and ``roll`` are 0); default
+        :data:`DEFAULT_WRT`, the trim's twelve default unknowns.
     k_L : float, optional
         Trim factor on lift at the point; default 1 (or a record's).
     k_D : float, optional
@@ -240,7 +245,8 @@ def sensitivity(
     names = _names(wrt, aero)
     kin = kin.with_condition(condition)
     trim_names = [n for n in names if n in PARAMETERS]
-    coef_names = [n for n in names if n not in PARAMETERS]
+    body_names = [n for n in names if n in BODY_STATES]
+    coef_names = [n for n in names if n not in PARAMETERS and n not in BODY_STATES]
     table = np.array(kin.as_array(), dtype=float)
     pp = np.array([kin.pp(v) for v in VARIABLES[:5]])
     kw: dict[str, Any] = {
@@ -249,22 +255,16 @@ def sensitivity(
         "constants": constants,
         "aerodynamics": aerodynamics,
     }
-    jac = mean_jacobian(
-        moth,
-        table,
-        kin.n,
-        kin.beta_r,
-        # (one direction at least: the pass also gives the values)
-        parameter_directions(table, pp, trim_names or ["k_L"]),
-        k_L=k_L,
-        k_D=k_D,
-        **kw,
-    )
-    d_means = np.asarray(jac["jacobian"])[:, : len(trim_names)]
+    # (one direction at least: the pass also gives the values)
+    directions = parameter_directions(table, pp, trim_names or ["k_L"])
+    if body_names:
+        directions = _joined(directions, len(trim_names), state_directions(body_names))
+    jac = mean_jacobian(moth, table, kin.n, kin.beta_r, directions, k_L=k_L, k_D=k_D, **kw)
+    d_means = np.asarray(jac["jacobian"])[:, : len(trim_names) + len(body_names)]
     if coef_names:
         cols = _coefficient_columns(moth, kin, coef_names, aero, k_L, k_D, kw)
         d_means = np.hstack([d_means, cols])
-    order = [(trim_names + coef_names).index(n) for n in names]
+    order = [(trim_names + body_names + coef_names).index(n) for n in names]
     c = constants or Constants()
     weight = moth.body.mass * c.g
     values, rows = _with_residuals(np.asarray(jac["values"]), d_means[:, order], weight, moth)
@@ -290,7 +290,7 @@ def _names(wrt: Sequence[str] | None, aero: Aerodynamics) -> list[str]:
     if not isinstance(wrt, Sequence) or not all(isinstance(n, str) for n in wrt):
         raise InputError(f"wrt must be a sequence of parameter names (str), got {wrt!r}")
     names = list(wrt)
-    known = list(PARAMETERS) + list(aero.coefficients())
+    known = list(PARAMETERS) + list(BODY_STATES) + list(aero.coefficients())
     unknown = [n for n in names if n not in known]
     if unknown:
         hint = ""
@@ -351,7 +351,16 @@ def _with_residuals(values: Array, d: Array, weight: float, moth: Moth) -> tuple
     return np.concatenate([res_v, values]), np.vstack([res_d, d])
 
 
+def _joined(trim: dict[str, Any], k: int, body: dict[str, Array]) -> dict[str, Array]:
+    """The first ``k`` trim directions (no body motion) followed by the body states'."""
+    out = {key: np.concatenate([np.asarray(trim[key])[:k], body[key]]) for key in trim}
+    out["dbody"] = np.concatenate([np.zeros((k, body["dbody"].shape[1])), body["dbody"]])
+    return out
+
+
 def _value(name: str, kin: Kinematics, k_L: float, k_D: float, aero: Aerodynamics) -> float:
+    if name in BODY_STATES:
+        return kin.mean(name) if name in ("u", "w", "chi") else 0.0
     if name in ("k_L", "k_D"):
         return k_L if name == "k_L" else k_D
     if name in ("n", "beta_r"):
