@@ -39,7 +39,8 @@ def test_report_stability_section(tmp_path):
     assert p.returncode == 0, p.stderr
     html = page.read_text()
     assert "Flight dynamics at recorded speed" in html
-    assert "lateral modes not analysed" in html and "estimated" in html
+    assert "lateral modes: analysed" in html and "estimated" in html
+    assert "controllability rank 4 of 8" in html
     # the library on the same trim (the report's: n_zeros 1, seed 0, defaults)
     moth, kin = mb.read_moth(MOTH), mb.read_kinematics(KIN).kinematics
     with warnings.catch_warnings():

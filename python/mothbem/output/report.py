@@ -740,8 +740,8 @@ def stability_sections(
         how = "estimated (ellipsoidal body + strips)" if inertia.estimated else "from the moth"
         notes = [
             f"mass {inertia.mass * 1e3:.4g} g; I_yy {inertia.I_yy:.4g} kg m^2, {how}; "
-            f"controllability rank {st.controllable} of 4",
-            f"lateral modes not analysed: {st.lateral_note}",
+            f"controllability rank {st.controllable} of {len(st.states)}",
+            f"lateral modes: {st.lateral_note}",
         ]
         if not st.equilibrium:
             eps = ", ".join(f"{e:+.3g}" for e in st.residuals)
