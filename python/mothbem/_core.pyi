@@ -221,6 +221,15 @@ def mean_jacobian(
     body: _F64 | None = None,
     dbody: _F64 | None = None,
 ) -> _MeanJacobian: ...
+def sample_loads(
+    model: Model,
+    states: _F64,
+    period: float,
+    beta_r: float,
+    k_l: float,
+    k_d: float,
+    body: _F64,
+) -> dict[str, _F64]: ...
 def evaluate_batch_states(
     model: Model,
     states: list[_F64],

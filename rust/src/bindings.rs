@@ -440,6 +440,40 @@ fn states_arg(states: &PyReadonlyArray3<f64>, period: f64, beta_r: f64) -> PyRes
     States::from_data(data, period, beta_r).map_err(err)
 }
 
+/// The instantaneous loads at sampled states `(7, 3, N)` with the body's motion `body` (N, 5:
+/// v, p, q, r, roll) at each sample, each wing in its own airflow (docs/model.md section 12):
+/// `(N, 12)`, the wings' aerodynamic force and moment, their inertial force and the body's drag.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn sample_loads<'py>(
+    py: Python<'py>, model: &Bound<'py, PyModel>, states: PyReadonlyArray3<f64>, period: f64,
+    beta_r: f64, k_l: f64, k_d: f64, body: PyReadonlyArray2<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let m = model.get();
+        let st = states_arg(&states, period, beta_r)?;
+        let shape = body.shape().to_vec();
+        if shape[1] != 5 {
+            return Err(input_err(format!(
+                "body must have shape (N, 5) (v, p, q, r, roll), got {shape:?}"
+            )));
+        }
+        let b = body.as_slice().map_err(|_| input_err("body must be contiguous"))?;
+        let bodies: Vec<tangent::Body> = b
+            .chunks(5)
+            .map(|c| tangent::Body::from_array([c[0], c[1], c[2], c[3], c[4]]))
+            .collect();
+        let rows = py
+            .detach(|| tangent::sample_loads(&m.moth, &st, &bodies, k_l, k_d, &m.consts, &m.opts))
+            .map_err(err)?;
+        let n = rows.len();
+        let flat: Vec<f64> = rows.into_iter().flatten().collect();
+        let d = PyDict::new(py);
+        d.set_item("loads", flat.into_pyarray(py).reshape([n, 12])?)?;
+        Ok(d)
+    })
+}
+
 /// One evaluation from sampled states (7, 3, N) over one period.
 #[pyfunction]
 #[pyo3(signature = (model, states, period, beta_r, k_l, k_d, with_power=true))]
@@ -685,6 +719,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate_batch_states, m)?)?;
     m.add_function(wrap_pyfunction!(term_forces, m)?)?;
     m.add_function(wrap_pyfunction!(mean_jacobian, m)?)?;
+    m.add_function(wrap_pyfunction!(sample_loads, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(simd_levels, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;

@@ -4,11 +4,14 @@ controller, and the written trajectory read back."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import mothbem as mb
-from mothbem.dynamics.derivatives import LONGITUDINAL
+from mothbem.dynamics.derivatives import LATERAL, LONGITUDINAL
+from mothbem.dynamics.inertia import moth_inertia
 
 from .conftest import flat
 
@@ -148,3 +151,49 @@ def test_bad_input(moth, hover_trim):
         mb.simulate(moth, hover_trim, wingbeats=0)
     with pytest.raises(mb.InputError, match="integrator"):
         mb.simulate(moth, hover_trim, wingbeats=1, integrator="euler")
+
+
+def test_six_dof_flight_without_lateral_disturbance_is_the_longitudinal(moth, forward_trim):
+    # a lateral state named at 0 flies six degrees of freedom with each wing in its own
+    # airflow; the mirror-image airflow keeps the lateral states at 0 and the longitudinal
+    # ones on the longitudinal flight's path (the fast kernel's mirror rule)
+    pert = {"u": 0.02, "q": 0.5}
+    a = mb.simulate(moth, forward_trim, wingbeats=3, perturbation=pert)
+    b = mb.simulate(moth, forward_trim, wingbeats=3, perturbation={**pert, "v": 0.0})
+    assert b.states == ("u", "w", "q", "chi", "v", "p", "r", "roll") and a.states == LONGITUDINAL
+    scale = np.array([1.0, 1.0, 10.0, 0.1])
+    np.testing.assert_allclose(b.state[:, :4] / scale, a.state / scale, rtol=0, atol=1e-9)
+    assert np.all(b.state[:, 4:] == 0.0) and np.all(b.position[:, 1] == 0.0)
+    frame = b.to_pandas()
+    assert {"v_m_s", "roll_rad", "y_m"} <= set(frame.columns)
+
+
+@pytest.mark.parametrize("which", ["hover_trim", "forward_trim"])
+def test_averaging_theorem_lateral(moth, which, request):
+    # issue 22 point 3 for the lateral modes: started along a lateral mode's eigenvector, the
+    # six-degree-of-freedom flight's wingbeat means grow per wingbeat as exp(Re(lambda) T)
+    # within 10 %. The theorem needs every mode of the block slow against the wingbeat; the
+    # example's own lateral fast subsidence halves in a tenth of a wingbeat (docs/dynamics.md
+    # section 8), so the check flies a moth with 100 times its moments of inertia, whose
+    # lateral modes all take more than a wingbeat
+    trim = request.getfixturevalue(which)
+    moments = moth_inertia(moth, trim.best.kinematics).moments
+    heavy = dataclasses.replace(
+        moth, body=dataclasses.replace(moth.body, inertia=tuple(100.0 * x for x in moments))
+    )
+    n, wingbeats, amplitude = 128, 5, 1e-3
+    s = mb.stability(heavy, trim, n_samples=n)
+    ref = mb.simulate(heavy, trim, wingbeats=wingbeats + 1, n_samples=n, perturbation={"v": 0.0})
+    left = np.linalg.inv(s.eigenvectors)
+    lateral = [m for m in s.modes if m.name.startswith("lateral")]
+    assert len(lateral) == 3
+    for m in lateral:
+        assert abs(m.eigenvalue.real) * m.wingbeat_period <= np.log(2)  # resolved
+        i = int(np.argmin(np.abs(s.eigenvalues - m.eigenvalue)))
+        v = np.array([m.shape[x] for x in LATERAL])
+        pert = dict(zip(LATERAL, (amplitude * v.real).tolist()))
+        sim = mb.simulate(heavy, trim, wingbeats=wingbeats + 1, n_samples=n, perturbation=pert)
+        c = (sim.wingbeat_mean - ref.wingbeat_mean) @ left[i]
+        factor = abs(c[wingbeats] / c[1]) ** (1.0 / (wingbeats - 1))
+        expected = float(np.exp(m.eigenvalue.real * s.wingbeat_period))
+        assert factor == pytest.approx(expected, rel=0.10), m.name

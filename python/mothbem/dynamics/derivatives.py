@@ -208,6 +208,39 @@ def sampled_loads(
     return np.hstack([force, moment])
 
 
+def sampled_lateral_loads(
+    model: PreparedModel,
+    states: Array,
+    body: Array,
+    period: float,
+    beta_r: float,
+    k_L: float,
+    k_D: float,
+    *,
+    body_drag: bool,
+    inertial: bool,
+) -> Array:
+    """:func:`sampled_loads` with the body's motion ``body`` (N, 5: ``v``, ``p``, ``q``, ``r``,
+    ``roll``; :data:`mothbem.model.motion.BODY_MOTION`) at each sample, each wing in its own
+    airflow (docs/model.md section 12): shape (N, 6)."""
+    raw = _core.sample_loads(
+        model.model,
+        np.ascontiguousarray(states),
+        period,
+        beta_r,
+        k_L,
+        k_D,
+        np.ascontiguousarray(body, dtype=float),
+    )
+    loads = np.asarray(raw["loads"])
+    force = loads[:, 0:3].copy()
+    if body_drag:
+        force += loads[:, 9:12]
+    if inertial:
+        force += loads[:, 6:9]
+    return np.hstack([force, loads[:, 3:6]])
+
+
 def body_derivatives(
     moth: Moth,
     kinematics: Kinematics,
@@ -354,5 +387,6 @@ __all__ = [
     "LONGITUDINAL",
     "BodyDerivatives",
     "body_derivatives",
+    "sampled_lateral_loads",
     "sampled_loads",
 ]

@@ -73,21 +73,32 @@ def plot_simulation(sim: Any, path: str | os.PathLike[str] | None = None) -> Any
     """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(10.0, 6.0))
-    axes = fig.subplots(2, 3).ravel()
+    lateral = len(sim.states) > 4
+    fig = Figure(figsize=(13.0, 8.0) if lateral else (10.0, 6.0))
+    axes = fig.subplots(3, 4).ravel() if lateral else fig.subplots(2, 3).ravel()
     labels = {"u": "u, m/s", "w": "w, m/s", "q": "q, rad/s", "chi": "chi, deg"}
+    labels.update({"v": "v, m/s", "p": "p, rad/s", "r": "r, rad/s", "roll": "roll, deg"})
     for ax, s in zip(axes, sim.states):
-        k = 180.0 / np.pi if s == "chi" else 1.0
+        k = 180.0 / np.pi if s in ("chi", "roll") else 1.0
         ax.plot(sim.t, sim.state[:, sim.states.index(s)] * k, lw=0.6, color="0.5")
         ax.plot(sim.wingbeat_t, sim.wingbeat_mean[:, sim.states.index(s)] * k, "o-", ms=2)
         ax.set_xlabel("t, s")
         ax.set_ylabel(labels[s])
-    axes[4].plot(sim.position[:, 0], -sim.position[:, 2])
-    axes[4].set_xlabel("x (forward), m")
-    axes[4].set_ylabel("height, m")
-    axes[4].set_aspect("equal", adjustable="datalim")
-    axes[5].axis("off")
-    axes[5].text(0.0, 0.5, f"status: {sim.status}\n{sim.message}", fontsize=8, wrap=True)
+    n = len(sim.states)
+    axes[n].plot(sim.position[:, 0], -sim.position[:, 2])
+    axes[n].set_xlabel("x (forward), m")
+    axes[n].set_ylabel("height, m")
+    axes[n].set_aspect("equal", adjustable="datalim")
+    if lateral:
+        axes[n + 1].plot(sim.position[:, 0], sim.position[:, 1])
+        axes[n + 1].set_xlabel("x (forward), m")
+        axes[n + 1].set_ylabel("y (right), m")
+        axes[n + 1].set_aspect("equal", adjustable="datalim")
+    status = axes[n + 2] if lateral else axes[n + 1]
+    for ax in axes[n + 2 :] if lateral else ():
+        ax.axis("off")
+    status.axis("off")
+    status.text(0.0, 0.5, f"status: {sim.status}\n{sim.message}", fontsize=8, wrap=True)
     fig.tight_layout()
     _save(fig, path)
     return fig

@@ -1,4 +1,4 @@
-"""``mb.simulate``: wingbeat-resolved longitudinal flight of a rigid moth (docs/dynamics.md 6).
+"""``mb.simulate``: wingbeat-resolved flight of a rigid moth (docs/dynamics.md 6).
 
 The body's equations of motion in the source's body frame (x forward along the horizontal, z
 down; :mod:`mothbem.dynamics.linear`) are integrated with the kernel's **instantaneous** loads
@@ -9,6 +9,14 @@ series; the body's pitch ``chi`` and rate ``q`` and its speeds ``u``, ``w`` are 
 kinematics' own ``chi(t)``, ``u(t)``, ``w(t)`` give only the start). The body's angular
 acceleration is left out of the wings' kinematic input (as the model leaves the body's
 acceleration out of its added mass).
+
+With a lateral state in the perturbation the flight has six degrees of freedom: the states
+``(u, w, q, chi, v, p, r, roll)``, the kernel's loads with each wing in its own airflow
+(:func:`~mothbem.dynamics.derivatives.sampled_lateral_loads`), and the equations of
+:mod:`mothbem.dynamics.linear` in a frame that turns with the body's yaw: ``m (du/dt - r v) =
+X``, ``m (dv/dt + r u) = Y``, ``m dw/dt = Z + m g``, ``I_yy dq/dt = M``, ``J (dp/dt, dr/dt) =
+(L, N)``, ``dchi/dt = q``, ``droll/dt = p`` (the gyroscopic terms, of second order in the rates,
+left out, as the linear model leaves them).
 
 Two integrators:
 
@@ -33,7 +41,13 @@ from numpy.typing import NDArray
 
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.conventions.constants import Constants
-from mothbem.dynamics.derivatives import CONTROLS, LONGITUDINAL, sampled_loads
+from mothbem.dynamics.derivatives import (
+    CONTROLS,
+    LATERAL,
+    LONGITUDINAL,
+    sampled_lateral_loads,
+    sampled_loads,
+)
 from mothbem.dynamics.inertia import Inertia, moth_inertia
 from mothbem.exceptions import InputError, MothbemError
 from mothbem.geometry.morphology import Moth
@@ -61,14 +75,15 @@ class Simulation:
     t : ndarray, shape (M,)
         Times, s.
     states : tuple of str
-        ``("u", "w", "q", "chi")``.
-    state : ndarray, shape (M, 4)
-        The state at ``t`` (m/s, m/s, rad/s, rad).
+        ``("u", "w", "q", "chi")``, and ``("v", "p", "r", "roll")`` after them when lateral.
+    state : ndarray, shape (M, len(states))
+        The state at ``t`` (m/s, m/s, rad/s, rad, m/s, rad/s, rad/s, rad).
     position : ndarray, shape (M, 3)
-        The COM in the earth frame (x forward, y right, z down; origin at the start), m.
+        The COM in the earth frame (x forward, y right, z down; origin at the start, the
+        heading integrated from the yaw rate), m.
     wingbeat_t : ndarray, shape (K,)
         Start of each completed wingbeat, s.
-    wingbeat_mean : ndarray, shape (K, 4)
+    wingbeat_mean : ndarray, shape (K, len(states))
         The state's mean over each wingbeat.
     status : str
         ``"ok"``, or ``"diverged"`` when the state left :attr:`bounds` (the arrays stop there;
@@ -106,12 +121,15 @@ class Simulation:
         return int(self.wingbeat_t.shape[0])
 
     def to_pandas(self) -> Any:
-        """The time series: ``t_s``, ``u_m_s``, ``w_m_s``, ``q_rad_s``, ``chi_rad``, ``x_m``,
-        ``z_m`` (earth frame)."""
+        """The time series: ``t_s``, ``u_m_s``, ``w_m_s``, ``q_rad_s``, ``chi_rad`` (and
+        ``v_m_s``, ``p_rad_s``, ``r_rad_s``, ``roll_rad`` when lateral), ``x_m``, ``z_m`` (and
+        ``y_m``) (earth frame)."""
         import pandas as pd
 
-        cols = dict(zip(_COLUMNS[:4], self.state.T))
+        cols = dict(zip(_COLUMNS, self.state.T))
         cols["x_m"] = self.position[:, 0]
+        if len(self.states) > 4:
+            cols["y_m"] = self.position[:, 1]
         cols["z_m"] = self.position[:, 2]
         return pd.DataFrame(cols, index=pd.Index(self.t, name="t_s"))
 
@@ -120,7 +138,7 @@ class Simulation:
         import pandas as pd
 
         return pd.DataFrame(
-            dict(zip(_COLUMNS[:4], self.wingbeat_mean.T)),
+            dict(zip(_COLUMNS, self.wingbeat_mean.T)),
             index=pd.Index(self.wingbeat_t, name="t_s"),
         )
 
@@ -144,7 +162,7 @@ class Simulation:
         )
 
 
-_COLUMNS = ("u_m_s", "w_m_s", "q_rad_s", "chi_rad")
+_COLUMNS = ("u_m_s", "w_m_s", "q_rad_s", "chi_rad", "v_m_s", "p_rad_s", "r_rad_s", "roll_rad")
 
 
 @dataclass
@@ -160,6 +178,9 @@ class _Flight:
     body_drag: bool
     inertial: bool
     calls: int = 0
+    #: The lateral block of the inertia tensor, ``[[J_xx, J_xz], [J_xz, J_zz]]`` (kg m^2);
+    #: None for a longitudinal flight.
+    lateral: Array | None = None
 
     def base_states(self, kin: Kinematics, t: Array) -> Array:
         """The kinematic input at phases ``t`` (s from the wingbeat's start), body rows later:
@@ -172,27 +193,46 @@ class _Flight:
             out[_ROW["beta"], d] = kin("beta", t, d) + kin("chi", t, d)
         return out
 
+    @property
+    def states(self) -> tuple[str, ...]:
+        return LONGITUDINAL if self.lateral is None else LONGITUDINAL + LATERAL
+
     def rates(self, base: Array, x: Array, kin: Kinematics) -> Array:
-        """``dx/dt`` (n, 4) of the states ``x`` (n, 4) at the base input's phases."""
+        """``dx/dt`` (n, k) of the states ``x`` (n, k) at the base input's phases."""
         s = base.copy()
-        u, w, q, chi = x.T
+        u, w, q, chi = x[:, :4].T
         s[_ROW["chi"], 0], s[_ROW["chi"], 1] = chi, q
         s[_ROW["beta"], 0] -= chi
         s[_ROW["beta"], 1] -= q
         s[_ROW["u"], 0], s[_ROW["w"], 0] = u, w
-        loads = sampled_loads(
-            self.kernel,
-            s,
-            kin.period,
-            kin.beta_r,
-            self.k_L,
-            self.k_D,
-            body_drag=self.body_drag,
-            inertial=self.inertial,
-        )
+        args = (kin.period, kin.beta_r, self.k_L, self.k_D)
+        switches = {"body_drag": self.body_drag, "inertial": self.inertial}
         self.calls += 1
+        if self.lateral is None:
+            loads = sampled_loads(self.kernel, s, *args, **switches)
+            return np.column_stack(
+                [
+                    loads[:, 0] / self.mass,
+                    loads[:, 2] / self.mass + self.g,
+                    loads[:, 4] / self.I_yy,
+                    q,
+                ]
+            )
+        v, p, r, roll = x[:, 4:].T
+        body = np.column_stack([v, p, np.zeros_like(p), r, roll])
+        loads = sampled_lateral_loads(self.kernel, s, body, *args, **switches)
+        pr = np.linalg.solve(self.lateral, loads[:, [3, 5]].T).T
         return np.column_stack(
-            [loads[:, 0] / self.mass, loads[:, 2] / self.mass + self.g, loads[:, 4] / self.I_yy, q]
+            [
+                loads[:, 0] / self.mass + r * v,
+                loads[:, 2] / self.mass + self.g,
+                loads[:, 4] / self.I_yy,
+                q,
+                loads[:, 1] / self.mass - r * u,
+                pr[:, 0],
+                pr[:, 1],
+                p,
+            ]
         )
 
 
@@ -243,7 +283,8 @@ def _collocate(
     h = kin.period / n
     t = np.arange(n + 1, dtype=np.float64) * h
     base = flight.base_states(kin, t)
-    eye = np.eye(4)
+    k = x0.shape[0]
+    eye = np.eye(k)
     p = np.linalg.inv(eye - 0.5 * h * a)
     q = p @ (eye + 0.5 * h * a)
     x = np.repeat(x0[None, :], n + 1, axis=0) if guess is None else guess + (x0 - guess[0])
@@ -252,7 +293,7 @@ def _collocate(
         f = flight.rates(base, x, kin)
         g = x[1:] - x[:-1] - 0.5 * h * (f[1:] + f[:-1])
         pg = g @ p.T
-        d = np.zeros((n + 1, 4))
+        d = np.zeros((n + 1, k))
         for i in range(1, n + 1):
             d[i] = q @ d[i - 1] - pg[i - 1]
         x = x + d
@@ -273,11 +314,15 @@ def _periodic_offset(flight: _Flight, kin: Kinematics, x_ref: Array, n: int) -> 
     base = flight.base_states(kin, np.arange(n, dtype=np.float64) * h)
     f = flight.rates(base, np.tile(x_ref, (n, 1)), kin)
     f0 = f - f.mean(axis=0)
-    v = np.concatenate([np.zeros((1, 4)), np.cumsum(0.5 * h * (f0[1:] + f0[:-1]), axis=0)])
+    k = x_ref.shape[0]
+    v = np.concatenate([np.zeros((1, k)), np.cumsum(0.5 * h * (f0[1:] + f0[:-1]), axis=0)])
     v -= v.mean(axis=0)
-    chi = np.concatenate([[0.0], np.cumsum(0.5 * h * (v[1:, 2] + v[:-1, 2]))])
-    chi -= chi.mean()
-    return np.array([v[0, 0], v[0, 1], v[0, 2], chi[0]])
+    out = v[0].copy()
+    # the attitudes from their rates: chi from q, and roll from p
+    for angle, rate in ((3, 2), (7, 5))[: 1 if k == 4 else 2]:
+        a = np.concatenate([[0.0], np.cumsum(0.5 * h * (v[1:, rate] + v[:-1, rate]))])
+        out[angle] = a[0] - a.mean()
+    return out
 
 
 def _ivp_wingbeat(flight: _Flight, kin: Kinematics, x0: Array, n: int, rtol: float) -> Array:
@@ -300,7 +345,7 @@ def _ivp_wingbeat(flight: _Flight, kin: Kinematics, x0: Array, n: int, rtol: flo
         max_step=kin.period / 16,
     )
     if sol.status != 0 or sol.y.shape[1] != n + 1:
-        return np.full((n + 1, 4), np.nan)
+        return np.full((n + 1, x0.shape[0]), np.nan)
     return np.asarray(sol.y.T)
 
 
@@ -308,13 +353,15 @@ def _outside(x: Array, x_ref: Array, bounds: Mapping[str, float]) -> str | None:
     """Which bound the states ``x`` (n, 4) leave, or None."""
     if not np.all(np.isfinite(x)):
         return "the state became non-finite"
-    speed = np.hypot(x[:, 0] - x_ref[0], x[:, 1] - x_ref[1])
+    dx = x - x_ref
+    speed = np.sqrt(dx[:, 0] ** 2 + dx[:, 1] ** 2 + (dx[:, 4] ** 2 if x.shape[1] > 4 else 0.0))
     if speed.max() > bounds["speed"]:
         return f"the speed changed by more than {bounds['speed']} m/s"
-    if np.abs(x[:, 2]).max() > bounds["q"]:
-        return f"the pitch rate exceeded {bounds['q']} rad/s"
-    if np.abs(x[:, 3] - x_ref[3]).max() > bounds["chi"]:
-        return f"the pitch attitude changed by more than {math.degrees(bounds['chi']):.0f} deg"
+    rates, angles = ([2], [3]) if x.shape[1] == 4 else ([2, 5, 6], [3, 7])
+    if np.abs(x[:, rates]).max() > bounds["q"]:
+        return f"a rotation rate exceeded {bounds['q']} rad/s"
+    if np.abs(dx[:, angles]).max() > bounds["chi"]:
+        return f"an attitude changed by more than {math.degrees(bounds['chi']):.0f} deg"
     return None
 
 
@@ -339,7 +386,8 @@ def simulate(
     bounds: Mapping[str, float] | None = None,
     start: str = "periodic",
 ) -> Simulation:
-    """Wingbeat-resolved longitudinal flight from the point's mean state (module docstring).
+    """Wingbeat-resolved flight from the point's mean state (module docstring): longitudinal,
+    or with six degrees of freedom when ``perturbation`` names a lateral state.
 
     Parameters
     ----------
@@ -351,12 +399,14 @@ def simulate(
     wingbeats : int
         Wingbeats to simulate (>= 1).
     perturbation : mapping of str to float, optional
-        Offsets of the start state, SI: ``{"u": 0.05, "q": 0.5}`` (m/s, m/s, rad/s, rad).
+        Offsets of the start state, SI: ``{"u": 0.05, "q": 0.5}`` (m/s, m/s, rad/s, rad); a
+        lateral state (``"v"``, ``"p"``, ``"r"``, ``"roll"``: m/s, rad/s, rad/s, rad), even at
+        0, makes the flight six-degree-of-freedom.
     controller : callable, optional
         Called after each wingbeat with its mean state (``{"u": ..., "w": ..., "q": ...,
-        "chi": ..., "wingbeat": k}``); returns changes of the kinematic parameters
-        (:data:`~mothbem.dynamics.derivatives.CONTROLS`, offsets from the start kinematics, Hz
-        or rad) for the next wingbeat.
+        "chi": ..., "wingbeat": k}``, and the lateral states when simulated); returns
+        changes of the kinematic parameters (:data:`~mothbem.dynamics.derivatives.CONTROLS`,
+        offsets from the start kinematics, Hz or rad) for the next wingbeat.
     condition : "recorded" or float, optional
         As for :func:`mothbem.stability`.
     k_L : float, optional
@@ -413,13 +463,23 @@ def simulate(
         finite_scalar(f"bounds[{key!r}]", value, positive=True)
     c = kw["constants"] or Constants()
     inertia = moth_inertia(moth, kin, c)
+    delta, lateral = _perturbation(perturbation)
     flight = _flight(moth, kw, c, inertia)
     x_ref = np.array([kin.mean("u"), kin.mean("w"), 0.0, kin.mean("chi")])
-    offset = _periodic_offset(flight, kin, x_ref, n_samples) if start == "periodic" else 0.0
-    x0 = x_ref + offset + _perturbation(perturbation)
-    a = _averaged_matrix(moth, kin, kw, inertia, n_samples) if integrator == "collocation" else None
     u_ref = 2.0 * kin.pp("phi") * kin.n * moth.wing.r2
-    scales = np.array([u_ref, u_ref, u_ref / moth.wing.mean_chord, 1.0])
+    rate = u_ref / moth.wing.mean_chord
+    scales = np.array([u_ref, u_ref, rate, 1.0])
+    if lateral:
+        flight.lateral = inertia.tensor(kin.mean("chi"))[np.ix_([0, 2], [0, 2])]
+        x_ref = np.concatenate([x_ref, np.zeros(4)])
+        scales = np.concatenate([scales, [u_ref, rate, rate, 1.0]])
+    else:
+        delta = delta[:4]
+    offset = _periodic_offset(flight, kin, x_ref, n_samples) if start == "periodic" else 0.0
+    x0 = x_ref + offset + delta
+    a = None
+    if integrator == "collocation":
+        a = _averaged_matrix(moth, kin, kw, inertia, n_samples, lateral)
     run = _Run(flight, kin, n_samples, scales, a, rtol, x_ref, bnd)
     status, message = run.fly(x0, wingbeats, controller)
     settings = {
@@ -475,7 +535,7 @@ class _Run:
             self.means.append(x[:-1].mean(axis=0))
             t0 += current.period
             if controller is not None and k + 1 < wingbeats:
-                mean = dict(zip(LONGITUDINAL, map(float, self.means[-1])), wingbeat=k)
+                mean = dict(zip(self.flight.states, map(float, self.means[-1])), wingbeat=k)
                 current = _controlled(self.kin, controller(mean))
         return "ok", f"{wingbeats} wingbeats"
 
@@ -484,11 +544,12 @@ class _Run:
     ) -> Simulation:
         """The Simulation of what was flown."""
         t, state = np.concatenate(self.ts), np.concatenate(self.xs)
-        means = np.array(self.means).reshape(-1, 4)
+        k = len(self.flight.states)
+        means = np.array(self.means).reshape(-1, k)
         settings = {**settings, "kernel_calls": self.flight.calls}
         return Simulation(
             t,
-            LONGITUDINAL,
+            self.flight.states,
             state,
             _positions(t, state),
             np.array(self.starts),
@@ -529,44 +590,63 @@ def _flight(moth: Moth, kw: Mapping[str, Any], c: Constants, inertia: Inertia) -
 
 
 def _averaged_matrix(
-    moth: Moth, kin: Kinematics, kw: Mapping[str, Any], inertia: Inertia, n: int
+    moth: Moth, kin: Kinematics, kw: Mapping[str, Any], inertia: Inertia, n: int, lateral: bool
 ) -> Array:
     """The averaged system matrix at the start (the collocation's Newton preconditioner)."""
     from mothbem.dynamics.derivatives import body_derivatives
-    from mothbem.dynamics.linear import system_matrix
+    from mothbem.dynamics.linear import lateral_matrix, system_matrix
 
     keys = ("k_L", "k_D", "aerodynamics", "options", "constants", "body_drag", "inertial")
     d = body_derivatives(
-        moth, kin, n_samples=n, controls=(), lateral=False, **{k: kw[k] for k in keys}
+        moth, kin, n_samples=n, controls=(), lateral=lateral, **{k: kw[k] for k in keys}
     )
-    return system_matrix(d.jacobian, inertia.mass, inertia.I_yy)
+    a = system_matrix(d.jacobian, inertia.mass, inertia.I_yy)
+    if not lateral:
+        return a
+    j = inertia.tensor(kin.mean("chi"))[np.ix_([0, 2], [0, 2])]
+    out = np.zeros((8, 8))
+    out[:4, :4] = a
+    out[4:, 4:] = lateral_matrix(d.jacobian[:, 4:], inertia.mass, j, kin.mean("u"))
+    return out
 
 
-def _perturbation(perturbation: Mapping[str, float] | None) -> Array:
-    out = np.zeros(4)
+def _perturbation(perturbation: Mapping[str, float] | None) -> tuple[Array, bool]:
+    """The start's offsets (8,) and whether a lateral state was named."""
+    out = np.zeros(8)
+    states = LONGITUDINAL + LATERAL
     if perturbation is None:
-        return out
+        return out, False
     if not isinstance(perturbation, Mapping):
         raise InputError(
             f"perturbation must be a mapping of state to offset, got {type(perturbation).__name__}"
         )
     for key, value in perturbation.items():
-        if key not in LONGITUDINAL:
+        if key not in states:
             raise InputError(
-                f"perturbation: unknown state {key!r}; the simulated states are "
-                f"{list(LONGITUDINAL)} (the lateral ones wait for the kernel's lateral input)"
+                f"perturbation: unknown state {key!r}; the simulated states are {list(states)}"
             )
-        v = float(value)
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise InputError(f"perturbation[{key!r}] must be a number, got {value!r}") from None
         if not math.isfinite(v):
             raise InputError(f"perturbation[{key!r}] must be finite, got {value!r}")
-        out[LONGITUDINAL.index(key)] = v
-    return out
+        out[states.index(key)] = v
+    return out, any(key in LATERAL for key in perturbation)
 
 
 def _positions(t: Array, state: Array) -> Array:
-    """The COM's path in the earth frame: the trapezoidal integral of ``(u, 0, w)``."""
+    """The COM's path in the earth frame: the trapezoidal integral of ``(u, v, w)`` turned by
+    the heading, itself the integral of the yaw rate (0 for a longitudinal flight)."""
     dt = np.diff(t)[:, None]
-    v = np.column_stack([state[:, 0], np.zeros(len(t)), state[:, 1]])
+    if state.shape[1] > 4:
+        r = state[:, 6]
+        heading = np.concatenate([[0.0], np.cumsum(0.5 * dt[:, 0] * (r[1:] + r[:-1]))])
+        u, side = state[:, 0], state[:, 4]
+        c, s = np.cos(heading), np.sin(heading)
+        v = np.column_stack([c * u - s * side, s * u + c * side, state[:, 1]])
+    else:
+        v = np.column_stack([state[:, 0], np.zeros(len(t)), state[:, 1]])
     steps = 0.5 * dt * (v[1:] + v[:-1])
     return np.vstack([np.zeros((1, 3)), np.cumsum(steps, axis=0)])
 

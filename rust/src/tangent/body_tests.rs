@@ -216,3 +216,61 @@ fn non_finite_motion_is_refused() {
     let e = jacobian(&m, &pt, &d, 32, &Constants::default(), &Options::default(), true, true);
     assert!(format!("{:?}", e.unwrap_err()).contains("r must be finite"));
 }
+
+/// The instantaneous loads at sampled states: their means are the generic means at the same
+/// body motion (lateral and not), and with no motion each sample is the fast kernel's.
+#[test]
+fn sample_loads_average_to_the_means_and_match_the_kernels_series() {
+    let m = moth(30);
+    let o = options(0);
+    let c = Constants::default();
+    let p = [0.05, -0.1, 0.1, 0.0, 0.1, 0.2, -0.1, 0.05];
+    for b in [Body::default(), Body { v: 0.3, p: -2.0, q: 1.0, r: 3.0, roll: 0.2 }] {
+        let pt = point(&p, 26.0, b);
+        let st = sample_fourier(&pt.coeffs, pt.n, pt.beta_r, 64);
+        let rows = sample_loads(&m, &st, &vec![b; 64], pt.k_l, pt.k_d, &c, &o).unwrap();
+        let want = f64_values(&m, &pt, &o);
+        let sc = scales(&want);
+        for k in 0..12 {
+            let mean = rows.iter().map(|r| r[k]).sum::<f64>() / 64.0;
+            assert!(
+                (mean - want[k]).abs() <= 1e-11 * sc[k],
+                "{b:?}: {}: {mean} vs {}",
+                OUTPUTS[k],
+                want[k]
+            );
+        }
+        if b == Body::default() {
+            let (s, _) =
+                crate::model::evaluate_with(&m, &st, pt.k_l, pt.k_d, &c, &o, false).unwrap();
+            for (i, r) in rows.iter().enumerate() {
+                for k in 0..3 {
+                    let j = 3 * i + k;
+                    let f = s.f_tra[j] + s.f_rot[j] + s.f_adm[j];
+                    let mo = s.m_tra[j] + s.m_rot[j] + s.m_adm[j];
+                    assert!(
+                        (r[k] - f).abs() <= 1e-11 * sc[k],
+                        "sample {i}: F[{k}] {} vs {f}",
+                        r[k]
+                    );
+                    assert!(
+                        (r[3 + k] - mo).abs() <= 1e-11 * sc[3 + k],
+                        "sample {i}: M[{k}] {} vs {mo}",
+                        r[3 + k]
+                    );
+                    assert!(
+                        (r[6 + k] - s.f_inr[j]).abs() <= 1e-11 * sc[6 + k],
+                        "sample {i}: F_inr[{k}]"
+                    );
+                    assert!(
+                        (r[9 + k] - s.f_body[j]).abs() <= 1e-11 * sc[9 + k],
+                        "sample {i}: F_body[{k}]"
+                    );
+                }
+            }
+        }
+    }
+    let st = sample_fourier(&coeffs(&p), 26.0, 0.05, 8);
+    let e = sample_loads(&m, &st, &[Body::default(); 7], 1.0, 1.0, &c, &o).unwrap_err();
+    assert!(format!("{e:?}").contains("body has 7 samples"));
+}

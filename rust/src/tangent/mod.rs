@@ -27,9 +27,11 @@ use std::f64::consts::PI;
 pub use crate::real::Real;
 pub use body::Body;
 use body::{mirror_force, mirror_moment, mirrored, moved, unroll, BodyT};
+pub use samples::{sample_loads, SampleLoads};
 use series::{phi_pp, Series, State};
 
 mod body;
+mod samples;
 mod series;
 
 type V<T> = Vector3<T>;
