@@ -100,11 +100,31 @@ def test_simulate_writes_a_trajectory_that_reads_back(tmp_path):
     assert fig.stat().st_size > 0
 
 
+def test_simulate_six_dof_trajectory_reads_back(tmp_path):
+    # a lateral perturbation on the command line flies all eight states; the CSV carries them
+    # and the path's y, and reads back to the library's simulation of the same point
+    out = tmp_path / "trajectory.csv"
+    args = ("simulate", MOTH, "--kinematics", KIN, "--condition", "0", "--trim")
+    p = run_cli(*args, "--perturb", "roll=0.01", "--wingbeats", "2", "--out", out, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    moth = mb.read_moth(MOTH)
+    kin = mb.read_kinematics(KIN).kinematics
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mb.MothbemWarning)
+        res = mb.trim(moth, kin, condition=0.0, body_drag=True, inertial=True, progress=False)
+    sim = mb.simulate(moth, res, wingbeats=2, perturbation={"roll": 0.01})
+    back = pd.read_csv(out, comment="#")
+    cols = ["u_m_s", "w_m_s", "q_rad_s", "chi_rad", "v_m_s", "p_rad_s", "r_rad_s", "roll_rad"]
+    np.testing.assert_allclose(back[cols], sim.state, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(back["y_m"], sim.position[:, 1], rtol=1e-9, atol=1e-15)
+    assert np.abs(sim.state[:, 7]).max() > 0.005  # it rolled
+
+
 @pytest.mark.parametrize(
     ("args", "match"),
     [
         (("--perturb", "u"), "STATE=VALUE"),
-        (("--perturb", "v=0.1"), "unknown state"),
+        (("--perturb", "yaw=0.1"), "unknown state"),
         (("--condition", "fast"), "condition"),
         (("--wingbeats", "0"), "wingbeats"),
     ],

@@ -146,7 +146,7 @@ def test_csv_round_trip(tmp_path, moth, hover_trim):
 
 def test_bad_input(moth, hover_trim):
     with pytest.raises(mb.InputError, match="perturbation"):
-        mb.simulate(moth, hover_trim, wingbeats=2, perturbation={"v": 0.1})
+        mb.simulate(moth, hover_trim, wingbeats=2, perturbation={"yaw": 0.1})
     with pytest.raises(mb.InputError, match="wingbeats"):
         mb.simulate(moth, hover_trim, wingbeats=0)
     with pytest.raises(mb.InputError, match="integrator"):

@@ -357,11 +357,14 @@ def _outside(x: Array, x_ref: Array, bounds: Mapping[str, float]) -> str | None:
     speed = np.sqrt(dx[:, 0] ** 2 + dx[:, 1] ** 2 + (dx[:, 4] ** 2 if x.shape[1] > 4 else 0.0))
     if speed.max() > bounds["speed"]:
         return f"the speed changed by more than {bounds['speed']} m/s"
-    rates, angles = ([2], [3]) if x.shape[1] == 4 else ([2, 5, 6], [3, 7])
-    if np.abs(x[:, rates]).max() > bounds["q"]:
-        return f"a rotation rate exceeded {bounds['q']} rad/s"
-    if np.abs(dx[:, angles]).max() > bounds["chi"]:
-        return f"an attitude changed by more than {math.degrees(bounds['chi']):.0f} deg"
+    lateral = x.shape[1] > 4
+    rates = {2: "pitch", 5: "roll", 6: "yaw"} if lateral else {2: "pitch"}
+    for col, name in rates.items():
+        if np.abs(x[:, col]).max() > bounds["q"]:
+            return f"the {name} rate exceeded {bounds['q']} rad/s"
+    for col, name in ({3: "pitch", 7: "roll"} if lateral else {3: "pitch"}).items():
+        if np.abs(dx[:, col]).max() > bounds["chi"]:
+            return f"the {name} attitude changed by more than {math.degrees(bounds['chi']):.0f} deg"
     return None
 
 
@@ -430,7 +433,8 @@ def simulate(
     rtol : float
         Relative tolerance of ``"solve_ivp"``.
     bounds : mapping, optional
-        Divergence bounds, :data:`DEFAULT_BOUNDS` keys (``speed``, ``q``, ``chi``).
+        Divergence bounds, :data:`DEFAULT_BOUNDS` keys (``speed``, ``q``, ``chi``; in a
+        six-degree-of-freedom flight ``q`` bounds every rate and ``chi`` every attitude).
     start : {"periodic", "mean"}
         ``"periodic"``: start where the periodic orbit about the mean state starts a wingbeat
         (to first order), so the unperturbed wingbeat means start at the mean state;
