@@ -426,7 +426,6 @@ fn profile_sum<T: Real>(m: &nalgebra::DMatrix<f64>, row: usize, w: usize, x: &[T
 fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -> Acc<T> {
     let s = moved(&cx.body, s);
     let right = wing_loads(cx, i, &s, 0, gt);
-    let z = zero::<T>();
     let mut acc = if cx.body.lateral {
         let left = wing_loads(cx, i, &mirrored(&s), 1, gt);
         let both = |a: V<T>, b: V<T>| unroll(cx.body.sc_roll, &scale(&(a + b), k(0.5)));
@@ -441,13 +440,7 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -
             ..right
         }
     } else {
-        // Both wings by the mirror rule: x and z of the forces, y of the moment, in b.
-        Acc {
-            force: V::new(right.force.x, z, right.force.z),
-            moment: V::new(z, right.moment.y, z),
-            f_inr: V::new(right.f_inr.x, z, right.f_inr.z),
-            ..right
-        }
+        right // both wings by the mirror rule (wing_loads formed only what survives it)
     };
     let bd = &cx.moth.body;
     let chi_e = power::body_angle_of_attack(s.chi, s.u, s.w);
@@ -520,11 +513,13 @@ fn wing_loads<T: Real>(
     let a_hat = V::new(-ws.domega.z, z, ws.domega.x) + cross(&ws.omega, &v_hat);
     let sigma = bd.wing_mass / tab.area;
     let ki = -(sigma * tab.s1) * 2.0;
-    let f_inr = V::new(
-        row_dot(&ws.r, 0, &a_hat) * ki,
-        row_dot(&ws.r, 1, &a_hat) * ki,
-        row_dot(&ws.r, 2, &a_hat) * ki,
-    );
+    // In b: by the mirror rule only x and z of a force and y of a moment survive, so the
+    // others are not formed unless the wings see different air.
+    let full = cx.body.lateral;
+    let y_of = |v: &V<T>| if full { row_dot(&ws.r, 1, v) } else { z };
+    let xz_of = |v: &V<T>| if full { (row_dot(&ws.r, 0, v), row_dot(&ws.r, 2, v)) } else { (z, z) };
+    let f_inr =
+        V::new(row_dot(&ws.r, 0, &a_hat) * ki, y_of(&a_hat) * ki, row_dot(&ws.r, 2, &a_hat) * ki);
     let p_inr = (a_hat.x * v_hat.x + a_hat.y * v_hat.y + a_hat.z * v_hat.z) * (sigma * tab.s2);
 
     let v_r2 = norm(&(ws.a_full + scale(&ws.b_full, k::<T>(tab.r2))));
@@ -534,10 +529,14 @@ fn wing_loads<T: Real>(
             (pro, fz) = profile(cx, &ws, vi, gt);
         }
     }
-    let in_b = |v: &V<T>| V::new(row_dot(&ws.r, 0, v), row_dot(&ws.r, 1, v), row_dot(&ws.r, 2, v));
+    let (mx, mz) = xz_of(&moment);
     Acc {
-        force: scale(&in_b(&force), k(2.0)),
-        moment: scale(&in_b(&moment), k(2.0)),
+        force: V::new(
+            row_dot(&ws.r, 0, &force) * 2.0,
+            y_of(&force) * 2.0,
+            row_dot(&ws.r, 2, &force) * 2.0,
+        ),
+        moment: V::new(mx * 2.0, row_dot(&ws.r, 1, &moment) * 2.0, mz * 2.0),
         f_inr,
         f_body: V::new(z, z, z),
         p_inr: p_inr * 2.0,
