@@ -208,7 +208,7 @@ def test_kernel_phi_pp_is_the_python_extremum(c, N) -> None:
     for phi in (np.array(c), np.array([0.5, 0.80859375, 0.048828125, -0.068359375, 0, 0, 0])):
         kin = mb.example_kinematics().replace(coeffs={"phi": phi})
         raw = _core.evaluate_fourier(
-            mb.model.evaluation._kernel_model(moth, None, None, None)[1],
+            mb.model.kernel.kernel_model(moth, None, None, None)[1],
             np.ascontiguousarray(kin.as_array()),
             kin.n,
             kin.beta_r,

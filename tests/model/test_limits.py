@@ -37,7 +37,7 @@ _PRELUDE = """
 import numpy as np
 import mothbem as mb
 from mothbem import _core
-from mothbem.model.evaluation import _kernel_model
+from mothbem.model.kernel import kernel_model as _kernel_model
 m = mb.Moth(
     wing=mb.Wing.rectangle(0.05, 0.02, n_strips=10),
     body=mb.Body(mass=1e-3, wing_mass=2e-5, length=0.04),

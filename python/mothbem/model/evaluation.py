@@ -1,15 +1,16 @@
 """Evaluate the blade-element model (docs/model.md sections 4-8) through the Rust kernel.
 
-:func:`evaluate` runs one wingstroke and returns time series and means; :func:`evaluate_batch`
-runs many parameter sets for one moth in parallel (GIL released) and returns means only: the
-trim search's fast path.
+:func:`evaluate` runs one wingstroke and returns time series and means. The other entry points
+live beside it and are re-exported here: :func:`evaluate_batch` (:mod:`mothbem.model.batch`:
+many parameter sets for one moth in parallel, means only, the trim search's fast path),
+:func:`strip_forces` and :func:`term_forces` (:mod:`mothbem.model.outputs`), the kernel's
+limits and the conversion (:mod:`mothbem.model.kernel`), :class:`PreparedModel` and
+:func:`mean_jacobian` (below).
 """
 
 from __future__ import annotations
 
-import dataclasses
-import warnings
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -17,146 +18,43 @@ from numpy.typing import ArrayLike, NDArray
 
 from mothbem import _core
 from mothbem._util.renamed import deprecated
-from mothbem._util.validate import finite_array, finite_scalar, names_arg, positive_int
+from mothbem._util.validate import finite_scalar
 from mothbem.conventions.constants import DEFAULT_N_SAMPLES as DEFAULT_N_SAMPLES  # re-exported
 from mothbem.conventions.constants import Constants
 from mothbem.exceptions import InputError, UndefinedPowerWarning
-from mothbem.geometry.morphology import Body, Moth, Wing
+from mothbem.geometry.morphology import Moth, Wing
 from mothbem.kinematics.series import Kinematics, SampledKinematics
 from mothbem.model.aerodynamics import Aerodynamics
+from mothbem.model.batch import evaluate_batch
+from mothbem.model.kernel import (
+    MANDUCA,
+    MAX_BATCH,
+    MAX_BATCH_SAMPLES,
+    MAX_SAMPLES,
+    MAX_STRIP_SAMPLES,
+    MAX_STRIPS,
+    UNDEFINED_POWER,
+    as_moth,
+    checked_n_samples,
+    kernel_model,
+    power_flag,
+    sampled_states,
+    warn_undefined_power,
+)
+from mothbem.model.kernel import checked_n_samples as _n_samples
+from mothbem.model.kernel import f64 as _f64
+from mothbem.model.kernel import fourier_batch as _fourier_batch
+from mothbem.model.kernel import kernel_model as _kernel_model
 from mothbem.model.options import ModelOptions
+from mothbem.model.outputs import strip_forces, term_forces
 from mothbem.model.overflow import largest_coefficient, largest_state, named_overflow
 from mothbem.model.record import KinematicsRecord, unwrap
 from mothbem.model.results import (
     COMPONENTS,
-    BatchMeans,
     Component,
     EvaluationResult,
     Power,
-    StripForces,
-    TermForces,
-    residuals,
 )
-
-#: The largest sizes the kernel accepts (its own limits, read from it): samples per wingstroke,
-#: strips per wing, items per batch, and samples x strips for :func:`strip_forces`. They keep
-#: every allocation under about 1 GB; the kernel checks them again.
-MAX_SAMPLES: int = _core.MAX_SAMPLES
-MAX_STRIPS: int = _core.MAX_STRIPS
-MAX_BATCH: int = _core.MAX_BATCH
-MAX_STRIP_SAMPLES: int = _core.MAX_STRIP_SAMPLES
-#: Samples of all items together of one batch of sampled kinematics.
-MAX_BATCH_SAMPLES: int = _core.MAX_BATCH_SAMPLES
-
-_DEFAULT_CONSTANTS = Constants()
-_MANDUCA = Aerodynamics.manduca()
-
-
-def _at_most(name: str, value: int, limit: int, what: str = "") -> None:
-    """Raise InputError naming ``name`` when ``value > limit``."""
-    if value > limit:
-        raise InputError(f"{name} must be <= {limit}, got {value}{what}")
-
-
-def _n_samples(n_samples: Any) -> int:
-    """``n_samples`` as an int in ``[1, MAX_SAMPLES]``, or InputError."""
-    n = positive_int("n_samples", n_samples)
-    _at_most("n_samples", n, MAX_SAMPLES)
-    return n
-
-
-#: The stand-in body of a wing evaluated alone (``moth=`` a :class:`Wing`): its values reach
-#: only the quantities a wing alone does not define (powers, inertia, residuals), which are
-#: reported as None or NaN.
-_NO_BODY_MASS, _NO_BODY_LENGTH = 1.0, 1.0
-
-
-def _as_moth(moth: Moth | Wing, hinge: Any) -> tuple[Moth, bool]:
-    """``moth``, or a wing alone on a stand-in body at ``hinge``; and whether it has a body.
-
-    Raises
-    ------
-    InputError
-        If ``moth`` is neither a Moth nor a Wing, or ``hinge`` is given with a Moth or invalid.
-    """
-    if isinstance(moth, Wing):
-        h = (0.0, 0.0) if hinge is None else hinge
-        body = Body(mass=_NO_BODY_MASS, wing_mass=0.0, length=_NO_BODY_LENGTH, hinge=h)
-        return Moth(moth, body), False
-    if hinge is not None:
-        raise InputError("hinge is for a wing evaluated alone; a Moth's hinge is in its body")
-    return moth, True
-
-
-def _kernel_model(
-    moth: Moth,
-    constants: Constants | None,
-    rho: float | None,
-    options: ModelOptions | None,
-    aerodynamics: Aerodynamics | None = None,
-) -> tuple[Constants, _core.Model]:
-    """The one conversion of a moth, constants and switches into the kernel's arguments.
-
-    Parameters
-    ----------
-    moth : Moth
-    constants : Constants or None
-        ``None`` for the defaults.
-    rho : float or None
-        Overrides ``constants.rho`` when given.
-    options : ModelOptions or None
-        ``None`` for the defaults.
-    aerodynamics : Aerodynamics or None
-        The coefficient set; ``None`` for the SI's Manduca set.
-
-    Returns
-    -------
-    Constants
-        The constants used (with ``rho`` applied).
-    mothbem._core.Model
-        The validated kernel input.
-
-    Raises
-    ------
-    InputError
-        If ``moth``, ``constants``, ``options`` or ``aerodynamics`` is not of its type, the wing
-        has more than
-        ``MAX_STRIPS`` strips, or ``rho`` is not finite and > 0.
-    """
-    if not isinstance(moth, Moth):
-        raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
-    _at_most("n_strips", moth.wing.n_strips, MAX_STRIPS, " (the wing's strips)")
-    if constants is not None and not isinstance(constants, Constants):
-        raise InputError(f"constants must be a mothbem.Constants, got {type(constants).__name__}")
-    if options is not None and not isinstance(options, ModelOptions):
-        raise InputError(f"options must be a mothbem.ModelOptions, got {type(options).__name__}")
-    if aerodynamics is not None and not isinstance(aerodynamics, Aerodynamics):
-        raise InputError(
-            f"aerodynamics must be a mothbem.Aerodynamics, got {type(aerodynamics).__name__}"
-        )
-    c = constants or _DEFAULT_CONSTANTS
-    if rho is not None:
-        c = dataclasses.replace(c, rho=rho)
-    o = options or ModelOptions()
-    b = moth.body
-    model = _core.Model(
-        moth.wing.strip_table,
-        mass=b.mass,
-        wing_mass=b.wing_mass,
-        length=b.length,
-        hinge_x=b.hinge[0],
-        hinge_z=b.hinge[1],
-        rho=c.rho,
-        mu=c.mu,
-        g=c.g,
-        rho_body=c.rho_body,
-        k_induced=c.k_induced,
-        added_mass=o.added_mass,
-        pitch_rate=o.pitch_rate,
-        spanwise_flow=o.spanwise_flow,
-        **(aerodynamics._kernel_kwargs() if aerodynamics is not None else {}),
-    )
-    return c, model
 
 
 def _total(parts: list[NDArray[np.float64]]) -> NDArray[np.float64]:
@@ -165,33 +63,6 @@ def _total(parts: list[NDArray[np.float64]]) -> NDArray[np.float64]:
     for p in parts[2:]:
         total += p
     return total
-
-
-#: Why induced and profile power can be undefined (the text of :class:`UndefinedPowerWarning`,
-#: and of a sweep row's message).
-UNDEFINED_POWER = (
-    "induced and profile power are undefined (no sweep, phi_pp = 0, or a stroke plane at or "
-    "past vertical, cos(beta_mean) <= 0)"
-)
-
-
-def warn_undefined_power(defined: bool | NDArray[np.bool_], what: str) -> None:
-    """Issue :class:`UndefinedPowerWarning`, explaining why, unless every item is ``defined``.
-
-    Parameters
-    ----------
-    defined : bool or ndarray of bool
-        Whether induced power is defined (per item of a batch).
-    what : str
-        The caller's name, at the head of the message (the warning points at its caller).
-    """
-    if not np.all(defined):
-        warnings.warn(
-            f"{what}: {UNDEFINED_POWER}; they are "
-            "reported as NaN. Forces, moments and the other powers are unaffected.",
-            UndefinedPowerWarning,
-            stacklevel=3,
-        )
 
 
 def _components(raw: _core._Evaluation) -> dict[str, Component]:
@@ -218,27 +89,6 @@ def _components(raw: _core._Evaluation) -> dict[str, Component]:
         ),
     }
     return {k: comps[k] for k in COMPONENTS}
-
-
-def _sampled_states(kinematics: SampledKinematics) -> NDArray[np.float64]:
-    """The ``(7, 3, N)`` states of sampled kinematics, contiguous, with ``N <= MAX_SAMPLES``."""
-    states = np.ascontiguousarray(kinematics.states, dtype=np.float64)
-    _at_most("n_samples", states.shape[-1], MAX_SAMPLES, " (the samples of the kinematics)")
-    return states
-
-
-def _power_flag(with_power: bool | None, has_body: bool) -> bool:
-    """``with_power`` resolved: default True with a body, False for a wing alone."""
-    if with_power is None:
-        return has_body
-    if not isinstance(with_power, (bool, np.bool_)):
-        raise InputError(f"with_power must be True or False, got {with_power!r}")
-    if with_power and not has_body:
-        raise InputError(
-            "with_power=True needs a body (its mass sets the induced speed): give a Moth, or "
-            "with_power=False for a wing alone"
-        )
-    return bool(with_power)
 
 
 def evaluate(
@@ -320,9 +170,9 @@ def evaluate(
     aerodynamics = m["aerodynamics"]
     if not isinstance(moth, (Moth, Wing)):
         raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
-    moth, has_body = _as_moth(moth, hinge)
-    with_power = _power_flag(with_power, has_body)
-    c, model = _kernel_model(moth, m["constants"], rho, m["options"], aerodynamics)
+    moth, has_body = as_moth(moth, hinge)
+    with_power = power_flag(with_power, has_body)
+    c, model = kernel_model(moth, m["constants"], rho, m["options"], aerodynamics)
     with named_overflow(lambda _: _largest_input(kinematics), moth):
         raw, t = _evaluate_one(model, kinematics, k_L, k_D, m["n_samples"], with_power)
     power = _power(raw, moth.body.mass) if with_power else None
@@ -350,17 +200,6 @@ def _largest_input(kinematics: Any) -> str:
     return largest_state(kinematics.states)
 
 
-def _largest_item_input(items: Any, i: int | None) -> str:
-    """The largest input of batch item ``i`` (of all items when None), named."""
-    if len(items) == 1:
-        sampled = items[0] if i is None else [items[0][i]]
-        return max((largest_state(k.states) for k in sampled), key=len)
-    table, n_arr, _ = items
-    if i is None:
-        i = int(np.argmax(np.abs(table).reshape(len(table), -1).max(axis=1)))
-    return largest_coefficient(table[i], float(n_arr[i]))
-
-
 def _evaluate_one(
     model: Any,
     kinematics: Kinematics | SampledKinematics,
@@ -371,7 +210,7 @@ def _evaluate_one(
 ) -> tuple[Any, NDArray[np.float64]]:
     """One kernel evaluation: its raw result and the sample times."""
     if isinstance(kinematics, Kinematics):
-        n_samples = _n_samples(n_samples)
+        n_samples = checked_n_samples(n_samples)
         raw = _core.evaluate_fourier(
             model,
             np.ascontiguousarray(kinematics.as_array()),
@@ -384,7 +223,7 @@ def _evaluate_one(
         )
         return raw, np.arange(n_samples) * kinematics.period / n_samples
     if isinstance(kinematics, SampledKinematics):
-        states = _sampled_states(kinematics)
+        states = sampled_states(kinematics)
         raw = _core.evaluate_states(
             model, states, kinematics.period, kinematics.beta_r, k_L, k_D, with_power
         )
@@ -454,307 +293,8 @@ def _single_result(
         r2=moth.wing.r2,
         k_L=k_L,
         k_D=k_D,
-        meta={"aerodynamics": aerodynamics or _MANDUCA},
+        meta={"aerodynamics": aerodynamics or MANDUCA},
     )
-
-
-def _broadcast(
-    name: str, value: float | ArrayLike, size: int, *, positive: bool = False
-) -> np.ndarray:
-    """``value`` as one entry per batch item (``positive``: each > 0, as trim factors are)."""
-    arr = finite_array(name, value, positive=positive)
-    if arr.ndim == 0:
-        return np.full(size, float(arr))
-    if arr.shape != (size,):
-        raise InputError(
-            f"{name} has shape {arr.shape}; expected a scalar or ({size},) like the batch"
-        )
-    return np.ascontiguousarray(arr)
-
-
-def _batch_records(kinematics: Any, given: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
-    """A batch's kinematics with its :class:`KinematicsRecord` items unwrapped, and the model
-    arguments: per item the records' ``k_L``/``k_D`` where the caller gave none; the records'
-    coefficient set, options, constants and samples where the caller gave none, which must
-    then be the same in every record.
-
-    Raises
-    ------
-    InputError
-        Two records that carry different values of an argument the caller did not give.
-    """
-    if kinematics is None or isinstance(kinematics, (str, bytes)):
-        return kinematics, given
-    if not isinstance(kinematics, Iterable):
-        raise InputError(
-            "kinematics must be a sequence of Kinematics, KinematicsRecord or SampledKinematics, "
-            f"got {type(kinematics).__name__}"
-        )
-    items = list(kinematics)
-    if not any(isinstance(k, KinematicsRecord) for k in items):
-        return items, given
-    out = dict(given)
-    records = [(i, k) for i, k in enumerate(items) if isinstance(k, KinematicsRecord)]
-    for key in ("aerodynamics", "options", "constants", "n_samples"):
-        if out[key] is not None:
-            continue
-        values = {i: r.model[key] for i, r in records if key in r.model}
-        first = next(iter(values.items()), None)
-        for i, v in values.items():
-            if first is not None and v != first[1]:
-                raise InputError(
-                    f"kinematics[{i}] and kinematics[{first[0]}] are records with different "
-                    f"{key}: give {key}= to use one for the whole batch"
-                )
-        if first is not None:
-            out[key] = first[1]
-    for key in ("k_L", "k_D"):
-        if out[key] is None and any(r.model.get(key) is not None for _, r in records):
-            out[key] = [
-                (k.model.get(key, 1.0) if isinstance(k, KinematicsRecord) else 1.0) for k in items
-            ]
-    plain = [k.kinematics if isinstance(k, KinematicsRecord) else k for k in items]
-    return plain, out
-
-
-def evaluate_batch(
-    moth: Moth | Wing,
-    kinematics: Sequence[Kinematics | KinematicsRecord] | Sequence[SampledKinematics] | None = None,
-    k_L: float | ArrayLike | None = None,
-    k_D: float | ArrayLike | None = None,
-    *,
-    coeffs: ArrayLike | None = None,
-    n: ArrayLike | None = None,
-    beta_r: ArrayLike | None = None,
-    n_samples: int | None = None,
-    options: ModelOptions | None = None,
-    constants: Constants | None = None,
-    rho: float | None = None,
-    with_power: bool | None = None,
-    aerodynamics: Aerodynamics | None = None,
-    hinge: tuple[float, float] | None = None,
-) -> BatchMeans:
-    """Wingstroke means for many parameter sets of one moth, in parallel.
-
-    Give either a sequence of :class:`Kinematics` or of :class:`SampledKinematics` (each item
-    its own samples, of any harmonic content: measured traces, CFD kinematics; all items of one
-    kind), or the raw arrays ``coeffs`` (B, 7, 7), ``n`` (B,) and ``beta_r`` (B,) (the trim's
-    path, which avoids building objects). The flight condition is part of each kinematics (its
-    ``u`` and ``w``).
-
-    Parameters
-    ----------
-    moth : Moth or Wing
-        As for :func:`evaluate` (a Wing alone: forces and moments only).
-    kinematics : sequence of Kinematics, KinematicsRecord or SampledKinematics, optional
-        The items. Records (:func:`mothbem.read_kinematics`) bring their trim factors, and
-        their coefficient set, options, constants and samples (the same in every record),
-        wherever the argument is not given.
-    k_L : float or array_like (B,), optional
-        Trim factor on lift, one per item or one for all; default 1 (or the records').
-    k_D : float or array_like (B,), optional
-        Trim factor on drag, one per item or one for all; default 1 (or the records').
-    n_samples : int, optional
-        Samples per wingstroke of Fourier kinematics (sampled kinematics keep their own);
-        default :data:`DEFAULT_N_SAMPLES` (or the records').
-    coeffs : array_like (B, 7, 7), optional
-        Fourier coefficients of each item (:meth:`Kinematics.as_array`).
-    n : array_like (B,), optional
-        Wingbeat frequency of each item, Hz.
-    beta_r : array_like (B,), optional
-        Stroke-plane roll of each item, rad.
-    options : ModelOptions, optional
-        Model switches, as for :func:`evaluate`.
-    constants : Constants, optional
-        Physical constants, as for :func:`evaluate`.
-    rho : float, optional
-        Air density, kg m^-3, as for :func:`evaluate`.
-    with_power : bool, optional
-        Also compute the powers (the profile loop adds about 15 % to the time); default True
-        for a Moth, False for a Wing.
-    aerodynamics : Aerodynamics, optional
-        The coefficient set (docs/model.md section 4.8); default the SI's Manduca set.
-    hinge : (float, float), optional
-        For a Wing alone, as for :func:`evaluate`.
-
-    Returns
-    -------
-    BatchMeans
-        For a Wing alone, ``residuals``, ``inertial_force_mean`` and ``body_drag_mean`` are NaN.
-
-    Raises
-    ------
-    InputError
-        If an argument is invalid, or a size is above its limit: more than ``MAX_BATCH`` items,
-        ``n_samples`` above ``MAX_SAMPLES``, more than ``MAX_STRIPS`` strips, or sampled
-        kinematics of more than ``MAX_BATCH_SAMPLES`` samples in all; or a batch mixing
-        Kinematics and SampledKinematics.
-    ModelOverflowError
-        Inputs so large that the model's arithmetic overflows (an InputError; names the
-        series).
-    InternalError
-        On an internal error of the kernel (a bug: please report it; a RuntimeError).
-    """
-    if not isinstance(moth, (Moth, Wing)):
-        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
-    given: dict[str, Any] = {"k_L": k_L, "k_D": k_D, "n_samples": n_samples, "options": options}
-    given.update(constants=constants, aerodynamics=aerodynamics)
-    kinematics, m = _batch_records(kinematics, given)
-    k_L = 1.0 if m["k_L"] is None else m["k_L"]
-    k_D = 1.0 if m["k_D"] is None else m["k_D"]
-    aerodynamics = m["aerodynamics"]
-    moth, has_body = _as_moth(moth, hinge)
-    with_power = _power_flag(with_power, has_body)
-    c, model = _kernel_model(moth, m["constants"], rho, m["options"], aerodynamics)
-    n_samples = _n_samples(DEFAULT_N_SAMPLES if m["n_samples"] is None else m["n_samples"])
-    items = _batch_items(kinematics, coeffs, n, beta_r)
-    size = len(items[0]) if isinstance(items[0], list) else items[0].shape[0]
-    kl = _broadcast("k_L", k_L, size, positive=True)
-    kd = _broadcast("k_D", k_D, size, positive=True)
-    with named_overflow(lambda i: _largest_item_input(items, i), moth):
-        raw = _run_batch(model, items, kl, kd, n_samples, with_power)
-    power: dict[str, NDArray[np.float64]] | None = None
-    if with_power:
-        warn_undefined_power(raw["induced_defined"], "evaluate_batch")
-        power = {k: raw[k] for k in ("profile", "induced", "parasite", "total")}
-        power["mean_abs_inertial"] = raw["mean_abs_inertial_power"]
-    weight = moth.body.mass * c.g if has_body else np.nan
-
-    def body_only(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return x if has_body else np.full_like(x, np.nan)
-
-    return BatchMeans(
-        force_mean=raw["force_mean"],
-        moment_mean=raw["moment_mean"],
-        residuals=residuals(raw["force_mean"], raw["moment_mean"], weight, moth.wing.r2),
-        inertial_force_mean=body_only(raw["inertial_force_mean"]),
-        body_drag_mean=body_only(raw["body_drag_mean"]),
-        power=power,
-    )
-
-
-_BatchItems = (
-    tuple[list[SampledKinematics]]
-    | tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
-)
-
-
-def _batch_items(
-    kinematics: Sequence[Kinematics | SampledKinematics] | None,
-    coeffs: ArrayLike | None,
-    n: ArrayLike | None,
-    beta_r: ArrayLike | None,
-) -> _BatchItems:
-    """A batch's items: ``(sampled,)`` for sampled states, or ``(table, n, beta_r)`` arrays
-    for Fourier kinematics (given as objects or as arrays)."""
-    if kinematics is not None:
-        if coeffs is not None or n is not None or beta_r is not None:
-            raise InputError("give either kinematics or coeffs/n/beta_r, not both")
-        if isinstance(kinematics, (str, bytes)):
-            raise InputError("kinematics must be a sequence of mothbem.Kinematics, got a str")
-        if not isinstance(kinematics, Iterable):
-            raise InputError(
-                f"kinematics must be a sequence of mothbem.Kinematics, got "
-                f"{type(kinematics).__name__}"
-            )
-        kin = list(kinematics)
-        if not kin:
-            raise InputError("kinematics is an empty batch")
-        _at_most("len(kinematics)", len(kin), MAX_BATCH, " (the batch size)")
-        kind = SampledKinematics if isinstance(kin[0], SampledKinematics) else Kinematics
-        for i, k in enumerate(kin):
-            if not isinstance(k, kind):
-                raise InputError(
-                    f"kinematics[{i}] must be a mothbem.{kind.__name__} like kinematics[0] (a "
-                    f"batch is all Kinematics or all SampledKinematics), got {type(k).__name__}"
-                )
-        if kind is SampledKinematics:
-            return ([k for k in kin if isinstance(k, SampledKinematics)],)
-        fourier = [k for k in kin if isinstance(k, Kinematics)]
-        return (
-            np.stack([k.as_array() for k in fourier]),
-            np.array([k.n for k in fourier]),
-            np.array([k.beta_r for k in fourier]),
-        )
-    if coeffs is None or n is None or beta_r is None:
-        raise InputError("give kinematics, or all of coeffs, n and beta_r")
-    table = finite_array("coeffs", coeffs, shape=(None, 7, 7))
-    if table.shape[0] == 0:
-        raise InputError("coeffs is an empty batch")
-    _at_most("len(coeffs)", table.shape[0], MAX_BATCH, " (the batch size)")
-    n_arr = _broadcast("n", n, table.shape[0])
-    if not (n_arr > 0).all():
-        i = int(np.argmin(n_arr > 0))
-        raise InputError(f"n must be > 0; entry {i} is {float(n_arr[i])!r}")
-    return table, n_arr, _broadcast("beta_r", beta_r, table.shape[0])
-
-
-def _run_batch(
-    model: Any,
-    items: _BatchItems,
-    kl: NDArray[np.float64],
-    kd: NDArray[np.float64],
-    n_samples: int,
-    with_power: bool,
-) -> Any:
-    """The kernel's batch call for sampled states or for Fourier kinematics."""
-    if len(items) == 1:
-        sampled = items[0]
-        states = [np.ascontiguousarray(k.states, dtype=np.float64) for k in sampled]
-        total = sum(s.shape[-1] for s in states)
-        _at_most("the samples of kinematics", total, MAX_BATCH_SAMPLES, " (all items together)")
-        return _core.evaluate_batch_states(
-            model,
-            states,
-            np.array([k.period for k in sampled], dtype=np.float64),
-            np.array([k.beta_r for k in sampled], dtype=np.float64),
-            kl,
-            kd,
-            with_power,
-        )
-    table, n_arr, br_arr = items
-    return _fourier_batch(model, table, n_arr, br_arr, kl, kd, n_samples, with_power)
-
-
-def _fourier_batch(
-    model: Any,
-    table: ArrayLike,
-    n: ArrayLike,
-    beta_r: ArrayLike,
-    kl: ArrayLike,
-    kd: ArrayLike,
-    n_samples: int,
-    with_power: bool,
-) -> Any:
-    """The kernel's batch call for Fourier kinematics (arrays made contiguous float64).
-
-    Raises
-    ------
-    InputError
-        An array that is not numbers or has the wrong dimensions (named); the kernel's checks
-        (its errors are mapped to mothbem's in the bindings).
-    """
-    return _core.evaluate_batch(
-        model,
-        _f64("coeffs", table, 3),
-        _f64("n", n, 1),
-        _f64("beta_r", beta_r, 1),
-        _f64("k_L", kl, 1),
-        _f64("k_D", kd, 1),
-        n_samples,
-        with_power,
-    )
-
-
-def _f64(name: str, x: ArrayLike, ndim: int) -> NDArray[np.float64]:
-    """``x`` as a contiguous float64 array of ``ndim`` dimensions, or InputError naming it."""
-    try:
-        a = np.ascontiguousarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be an array of numbers: {exc}") from None
-    if a.ndim != ndim:
-        raise InputError(f"{name} must have {ndim} dimension(s), got shape {a.shape}")
-    return a
 
 
 class PreparedModel:
@@ -874,187 +414,6 @@ class PreparedModel:
                 bool(parallel),
             )
         )
-
-
-def _strip_samples(n_samples: int, n_strips: int) -> None:
-    """Raise InputError when the per-strip arrays would exceed ``MAX_STRIP_SAMPLES`` entries."""
-    if n_samples * n_strips > MAX_STRIP_SAMPLES:
-        raise InputError(
-            f"n_samples x n_strips must be <= {MAX_STRIP_SAMPLES} for per-strip forces, got "
-            f"{n_samples} x {n_strips} = {n_samples * n_strips}: lower n_samples"
-        )
-
-
-def _states_of(
-    kinematics: Kinematics | SampledKinematics, n_samples: int, n_strips: int | None = None
-) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
-    """Sampled states ``(7, 3, N)``, period and sample times of either kind of kinematics."""
-    if isinstance(kinematics, Kinematics):
-        n_samples = _n_samples(n_samples)
-        if n_strips is not None:
-            _strip_samples(n_samples, n_strips)
-        states = _core.sample_fourier(
-            np.ascontiguousarray(kinematics.as_array()), kinematics.n, kinematics.beta_r, n_samples
-        )
-        return states, kinematics.period, np.arange(n_samples) * kinematics.period / n_samples
-    if isinstance(kinematics, SampledKinematics):
-        states = _sampled_states(kinematics)
-        if n_strips is not None:
-            _strip_samples(states.shape[-1], n_strips)
-        return states, kinematics.period, kinematics.t
-    raise InputError(
-        "kinematics must be a mothbem.Kinematics or SampledKinematics, got "
-        f"{type(kinematics).__name__}"
-    )
-
-
-def strip_forces(
-    moth: Moth | Wing,
-    kinematics: Kinematics | SampledKinematics,
-    k_L: float = 1.0,
-    k_D: float = 1.0,
-    *,
-    n_samples: int = DEFAULT_N_SAMPLES,
-    options: ModelOptions | None = None,
-    constants: Constants | None = None,
-    rho: float | None = None,
-    aerodynamics: Aerodynamics | None = None,
-    hinge: tuple[float, float] | None = None,
-) -> StripForces:
-    """Per-strip lift, drag, rotational and added-mass forces of the right wing.
-
-    The same model and arguments as :func:`evaluate` (``aerodynamics`` the coefficient set; a
-    Wing alone with ``hinge``); the per-strip arrays are ``(N, S, 3)`` (N samples, S strips),
-    so keep ``n_samples`` modest for large wings. The rotational damping, when on, is part of
-    ``rotational``; the Wagner factor, when on, multiplies ``lift``.
-
-    Raises
-    ------
-    InputError
-        If an argument is invalid, or a size is above its limit: ``n_samples`` above
-        ``MAX_SAMPLES``, more than ``MAX_STRIPS`` strips, or samples x strips above
-        ``MAX_STRIP_SAMPLES``.
-    ModelOverflowError
-        Inputs so large that the model's arithmetic overflows (an InputError; names the
-        series).
-    InternalError
-        On an internal error of the kernel (a bug: please report it; a RuntimeError).
-    """
-    k_L = finite_scalar("k_L", k_L, positive=True)
-    k_D = finite_scalar("k_D", k_D, positive=True)
-    if not isinstance(moth, (Moth, Wing)):
-        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
-    moth, _ = _as_moth(moth, hinge)
-    _, model = _kernel_model(moth, constants, rho, options, aerodynamics)
-    states, period, t = _states_of(kinematics, n_samples, moth.wing.n_strips)
-    raw = _core.strip_forces(model, states, period, kinematics.beta_r, k_L, k_D)
-    return StripForces(
-        t=t,
-        r=moth.wing.r,
-        lift=raw["lift"],
-        drag=raw["drag"],
-        rotational=raw["rotational"],
-        added_mass=raw["added_mass"],
-        alpha_e=raw["alpha_e"],
-    )
-
-
-def term_forces(
-    moth: Moth | Wing,
-    kinematics: Kinematics | SampledKinematics,
-    *,
-    aerodynamics: Aerodynamics | None = None,
-    terms: Sequence[str] | None = None,
-    n_samples: int = DEFAULT_N_SAMPLES,
-    k_L: float = 1.0,
-    k_D: float = 1.0,
-    options: ModelOptions | None = None,
-    constants: Constants | None = None,
-    rho: float | None = None,
-    hinge: tuple[float, float] | None = None,
-) -> TermForces:
-    """The aerodynamic force and moment split by coefficient, from one kernel call.
-
-    For each linear coefficient of the set (docs/model.md section 4.8), the force and moment of
-    both wings (body frame, about the COM) with that coefficient at 1 and all others at 0, from
-    per-term strip sums in one pass of the strip loop. The model is linear in every one of
-    them, so for the coefficient values ``v_k`` of ``aerodynamics``,
-    ``evaluate(...).force == sum_k v_k force[k]`` (to rounding); nothing is left over. The
-    trim factors multiply the polar terms. Nonlinear coefficients are not terms: with the
-    Wagner delay on, ``"wagner.scale"`` is not in ``names``, and every lift term carries the
-    delay factor of that scale.
-
-    Parameters
-    ----------
-    moth : Moth or Wing
-        As for :func:`evaluate` (the terms need no body: a Wing alone with ``hinge``).
-    kinematics : Kinematics or SampledKinematics
-    aerodynamics : Aerodynamics, optional
-        Its polar frequencies ``w``, its Wagner switch and scale and its values (``.values``)
-        are used; default the SI's Manduca set.
-    terms : sequence of str, optional
-        The flat names to return (default all, in :meth:`Aerodynamics.coefficient_names`
-        order).
-    n_samples
-        As for :func:`evaluate`.
-    k_L
-        As for :func:`evaluate`.
-    k_D
-        As for :func:`evaluate`.
-    options
-        As for :func:`evaluate`.
-    constants
-        As for :func:`evaluate`.
-    rho
-        As for :func:`evaluate`.
-    hinge
-        As for :func:`evaluate`.
-
-    Returns
-    -------
-    TermForces
-
-    Raises
-    ------
-    InputError
-        If an argument is invalid, a name in ``terms`` is unknown (the message lists the known
-        ones) or a size is above its limit.
-    ModelOverflowError
-        Inputs so large that the model's arithmetic overflows (an InputError; names the
-        series).
-    InternalError
-        On an internal error of the kernel (a bug: please report it; a RuntimeError).
-    """
-    k_L = finite_scalar("k_L", k_L, positive=True)
-    k_D = finite_scalar("k_D", k_D, positive=True)
-    if not isinstance(moth, (Moth, Wing)):
-        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
-    moth, _ = _as_moth(moth, hinge)
-    aero = aerodynamics if aerodynamics is not None else _MANDUCA
-    _, model = _kernel_model(moth, constants, rho, options, aero)
-    states, period, t = _states_of(kinematics, n_samples)
-    raw = _core.term_forces(model, states, period, kinematics.beta_r, k_L, k_D)
-    names = tuple(raw["names"])
-    force, moment, values = raw["force"], raw["moment"], raw["values"]
-    if terms is not None:
-        wanted = names_arg("terms", terms)
-        unknown = [x for x in wanted if x not in names]
-        if unknown:
-            raise InputError(
-                f"terms has unknown name(s) {unknown}; known (linear) terms: {list(names)}"
-            )
-        idx = [names.index(x) for x in wanted]
-        names = tuple(wanted)
-        force, moment, values = force[idx], moment[idx], values[idx]
-    return TermForces(
-        names=names,
-        t=t,
-        force=force,
-        moment=moment,
-        values=values,
-        aerodynamics=aero,
-        wagner_dscale=np.asarray(raw["wagner_dscale"]),
-    )
 
 
 def mean_jacobian(
