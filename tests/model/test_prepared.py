@@ -3,6 +3,8 @@ in for (evaluate_batch and mean_jacobian make the same conversion on every call)
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -32,8 +34,32 @@ def test_means_are_evaluate_batch(with_power):
     for b in range(5):
         kin = mb.Kinematics.from_array(n[b], beta_r[b], table[b])
         want = mb.evaluate(MOTH, kin, k_L=k_L[b], k_D=k_D[b], n_samples=128)
-        np.testing.assert_allclose(got["force_mean"][b], want.force_mean, rtol=1e-12, atol=1e-15)
-        np.testing.assert_allclose(got["moment_mean"][b], want.moment_mean, rtol=1e-12, atol=1e-17)
+        np.testing.assert_allclose(got.force_mean[b], want.force_mean, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(got.moment_mean[b], want.moment_mean, rtol=1e-12, atol=1e-17)
+        # the wingstroke means of the series (the rectangle rule over the periodic samples)
+        for field, series in (("inertial_force_mean", want.inertial_force),
+                              ("body_drag_mean", want.body_drag)):  # fmt: skip
+            np.testing.assert_allclose(
+                getattr(got, field)[b], series.mean(axis=0), rtol=1e-12, atol=1e-15
+            )
+        assert bool(got.induced_defined[b]) == want.power.induced_defined
+        for field, value in (
+            ("profile_power", want.power.profile),
+            ("induced_power", want.power.induced),
+            ("total_power", want.power.total),
+        ):
+            if with_power:
+                np.testing.assert_allclose(getattr(got, field)[b], value, rtol=1e-12)
+            else:  # not computed: NaN
+                assert np.isnan(getattr(got, field)[b])
+        np.testing.assert_allclose(got.parasite_power[b], want.power.parasite, rtol=1e-12)
+        np.testing.assert_allclose(
+            got.mean_abs_inertial_power[b], want.power.mean_abs_inertial, rtol=1e-12
+        )
+    assert len(got) == 5
+    assert repr(got) == f"KernelMeans(5 items, {'with powers' if with_power else 'forces only'})"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        got.force_mean = got.moment_mean  # type: ignore[misc]
 
 
 def test_jacobian_is_mean_jacobian_on_either_thread_layout():

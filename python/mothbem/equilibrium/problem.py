@@ -229,13 +229,13 @@ class Problem:
             p[:, INDEX["k_L"]],
             p[:, INDEX["k_D"]],
         )
-        res = residuals(out["force_mean"], out["moment_mean"], self.weight, self.moth.wing.r2)
+        res = residuals(out.force_mean, out.moment_mean, self.weight, self.moth.wing.r2)
         if self.body_drag or self.inertial:
             extra = np.zeros((p.shape[0], 3))
             if self.body_drag:
-                extra += out["body_drag_mean"]
+                extra += out.body_drag_mean
             if self.inertial:
-                extra += out["inertial_force_mean"]
+                extra += out.inertial_force_mean
             res[:, 0] += extra[:, 0] / self.weight
             res[:, 1] += extra[:, 2] / self.weight
         return res

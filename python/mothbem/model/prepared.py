@@ -22,6 +22,7 @@ from mothbem.model.kernel import f64 as _f64
 from mothbem.model.kernel import fourier_batch as _fourier_batch
 from mothbem.model.kernel import kernel_model as _kernel_model
 from mothbem.model.options import ModelOptions
+from mothbem.model.results import KernelMeans
 
 
 class PreparedModel:
@@ -83,10 +84,9 @@ class PreparedModel:
         k_D: ArrayLike,
         *,
         with_power: bool = False,
-    ) -> Any:
-        """The kernel's raw batch means (a dict of arrays: ``force_mean``, ``moment_mean``,
-        ``inertial_force_mean``, ``body_drag_mean``, ...) at ``coeffs`` (B, 7, 7), ``n``,
-        ``beta_r``, ``k_L``, ``k_D`` (B,).
+    ) -> KernelMeans:
+        """The wingstroke means at ``coeffs`` (B, 7, 7), ``n``, ``beta_r``, ``k_L``, ``k_D``
+        (B,): one kernel call.
 
         Raises
         ------
@@ -95,7 +95,19 @@ class PreparedModel:
         ModelOverflowError
             The model overflowed (an :class:`InputError` too).
         """
-        return _fourier_batch(self.model, coeffs, n, beta_r, k_L, k_D, self.n_samples, with_power)
+        raw = _fourier_batch(self.model, coeffs, n, beta_r, k_L, k_D, self.n_samples, with_power)
+        return KernelMeans(
+            force_mean=raw["force_mean"],
+            moment_mean=raw["moment_mean"],
+            inertial_force_mean=raw["inertial_force_mean"],
+            body_drag_mean=raw["body_drag_mean"],
+            profile_power=raw["profile"],
+            induced_power=raw["induced"],
+            parasite_power=raw["parasite"],
+            total_power=raw["total"],
+            mean_abs_inertial_power=raw["mean_abs_inertial_power"],
+            induced_defined=raw["induced_defined"],
+        )
 
     def jacobian(
         self,

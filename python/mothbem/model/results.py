@@ -354,6 +354,56 @@ class BatchMeans:
         return f"BatchMeans(B={len(self)}, min cost={cost.min():.3g}, max cost={cost.max():.3g})"
 
 
+@dataclass(frozen=True, repr=False)
+class KernelMeans:
+    """The kernel's wingstroke means of a batch of B parameter sets, as
+    :meth:`~mothbem.model.prepared.PreparedModel.means` returns them (no residuals: the caller
+    knows which forces it balances).
+
+    Attributes
+    ----------
+    force_mean : ndarray, shape (B, 3)
+        Mean aerodynamic force of both wings, body frame, N.
+    moment_mean : ndarray, shape (B, 3)
+        Mean aerodynamic moment about the COM, body frame, N m.
+    inertial_force_mean : ndarray, shape (B, 3)
+        Mean inertial force of the wings (zero to round-off), N.
+    body_drag_mean : ndarray, shape (B, 3)
+        Mean parasite drag on the body, N.
+    profile_power : ndarray, shape (B,)
+        Profile power [33], W; NaN without ``with_power`` or where the induced speed is
+        undefined.
+    induced_power : ndarray, shape (B,)
+        Induced power [37], W; NaN as ``profile_power``.
+    parasite_power : ndarray, shape (B,)
+        Parasite power of the body [41], W.
+    total_power : ndarray, shape (B,)
+        Total aerodynamic power, W; NaN as ``profile_power``.
+    mean_abs_inertial_power : ndarray, shape (B,)
+        Wingstroke mean of |P_inr|, W.
+    induced_defined : ndarray of bool, shape (B,)
+        Whether the induced speed is defined (a sweep, and a stroke plane short of vertical).
+    """
+
+    force_mean: Array
+    moment_mean: Array
+    inertial_force_mean: Array
+    body_drag_mean: Array
+    profile_power: Array
+    induced_power: Array
+    parasite_power: Array
+    total_power: Array
+    mean_abs_inertial_power: Array
+    induced_defined: NDArray[np.bool_]
+
+    def __len__(self) -> int:
+        return int(self.force_mean.shape[0])
+
+    def __repr__(self) -> str:
+        powers = "with powers" if np.isfinite(self.total_power).any() else "forces only"
+        return f"KernelMeans({len(self)} items, {powers})"
+
+
 @dataclass(frozen=True)
 class StripForces:
     """Per-strip forces of the right wing over one wingstroke, body frame (docs/model.md section 4).
@@ -477,6 +527,7 @@ class TermForces:
 
 
 __all__ = [
+    "KernelMeans",
     "COMPONENTS",
     "Component",
     "Power",
