@@ -10,6 +10,7 @@ limits and the conversion (:mod:`mothbem.model.kernel`), :class:`PreparedModel` 
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,7 @@ from mothbem import _core
 from mothbem._util.validate import finite_scalar
 from mothbem.conventions.constants import DEFAULT_N_SAMPLES as DEFAULT_N_SAMPLES  # re-exported
 from mothbem.conventions.constants import Constants
-from mothbem.exceptions import InputError, UndefinedPowerWarning
+from mothbem.exceptions import InputError, ModelOverflowError, UndefinedPowerWarning
 from mothbem.geometry.morphology import Moth, Wing
 from mothbem.kinematics.series import Kinematics, SampledKinematics
 from mothbem.model.aerodynamics import Aerodynamics
@@ -41,7 +42,7 @@ from mothbem.model.kernel import (
 )
 from mothbem.model.options import ModelOptions
 from mothbem.model.outputs import strip_forces, term_forces
-from mothbem.model.overflow import largest_coefficient, largest_state, named_overflow
+from mothbem.model.overflow import largest_coefficient, largest_state, overflow_error
 from mothbem.model.prepared import PreparedModel, mean_jacobian
 from mothbem.model.record import KinematicsRecord, unwrap
 from mothbem.model.results import (
@@ -52,38 +53,26 @@ from mothbem.model.results import (
 )
 
 
-def _total(parts: list[NDArray[np.float64]]) -> NDArray[np.float64]:
-    """The sum of the three components' arrays (without ``sum``'s extra ``0 +`` copy)."""
-    total = parts[0] + parts[1]
-    for p in parts[2:]:
-        total += p
-    return total
-
-
 def _components(raw: _core._Evaluation) -> dict[str, Component]:
     """The three force components of a kernel evaluation, keyed as ``COMPONENTS``."""
     ser = raw["series"]
-    comps = {
-        "translational": Component(
-            force=ser["force_translational"],
-            moment=ser["moment_translational"],
-            force_mean=raw["force_translational"],
-            moment_mean=raw["moment_translational"],
-        ),
-        "rotational": Component(
-            force=ser["force_rotational"],
-            moment=ser["moment_rotational"],
-            force_mean=raw["force_rotational"],
-            moment_mean=raw["moment_rotational"],
-        ),
-        "added_mass": Component(
-            force=ser["force_added_mass"],
-            moment=ser["moment_added_mass"],
-            force_mean=raw["force_added_mass"],
-            moment_mean=raw["moment_added_mass"],
-        ),
+    return {
+        name: Component(
+            force=ser["force_" + name],  # type: ignore[literal-required]
+            moment=ser["moment_" + name],  # type: ignore[literal-required]
+            force_mean=raw["force_" + name],  # type: ignore[literal-required]
+            moment_mean=raw["moment_" + name],  # type: ignore[literal-required]
+        )
+        for name in COMPONENTS
     }
-    return {k: comps[k] for k in COMPONENTS}
+
+
+def _sum3(a: Any, b: Any, c: Any) -> NDArray[np.float64]:
+    """``(a + b) + c``: the three components' total, in :data:`COMPONENTS` order (one
+    temporary, as before)."""
+    total = a + b
+    total += c
+    return total
 
 
 def evaluate(
@@ -156,20 +145,26 @@ def evaluate(
     InternalError
         On an internal error of the kernel (a bug: please report it; a RuntimeError).
     """
-    kinematics, m, applied = resolve(
-        kinematics, k_L=k_L, k_D=k_D, n_samples=n_samples, options=options,
-        constants=constants, aerodynamics=aerodynamics,
-    )  # fmt: skip
-    k_L = finite_scalar("k_L", m["k_L"], positive=True)
-    k_D = finite_scalar("k_D", m["k_D"], positive=True)
-    aerodynamics = m["aerodynamics"]
+    applied: tuple[str, ...] = ()
+    if isinstance(kinematics, KinematicsRecord):
+        kinematics, m, applied = resolve(
+            kinematics, k_L=k_L, k_D=k_D, n_samples=n_samples, options=options,
+            constants=constants, aerodynamics=aerodynamics,
+        )  # fmt: skip
+        k_L, k_D, n_samples = m["k_L"], m["k_D"], m["n_samples"]
+        options, constants, aerodynamics = m["options"], m["constants"], m["aerodynamics"]
+    k_L = 1.0 if k_L is None else finite_scalar("k_L", k_L, positive=True)
+    k_D = 1.0 if k_D is None else finite_scalar("k_D", k_D, positive=True)
     if not isinstance(moth, (Moth, Wing)):
         raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
     moth, has_body = as_moth(moth, hinge)
     with_power = power_flag(with_power, has_body)
-    c, model = kernel_model(moth, m["constants"], rho, m["options"], aerodynamics)
-    with named_overflow(lambda _: _largest_input(kinematics), moth):
-        raw, t = _evaluate_one(model, kinematics, k_L, k_D, m["n_samples"], with_power)
+    c, model = kernel_model(moth, constants, rho, options, aerodynamics)
+    n_samples = DEFAULT_N_SAMPLES if n_samples is None else n_samples
+    try:
+        raw, t = _evaluate_one(model, kinematics, k_L, k_D, n_samples, with_power)
+    except ModelOverflowError as exc:
+        raise overflow_error(exc, lambda _: _largest_input(kinematics), moth) from None
     power = _power(raw, moth.body.mass) if with_power else None
     res = _single_result(raw, t, power, moth, has_body, c.g, k_L, k_D, aerodynamics)
     res.meta["applied"] = applied
@@ -186,6 +181,14 @@ def resolve(kinematics: Any, **given: Any) -> tuple[Any, dict[str, Any], tuple[s
         if key in out and out[key] is None:
             out[key] = default
     return kinematics, out, applied
+
+
+@functools.lru_cache(maxsize=16)
+def _sample_indices(n_samples: int) -> NDArray[np.float64]:
+    """``0, 1, ..., n_samples - 1`` as floats (read-only: shared), for the sample times."""
+    out = np.arange(n_samples, dtype=np.float64)
+    out.setflags(write=False)
+    return out
 
 
 def _largest_input(kinematics: Any) -> str:
@@ -216,7 +219,9 @@ def _evaluate_one(
             n_samples,
             with_power,
         )
-        return raw, np.arange(n_samples) * kinematics.period / n_samples
+        t = _sample_indices(n_samples) * kinematics.period
+        t /= n_samples
+        return raw, t
     if isinstance(kinematics, SampledKinematics):
         states = sampled_states(kinematics)
         raw = _core.evaluate_states(
@@ -262,29 +267,34 @@ def _single_result(
     """The result object of one evaluation (body terms NaN for a wing alone)."""
     ser = raw["series"]
     comps = _components(raw)
+    tr, ro, am = (comps[k] for k in COMPONENTS)
     with_power = power is not None
-
-    def body_only(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return x if has_body else np.full_like(x, np.nan)
-
+    if has_body:
+        inertial_force, inertial_power = ser["inertial_force"], ser["inertial_power"]
+        body_drag, weight = ser["body_drag"], moth.body.mass * g
+        mean_abs = float(raw["mean_abs_inertial_power"])
+    else:
+        inertial_force = np.full_like(ser["inertial_force"], np.nan)
+        inertial_power = np.full_like(ser["inertial_power"], np.nan)
+        body_drag, weight, mean_abs = np.full_like(ser["body_drag"], np.nan), np.nan, np.nan
     return EvaluationResult(
         t=t,
-        force=_total([comps[k].force for k in COMPONENTS]),
-        moment=_total([comps[k].moment for k in COMPONENTS]),
-        force_mean=_total([comps[k].force_mean for k in COMPONENTS]),
-        moment_mean=_total([comps[k].moment_mean for k in COMPONENTS]),
+        force=_sum3(tr.force, ro.force, am.force),
+        moment=_sum3(tr.moment, ro.moment, am.moment),
+        force_mean=_sum3(tr.force_mean, ro.force_mean, am.force_mean),
+        moment_mean=_sum3(tr.moment_mean, ro.moment_mean, am.moment_mean),
         components=comps,
-        inertial_force=body_only(ser["inertial_force"]),
-        inertial_power=body_only(ser["inertial_power"]),
-        mean_abs_inertial_power=float(raw["mean_abs_inertial_power"]) if has_body else np.nan,
+        inertial_force=inertial_force,
+        inertial_power=inertial_power,
+        mean_abs_inertial_power=mean_abs,
         profile_power=ser["profile_power"] if with_power else None,
         parasite_power=ser["parasite_power"] if with_power else None,
         power=power,
         alpha_e_r2=ser["alpha_e_r2"],
         speed_r2=ser["speed_r2"],
         chi_e=ser["chi_e"],
-        body_drag=body_only(ser["body_drag"]),
-        weight=moth.body.mass * g if has_body else np.nan,
+        body_drag=body_drag,
+        weight=weight,
         r2=moth.wing.r2,
         k_L=k_L,
         k_D=k_D,

@@ -5,7 +5,9 @@ sections 4-8)."""
 from __future__ import annotations
 
 import dataclasses
+import threading
 import warnings
+import weakref
 from typing import Any
 
 import numpy as np
@@ -106,6 +108,48 @@ def kernel_model(
         has more than
         ``MAX_STRIPS`` strips, or ``rho`` is not finite and > 0.
     """
+    key = _cache_key(moth, constants, rho, options, aerodynamics)
+    if key is not None:
+        hit = _CACHE.get(key)  # one dict read: atomic
+        if hit is not None and hit[0]() is moth:
+            return hit[1], hit[2]
+    c, model = _convert(moth, constants, rho, options, aerodynamics)
+    if key is not None:
+        with _CACHE_LOCK:
+            while len(_CACHE) >= _CACHE_SIZE:
+                del _CACHE[next(iter(_CACHE))]
+            # the settings held too: while they are, their ids in the key cannot be reused
+            _CACHE[key] = (weakref.ref(moth), c, model, constants, options, aerodynamics)
+    return c, model
+
+
+#: The last few conversions (:func:`kernel_model`), by the identity of the moth and the
+#: settings objects: all are frozen (the wing's arrays read-only), so the same objects make
+#: the same kernel input. The moth is held weakly (checked alive and the same on a hit), the
+#: settings strongly (so their ids stay theirs).
+_CACHE: dict[tuple[Any, ...], tuple[Any, ...]] = {}
+_CACHE_SIZE = 8
+_CACHE_LOCK = threading.Lock()
+
+
+def _cache_key(
+    moth: Any, constants: Any, rho: Any, options: Any, aerodynamics: Any
+) -> tuple[Any, ...] | None:
+    """The cache key of a conversion, or None where it is not cached (not exactly a Moth, a
+    ``rho`` that is not a plain float)."""
+    if type(moth) is not Moth or not (rho is None or type(rho) is float):
+        return None
+    return (id(moth), id(constants), rho, id(options), id(aerodynamics))
+
+
+def _convert(
+    moth: Moth,
+    constants: Constants | None,
+    rho: float | None,
+    options: ModelOptions | None,
+    aerodynamics: Aerodynamics | None,
+) -> tuple[Constants, _core.Model]:
+    """:func:`kernel_model` without its cache."""
     if not isinstance(moth, Moth):
         raise InputError(f"moth must be a mothbem.Moth, got {type(moth).__name__}")
     at_most("n_strips", moth.wing.n_strips, MAX_STRIPS, " (the wing's strips)")
@@ -160,13 +204,14 @@ def warn_undefined_power(defined: bool | NDArray[np.bool_], what: str) -> None:
     what : str
         The caller's name, at the head of the message (the warning points at its caller).
     """
-    if not np.all(defined):
-        warnings.warn(
-            f"{what}: {UNDEFINED_POWER}; they are "
-            "reported as NaN. Forces, moments and the other powers are unaffected.",
-            UndefinedPowerWarning,
-            stacklevel=3,
-        )
+    if defined is True or (defined is not False and np.all(defined)):
+        return
+    warnings.warn(
+        f"{what}: {UNDEFINED_POWER}; they are "
+        "reported as NaN. Forces, moments and the other powers are unaffected.",
+        UndefinedPowerWarning,
+        stacklevel=3,
+    )
 
 
 def sampled_states(kinematics: SampledKinematics) -> NDArray[np.float64]:

@@ -71,15 +71,23 @@ def named_overflow(describe: Callable[[int | None], str], moth: Any) -> Iterator
     try:
         yield
     except ModelOverflowError as exc:
-        text = str(exc)
-        m = re.search(r"batch item (\d+)", text)
-        item = int(m.group(1)) if m else None
-        where = f"kinematics[{item}]: " if item is not None else ""
-        raise ModelOverflowError(
-            f"{where}the model overflowed ({text}): its largest kinematics input is "
-            f"{describe(item)}, its largest {largest_length(moth)}; check their magnitudes and "
-            "units (SI: m, s, rad)"
-        ) from None
+        raise overflow_error(exc, describe, moth) from None
+
+
+def overflow_error(
+    exc: ModelOverflowError, describe: Callable[[int | None], str], moth: Any
+) -> ModelOverflowError:
+    """The kernel's overflow ``exc`` named as :func:`named_overflow` names it (for a caller that
+    catches it itself: a ``try`` costs nothing until it raises)."""
+    text = str(exc)
+    m = re.search(r"batch item (\d+)", text)
+    item = int(m.group(1)) if m else None
+    where = f"kinematics[{item}]: " if item is not None else ""
+    return ModelOverflowError(
+        f"{where}the model overflowed ({text}): its largest kinematics input is "
+        f"{describe(item)}, its largest {largest_length(moth)}; check their magnitudes and "
+        "units (SI: m, s, rad)"
+    )
 
 
 __all__ = [
@@ -88,4 +96,5 @@ __all__ = [
     "largest_length",
     "largest_state",
     "named_overflow",
+    "overflow_error",
 ]
