@@ -17,12 +17,12 @@ from mothbem.equilibrium.result import TrimSolution
 def pick(
     prob: Problem, found: MultistartOutcome, start: TrimSolution, *, tol: float
 ) -> tuple[tuple[TrimSolution, ...], TrimSolution]:
-    """The zeros (re-evaluated and re-checked) and the chosen solution.
+    """The zeros (re-checked at the residuals their solves evaluated) and the chosen solution.
 
     Parameters
     ----------
     prob : Problem
-        The search's problem (re-evaluates the points).
+        The search's problem (makes the solutions).
     found : MultistartOutcome
         The driver's runs and zero runs.
     start : TrimSolution
@@ -33,14 +33,16 @@ def pick(
     Returns
     -------
     zeros : tuple of TrimSolution
-        The zero runs' end points that are zeros on re-evaluation, in start order.
+        The zero runs' end points that are zeros by ``tol``, in start order.
     best : TrimSolution
         The nearest zero; without one, the lowest-cost finite run (or ``start``).
     """
     zeros = tuple(
         z
         for z in (
-            prob.solution(r.x, tol=tol, start=r.index, evaluations=r.evaluations)
+            prob.solution(
+                r.x, tol=tol, start=r.index, evaluations=r.evaluations, residuals=r.residuals
+            )
             for r in found.zero_runs
         )
         if z.zero
@@ -51,7 +53,9 @@ def pick(
     if not finite:
         return zeros, start
     r = min(finite, key=lambda r: (r.cost, r.index))
-    best = prob.solution(r.x, tol=tol, start=r.index, evaluations=r.evaluations)
+    best = prob.solution(
+        r.x, tol=tol, start=r.index, evaluations=r.evaluations, residuals=r.residuals
+    )
     return zeros, (start if start.cost < best.cost else best)
 
 

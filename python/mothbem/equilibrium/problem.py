@@ -41,7 +41,7 @@ from mothbem.model.results import residuals
 Array = NDArray[np.float64]
 
 #: Residual value substituted inside the search for a non-finite model output (never reported
-#: as a solution: every reported point is re-evaluated and checked).
+#: as a solution: every reported point is checked for it).
 PENALTY = 1e3
 
 
@@ -306,9 +306,21 @@ class Problem:
         return self.residuals_full(self.space.full(x), **kw)
 
     def solution(
-        self, x: Array, *, tol: float, start: int = -1, evaluations: int = 0
+        self,
+        x: Array,
+        *,
+        tol: float,
+        start: int = -1,
+        evaluations: int = 0,
+        residuals: Array | None = None,
     ) -> TrimSolution:
-        """A :class:`TrimSolution` at normalised point ``x``, re-evaluated (counted, unstoppable).
+        """A :class:`TrimSolution` at normalised point ``x``: its ``residuals`` as a solve
+        evaluated them there, or re-evaluated (counted, unstoppable) when not given.
+
+        ``residuals`` must come from this problem's :meth:`residuals` at exactly ``x`` (as a
+        local solve's best point and residuals do): the same parameter vector, tables and
+        kernel call, so the same numbers as a re-evaluation. A non-finite point (its rows set
+        to :data:`PENALTY`, or not finite) is re-evaluated, and raises as below.
 
         Raises
         ------
@@ -316,7 +328,14 @@ class Problem:
             The model's residuals there are not finite.
         """
         p = self.space.full(np.asarray(x, dtype=float)[None])
-        res = self.residuals_full(p, check_stop=False)[0]
+        if (
+            residuals is not None
+            and np.isfinite(residuals).all()
+            and not np.any(residuals == PENALTY)
+        ):
+            res = np.array(residuals, dtype=float)
+        else:
+            res = self.residuals_full(p, check_stop=False)[0]
         if np.any(res == PENALTY):
             raise FloatingPointError(f"the model returned non-finite residuals at {p[0]}")
         params = {name: float(v) for name, v in zip(PARAMETERS, p[0])}
