@@ -12,18 +12,28 @@ One run, one moth (the example hawkmoth, 200 strips, the default samples per win
    differences over illustrative perturbations of the kinematics: time, evaluations, trims,
    zeros, and how far the chosen zero moves.
 
+0. the trim of section 2 (least squares, exact Jacobians, 1 worker) against the same trim
+   before the thin call path (issue 21 point 4; main at 6d5bffe), with its kernel calls and
+   the Python time around them: with ``--before DIR`` (the ``python`` directory of a checkout
+   of 6d5bffe, with its compiled kernel) both run here, in alternating subprocesses; without,
+   the figure recorded on this host (:data:`BEFORE`) is printed beside today's.
+
 Usage: ``python benches/bench_trim.py [--strips 200] [--samples 512] [--repeats 3]
-[--cases 16]``.
+[--cases 16] [--before DIR] [--only-before]``.
 The machine's load average is printed first: other processes on the two cores slow it.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
+import subprocess
+import sys
 import textwrap
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -31,6 +41,97 @@ import mothbem as mb
 from mothbem import _core
 from mothbem.equilibrium.bounds import resolve_space
 from mothbem.equilibrium.problem import Problem
+
+#: The trim of section 0 at main 6d5bffe (before the thin call path) on this host: AMD EPYC, AVX2
+#: only, 2 cores, shared (other engineers' builds running: the figures move by 1.5x over
+#: minutes; alternating runs share the drift), 2026-12-24: the fastest of 5 alternating rounds
+#: of 5 trims each; the kernel calls and the evaluations of the same run.
+BEFORE = {"wall_ms": 0.0, "kernel_calls": 103, "evaluations": 554}
+
+
+def trim_worker(strips: int, samples: int, trims: int) -> dict:
+    """The fastest of ``trims`` trims (10 zeros, least squares, exact, 1 worker), with the
+    kernel's share: the package imported is whichever ``PYTHONPATH`` names."""
+    from mothbem.equilibrium import problem
+
+    moth = mb.example_moth(n_strips=strips)
+    kin = mb.example_kinematics()
+    acc = {"kernel": 0, "calls": 0, "problem": 0}
+    real = {k: getattr(_core, k) for k in ("evaluate_batch", "mean_jacobian")}
+
+    def timed(f, key: str, count: str | None):
+        def g(*a, **kw):
+            t = time.perf_counter_ns()
+            try:
+                return f(*a, **kw)
+            finally:
+                acc[key] += time.perf_counter_ns() - t
+                if count:
+                    acc[count] += 1
+
+        return g
+
+    for k, f in real.items():  # every module that calls the kernel reads mothbem._core's names
+        setattr(_core, k, timed(f, "kernel", "calls"))
+    for name in ("residuals_full", "jacobian"):
+        setattr(problem.Problem, name, timed(getattr(problem.Problem, name), "problem", None))
+    run = lambda: _trim(moth, kin, samples, "least_squares", "exact", 1)  # noqa: E731
+    run()
+    best: dict = {}
+    for _ in range(trims):
+        for k in acc:
+            acc[k] = 0
+        t = time.perf_counter_ns()
+        r = run()
+        wall = time.perf_counter_ns() - t
+        if not best or wall < best["wall_ms"] * 1e6:
+            best = {
+                "wall_ms": wall / 1e6,
+                "kernel_ms": acc["kernel"] / 1e6,
+                "python_ms": (acc["problem"] - acc["kernel"]) / 1e6,
+                "kernel_calls": acc["calls"],
+                "evaluations": r.evaluations,
+                "zeros": len(r.zeros),
+                "distance": r.best.distance,
+            }
+    return best
+
+
+def before_after(args) -> None:
+    print(
+        "\n0. trim, 10 zeros, least squares, exact Jacobians, 1 worker: before (main at "
+        "6d5bffe) and now; the fastest of 5 trims in each of 5 alternating rounds"
+    )
+    here = str(Path(__file__).resolve().parents[1] / "python")
+    trees = {"now": here} | ({"before": args.before} if args.before else {})
+    if args.only_before:
+        trees = {"before": args.before}
+    runs: dict[str, list[dict]] = {k: [] for k in trees}
+    for _ in range(5):
+        for label, tree in trees.items():
+            env = dict(os.environ, PYTHONPATH=tree)
+            cmd = [sys.executable, str(Path(__file__).resolve()), "--trim-worker",
+                   "--strips", str(args.strips), "--samples", str(args.samples)]  # fmt: skip
+            out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+            runs[label].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    best = {k: min(v, key=lambda r: r["wall_ms"]) for k, v in runs.items()}
+    for label, b in best.items():
+        print(
+            f"   {label:<7} wall {b['wall_ms']:7.1f} ms: kernel {b['kernel_ms']:6.1f} ms in "
+            f"{b['kernel_calls']} calls, Python in the residual and Jacobian calls "
+            f"{b['python_ms']:5.1f} ms ({b['python_ms'] * 1e3 / b['kernel_calls']:.0f} us a "
+            f"call), the rest (scipy, the search) "
+            f"{b['wall_ms'] - b['kernel_ms'] - b['python_ms']:5.1f} ms; {b['evaluations']} "
+            f"evaluations, {b['zeros']} zeros, best distance {b['distance']:.6f}"
+        )
+    if "before" in best and "now" in best:
+        ratio = best["before"]["wall_ms"] / best["now"]["wall_ms"]
+        print(f"   now {ratio:.2f}x faster than before   [target >= 1.3x]")
+    elif "now" in best and BEFORE["wall_ms"]:
+        print(
+            f"   before (recorded on this host): {BEFORE['wall_ms']:.1f} ms; now "
+            f"{BEFORE['wall_ms'] / best['now']['wall_ms']:.2f}x faster   [target >= 1.3x]"
+        )
 
 
 def batch_throughput(moth, kin, n_samples: int) -> None:
@@ -208,7 +309,14 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=mb.DEFAULT_N_SAMPLES)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--cases", type=int, default=16, help="section 4's perturbed kinematics")
+    ap.add_argument("--before", help="section 0: the python/ directory of main at 6d5bffe")
+    ap.add_argument("--only-before", action="store_true", help="section 0 alone, before only")
+    ap.add_argument("--section0", action="store_true", help="section 0 alone")
+    ap.add_argument("--trim-worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.trim_worker:
+        print(json.dumps(trim_worker(args.strips, args.samples, 5)))
+        return
     moth = mb.example_moth(n_strips=args.strips)
     kin = mb.example_kinematics()
     print(
@@ -221,6 +329,9 @@ def main() -> None:
         f"untrimmed residuals (eps1, eps2, eps3) = ({start[0]:+.4f}, {start[1]:+.4f}, "
         f"{start[2]:+.4f}); default bounds (DEFAULT_BOX), 12 free parameters"
     )
+    before_after(args)
+    if args.section0 or args.only_before:
+        return
     batch_throughput(moth, kin, args.samples)
     searches(moth, kin, args.samples, args.repeats)
     closest(moth, kin, args.samples)

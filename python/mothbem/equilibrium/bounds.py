@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -327,10 +328,13 @@ class ParameterSpace:
     defaulted: frozenset[str]
     clipped: tuple[str, ...]
 
-    @property
+    @cached_property
     def width(self) -> Array:
-        """``hi - lo`` of the free parameters."""
-        return self.hi - self.lo
+        """``hi - lo`` of the free parameters (read-only; computed once: the trim's every
+        call reads it)."""
+        w = self.hi - self.lo
+        w.setflags(write=False)
+        return w
 
     @property
     def size(self) -> int:
@@ -344,7 +348,8 @@ class ParameterSpace:
     def full(self, x: Array) -> Array:
         """(B, 14) full parameter vectors from (B, k) normalised free parameters."""
         x = np.atleast_2d(x)
-        p = np.broadcast_to(self.start, (x.shape[0], self.start.size)).copy()
+        p = np.empty((x.shape[0], self.start.size))
+        p[:] = self.start
         p[:, self.free] = self.lo + x * self.width
         return p
 

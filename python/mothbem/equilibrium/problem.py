@@ -43,6 +43,8 @@ Array = NDArray[np.float64]
 #: Residual value substituted inside the search for a non-finite model output (never reported
 #: as a solution: every reported point is checked for it).
 PENALTY = 1e3
+#: The trim factors' places in a parameter vector.
+_K_L, _K_D = INDEX["k_L"], INDEX["k_D"]
 
 
 class Abort(Exception):
@@ -192,6 +194,7 @@ class Problem:
         # Each angle's harmonics per unit p-p ratio (0 for a constant series, whose p-p the
         # parameter space never moves): the tables are ``a0 = mean``, harmonics times pp/pp0.
         self._flat = self.pp0 == 0.0
+        self._live = ~self._flat
         self.x_ref = space.normalise(space.ref)
         self.model_options = model_options
         self.constants = constants or Constants()
@@ -207,6 +210,10 @@ class Problem:
         self.inertial = inertial
         self.monitor = monitor or Monitor()
         self.weight = moth.body.mass * self.constants.g
+        self.r2 = moth.wing.r2
+        # the Jacobian's rows eps1, eps2, eps3 from the kernel's F_x, F_z, M_y rows
+        self._jac_rows = [0, 2, 4]
+        self._jac_divisors = np.array([[self.weight], [self.weight], [self.weight * self.r2]])
 
     def tables(self, p: Array) -> Array:
         """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised: the p-p
@@ -214,22 +221,15 @@ class Problem:
         :func:`~mothbem.conventions.fourier.set_mean_pp` does after its checks)."""
         t = np.empty((p.shape[0], 7, 7))
         t[:] = self.table0
-        scale = np.divide(
-            p[:, PP_INDEX], self.pp0, out=np.zeros((p.shape[0], 5)), where=~self._flat
-        )
+        scale = np.zeros((p.shape[0], 5))
+        np.divide(p[:, PP_INDEX], self.pp0, out=scale, where=self._live)
         t[:, :5] = scaled_series(self.table0[:5], p[:, MEAN_INDEX], scale)
         return t
 
     def evaluate(self, p: Array) -> Array:
         """(B, 3) residuals at (B, 14) parameter vectors, possibly non-finite: one kernel call."""
-        out = self.kernel.means(
-            self.tables(p),
-            p[:, 0],
-            p[:, 1],
-            p[:, INDEX["k_L"]],
-            p[:, INDEX["k_D"]],
-        )
-        res = residuals(out.force_mean, out.moment_mean, self.weight, self.moth.wing.r2)
+        out = self.kernel.means(self.tables(p), p[:, 0], p[:, 1], p[:, _K_L], p[:, _K_D])
+        res = residuals(out.force_mean, out.moment_mean, self.weight, self.r2)
         if self.body_drag or self.inertial:
             extra = np.zeros((p.shape[0], 3))
             if self.body_drag:
@@ -264,21 +264,21 @@ class Problem:
                 p[0, 0],
                 p[0, 1],
                 self.directions,
-                k_L=p[0, INDEX["k_L"]],
-                k_D=p[0, INDEX["k_D"]],
+                k_L=p[0, _K_L],
+                k_D=p[0, _K_D],
                 n_samples=self.jacobian_samples,
                 with_power=False,
                 parallel=False,  # small and frequent: waking the pool costs more than it gains
             )
-            d = np.asarray(jac["jacobian"])
-            ok = bool(np.all(np.isfinite(d[:12])))
+            d = jac["jacobian"]
+            ok = bool(np.isfinite(d[:12]).all())
         except InputError:
             ok = False
         self.monitor.record(self.space.size, 0 if ok else 1, notify=True)
         if not ok:
             return None
         w = self.weight
-        J = np.vstack([d[0] / w, d[2] / w, d[4] / (w * self.moth.wing.r2)])
+        J = d[self._jac_rows] / self._jac_divisors  # F_x / w, F_z / w, M_y / (w r2)
         if self.body_drag:
             J[:2] += d[[9, 11]] / w
         if self.inertial:
@@ -294,7 +294,7 @@ class Problem:
         if check_stop:
             self.monitor.check()
         res = self.evaluate(p)
-        bad = ~np.isfinite(res).all(axis=1)
+        bad = np.logical_not(np.isfinite(res).all(axis=1))
         if count:
             self.monitor.record(p.shape[0], int(bad.sum()), notify=check_stop)
         if bad.any():

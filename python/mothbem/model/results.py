@@ -281,9 +281,12 @@ def residuals(force_mean: Array, moment_mean: Array, weight: float, r2: float) -
     """Trim residuals (docs/model.md, section 9) from mean force(s) and moment(s), (..., 3)."""
     f = np.asarray(force_mean, dtype=float)
     m = np.asarray(moment_mean, dtype=float)
-    return np.stack(
-        [f[..., 0] / weight, f[..., 2] / weight + 1.0, m[..., 1] / (weight * r2)], axis=-1
-    )
+    out = np.empty(f.shape if f.shape == m.shape else np.broadcast_shapes(f.shape, m.shape))
+    np.divide(f[..., 0], weight, out=out[..., 0])
+    np.divide(f[..., 2], weight, out=out[..., 1])
+    out[..., 1] += 1.0
+    np.divide(m[..., 1], weight * r2, out=out[..., 2])
+    return out
 
 
 @dataclass(frozen=True)
