@@ -73,7 +73,21 @@ def trim_worker(strips: int, samples: int, trims: int) -> dict:
 
     for k, f in real.items():  # every module that calls the kernel reads mothbem._core's names
         setattr(_core, k, timed(f, "kernel", "calls"))
-    for name in ("residuals_full", "jacobian"):
+    held = getattr(problem.Problem, "held", None)
+    if held is not None:  # the trim's problem held in the kernel: time its two calls
+
+        class Timed:
+            def __init__(self, inner):
+                self.residuals = timed(inner.residuals, "kernel", "calls")
+                self.jacobian = timed(inner.jacobian, "kernel", "calls")
+
+        def timed_held(prob):
+            if "_timed_held" not in vars(prob):
+                vars(prob)["_timed_held"] = Timed(held.__get__(prob))
+            return vars(prob)["_timed_held"]
+
+        problem.Problem.held = property(timed_held)
+    for name in ("residuals", "jacobian"):
         setattr(problem.Problem, name, timed(getattr(problem.Problem, name), "problem", None))
     run = lambda: _trim(moth, kin, samples, "least_squares", "exact", 1)  # noqa: E731
     run()
@@ -118,7 +132,7 @@ def before_after(args) -> None:
     for label, b in best.items():
         print(
             f"   {label:<7} wall {b['wall_ms']:7.1f} ms: kernel {b['kernel_ms']:6.1f} ms in "
-            f"{b['kernel_calls']} calls, Python in the residual and Jacobian calls "
+            f"{b['kernel_calls']} calls, Python in the solves' residual and Jacobian calls "
             f"{b['python_ms']:5.1f} ms ({b['python_ms'] * 1e3 / b['kernel_calls']:.0f} us a "
             f"call), the rest (scipy, the search) "
             f"{b['wall_ms'] - b['kernel_ms'] - b['python_ms']:5.1f} ms; {b['evaluations']} "

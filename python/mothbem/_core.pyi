@@ -18,6 +18,7 @@ __all__ = [
     "MAX_STRIP_SAMPLES",
     "Model",
     "StripTable",
+    "TrimProblem",
     "_panic_for_test",
     "body_width",
     "evaluate_batch",
@@ -103,6 +104,41 @@ class Model:
     def n_strips(self) -> int: ...
     @property
     def fast_polars(self) -> bool: ...
+
+@final
+class TrimProblem:
+    """A trim search's residual problem held in the kernel (``Problem.held``): the model,
+    start table, parameter layout, bounds and directions; residuals and exact Jacobians from
+    normalised free parameters, one call each."""
+
+    def __new__(
+        cls,
+        model: Model,
+        table0: _F64,
+        pp0: _F64,
+        mean_index: list[int],
+        pp_index: list[int],
+        scalar_index: list[int],
+        start: _F64,
+        free: list[int],
+        lo: _F64,
+        hi: _F64,
+        weight: float,
+        r2: float,
+        body_drag: bool,
+        inertial: bool,
+        n_samples: int,
+        jacobian_samples: int,
+        dcoeffs: _F64,
+        dn: _F64,
+        dbeta_r: _F64,
+        dk_l: _F64,
+        dk_d: _F64,
+    ) -> TrimProblem: ...
+    def residuals(self, x: _F64) -> _F64: ...
+    def jacobian(self, x: _F64) -> tuple[_F64, bool]: ...
+    @property
+    def size(self) -> int: ...
 
 class _Summary(TypedDict):
     force_translational: _F64

@@ -25,6 +25,8 @@ use numpy::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+mod trim;
+
 pyo3::import_exception!(mothbem.exceptions, InputError);
 pyo3::import_exception!(mothbem.exceptions, ModelOverflowError);
 pyo3::import_exception!(mothbem.exceptions, InternalError);
@@ -641,6 +643,7 @@ fn _panic_for_test(message: &str) -> PyResult<()> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyStripTable>()?;
     m.add_class::<PyModel>()?;
+    m.add_class::<trim::PyTrimProblem>()?;
     m.add_function(wrap_pyfunction!(sample_fourier, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_fourier, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_states, m)?)?;

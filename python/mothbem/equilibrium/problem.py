@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mothbem import _core
 from mothbem.conventions.constants import Constants
 from mothbem.conventions.fourier import scaled_series
 from mothbem.equilibrium.bounds import (
@@ -35,7 +36,7 @@ from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, PreparedModel
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, MAX_SAMPLES, ModelOptions, PreparedModel
 from mothbem.model.results import residuals
 
 Array = NDArray[np.float64]
@@ -186,6 +187,10 @@ class Problem:
     ) -> None:
         self.moth = moth
         self.jacobian_samples = jacobian_samples or n_samples
+        if self.jacobian_samples > MAX_SAMPLES:
+            raise InputError(
+                f"jacobian_samples must be <= {MAX_SAMPLES}, got {self.jacobian_samples}"
+            )
         self.aerodynamics = aerodynamics
         self.space = space
         self.table0 = np.array(kin.as_array(), dtype=float)
@@ -211,9 +216,6 @@ class Problem:
         self.monitor = monitor or Monitor()
         self.weight = moth.body.mass * self.constants.g
         self.r2 = moth.wing.r2
-        # the Jacobian's rows eps1, eps2, eps3 from the kernel's F_x, F_z, M_y rows
-        self._jac_rows = [0, 2, 4]
-        self._jac_divisors = np.array([[self.weight], [self.weight], [self.weight * self.r2]])
 
     def tables(self, p: Array) -> Array:
         """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised: the p-p
@@ -246,6 +248,35 @@ class Problem:
         from parameters to coefficients is linear in each, :func:`parameter_directions`)."""
         return parameter_directions(self.table0, self.pp0, [PARAMETERS[i] for i in self.space.free])
 
+    @cached_property
+    def held(self) -> _core.TrimProblem:
+        """The search's model, start table, parameter layout, bounds and :attr:`directions`
+        held in the kernel: each residual and each Jacobian of a local solve is then one call
+        from the normalised point (the arithmetic of :meth:`evaluate` and of
+        :meth:`PreparedModel.jacobian <mothbem.model.prepared.PreparedModel.jacobian>`)."""
+        d = self.directions
+        s = self.space
+        return _core.TrimProblem(
+            self.kernel.model,
+            np.ascontiguousarray(self.table0),
+            np.ascontiguousarray(self.pp0, dtype=float),
+            [int(i) for i in MEAN_INDEX],
+            [int(i) for i in PP_INDEX],
+            [INDEX[k] for k in ("n", "beta_r", "k_L", "k_D")],
+            np.ascontiguousarray(s.start, dtype=float),
+            [int(i) for i in s.free],
+            np.ascontiguousarray(s.lo, dtype=float),
+            np.ascontiguousarray(s.hi, dtype=float),
+            self.weight,
+            self.r2,
+            self.body_drag,
+            self.inertial,
+            self.n_samples,
+            self.jacobian_samples,
+            *(np.ascontiguousarray(d[k], dtype=float)
+              for k in ("dcoeffs", "dn", "dbeta_r", "dk_L", "dk_D")),
+        )  # fmt: skip
+
     def jacobian(self, x: Array) -> Array | None:
         """(3, k) exact Jacobian of the residuals at normalised point ``x``, of the means
         sampled at ``jacobian_samples`` (counted as ``k`` evaluations), or None where the model
@@ -257,33 +288,12 @@ class Problem:
             The search is stopped or a budget is spent.
         """
         self.monitor.check()
-        p = self.space.full(np.asarray(x, dtype=float)[None])
         try:
-            jac = self.kernel.jacobian(
-                self.tables(p)[0],
-                p[0, 0],
-                p[0, 1],
-                self.directions,
-                k_L=p[0, _K_L],
-                k_D=p[0, _K_D],
-                n_samples=self.jacobian_samples,
-                with_power=False,
-                parallel=False,  # small and frequent: waking the pool costs more than it gains
-            )
-            d = jac["jacobian"]
-            ok = bool(np.isfinite(d[:12]).all())
-        except InputError:
+            J, ok = self.held.jacobian(np.ascontiguousarray(x, dtype=float))
+        except InputError:  # the kernel refused the point (not finite there)
             ok = False
         self.monitor.record(self.space.size, 0 if ok else 1, notify=True)
-        if not ok:
-            return None
-        w = self.weight
-        J = d[self._jac_rows] / self._jac_divisors  # F_x / w, F_z / w, M_y / (w r2)
-        if self.body_drag:
-            J[:2] += d[[9, 11]] / w
-        if self.inertial:
-            J[:2] += d[[6, 8]] / w
-        return J * self.space.width[None, :]
+        return J if ok else None
 
     def residuals_full(self, p: Array, *, count: bool = True, check_stop: bool = True) -> Array:
         """(B, 3) residuals at (B, 14) parameter vectors, non-finite rows set to :data:`PENALTY`.
@@ -302,8 +312,17 @@ class Problem:
         return res
 
     def residuals(self, x: Array, **kw: Any) -> Array:
-        """(B, 3) residuals at (B, k) normalised points (see :meth:`residuals_full`)."""
-        return self.residuals_full(self.space.full(x), **kw)
+        """(B, 3) residuals at (B, k) normalised points (see :meth:`residuals_full`): one call
+        of :attr:`held`, the same numbers as ``residuals_full(space.full(x))``."""
+        if kw:
+            return self.residuals_full(self.space.full(x), **kw)
+        self.monitor.check()
+        res = self.held.residuals(np.ascontiguousarray(np.atleast_2d(x), dtype=float))
+        bad = np.logical_not(np.isfinite(res).all(axis=1))
+        self.monitor.record(res.shape[0], int(bad.sum()), notify=True)
+        if bad.any():
+            res[bad] = PENALTY
+        return res
 
     def solution(
         self,
