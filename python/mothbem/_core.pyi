@@ -141,6 +141,8 @@ class TrimProblem:
     def size(self) -> int: ...
 
 class _Summary(TypedDict):
+    force_mean: _F64
+    moment_mean: _F64
     force_translational: _F64
     force_rotational: _F64
     force_added_mass: _F64
@@ -167,6 +169,8 @@ class _Summary(TypedDict):
     induced_defined: bool
 
 class _Series(TypedDict):
+    force: _F64
+    moment: _F64
     force_translational: _F64
     force_rotational: _F64
     force_added_mass: _F64

@@ -233,6 +233,9 @@ fn summary_dict<'py>(py: Python<'py>, m: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("moment_added_mass", v(&m.m_adm))?;
     d.set_item("inertial_force", v(&m.f_inr))?;
     d.set_item("body_drag", v(&m.f_body))?;
+    // the totals (translational + rotational) + added mass, as Python summed them before
+    d.set_item("force_mean", v(&m.force()))?;
+    d.set_item("moment_mean", v(&m.moment()))?;
     for (k, x) in [
         ("inertial_power", m.p_inr),
         ("mean_abs_inertial_power", m.p_inr_abs),
@@ -260,6 +263,13 @@ fn series_dict<'py>(py: Python<'py>, s: Series, m: &Summary) -> PyResult<Bound<'
     let d = summary_dict(py, m)?;
     let n = s.n;
     let ser = PyDict::new(py);
+    // the totals of the three components, each sample's (translational + rotational) + added
+    // mass: the arithmetic of the means' totals ([`Summary::force`])
+    let total = |a: &[f64], b: &[f64], c: &[f64]| -> Vec<f64> {
+        a.iter().zip(b).zip(c).map(|((x, y), z)| x + y + z).collect()
+    };
+    ser.set_item("force", total(&s.f_tra, &s.f_rot, &s.f_adm).into_pyarray(py).reshape([n, 3])?)?;
+    ser.set_item("moment", total(&s.m_tra, &s.m_rot, &s.m_adm).into_pyarray(py).reshape([n, 3])?)?;
     for (k, x) in [
         ("force_translational", s.f_tra),
         ("force_rotational", s.f_rot),

@@ -67,14 +67,6 @@ def _components(raw: _core._Evaluation) -> dict[str, Component]:
     }
 
 
-def _sum3(a: Any, b: Any, c: Any) -> NDArray[np.float64]:
-    """``(a + b) + c``: the three components' total, in :data:`COMPONENTS` order (one
-    temporary, as before)."""
-    total = a + b
-    total += c
-    return total
-
-
 def evaluate(
     moth: Moth | Wing,
     kinematics: Kinematics | SampledKinematics | KinematicsRecord,
@@ -267,7 +259,6 @@ def _single_result(
     """The result object of one evaluation (body terms NaN for a wing alone)."""
     ser = raw["series"]
     comps = _components(raw)
-    tr, ro, am = (comps[k] for k in COMPONENTS)
     with_power = power is not None
     if has_body:
         inertial_force, inertial_power = ser["inertial_force"], ser["inertial_power"]
@@ -279,10 +270,10 @@ def _single_result(
         body_drag, weight, mean_abs = np.full_like(ser["body_drag"], np.nan), np.nan, np.nan
     return EvaluationResult(
         t=t,
-        force=_sum3(tr.force, ro.force, am.force),
-        moment=_sum3(tr.moment, ro.moment, am.moment),
-        force_mean=_sum3(tr.force_mean, ro.force_mean, am.force_mean),
-        moment_mean=_sum3(tr.moment_mean, ro.moment_mean, am.moment_mean),
+        force=ser["force"],  # the kernel's (translational + rotational) + added mass
+        moment=ser["moment"],
+        force_mean=raw["force_mean"],
+        moment_mean=raw["moment_mean"],
         components=comps,
         inertial_force=inertial_force,
         inertial_power=inertial_power,
