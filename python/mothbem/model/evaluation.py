@@ -55,16 +55,16 @@ from mothbem.model.results import (
 
 def _components(raw: _core._Evaluation) -> dict[str, Component]:
     """The three force components of a kernel evaluation, keyed as ``COMPONENTS``."""
-    ser = raw["series"]
+    ser: Any = raw["series"]
+    r: Any = raw
     return {
-        name: Component(
-            force=ser["force_" + name],  # type: ignore[literal-required]
-            moment=ser["moment_" + name],  # type: ignore[literal-required]
-            force_mean=raw["force_" + name],  # type: ignore[literal-required]
-            moment_mean=raw["moment_" + name],  # type: ignore[literal-required]
-        )
-        for name in COMPONENTS
+        name: Component(force=ser[f], moment=ser[m], force_mean=r[f], moment_mean=r[m])
+        for name, f, m in _COMPONENT_KEYS
     }
+
+
+#: Each component's name and the kernel's keys of its force and moment (series and means).
+_COMPONENT_KEYS = tuple((c, f"force_{c}", f"moment_{c}") for c in COMPONENTS)
 
 
 def evaluate(
