@@ -45,8 +45,9 @@ from mothbem.equilibrium.problem import Problem
 #: The trim of section 0 at main 6d5bffe (before the thin call path) on this host: AMD EPYC, AVX2
 #: only, 2 cores, shared (other engineers' builds running: the figures move by 1.5x over
 #: minutes; alternating runs share the drift), 2026-12-24: the fastest of 5 alternating rounds
-#: of 5 trims each; the kernel calls and the evaluations of the same run.
-BEFORE = {"wall_ms": 0.0, "kernel_calls": 103, "evaluations": 554}
+#: of 5 trims each (83.6 and 87.4 ms in two runs, load average 3.7-5; now 69.5 and 70.1 ms);
+#: the kernel calls and the evaluations of the same run.
+BEFORE = {"wall_ms": 83.6, "kernel_calls": 103, "evaluations": 554}
 
 
 def trim_worker(strips: int, samples: int, trims: int) -> dict:
