@@ -269,8 +269,8 @@ class Problem:
             np.ascontiguousarray(s.hi, dtype=float),
             self.weight,
             self.r2,
-            self.body_drag,
-            self.inertial,
+            bool(self.body_drag),  # as the Python path reads them (``if self.body_drag``)
+            bool(self.inertial),
             self.n_samples,
             self.jacobian_samples,
             *(np.ascontiguousarray(d[k], dtype=float)
