@@ -3,7 +3,10 @@
 :class:`Problem` maps a batch of points of a :class:`~mothbem.equilibrium.bounds.ParameterSpace`
 to (7, 7) coefficient tables (each angle's mean and p-p set as
 :func:`mothbem.conventions.fourier.set_mean_pp` sets them) and evaluates them in one kernel
-call, through a :class:`~mothbem.model.evaluation.PreparedModel` made once per search. A
+call, through a :class:`~mothbem.model.evaluation.PreparedModel` made once per search; inside
+the local solves, each residual and each exact Jacobian is one call of the same map held in the
+kernel (:attr:`Problem.held`, a ``mothbem._core.TrimProblem``), and each solve's best point is
+reported at the residuals the solve evaluated there. A
 :class:`Monitor`, shared by every local solve of a search, counts the evaluations, calls the
 user's callback, and stops the search (budget, interrupt, callback error) by raising
 :class:`Abort` before a kernel call.

@@ -82,6 +82,10 @@ def kernel_model(
 ) -> tuple[Constants, _core.Model]:
     """The one conversion of a moth, constants and switches into the kernel's arguments.
 
+    The last few conversions are kept (by the identity of ``moth`` and of the settings
+    objects, and ``rho``'s value; all of them frozen): a repeated call with the same objects,
+    as ``mb.evaluate`` in a loop makes, returns the model already built.
+
     Parameters
     ----------
     moth : Moth
