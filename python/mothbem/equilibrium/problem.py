@@ -3,7 +3,10 @@
 :class:`Problem` maps a batch of points of a :class:`~mothbem.equilibrium.bounds.ParameterSpace`
 to (7, 7) coefficient tables (each angle's mean and p-p set as
 :func:`mothbem.conventions.fourier.set_mean_pp` sets them) and evaluates them in one kernel
-call, through a :class:`~mothbem.model.evaluation.PreparedModel` made once per search. A
+call, through a :class:`~mothbem.model.evaluation.PreparedModel` made once per search; inside
+the local solves, each residual and each exact Jacobian is one call of the same map held in the
+kernel (:attr:`Problem.held`, a ``mothbem._core.TrimProblem``), and each solve's best point is
+reported at the residuals the solve evaluated there. A
 :class:`Monitor`, shared by every local solve of a search, counts the evaluations, calls the
 user's callback, and stops the search (budget, interrupt, callback error) by raising
 :class:`Abort` before a kernel call.
@@ -20,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mothbem import _core
 from mothbem.conventions.constants import Constants
 from mothbem.conventions.fourier import scaled_series
 from mothbem.equilibrium.bounds import (
@@ -35,14 +39,16 @@ from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import VARIABLES, Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
-from mothbem.model.evaluation import DEFAULT_N_SAMPLES, ModelOptions, PreparedModel
+from mothbem.model.evaluation import DEFAULT_N_SAMPLES, MAX_SAMPLES, ModelOptions, PreparedModel
 from mothbem.model.results import residuals
 
 Array = NDArray[np.float64]
 
 #: Residual value substituted inside the search for a non-finite model output (never reported
-#: as a solution: every reported point is re-evaluated and checked).
+#: as a solution: every reported point is checked for it).
 PENALTY = 1e3
+#: The trim factors' places in a parameter vector.
+_K_L, _K_D = INDEX["k_L"], INDEX["k_D"]
 
 
 class Abort(Exception):
@@ -184,6 +190,10 @@ class Problem:
     ) -> None:
         self.moth = moth
         self.jacobian_samples = jacobian_samples or n_samples
+        if self.jacobian_samples > MAX_SAMPLES:
+            raise InputError(
+                f"jacobian_samples must be <= {MAX_SAMPLES}, got {self.jacobian_samples}"
+            )
         self.aerodynamics = aerodynamics
         self.space = space
         self.table0 = np.array(kin.as_array(), dtype=float)
@@ -192,6 +202,7 @@ class Problem:
         # Each angle's harmonics per unit p-p ratio (0 for a constant series, whose p-p the
         # parameter space never moves): the tables are ``a0 = mean``, harmonics times pp/pp0.
         self._flat = self.pp0 == 0.0
+        self._live = ~self._flat
         self.x_ref = space.normalise(space.ref)
         self.model_options = model_options
         self.constants = constants or Constants()
@@ -207,6 +218,7 @@ class Problem:
         self.inertial = inertial
         self.monitor = monitor or Monitor()
         self.weight = moth.body.mass * self.constants.g
+        self.r2 = moth.wing.r2
 
     def tables(self, p: Array) -> Array:
         """(B, 7, 7) coefficient tables from (B, 14) parameter vectors (vectorised: the p-p
@@ -214,28 +226,21 @@ class Problem:
         :func:`~mothbem.conventions.fourier.set_mean_pp` does after its checks)."""
         t = np.empty((p.shape[0], 7, 7))
         t[:] = self.table0
-        scale = np.divide(
-            p[:, PP_INDEX], self.pp0, out=np.zeros((p.shape[0], 5)), where=~self._flat
-        )
+        scale = np.zeros((p.shape[0], 5))
+        np.divide(p[:, PP_INDEX], self.pp0, out=scale, where=self._live)
         t[:, :5] = scaled_series(self.table0[:5], p[:, MEAN_INDEX], scale)
         return t
 
     def evaluate(self, p: Array) -> Array:
         """(B, 3) residuals at (B, 14) parameter vectors, possibly non-finite: one kernel call."""
-        out = self.kernel.means(
-            self.tables(p),
-            p[:, 0],
-            p[:, 1],
-            p[:, INDEX["k_L"]],
-            p[:, INDEX["k_D"]],
-        )
-        res = residuals(out["force_mean"], out["moment_mean"], self.weight, self.moth.wing.r2)
+        out = self.kernel.means(self.tables(p), p[:, 0], p[:, 1], p[:, _K_L], p[:, _K_D])
+        res = residuals(out.force_mean, out.moment_mean, self.weight, self.r2)
         if self.body_drag or self.inertial:
             extra = np.zeros((p.shape[0], 3))
             if self.body_drag:
-                extra += out["body_drag_mean"]
+                extra += out.body_drag_mean
             if self.inertial:
-                extra += out["inertial_force_mean"]
+                extra += out.inertial_force_mean
             res[:, 0] += extra[:, 0] / self.weight
             res[:, 1] += extra[:, 2] / self.weight
         return res
@@ -245,6 +250,35 @@ class Problem:
         """How the free unknowns move the kernel's inputs (the same at every point: the map
         from parameters to coefficients is linear in each, :func:`parameter_directions`)."""
         return parameter_directions(self.table0, self.pp0, [PARAMETERS[i] for i in self.space.free])
+
+    @cached_property
+    def held(self) -> _core.TrimProblem:
+        """The search's model, start table, parameter layout, bounds and :attr:`directions`
+        held in the kernel: each residual and each Jacobian of a local solve is then one call
+        from the normalised point (the arithmetic of :meth:`evaluate` and of
+        :meth:`PreparedModel.jacobian <mothbem.model.prepared.PreparedModel.jacobian>`)."""
+        d = self.directions
+        s = self.space
+        return _core.TrimProblem(
+            self.kernel.model,
+            np.ascontiguousarray(self.table0),
+            np.ascontiguousarray(self.pp0, dtype=float),
+            [int(i) for i in MEAN_INDEX],
+            [int(i) for i in PP_INDEX],
+            [INDEX[k] for k in ("n", "beta_r", "k_L", "k_D")],
+            np.ascontiguousarray(s.start, dtype=float),
+            [int(i) for i in s.free],
+            np.ascontiguousarray(s.lo, dtype=float),
+            np.ascontiguousarray(s.hi, dtype=float),
+            self.weight,
+            self.r2,
+            bool(self.body_drag),  # as the Python path reads them (``if self.body_drag``)
+            bool(self.inertial),
+            self.n_samples,
+            self.jacobian_samples,
+            *(np.ascontiguousarray(d[k], dtype=float)
+              for k in ("dcoeffs", "dn", "dbeta_r", "dk_L", "dk_D")),
+        )  # fmt: skip
 
     def jacobian(self, x: Array) -> Array | None:
         """(3, k) exact Jacobian of the residuals at normalised point ``x``, of the means
@@ -257,33 +291,12 @@ class Problem:
             The search is stopped or a budget is spent.
         """
         self.monitor.check()
-        p = self.space.full(np.asarray(x, dtype=float)[None])
         try:
-            jac = self.kernel.jacobian(
-                self.tables(p)[0],
-                p[0, 0],
-                p[0, 1],
-                self.directions,
-                k_L=p[0, INDEX["k_L"]],
-                k_D=p[0, INDEX["k_D"]],
-                n_samples=self.jacobian_samples,
-                with_power=False,
-                parallel=False,  # small and frequent: waking the pool costs more than it gains
-            )
-            d = np.asarray(jac["jacobian"])
-            ok = bool(np.all(np.isfinite(d[:12])))
-        except InputError:
+            J, ok = self.held.jacobian(np.ascontiguousarray(x, dtype=float))
+        except InputError:  # the kernel refused the point (not finite there)
             ok = False
         self.monitor.record(self.space.size, 0 if ok else 1, notify=True)
-        if not ok:
-            return None
-        w = self.weight
-        J = np.vstack([d[0] / w, d[2] / w, d[4] / (w * self.moth.wing.r2)])
-        if self.body_drag:
-            J[:2] += d[[9, 11]] / w
-        if self.inertial:
-            J[:2] += d[[6, 8]] / w
-        return J * self.space.width[None, :]
+        return J if ok else None
 
     def residuals_full(self, p: Array, *, count: bool = True, check_stop: bool = True) -> Array:
         """(B, 3) residuals at (B, 14) parameter vectors, non-finite rows set to :data:`PENALTY`.
@@ -294,7 +307,7 @@ class Problem:
         if check_stop:
             self.monitor.check()
         res = self.evaluate(p)
-        bad = ~np.isfinite(res).all(axis=1)
+        bad = np.logical_not(np.isfinite(res).all(axis=1))
         if count:
             self.monitor.record(p.shape[0], int(bad.sum()), notify=check_stop)
         if bad.any():
@@ -302,13 +315,34 @@ class Problem:
         return res
 
     def residuals(self, x: Array, **kw: Any) -> Array:
-        """(B, 3) residuals at (B, k) normalised points (see :meth:`residuals_full`)."""
-        return self.residuals_full(self.space.full(x), **kw)
+        """(B, 3) residuals at (B, k) normalised points (see :meth:`residuals_full`): one call
+        of :attr:`held`, the same numbers as ``residuals_full(space.full(x))``."""
+        if kw:
+            return self.residuals_full(self.space.full(x), **kw)
+        self.monitor.check()
+        res = self.held.residuals(np.ascontiguousarray(np.atleast_2d(x), dtype=float))
+        bad = np.logical_not(np.isfinite(res).all(axis=1))
+        self.monitor.record(res.shape[0], int(bad.sum()), notify=True)
+        if bad.any():
+            res[bad] = PENALTY
+        return res
 
     def solution(
-        self, x: Array, *, tol: float, start: int = -1, evaluations: int = 0
+        self,
+        x: Array,
+        *,
+        tol: float,
+        start: int = -1,
+        evaluations: int = 0,
+        residuals: Array | None = None,
     ) -> TrimSolution:
-        """A :class:`TrimSolution` at normalised point ``x``, re-evaluated (counted, unstoppable).
+        """A :class:`TrimSolution` at normalised point ``x``: its ``residuals`` as a solve
+        evaluated them there, or re-evaluated (counted, unstoppable) when not given.
+
+        ``residuals`` must come from this problem's :meth:`residuals` at exactly ``x`` (as a
+        local solve's best point and residuals do): the same parameter vector, tables and
+        kernel call, so the same numbers as a re-evaluation. A non-finite point (its rows set
+        to :data:`PENALTY`, or not finite) is re-evaluated, and raises as below.
 
         Raises
         ------
@@ -316,7 +350,14 @@ class Problem:
             The model's residuals there are not finite.
         """
         p = self.space.full(np.asarray(x, dtype=float)[None])
-        res = self.residuals_full(p, check_stop=False)[0]
+        if (
+            residuals is not None
+            and np.isfinite(residuals).all()
+            and not np.any(residuals == PENALTY)
+        ):
+            res = np.array(residuals, dtype=float)
+        else:
+            res = self.residuals_full(p, check_stop=False)[0]
         if np.any(res == PENALTY):
             raise FloatingPointError(f"the model returned non-finite residuals at {p[0]}")
         params = {name: float(v) for name, v in zip(PARAMETERS, p[0])}
