@@ -29,6 +29,7 @@ __all__ = [
     "num_threads",
     "rotation_wb",
     "sample_fourier",
+    "sample_loads",
     "simd_level",
     "simd_levels",
     "strip_forces",
