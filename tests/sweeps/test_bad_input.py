@@ -92,6 +92,15 @@ def test_bad_moth(base):
         ({"task": "trim", "fixed": ["phi_amp"]}, "fixed has unknown parameter"),
         ({"task": "trim", "options": "x"}, "options must be a mothbem.ModelOptions"),
         ({"task": "trim", "aerodynamics": 1}, "aerodynamics must be a mothbem.Aerodynamics"),
+        ({"task": "stability", "n_samples": 0}, "n_samples must be >= 1"),
+        ({"task": "stability", "k_D": -1.0}, "k_D must be > 0"),
+        ({"task": "stability", "tol": 0.0}, "tol must be > 0"),
+        ({"task": "stability", "options": "x"}, "options must be a mothbem.ModelOptions"),
+        ({"task": "stability", "condition": "fast"}, "condition"),
+        ({"task": "stability", "n_zeros": 1}, r"unknown option\(s\) \['n_zeros'\]"),
+        ({"task": "stability", "trim": {"n_zeros": 0}}, "n_zeros must be >= 1"),
+        ({"task": "stability", "trim": {"tol": 0.1}}, r"trim: \['tol'\] are set by the sweep"),
+        ({"task": "stability", "trim": 1}, "trim must be True, False or a mapping"),
     ],
 )
 def test_bad_option_values_are_refused_before_anything_is_written(base, tmp_path, kw, match):

@@ -43,6 +43,23 @@ def test_trim_on_cluster_equals_local(base, client):
     pd.testing.assert_frame_equal(remote, local)
 
 
+def test_stability_on_cluster_equals_direct_analyses_and_local(base, client, tmp_path):
+    """The worker processes' rows: each equal to mb.stability of its case (to 1e-12), the
+    failed case a row with its message, the Parquet file the same numbers, and the same
+    frame as a local run."""
+    from tests.sweeps.test_stability import CASES, check_sweep
+
+    path = tmp_path / "stab.parquet"
+    opts = dict(task="stability", chunk_size=1, **KW)
+    with pytest.warns(mb.exceptions.NotEquilibriumWarning, match="2 of 3"):
+        remote = mb.sweep(*base, CASES, client=client, parquet=path, **opts)
+    check_sweep(remote, base)
+    pd.testing.assert_frame_equal(pd.read_parquet(path), remote, check_dtype=False)
+    with pytest.warns(mb.exceptions.NotEquilibriumWarning):
+        local = mb.sweep(*base, CASES, **opts)
+    pd.testing.assert_frame_equal(remote, local)
+
+
 def test_checkpoint_from_the_cluster_resumes_locally(base, client, tmp_path, monkeypatch):
     ck = tmp_path / "ck"
     half = {"n": VARY["n"], "phi_pp": VARY["phi_pp"], "wing_scale": VARY["wing_scale"]}

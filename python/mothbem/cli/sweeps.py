@@ -1,4 +1,5 @@
-"""``mothbem sweep`` (many cases evaluated or trimmed, locally or on a Dask cluster) and
+"""``mothbem sweep`` (many cases evaluated, trimmed or analysed for their stability, locally or
+on a Dask cluster) and
 ``mothbem sensitivity`` (Sobol indices over parameter ranges)."""
 
 from __future__ import annotations
@@ -31,11 +32,13 @@ def register(sub: Any) -> None:
     """Add the ``sweep`` and ``sensitivity`` subcommands."""
     p = sub.add_parser(
         "sweep",
-        help="evaluate or trim a grid (or a table) of cases, locally or on a Dask cluster",
+        help="evaluate, trim or analyse the stability of a grid (or a table) of cases, locally "
+        "or on a Dask cluster",
         description="Vary trim unknowns (n, beta_r, chi_mean ... theta_pp, k_L, k_D), "
         "wing_scale, mass, swap or aerodynamic coefficients (C_L.sin_cos, C_D.sin3, C_R, ...) "
-        "over a full grid (--vary, repeatable) or a table of cases (--cases), evaluate or trim "
-        "each case, and write one row a case. Exit 1 when a case failed or a trim found no "
+        "over a full grid (--vary, repeatable) or a table of cases (--cases), evaluate, trim or "
+        "analyse the stability of each case (its modes: eigenvalues, kinds, periods, times to "
+        "half or double), and write one row a case. Exit 1 when a case failed or a trim found no "
         "zero (the counts on stderr). With --checkpoint, a sweep run again recomputes only the "
         "chunks it lacks. Ctrl-C keeps the chunks done (in the checkpoint) and writes no --out.",
     )
@@ -54,9 +57,22 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--task",
-        choices=("evaluate", "trim"),
+        choices=("evaluate", "trim", "stability"),
         default="evaluate",
-        help="evaluate each case (default) or trim it",
+        help="evaluate each case (default), trim it, or analyse its stability (mb.stability)",
+    )
+    p.add_argument(
+        "--trim-first",
+        action="store_true",
+        help="with --task stability: trim each case first (mb.trim with the body drag and "
+        "inertial force, the file's bounds) and analyse the trim's best point",
+    )
+    p.add_argument(
+        "--trim-fixed",
+        action="append",
+        metavar="NAME",
+        help="with --trim-first (repeatable): hold this trim unknown at the case's value, e.g. "
+        "the one --vary varies (else the trim moves it), besides chi_pp and beta_pp",
     )
     p.add_argument("--donor", nargs=2, metavar=("MOTH.toml", "KIN.toml"), help="for swap")
     p.add_argument("--checkpoint", metavar="DIR", help="keep each finished chunk here")
@@ -142,7 +158,7 @@ def read_cases(path: str) -> Any:
         The file cannot be read as that table.
     """
     from mothbem.exceptions import FileFormatError
-    from mothbem.sweeps.chunks import output_columns
+    from mothbem.sweeps.chunks import TASKS, output_columns
 
     pd = optional_import("pandas", "--cases")
     suffix = Path(path).suffix
@@ -155,7 +171,7 @@ def read_cases(path: str) -> Any:
             frame = pd.read_csv(path, comment="#", keep_default_na=False, na_values=[""])
     except (OSError, ValueError, ImportError) as exc:
         raise FileFormatError(f"{path}: cannot read the cases ({exc})") from None
-    outputs = set(output_columns("trim")) | set(output_columns("evaluate"))
+    outputs = {c for task in TASKS for c in output_columns(task)}
     return frame[[c for c in frame.columns if c not in outputs]]
 
 
@@ -210,12 +226,17 @@ def run_sweep(args: argparse.Namespace) -> int:
     InputError
         A bad input file, output path, option value or ``--scheduler`` address.
     """
+    from mothbem.equilibrium.bounds import DEFAULT_FIXED
     from mothbem.equilibrium.search import trim_keywords
     from mothbem.io.kinematics_file import read_kinematics
     from mothbem.sweeps.run import SweepInterrupted, sweep
 
     if args.out is not None and Path(args.out).suffix not in (".parquet", ".csv"):
         raise CliError(f"--out must end in .parquet or .csv, got {args.out!r}")
+    if args.trim_first and args.task != "stability":
+        raise CliError(f"--trim-first goes with --task stability, not --task {args.task}")
+    if args.trim_fixed and not args.trim_first:
+        raise CliError("--trim-fixed goes with --trim-first")
     if args.scheduler is not None:
         from mothbem.sweeps.distributed import check_address
 
@@ -228,6 +249,11 @@ def run_sweep(args: argparse.Namespace) -> int:
         opts["donor"] = (moth_arg(args.donor[0]), read_kinematics(args.donor[1]).kinematics)
     if args.task == "trim" and bounds:
         opts["bounds"] = bounds
+    if args.trim_first:
+        first: dict[str, Any] = {"bounds": bounds} if bounds else {}
+        if args.trim_fixed:  # besides those the trim holds by default
+            first["fixed"] = sorted(DEFAULT_FIXED | set(args.trim_fixed))
+        opts["trim"] = first
     # the flags, else the file's [model] (the set a swept coefficient is set on; for trims
     # k_L, k_D are the start values)
     model = record_model(args, record)

@@ -364,6 +364,7 @@ def stability(
     body_drag: bool | None = None,
     inertial: bool | None = None,
     tol: float = 0.01,
+    warn: bool = True,
 ) -> Stability:
     """The linear flight dynamics of ``moth`` about a point (docs/dynamics.md).
 
@@ -395,6 +396,9 @@ def stability(
         Count the wings' inertial force (default True, or the trim's).
     tol : float
         A residual above it makes the point not an equilibrium (as the trim's ``tol``).
+    warn : bool
+        Warn when the point is not an equilibrium (default True; a sweep says it once for
+        all its cases, and every result says it in :attr:`Stability.equilibrium`).
 
     Returns
     -------
@@ -403,7 +407,7 @@ def stability(
     Warns
     -----
     NotEquilibriumWarning
-        The point is not an equilibrium (its residuals are given).
+        The point is not an equilibrium (its residuals are given), unless ``warn`` is False.
 
     Raises
     ------
@@ -418,7 +422,17 @@ def stability(
     d = body_derivatives(moth, kinematics, **kw)
     c = kw.get("constants") or Constants()
     inertia = moth_inertia(moth, kinematics, c)
-    return _assemble(moth, kinematics, d, inertia, c, tol, {**kw, "condition": condition})
+    result = _assemble(moth, kinematics, d, inertia, c, tol, {**kw, "condition": condition})
+    if warn and not result.equilibrium:
+        warnings.warn(
+            "stability: the point is not an equilibrium (residuals eps = "
+            + ", ".join(f"{e:+.3g}" for e in result.residuals)
+            + f", tol {tol}); the linearisation is still defined but the moth accelerates "
+            "there: trim first (mb.trim, or stability(moth, trim_result))",
+            NotEquilibriumWarning,
+            stacklevel=2,
+        )
+    return result
 
 
 def _assemble(
@@ -437,15 +451,6 @@ def _assemble(
         [d.force[0] / weight, d.force[2] / weight + 1.0, d.moment[1] / (weight * r2)]
     )
     equilibrium = bool(np.all(np.abs(residuals) <= tol))
-    if not equilibrium:
-        warnings.warn(
-            "stability: the point is not an equilibrium (residuals eps = "
-            + ", ".join(f"{e:+.3g}" for e in residuals)
-            + f", tol {tol}); the linearisation is still defined but the moth accelerates "
-            "there: trim first (mb.trim, or stability(moth, trim_result))",
-            NotEquilibriumWarning,
-            stacklevel=3,
-        )
     ref = Reference(
         speed=2.0 * kinematics.pp("phi") * kinematics.n * r2,
         length=moth.wing.mean_chord,

@@ -19,7 +19,8 @@ kernel's arrays.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import threading
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -137,7 +138,7 @@ def check_coefficients(aerodynamics: Aerodynamics | None, cols: Mapping[str, Any
 
 def _check_kinematic(kin: Kinematics, case: Mapping[str, Any]) -> None:
     if _given(case, "n") and not float(case["n"]) > 0:
-        raise InputError(f"n must be > 0, got {case['n']!r}")
+        raise InputError(f"n must be > 0, got {float(case['n'])!r}")
     for v in ANGLES:
         name = f"{v}_pp"
         if _given(case, name):
@@ -244,6 +245,23 @@ def check_rows(kin: Kinematics, cols: Mapping[str, NDArray[Any]]) -> list[str | 
     return out
 
 
+def error_message(exc: BaseException) -> str:
+    """The ``message`` of a failed case: the error's type and text."""
+    return f"{type(exc).__name__}: {exc}"
+
+
+def halt_callback(halted: threading.Event | None) -> Callable[[dict[str, int]], None] | None:
+    """A trim callback that stops the search (as Ctrl-C would) once ``halted`` is set."""
+    if halted is None:
+        return None
+
+    def check(_info: dict[str, int]) -> None:
+        if halted.is_set():
+            raise KeyboardInterrupt
+
+    return check
+
+
 __all__ = [
     "BATCH_LEVEL",
     "MOTH_LEVEL",
@@ -253,4 +271,6 @@ __all__ = [
     "case_moth",
     "check_coefficients",
     "check_rows",
+    "error_message",
+    "halt_callback",
 ]

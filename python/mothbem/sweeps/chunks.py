@@ -1,4 +1,5 @@
-"""The work of one chunk of a sweep: its cases evaluated (one batch call per moth) or trimmed.
+"""The work of one chunk of a sweep: its cases evaluated (one batch call per moth), trimmed, or
+analysed for their stability (:mod:`mothbem.sweeps.stability`).
 
 :func:`run_chunk` is what a local loop, a process pool or a Dask worker calls: a plain function
 of picklable arguments returning the chunk's output columns. A case that fails is a row with
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 import inspect
 import threading
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -41,11 +42,20 @@ from mothbem.sweeps.cases import (
     case_kinematics,
     case_moth,
     check_rows,
+    error_message,
+    halt_callback,
 )
 from mothbem.sweeps.grid import Columns, n_cases, take
+from mothbem.sweeps.stability import (
+    STABILITY_OPTIONS,
+    STABILITY_OUTPUTS,
+    check_stability_options,
+    stability_chunk,
+)
 
-#: The tasks a sweep runs.
-TASKS: tuple[str, ...] = ("evaluate", "trim")
+#: The tasks a sweep runs: :func:`mothbem.evaluate`, :func:`mothbem.trim` or
+#: :func:`mothbem.stability` each case.
+TASKS: tuple[str, ...] = ("evaluate", "trim", "stability")
 
 #: Output columns of every task: mean force over weight (x forward, z down), pitching moment,
 #: the trim residuals, total power (W and W per kg of total mass).
@@ -102,18 +112,30 @@ TRIM_OPTIONS: tuple[str, ...] = tuple(
 
 
 def output_columns(task: str) -> tuple[str, ...]:
-    """The output columns of ``task``, ``status`` and ``message`` last."""
+    """The output columns of ``task``, ``status`` and ``message`` last (``"stability"``:
+    :data:`mothbem.sweeps.stability.STABILITY_OUTPUTS`, the same for every sweep)."""
+    if task == "stability":
+        return (*STABILITY_OUTPUTS, "status", "message")
     extra = TRIM_OUTPUTS if task == "trim" else ()
     return (*EVALUATE_OUTPUTS, *extra, "status", "message")
+
+
+def _known_options(task: str) -> tuple[str, ...]:
+    if task == "trim":
+        return ("donor", *TRIM_OPTIONS)
+    if task == "stability":
+        return ("donor", *STABILITY_OPTIONS)
+    return ("donor", *EVALUATE_OPTIONS)
 
 
 def check_options(
     task: str, options: Mapping[str, Any], moth: Moth, kinematics: Kinematics
 ) -> dict[str, Any]:
     """``options`` checked for ``task`` on the base ``moth`` and ``kinematics`` (names and
-    values, by the checks of :func:`mothbem.evaluate` and :func:`mothbem.trim`; a trim's old
-    spellings ``model_options=`` and ``options=`` of solver settings are renamed, with a
-    DeprecationWarning); a trim's get ``n_workers=1`` (the sweep's workers run the cases).
+    values, by the checks of :func:`mothbem.evaluate`, :func:`mothbem.trim` and
+    :func:`mothbem.stability`; a trim's old spellings ``model_options=`` and ``options=`` of
+    solver settings are renamed, with a DeprecationWarning); a trim's get ``n_workers=1`` (the
+    sweep's workers run the cases).
 
     Raises
     ------
@@ -126,7 +148,7 @@ def check_options(
         raise InputError(f"task must be one of {TASKS}, got {task!r}")
     if task == "trim":
         options = apply_renames("sweep(task='trim')", TRIM_RENAMES, dict(options), stacklevel=5)
-    known = ("donor", *(TRIM_OPTIONS if task == "trim" else EVALUATE_OPTIONS))
+    known = _known_options(task)
     unknown = sorted(set(options) - set(known))
     if unknown:
         raise InputError(
@@ -144,6 +166,8 @@ def check_options(
     if task == "trim":
         out["n_workers"] = 1
         check_trim_options(moth, kinematics, **{k: v for k, v in out.items() if k != "donor"})
+    elif task == "stability":
+        out = check_stability_options(moth, kinematics, out)
     else:
         _check_evaluate(moth, out)
     return out
@@ -177,10 +201,6 @@ def _empty(task: str, size: int) -> Columns:
 def _fail(out: Columns, j: int | np.ndarray, message: str) -> None:
     out["status"][j] = "failed"
     out["message"][j] = message
-
-
-def _error(exc: BaseException) -> str:
-    return f"{type(exc).__name__}: {exc}"
 
 
 def _groups(cols: Columns) -> list[np.ndarray]:
@@ -247,7 +267,7 @@ def _evaluate_group(
                     out, j, r.force_mean, r.moment_mean, r.residuals, r.power.total, moth, _g(opts)
                 )
             except Exception as exc:
-                _fail(out, j, _error(exc))
+                _fail(out, j, error_message(exc))
         return
     assert bm.power is not None
     _fill(out, good, bm.force_mean, bm.moment_mean, bm.residuals, bm.power["total"], moth, _g(opts))
@@ -287,7 +307,7 @@ def evaluate_chunk(
             m, k = case_moth(moth, kin, first, opts.get("donor"))
             aero = case_aerodynamics(opts.get("aerodynamics"), first)
         except Exception as exc:
-            _fail(out, idx, _error(exc))
+            _fail(out, idx, error_message(exc))
             continue
         _evaluate_group(out, idx, m, k, cols, {**opts, "aerodynamics": aero})
     check_outputs(out)
@@ -315,18 +335,6 @@ def check_outputs(out: Columns) -> None:
         _note(out, j, POWER_UNDEFINED)
 
 
-def _halt_on(halted: threading.Event | None) -> Callable[[dict[str, int]], None] | None:
-    """A trim callback that stops the search (as Ctrl-C would) once ``halted`` is set."""
-    if halted is None:
-        return None
-
-    def check(_info: dict[str, int]) -> None:
-        if halted.is_set():
-            raise KeyboardInterrupt
-
-    return check
-
-
 def _trim_one(
     out: Columns,
     j: int,
@@ -340,9 +348,8 @@ def _trim_one(
     aero = case_aerodynamics(opts.get("aerodynamics"), case)
     k0, kl, kd = case_kinematics(k, case, opts.get("k_L", 1.0), opts.get("k_D", 1.0))
     topts = {x: v for x, v in opts.items() if x not in ("donor", "k_L", "k_D", "aerodynamics")}
-    res = trim(
-        m, k0, k_L=kl, k_D=kd, aerodynamics=aero, progress=False, callback=_halt_on(halted), **topts
-    )
+    stop = halt_callback(halted)
+    res = trim(m, k0, k_L=kl, k_D=kd, aerodynamics=aero, progress=False, callback=stop, **topts)
     if res.interrupted:
         raise KeyboardInterrupt
     best = res.best
@@ -418,7 +425,7 @@ def trim_chunk(
         try:
             _trim_one(out, j, moth, kin, case, opts, halted)
         except Exception as exc:
-            _fail(out, j, _error(exc))
+            _fail(out, j, error_message(exc))
     check_outputs(out)
     return out
 
@@ -447,7 +454,7 @@ def run_chunk(
     halted: threading.Event | None = None,
 ) -> Columns:
     """The outputs of one chunk: ``base`` is ``(moth, kinematics, options)``; ``halted``
-    (trims on local threads) stops a running trim once set.
+    (trims and stability analyses on local threads) stops a running case once set.
 
     Raises
     ------
@@ -460,6 +467,8 @@ def run_chunk(
         options = {**options, "donor": (own_arrays(options["donor"][0]), options["donor"][1])}
     if task == "trim":
         return trim_chunk(moth, kin, cols, options, halted)
+    if task == "stability":
+        return stability_chunk(moth, kin, cols, options, halted)
     return evaluate_chunk(moth, kin, cols, options)
 
 

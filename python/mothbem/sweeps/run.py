@@ -1,10 +1,11 @@
-"""``sweep``: many cases of one moth and kinematics, evaluated or trimmed, locally or on Dask.
+"""``sweep``: many cases of one moth and kinematics, evaluated, trimmed or analysed for their
+stability, locally or on Dask.
 
 Locally, evaluations run chunk after chunk in this process (each chunk one batch call a moth
-and coefficient set, on the kernel's threads); trims run on a pool of worker threads, one chunk
-a task (the kernel releases the GIL). With a ``dask.distributed`` client the chunks run on its
-cluster instead. Each finished chunk can be kept in a checkpoint folder
-(:mod:`mothbem.sweeps.checkpoint`).
+and coefficient set, on the kernel's threads); trims and stability analyses run on a pool of
+worker threads, one chunk a task (the kernel releases the GIL). With a ``dask.distributed``
+client the chunks run on its cluster instead. Each finished chunk can be kept in a checkpoint
+folder (:mod:`mothbem.sweeps.checkpoint`).
 
 Every check comes before any work: the options' names and values, the cases, the output path,
 the client (connected before the checkpoint folder is made), the checkpoint folder.
@@ -38,7 +39,7 @@ from mothbem._util.files import check_writable
 from mothbem._util.optional import optional_import
 from mothbem._util.renamed import renamed
 from mothbem._util.validate import path_arg, positive_int
-from mothbem.exceptions import InputError, UndefinedPowerWarning
+from mothbem.exceptions import InputError, NotEquilibriumWarning, UndefinedPowerWarning
 from mothbem.exceptions import SweepInterrupted as SweepInterrupted
 from mothbem.geometry.morphology import Moth
 from mothbem.kinematics.series import Kinematics
@@ -48,10 +49,13 @@ from mothbem.sweeps import chunks
 from mothbem.sweeps.cases import check_coefficients
 from mothbem.sweeps.checkpoint import Checkpoint, atomic_write_parquet, describe, fingerprint
 from mothbem.sweeps.grid import Columns, make_cases, n_cases, take
+from mothbem.sweeps.stability import NOT_EQUILIBRIUM, trim_settings
 
-#: Default cases a chunk: evaluations (one batch call a moth each) and trims.
+#: Default cases a chunk: evaluations (one batch call a moth each), trims, and stability
+#: analyses (about 15 ms a case) when not trimmed first (else as trims).
 EVALUATE_CHUNK = 4096
 TRIM_CHUNK = 8
+STABILITY_CHUNK = 64
 
 
 def _pandas() -> Any:
@@ -92,10 +96,10 @@ def _local(task: str, base: Any, todo: Sequence[tuple[int, Columns]]) -> _Runner
 
 
 class _Pool(_Runner):
-    """Trims on a pool of worker threads, one chunk a task: a trim spends most of its time in
-    the kernel, which releases the GIL (and a thread pool needs no ``if __name__ ==
-    "__main__"`` guard, unlike spawned processes). Ctrl-C reaches only the main thread: the
-    chunks running in the threads finish, and :meth:`drain` yields them."""
+    """Trims (or stability analyses) on a pool of worker threads, one chunk a task: a trim
+    spends most of its time in the kernel, which releases the GIL (and a thread pool needs no
+    ``if __name__ == "__main__"`` guard, unlike spawned processes). Ctrl-C reaches only the
+    main thread: the chunks running in the threads finish, and :meth:`drain` yields them."""
 
     def __init__(
         self, task: str, base: Any, todo: Sequence[tuple[int, Columns]], n_workers: int
@@ -139,12 +143,15 @@ def _progress(total: int, enabled: bool) -> Any:
     )
 
 
-def _chunk_size(task: str, size: int, chunk_size: Any, n_workers: int) -> int:
+def _chunk_size(
+    task: str, size: int, chunk_size: Any, n_workers: int, opts: Mapping[str, Any]
+) -> int:
     if chunk_size is not None:
         return positive_int("chunk_size", chunk_size)
     if task == "evaluate":
         return EVALUATE_CHUNK
-    return max(1, min(TRIM_CHUNK, math.ceil(size / (4 * n_workers))))
+    most = STABILITY_CHUNK if task == "stability" and opts.get("trim") is None else TRIM_CHUNK
+    return max(1, min(most, math.ceil(size / (4 * n_workers))))
 
 
 def _with_record(
@@ -152,14 +159,19 @@ def _with_record(
 ) -> tuple[Any, dict[str, Any]]:
     """The kinematics of a :class:`~mothbem.model.record.KinematicsRecord` and the task's
     options with what the record carries where not given (a trim's also its bounds, its
-    ``k_L``/``k_D`` as start values)."""
+    ``k_L``/``k_D`` as start values; a stability sweep's trim first its bounds too)."""
     from mothbem.equilibrium.search import trim_keywords
-    from mothbem.model.record import merge_keywords
+    from mothbem.model.record import KinematicsRecord, merge_keywords
 
     if task == "trim":
         kin, out, _ = merge_keywords(kinematics, task_options, trim_keywords(), bounds="bounds")
-    else:
-        kin, out, _ = merge_keywords(kinematics, task_options)
+        return kin, out
+    bounds = kinematics.bounds if isinstance(kinematics, KinematicsRecord) else None
+    kin, out, _ = merge_keywords(kinematics, task_options)
+    if task == "stability" and bounds:
+        first = trim_settings(out.get("trim"))
+        if first is not None and first.get("bounds") is None:
+            out["trim"] = {**first, "bounds": bounds}
     return kin, out
 
 
@@ -237,6 +249,22 @@ def _warn_undefined_power(frame: Any) -> None:
         )
 
 
+def _warn_not_equilibrium(frame: Any) -> None:
+    """One warning for the points a stability sweep analysed as given that are not equilibria
+    (their messages say so; a trim that found no zero has its own status)."""
+    if "equilibrium" not in frame:
+        return
+    n = int((~frame["equilibrium"].astype(bool) & (frame["status"] == "ok")).sum())
+    if n:
+        warnings.warn(
+            f"sweep: {n} of {len(frame)} case(s) are {NOT_EQUILIBRIUM} (their equilibrium "
+            "column is False, their message gives the residuals): the linearisation is still "
+            "defined but the moth accelerates there; trim first with trim=True",
+            NotEquilibriumWarning,
+            stacklevel=4,  # the caller of sweep (through its renaming wrapper)
+        )
+
+
 def _connect(client: Any) -> tuple[Any, bool]:
     if client is None:
         return None, False
@@ -279,7 +307,8 @@ def sweep(
     n_workers: int | None = None,
     **task_options: Any,
 ) -> Any:
-    """Evaluate or trim many cases of a moth and kinematics, locally or on a Dask cluster.
+    """Evaluate, trim or analyse the stability of many cases of a moth and kinematics, locally
+    or on a Dask cluster.
 
     Parameters
     ----------
@@ -297,15 +326,17 @@ def sweep(
         (:data:`mothbem.sweeps.grid.COEFFICIENTS`: ``C_L.sin_cos``, ``C_D.sin3``, ``C_R``,
         ``added_mass.translational``, ``rotational_drag``, ...; set on ``aerodynamics``). See
         :mod:`mothbem.sweeps.cases` for the order they are applied in.
-    task : {"evaluate", "trim"}
-        :func:`mothbem.evaluate` (batched) or :func:`mothbem.trim` each case.
+    task : {"evaluate", "trim", "stability"}
+        :func:`mothbem.evaluate` (batched), :func:`mothbem.trim` or :func:`mothbem.stability`
+        (trimmed first with ``trim=``) each case.
     client : dask.distributed.Client or str, optional
         Run the chunks on this cluster (or the scheduler at this address).
     checkpoint : path-like, optional
         Folder keeping each finished chunk: the same sweep run again recomputes only what is
         missing.
     chunk_size : int, optional
-        Cases a chunk (default 4096 evaluations; trims: up to 8, so every worker gets work).
+        Cases a chunk (default 4096 evaluations; trims: up to 8, stability analyses up to 64,
+        so every worker gets work).
         Needed for more than :data:`mothbem.sweeps.grid.MAX_CASES` cases.
     progress : bool
         A progress bar on stderr (when it is a terminal).
@@ -313,21 +344,34 @@ def sweep(
         Also write the table there as Parquet (atomically; provenance, with the status, in its
         metadata). Not written when the sweep is interrupted.
     n_workers : int, optional
-        Threads of local trims, a chunk each (default the cores; ``n_jobs=`` before 0.2).
+        Threads of local trims and stability analyses, a chunk each (default the cores;
+        ``n_jobs=`` before 0.2).
     **task_options
         ``donor=(moth, kinematics)`` for swaps; ``aerodynamics`` (a :class:`mothbem.Aerodynamics`,
         default the SI's Manduca set) for both tasks; for evaluations ``k_L``, ``k_D``,
         ``n_samples``, ``options`` (a :class:`mothbem.ModelOptions`), ``constants``, ``rho``;
         for trims :func:`mothbem.trim`'s keywords (``k_L``/``k_D`` are its start values;
-        ``options`` the model switches, ``solver`` the solver settings).
+        ``options`` the model switches, ``solver`` the solver settings); for stability
+        :func:`mothbem.stability`'s (``k_L``, ``k_D``, ``aerodynamics``, ``options``,
+        ``constants``, ``n_samples``, ``body_drag``, ``inertial``, ``condition``, ``tol``) and
+        ``trim`` (True, or a mapping of :func:`mothbem.trim`'s search settings such as
+        ``n_zeros``, ``bounds``, ``fixed``: each case is trimmed first with the same model,
+        its ``k_L``/``k_D`` the start values, and the trim's best point analysed).
 
     Returns
     -------
     pandas.DataFrame
         One row a case: the inputs, then :func:`mothbem.sweeps.chunks.output_columns`
         (``status`` is ``"ok"``, ``"failed"`` or ``"not trimmed"``; ``message`` says why, and
-        says when a case's power is undefined, NaN). ``attrs["provenance"]`` holds the
-        provenance: status ``"complete"`` only when every case is ok (:func:`status_of`).
+        says when a case's power is undefined, NaN, or a point analysed is not an
+        equilibrium). ``attrs["provenance"]`` holds the provenance: status ``"complete"`` only
+        when every case is ok (:func:`status_of`). A stability sweep's columns are the same
+        for every sweep: per mode ``lambda_{i}_re``, ``lambda_{i}_im``, ``mode_{i}_kind``, ...
+        for ``i`` up to :data:`mothbem.sweeps.stability.MAX_MODES` (8, one a state), mode 1
+        the least stable; ``n_modes`` says how many a case has, and the modes past it have
+        kind ``"none"`` and NaN numbers (the only NaN, with the periods of real modes and the
+        times to half of growing and to double of decaying ones: see
+        :mod:`mothbem.sweeps.stability`).
 
     Raises
     ------
@@ -347,6 +391,8 @@ def sweep(
     -----
     UndefinedPowerWarning
         Once, when some cases' power is undefined (how many).
+    NotEquilibriumWarning
+        Once, when some points a stability sweep analysed are not equilibria (how many).
     """
     kinematics, task_options = _with_record(task, kinematics, task_options)
     _check_base(moth, kinematics)
@@ -357,7 +403,7 @@ def sweep(
     n_workers = _workers() if n_workers is None else positive_int("n_workers", n_workers)
     checkpoint, parquet = _check_paths(checkpoint, parquet)
     size = n_cases(cols)
-    csize = _chunk_size(task, size, chunk_size, n_workers)
+    csize = _chunk_size(task, size, chunk_size, n_workers, opts)
     if chunk_size is None and checkpoint is not None:  # resumed: the chunks it has
         csize = Checkpoint.stored_chunk_size(checkpoint) or csize
     slices = [slice(a, min(a + csize, size)) for a in range(0, size, csize)]
@@ -384,6 +430,7 @@ def sweep(
     record = prov(frame)
     frame.attrs["provenance"] = record.as_dict()
     _warn_undefined_power(frame)
+    _warn_not_equilibrium(frame)
     if parquet is not None:
         atomic_write_parquet(frame, Path(parquet), record)
     return frame
@@ -400,7 +447,7 @@ def _runner(
         from mothbem.sweeps.distributed import run_on_cluster
 
         return _Runner(run_on_cluster(client, task, base, todo))
-    if task == "trim" and n_workers > 1 and len(todo) > 1:
+    if task in ("trim", "stability") and n_workers > 1 and len(todo) > 1:
         return _Pool(task, base, todo, min(n_workers, len(todo)))
     return _local(task, base, todo)
 
@@ -463,6 +510,7 @@ def _execute(
 
 __all__ = [
     "EVALUATE_CHUNK",
+    "STABILITY_CHUNK",
     "TRIM_CHUNK",
     "SweepInterrupted",
     "provenance_of",
