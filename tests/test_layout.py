@@ -17,9 +17,16 @@ import pytest
 import mothbem
 
 PKG_DIR = Path(mothbem.__file__).parent
-#: Constructors that import their file format or outline code when called (a heavy or optional
-#: dependency): the one kind of function-level import the layout allows to point back.
-LAZY_CONSTRUCTORS = {"from_outline", "from_outlines", "from_toml", "to_toml", "from_csv"}
+#: Constructors that import their outline code when called (shapely, heavy): the one kind of
+#: function-level import the layout allows to point back, and only within their own
+#: subpackage (test_lazy_constructors_stay_in_their_subpackage).
+LAZY_CONSTRUCTORS = {"from_outline", "from_outlines"}
+#: Deprecated methods that forward to their replacement in another subpackage for one release
+#: (each must warn: test_deprecated_shims_warn). Remove an entry with its method.
+DEPRECATED_SHIMS = {
+    ("mothbem.geometry.morphology", "from_toml"),
+    ("mothbem.geometry.morphology", "to_toml"),
+}
 MAX_FUNCTION_LINES = 120
 # "about 40": the stages have grown by sweeps, sobol, sensitivity and calibration
 MAX_TOP_LEVEL_NAMES = 48  # + stability, simulate (flight dynamics)
@@ -80,7 +87,9 @@ def _edges(include_lazy: bool) -> dict[str, set[str]]:
         for target, name, top, func in _imports(mod):
             if not target.startswith("mothbem") or (target, name) == ("mothbem", "_core"):
                 continue  # the compiled kernel imports nothing of the package
-            if not top and (not include_lazy or func in LAZY_CONSTRUCTORS):
+            if not top and (
+                not include_lazy or func in LAZY_CONSTRUCTORS or (mod, func) in DEPRECATED_SHIMS
+            ):
                 continue
             full = f"{target}.{name}" if f"{target}.{name}" in MODULES else target
             if full in MODULES and full != mod:
@@ -112,6 +121,91 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
 
 def test_module_graph_has_no_cycle_lazy_imports_included():
     assert _cycle(_edges(include_lazy=True)) is None
+
+
+def _stage(m: str) -> str:
+    return ".".join(m.split(".")[:2])
+
+
+def test_lazy_constructors_stay_in_their_subpackage():
+    """An exempt constructor's function-level imports go only to its own subpackage."""
+    bad = []
+    for mod in MODULES:
+        for target, name, top, func in _imports(mod):
+            if not top and func in LAZY_CONSTRUCTORS and target.startswith("mothbem"):
+                if _stage(target) != _stage(mod):
+                    bad.append(f"{mod}.{func} imports {target}.{name}")
+    assert bad == []
+
+
+def test_geometry_does_not_import_io():
+    """One direction: io's readers build geometry objects; nothing in mothbem.geometry imports
+    mothbem.io, at module level or in a function (the deprecated shims aside, until removed)."""
+    bad = []
+    for mod in MODULES:
+        if _stage(mod) != "mothbem.geometry":
+            continue
+        for target, name, _, func in _imports(mod):
+            full = f"{target}.{name}" if name else target
+            if (target == "mothbem" and name == "io") or _stage(full) == "mothbem.io":
+                if (mod, func) not in DEPRECATED_SHIMS:
+                    bad.append(f"{mod} ({func or 'module level'}) imports {full}")
+    assert bad == []
+    readers = {t for t, _, top, _ in _imports("mothbem.io.moth_file") if top}
+    assert "mothbem.geometry.morphology" in readers  # the direction that stays
+
+
+def test_deprecated_shims_warn(tmp_path):
+    """Each exempt shim is a deprecated forwarder: it warns, naming its replacement, and gives
+    what the replacement gives."""
+    moth = mothbem.example_moth()
+    assert {f for _, f in DEPRECATED_SHIMS} == {"from_toml", "to_toml"}
+    with pytest.warns(DeprecationWarning, match=r"mothbem\.write_moth"):
+        moth.to_toml(tmp_path / "m.toml")
+    with pytest.warns(DeprecationWarning, match=r"mothbem\.read_moth"):
+        back = mothbem.Moth.from_toml(tmp_path / "m.toml")
+    direct = mothbem.read_moth(tmp_path / "m.toml")
+    assert back.wing.area == direct.wing.area and back.body.mass == direct.body.mass
+
+
+def _hidden_imports(path: Path) -> list[str]:
+    """Calls that import a mothbem module by a string the graph cannot see."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.Call) or not node.args:
+            continue
+        name = ast.unparse(node.func)
+        if name.split(".")[-1] not in ("import_module", "__import__", "optional_import"):
+            continue
+        first = node.args[0]
+        text = first.value if isinstance(first, ast.Constant) else None
+        if isinstance(first, ast.JoinedStr) and isinstance(first.values[0], ast.Constant):
+            text = first.values[0].value  # an f-string: its literal start
+        if isinstance(text, str) and text.startswith("mothbem"):
+            out.append(f"{path.name}:{node.lineno}: {ast.unparse(node)}")
+    return out
+
+
+def test_no_hidden_imports_of_the_package():
+    """Every import of a mothbem module is an import statement the graphs above see (the top
+    level's PEP 562 table, checked by its own test, is by variable)."""
+    bad = [hit for mod, path in MODULES.items() for hit in _hidden_imports(path)]
+    assert bad == []
+
+
+def test_hidden_import_finder_finds_them(tmp_path):
+    """The finder itself, on a probe with three hidden imports and two that are not."""
+    probe = tmp_path / "probe.py"
+    probe.write_text(
+        "import importlib\n"
+        'a = importlib.import_module("mothbem.model")\n'
+        'b = __import__("mothbem.io")\n'
+        'c = importlib.import_module(f"mothbem.{x}")\n'
+        'd = importlib.import_module("numpy")\n'
+        'e = importlib.import_module(f"{__name__}.{x}")\n',
+        encoding="utf-8",
+    )
+    assert [h.split(":")[1] for h in _hidden_imports(probe)] == ["2", "3", "4"]
 
 
 def test_subpackage_graph_has_no_cycle():

@@ -149,7 +149,7 @@ def inputs(tmp_path_factory):
     d = tmp_path_factory.mktemp("inputs")
     moth = mb.example_moth()
     kin = mb.example_kinematics()
-    moth.to_toml(d / "moth.toml")
+    mb.write_moth(moth, d / "moth.toml")
     mb.write_kinematics(kin, d / "kin.toml")
     # a donor for configure: another wing size and the HL Table S6 kinematics
     donor = moth.replace(
@@ -158,7 +158,7 @@ def inputs(tmp_path_factory):
         ),
         name="donor",
     )
-    donor.to_toml(d / "donor_moth.toml")
+    mb.write_moth(donor, d / "donor_moth.toml")
     mb.write_kinematics(mb.table_s6_kinematics("HL"), d / "donor_kin.toml")
     recs = []
     for i, name in enumerate(("tracks_a", "tracks_b")):

@@ -9,7 +9,6 @@ and one row for the wingstroke mean, weighted as :func:`weights_of` describes.
 
 from __future__ import annotations
 
-import importlib
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -88,33 +87,18 @@ def means_of(means: Any, weights: Mapping[str, float] | None) -> tuple[bool, flo
 
 
 def default_aerodynamics() -> Any:
-    """``mothbem.Aerodynamics.manduca()``.
+    """``mothbem.Aerodynamics.manduca()`` (the model is imported when the calibration runs, not
+    when :mod:`mothbem.calibration` is: the records can be read without the kernel)."""
+    from mothbem.model import Aerodynamics
 
-    Raises
-    ------
-    InputError
-        If this mothbem has no ``Aerodynamics`` yet.
-    """
-    model = importlib.import_module("mothbem.model")
-    aero = getattr(model, "Aerodynamics", None)
-    if aero is None:
-        raise InputError("this mothbem has no mothbem.Aerodynamics: give aerodynamics=")
-    return aero.manduca()
+    return Aerodynamics.manduca()
 
 
 def default_terms_of() -> TermsOf:
-    """``mothbem.term_forces``.
+    """``mothbem.term_forces`` (imported when the calibration runs)."""
+    from mothbem.model import term_forces
 
-    Raises
-    ------
-    InputError
-        If this mothbem has no ``term_forces`` yet.
-    """
-    model = importlib.import_module("mothbem.model")
-    fn = getattr(model, "term_forces", None)
-    if fn is None:
-        raise InputError("this mothbem has no mothbem.term_forces: give terms_of=")
-    return fn
+    return term_forces
 
 
 def free_terms(

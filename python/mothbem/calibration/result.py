@@ -457,14 +457,11 @@ def _floats(row: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def calibrated_aerodynamics(base: Any, values: Mapping[str, float]) -> Any:
-    """``base`` (or ``Aerodynamics.manduca()``) with ``values``; None without Aerodynamics."""
+    """``base`` (or ``Aerodynamics.manduca()``) with ``values``."""
     if base is None:
-        import importlib
+        from mothbem.model import Aerodynamics
 
-        aero = getattr(importlib.import_module("mothbem.model"), "Aerodynamics", None)
-        if aero is None:
-            return None
-        base = aero.manduca()
+        base = Aerodynamics.manduca()
     return base.with_coefficients(dict(values))
 
 

@@ -241,21 +241,18 @@ def aerodynamics_arg(args: argparse.Namespace) -> Any:
     Raises
     ------
     CliError
-        If this mothbem has no ``Aerodynamics``, or the file is a calibration saved without it.
+        If the file is not TOML.
     FileFormatError
         If the file cannot be read.
     """
-    import importlib
     import tomllib
 
     from mothbem._util.files import read_text
+    from mothbem.model import Aerodynamics
 
     path = getattr(args, "aerodynamics", None)
     if path is None:
         return None
-    aero = getattr(importlib.import_module("mothbem.model"), "Aerodynamics", None)
-    if aero is None:
-        raise CliError("--aerodynamics: this mothbem has no mothbem.Aerodynamics")
     try:
         doc = tomllib.loads(read_text(path, "calibration or aerodynamics TOML"))
     except tomllib.TOMLDecodeError as exc:
@@ -264,7 +261,7 @@ def aerodynamics_arg(args: argparse.Namespace) -> Any:
         from mothbem.calibration.result import Calibration
 
         return Calibration.from_toml(path).aerodynamics
-    return aero.from_toml(path)
+    return Aerodynamics.from_toml(path)
 
 
 __all__ = [

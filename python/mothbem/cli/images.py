@@ -60,7 +60,7 @@ def _numbers(flag: str, text: str, k: int) -> list[float]:
 def run(args: argparse.Namespace) -> int:
     """Trace the image and write the outline(s)."""
     from mothbem.geometry.image import read_wing_image
-    from mothbem.io.outlines import write_outline_csv
+    from mothbem.geometry.outline_csv import write_outline_csv
 
     hinges = [_numbers("--hinge", args.hinge, 2)]
     tips = [_numbers("--tip", args.tip, 2)]

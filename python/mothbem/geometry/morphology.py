@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from mothbem import _core
 from mothbem._util.plausibility import check_plausible
+from mothbem._util.renamed import deprecated
 from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.constants import RHO_BODY, G
 from mothbem.exceptions import InputError
@@ -453,15 +454,20 @@ class Moth:
 
         return dataclasses.replace(self, **changes)
 
+    # Deprecated (0.2): the moth files belong to mothbem.io, which builds geometry objects; the
+    # geometry does not read or write files. These two forward for one release and are the
+    # only imports of mothbem.io in mothbem.geometry (tests/test_layout.py holds them to that).
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Moth:
-        """Read a moth file: :func:`mothbem.io.moth_file.read_moth`."""
+        """Deprecated: use :func:`mothbem.read_moth` (removed in the next release)."""
+        deprecated("Moth.from_toml(path)", "mothbem.read_moth(path)", "Moth", stacklevel=3)
         from mothbem.io.moth_file import read_moth
 
         return read_moth(path)
 
     def to_toml(self, path: str | os.PathLike[str], **kwargs: Any) -> None:
-        """Write this moth as a moth file: :func:`mothbem.io.moth_file.write_moth`."""
+        """Deprecated: use :func:`mothbem.write_moth` (removed in the next release)."""
+        deprecated("moth.to_toml(path)", "mothbem.write_moth(moth, path)", "Moth", stacklevel=3)
         from mothbem.io.moth_file import write_moth
 
         write_moth(self, path, **kwargs)

@@ -61,6 +61,7 @@ from mothbem._util.validate import finite_array, finite_scalar, positive_int
 from mothbem.conventions.units import length_factor
 from mothbem.exceptions import GeometryWarning, InputError, OutlineRepairWarning
 from mothbem.geometry.morphology import Wing
+from mothbem.geometry.outline_csv import declared_point, parse_outline_csv
 
 Array = NDArray[np.float64]
 
@@ -350,7 +351,6 @@ class Outline:
         """
         p = Path(path)
         where = str(p)
-        from mothbem.io.outlines import declared_point, parse_outline_csv  # the file format
 
         xy, declared = parse_outline_csv(p)
         file_unit = declared.get("unit")

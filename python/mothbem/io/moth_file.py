@@ -74,7 +74,7 @@ from mothbem.geometry.outline import (
     WingGeometry,
     geometry_from_outlines,
 )
-from mothbem.io.outlines import declared_point, parse_outline_csv
+from mothbem.geometry.outline_csv import declared_point, parse_outline_csv
 
 FORMAT = "mothbem-moth"
 

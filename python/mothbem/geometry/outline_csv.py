@@ -1,5 +1,12 @@
 """Outline CSV files: ``x, y`` rows with ``# unit:``, ``# hinge:``, ``# tip:`` and ``# name:``
-declarations (read by :meth:`mothbem.geometry.Outline.from_csv`)."""
+declarations (read by :meth:`mothbem.geometry.Outline.from_csv`, written by
+:func:`write_outline_csv`).
+
+An outline's own file format lives beside it in :mod:`mothbem.geometry` (as its JSON form does,
+:meth:`~mothbem.geometry.Outline.from_json`), so that an outline reads itself without the
+geometry importing :mod:`mothbem.io`: the moth files of :mod:`mothbem.io.moth_file` use these
+readers and build geometry objects, one direction only.
+"""
 
 from __future__ import annotations
 
