@@ -35,6 +35,8 @@ def direct_case(base, donor, row):
     for v in ("chi", "beta", "phi", "theta", "alpha"):
         if f"{v}_mean" in row or f"{v}_pp" in row:
             kin = kin.with_mean_pp(v, row.get(f"{v}_mean"), row.get(f"{v}_pp"))
+    if "speed" in row:
+        kin = kin.with_forward_speed(row["speed"])
     return moth, kin, row.get("k_L", 1.0), row.get("k_D", 1.0)
 
 
@@ -64,6 +66,33 @@ def test_evaluate_sweep_matches_direct_evaluations(base, donor):
         np.testing.assert_allclose([r.eps1, r.eps2, r.eps3], res.residuals, rtol=1e-12, atol=1e-15)
         assert r.P_total_W == pytest.approx(res.power.total, rel=1e-12)
         assert r.P_total_per_kg == pytest.approx(res.power.total / moth.body.mass, rel=1e-12)
+
+
+def test_speed_cases_are_the_kinematics_at_that_speed(base):
+    """``speed`` sets u's mean as Kinematics.with_forward_speed does (the flight condition)."""
+    vary = {"speed": [0.0, 1.5, 3.0], "phi_pp": [1.9, 2.1]}
+    df = mb.sweep(*base, vary, n_samples=N_SAMPLES, progress=False)
+    assert (df.status == "ok").all()
+    for _, r in df.iterrows():
+        kin = base[1].with_mean_pp("phi", None, r.phi_pp).with_condition(r.speed)
+        res = mb.evaluate(base[0], kin, n_samples=N_SAMPLES)
+        np.testing.assert_allclose([r.eps1, r.eps2, r.eps3], res.residuals, rtol=1e-12, atol=1e-15)
+    assert df.eps1[0] != pytest.approx(df.eps1[4], rel=1e-3)  # the speed changes the answer
+    opts = dict(task="trim", n_zeros=1, max_starts=10, n_samples=N_SAMPLES, progress=False)
+    row = mb.sweep(*base, {"speed": [2.0]}, **opts).iloc[0]
+    direct = {k: v for k, v in opts.items() if k != "task"}
+    res = mb.trim(base[0], base[1].with_forward_speed(2.0), n_workers=1, **direct)
+    assert row.trimmed == res.trimmed
+    for p in PARAMETERS:
+        assert row[f"trimmed_{p}"] == pytest.approx(res.best.params[p], rel=1e-12, abs=1e-15)
+
+
+def test_speed_and_a_condition_are_refused_together_and_checked_once(base):
+    with pytest.raises(mb.InputError, match=r"condition=2\.0 and vary\['speed'\]"):
+        mb.sweep(*base, {"speed": [1.0]}, task="trim", condition=2.0, progress=False)
+    with pytest.warns(mb.exceptions.PlausibilityWarning, match="speed 25 m/s") as rec:
+        mb.sweep(*base, {"speed": [1.0, 25.0]}, n_samples=N_SAMPLES, progress=False)
+    assert len([w for w in rec if issubclass(w.category, mb.exceptions.PlausibilityWarning)]) == 1
 
 
 def test_failed_cases_are_rows_not_a_failed_sweep(base):

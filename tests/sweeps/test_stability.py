@@ -111,6 +111,17 @@ def test_rows_equal_direct_stability_and_parquet_reads_back(base, tmp_path):
     assert all(m.startswith("not an equilibrium (eps = ") for m in frame.message[:2])
 
 
+def test_speed_cases_equal_the_analysis_at_that_condition(base):
+    with pytest.warns(NotEquilibriumWarning):
+        frame = mb.sweep(*base, {"speed": [0.0, 2.0]}, task="stability", **KW)
+    for _, row in frame.iterrows():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NotEquilibriumWarning)
+            s = mb.stability(base[0], base[1], condition=row.speed, n_samples=N_SAMPLES)
+        check_row_against(row, s)
+    assert frame.lambda_1_re[0] != pytest.approx(frame.lambda_1_re[1], rel=1e-3)
+
+
 def test_trim_first_analyses_the_trims_best_point(base):
     settings = {"n_zeros": 1, "max_starts": 20}
     frame = mb.sweep(*base, {"k_L": [1.0]}, task="stability", trim=settings, **KW)

@@ -35,7 +35,8 @@ def register(sub: Any) -> None:
         help="evaluate, trim or analyse the stability of a grid (or a table) of cases, locally "
         "or on a Dask cluster",
         description="Vary trim unknowns (n, beta_r, chi_mean ... theta_pp, k_L, k_D), "
-        "wing_scale, mass, swap or aerodynamic coefficients (C_L.sin_cos, C_D.sin3, C_R, ...) "
+        "speed (m/s), wing_scale, mass, swap or aerodynamic coefficients (C_L.sin_cos, "
+        "C_D.sin3, C_R, ...) "
         "over a full grid (--vary, repeatable) or a table of cases (--cases), evaluate, trim or "
         "analyse the stability of each case (its modes: eigenvalues, kinds, periods, times to "
         "half or double), and write one row a case. Exit 1 when a case failed or a trim found no "
@@ -97,7 +98,7 @@ def register(sub: Any) -> None:
         action="append",
         required=True,
         metavar="NAME=LO:HI",
-        help="repeatable: a sweep parameter (n, phi_pp, ..., k_L, wing_scale, mass) or an "
+        help="repeatable: a sweep parameter (n, phi_pp, ..., k_L, speed, wing_scale, mass) or an "
         "aerodynamic coefficient (C_L.sin_cos, C_D.sin3, C_R, ..., rotational_drag)",
     )
     p.add_argument("--output", action="append", metavar="NAME", help="an output (default all)")

@@ -5,8 +5,10 @@ The order is fixed: the ``swap`` parts come from the donor first
 wing isometrically (:func:`mothbem.geometry.outline.scale_to`: lengths times s, area times
 s^2); then ``mass`` sets the total mass (the wing mass kept); then ``n`` and ``beta_r`` replace
 the frequency and the stroke-plane roll, and each angle's ``_mean`` and ``_pp`` set its mean
-and peak-to-peak with its waveform kept (:func:`mothbem.conventions.fourier.set_mean_pp`);
-``k_L`` and ``k_D`` are the trim factors. The aerodynamic coefficients
+and peak-to-peak with its waveform kept (:func:`mothbem.conventions.fourier.set_mean_pp`), and
+``speed`` sets the forward speed (the mean of ``u``, m/s, as
+:meth:`mothbem.Kinematics.with_forward_speed`: all else kept); ``k_L`` and ``k_D`` are the
+trim factors. The aerodynamic coefficients
 (:data:`mothbem.sweeps.grid.COEFFICIENTS`) replace those of the sweep's ``aerodynamics=``
 option (default the SI's Manduca set) by :meth:`mothbem.Aerodynamics.with_coefficients`.
 
@@ -31,9 +33,12 @@ from mothbem.conventions.fourier import set_mean_pp
 from mothbem.exceptions import InputError
 from mothbem.geometry.morphology import Body, Moth
 from mothbem.geometry.outline import scale_to
-from mothbem.kinematics.series import ANGLES, Kinematics
+from mothbem.kinematics.series import ANGLES, VARIABLES, Kinematics
 from mothbem.model.aerodynamics import Aerodynamics
 from mothbem.sweeps.grid import COEFFICIENTS
+
+#: The row of ``u`` in a kinematics' coefficient table (its mean: the forward speed).
+_U = VARIABLES.index("u")
 
 #: The parameters that change the moth (or, through a swap, the base kinematics).
 MOTH_LEVEL: tuple[str, ...] = ("swap", "wing_scale", "mass")
@@ -183,6 +188,10 @@ def case_kinematics(
         pp = float(case[f"{v}_pp"]) if _given(case, f"{v}_pp") else None
         if mean is not None or pp is not None:
             out = out.with_mean_pp(v, mean, pp)
+    if _given(case, "speed"):  # the sweep checks the speeds' plausibility once, not a case
+        u = np.array(out.as_array()[_U], dtype=float)
+        u[0] = float(case["speed"])
+        out = out.replace(coeffs={"u": u})
     kl = float(case["k_L"]) if _given(case, "k_L") else float(k_L)
     kd = float(case["k_D"]) if _given(case, "k_D") else float(k_D)
     return out, kl, kd
@@ -216,6 +225,8 @@ def batch_arrays(
         mean = np.full(size, table0[i, 0]) if mean_c is None else np.asarray(mean_c, float)
         pp = np.full(size, pp0) if pp_c is None else np.asarray(pp_c, float)
         coeffs[:, i] = set_mean_pp(table0[i], mean, pp, pp0=pp0)
+    if cols.get("speed") is not None:
+        coeffs[:, _U, 0] = np.asarray(cols["speed"], dtype=float)
 
     def col(name: str, default: float) -> NDArray[np.float64]:
         c = cols.get(name)

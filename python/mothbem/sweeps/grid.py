@@ -25,11 +25,12 @@ from mothbem.model.aerodynamics import Aerodynamics
 #: ``aerodynamics=`` option (default the SI's Manduca set).
 COEFFICIENTS: tuple[str, ...] = Aerodynamics.coefficient_names(wagner=True)
 
-#: What a sweep may vary: the fourteen trim unknowns (Hz, rad, dimensionless k), ``wing_scale``
-#: (an isometric change of wing size: lengths times s, area times s^2), ``mass`` (total mass,
-#: kg, wing mass kept), ``swap`` (parts taken from a donor moth) and the aerodynamic
-#: :data:`COEFFICIENTS`.
-NAMES: tuple[str, ...] = (*PARAMETERS, "wing_scale", "mass", "swap", *COEFFICIENTS)
+#: What a sweep may vary: the fourteen trim unknowns (Hz, rad, dimensionless k), ``speed``
+#: (the forward flight speed, m/s: the mean of ``u``, as
+#: :meth:`~mothbem.Kinematics.with_forward_speed` sets it), ``wing_scale`` (an isometric change
+#: of wing size: lengths times s, area times s^2), ``mass`` (total mass, kg, wing mass kept),
+#: ``swap`` (parts taken from a donor moth) and the aerodynamic :data:`COEFFICIENTS`.
+NAMES: tuple[str, ...] = (*PARAMETERS, "speed", "wing_scale", "mass", "swap", *COEFFICIENTS)
 
 #: The most cases a sweep runs without an explicit ``chunk_size`` (a guard against a grid
 #: that multiplies out far beyond what was meant).

@@ -35,8 +35,11 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from mothbem._util.files import check_writable
 from mothbem._util.optional import optional_import
+from mothbem._util.plausibility import check_plausible
 from mothbem._util.renamed import renamed
 from mothbem._util.validate import path_arg, positive_int
 from mothbem.exceptions import InputError, NotEquilibriumWarning, UndefinedPowerWarning
@@ -186,6 +189,15 @@ def _check_cases(cols: Columns, opts: Mapping[str, Any]) -> None:
     if "swap" in cols and any(cols["swap"]) and opts.get("donor") is None:
         raise InputError("vary swaps parts: give donor=(moth, kinematics)")
     check_coefficients(opts.get("aerodynamics"), cols)
+    if "speed" in cols:
+        if opts.get("condition") not in (None, "recorded"):
+            raise InputError(
+                f"condition={opts['condition']!r} and vary['speed'] both set the forward speed: "
+                "give one (the cases' speeds, with condition='recorded' or none)"
+            )
+        speeds = np.asarray(cols["speed"], dtype=float)
+        for v in dict.fromkeys((float(speeds.min()), float(speeds.max()))):
+            check_plausible("flight speed", v, "sweep vary['speed']", stacklevel=5)
 
 
 def _frame(pd: Any, parts: Mapping[int, Any], columns: Sequence[str]) -> Any:
@@ -320,9 +332,11 @@ def sweep(
     vary : mapping of str to sequence, or pandas.DataFrame
         Parameter name to values, taken as a full grid (the first name varies slowest), or one
         case a row. Names: the fourteen trim unknowns (``n``, ``beta_r``, ``chi_mean``, ...,
-        ``theta_pp``, ``k_L``, ``k_D``; Hz, rad), ``wing_scale`` (isometric: lengths times s,
-        area times s^2), ``mass`` (total, kg; wing mass kept), ``swap`` (tuples of
-        :data:`mothbem.configurations.PARTS` from ``donor``) and the aerodynamic coefficients
+        ``theta_pp``, ``k_L``, ``k_D``; Hz, rad), ``speed`` (the forward flight speed, m/s: the
+        mean of ``u``, as :meth:`mothbem.Kinematics.with_forward_speed`), ``wing_scale``
+        (isometric: lengths times s, area times s^2), ``mass`` (total, kg; wing mass kept),
+        ``swap`` (tuples of :data:`mothbem.configurations.PARTS` from ``donor``) and the
+        aerodynamic coefficients
         (:data:`mothbem.sweeps.grid.COEFFICIENTS`: ``C_L.sin_cos``, ``C_D.sin3``, ``C_R``,
         ``added_mass.translational``, ``rotational_drag``, ...; set on ``aerodynamics``). See
         :mod:`mothbem.sweeps.cases` for the order they are applied in.
@@ -376,7 +390,8 @@ def sweep(
     Raises
     ------
     InputError
-        Before any work: an unknown name (the known ones listed), an empty grid, more than
+        Before any work: an unknown name (the known ones listed), an empty grid, a varied
+        ``speed`` with a ``condition`` that sets another, more than
         ``MAX_CASES`` cases without ``chunk_size``, an unknown option or a bad value of one
         (named), a malformed client address, a checkpoint folder of another sweep (naming what
         differs), an output that cannot be written.
@@ -391,6 +406,8 @@ def sweep(
     -----
     UndefinedPowerWarning
         Once, when some cases' power is undefined (how many).
+    PlausibilityWarning
+        Before any work, for a varied ``speed`` outside 0-10 m/s.
     NotEquilibriumWarning
         Once, when some points a stability sweep analysed are not equilibria (how many).
     """
