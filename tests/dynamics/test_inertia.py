@@ -44,6 +44,40 @@ def test_wings_held_out_sideways_are_two_rods():
     np.testing.assert_allclose(np.diag(tensor), [rod, 0.0, rod], rtol=1e-12, atol=1e-20)
 
 
+def _rx(a):
+    return np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+
+
+def _ry(a):
+    return np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
+
+
+def test_wing_tensor_equals_a_sum_over_point_masses(moth):
+    """The example moth (hinge off the COM, every angle moving): the tensor against a plain
+    loop over phases and strips of point masses ``m_s`` at ``h + r_s y``, with the rotations as
+    matrices (wing_moments sums the strips through their moments M0, M1, M2 instead)."""
+    kin, n = mb.example_kinematics(), 16
+    w, b = moth.wing, moth.body
+    m_strip = b.wing_mass * w.c * w.dr / w.area
+    right = np.zeros((3, 3))
+    for t in np.arange(n) * kin.period / n:
+        phi, theta = kin("phi", t), kin("theta", t)
+        y_s = np.array([-math.sin(phi) * math.cos(theta), math.cos(phi) * math.cos(theta),
+                        math.sin(theta)])  # fmt: skip
+        y = _rx(kin.beta_r) @ _ry(-kin("beta", t)) @ y_s
+        h = _ry(kin("chi", t)) @ np.array([b.hinge[0], 0.0, b.hinge[1]])
+        for m_s, r_s in zip(m_strip, w.r):
+            p = h + r_s * y
+            right += m_s * (p @ p * np.eye(3) - np.outer(p, p)) / n
+    mirror = np.diag([1.0, -1.0, 1.0])
+    both = right + mirror @ right @ mirror
+    r0 = _ry(kin.mean("chi"))
+    expected = r0.T @ both @ r0
+    got = wing_moments(moth, kin, n_samples=n)
+    np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+    assert abs(got[0, 2]) > 1e-3 * got[0, 0]  # the cross term is there to be checked
+
+
 def test_estimate_is_body_plus_wings_and_says_so(moth):
     kin = mb.example_kinematics()
     est = moth_inertia(moth, kin)

@@ -105,10 +105,14 @@ def wing_moments(moth: Moth, kinematics: Kinematics, n_samples: int = 64) -> Arr
     hx, hz = moth.body.hinge
     cc, sc = np.cos(chi), np.sin(chi)
     hinge_b = np.stack([cc * hx + sc * hz, np.zeros_like(chi), -sc * hx + cc * hz], axis=-1)
-    p = hinge_b[:, None, :] + w.r[None, :, None] * span_b[:, None, :]  # (N, S, 3)
-    r2 = (p**2).sum(axis=-1)
-    tensor = np.einsum("s,nsi,nsj->ij", m_strip, p, p) / n_samples
-    right = np.eye(3) * (m_strip[None, :] * r2).sum() / n_samples - tensor
+    # sum over phases n and strips s of m_s p p^T with p = h_n + r_s y_n, expanded so that
+    # the strips enter only through their moments M0 = sum m_s, M1 = sum m_s r_s, M2 = sum
+    # m_s r_s^2 (O(N), not O(N S)): M0 H^T H + M1 (H^T Y + Y^T H) + M2 Y^T Y
+    m0, m1, m2 = m_strip.sum(), (m_strip * w.r).sum(), (m_strip * w.r**2).sum()
+    hy = hinge_b.T @ span_b
+    tensor = (m0 * hinge_b.T @ hinge_b + m1 * (hy + hy.T) + m2 * span_b.T @ span_b) / n_samples
+    tensor = 0.5 * (tensor + tensor.T)  # symmetric to the last bit
+    right = np.eye(3) * np.trace(tensor) - tensor
     mirror = np.diag([1.0, -1.0, 1.0])
     both = right + mirror @ right @ mirror
     c0, s0 = np.cos(kinematics.mean("chi")), np.sin(kinematics.mean("chi"))
