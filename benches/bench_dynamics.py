@@ -1,7 +1,7 @@
 """Benchmark of the flight dynamics (issue 22): mb.stability of one equilibrium (target 20 ms)
 and a 100-wingbeat longitudinal simulation (target 2 s), on the example hawkmoth trimmed at
-the recorded speed; plus the independent solve_ivp integrator over a few wingbeats and the
-collocation's accuracy against it.
+the recorded speed; a 16-case stability sweep; the independent solve_ivp integrator over a few
+wingbeats and the collocation's accuracy against it.
 
 Usage: ``python benches/bench_dynamics.py [--repeats 5] [--wingbeats 100]``.
 The machine's load average is printed first: other processes on the two cores slow it.
@@ -81,6 +81,17 @@ def main() -> None:
             f"({calls / max(sim.wingbeats, 1):.1f} a wingbeat); {sim.status}, "
             f"{sim.wingbeats} wingbeats flown"
         )
+    grid = {"n": np.linspace(24.0, 28.0, 4), "wing_scale": np.linspace(0.9, 1.1, 4)}
+    warnings.simplefilter("ignore", mb.exceptions.NotEquilibriumWarning)  # said in the rows
+    best, med, frame = _timed(
+        lambda: mb.sweep(moth, kin, grid, task="stability", progress=False, n_workers=2),
+        max(1, args.repeats // 2),
+    )
+    print(
+        f"\nmb.sweep(task='stability'), 16 cases as given, 512 samples, 2 threads: best "
+        f"{best * 1e3:.0f} ms ({best / 16 * 1e3:.1f} ms a case), median {med * 1e3:.0f} ms; "
+        f"{int(frame.status.eq('ok').sum())} ok"
+    )
     wb = 3
     t0 = time.perf_counter()
     ivp = mb.simulate(moth, trim, wingbeats=wb, integrator="solve_ivp", rtol=1e-6)
