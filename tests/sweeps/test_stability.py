@@ -203,7 +203,8 @@ def test_command_line_stability_sweep_in_a_subprocess(base, tmp_path):
     for c in ("lambda_1_re", "lambda_2_re", "eps1", "mode_5_time_to_half_s"):
         np.testing.assert_allclose(back[c], direct[c], rtol=1e-15)  # NaN where NaN
     assert list(back.mode_1_kind) == list(direct.mode_1_kind)
-    assert list(back.mode_5_kind) == ["none", "none"]
+    assert list(back.mode_5_kind) == list(direct.mode_5_kind)
+    assert list(direct.n_modes) == [6, 6]  # three longitudinal and three lateral modes
     p = run_cli("sweep", *args, "--trim-first", "--out", "t.csv", cwd=tmp_path)
     assert p.returncode == 2 and "--trim-first" in p.stderr and not (tmp_path / "t.csv").exists()
 

@@ -44,9 +44,8 @@ from mothbem.sweeps.cases import (
 )
 from mothbem.sweeps.grid import Columns, n_cases
 
-#: The most modes a case can have: one a state of the full rigid-body model (the longitudinal
-#: u, w, q, chi and the lateral v, p, r, roll), so the columns stay the same when the lateral
-#: states are analysed too.
+#: The most modes a case can have: one a state of the rigid-body model (the longitudinal
+#: u, w, q, chi and the lateral v, p, r, roll, both analysed).
 MAX_MODES: int = len(LONGITUDINAL) + len(LATERAL)
 
 #: The columns of one mode, ``{i}`` its index (1 to :data:`MAX_MODES`): the eigenvalue's real
