@@ -56,7 +56,8 @@ def main() -> None:
         hover_trim = mb.trim(moth, hover, progress=False, n_zeros=1, body_drag=True, inertial=True)
     best, med, s = _timed(lambda: mb.stability(moth, trim), args.repeats)
     print(
-        f"\nmb.stability (512 samples, 4 states + 9 controls in one exact pass, the 4 lateral states in a second): "
+        "\nmb.stability (512 samples; 4 states + 9 controls in one exact pass, 4 lateral "
+        "states in a second): "
         f"best {best * 1e3:.1f} ms, median {med * 1e3:.1f} ms, CPU {CPU_TIMES[-1] * 1e3:.1f} ms "
         "(target 20 ms)"
     )
