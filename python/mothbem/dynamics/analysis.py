@@ -2,8 +2,8 @@
 
 The point's wingstroke-mean loads and their derivatives come from
 :func:`mothbem.dynamics.derivatives.body_derivatives`; the rigid-body model and the modes from
-:mod:`mothbem.dynamics.linear`. Only the longitudinal states are analysed until the kernel takes
-the lateral motion (issue 21): the result says so and gives no lateral numbers.
+:mod:`mothbem.dynamics.linear`: the longitudinal block (u, w, q, chi) and the lateral (v, p, r,
+roll), which decouple about a symmetric equilibrium.
 """
 
 from __future__ import annotations
