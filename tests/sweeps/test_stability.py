@@ -201,7 +201,8 @@ def test_command_line_stability_sweep_in_a_subprocess(base, tmp_path):
         direct = mb.sweep(*base, {"n": [24.0, 27.0]}, task="stability", **KW)
     assert list(back.columns) == list(direct.columns)
     for c in ("lambda_1_re", "lambda_2_re", "eps1", "mode_5_time_to_half_s"):
-        np.testing.assert_allclose(back[c], direct[c], rtol=1e-15)  # NaN where NaN
+        # NaN where NaN; pandas 2.0's default CSV parser can be an ulp off the written digits
+        np.testing.assert_allclose(back[c], direct[c], rtol=1e-13)
     assert list(back.mode_1_kind) == list(direct.mode_1_kind)
     assert list(back.mode_5_kind) == list(direct.mode_5_kind)
     assert list(direct.n_modes) == [6, 6]  # three longitudinal and three lateral modes
