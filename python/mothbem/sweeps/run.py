@@ -379,12 +379,8 @@ def sweep(
         (``status`` is ``"ok"``, ``"failed"`` or ``"not trimmed"``; ``message`` says why, and
         says when a case's power is undefined, NaN, or a point analysed is not an
         equilibrium). ``attrs["provenance"]`` holds the provenance: status ``"complete"`` only
-        when every case is ok (:func:`status_of`). A stability sweep's columns are the same
-        for every sweep: per mode ``lambda_{i}_re``, ``lambda_{i}_im``, ``mode_{i}_kind``, ...
-        for ``i`` up to :data:`mothbem.sweeps.stability.MAX_MODES` (8, one a state), mode 1
-        the least stable; ``n_modes`` says how many a case has, and the modes past it have
-        kind ``"none"`` and NaN numbers (the only NaN, with the periods of real modes and the
-        times to half of growing and to double of decaying ones: see
+        when every case is ok (:func:`status_of`). A stability sweep's columns are fixed
+        (eight mode groups, mode 1 the least stable, a documented fill past ``n_modes``:
         :mod:`mothbem.sweeps.stability`).
 
     Raises
@@ -419,11 +415,7 @@ def sweep(
     pd = _pandas()
     n_workers = _workers() if n_workers is None else positive_int("n_workers", n_workers)
     checkpoint, parquet = _check_paths(checkpoint, parquet)
-    size = n_cases(cols)
-    csize = _chunk_size(task, size, chunk_size, n_workers, opts)
-    if chunk_size is None and checkpoint is not None:  # resumed: the chunks it has
-        csize = Checkpoint.stored_chunk_size(checkpoint) or csize
-    slices = [slice(a, min(a + csize, size)) for a in range(0, size, csize)]
+    csize, slices = _slices(task, n_cases(cols), chunk_size, n_workers, opts, checkpoint)
 
     def prov(frame: Any, interrupted: bool = False) -> Provenance:
         return provenance_of(moth, kinematics, cols, task, opts, frame, interrupted)
@@ -444,7 +436,27 @@ def sweep(
         if made:
             client.close()
     frame = _frame(pd, parts, [*cols, *chunks.output_columns(task)])
-    record = prov(frame)
+    return _finish_table(frame, prov(frame), parquet)
+
+
+def _slices(
+    task: str,
+    size: int,
+    chunk_size: int | None,
+    n_workers: int,
+    opts: Mapping[str, Any],
+    checkpoint: Path | None,
+) -> tuple[int, list[slice]]:
+    """The chunk size and the chunks' slices of the ``size`` cases (a resumed sweep keeps the
+    chunks its checkpoint has)."""
+    csize = _chunk_size(task, size, chunk_size, n_workers, opts)
+    if chunk_size is None and checkpoint is not None:
+        csize = Checkpoint.stored_chunk_size(checkpoint) or csize
+    return csize, [slice(a, min(a + csize, size)) for a in range(0, size, csize)]
+
+
+def _finish_table(frame: Any, record: Provenance, parquet: Path | None) -> Any:
+    """The finished table: its provenance attached, the once-a-sweep warnings, the Parquet."""
     frame.attrs["provenance"] = record.as_dict()
     _warn_undefined_power(frame)
     _warn_not_equilibrium(frame)
