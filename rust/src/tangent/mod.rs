@@ -198,8 +198,35 @@ struct Ctx<'a, T> {
     wagner: [Vec<T>; 2],
     /// The body's motion beyond the series.
     body: BodyT<T>,
-    /// The gradient tables' strip weights, shared by every chunk.
-    grad_weights: GradWeights,
+    /// The gradient tables' strip weights, shared by every chunk (built once by the caller).
+    grad_weights: &'a GradWeights,
+}
+
+impl<'a, T: Real> Ctx<'a, T> {
+    /// The constants of one evaluation at stroke-plane roll `beta_r`; no Wagner factors yet.
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        moth: &'a Moth, grad_weights: &'a GradWeights, c: &Constants, o: &Options, beta_r: T,
+        (k_l, k_d): (T, T), body: BodyT<T>, v_ind: Option<T>, with_power: bool,
+    ) -> Self {
+        let bd = &moth.body;
+        let sc_br = beta_r.sin_cos();
+        Ctx {
+            moth,
+            c: *c,
+            o: *o,
+            k_l,
+            k_d,
+            v_ind,
+            width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
+            with_power,
+            rx_br_y: V::new(zero(), sc_br.1, sc_br.0),
+            sc_br,
+            wagner: [Vec::new(), Vec::new()],
+            body,
+            grad_weights,
+        }
+    }
 }
 
 /// The wing's frame, motion and airflow at one sample (as [`crate::model`]'s `WingState`).
@@ -625,7 +652,7 @@ fn pass<const N: usize>(
 /// The sums of the samples in `range` (one chunk of the means), every step inlined.
 #[inline(always)]
 fn chunk<T: Real>(cx: &Ctx<T>, series: &Series, range: std::ops::Range<usize>) -> Acc<T> {
-    let mut gt = GradTables::new(&cx.grad_weights);
+    let mut gt = GradTables::new(cx.grad_weights);
     let mut acc = Acc::zero();
     for i in range {
         acc = acc.add(&step(cx, i, &series.state::<T>(i), &mut gt));
@@ -672,23 +699,8 @@ fn evaluate<T: Real>(
     let weight = bd.mass * c.g;
     let v_ind = power::induced_speed_hover(weight, c.rho, phi_pp, moth.strips.length, beta_mean)
         .map(|v0| power::induced_speed(v0, c.k_induced, body_speed));
-    let z = zero::<T>();
-    let sc_br = beta_r.sin_cos();
-    let mut cx = Ctx {
-        moth,
-        c: *c,
-        o: *o,
-        k_l,
-        k_d,
-        v_ind,
-        width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
-        with_power,
-        rx_br_y: V::new(z, sc_br.1, sc_br.0),
-        sc_br,
-        wagner: [Vec::new(), Vec::new()],
-        body,
-        grad_weights: GradWeights::new(&moth.strips),
-    };
+    let weights = GradWeights::new(&moth.strips);
+    let mut cx = Ctx::new(moth, &weights, c, o, beta_r, (k_l, k_d), body, v_ind, with_power);
     if let Some(scale) = o.aero.wagner {
         cx.wagner[0] = wagner_factors(&cx, series, scale, 0);
         if cx.body.lateral {

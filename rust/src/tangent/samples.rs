@@ -29,24 +29,9 @@ pub fn sample_loads(
     if o.aero.wagner.is_some() {
         bail!("the Wagner delay depends on the whole wingstroke: instantaneous loads need a set without it");
     }
-    let bd = &moth.body;
-    let sc_br = st.beta_r.sin_cos();
     let weights = GradWeights::new(&moth.strips);
-    let mut cx = Ctx {
-        moth,
-        c: *c,
-        o: *o,
-        k_l,
-        k_d,
-        v_ind: None,
-        width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
-        with_power: false,
-        rx_br_y: V::new(0.0, sc_br.1, sc_br.0),
-        sc_br,
-        wagner: [Vec::new(), Vec::new()],
-        body: BodyT::seed(&Body::default(), &[]),
-        grad_weights: GradWeights::new(&moth.strips),
-    };
+    let rest = BodyT::seed(&Body::default(), &[]);
+    let mut cx = Ctx::new(moth, &weights, c, o, st.beta_r, (k_l, k_d), rest, None, false);
     let mut gt = GradTables::new(&weights);
     let mut out = Vec::with_capacity(st.n);
     for (i, b) in body.iter().enumerate() {
