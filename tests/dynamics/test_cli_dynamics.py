@@ -61,6 +61,16 @@ def test_stability_text_warns_off_equilibrium(tmp_path):
     assert "NotEquilibriumWarning" in p.stderr
 
 
+def _hover_trim():
+    """The library's trim of the CLI's hovering point (the files' moth and kinematics)."""
+    moth = mb.read_moth(MOTH)
+    kin = mb.read_kinematics(KIN).kinematics
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mb.MothbemWarning)
+        res = mb.trim(moth, kin, condition=0.0, body_drag=True, inertial=True, progress=False)
+    return moth, res
+
+
 def test_simulate_writes_a_trajectory_that_reads_back(tmp_path):
     out, fig = tmp_path / "trajectory.csv", tmp_path / "response.png"
     p = run_cli(
@@ -85,11 +95,7 @@ def test_simulate_writes_a_trajectory_that_reads_back(tmp_path):
     assert p.returncode == 0, p.stderr
     data = json.loads(p.stdout)
     assert data["status"] == "ok" and data["wingbeats"] == 4
-    moth = mb.read_moth(MOTH)
-    kin = mb.read_kinematics(KIN).kinematics
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", mb.MothbemWarning)
-        res = mb.trim(moth, kin, condition=0.0, body_drag=True, inertial=True, progress=False)
+    moth, res = _hover_trim()
     sim = mb.simulate(moth, res, wingbeats=4, perturbation={"u": 0.05})
     back = pd.read_csv(out, comment="#")
     np.testing.assert_allclose(back["t_s"], sim.t, rtol=1e-12)
@@ -107,11 +113,7 @@ def test_simulate_six_dof_trajectory_reads_back(tmp_path):
     args = ("simulate", MOTH, "--kinematics", KIN, "--condition", "0", "--trim")
     p = run_cli(*args, "--perturb", "roll=0.01", "--wingbeats", "2", "--out", out, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    moth = mb.read_moth(MOTH)
-    kin = mb.read_kinematics(KIN).kinematics
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", mb.MothbemWarning)
-        res = mb.trim(moth, kin, condition=0.0, body_drag=True, inertial=True, progress=False)
+    moth, res = _hover_trim()
     sim = mb.simulate(moth, res, wingbeats=2, perturbation={"roll": 0.01})
     back = pd.read_csv(out, comment="#")
     cols = ["u_m_s", "w_m_s", "q_rad_s", "chi_rad", "v_m_s", "p_rad_s", "r_rad_s", "roll_rad"]

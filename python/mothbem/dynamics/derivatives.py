@@ -189,56 +189,34 @@ def sampled_loads(
     *,
     body_drag: bool,
     inertial: bool,
+    body: Array | None = None,
 ) -> Array:
     """The loads (F, M) at each of the sampled states ``(7, 3, N)``: shape (N, 6).
 
     The kernel's instantaneous force and moment (all three components), plus the body's drag
-    and the wings' inertial force as asked.
+    and the wings' inertial force as asked. With ``body`` (N, 5: ``v``, ``p``, ``q``, ``r``,
+    ``roll``; :data:`mothbem.model.motion.BODY_MOTION`) the body moves so at each sample and
+    each wing sees its own airflow (docs/model.md section 12); without, the mirror rule's fast
+    path.
     """
-    raw = _core.evaluate_states(
-        model.model, np.ascontiguousarray(states), period, beta_r, k_L, k_D, False
-    )
-    ser = raw["series"]
-    force = ser["force_translational"] + ser["force_rotational"] + ser["force_added_mass"]
-    moment = ser["moment_translational"] + ser["moment_rotational"] + ser["moment_added_mass"]
+    states = np.ascontiguousarray(states)
+    if body is None:
+        raw = _core.evaluate_states(model.model, states, period, beta_r, k_L, k_D, False)
+        ser = raw["series"]
+        aero = ser["force_translational"] + ser["force_rotational"] + ser["force_added_mass"]
+        moment = ser["moment_translational"] + ser["moment_rotational"] + ser["moment_added_mass"]
+        drag, inertia = ser["body_drag"], ser["inertial_force"]
+    else:
+        body = np.ascontiguousarray(body, dtype=float)
+        lateral = _core.sample_loads(model.model, states, period, beta_r, k_L, k_D, body)
+        loads = np.asarray(lateral["loads"])
+        aero, moment, inertia, drag = (loads[:, k : k + 3] for k in (0, 3, 6, 9))
+    force = np.array(aero, dtype=float)
     if body_drag:
-        force = force + ser["body_drag"]
+        force += drag
     if inertial:
-        force = force + ser["inertial_force"]
+        force += inertia
     return np.hstack([force, moment])
-
-
-def sampled_lateral_loads(
-    model: PreparedModel,
-    states: Array,
-    body: Array,
-    period: float,
-    beta_r: float,
-    k_L: float,
-    k_D: float,
-    *,
-    body_drag: bool,
-    inertial: bool,
-) -> Array:
-    """:func:`sampled_loads` with the body's motion ``body`` (N, 5: ``v``, ``p``, ``q``, ``r``,
-    ``roll``; :data:`mothbem.model.motion.BODY_MOTION`) at each sample, each wing in its own
-    airflow (docs/model.md section 12): shape (N, 6)."""
-    raw = _core.sample_loads(
-        model.model,
-        np.ascontiguousarray(states),
-        period,
-        beta_r,
-        k_L,
-        k_D,
-        np.ascontiguousarray(body, dtype=float),
-    )
-    loads = np.asarray(raw["loads"])
-    force = loads[:, 0:3].copy()
-    if body_drag:
-        force += loads[:, 9:12]
-    if inertial:
-        force += loads[:, 6:9]
-    return np.hstack([force, loads[:, 3:6]])
 
 
 def body_derivatives(
@@ -387,6 +365,5 @@ __all__ = [
     "LONGITUDINAL",
     "BodyDerivatives",
     "body_derivatives",
-    "sampled_lateral_loads",
     "sampled_loads",
 ]

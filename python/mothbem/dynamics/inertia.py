@@ -56,14 +56,19 @@ class Inertia:
         """The inertia tensor (3, 3) in the source's body frame at body angle ``chi`` (rad):
         ``Ry(chi) diag(I_xx, I_yy, I_zz) Ry(chi)^T``, kg m^2 (its x-z block is the lateral
         dynamics' ``J``; the body-long frame's products of inertia are taken as 0)."""
-        c, s = np.cos(chi), np.sin(chi)
-        ry = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # v_b = Ry(chi) v_l
+        ry = _ry(chi)
         return np.asarray(ry @ np.diag(self.moments) @ ry.T)
 
     def __repr__(self) -> str:
         how = "estimated: ellipsoidal body + strips" if self.estimated else "from the Body"
         m = ", ".join(f"{v:.4g}" for v in self.moments)
         return f"Inertia(mass={self.mass * 1e3:.4g} g, (I_xx, I_yy, I_zz)=({m}) kg m^2, {how})"
+
+
+def _ry(chi: float) -> Array:
+    """``Ry(chi)``, from the body-long frame to the source's body frame (``v_b = Ry(chi) v_l``)."""
+    c, s = np.cos(chi), np.sin(chi)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 def ellipsoid_moments(mass: float, length: float, width: float) -> tuple[float, float, float]:
@@ -123,8 +128,7 @@ def wing_moments(moth: Moth, kinematics: Kinematics, n_samples: int = 64) -> Arr
     right = np.eye(3) * np.trace(tensor) - tensor
     mirror = np.diag([1.0, -1.0, 1.0])
     both = right + mirror @ right @ mirror
-    c0, s0 = np.cos(kinematics.mean("chi")), np.sin(kinematics.mean("chi"))
-    ry = np.array([[c0, 0.0, s0], [0.0, 1.0, 0.0], [-s0, 0.0, c0]])  # v_b = Ry(chi) v_l
+    ry = _ry(kinematics.mean("chi"))
     return np.asarray(ry.T @ both @ ry)
 
 

@@ -12,7 +12,7 @@ acceleration out of its added mass).
 
 With a lateral state in the perturbation the flight has six degrees of freedom: the states
 ``(u, w, q, chi, v, p, r, roll)``, the kernel's loads with each wing in its own airflow
-(:func:`~mothbem.dynamics.derivatives.sampled_lateral_loads`), and the equations of
+(:func:`~mothbem.dynamics.derivatives.sampled_loads` with ``body``), and the equations of
 :mod:`mothbem.dynamics.linear` in a frame that turns with the body's yaw: ``m (du/dt - r v) =
 X``, ``m (dv/dt + r u) = Y``, ``m dw/dt = Z + m g``, ``I_yy dq/dt = M``, ``J (dp/dt, dr/dt) =
 (L, N)``, ``dchi/dt = q``, ``droll/dt = p`` (the gyroscopic terms, of second order in the rates,
@@ -45,7 +45,6 @@ from mothbem.dynamics.derivatives import (
     CONTROLS,
     LATERAL,
     LONGITUDINAL,
-    sampled_lateral_loads,
     sampled_loads,
 )
 from mothbem.dynamics.inertia import Inertia, moth_inertia
@@ -206,7 +205,7 @@ class _Flight:
         s[_ROW["beta"], 1] -= q
         s[_ROW["u"], 0], s[_ROW["w"], 0] = u, w
         args = (kin.period, kin.beta_r, self.k_L, self.k_D)
-        switches = {"body_drag": self.body_drag, "inertial": self.inertial}
+        switches: dict[str, Any] = {"body_drag": self.body_drag, "inertial": self.inertial}
         self.calls += 1
         if self.lateral is None:
             loads = sampled_loads(self.kernel, s, *args, **switches)
@@ -220,7 +219,7 @@ class _Flight:
             )
         v, p, r, roll = x[:, 4:].T
         body = np.column_stack([v, p, np.zeros_like(p), r, roll])
-        loads = sampled_lateral_loads(self.kernel, s, body, *args, **switches)
+        loads = sampled_loads(self.kernel, s, *args, **switches, body=body)
         pr = np.linalg.solve(self.lateral, loads[:, [3, 5]].T).T
         return np.column_stack(
             [

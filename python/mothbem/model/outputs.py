@@ -5,6 +5,7 @@ coefficient of the set), each one kernel call."""
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,6 +61,23 @@ def _states_of(
     )
 
 
+def _checked(moth: Any, hinge: Any, k_L: Any, k_D: Any) -> tuple[Moth, float, float]:
+    """The per-strip and per-term outputs' shared checks: the trim factors, and the moth (a
+    Wing gets a body at ``hinge``).
+
+    Raises
+    ------
+    InputError
+        A non-finite or non-positive factor, or not a Moth or Wing.
+    """
+    k_L = finite_scalar("k_L", k_L, positive=True)
+    k_D = finite_scalar("k_D", k_D, positive=True)
+    if not isinstance(moth, (Moth, Wing)):
+        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
+    moth, _ = as_moth(moth, hinge)
+    return moth, k_L, k_D
+
+
 def strip_forces(
     moth: Moth | Wing,
     kinematics: Kinematics | SampledKinematics,
@@ -92,11 +110,7 @@ def strip_forces(
     InternalError
         On an internal error of the kernel (a bug: please report it; a RuntimeError).
     """
-    k_L = finite_scalar("k_L", k_L, positive=True)
-    k_D = finite_scalar("k_D", k_D, positive=True)
-    if not isinstance(moth, (Moth, Wing)):
-        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
-    moth, _ = as_moth(moth, hinge)
+    moth, k_L, k_D = _checked(moth, hinge, k_L, k_D)
     _, model = kernel_model(moth, constants, rho, options, aerodynamics)
     states, period, t = _states_of(kinematics, n_samples, moth.wing.n_strips)
     raw = _core.strip_forces(model, states, period, kinematics.beta_r, k_L, k_D)
@@ -177,11 +191,7 @@ def term_forces(
     InternalError
         On an internal error of the kernel (a bug: please report it; a RuntimeError).
     """
-    k_L = finite_scalar("k_L", k_L, positive=True)
-    k_D = finite_scalar("k_D", k_D, positive=True)
-    if not isinstance(moth, (Moth, Wing)):
-        raise InputError(f"moth must be a mothbem.Moth or Wing, got {type(moth).__name__}")
-    moth, _ = as_moth(moth, hinge)
+    moth, k_L, k_D = _checked(moth, hinge, k_L, k_D)
     aero = aerodynamics if aerodynamics is not None else MANDUCA
     _, model = kernel_model(moth, constants, rho, options, aero)
     states, period, t = _states_of(kinematics, n_samples)
