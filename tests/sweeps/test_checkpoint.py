@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import threading
+import time
 
 import numpy as np
 import pandas as pd
@@ -124,12 +125,19 @@ class _Bar:
     """A progress bar whose first update after a chunk raises KeyboardInterrupt (Ctrl-C in
     the main thread, while the worker threads are on their chunks)."""
 
-    def __init__(self, release):
+    def __init__(self, release, started=None, running=0):
         self.calls, self.release = 0, release
+        self.started, self.running = started, running
 
     def update(self, n):
         self.calls += 1
         if self.calls == 2:  # the first is the count loaded from the checkpoint
+            # Ctrl-C once the threads are on their next chunks (the thread that finished the
+            # first picks its next one on its own: on a busy host that can come after this)
+            deadline = time.monotonic() + 60.0
+            while self.started is not None and len(self.started) < self.running:
+                assert time.monotonic() < deadline, "the threads never started their chunks"
+                time.sleep(0.005)
             self.release.set()
             raise KeyboardInterrupt
 
@@ -152,7 +160,7 @@ def test_ctrl_c_keeps_the_trims_the_threads_are_on(base, tmp_path, monkeypatch):
         return real(task, shared, cols, *halted)
 
     monkeypatch.setattr(chunks, "run_chunk", chunk)
-    monkeypatch.setattr(run, "_progress", lambda total, enabled: _Bar(release))
+    monkeypatch.setattr(run, "_progress", lambda total, enabled: _Bar(release, started, 3))
     ck = tmp_path / "ck"
     with pytest.raises(SweepInterrupted) as info:
         mb.sweep(*base, vary, n_workers=2, checkpoint=ck, **kw)
