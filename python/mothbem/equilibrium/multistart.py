@@ -14,7 +14,7 @@ import math
 import sys
 import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.stats import qmc
 
+from mothbem._util.threads import WorkerPool
 from mothbem._util.validate import finite_scalar, positive_int
 from mothbem.equilibrium.local import AnyEvent, LocalSettings, run_start
 from mothbem.equilibrium.problem import Problem
@@ -249,7 +250,7 @@ class _Driver:
             ):
                 return
 
-    def pooled(self, pool: ThreadPoolExecutor) -> None:
+    def pooled(self, pool: WorkerPool) -> None:
         """Up to ``n_workers`` starts at once; the calling thread collects them."""
         while True:
             while len(self.pending) < self.n_workers and self.may_start():
@@ -269,7 +270,7 @@ class _Driver:
         self.bar = bar
         pool = None
         if self.n_workers > 1:
-            pool = ThreadPoolExecutor(max_workers=self.n_workers, thread_name_prefix="mothbem-trim")
+            pool = WorkerPool(self.n_workers, "mothbem-trim")
         try:
             if pool is None:
                 self.serial()
@@ -289,7 +290,7 @@ class _Driver:
                 bar.refresh()
                 bar.close()
 
-    def _drain(self, pool: ThreadPoolExecutor) -> None:
+    def _drain(self, pool: WorkerPool) -> None:
         for f, (i, _ev) in list(self.pending.items()):
             try:
                 self.runs[i] = f.result()

@@ -31,7 +31,7 @@ import sys
 import threading
 import warnings
 from collections.abc import Callable, Generator, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +41,7 @@ from mothbem._util.files import check_writable
 from mothbem._util.optional import optional_import
 from mothbem._util.plausibility import check_plausible
 from mothbem._util.renamed import renamed
+from mothbem._util.threads import WorkerPool
 from mothbem._util.validate import path_arg, positive_int
 from mothbem.exceptions import InputError, NotEquilibriumWarning, UndefinedPowerWarning
 from mothbem.exceptions import SweepInterrupted as SweepInterrupted
@@ -107,7 +108,7 @@ class _Pool(_Runner):
     def __init__(
         self, task: str, base: Any, todo: Sequence[tuple[int, Columns]], n_workers: int
     ) -> None:
-        self.pool = ThreadPoolExecutor(max_workers=n_workers, thread_name_prefix="mothbem-sweep")
+        self.pool = WorkerPool(n_workers, "mothbem-sweep")
         self.halted = threading.Event()  # set: the running trims stop at their next kernel call
         self.futures = {
             self.pool.submit(chunks.run_chunk, task, base, c, self.halted): i for i, c in todo
