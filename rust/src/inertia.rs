@@ -21,17 +21,3 @@ pub fn inertial(
     let power = sigma * s2 * a_hat.dot(&v_hat);
     (force, power)
 }
-
-/// [`inertial`] given only the rows `r0`, `r2` of `R_w^b`: the force's body x and z components
-/// (the y component cancels between the wings) and the power, `(f_x, f_z, power)`.
-#[inline]
-pub fn inertial_rows(
-    r0: &V3, r2: &V3, omega: &V3, domega: &V3, wing_mass: f64, area: f64, s1: f64, s2: f64,
-) -> (f64, f64, f64) {
-    // Omega x y = (-Omega_z, 0, Omega_x)
-    let v_hat = V3::new(-omega.z, 0.0, omega.x);
-    let a_hat = V3::new(-domega.z, 0.0, domega.x) + omega.cross(&v_hat);
-    let sigma = wing_mass / area;
-    let k = -(sigma * s1);
-    (k * r0.dot(&a_hat), k * r2.dot(&a_hat), sigma * s2 * a_hat.dot(&v_hat))
-}

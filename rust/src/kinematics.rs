@@ -75,7 +75,7 @@ impl States {
     /// The state at sample `i`.
     #[inline]
     pub fn at(&self, i: usize) -> State {
-        State::from_rows(|row| self.data[row * self.n + i], self.beta_r)
+        State::from_rows(|row| self.data[row * self.n + i])
     }
 
     /// Plain mean of a variable's samples: eight partial sums (the `j`-th of samples `j`,
@@ -108,33 +108,42 @@ impl States {
     }
 }
 
-/// The kinematic state at one instant (angles rad, rates rad/s, speeds m/s).
+/// The kinematic state at one instant (angles rad, rates rad/s, speeds m/s), at any scalar
+/// type ([`crate::real::Real`]: `f64` in the kernel, dual numbers in [`crate::tangent`]).
+///
+/// The last five are the body's lateral motion as one wing sees it (set by
+/// `tangent::body::moved`; zero in the kernel's samples, which are symmetric): `chi''`, the
+/// side-slip speed, the roll and yaw rates and the yaw rate's derivative.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct State {
-    pub chi: f64,
-    pub dchi: f64,
-    pub beta: f64,
-    pub dbeta: f64,
-    pub ddbeta: f64,
-    pub phi: f64,
-    pub dphi: f64,
-    pub ddphi: f64,
-    pub theta: f64,
-    pub dtheta: f64,
-    pub ddtheta: f64,
-    pub alpha: f64,
-    pub dalpha: f64,
-    pub ddalpha: f64,
-    pub u: f64,
-    pub w: f64,
-    pub beta_r: f64,
+pub struct State<T = f64> {
+    pub chi: T,
+    pub dchi: T,
+    pub beta: T,
+    pub dbeta: T,
+    pub ddbeta: T,
+    pub phi: T,
+    pub dphi: T,
+    pub ddphi: T,
+    pub theta: T,
+    pub dtheta: T,
+    pub ddtheta: T,
+    pub alpha: T,
+    pub dalpha: T,
+    pub ddalpha: T,
+    pub u: T,
+    pub w: T,
+    pub ddchi: T,
+    pub v: T,
+    pub p: T,
+    pub r: T,
+    pub dr: T,
 }
 
 impl State {
     /// The state from its series' values at one instant, `row(var * 3 + deriv)` (the row
-    /// layout of [`States`]), and the stroke-plane roll `beta_r`.
+    /// layout of [`States`]); no lateral motion.
     #[inline(always)]
-    pub fn from_rows(row: impl Fn(usize) -> f64, beta_r: f64) -> State {
+    pub fn from_rows(row: impl Fn(usize) -> f64) -> State {
         let g = |v: usize, d: usize| row(v * 3 + d);
         State {
             chi: g(CHI, 0),
@@ -153,7 +162,11 @@ impl State {
             ddalpha: g(ALPHA, 2),
             u: g(U, 0),
             w: g(W, 0),
-            beta_r,
+            ddchi: g(CHI, 2),
+            v: 0.0,
+            p: 0.0,
+            r: 0.0,
+            dr: 0.0,
         }
     }
 }

@@ -9,6 +9,8 @@
 //! - [`aero`]: per-strip translational and rotational coefficients, added-mass sums;
 //! - [`inertia`]: inertial force and power of the wing's mass;
 //! - [`power`]: induced, profile and parasite power (generic over [`real::Real`]);
+//! - [`wing`]: one wing at one sample, its geometry and its loads, once for every scalar type
+//!   (small vector algebra in [`vec3`]);
 //! - [`model`]: one evaluation over a wingstroke (time series or means only);
 //! - [`batch`]: many evaluations for one moth, in parallel with rayon;
 //! - [`aero_grad`]: the strip sums' exact derivatives (hand-derived);
@@ -40,6 +42,8 @@ pub mod real;
 pub mod simd;
 pub mod strips;
 pub mod tangent;
+pub mod vec3;
+pub mod wing;
 
 #[cfg(feature = "python")]
 mod bindings;

@@ -11,6 +11,8 @@ derivative, with the central difference or, past a jump on one side, a one-sided
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -275,6 +277,27 @@ def test_elasticities_table_and_item():
         s["F_z", "theta_pp"]
     with pytest.raises(InputError, match="kind"):
         s.table("hessian")
+
+
+def test_an_output_at_rounding_level_has_no_elasticity():
+    # the wings' mean inertial force is zero over a periodic wingstroke: what the sum leaves
+    # (about 1e-18 N beside aerodynamic forces of 1e-2 N) has no relative change
+    s = mb.sensitivity(MOTH, KIN, wrt=["n", "phi_pp"])
+    forces = [i for i, o in enumerate(OUTPUTS) if o.startswith("F_")]
+    big = max(abs(s.values[i]) for i in forces)
+    for name in ("F_inertial_x", "F_inertial_z"):
+        i = OUTPUTS.index(name)
+        assert abs(s.values[i]) <= 1e-12 * big  # the premise: noise of a zero sum
+        assert np.isnan(s.elasticities[i]).all(), name
+    # by hand: the floor is 1e-12 of the largest of the outputs' kind
+    vals = np.zeros(len(OUTPUTS))
+    i_fx, i_mx, i_fb = OUTPUTS.index("F_x"), OUTPUTS.index("M_x"), OUTPUTS.index("F_body_x")
+    vals[i_fx], vals[i_fb], vals[i_mx] = 2.0, 1.5e-12, 1.5e-12  # F_body_x: 0.75e-12 of F_x
+    jac = np.ones((len(OUTPUTS), 1))
+    t = dataclasses.replace(s, names=("n",), point=np.array([3.0]), values=vals, jacobian=jac)
+    assert t.elasticities[i_fx, 0] == pytest.approx(3.0 / 2.0)
+    assert np.isnan(t.elasticities[i_fb, 0])  # below the forces' floor
+    assert t.elasticities[i_mx, 0] == pytest.approx(3.0 / 1.5e-12)  # the largest moment
 
 
 def test_forward_speed_condition_is_the_kinematics_at_that_speed():

@@ -16,6 +16,8 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
+__all__ = ["WorkerPool"]
+
 _POOLS = itertools.count()
 
 

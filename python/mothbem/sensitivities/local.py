@@ -72,6 +72,11 @@ OUTPUTS: tuple[str, ...] = (
 )
 
 
+ZERO_TOLERANCE = 1e-12
+"""An output below this times the largest output of its kind has no elasticity
+(:attr:`Sensitivity.elasticities`)."""
+
+
 @dataclass(frozen=True, repr=False)
 class Sensitivity:
     """Exact first derivatives of the wingstroke means at one point.
@@ -110,12 +115,24 @@ class Sensitivity:
     @property
     def elasticities(self) -> Array:
         """``(d y / d p) (p / y)``: the relative change of each output per relative change of
-        each parameter. NaN where the output or the parameter is 0 (e.g. a residual at a trim,
-        a mean of 0 rad), where a relative change means nothing.
+        each parameter. NaN where the output or the parameter is 0 (e.g. a mean of 0 rad),
+        where a relative change means nothing. An output counts as 0 when it is below
+        :data:`ZERO_TOLERANCE` times the largest of its kind (the forces, the moments, the
+        powers, the residuals): the wings' mean inertial force, zero over a periodic
+        wingstroke, comes out as rounding noise of a sum (about 1e-18 N beside forces of 1e-2
+        N), whose relative change is noise too.
         """
         p = self.point[None, :]
-        y = self.values[:, None]
-        ok = (p != 0.0) & (y != 0.0) & np.isfinite(self.jacobian)
+        values = np.asarray(self.values, dtype=float)
+        kind = np.array([o.split("_")[0].rstrip("0123456789") for o in self.outputs])
+        floor = np.zeros(values.shape)
+        for k in set(kind.tolist()):
+            of = kind == k
+            finite = np.abs(values[of][np.isfinite(values[of])])
+            floor[of] = ZERO_TOLERANCE * (finite.max() if finite.size else 0.0)
+        y = values[:, None]
+        nonzero = (np.abs(values) > floor)[:, None]
+        ok = (p != 0.0) & (y != 0.0) & nonzero & np.isfinite(self.jacobian)
         out = np.full(self.jacobian.shape, np.nan)
         np.divide(self.jacobian * p, y, out=out, where=ok)
         return out

@@ -34,6 +34,6 @@ pub fn added_mass_moments(tab: &StripTable, form: AddedMassPitch) -> [f64; 6] {
 /// [`added_mass_sums`] from its moments `m` ([`added_mass_moments`]): branch-free, for loops
 /// that choose the form once.
 #[inline(always)]
-pub fn added_mass_from(m: &[f64; 6], pterm: f64, qterm: f64) -> (f64, f64, f64) {
+pub fn added_mass_from<T: crate::real::Real>(m: &[f64; 6], pterm: T, qterm: T) -> (T, T, T) {
     (pterm * m[0] + qterm * m[3], pterm * m[1] + qterm * m[4], pterm * m[2] + qterm * m[5])
 }

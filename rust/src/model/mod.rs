@@ -4,15 +4,13 @@
 //! ([`crate::frames::both_wings_force`]). Everything returned is for both wings, in the
 //! body-attached frame (x forward, z down), SI units.
 
-use crate::aero::{self, AddedMassPitch, Aero, Plate};
+use crate::aero::{self, AddedMassPitch, Aero};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
-use crate::frames::{both_wings_force, both_wings_moment, rx, rx_sc, ry_sc, rz_sc, M3, V3};
-use crate::inertia;
+use crate::frames::{both_wings_force, both_wings_moment, V3};
 use crate::kinematics::{State, States, ALPHA, BETA, CHI, N_VARS, PHI, THETA, U, W};
 use crate::power;
 use crate::strips::StripTable;
-use std::f64::consts::PI;
 
 /// Masses (kg), body length (m) and hinge position relative to the COM in the body-long
 /// frame, `(x_l, z_l)` (m).
@@ -219,8 +217,6 @@ struct Ctx<'a> {
     body_speed: f64,
     width: f64,
     with_power: bool,
-    rx_br: M3,
-    rx_br_y: V3,
     /// `(sin beta_r, cos beta_r)`.
     sc_br: (f64, f64),
     /// The polars are the SI's: the vectorised polynomial strip loops apply.
@@ -261,8 +257,6 @@ impl<'a> Ctx<'a> {
             v_ind: v_ind0.map(|v0| power::induced_speed(v0, c.k_induced, body_speed)),
             width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
             with_power,
-            rx_br: rx(st.beta_r),
-            rx_br_y: rx(st.beta_r) * V3::new(0.0, 1.0, 0.0),
             sc_br: st.beta_r.sin_cos(),
             fast: o.aero.polars_are_manduca(),
             wagner: Vec::new(),

@@ -1,76 +1,13 @@
-//! The per-strip and per-term outputs: the wing's state built with matrix products
-//! ([`wing_state`]), the strip forces and the forces per basis function.
+//! The per-strip and per-term outputs: the strip forces and the forces per basis function,
+//! from the wing's state of [`crate::wing::geom`] ([`wing_state`]).
 use super::*;
 
-/// The wing's frame, motion and airflow at one instant (wing frame unless noted), built with
-/// matrix products for the per-strip and per-term outputs and the Wagner factors ([`step`] has
-/// the evaluation's lean version).
-pub(super) struct WingState {
-    /// `R_w^b`.
-    pub(super) r: M3,
-    /// Hinge from the COM.
-    pub(super) l1_w: V3,
-    /// Airflow `V = A + B r`: full, and as the forces see it (spanwise switch).
-    pub(super) a_full: V3,
-    pub(super) b_full: V3,
-    pub(super) a: V3,
-    pub(super) b: V3,
-    pub(super) plate: Plate,
-    pub(super) n_w: V3,
-    pub(super) b_w: V3,
-    /// Pitching rate and its derivative; `sin`, `cos` of alpha.
-    pub(super) ah1: f64,
-    pub(super) ah2: f64,
-    pub(super) sa: f64,
-    pub(super) ca: f64,
-}
-
-pub(super) fn wing_state(cx: &Ctx, s: &State) -> WingState {
-    let bd = &cx.moth.body;
-    let y = V3::new(0.0, 1.0, 0.0);
-    // R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta) (frames::r_wb), from one sin_cos each.
-    let (sb, cb) = s.beta.sin_cos();
-    let (st, ct) = s.theta.sin_cos();
-    let r: M3 = cx.rx_br * ry_sc((-sb, cb)) * rz_sc(s.phi.sin_cos()) * rx_sc((st, ct));
-    let rt = r.transpose();
-
-    // Angular velocity of the wing frame relative to b, in w: stroke-plane rotation
-    // (-beta' about Rx(beta_r) y) plus sweep and deviation; and its time derivative.
-    let om_a_w = rt * (-s.dbeta * cx.rx_br_y);
-    let om_b_w = V3::new(s.dtheta, s.dphi * st, s.dphi * ct);
-    let omega = om_a_w + om_b_w;
-    let dom_a_w = rt * (-s.ddbeta * cx.rx_br_y) - omega.cross(&om_a_w);
-    let dom_b_w = V3::new(
-        s.ddtheta,
-        s.ddphi * st + s.dphi * s.dtheta * ct,
-        s.ddphi * ct - s.dphi * s.dtheta * st,
-    );
-    let domega = dom_a_w + dom_b_w;
-
-    // Relative airflow V = A + B r in w [2].
-    let sc_chi = s.chi.sin_cos();
-    let l1_b = ry_sc(sc_chi) * V3::new(bd.hinge_x, 0.0, bd.hinge_z); // frames::r_lb
-    let l1_w = rt * l1_b;
-    let vb_w = rt * V3::new(s.u, 0.0, s.w);
-    let omb_w = rt * V3::new(0.0, s.dchi, 0.0);
-    let a_full = -(vb_w + omb_w.cross(&l1_w));
-    let b_full = -(omega.cross(&y));
-    let (a, b) = match cx.o.spanwise {
-        Spanwise::Kept => (a_full, b_full),
-        Spanwise::Removed => (V3::new(a_full.x, 0.0, a_full.z), V3::new(b_full.x, 0.0, b_full.z)),
-    };
-
-    let (sa, ca) = s.alpha.sin_cos();
-    let plate = Plate { bx: ca, bz: -sa, nx: -sa, nz: -ca }; // Plate::new(alpha)
-    let n_w = V3::new(plate.nx, 0.0, plate.nz);
-    let b_w = V3::new(plate.bx, 0.0, plate.bz);
-
-    // Pitching rate and its derivative.
-    let (ah1, ah2) = match cx.o.pitch_rate {
-        PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
-        PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
-    };
-    WingState { r, l1_w, a_full, b_full, a, b, plate, n_w, b_w, ah1, ah2, sa, ca }
+/// The wing's frame, motion and airflow at one sample ([`crate::wing::geom`], as the sample
+/// loop has them), for the per-strip and per-term outputs and the Wagner factors.
+#[inline]
+pub(super) fn wing_state(cx: &Ctx, s: &State) -> crate::wing::Geom<f64> {
+    let k = Kc::new(cx);
+    crate::wing::geom(&k.geom, s, &crate::wing::trig(s), false)
 }
 
 /// Per-strip forces of the right wing over the wingstroke, body frame, `(N, n_strips, 3)`
@@ -111,16 +48,17 @@ pub fn strip_series(
     for i in 0..n {
         let s = st.at(i);
         let ws = wing_state(&cx, &s);
+        let (r, plate) = (ws.r(), ws.plate());
         let pterm = (s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca) * ae.am_translational;
         let k_li = cx.k_l_at(i);
         let kdamp = -0.5 * rho * ae.rotational_drag * ws.ah1.abs() * ws.ah1;
         for j in 0..ns {
             let rr = tab.r[j];
-            let v = ws.a + ws.b * rr;
+            let v = ws.a + ws.b_full * rr;
             let (vmag, cn, cvl, cvd) = if cx.fast {
-                aero::translational(v.x, v.y, v.z, &ws.plate, k_li, k_d)
+                aero::translational(v.x, v.y, v.z, &plate, k_li, k_d)
             } else {
-                aero::translational_polar(v.x, v.y, v.z, &ws.plate, &ae.lift, &ae.drag, k_li, k_d)
+                aero::translational_polar(v.x, v.y, v.z, &plate, &ae.lift, &ae.drag, k_li, k_d)
             };
             let q = 0.5 * rho * tab.c_dr[j];
             let lift = q * (ws.n_w * cn + v * cvl);
@@ -134,7 +72,8 @@ pub fn strip_series(
                     AddedMassPitch::PotentialFlow => ws.ah2 * tab.h[j] * tab.c2_dr[j],
                     AddedMassPitch::AsPrinted => ws.ah2 * tab.c3_dr[j],
                 };
-            let adm = ws.n_w * (-PI * rho / 4.0 * (pterm * rr * tab.c2_dr[j] + qterm));
+            let adm =
+                ws.n_w * (crate::wing::added_mass_scale(rho) * (pterm * rr * tab.c2_dr[j] + qterm));
             let k = (i * ns + j) * 3;
             for (dst, f) in [
                 (&mut out.lift, lift),
@@ -142,7 +81,7 @@ pub fn strip_series(
                 (&mut out.rotational, rot),
                 (&mut out.added_mass, adm),
             ] {
-                dst[k..k + 3].copy_from_slice((ws.r * f).as_slice());
+                dst[k..k + 3].copy_from_slice((r * f).as_slice());
             }
             let cos_ae = if vmag > 0.0 { (-ws.b_w.dot(&v) / vmag).clamp(-1.0, 1.0) } else { 1.0 };
             out.alpha_e[i * ns + j] = cos_ae.acos();
@@ -238,15 +177,15 @@ pub fn term_series(
     for i in 0..n {
         let s = st.at(i);
         let ws = wing_state(&cx, &s);
-        let (a, b, n_w) = (ws.a, ws.b, ws.n_w);
-        let t = aero::term_sums(tab, a.into(), b.into(), &ws.plate, ae.lift.w, ae.drag.w);
+        let (a, b, n_w, r) = (ws.a, ws.b_full, ws.n_w, ws.r());
+        let t = aero::term_sums(tab, a.into(), b.into(), &ws.plate(), ae.lift.w, ae.drag.w);
         let kl = h * cx.k_l_at(i);
         let kd = h * k_d;
         let mut put = |k: usize, f: V3, rf: V3, df: V3| {
             let m = ws.l1_w.cross(&f) + y.cross(&rf) + ws.b_w.cross(&df);
             let o = (k * n + i) * 3;
-            out.force[o..o + 3].copy_from_slice(both_wings_force(&(ws.r * f)).as_slice());
-            out.moment[o..o + 3].copy_from_slice(both_wings_moment(&(ws.r * m)).as_slice());
+            out.force[o..o + 3].copy_from_slice(both_wings_force(&(r * f)).as_slice());
+            out.moment[o..o + 3].copy_from_slice(both_wings_moment(&(r * m)).as_slice());
         };
         for k in 0..aero::N_BASIS {
             let l = &t.lift[k];
@@ -266,7 +205,7 @@ pub fn term_series(
         }
         let kr = rho * ws.ah1;
         put(12, n_w * (kr * t.rot[0]), n_w * (kr * t.rot[1]), n_w * (kr * t.rot[2]));
-        let ka = -PI * rho / 4.0;
+        let ka = crate::wing::added_mass_scale(rho);
         let pterm = s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca;
         for (k, (p, q)) in [(13, (pterm, 0.0)), (14, (0.0, ws.ah2))] {
             let (k0, k1, kh) = aero::added_mass_sums(tab, p, q, o.added_mass);

@@ -1,6 +1,7 @@
 //! The kernel's hot loop: a block of samples at a time, the geometry of each (branch-free),
 //! the strip loop for the block, the forces finished from the strip sums.
 use super::*;
+use crate::wing::{self, Geom, GeomK, LoadK};
 
 /// Reusable buffers of [`run_in`]: the strip loop's scratch and the per-sample sines and
 /// cosines of the five angles. One per thread in a batch, so that neither the sample loop nor
@@ -45,111 +46,24 @@ impl Workspace {
     }
 }
 
-pub(super) const N_TRIG: usize = 10;
-
-/// `a x b` with `b`'s zero components left out (`b = (bx, 0, bz)`).
-#[inline(always)]
-pub(super) fn cross_xz(a: &V3, bx: f64, bz: f64) -> V3 {
-    V3::new(a.y * bz, a.z * bx - a.x * bz, -(a.y * bx))
-}
-
-/// `y x v` for the span axis `y`: `(v.z, 0, -v.x)`.
-#[inline(always)]
-pub(super) fn y_cross(v: &V3) -> V3 {
-    V3::new(v.z, 0.0, -v.x)
-}
-
-/// The frame, motion and airflow of one sample (wing frame): the first half of a time step,
-/// everything the strip loop's inputs and the combination of its sums need.
-#[derive(Clone, Copy)]
-pub(super) struct Geom {
-    /// Rows of `R_w^b` (see [`flow_of`]).
-    pub(super) r0: V3,
-    pub(super) r1: V3,
-    pub(super) r2: V3,
-    /// Angular velocity of the wing frame relative to b, and its time derivative.
-    pub(super) omega: V3,
-    pub(super) domega: V3,
-    /// Hinge from the COM.
-    pub(super) l1_w: V3,
-    /// Airflow `V = A + B r`: full, and `a` as the forces see it (spanwise switch); `B`'s
-    /// spanwise component is always 0.
-    pub(super) a_full: V3,
-    pub(super) a: V3,
-    pub(super) b_full: V3,
-    pub(super) plate: Plate,
-    pub(super) n_w: V3,
-    /// Pitching rate and its derivative.
-    pub(super) ah1: f64,
-    pub(super) ah2: f64,
-}
-
-/// The [`Geom`] of one sample, given the sines and cosines of its angles `tr` (see
-/// [`Workspace`]).
-///
-/// The same quantities as [`wing_state`] builds with matrix products, written with the rows of
-/// `R_w^b = Rx(beta_r) M`, `M = Ry(-beta) Rz(phi) Rx(theta)`: a body-frame vector `v` is
-/// `v.x r0 + v.y r1 + v.z r2` in the wing frame, and of a wing-frame force only the body's x
-/// and z components (`r0 . f`, `r2 . f`) and of a moment only y (`r1 . m`) survive the mirror
-/// rule. Branch-free (the options' choices are selects), so that a loop of it vectorises.
-#[inline(always)]
-pub(super) fn geom(k: &Kc, s: &State, tr: &[f64; N_TRIG]) -> Geom {
-    let [sch, cch, sb, cb, sph, cph, sth, cth, sal, cal] = *tr;
-    let (spct, spst) = (sph * cth, sph * sth);
-    let m0 = V3::new(cb * cph, -(cb * spct) - sb * sth, cb * spst - sb * cth);
-    let m1 = V3::new(sph, cph * cth, -(cph * sth));
-    let m2 = V3::new(sb * cph, cb * sth - sb * spct, sb * spst + cb * cth);
-    let (sbr, cbr) = k.sc_br;
-    let (r0, r1, r2) = (m0, m1 * cbr - m2 * sbr, m1 * sbr + m2 * cbr);
-
-    // Angular velocity of the wing frame relative to b, in w: the stroke plane's -beta' about
-    // Rx(beta_r) y, which is M^T y = m1 in w, plus sweep and deviation; and its derivative.
-    let om_a = m1 * (-s.dbeta);
-    let omega = om_a + V3::new(s.dtheta, s.dphi * sth, s.dphi * cth);
-    let dom_b = V3::new(
-        s.ddtheta,
-        s.ddphi * sth + s.dphi * s.dtheta * cth,
-        s.ddphi * cth - s.dphi * s.dtheta * sth,
-    );
-    let domega = m1 * (-s.ddbeta) - omega.cross(&om_a) + dom_b;
-
-    // Relative airflow V = A + B r in w [2]; the hinge l1 = Ry(chi) (x_l, 0, z_l) from the COM.
-    let (l1x, l1z) = (cch * k.hinge_x + sch * k.hinge_z, cch * k.hinge_z - sch * k.hinge_x);
-    let l1_w = r0 * l1x + r2 * l1z;
-    let vb_w = r0 * s.u + r2 * s.w;
-    let omb_w = r1 * s.dchi;
-    let a_full = -(vb_w + omb_w.cross(&l1_w));
-    let b_full = V3::new(omega.z, 0.0, -omega.x); // -(Omega x y)
-    let a = if k.span_removed { V3::new(a_full.x, 0.0, a_full.z) } else { a_full };
-    let plate = Plate { bx: cal, bz: -sal, nx: -sal, nz: -cal }; // Plate::new(alpha)
-    let n_w = V3::new(plate.nx, 0.0, plate.nz);
-    let ah1 = if k.planar { s.dalpha - s.dbeta } else { s.dalpha + omega.y };
-    let ah2 = if k.planar { s.ddalpha - s.ddbeta } else { s.ddalpha + domega.y };
-    Geom { r0, r1, r2, omega, domega, l1_w, a_full, a, b_full, plate, n_w, ah1, ah2 }
-}
-
-/// The profile flow `A_r = A + V_ind z_b` [32]-[35] (`z_b = r2` in w); `V_ind` is 0 where the
-/// profile sums are not taken ([`Ctx::profile`]).
-#[inline(always)]
-pub(super) fn profile_flow(k: &Kc, g: &Geom) -> V3 {
-    g.a_full + g.r2 * k.v_ind
-}
+pub(super) use crate::wing::N_TRIG;
 
 /// The fast strip loop's inputs of one sample: the [`aero::PlateFlow`] of `V = A + B r`
 /// (`b0, b1, n0, n1, y0`; `y1 = B . y = 0`) and the profile offset `V_r - V = A_r - A` in the
 /// plate's basis (`B_r = B = b_full`).
 #[inline(always)]
-pub(super) fn flow_of(k: &Kc, g: &Geom) -> [f64; N_FLOW] {
-    let f = aero::PlateFlow::new(g.a.into(), g.b_full.into(), &g.plate);
-    let d = profile_flow(k, g) - g.a;
-    let p = &g.plate;
+pub(super) fn flow_of(k: &Kc, g: &Geom<f64>) -> [f64; N_FLOW] {
+    let p = g.plate();
+    let f = aero::PlateFlow::new(g.a.into(), g.b_full.into(), &p);
+    let d = wing::profile_flow(g, k.v_ind) - g.a;
     [f.b0, f.b1, f.n0, f.n1, f.y0, d.x * p.bx + d.z * p.bz, d.x * p.nx + d.z * p.nz, d.y]
 }
 
 pub(super) const N_FLOW: usize = aero::N_LANE_FLOW;
 
 /// The strip loop's 11 force sums ([`aero::Sums`], in field order) and 3 profile sums.
-pub(super) const N_SUMS: usize = aero::N_LANE_SUMS;
+pub(super) const N_SUMS: usize = wing::N_SUMS;
+const _: () = assert!(aero::N_LANE_SUMS == N_SUMS);
 
 /// The strip sums of a block's samples `i0..i0 + m`, one column each: on the polars of the SI
 /// the strip loop for the whole block ([`aero::strip_sums_lanes`]), from the flows `fl`
@@ -157,8 +71,8 @@ pub(super) const N_SUMS: usize = aero::N_LANE_SUMS;
 /// general loops, a sample at a time, from its [`Geom`] (`g(j)`).
 #[inline(always)]
 pub(super) fn block_sums(
-    cx: &Ctx, kc: &Kc, i0: usize, m: usize, fl: &[[f64; BLK]; N_FLOW], g: impl Fn(usize) -> Geom,
-    sc: &mut aero::Scratch,
+    cx: &Ctx, kc: &Kc, i0: usize, m: usize, fl: &[[f64; BLK]; N_FLOW],
+    g: impl Fn(usize) -> Geom<f64>, sc: &mut aero::Scratch,
 ) -> [[f64; BLK]; N_SUMS] {
     let tab = &cx.moth.strips;
     if cx.fast {
@@ -172,13 +86,13 @@ pub(super) fn block_sums(
             tab,
             g.a.into(),
             g.b_full.into(),
-            &g.plate,
+            &g.plate(),
             &cx.o.aero,
             cx.k_l_at(i0 + j),
             cx.k_d,
             sc,
         );
-        let ar = profile_flow(kc, &g);
+        let ar = wing::profile_flow(&g, kc.v_ind);
         let pro = if cx.profile() {
             aero::profile_sums(tab, ar.into(), g.b_full.into(), sc)
         } else {
@@ -191,85 +105,39 @@ pub(super) fn block_sums(
     sm
 }
 
-/// The second half of a time step: the strip sums `sm` ([`block_sums`], one column) combined with the
-/// sample's [`Geom`] `g` into forces and moments, with inertia, the flow at `r2`, the profile
-/// power and the body's drag (`chi_e` its angle of attack). Branch-free, as [`geom`].
+/// The second half of a time step: the strip sums `sm` ([`block_sums`], one column) combined
+/// with the sample's [`Geom`] `g` into both wings' loads by the mirror rule ([`wing::loads`]),
+/// with `|V|` at `r2` and the body's drag (`chi_e` its angle of attack). Branch-free, as
+/// [`wing::geom`].
 #[inline(always)]
 pub(super) fn finish(
-    k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom, sm: &[f64; N_SUMS],
+    k: &Kc, s: &State, tr: &[f64; N_TRIG], chi_e: f64, g: &Geom<f64>, sm: &[f64; N_SUMS],
 ) -> SampleOut {
-    let (sch, cch, sal, cal) = (tr[0], tr[1], tr[8], tr[9]);
-    let [tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth, pro0, pro1, pro2] = *sm;
-    let (n_w, a, b, ah1, ah2, plate) = (g.n_w, g.a, g.b_full, g.ah1, g.ah2, &g.plate);
-    let rho = k.rho;
-    let h = 0.5 * rho;
-    // Translational and rotational [5]-[14].
-    let f_tra = h * (n_w * tn0 + a * tv0 + b * tv1);
-    let r_tra = h * (n_w * tn1 + a * tv1 + b * tv2);
-    let d_tra = h * (n_w * tnd + a * tvd + b * tvrd);
-    let kr = rho * ah1 * k.rotational;
-    let (f_rot, r_rot, h_rot) = (n_w * (kr * rot0), n_w * (kr * rot1), n_w * (kr * roth));
-    // Rotational damping (Whitney & Wood 2010), part of the rotational component.
-    let kd = -0.5 * rho * k.rotational_drag * ah1.abs() * ah1;
-    let damped = k.rotational_drag != 0.0;
-    let damp = |v: V3, i: usize| {
-        let vd = v + n_w * (kd * k.rdamp[i]);
-        if damped {
-            vd
-        } else {
-            v
-        }
-    };
-    let (f_rot, r_rot, h_rot) = (damp(f_rot, 0), damp(r_rot, 1), damp(h_rot, 2));
-    // Added mass [15]-[16].
-    let pterm = s.ddphi * sal + s.dphi * ah1 * cal;
-    let (k0, k1, kh) = aero::added_mass_from(&k.am, pterm * k.am_translational, ah2 * k.am_pitch);
-    let ka = -PI * rho / 4.0;
-    let f_adm = n_w * (ka * k0);
-    let r_adm = n_w * (ka * k1);
-    let h_adm = n_w * (ka * kh);
-    // Moments about the COM [25]-[27]: (l1 + r y + d b) x dF, summed.
-    let mom =
-        |f: V3, rf: V3, df: V3| g.l1_w.cross(&f) + y_cross(&rf) - cross_xz(&df, plate.bx, plate.bz);
+    let w = wing::loads(&k.load, s, g, sm, k.v_ind, k.profile);
     // Both wings, body frame: (2 r0 . f, 0, 2 r2 . f) and (0, 2 r1 . m, 0).
     let (r0, r1, r2) = (g.r0, g.r1, g.r2);
     let both_f = |f: V3| V3::new(2.0 * r0.dot(&f), 0.0, 2.0 * r2.dot(&f));
     let both_m = |m: V3| V3::new(0.0, 2.0 * r1.dot(&m), 0.0);
-
-    // Inertia (inertia::inertial with the rows of R).
-    let (fi_x, fi_z, p_inr) =
-        inertia::inertial_rows(&r0, &r2, &g.omega, &g.domega, k.wing_mass, k.area, k.s1, k.s2);
-
     // |V| and angle of attack at r2 (full airflow).
-    let v2 = g.a_full + b * k.r2;
-    let v_r2 = v2.norm();
-    let b_w = V3::new(plate.bx, 0.0, plate.bz);
-    let cos_r2 = (-b_w.dot(&v2) / v_r2).clamp(-1.0, 1.0);
+    let v_r2 = w.v2.norm();
+    let cos_r2 = (-g.b_w.dot(&w.v2) / v_r2).clamp(-1.0, 1.0);
     let cos_alpha_e_r2 = if v_r2 > 0.0 { cos_r2 } else { 1.0 };
-
-    // Profile power per unit C_D,pro [32]-[35].
-    let ar = profile_flow(k, g);
-    let g_w = r2;
-    let pro = k.profile;
-    let (p_unit, fz_unit) = (2.0 * h * pro0, 2.0 * h * (pro1 * ar.dot(&g_w) + pro2 * b.dot(&g_w)));
-    let (p_pro_unit, f_pro_z_unit) = if pro { (p_unit, fz_unit) } else { (0.0, 0.0) };
     // Parasite [41]-[46].
-    let cos_chi_e = power::cos_body_angle_of_attack(sch, cch, s.u, s.w);
+    let cos_chi_e = power::cos_body_angle_of_attack(tr[0], tr[1], s.u, s.w);
     let f_body =
-        V3::from(power::body_drag_with_cos(rho, chi_e, cos_chi_e, k.length, k.width, s.u, s.w));
+        V3::from(power::body_drag_with_cos(k.rho, chi_e, cos_chi_e, k.length, k.width, s.u, s.w));
     let p_par = -(f_body.x * s.u + f_body.z * s.w);
-
     SampleOut {
-        f_tra: both_f(f_tra),
-        f_rot: both_f(f_rot),
-        f_adm: both_f(f_adm),
-        m_tra: both_m(mom(f_tra, r_tra, d_tra)),
-        m_rot: both_m(mom(f_rot, r_rot, h_rot)),
-        m_adm: both_m(mom(f_adm, r_adm, h_adm)),
-        f_inr: V3::new(2.0 * fi_x, 0.0, 2.0 * fi_z),
-        p_inr: 2.0 * p_inr,
-        p_pro_unit,
-        f_pro_z_unit,
+        f_tra: both_f(w.f[0]),
+        f_rot: both_f(w.f[1]),
+        f_adm: both_f(w.f[2]),
+        m_tra: both_m(w.m[0]),
+        m_rot: both_m(w.m[1]),
+        m_adm: both_m(w.m[2]),
+        f_inr: both_f(w.f_inr),
+        p_inr: 2.0 * w.p_inr,
+        p_pro_unit: w.p_pro_unit,
+        f_pro_z_unit: w.f_pro_z_unit,
         p_par,
         f_body,
         chi_e,
@@ -282,58 +150,40 @@ pub(super) fn finish(
 /// into one flat value (loop-invariant loads the compiler hoists; the options as flags).
 #[derive(Clone, Copy)]
 pub(super) struct Kc {
-    pub(super) hinge_x: f64,
-    pub(super) hinge_z: f64,
-    pub(super) sc_br: (f64, f64),
-    pub(super) span_removed: bool,
-    pub(super) planar: bool,
+    pub(super) geom: GeomK<f64>,
+    pub(super) load: LoadK,
     /// The induced speed where the profile sums are taken, else 0.
     pub(super) v_ind: f64,
     pub(super) profile: bool,
     pub(super) rho: f64,
-    pub(super) rotational: f64,
-    pub(super) rotational_drag: f64,
-    pub(super) rdamp: [f64; 3],
-    /// The added-mass moments of the options' form ([`aero::added_mass_moments`]).
-    pub(super) am: [f64; 6],
-    pub(super) am_translational: f64,
-    pub(super) am_pitch: f64,
-    pub(super) wing_mass: f64,
-    pub(super) area: f64,
-    pub(super) s1: f64,
-    pub(super) s2: f64,
-    pub(super) r2: f64,
     pub(super) length: f64,
     pub(super) width: f64,
 }
 
 impl Kc {
-    fn new(cx: &Ctx) -> Self {
-        let (tab, bd, ae) = (&cx.moth.strips, &cx.moth.body, &cx.o.aero);
+    pub(super) fn new(cx: &Ctx) -> Self {
+        let bd = &cx.moth.body;
         Kc {
-            hinge_x: bd.hinge_x,
-            hinge_z: bd.hinge_z,
-            sc_br: cx.sc_br,
-            span_removed: cx.o.spanwise == Spanwise::Removed,
-            planar: cx.o.pitch_rate == PitchRate::Planar,
+            geom: GeomK {
+                hinge_x: bd.hinge_x,
+                hinge_z: bd.hinge_z,
+                sc_br: cx.sc_br,
+                span_removed: cx.o.spanwise == Spanwise::Removed,
+                planar: cx.o.pitch_rate == PitchRate::Planar,
+            },
+            load: load_k(cx),
             v_ind: if cx.profile() { cx.v_ind.unwrap_or(0.0) } else { 0.0 },
             profile: cx.profile(),
             rho: cx.c.rho,
-            rotational: ae.rotational,
-            rotational_drag: ae.rotational_drag,
-            rdamp: tab.rdamp,
-            am: aero::added_mass_moments(tab, cx.o.added_mass),
-            am_translational: ae.am_translational,
-            am_pitch: ae.am_pitch,
-            wing_mass: bd.wing_mass,
-            area: tab.area,
-            s1: tab.s1,
-            s2: tab.s2,
-            r2: tab.r2,
             length: bd.length,
             width: cx.width,
         }
     }
+}
+
+/// The [`LoadK`] of an evaluation.
+pub(super) fn load_k(cx: &Ctx) -> LoadK {
+    LoadK::new(&cx.moth.strips, &cx.o.aero, cx.o.added_mass, cx.moth.body.wing_mass, cx.c.rho)
 }
 
 /// The sums over the samples of [`run_in`].
@@ -397,10 +247,8 @@ pub(super) fn load_block(
 
 /// Column `j` of a block's inputs: the state, its sines and cosines, `chi_e`.
 #[inline(always)]
-pub(super) fn sample_at(
-    x: &[[f64; BLK]; N_IN], j: usize, beta_r: f64,
-) -> (State, [f64; N_TRIG], f64) {
-    let s = State::from_rows(|row| x[row][j], beta_r);
+pub(super) fn sample_at(x: &[[f64; BLK]; N_IN], j: usize) -> (State, [f64; N_TRIG], f64) {
+    let s = State::from_rows(|row| x[row][j]);
     let tr = std::array::from_fn(|k| x[3 * N_VARS + k][j]);
     (s, tr, x[N_IN - 1][j])
 }
@@ -487,8 +335,8 @@ pub(super) fn sample_loop(
         let m = BLK.min(n - i0);
         load_block(st, ws, i0, m, &mut x);
         for j in 0..bw {
-            let (s, tr, _) = sample_at(&x, j, st.beta_r);
-            for (row, v) in fl.iter_mut().zip(flow_of(&kc, &geom(&kc, &s, &tr))) {
+            let (s, tr, _) = sample_at(&x, j);
+            for (row, v) in fl.iter_mut().zip(flow_of(&kc, &wing::geom(&kc.geom, &s, &tr, false))) {
                 row[j] = v;
             }
         }
@@ -499,15 +347,16 @@ pub(super) fn sample_loop(
             m,
             &fl,
             |j| {
-                let (s, tr, _) = sample_at(&x, j, st.beta_r);
-                geom(&kc, &s, &tr)
+                let (s, tr, _) = sample_at(&x, j);
+                wing::geom(&kc.geom, &s, &tr, false)
             },
             &mut ws.sc,
         );
         for j in 0..bw {
-            let (s, tr, chi_e) = sample_at(&x, j, st.beta_r);
+            let (s, tr, chi_e) = sample_at(&x, j);
             let sums = std::array::from_fn(|k| sm[k][j]);
-            store_out(&mut out, j, &finish(&kc, &s, &tr, chi_e, &geom(&kc, &s, &tr), &sums));
+            let g = wing::geom(&kc.geom, &s, &tr, false);
+            store_out(&mut out, j, &finish(&kc, &s, &tr, chi_e, &g, &sums));
         }
         for j in 0..m {
             let o = load_out(&out, j);

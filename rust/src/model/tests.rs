@@ -1,7 +1,10 @@
 //! The coefficient set: the fast and general polar paths agree, the term decomposition sums
 //! to the evaluation, the rotational damping matches a chordwise quadrature.
 use super::*;
-use crate::aero::Polar;
+use crate::aero::{Plate, Polar};
+use crate::frames::{rx_sc, ry_sc, rz_sc, M3};
+use crate::inertia;
+use std::f64::consts::PI;
 use crate::kinematics::{sample_fourier, Coeffs};
 use proptest::prelude::*;
 
@@ -125,6 +128,77 @@ proptest! {
     }
 }
 
+/// The wing's frame, motion and airflow at one instant (wing frame unless noted), built with
+/// matrix products as the SI writes them: the oracle of [`crate::wing::geom`]'s row form.
+struct WingState {
+    /// `R_w^b`.
+    r: M3,
+    /// Hinge from the COM.
+    l1_w: V3,
+    /// Airflow `V = A + B r`: full, and as the forces see it (spanwise switch).
+    a_full: V3,
+    b_full: V3,
+    a: V3,
+    b: V3,
+    plate: Plate,
+    n_w: V3,
+    b_w: V3,
+    /// Pitching rate and its derivative; `sin`, `cos` of alpha.
+    ah1: f64,
+    ah2: f64,
+    sa: f64,
+    ca: f64,
+}
+
+fn wing_state(cx: &Ctx, s: &State) -> WingState {
+    let bd = &cx.moth.body;
+    let y = V3::new(0.0, 1.0, 0.0);
+    // R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta) (frames::r_wb), from one sin_cos each.
+    let (sb, cb) = s.beta.sin_cos();
+    let (st, ct) = s.theta.sin_cos();
+    let r: M3 = rx_sc(cx.sc_br) * ry_sc((-sb, cb)) * rz_sc(s.phi.sin_cos()) * rx_sc((st, ct));
+    let rt = r.transpose();
+
+    // Angular velocity of the wing frame relative to b, in w: stroke-plane rotation
+    // (-beta' about Rx(beta_r) y) plus sweep and deviation; and its time derivative.
+    let om_a_w = rt * (-s.dbeta * (rx_sc(cx.sc_br) * V3::new(0.0, 1.0, 0.0)));
+    let om_b_w = V3::new(s.dtheta, s.dphi * st, s.dphi * ct);
+    let omega = om_a_w + om_b_w;
+    let dom_a_w =
+        rt * (-s.ddbeta * (rx_sc(cx.sc_br) * V3::new(0.0, 1.0, 0.0))) - omega.cross(&om_a_w);
+    let dom_b_w = V3::new(
+        s.ddtheta,
+        s.ddphi * st + s.dphi * s.dtheta * ct,
+        s.ddphi * ct - s.dphi * s.dtheta * st,
+    );
+    let domega = dom_a_w + dom_b_w;
+
+    // Relative airflow V = A + B r in w [2].
+    let sc_chi = s.chi.sin_cos();
+    let l1_b = ry_sc(sc_chi) * V3::new(bd.hinge_x, 0.0, bd.hinge_z); // frames::r_lb
+    let l1_w = rt * l1_b;
+    let vb_w = rt * V3::new(s.u, 0.0, s.w);
+    let omb_w = rt * V3::new(0.0, s.dchi, 0.0);
+    let a_full = -(vb_w + omb_w.cross(&l1_w));
+    let b_full = -(omega.cross(&y));
+    let (a, b) = match cx.o.spanwise {
+        Spanwise::Kept => (a_full, b_full),
+        Spanwise::Removed => (V3::new(a_full.x, 0.0, a_full.z), V3::new(b_full.x, 0.0, b_full.z)),
+    };
+
+    let (sa, ca) = s.alpha.sin_cos();
+    let plate = Plate { bx: ca, bz: -sa, nx: -sa, nz: -ca }; // Plate::new(alpha)
+    let n_w = V3::new(plate.nx, 0.0, plate.nz);
+    let b_w = V3::new(plate.bx, 0.0, plate.bz);
+
+    // Pitching rate and its derivative.
+    let (ah1, ah2) = match cx.o.pitch_rate {
+        PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
+        PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
+    };
+    WingState { r, l1_w, a_full, b_full, a, b, plate, n_w, b_w, ah1, ah2, sa, ca }
+}
+
 /// One sample the old way, as an independent reference for [`step`]: the wing state from
 /// rotation-matrix products ([`wing_state`]), the separate strip and profile loops of the
 /// literal formulas, `inertia::inertial` with the full matrix, libm's sin, cos and atan2.
@@ -169,7 +243,7 @@ fn reference_sample(cx: &Ctx, i: usize, s: &State) -> SampleOut {
     let r = ws.r;
     let rt = r.transpose();
     // the angular velocity and its derivative from the matrices, as the SI writes them
-    let rx_br = crate::frames::rx(s.beta_r);
+    let rx_br = rx_sc(cx.sc_br);
     let om_a = rt * (-s.dbeta * (rx_br * y));
     let omega = om_a + V3::new(s.dtheta, s.dphi * s.theta.sin(), s.dphi * s.theta.cos());
     let domega = rt * (-s.ddbeta * (rx_br * y)) - omega.cross(&om_a)

@@ -2,8 +2,8 @@
 use super::*;
 
 /// R. T. Jones' (1940) approximation of Wagner's function, `s` in semichords.
-pub fn wagner_jones(s: f64) -> f64 {
-    1.0 - 0.165 * (-0.0455 * s).exp() - 0.335 * (-0.3 * s).exp()
+pub fn wagner_jones<T: crate::real::Real>(s: T) -> T {
+    T::from(1.0) - (s * -0.0455).exp() * 0.165 - (s * -0.3).exp() * 0.335
 }
 
 /// The Wagner factor `Phi(s / scale)` at every sample (docs/model.md section 4.8): `s` is the
@@ -48,19 +48,35 @@ pub(super) fn wagner_distances(cx: &Ctx, st: &States) -> Option<Vec<f64>> {
             (ws.a_full + ws.b_full * tab.r2).norm()
         })
         .collect();
-    let dphi = st.get(PHI, 1);
-    let rev = |i: usize| (dphi[(i + n - 1) % n] > 0.0) != (dphi[i] > 0.0);
+    wagner_distances_of(&speed, st.get(PHI, 1), dt, semichord)
+}
+
+/// [`wagner_distances`] from the speed at `r2` and phi' at each sample, the time step `dt` and
+/// the semichord (at any scalar type: [`crate::tangent`] differentiates it).
+pub(crate) fn wagner_distances_of<T: crate::real::Real>(
+    speed: &[T], dphi: &[T], dt: T, semichord: f64,
+) -> Option<Vec<T>> {
+    let n = speed.len();
+    let rev = |i: usize| (dphi[(i + n - 1) % n].re() > 0.0) != (dphi[i].re() > 0.0);
     let i0 = (0..n).find(|&i| n > 1 && rev(i))?;
-    let mut out = vec![0.0; n];
-    let mut s = 0.0;
+    let mut out = vec![T::from(0.0); n];
+    let mut s = T::from(0.0);
     for k in 0..n {
         let i = (i0 + k) % n;
         let im = (i + n - 1) % n;
-        let step = 0.5 * (speed[im] + speed[i]) * dt;
+        let step = (speed[im] + speed[i]) * dt * 0.5;
         if rev(i) {
             let (p, q) = (dphi[im], dphi[i]);
-            let f = if p != q { (p / (p - q)).clamp(0.0, 1.0) } else { 0.0 };
-            s = (1.0 - f) * step;
+            // where phi' crosses zero between the two samples, by linear interpolation
+            let f = if p.re() != q.re() { p / (p - q) } else { T::from(0.0) };
+            let f = if f.re() < 0.0 {
+                T::from(0.0)
+            } else if f.re() > 1.0 {
+                T::from(1.0)
+            } else {
+                f
+            };
+            s = (T::from(1.0) - f) * step;
         } else {
             s += step;
         }

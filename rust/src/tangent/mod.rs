@@ -1,41 +1,43 @@
 //! Exact derivatives of the wingstroke means (docs/model.md section 11): forward mode.
 //!
-//! The evaluation of [`crate::model::run`] is written once more here, generic over the scalar
-//! type, and run on `num_dual`'s vector dual numbers: each input (the Fourier coefficients,
-//! `n`, `beta_r`, `k_L`, `k_D`) carries its derivative along up to [`MAX_DIRECTIONS`]
-//! directions at once, and every output carries its derivative along the same directions.
-//! The strip sums, which dominate the cost, are not run on dual numbers: their derivatives
-//! with respect to the six flow projections come from [`crate::aero_grad`] (one matrix
-//! product per time step) and enter the dual numbers by the chain rule.
+//! The evaluation runs on `num_dual`'s vector dual numbers through the same per-sample physics
+//! as the kernel ([`crate::wing::geom`] and [`crate::wing::loads`], generic over the scalar):
+//! each input (the Fourier coefficients, `n`, `beta_r`, `k_L`, `k_D`, the body's motion)
+//! carries its derivative along up to [`MAX_DIRECTIONS`] directions at once, and every output
+//! carries its derivative along the same directions. What is this module's own: seeding the
+//! directions ([`series`]), the body's lateral motion and the left wing's mirrored airflow
+//! ([`body`]), the strip sums, and chunking the samples. The strip sums, which dominate the
+//! cost, are not run on dual numbers: their derivatives with respect to the six flow
+//! projections come from [`crate::aero_grad`] (one matrix product per time step) and enter the
+//! dual numbers by the chain rule.
 //!
-//! Instantiated on `f64`, the same code is an independent evaluation of the model: the tests
-//! check it against the kernel's means, and the derivatives against central differences of
-//! the kernel.
+//! Instantiated on `f64`, the same code is an evaluation of the model whose strip sums come
+//! from the gradient tables: the tests check it against the kernel's means, and the
+//! derivatives against central differences of the kernel.
 
-use crate::aero::{AddedMassPitch, Aero};
 use crate::aero_grad::{row, GradTables, GradWeights, TIMES_R};
 use crate::bail;
 use crate::error::{check_scalar, ModelError};
-use crate::kinematics::{check_fourier, extrema, Coeffs, PhaseTable, BETA, ORDER, PHI, U, W};
+use crate::kinematics::{
+    check_fourier, extrema, Coeffs, PhaseTable, State, BETA, ORDER, PHI, U, W,
+};
 use crate::model::{Constants, Moth, Options, PitchRate, Spanwise};
 use crate::power;
-use nalgebra::{Matrix3, Vector3};
 use num_dual::DualSVec64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
 pub use crate::real::Real;
+use crate::vec3::{k, norm, row_dot, scale, zero, V};
+use crate::wing::{self, Geom, GeomK, LoadK};
 pub use body::Body;
 use body::{mirror_force, mirror_moment, mirrored, moved, unroll, BodyT};
 pub use samples::{sample_loads, SampleLoads};
-use series::{phi_pp, Series, State};
+use series::{phi_pp, Series};
 
 mod body;
 mod samples;
 mod series;
-
-type V<T> = Vector3<T>;
-type M<T> = Matrix3<T>;
 
 /// Chunks of samples the means are summed in (in parallel, then in order).
 const CHUNKS: usize = 16;
@@ -99,88 +101,6 @@ pub struct Point {
     pub body: Body,
 }
 
-#[inline(always)]
-fn k<T: Real>(x: f64) -> T {
-    T::from(x)
-}
-
-#[inline(always)]
-fn zero<T: Real>() -> T {
-    T::from(0.0)
-}
-
-/// `R_w^b = Rx(beta_r) Ry(-beta) Rz(phi) Rx(theta)` (frames::r_wb) from the angles' sines and
-/// cosines, multiplied out (28 products instead of the 81 of three general 3x3 products).
-#[inline(always)]
-fn r_wb<T: Real>((sr, cr): (T, T), (sb, cb): (T, T), (sp, cp): (T, T), (st, ct): (T, T)) -> M<T> {
-    // A = Rz(phi) Rx(theta), then B = Ry(-beta) A, then R = Rx(beta_r) B, row by row.
-    let a = [[cp, -(sp * ct), sp * st], [sp, cp * ct, -(cp * st)], [zero(), st, ct]];
-    let (mut b0, mut b2, mut r1, mut r2) = ([zero(); 3], [zero(); 3], [zero(); 3], [zero(); 3]);
-    for j in 0..3 {
-        b0[j] = cb * a[0][j] - sb * a[2][j];
-        b2[j] = sb * a[0][j] + cb * a[2][j];
-        r1[j] = cr * a[1][j] - sr * b2[j];
-        r2[j] = sr * a[1][j] + cr * b2[j];
-    }
-    M::new(b0[0], b0[1], b0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2])
-}
-
-#[inline(always)]
-fn norm<T: Real>(v: &V<T>) -> T {
-    (v.x * v.x + v.y * v.y + v.z * v.z).sqrt()
-}
-
-// Small vector algebra written out component by component: on dual numbers nalgebra's generic
-// products cost several times these (they were a third of the forward mode's time).
-
-/// Row `i` of `m` dotted with `v`.
-#[inline(always)]
-fn row_dot<T: Real>(m: &M<T>, i: usize, v: &V<T>) -> T {
-    m[(i, 0)] * v.x + m[(i, 1)] * v.y + m[(i, 2)] * v.z
-}
-
-/// Row `i` of `m` as a vector.
-#[inline(always)]
-fn row<T: Real>(m: &M<T>, i: usize) -> V<T> {
-    V::new(m[(i, 0)], m[(i, 1)], m[(i, 2)])
-}
-
-/// `m^T v`.
-#[inline(always)]
-fn mtv<T: Real>(m: &M<T>, v: &V<T>) -> V<T> {
-    V::new(
-        m[(0, 0)] * v.x + m[(1, 0)] * v.y + m[(2, 0)] * v.z,
-        m[(0, 1)] * v.x + m[(1, 1)] * v.y + m[(2, 1)] * v.z,
-        m[(0, 2)] * v.x + m[(1, 2)] * v.y + m[(2, 2)] * v.z,
-    )
-}
-
-#[inline(always)]
-fn cross<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
-    V::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
-}
-
-/// `y x v` for the unit span axis `y`.
-#[inline(always)]
-fn y_cross<T: Real>(v: &V<T>) -> V<T> {
-    V::new(v.z, zero(), -v.x)
-}
-
-#[inline(always)]
-fn scale<T: Real>(v: &V<T>, s: T) -> V<T> {
-    V::new(v.x * s, v.y * s, v.z * s)
-}
-
-/// `(a x + b y + c z) h`, component by component.
-#[inline(always)]
-fn comb<T: Real>((a, x): (&V<T>, T), (b, y): (&V<T>, T), (c, z): (&V<T>, T), h: f64) -> V<T> {
-    V::new(
-        (a.x * x + b.x * y + c.x * z) * h,
-        (a.y * x + b.y * y + c.y * z) * h,
-        (a.z * x + b.z * y + c.z * z) * h,
-    )
-}
-
 /// Per-evaluation constants at `T`.
 struct Ctx<'a, T> {
     moth: &'a Moth,
@@ -191,9 +111,9 @@ struct Ctx<'a, T> {
     v_ind: Option<T>,
     width: f64,
     with_power: bool,
-    rx_br_y: V<T>,
-    /// `sin`, `cos` of beta_r.
-    sc_br: (T, T),
+    /// The constants of [`wing::geom`] and [`wing::loads`].
+    geom: GeomK<T>,
+    load: LoadK,
     /// The Wagner factors of the right wing and (with lateral motion) the left, per sample.
     wagner: [Vec<T>; 2],
     /// The body's motion beyond the series.
@@ -220,8 +140,14 @@ impl<'a, T: Real> Ctx<'a, T> {
             v_ind,
             width: power::body_width(bd.mass - 2.0 * bd.wing_mass, bd.length, c.rho_body),
             with_power,
-            rx_br_y: V::new(zero(), sc_br.1, sc_br.0),
-            sc_br,
+            geom: GeomK {
+                hinge_x: bd.hinge_x,
+                hinge_z: bd.hinge_z,
+                sc_br,
+                span_removed: o.spanwise == Spanwise::Removed,
+                planar: o.pitch_rate == PitchRate::Planar,
+            },
+            load: LoadK::new(&moth.strips, &o.aero, o.added_mass, bd.wing_mass, c.rho),
             wagner: [Vec::new(), Vec::new()],
             body,
             grad_weights,
@@ -229,73 +155,11 @@ impl<'a, T: Real> Ctx<'a, T> {
     }
 }
 
-/// The wing's frame, motion and airflow at one sample (as [`crate::model`]'s `WingState`).
-struct Wing<T> {
-    r: M<T>,
-    omega: V<T>,
-    domega: V<T>,
-    l1_w: V<T>,
-    a_full: V<T>,
-    b_full: V<T>,
-    a: V<T>,
-    b: V<T>,
-    n_w: V<T>,
-    b_w: V<T>,
-    ah1: T,
-    ah2: T,
-    sa: T,
-    ca: T,
-}
-
+/// The wing's frame, motion and airflow at one sample ([`wing::geom`]; with the body's lateral
+/// motion when the evaluation has any).
 #[inline(always)]
-fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Wing<T> {
-    let bd = &cx.moth.body;
-    let z = zero::<T>();
-    let (sb, cb) = s.beta.sin_cos();
-    let (st, ct) = s.theta.sin_cos();
-    let r = r_wb(cx.sc_br, (sb, cb), s.phi.sin_cos(), (st, ct));
-    // Angular velocity of the wing frame relative to b, in w, and its derivative.
-    let br_y_w = mtv(&r, &cx.rx_br_y);
-    let om_a_w = scale(&br_y_w, -s.dbeta);
-    let om_b_w = V::new(s.dtheta, s.dphi * st, s.dphi * ct);
-    let mut omega = om_a_w + om_b_w;
-    let dom_a_w = scale(&br_y_w, -s.ddbeta) - cross(&omega, &om_a_w);
-    let dom_b_w = V::new(
-        s.ddtheta,
-        s.ddphi * st + s.dphi * s.dtheta * ct,
-        s.ddphi * ct - s.dphi * s.dtheta * st,
-    );
-    let mut domega = dom_a_w + dom_b_w;
-    // Relative airflow V = A + B r in w [2].
-    let (sc, cc) = s.chi.sin_cos();
-    let l1_b = V::new(cc * bd.hinge_x + sc * bd.hinge_z, z, cc * bd.hinge_z - sc * bd.hinge_x); // Ry(chi) (x_l, 0, z_l)
-    let l1_w = mtv(&r, &l1_b);
-    let mut vb_w = scale(&row(&r, 0), s.u) + scale(&row(&r, 2), s.w);
-    let mut omb_w = scale(&row(&r, 1), s.dchi);
-    if cx.body.lateral {
-        // The side-slip; the roll and yaw rates (fixed in b, turning in w) move the hinge and
-        // the span, and turn the wing with the body (body::moved has put them in s).
-        let (x_w, z_w) = (row(&r, 0), row(&r, 2));
-        let om_pr = scale(&x_w, s.p) + scale(&z_w, s.r);
-        vb_w += scale(&row(&r, 1), s.v);
-        omb_w += om_pr;
-        domega += scale(&z_w, s.dr) - cross(&omega, &om_pr);
-        omega += om_pr;
-    }
-    let a_full = -(vb_w + cross(&omb_w, &l1_w));
-    let b_full = V::new(omega.z, z, -omega.x); // -(Omega x y)
-    let (a, b) = match cx.o.spanwise {
-        Spanwise::Kept => (a_full, b_full),
-        Spanwise::Removed => (V::new(a_full.x, z, a_full.z), V::new(b_full.x, z, b_full.z)),
-    };
-    let (sa, ca) = s.alpha.sin_cos();
-    let n_w = V::new(-sa, z, -ca);
-    let b_w = V::new(ca, z, -sa);
-    let (ah1, ah2) = match cx.o.pitch_rate {
-        PitchRate::Planar => (s.dalpha - s.dbeta, s.ddalpha - s.ddbeta),
-        PitchRate::Exact => (s.dalpha + omega.y, s.ddalpha + domega.y),
-    };
-    Wing { r, omega, domega, l1_w, a_full, b_full, a, b, n_w, b_w, ah1, ah2, sa, ca }
+fn wing_state<T: Real>(cx: &Ctx<T>, s: &State<T>) -> Geom<T> {
+    wing::geom(&cx.geom, s, &wing::trig(s), cx.body.lateral)
 }
 
 /// Sums over one sample's contributions (divided by the sample count at the end).
@@ -372,14 +236,14 @@ fn gradient(m: &nalgebra::DMatrix<f64>, grad: usize, w: usize) -> [f64; 6] {
 /// The translational and rotational strip sums of one sample at `T` (the layout of
 /// [`aero::Sums`]): `[tn0, tn1, tnd, tv0, tv1, tv2, tvd, tvrd, rot0, rot1, roth]`.
 #[inline(always)]
-fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, k_l: T, gt: &mut GradTables<'_>) -> [T; 11] {
+fn strip_sums<T: Real>(cx: &Ctx<T>, ws: &Geom<T>, k_l: T, gt: &mut GradTables<'_>) -> [T; 11] {
     let proj = [
         ws.b_w.dot(&ws.a),
         ws.n_w.dot(&ws.a),
         ws.a.y,
-        ws.b_w.dot(&ws.b),
-        ws.n_w.dot(&ws.b),
-        ws.b.y,
+        ws.b_w.dot(&ws.b_full),
+        ws.n_w.dot(&ws.b_full),
+        ws.b_full.y,
     ];
     let ae = &cx.o.aero;
     let (kl, kd) = (k_l.re(), cx.k_d.re());
@@ -414,11 +278,11 @@ fn mixed<T: Real>(m: &nalgebra::DMatrix<f64>, w: usize, dp: &[T; 6], (k_l, k_d):
         + (k_d - kd) * svd
 }
 
-/// Profile power per unit `C_D,pro` and the z_b force per unit `C_D,pro` of one sample.
+/// The profile sums of one sample ([`wing::N_SUMS`]' last three) from the profile gradient
+/// table: `|V_r|^3 c dr`, `|V_r| c dr` and `|V_r| c r dr` with their derivatives in `V_r`.
 #[inline(always)]
-fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables<'_>) -> (T, T) {
-    let g_w = row(&ws.r, 2); // R^T z_b
-    let ar = ws.a_full + scale(&g_w, vi);
+fn profile_sums<T: Real>(cx: &Ctx<T>, ws: &Geom<T>, vi: T, gt: &mut GradTables<'_>) -> [T; 3] {
+    let ar = wing::profile_flow(ws, vi);
     let bf = &ws.b_full;
     let m = gt.profile(
         &cx.moth.strips,
@@ -426,10 +290,7 @@ fn profile<T: Real>(cx: &Ctx<T>, ws: &Wing<T>, vi: T, gt: &mut GradTables<'_>) -
         [bf.x.re(), bf.y.re(), bf.z.re()],
     );
     let x = [ar.x, ar.y, ar.z, bf.x, bf.y, bf.z];
-    let (p3, q0, q1) =
-        (profile_sum(m, 0, 0, &x), profile_sum(m, 4, 0, &x), profile_sum(m, 4, 1, &x));
-    let h2 = cx.c.rho; // 2 * (rho / 2)
-    (p3 * h2, (q0 * ar.dot(&g_w) + q1 * ws.b_full.dot(&g_w)) * h2)
+    [profile_sum(m, 0, 0, &x), profile_sum(m, 4, 0, &x), profile_sum(m, 4, 1, &x)]
 }
 
 /// A profile sum at weight `w` with its derivatives in `V_r = a + b r` (`x = [a, b]`): rows
@@ -488,89 +349,39 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -
 fn wing_loads<T: Real>(
     cx: &Ctx<T>, i: usize, s: &State<T>, side: usize, gt: &mut GradTables<'_>,
 ) -> Acc<T> {
-    let tab = &cx.moth.strips;
-    let bd = &cx.moth.body;
     let ws = wing_state(cx, s);
     let z = zero::<T>();
-    let rho = cx.c.rho;
-    let ae: &Aero = &cx.o.aero;
     let wagner = &cx.wagner[side];
     let k_l = if wagner.is_empty() { cx.k_l } else { cx.k_l * wagner[i] };
     let t = strip_sums(cx, &ws, k_l, gt);
-    let h = 0.5 * rho;
-    let (n_w, a, b) = (ws.n_w, ws.a, ws.b);
-    let f_tra = comb((&n_w, t[0]), (&a, t[3]), (&b, t[4]), h);
-    let r_tra = comb((&n_w, t[1]), (&a, t[4]), (&b, t[5]), h);
-    let d_tra = comb((&n_w, t[2]), (&a, t[6]), (&b, t[7]), h);
-    let kr = ws.ah1 * (rho * ae.rotational);
-    // Every rotational and added-mass strip force is along n: their sums are scalars times n.
-    let (mut f_rot, mut r_rot, mut h_rot) = (kr * t[8], kr * t[9], kr * t[10]);
-    if ae.rotational_drag != 0.0 {
-        let kd = ws.ah1.abs() * ws.ah1 * (-0.5 * rho * ae.rotational_drag);
-        f_rot += kd * tab.rdamp[0];
-        r_rot += kd * tab.rdamp[1];
-        h_rot += kd * tab.rdamp[2];
-    }
-    let pterm = (s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca) * ae.am_translational;
-    let qterm = ws.ah2 * ae.am_pitch;
-    let m = &tab.am;
-    let (k0, k1, kh) = match cx.o.added_mass {
-        AddedMassPitch::PotentialFlow => (
-            pterm * m.rc2 + qterm * m.hc2,
-            pterm * m.r2c2 + qterm * m.hrc2,
-            pterm * m.hrc2 + qterm * m.h2c2,
-        ),
-        AddedMassPitch::AsPrinted => (
-            pterm * m.rc2 + qterm * m.c3,
-            pterm * m.r2c2 + qterm * m.rc3,
-            pterm * m.hrc2 + qterm * m.hc3,
-        ),
-    };
-    let ka = -PI * rho / 4.0;
-    let (fn_, rn, hn) = (f_rot + k0 * ka, r_rot + k1 * ka, h_rot + kh * ka);
-    // Moments about the COM [25]-[27]: (l1 + r y + d b) x dF, summed.
-    let f_n = scale(&n_w, fn_);
-    let force = f_tra + f_n;
-    let moment = cross(&ws.l1_w, &force)
-        + y_cross(&(r_tra + scale(&n_w, rn)))
-        + cross(&ws.b_w, &(d_tra + scale(&n_w, hn)));
-
-    // Inertia (crate::inertia): v = Omega x y, a = Omega' x y + Omega x v.
-    let v_hat = V::new(-ws.omega.z, z, ws.omega.x);
-    let a_hat = V::new(-ws.domega.z, z, ws.domega.x) + cross(&ws.omega, &v_hat);
-    let sigma = bd.wing_mass / tab.area;
-    let ki = -(sigma * tab.s1) * 2.0;
+    let vi = cx.v_ind.unwrap_or(z);
+    let profile = cx.with_power && cx.v_ind.is_some();
+    let pro = if profile { profile_sums(cx, &ws, vi, gt) } else { [z, z, z] };
+    let sums =
+        [t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], t[8], t[9], t[10], pro[0], pro[1], pro[2]];
+    let w = wing::loads(&cx.load, s, &ws, &sums, vi, profile);
+    let force = w.f[0] + w.f[1] + w.f[2];
+    let moment = w.m[0] + w.m[1] + w.m[2];
     // In b: by the mirror rule only x and z of a force and y of a moment survive, so the
     // others are not formed unless the wings see different air.
+    let r =
+        nalgebra::Matrix3::from_rows(&[ws.r0.transpose(), ws.r1.transpose(), ws.r2.transpose()]);
     let full = cx.body.lateral;
-    let y_of = |v: &V<T>| if full { row_dot(&ws.r, 1, v) } else { z };
-    let xz_of = |v: &V<T>| if full { (row_dot(&ws.r, 0, v), row_dot(&ws.r, 2, v)) } else { (z, z) };
-    let f_inr =
-        V::new(row_dot(&ws.r, 0, &a_hat) * ki, y_of(&a_hat) * ki, row_dot(&ws.r, 2, &a_hat) * ki);
-    let p_inr = (a_hat.x * v_hat.x + a_hat.y * v_hat.y + a_hat.z * v_hat.z) * (sigma * tab.s2);
-
-    let v_r2 = norm(&(ws.a_full + scale(&ws.b_full, k::<T>(tab.r2))));
-    let (mut pro, mut fz) = (z, z);
-    if cx.with_power {
-        if let Some(vi) = cx.v_ind {
-            (pro, fz) = profile(cx, &ws, vi, gt);
-        }
-    }
-    let (mx, mz) = xz_of(&moment);
+    let y_of = |v: &V<T>| if full { row_dot(&r, 1, v) * 2.0 } else { z };
+    let xz_of = |v: &V<T>| V::new(row_dot(&r, 0, v) * 2.0, y_of(v), row_dot(&r, 2, v) * 2.0);
+    let m_xz =
+        |v: &V<T>| if full { (row_dot(&r, 0, v) * 2.0, row_dot(&r, 2, v) * 2.0) } else { (z, z) };
+    let (mx, mz) = m_xz(&moment);
     Acc {
-        force: V::new(
-            row_dot(&ws.r, 0, &force) * 2.0,
-            y_of(&force) * 2.0,
-            row_dot(&ws.r, 2, &force) * 2.0,
-        ),
-        moment: V::new(mx * 2.0, row_dot(&ws.r, 1, &moment) * 2.0, mz * 2.0),
-        f_inr,
+        force: xz_of(&force),
+        moment: V::new(mx, row_dot(&r, 1, &moment) * 2.0, mz),
+        f_inr: xz_of(&w.f_inr),
         f_body: V::new(z, z, z),
-        p_inr: p_inr * 2.0,
+        p_inr: w.p_inr * 2.0,
         p_par: z,
-        pro,
-        fz,
-        v_r2,
+        pro: w.p_pro_unit,
+        fz: w.f_pro_z_unit,
+        v_r2: norm(&w.v2),
     }
 }
 
@@ -586,42 +397,14 @@ fn wagner_factors<T: Real>(cx: &Ctx<T>, series: &Series, scale: f64, side: usize
         .map(|i| {
             let s = moved(&cx.body, &series.state::<T>(i));
             let ws = wing_state(cx, &if side == 0 { s } else { mirrored(&s) });
-            norm(&(ws.a_full + ws.b_full * k::<T>(tab.r2)))
+            norm(&(ws.a_full + crate::vec3::scale_f(&ws.b_full, tab.r2)))
         })
         .collect();
     let dphi: Vec<T> = (0..n).map(|i| series.at::<T>(PHI, i).1).collect();
-    let rev = |i: usize| (dphi[(i + n - 1) % n].re() > 0.0) != (dphi[i].re() > 0.0);
-    let Some(i0) = (0..n).find(|&i| n > 1 && rev(i)) else {
-        return vec![k(1.0); n];
-    };
-    let mut out = vec![k::<T>(1.0); n];
-    let mut s = zero::<T>();
-    for kk in 0..n {
-        let i = (i0 + kk) % n;
-        let im = (i + n - 1) % n;
-        let stp = (speed[im] + speed[i]) * dt * 0.5;
-        if rev(i) {
-            let (p, q) = (dphi[im], dphi[i]);
-            let f = if p.re() != q.re() {
-                let f = p / (p - q);
-                if f.re() < 0.0 {
-                    zero()
-                } else if f.re() > 1.0 {
-                    k(1.0)
-                } else {
-                    f
-                }
-            } else {
-                zero()
-            };
-            s = (k::<T>(1.0) - f) * stp;
-        } else {
-            s += stp;
-        }
-        let x = s * (1.0 / (semichord * scale));
-        out[i] = k::<T>(1.0) - (x * -0.0455).exp() * 0.165 - (x * -0.3).exp() * 0.335;
+    match crate::model::wagner_distances_of(&speed, &dphi, dt, semichord) {
+        Some(x) => x.into_iter().map(|xi| crate::model::wagner_jones(xi * (1.0 / scale))).collect(),
+        None => vec![k(1.0); n],
     }
-    out
 }
 
 /// The means and their derivatives along up to `N` directions (one pass).

@@ -2,7 +2,7 @@
 //! per sample (docs/model.md section 12): the six-degree-of-freedom simulation's input. Each
 //! wing is evaluated in its own airflow, by the same `step` as the means.
 use super::*;
-use crate::kinematics::{States, ALPHA, CHI, THETA};
+use crate::kinematics::States;
 
 /// One sample's loads in `b`: the wings' aerodynamic force (N) and moment about the COM (N m),
 /// the wings' inertial force and the body's drag (N).
@@ -38,7 +38,7 @@ pub fn sample_loads(
         let mut motion = BodyT::seed(b, &[]);
         (motion.lateral, motion.active) = (true, true);
         cx.body = motion;
-        let acc = step(&cx, i, &state_at(st, i), &mut gt);
+        let acc = step(&cx, i, &st.at(i), &mut gt);
         let (f, m, fi, fb) = (acc.force, acc.moment, acc.f_inr, acc.f_body);
         let row = [f.x, f.y, f.z, m.x, m.y, m.z, fi.x, fi.y, fi.z, fb.x, fb.y, fb.z];
         if !row.iter().all(|x| x.is_finite()) {
@@ -49,32 +49,4 @@ pub fn sample_loads(
         out.push(row);
     }
     Ok(out)
-}
-
-/// Sample `i` of `st` as the generic code's [`State`] (no body motion beyond the series).
-fn state_at(st: &States, i: usize) -> State<f64> {
-    let x = |var: usize, d: usize| st.get(var, d)[i];
-    State {
-        chi: x(CHI, 0),
-        dchi: x(CHI, 1),
-        beta: x(BETA, 0),
-        dbeta: x(BETA, 1),
-        ddbeta: x(BETA, 2),
-        phi: x(PHI, 0),
-        dphi: x(PHI, 1),
-        ddphi: x(PHI, 2),
-        theta: x(THETA, 0),
-        dtheta: x(THETA, 1),
-        ddtheta: x(THETA, 2),
-        alpha: x(ALPHA, 0),
-        dalpha: x(ALPHA, 1),
-        ddalpha: x(ALPHA, 2),
-        u: x(U, 0),
-        w: x(W, 0),
-        ddchi: x(CHI, 2),
-        v: 0.0,
-        p: 0.0,
-        r: 0.0,
-        dr: 0.0,
-    }
 }

@@ -1,34 +1,6 @@
 //! The sampled kinematics at `T`: the Fourier series of the seven variables with their
 //! derivatives along the directions, and the exact peak-to-peak of phi.
 use super::*;
-/// The kinematic state at one sample.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct State<T> {
-    pub(super) chi: T,
-    pub(super) dchi: T,
-    pub(super) beta: T,
-    pub(super) dbeta: T,
-    pub(super) ddbeta: T,
-    pub(super) phi: T,
-    pub(super) dphi: T,
-    pub(super) ddphi: T,
-    pub(super) theta: T,
-    pub(super) dtheta: T,
-    pub(super) ddtheta: T,
-    pub(super) alpha: T,
-    pub(super) dalpha: T,
-    pub(super) ddalpha: T,
-    pub(super) u: T,
-    pub(super) w: T,
-    /// Set by [`super::body::moved`]: chi'' (for the roll's turning of the pitch rate), the
-    /// side-slip speed, the roll and yaw rates and the yaw rate's derivative (0 here).
-    pub(super) ddchi: T,
-    pub(super) v: T,
-    pub(super) p: T,
-    pub(super) r: T,
-    pub(super) dr: T,
-}
-
 /// The Fourier series of the seven variables, sampled as [`crate::kinematics`] does, with their
 /// derivatives along the directions: values in `f64`, each direction's derivative of a
 /// sample from the same basis (the series are linear in their coefficients, and `n` scales

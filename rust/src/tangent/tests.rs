@@ -1,6 +1,7 @@
 //! The generic evaluation on f64 against the kernel; its derivatives against central
 //! differences of the kernel.
 use super::*;
+use crate::aero::Aero;
 use crate::aero::Polar;
 use crate::kinematics::sample_fourier;
 use crate::model::{run, BodyParams, Summary};
