@@ -2,7 +2,7 @@
 
 use crate::error::ModelError;
 use crate::kinematics::{check_fourier, sample_fourier_into, Coeffs, PhaseTable, States};
-use crate::model::{run_in, Constants, Moth, Options, Summary, Workspace};
+use crate::model::{run_in, run_means_in, Constants, Moth, Options, Summary, Workspace};
 use rayon::prelude::*;
 
 /// One parameter set: Fourier kinematics (flight condition included in u, w), n, beta_r and
@@ -23,6 +23,16 @@ pub struct Params {
 pub fn evaluate_batch(
     moth: &Moth, params: &[Params], n_samples: usize, c: &Constants, o: &Options, with_power: bool,
 ) -> Result<Vec<Summary>, ModelError> {
+    evaluate_batch_with(moth, params, n_samples, c, o, with_power, false)
+}
+
+/// [`evaluate_batch`]; with `split_one`, a batch of one item has its samples' two parts side by
+/// side on rayon's pool ([`crate::model::run_means_in`]: the same bits), for a caller that
+/// evaluates one point at a time with the cores otherwise idle (a trim of one worker).
+pub fn evaluate_batch_with(
+    moth: &Moth, params: &[Params], n_samples: usize, c: &Constants, o: &Options, with_power: bool,
+    split_one: bool,
+) -> Result<Vec<Summary>, ModelError> {
     crate::limits::check_batch(params.len())?;
     crate::limits::check_n_samples(n_samples)?;
     c.check()?;
@@ -37,7 +47,8 @@ pub fn evaluate_batch(
     let init = || (States::zeros(n_samples, 1.0, 0.0), Workspace::new(moth));
     let item = |(st, ws): &mut (States, Workspace), (i, p): (usize, &Params)| {
         sample_fourier_into(&p.coeffs, p.n, p.beta_r, &table, st);
-        run_in(moth, st, p.k_l, p.k_d, c, o, with_power, ws, |_, _| {})
+        let split = split_one && params.len() == 1;
+        run_means_in(moth, st, p.k_l, p.k_d, c, o, with_power, ws, split)
             .map_err(|e| ModelError(format!("batch item {i}: {e}")))
     };
     if params.len() == 1 {

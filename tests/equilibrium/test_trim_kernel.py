@@ -81,3 +81,44 @@ def test_held_problem_refuses_bad_input_by_name():
     with pytest.raises(mb.InputError, match="jacobian_samples must be <="):
         space = resolve_space(KIN, bounds=None, fixed=None, k_L=1.0, k_D=1.0, clip_start=False)
         Problem(MOTH, KIN, space, jacobian_samples=mb.model.evaluation.MAX_SAMPLES + 1)
+
+
+@pytest.mark.parametrize(("fixed", "body_drag", "inertial"), CASES)
+def test_one_point_on_the_kernels_pool_is_the_calling_threads(fixed, body_drag, inertial):
+    # the samples' two parts side by side give what they give one after the other, and the
+    # Python path's residuals (independent: PreparedModel.means through Problem.evaluate)
+    prob = _problem(fixed, body_drag, inertial)
+    for x in np.random.default_rng(10).uniform(0.1, 0.9, (3, prob.space.size)):
+        x2 = np.ascontiguousarray(x[None])
+        serial, par = prob.held.residuals(x2, False), prob.held.residuals(x2, True)
+        np.testing.assert_allclose(par, serial, rtol=1e-15, atol=1e-18)
+        np.testing.assert_allclose(par, prob.evaluate(prob.space.full(x2)), rtol=1e-14, atol=1e-16)
+        (js, ok_s), (jp, ok_p) = prob.held.jacobian(x, False), prob.held.jacobian(x, True)
+        assert ok_s and ok_p
+        np.testing.assert_allclose(jp, js, rtol=1e-15, atol=1e-18)
+
+
+def test_a_one_worker_trim_uses_the_pool_only_on_the_main_thread():
+    import threading
+
+    kw = dict(n_zeros=2, seed=3, n_samples=96, progress=False, n_workers=1)
+    seen: dict[str, bool] = {}
+    real = Problem.jacobian
+
+    def spy(self, x):
+        seen[threading.current_thread().name] = self.kernel_parallel
+        return real(self, x)
+
+    Problem.jacobian = spy  # type: ignore[method-assign]
+    try:
+        here = mb.trim(MOTH, KIN, **kw)
+        box: dict[str, object] = {}
+        t = threading.Thread(target=lambda: box.update(r=mb.trim(MOTH, KIN, **kw)), name="other")
+        t.start()
+        t.join()
+    finally:
+        Problem.jacobian = real  # type: ignore[method-assign]
+    assert seen == {"MainThread": True, "other": False}
+    there = box["r"]
+    assert here.evaluations == there.evaluations and len(here.zeros) == len(there.zeros)
+    np.testing.assert_allclose(here.best.residuals, there.best.residuals, rtol=1e-13, atol=1e-15)

@@ -35,12 +35,15 @@ def test_evaluate_means_are_the_batch_paths(with_power):
     batch = mb.evaluate_batch(moth, kins, k_L, k_D, n_samples=64, with_power=with_power)
     for b, kin in enumerate(kins):
         one = mb.evaluate(moth, kin, k_L[b], k_D[b], n_samples=64, with_power=with_power)
-        for got, want in ((one.force_mean, batch.force_mean[b]),
-                          (one.moment_mean, batch.moment_mean[b]),
-                          (one.residuals, batch.residuals[b]),
-                          (one.inertial_force.mean(axis=0), batch.inertial_force_mean[b]),
-                          (one.body_drag.mean(axis=0), batch.body_drag_mean[b])):  # fmt: skip
-            scale = np.max(np.abs(want))
+        # the wings' mean inertial force is zero over the wingstroke: both sides are rounding
+        # noise of sums of the series, so they agree to the series' own scale
+        inr, drag = one.inertial_force, one.body_drag
+        for got, want, series in ((one.force_mean, batch.force_mean[b], None),
+                                  (one.moment_mean, batch.moment_mean[b], None),
+                                  (one.residuals, batch.residuals[b], None),
+                                  (inr.mean(axis=0), batch.inertial_force_mean[b], inr),
+                                  (drag.mean(axis=0), batch.body_drag_mean[b], None)):  # fmt: skip
+            scale = np.max(np.abs(want if series is None else series))
             np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-14 * scale)
         if with_power:
             assert one.power is not None and batch.power is not None

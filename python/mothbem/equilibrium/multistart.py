@@ -156,6 +156,9 @@ def run_multistart(
         Whatever the user's callback raised (other than KeyboardInterrupt), after the workers
         have stopped.
     """
+    # One start at a time on the main thread: its Jacobians may use the kernel's pool (in a
+    # sweep's or Dask's worker thread, or beside other workers, the cores are taken already)
+    prob.kernel_parallel = n_workers == 1 and threading.current_thread() is threading.main_thread()
     driver = _Driver(prob, X0, local, budget, tol=tol, n_zeros=n_zeros, n_workers=n_workers)
     driver.run(_progress_bar(progress, budget.max_starts, label))
     if prob.monitor.callback_error is not None:

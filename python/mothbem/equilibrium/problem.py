@@ -189,6 +189,9 @@ class Problem:
         jacobian_samples: int | None = None,
     ) -> None:
         self.moth = moth
+        # Each residual's and Jacobian's samples on the kernel's thread pool (set by the
+        # multi-start when it runs one start at a time on the main thread; the same bits)
+        self.kernel_parallel = False
         self.jacobian_samples = jacobian_samples or n_samples
         if self.jacobian_samples > MAX_SAMPLES:
             raise InputError(
@@ -292,7 +295,7 @@ class Problem:
         """
         self.monitor.check()
         try:
-            J, ok = self.held.jacobian(np.ascontiguousarray(x, dtype=float))
+            J, ok = self.held.jacobian(np.ascontiguousarray(x, dtype=float), self.kernel_parallel)
         except InputError:  # the kernel refused the point (not finite there)
             ok = False
         self.monitor.record(self.space.size, 0 if ok else 1, notify=True)
@@ -320,7 +323,8 @@ class Problem:
         if kw:
             return self.residuals_full(self.space.full(x), **kw)
         self.monitor.check()
-        res = self.held.residuals(np.ascontiguousarray(np.atleast_2d(x), dtype=float))
+        x2 = np.ascontiguousarray(np.atleast_2d(x), dtype=float)
+        res = self.held.residuals(x2, self.kernel_parallel)
         bad = np.logical_not(np.isfinite(res).all(axis=1))
         self.monitor.record(res.shape[0], int(bad.sum()), notify=True)
         if bad.any():

@@ -138,9 +138,11 @@ impl PyTrimProblem {
     }
 
     /// `(B, 3)` residuals at `(B, k)` normalised points, possibly non-finite: one kernel call
-    /// (the Python path's `Problem.evaluate(space.full(x))`).
+    /// (the Python path's `Problem.evaluate(space.full(x))`). `parallel`: one point has its
+    /// samples split over the kernel's thread pool (the same bits).
+    #[pyo3(signature = (x, parallel = false))]
     fn residuals<'py>(
-        &self, py: Python<'py>, x: PyReadonlyArray2<f64>,
+        &self, py: Python<'py>, x: PyReadonlyArray2<f64>, parallel: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let k = self.free.len();
@@ -154,13 +156,14 @@ impl PyTrimProblem {
             let m = self.model.get();
             let out = py
                 .detach(|| {
-                    batch::evaluate_batch(
+                    batch::evaluate_batch_with(
                         &m.moth,
                         &params,
                         self.n_samples,
                         &m.consts,
                         &m.opts,
                         false,
+                        parallel,
                     )
                 })
                 .map_err(err)?;
@@ -187,10 +190,12 @@ impl PyTrimProblem {
     }
 
     /// `(3, k)` exact Jacobian of the residuals at normalised point `x` (`k`,), at the
-    /// Jacobian's samples, on the calling thread, and whether the kernel's rows it reads were
-    /// finite (the Python path's `Problem.jacobian`).
+    /// Jacobian's samples, and whether the kernel's rows it reads were finite (the Python
+    /// path's `Problem.jacobian`). `parallel`: the samples' chunks on the kernel's thread pool
+    /// (a search of one worker), or all on the calling thread (the same bits either way).
+    #[pyo3(signature = (x, parallel = false))]
     fn jacobian<'py>(
-        &self, py: Python<'py>, x: PyReadonlyArray1<f64>,
+        &self, py: Python<'py>, x: PyReadonlyArray1<f64>, parallel: bool,
     ) -> PyResult<(Bound<'py, PyAny>, bool)> {
         guard(|| {
             let k = self.free.len();
@@ -218,7 +223,7 @@ impl PyTrimProblem {
                         &m.consts,
                         &m.opts,
                         false,
-                        false,
+                        parallel,
                     )
                 })
                 .map_err(err)?;

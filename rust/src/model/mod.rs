@@ -314,6 +314,30 @@ pub fn run_in(
     moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool,
     ws: &mut Workspace, mut sink: impl FnMut(usize, &SampleOut),
 ) -> Result<Summary, ModelError> {
+    let sums = |cx: &Ctx, ws: &mut Workspace| sample_sums(cx, st, ws, &mut sink);
+    summarise(moth, st, k_l, k_d, c, o, with_power, ws, sums)
+}
+
+/// The means of [`run_in`] (no per-sample outputs); with `parallel`, the samples' two parts
+/// side by side on rayon's pool (the same bits: [`split_point`]), for one evaluation alone
+/// (a trim's residual).
+pub fn run_means_in(
+    moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool,
+    ws: &mut Workspace, parallel: bool,
+) -> Result<Summary, ModelError> {
+    if !parallel {
+        return run_in(moth, st, k_l, k_d, c, o, with_power, ws, |_, _| {});
+    }
+    let sums = |cx: &Ctx, ws: &mut Workspace| sample_sums_parallel(cx, st, ws);
+    summarise(moth, st, k_l, k_d, c, o, with_power, ws, sums)
+}
+
+/// One evaluation's [`Summary`] from the sums of its samples (`sums`, given the context and
+/// the prepared buffers).
+fn summarise(
+    moth: &Moth, st: &States, k_l: f64, k_d: f64, c: &Constants, o: &Options, with_power: bool,
+    ws: &mut Workspace, sums: impl FnOnce(&Ctx, &mut Workspace) -> Acc,
+) -> Result<Summary, ModelError> {
     let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, with_power)?;
     ws.prepare(moth, st);
     let bd = &moth.body;
@@ -321,7 +345,7 @@ pub fn run_in(
     let phi_pp = st.phi_pp();
     let (beta_mean, body_speed) = (cx.beta_mean, cx.body_speed);
     let (v_ind0, v_ind) = (cx.v_ind0, cx.v_ind);
-    let acc = sample_loop_dispatch(&cx, st, ws, &mut sink);
+    let acc = sums(&cx, ws);
     let (mut m, pro, fz, vbar) = (acc.m, acc.pro, acc.fz, acc.vbar);
     m.n_samples = st.n;
     let inv = 1.0 / st.n as f64;

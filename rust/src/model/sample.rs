@@ -2,6 +2,7 @@
 //! the strip loop for the block, the forces finished from the strip sums.
 use super::*;
 use crate::wing::{self, Geom, GeomK, LoadK};
+use std::ops::Range;
 
 /// Reusable buffers of [`run_in`]: the strip loop's scratch and the per-sample sines and
 /// cosines of the five angles. One per thread in a batch, so that neither the sample loop nor
@@ -10,6 +11,13 @@ use crate::wing::{self, Geom, GeomK, LoadK};
 pub struct Workspace {
     pub(super) sc: aero::Scratch,
     pub(super) n_padded: usize,
+    pub(super) tb: Tables,
+}
+
+/// The per-sample sines and cosines of the five angles and the body's angle of attack, filled
+/// once per evaluation and read by every part of its sample loop.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Tables {
     /// `[sin chi, cos chi, sin beta, cos beta, sin phi, cos phi, sin theta, cos theta,
     /// sin alpha, cos alpha]`, `n` samples each.
     pub(super) trig: Vec<f64>,
@@ -22,8 +30,7 @@ impl Workspace {
         Workspace {
             sc: aero::Scratch::new(&moth.strips),
             n_padded: moth.strips.n_padded,
-            trig: Vec::new(),
-            chi_e: Vec::new(),
+            tb: Tables::default(),
         }
     }
 
@@ -33,14 +40,15 @@ impl Workspace {
             *self = Workspace::new(moth);
         }
         let n = st.n;
-        self.trig.resize(N_TRIG * n, 0.0);
+        let tb = &mut self.tb;
+        tb.trig.resize(N_TRIG * n, 0.0);
         for (k, var) in [CHI, BETA, PHI, THETA, ALPHA].into_iter().enumerate() {
-            let (s, c) = self.trig[2 * k * n..(2 * k + 2) * n].split_at_mut(n);
+            let (s, c) = tb.trig[2 * k * n..(2 * k + 2) * n].split_at_mut(n);
             crate::frames::sin_cos_slice(st.get(var, 0), s, c);
         }
-        self.chi_e.resize(n, 0.0);
-        crate::frames::atan2_slice(st.get(W, 0), st.get(U, 0), &mut self.chi_e);
-        for (ce, chi) in self.chi_e.iter_mut().zip(st.get(CHI, 0)) {
+        tb.chi_e.resize(n, 0.0);
+        crate::frames::atan2_slice(st.get(W, 0), st.get(U, 0), &mut tb.chi_e);
+        for (ce, chi) in tb.chi_e.iter_mut().zip(st.get(CHI, 0)) {
             *ce = power::reflect_body_angle(chi + *ce);
         }
     }
@@ -196,6 +204,26 @@ pub(super) struct Acc {
 }
 
 impl Acc {
+    /// The sums of two parts of the samples, this one's first.
+    pub(super) fn merge(mut self, o: &Acc) -> Acc {
+        let (m, p) = (&mut self.m, &o.m);
+        m.f_tra += p.f_tra;
+        m.f_rot += p.f_rot;
+        m.f_adm += p.f_adm;
+        m.m_tra += p.m_tra;
+        m.m_rot += p.m_rot;
+        m.m_adm += p.m_adm;
+        m.f_inr += p.f_inr;
+        m.p_inr += p.p_inr;
+        m.p_inr_abs += p.p_inr_abs;
+        m.p_par += p.p_par;
+        m.f_body += p.f_body;
+        self.pro += o.pro;
+        self.fz += o.fz;
+        self.vbar += o.vbar;
+        self
+    }
+
     /// Add one sample's output (in sample order: the means' summation order is fixed).
     #[inline(always)]
     fn add(&mut self, out: &SampleOut) {
@@ -228,12 +256,12 @@ pub(super) const N_IN: usize = 3 * N_VARS + N_TRIG + 1;
 /// what they held: valid numbers, whose results are not used).
 #[inline(always)]
 pub(super) fn load_block(
-    st: &States, ws: &Workspace, i0: usize, m: usize, x: &mut [[f64; BLK]; N_IN],
+    st: &States, tb: &Tables, i0: usize, m: usize, x: &mut [[f64; BLK]; N_IN],
 ) {
     let n = st.n;
     let rows = (0..3 * N_VARS).map(|k| &st.data[k * n..(k + 1) * n]);
     let rows =
-        rows.chain((0..N_TRIG).map(|k| &ws.trig[k * n..(k + 1) * n])).chain([&ws.chi_e[..n]]);
+        rows.chain((0..N_TRIG).map(|k| &tb.trig[k * n..(k + 1) * n])).chain([&tb.chi_e[..n]]);
     for (xr, src) in x.iter_mut().zip(rows) {
         if m == BLK {
             // Element by element: vector moves (a slice copy here became a memcpy call).
@@ -311,7 +339,8 @@ pub(super) fn load_out(o: &[[f64; BLK]; N_OUT], j: usize) -> SampleOut {
     }
 }
 
-/// The sample loop: every step, summed, and handed to `sink`.
+/// The sample loop over the samples `range` (its start a multiple of [`BLK`]): every step,
+/// summed, and handed to `sink`.
 ///
 /// Blocks of [`BLK`] samples, in three passes: the samples' [`Geom`] and strip-loop inputs
 /// ([`flow_of`]), the strip loop for the block ([`block_sums`]), then [`Geom`] again (cheaper
@@ -320,10 +349,10 @@ pub(super) fn load_out(o: &[[f64; BLK]; N_OUT], j: usize) -> SampleOut {
 /// vectorises across samples; the results are those of one sample at a time, bit for bit.
 #[inline(always)]
 pub(super) fn sample_loop(
-    cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut),
+    cx: &Ctx, st: &States, tb: &Tables, sc: &mut aero::Scratch, range: Range<usize>,
+    sink: &mut impl FnMut(usize, &SampleOut),
 ) -> Acc {
     let mut acc = Acc::default();
-    let n = st.n;
     let kc = Kc::new(cx);
     let mut x = [[0.0; BLK]; N_IN];
     let mut fl = [[0.0; BLK]; N_FLOW];
@@ -331,9 +360,9 @@ pub(super) fn sample_loop(
     // The block's width, opaque to the compiler: the passes over its columns stay loops
     // (not unrolled into scalar code), which the loop vectoriser takes.
     let bw = std::hint::black_box(BLK).min(BLK);
-    for i0 in (0..n).step_by(BLK) {
-        let m = BLK.min(n - i0);
-        load_block(st, ws, i0, m, &mut x);
+    for i0 in range.clone().step_by(BLK) {
+        let m = BLK.min(range.end - i0);
+        load_block(st, tb, i0, m, &mut x);
         for j in 0..bw {
             let (s, tr, _) = sample_at(&x, j);
             for (row, v) in fl.iter_mut().zip(flow_of(&kc, &wing::geom(&kc.geom, &s, &tr, false))) {
@@ -350,7 +379,7 @@ pub(super) fn sample_loop(
                 let (s, tr, _) = sample_at(&x, j);
                 wing::geom(&kc.geom, &s, &tr, false)
             },
-            &mut ws.sc,
+            sc,
         );
         for j in 0..bw {
             let (s, tr, chi_e) = sample_at(&x, j);
@@ -367,21 +396,61 @@ pub(super) fn sample_loop(
     acc
 }
 
-/// [`sample_loop`] compiled for the active vector level ([`crate::simd::run_kernel_active`]: AVX2's
-/// three-operand instructions, about a third fewer than the baseline's for the per-sample
-/// algebra, and AVX-512's 32 registers, fewer spills). The compiler does not fuse multiplies
-/// and adds on its own, so every version computes the same bits.
-pub(super) fn sample_loop_dispatch(
-    cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut),
-) -> Acc {
-    crate::simd::run_kernel_active(SampleLoop { cx, st, ws, sink })
+/// Where the samples are split into the two parts whose sums are added (a multiple of
+/// [`BLK`], `n` itself for fewer than two blocks): the same split whether the parts run one
+/// after the other or side by side, so that the means are the same bits either way.
+pub(super) fn split_point(n: usize) -> usize {
+    if n < 2 * BLK {
+        n
+    } else {
+        n.div_ceil(2 * BLK) * BLK
+    }
 }
 
-/// [`sample_loop`]'s arguments, as the work [`crate::simd::run_kernel`] compiles per level.
+/// The sums of every sample of `st` ([`sample_loop`], in the two parts of [`split_point`]),
+/// each sample handed to `sink` in order.
+pub(super) fn sample_sums(
+    cx: &Ctx, st: &States, ws: &mut Workspace, sink: &mut impl FnMut(usize, &SampleOut),
+) -> Acc {
+    let h = split_point(st.n);
+    let (tb, sc) = (&ws.tb, &mut ws.sc);
+    let first = crate::simd::run_kernel_active(SampleLoop {
+        cx,
+        st,
+        tb,
+        sc: &mut *sc,
+        range: 0..h,
+        sink: &mut *sink,
+    });
+    let second =
+        crate::simd::run_kernel_active(SampleLoop { cx, st, tb, sc, range: h..st.n, sink });
+    first.merge(&second)
+}
+
+/// [`sample_sums`] without a sink, its two parts side by side on rayon's pool (the same bits).
+pub(super) fn sample_sums_parallel(cx: &Ctx, st: &States, ws: &mut Workspace) -> Acc {
+    let h = split_point(st.n);
+    let mut sc2 = ws.sc.clone();
+    let (tb, sc) = (&ws.tb, &mut ws.sc);
+    let part = |sc: &mut aero::Scratch, range: Range<usize>| {
+        let mut none = |_: usize, _: &SampleOut| {};
+        crate::simd::run_kernel_active(SampleLoop { cx, st, tb, sc, range, sink: &mut none })
+    };
+    let (first, second) = rayon::join(|| part(sc, 0..h), || part(&mut sc2, h..st.n));
+    first.merge(&second)
+}
+
+/// [`sample_loop`]'s arguments, as the work [`crate::simd::run_kernel`] compiles per level
+/// ([`crate::simd::run_kernel_active`]: AVX2's three-operand instructions, about a third fewer
+/// than the baseline's for the per-sample algebra, and AVX-512's 32 registers, fewer spills).
+/// The compiler does not fuse multiplies and adds on its own, so every version computes the
+/// same bits.
 struct SampleLoop<'a, 'b, S> {
     cx: &'a Ctx<'b>,
     st: &'a States,
-    ws: &'a mut Workspace,
+    tb: &'a Tables,
+    sc: &'a mut aero::Scratch,
+    range: Range<usize>,
     sink: &'a mut S,
 }
 
@@ -389,6 +458,6 @@ impl<S: FnMut(usize, &SampleOut)> crate::simd::Kernel for SampleLoop<'_, '_, S> 
     type Out = Acc;
     #[inline(always)]
     fn run(self) -> Acc {
-        sample_loop(self.cx, self.st, self.ws, self.sink)
+        sample_loop(self.cx, self.st, self.tb, self.sc, self.range, self.sink)
     }
 }

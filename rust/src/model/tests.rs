@@ -4,9 +4,9 @@ use super::*;
 use crate::aero::{Plate, Polar};
 use crate::frames::{rx_sc, ry_sc, rz_sc, M3};
 use crate::inertia;
-use std::f64::consts::PI;
 use crate::kinematics::{sample_fourier, Coeffs};
 use proptest::prelude::*;
+use std::f64::consts::PI;
 
 fn moth(n: usize, hinge: (f64, f64)) -> Moth {
     let dr = 0.05 / n as f64;
@@ -387,4 +387,62 @@ fn defaults_are_the_manduca_fast_path_and_bitwise_unchanged_by_unit_scales() {
     let (b, _) = evaluate(&m, &st, 1.1, 0.9, &Constants::default(), &w).unwrap();
     assert_ne!(a.f_tra, b.f_tra);
     assert_eq!(a.f_rot, b.f_rot);
+}
+
+/// The means of every field of a [`Summary`] the sums give, in one row.
+fn mean_row(m: &Summary) -> Vec<f64> {
+    let mut v = Vec::new();
+    for x in [m.f_tra, m.f_rot, m.f_adm, m.m_tra, m.m_rot, m.m_adm, m.f_inr, m.f_body] {
+        v.extend_from_slice(x.as_slice());
+    }
+    v.extend_from_slice(&[m.p_inr, m.p_inr_abs, m.p_par, m.p_pro, m.v_mean_r2]);
+    v
+}
+
+#[test]
+fn the_samples_two_parts_give_the_plain_sum_on_one_thread_or_two() {
+    let moth = moth(24, (0.004, -0.002));
+    let (c, o) = (Constants::default(), Options::default());
+    for n in [1, 7, 8, 9, 16, 17, 33, 100, 512] {
+        let st = sample_fourier(&kin(&[0.1, 0.2, 0.03, 0.1, 0.05, 1.2, 0.1, 0.2]), 25.0, 0.03, n);
+        let mut ws = Workspace::new(&moth);
+        // the plain sum, in sample order, of the per-sample outputs the sink sees
+        let mut plain = SampleOut::default();
+        let mut seen = Vec::new();
+        let serial = run_in(&moth, &st, 1.1, 0.9, &c, &o, true, &mut ws, |i, s| {
+            seen.push(i);
+            for (a, b) in [
+                (&mut plain.f_tra, s.f_tra),
+                (&mut plain.m_tra, s.m_tra),
+                (&mut plain.f_rot, s.f_rot),
+            ] {
+                *a += b;
+            }
+            plain.p_par += s.p_par;
+        })
+        .unwrap();
+        assert_eq!(seen, (0..n).collect::<Vec<_>>(), "the sink sees every sample in order");
+        let inv = 1.0 / n as f64;
+        for (got, want) in [
+            (serial.f_tra, plain.f_tra * inv),
+            (serial.m_tra, plain.m_tra * inv),
+            (serial.f_rot, plain.f_rot * inv),
+        ] {
+            assert!(
+                (got - want).norm() <= 1e-13 * want.norm().max(1e-30),
+                "n {n}: {got} vs {want}"
+            );
+        }
+        assert!((serial.p_par - plain.p_par * inv).abs() <= 1e-13 * serial.p_par.abs());
+        let par = run_means_in(&moth, &st, 1.1, 0.9, &c, &o, true, &mut ws, true).unwrap();
+        for (a, b) in mean_row(&serial).iter().zip(mean_row(&par)) {
+            assert!((a - b).abs() <= 1e-15 * a.abs(), "n {n}: serial {a} vs two threads {b}");
+        }
+    }
+    for n in [1, 8, 15] {
+        assert_eq!(sample::split_point(n), n);
+    }
+    for (n, h) in [(16, 8), (17, 16), (33, 24), (512, 256)] {
+        assert_eq!(sample::split_point(n), h, "n {n}");
+    }
 }
