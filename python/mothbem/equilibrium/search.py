@@ -70,10 +70,13 @@ normalised to [0, 1] by their bounds, until ``n_zeros`` zeros are found or the b
   with the multi-start pick.
 
 Several starts run at once on a thread pool (``n_workers``, default the kernel's thread count);
-the kernel releases the GIL and each call is itself parallel over its batch. Measured on two
-cores (``benches/bench_trim.py``): least squares gains ~15 % from a second worker (its
-Jacobian batches already fill both cores; the single-point steps between them do not);
-Nelder-Mead, all single-point calls, runs 1.6 times faster with two. Results are collected in
+the kernel releases the GIL and each call is itself parallel over its batch. With one worker,
+called from the main thread, each single-point residual and each exact Jacobian has its
+samples split over the kernel's threads instead (the same bits as on one thread: a search of
+10 zeros on the example ran 1.38 times faster on two cores than before this split). From a
+sweep's or Dask's worker thread, where the cores are taken already, it stays on its thread.
+Measured on two cores (``benches/bench_trim.py``), before that split: least squares gained
+~15 % from a second worker; Nelder-Mead, all single-point calls, 1.6 times with two. Results are collected in
 start order, and the zeros counted are those of the first starts, so the answer does not depend
 on thread timing or ``n_workers``: the same seed gives the same answer. (The evaluation count
 may differ slightly: starts still running when the last zero is found are cut short.)
