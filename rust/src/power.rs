@@ -48,6 +48,26 @@ pub fn induced_speed<T: Real>(v0: T, k: f64, vb: T) -> T {
     }
 }
 
+/// The wingstroke's profile and induced power from the means of its samples: `v_mean_r2` the
+/// mean `|V|` at `r2`, `pro` and `fz` the means of the profile power and of the profile drag's
+/// z_b force per unit `C_D,pro`, `p_par` the parasite power, `v_ind` the induced speed,
+/// `weight` the moth's (N), `re_per_speed` `rho c_mean / mu` (s/m). `None` where the Reynolds
+/// number is not positive; else `[Re, C_D,pro, P_pro, F_up,pro, P_ind, P_total]` [32]-[40].
+#[inline]
+pub fn stroke_power<T: Real>(
+    v_mean_r2: T, pro: T, fz: T, p_par: T, v_ind: T, weight: f64, re_per_speed: f64,
+) -> Option<[T; 6]> {
+    let reynolds = v_mean_r2 * re_per_speed;
+    if !(reynolds.re() > 0.0) {
+        return None;
+    }
+    let cd_pro = cd_profile(reynolds);
+    let p_pro = cd_pro * pro;
+    let f_up_pro = -(cd_pro * fz);
+    let p_ind = v_ind * (-f_up_pro + weight);
+    Some([reynolds, cd_pro, p_pro, f_up_pro, p_ind, p_ind + p_pro + p_par])
+}
+
 /// Body angle of attack `chi + atan2(w, u)` [45], reflected into (-pi/2, pi/2].
 #[inline]
 pub fn body_angle_of_attack<T: Real>(chi: T, u: T, w: T) -> T {

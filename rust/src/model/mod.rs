@@ -369,25 +369,21 @@ fn summarise(
     m.beta_mean = beta_mean;
     m.body_speed = body_speed;
     let nan = f64::NAN;
-    m.reynolds = c.rho * moth.strips.mean_chord() * m.v_mean_r2 / c.mu;
+    let re_per_speed = c.rho * moth.strips.mean_chord() / c.mu;
+    m.reynolds = m.v_mean_r2 * re_per_speed;
     m.induced_defined = v_ind.is_some() && m.reynolds > 0.0;
-    if m.induced_defined && with_power {
-        m.v_ind0 = v_ind0.unwrap_or(nan);
-        m.v_ind = v_ind.unwrap_or(nan);
-        m.cd_pro = power::cd_profile(m.reynolds);
-        m.p_pro = m.cd_pro * pro * inv;
-        m.f_up_pro = -m.cd_pro * fz * inv;
-        m.p_ind = m.v_ind * (weight - m.f_up_pro);
-        m.p_tot = m.p_ind + m.p_pro + m.p_par;
-    } else {
-        m.v_ind0 = v_ind0.unwrap_or(nan);
-        m.v_ind = v_ind.unwrap_or(nan);
-        m.cd_pro = nan;
-        m.p_pro = nan;
-        m.f_up_pro = nan;
-        m.p_ind = nan;
-        m.p_tot = nan;
-    }
+    m.v_ind0 = v_ind0.unwrap_or(nan);
+    m.v_ind = v_ind.unwrap_or(nan);
+    let powers = match (v_ind, with_power) {
+        (Some(vi), true) => {
+            power::stroke_power(m.v_mean_r2, pro * inv, fz * inv, m.p_par, vi, weight, re_per_speed)
+        }
+        _ => None,
+    };
+    [m.cd_pro, m.p_pro, m.f_up_pro, m.p_ind, m.p_tot] = match powers {
+        Some([_, cd, pp, fu, pi, pt]) => [cd, pp, fu, pi, pt],
+        None => [nan; 5],
+    };
     let f = m.force();
     let mo = m.moment();
     if !(f.iter().chain(mo.iter()).all(|x| x.is_finite())

@@ -503,17 +503,25 @@ fn evaluate<T: Real>(
     let acc = parts.iter().fold(Acc::zero(), |a, b| a.add(b));
     let inv = 1.0 / n as f64;
     let v_mean_r2 = acc.v_r2 * inv;
-    let reynolds = v_mean_r2 * (c.rho * moth.strips.mean_chord() / c.mu);
+    let re_per_speed = c.rho * moth.strips.mean_chord() / c.mu;
     let nan = k::<T>(f64::NAN);
-    let (mut p_pro, mut p_ind, mut p_tot) = (nan, nan, nan);
     let p_par = acc.p_par * inv;
-    if let (Some(vi), true, true) = (v_ind, reynolds.re() > 0.0, with_power) {
-        let cd_pro = power::cd_profile(reynolds);
-        p_pro = cd_pro * acc.pro * inv;
-        let f_up_pro = -(cd_pro * acc.fz * inv);
-        p_ind = vi * (-f_up_pro + weight);
-        p_tot = p_ind + p_pro + p_par;
-    }
+    let powers = match (v_ind, with_power) {
+        (Some(vi), true) => power::stroke_power(
+            v_mean_r2,
+            acc.pro * inv,
+            acc.fz * inv,
+            p_par,
+            vi,
+            weight,
+            re_per_speed,
+        ),
+        _ => None,
+    };
+    let [p_pro, p_ind, p_tot] = match powers {
+        Some([_, _, pp, _, pi, pt]) => [pp, pi, pt],
+        None => [nan; 3],
+    };
     let ki = k::<T>(inv);
     let (f, m, fi, fb) = (acc.force * ki, acc.moment * ki, acc.f_inr * ki, acc.f_body * ki);
     let out = [
