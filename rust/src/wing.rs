@@ -8,9 +8,13 @@
 //!   rotational, added-mass and inertial loads, its moments about the COM and its profile
 //!   power (sections 4-7).
 //!
-//! Between the two the caller takes the strip sums of [`Geom::a`], [`Geom::b_full`] and the
-//! plate; after them it turns the wing-frame loads into the body frame (by the mirror rule, or
-//! with each wing in its own airflow). Branch-free on `f64` (the options' choices are selects
+//! Between the two the strip sums of [`Geom::a`], [`Geom::b_full`] and the plate are taken,
+//! behind [`StripSums`]: the general polars' strip loop on `f64` (`model::sample`'s
+//! `PolarSums`) and the gradient tables on dual numbers (`tangent`'s `GradSums`); [`sample`]
+//! runs the three for one wing. The kernel's fast path takes the sums of a block of samples at
+//! once, one a vector lane ([`crate::aero::strip_sums_lanes`]), between [`geom`] and [`loads`]
+//! run over the block. After them the caller turns the wing-frame loads into the body frame (by
+//! the mirror rule, or with each wing in its own airflow). Branch-free on `f64` (the options' choices are selects
 //! and `lateral` a constant the kernel passes as `false`), so that a loop over samples of
 //! either vectorises.
 
@@ -313,4 +317,25 @@ pub fn loads<T: Real>(
         p_pro_unit,
         f_pro_z_unit,
     }
+}
+
+/// The strip sums of one sample ([`N_SUMS`]), however they are taken.
+pub trait StripSums<T> {
+    /// The sums of the wing in `g` at lift factor `k_l` (`k_L` times the sample's Wagner
+    /// factor); the profile sums of the flow [`profile_flow`]`(g, v_ind)` where `profile`,
+    /// else zeros.
+    fn sums(&mut self, g: &Geom<T>, k_l: T, v_ind: T, profile: bool) -> [T; N_SUMS];
+}
+
+/// One wing at one sample: its [`geom`], the strip sums `strips` take of it, and its [`loads`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn sample<T: Real>(
+    gk: &GeomK<T>, lk: &LoadK, s: &State<T>, lateral: bool, k_l: T, v_ind: T, profile: bool,
+    strips: &mut impl StripSums<T>,
+) -> (Geom<T>, Loads<T>) {
+    let g = geom(gk, s, &trig(s), lateral);
+    let sm = strips.sums(&g, k_l, v_ind, profile);
+    let w = loads(lk, s, &g, &sm, v_ind, profile);
+    (g, w)
 }

@@ -1,7 +1,7 @@
 //! The kernel's hot loop: a block of samples at a time, the geometry of each (branch-free),
 //! the strip loop for the block, the forces finished from the strip sums.
 use super::*;
-use crate::wing::{self, Geom, GeomK, LoadK};
+use crate::wing::{self, Geom, GeomK, LoadK, StripSums};
 use std::ops::Range;
 
 /// Reusable buffers of [`run_in`]: the strip loop's scratch and the per-sample sines and
@@ -88,29 +88,39 @@ pub(super) fn block_sums(
         return aero::strip_sums_lanes(tab, fl, &k_l, cx.k_d, cx.profile());
     }
     let mut sm = [[0.0; BLK]; N_SUMS];
+    let mut strips = PolarSums { tab, aero: &cx.o.aero, k_d: cx.k_d, sc };
     for j in 0..m {
-        let g = g(j);
-        let s = aero::strip_sums_polar(
-            tab,
-            g.a.into(),
-            g.b_full.into(),
-            &g.plate(),
-            &cx.o.aero,
-            cx.k_l_at(i0 + j),
-            cx.k_d,
-            sc,
-        );
-        let ar = wing::profile_flow(&g, kc.v_ind);
-        let pro = if cx.profile() {
-            aero::profile_sums(tab, ar.into(), g.b_full.into(), sc)
-        } else {
-            (0.0, 0.0, 0.0)
-        };
-        for (row, v) in sm.iter_mut().zip(s.row([pro.0, pro.1, pro.2])) {
+        let col = strips.sums(&g(j), cx.k_l_at(i0 + j), kc.v_ind, cx.profile());
+        for (row, v) in sm.iter_mut().zip(col) {
             row[j] = v;
         }
     }
     sm
+}
+
+/// The strip sums of one sample on any polars ([`aero::strip_sums_polar`],
+/// [`aero::profile_sums`]): the kernel's general path, a sample at a time.
+pub(super) struct PolarSums<'a> {
+    pub(super) tab: &'a crate::strips::StripTable,
+    pub(super) aero: &'a Aero,
+    pub(super) k_d: f64,
+    pub(super) sc: &'a mut aero::Scratch,
+}
+
+impl StripSums<f64> for PolarSums<'_> {
+    #[inline(always)]
+    fn sums(&mut self, g: &Geom<f64>, k_l: f64, v_ind: f64, profile: bool) -> [f64; N_SUMS] {
+        let (a, b) = (g.a.into(), g.b_full.into());
+        let s =
+            aero::strip_sums_polar(self.tab, a, b, &g.plate(), self.aero, k_l, self.k_d, self.sc);
+        let pro = if profile {
+            let ar = wing::profile_flow(g, v_ind);
+            aero::profile_sums(self.tab, ar.into(), b, self.sc)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        s.row([pro.0, pro.1, pro.2])
+    }
 }
 
 /// The second half of a time step: the strip sums `sm` ([`block_sums`], one column) combined

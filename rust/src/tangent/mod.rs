@@ -29,7 +29,7 @@ use std::f64::consts::PI;
 
 pub use crate::real::Real;
 use crate::vec3::{k, norm, row_dot, scale, zero, V};
-use crate::wing::{self, Geom, GeomK, LoadK};
+use crate::wing::{self, Geom, GeomK, LoadK, StripSums};
 pub use body::Body;
 use body::{mirror_force, mirror_moment, mirrored, moved, unroll, BodyT};
 pub use samples::{sample_loads, SampleLoads};
@@ -341,6 +341,23 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -
     acc
 }
 
+/// The strip sums of one sample at `T` from the gradient tables ([`strip_sums`],
+/// [`profile_sums`]): their values at the real point, their derivatives by the chain rule.
+struct GradSums<'c, 'a, 'g, T> {
+    cx: &'c Ctx<'a, T>,
+    gt: &'c mut GradTables<'g>,
+}
+
+impl<T: Real> StripSums<T> for GradSums<'_, '_, '_, T> {
+    #[inline(always)]
+    fn sums(&mut self, g: &Geom<T>, k_l: T, v_ind: T, profile: bool) -> [T; wing::N_SUMS] {
+        let t = strip_sums(self.cx, g, k_l, self.gt);
+        let z = zero::<T>();
+        let p = if profile { profile_sums(self.cx, g, v_ind, self.gt) } else { [z, z, z] };
+        [t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], t[8], t[9], t[10], p[0], p[1], p[2]]
+    }
+}
+
 /// One wing's loads in b as if both wings saw its airflow (twice the wing's force, moment,
 /// inertial force and power; the profile sums are both wings' already); `side` 0 the right
 /// wing, 1 the left (as a right wing in the mirrored airflow, [`mirrored`]). The body's drag
@@ -349,17 +366,13 @@ fn step<T: Real>(cx: &Ctx<T>, i: usize, s: &State<T>, gt: &mut GradTables<'_>) -
 fn wing_loads<T: Real>(
     cx: &Ctx<T>, i: usize, s: &State<T>, side: usize, gt: &mut GradTables<'_>,
 ) -> Acc<T> {
-    let ws = wing_state(cx, s);
     let z = zero::<T>();
     let wagner = &cx.wagner[side];
     let k_l = if wagner.is_empty() { cx.k_l } else { cx.k_l * wagner[i] };
-    let t = strip_sums(cx, &ws, k_l, gt);
-    let vi = cx.v_ind.unwrap_or(z);
-    let profile = cx.with_power && cx.v_ind.is_some();
-    let pro = if profile { profile_sums(cx, &ws, vi, gt) } else { [z, z, z] };
-    let sums =
-        [t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], t[8], t[9], t[10], pro[0], pro[1], pro[2]];
-    let w = wing::loads(&cx.load, s, &ws, &sums, vi, profile);
+    let (vi, profile) = (cx.v_ind.unwrap_or(z), cx.with_power && cx.v_ind.is_some());
+    let mut strips = GradSums { cx, gt };
+    let (ws, w) =
+        wing::sample(&cx.geom, &cx.load, s, cx.body.lateral, k_l, vi, profile, &mut strips);
     let force = w.f[0] + w.f[1] + w.f[2];
     let moment = w.m[0] + w.m[1] + w.m[2];
     // In b: by the mirror rule only x and z of a force and y of a moment survive, so the
