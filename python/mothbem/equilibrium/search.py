@@ -72,14 +72,15 @@ normalised to [0, 1] by their bounds, until ``n_zeros`` zeros are found or the b
 Several starts run at once on a thread pool (``n_workers``, default the kernel's thread count);
 the kernel releases the GIL and each call is itself parallel over its batch. With one worker,
 called from the main thread, each single-point residual and each exact Jacobian has its
-samples split over the kernel's threads instead (the same bits as on one thread: a search of
-10 zeros on the example ran 1.38 times faster on two cores than before this split). From a
-sweep's or Dask's worker thread, where the cores are taken already, it stays on its thread.
+samples split over the kernel's threads instead (the same bits as on one thread; a residual of
+the example moth at 512 samples took 360 us instead of 497 us on two cores). From a sweep's or
+Dask's worker thread, where the cores are taken already, it stays on its thread.
 Measured on two cores (``benches/bench_trim.py``), before that split: least squares gained
-~15 % from a second worker; Nelder-Mead, all single-point calls, 1.6 times with two. Results are collected in
-start order, and the zeros counted are those of the first starts, so the answer does not depend
-on thread timing or ``n_workers``: the same seed gives the same answer. (The evaluation count
-may differ slightly: starts still running when the last zero is found are cut short.)
+~15 % from a second worker; Nelder-Mead, all single-point calls, 1.6 times with two. Results
+are collected in start order, and the zeros counted are those of the first starts, so the
+answer does not depend on thread timing or ``n_workers``: the same seed gives the same answer.
+(The evaluation count may differ slightly: starts still running when the last zero is found are
+cut short.)
 
 A local solve (:mod:`~mothbem.equilibrium.local`) stops as soon as any point it evaluates has
 every ``|eps_i| <= solve_tol`` (default ``tol / 1000``), or when the solver itself converges.
