@@ -278,65 +278,32 @@ def body_derivatives(
     InputError
         Not a Kinematics; an unknown control; the model's own checks.
     """
-    if not isinstance(kinematics, Kinematics):
-        raise InputError(
-            f"kinematics must be a mothbem.Kinematics, got {type(kinematics).__name__}"
-        )
-    if q_step is not None:
-        warnings.warn(
-            "body_derivatives(q_step=) is deprecated and ignored: the pitch rate's derivative "
-            "is exact (the kernel's forward mode)",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-    if aerodynamics is not None and getattr(aerodynamics, "wagner", False):
-        raise InputError(
-            "aerodynamics: the Wagner delay depends on the whole wingstroke's samples; the "
-            "flight dynamics needs instantaneous loads (use a set without it)"
-        )
+    _check_point(kinematics, q_step, aerodynamics)
     kernel = PreparedModel(moth, **_model_kwargs(n_samples, options, constants, aerodynamics))
     table = np.array(kinematics.as_array(), dtype=float)
     pp = np.array([kinematics.pp(v) for v in VARIABLES[:5]])
-    names = list(CONTROLS if controls is None else controls)
-    unknown = [c for c in names if c not in CONTROLS]
-    if unknown:
-        raise InputError(f"controls: unknown {unknown}; known: {list(CONTROLS)}")
-    names = [c for c in names if not (c.endswith("_pp") and pp[_ROW[c[:-3]]] == 0.0)]
-    jac = kernel.jacobian(
-        table,
-        kinematics.n,
-        kinematics.beta_r,
-        _state_directions(table, pp, names),
-        k_L=k_L,
-        k_D=k_D,
-        with_power=False,
-    )
+    names = _control_names(controls, pp)
     still = _still(table)
-    values = _loads(np.asarray(jac["values"]), body_drag, inertial, still)
-    rows = _loads(np.asarray(jac["jacobian"]), body_drag, inertial, still)
+
+    def derivatives(directions: dict[str, Array]) -> tuple[Array, Array]:
+        """The loads and their derivatives along ``directions`` (one kernel pass)."""
+        jac = kernel.jacobian(
+            table, kinematics.n, kinematics.beta_r, directions, k_L=k_L, k_D=k_D,
+            with_power=False,
+        )  # fmt: skip
+        return (
+            _loads(np.asarray(jac["values"]), body_drag, inertial, still),
+            _loads(np.asarray(jac["jacobian"]), body_drag, inertial, still),
+        )
+
+    values, rows = derivatives(_state_directions(table, pp, names))
     n_long = len(LONGITUDINAL)
     columns, states = [rows[:, :n_long]], LONGITUDINAL
     if lateral:
-        side = kernel.jacobian(
-            table,
-            kinematics.n,
-            kinematics.beta_r,
-            state_directions(LATERAL),
-            k_L=k_L,
-            k_D=k_D,
-            with_power=False,
-        )
-        columns.append(_loads(np.asarray(side["jacobian"]), body_drag, inertial, still))
+        columns.append(derivatives(state_directions(LATERAL))[1])
         states = LONGITUDINAL + LATERAL
     jacobian = np.hstack(columns)
-    if not (
-        np.all(np.isfinite(rows)) and np.all(np.isfinite(jacobian)) and np.all(np.isfinite(values))
-    ):
-        raise MothbemError(
-            "body_derivatives: the kernel gave non-finite loads or derivatives at this point "
-            f"(u = {kinematics.mean('u')!r} m/s, w = {kinematics.mean('w')!r} m/s); "
-            "please report it"
-        )
+    _check_finite(kinematics, values, rows, jacobian)
     return BodyDerivatives(
         force=values[:3],
         moment=values[3:],
@@ -355,6 +322,45 @@ def body_derivatives(
             "inertial": bool(inertial),
         },
     )
+
+
+def _check_point(kinematics: Any, q_step: Any, aerodynamics: Any) -> None:
+    """:func:`body_derivatives`' checks of its point, before any work."""
+    if not isinstance(kinematics, Kinematics):
+        raise InputError(
+            f"kinematics must be a mothbem.Kinematics, got {type(kinematics).__name__}"
+        )
+    if q_step is not None:
+        warnings.warn(
+            "body_derivatives(q_step=) is deprecated and ignored: the pitch rate's derivative "
+            "is exact (the kernel's forward mode)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+    if aerodynamics is not None and getattr(aerodynamics, "wagner", False):
+        raise InputError(
+            "aerodynamics: the Wagner delay depends on the whole wingstroke's samples; the "
+            "flight dynamics needs instantaneous loads (use a set without it)"
+        )
+
+
+def _control_names(controls: Sequence[str] | None, pp: Array) -> list[str]:
+    """The controls asked for (default :data:`CONTROLS`), less the p-p of a constant series."""
+    names = list(CONTROLS if controls is None else controls)
+    unknown = [c for c in names if c not in CONTROLS]
+    if unknown:
+        raise InputError(f"controls: unknown {unknown}; known: {list(CONTROLS)}")
+    return [c for c in names if not (c.endswith("_pp") and pp[_ROW[c[:-3]]] == 0.0)]
+
+
+def _check_finite(kinematics: Kinematics, *arrays: Array) -> None:
+    """A kernel result with a non-finite entry is the kernel's fault: say where."""
+    if not all(np.all(np.isfinite(a)) for a in arrays):
+        raise MothbemError(
+            "body_derivatives: the kernel gave non-finite loads or derivatives at this point "
+            f"(u = {kinematics.mean('u')!r} m/s, w = {kinematics.mean('w')!r} m/s); "
+            "please report it"
+        )
 
 
 __all__ = [
