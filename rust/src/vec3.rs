@@ -5,10 +5,9 @@
 //! so the model's formulas ([`crate::wing`], [`crate::tangent`]) use these.
 
 use crate::real::Real;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 pub type V<T> = Vector3<T>;
-pub type M<T> = Matrix3<T>;
 
 /// `T`'s zero.
 #[inline(always)]
@@ -70,20 +69,4 @@ pub fn sub<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
 #[inline(always)]
 pub fn neg<T: Real>(a: &V<T>) -> V<T> {
     V::new(-a.x, -a.y, -a.z)
-}
-
-/// Row `i` of `m` dotted with `v`.
-#[inline(always)]
-pub fn row_dot<T: Real>(m: &M<T>, i: usize, v: &V<T>) -> T {
-    m[(i, 0)] * v.x + m[(i, 1)] * v.y + m[(i, 2)] * v.z
-}
-
-/// `(a x + b y + c z) h`, component by component.
-#[inline(always)]
-pub fn comb<T: Real>((a, x): (&V<T>, T), (b, y): (&V<T>, T), (c, z): (&V<T>, T), h: f64) -> V<T> {
-    V::new(
-        (a.x * x + b.x * y + c.x * z) * h,
-        (a.y * x + b.y * y + c.y * z) * h,
-        (a.z * x + b.z * y + c.z * z) * h,
-    )
 }

@@ -3,11 +3,11 @@
 use super::*;
 
 /// The wing's frame, motion and airflow at one sample ([`crate::wing::geom`], as the sample
-/// loop has them), for the per-strip and per-term outputs and the Wagner factors.
+/// loop has them) for the per-strip and per-term outputs and the Wagner factors; `k` the
+/// evaluation's constants ([`Kc::new`], built once per evaluation).
 #[inline]
-pub(super) fn wing_state(cx: &Ctx, s: &State) -> crate::wing::Geom<f64> {
-    let k = Kc::new(cx);
-    crate::wing::geom(&k.geom, s, &crate::wing::trig(s), false)
+pub(super) fn wing_state(k: &crate::wing::GeomK<f64>, s: &State) -> crate::wing::Geom<f64> {
+    crate::wing::geom(k, s, &crate::wing::trig(s), false)
 }
 
 /// Per-strip forces of the right wing over the wingstroke, body frame, `(N, n_strips, 3)`
@@ -32,6 +32,7 @@ pub fn strip_series(
 ) -> Result<StripSeries, ModelError> {
     crate::limits::check_strip_samples(st.n, moth.strips.n_strips)?;
     let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, false)?;
+    let gk = Kc::new(&cx).geom;
     let tab = &moth.strips;
     let ae = &o.aero;
     let (n, ns) = (st.n, tab.n_strips);
@@ -47,7 +48,7 @@ pub fn strip_series(
     let rho = c.rho;
     for i in 0..n {
         let s = st.at(i);
-        let ws = wing_state(&cx, &s);
+        let ws = wing_state(&gk, &s);
         let (r, plate) = (ws.r(), ws.plate());
         let pterm = (s.ddphi * ws.sa + s.dphi * ws.ah1 * ws.ca) * ae.am_translational;
         let k_li = cx.k_l_at(i);
@@ -158,6 +159,7 @@ pub fn term_series(
 ) -> Result<TermSeries, ModelError> {
     crate::limits::check_term_samples(st.n)?;
     let cx = Ctx::with_wagner(moth, st, k_l, k_d, c, o, false)?;
+    let gk = Kc::new(&cx).geom;
     let tab = &moth.strips;
     let ae = &o.aero;
     let n = st.n;
@@ -176,7 +178,7 @@ pub fn term_series(
     let y = V3::new(0.0, 1.0, 0.0);
     for i in 0..n {
         let s = st.at(i);
-        let ws = wing_state(&cx, &s);
+        let ws = wing_state(&gk, &s);
         let (a, b, n_w, r) = (ws.a, ws.b_full, ws.n_w, ws.r());
         let t = aero::term_sums(tab, a.into(), b.into(), &ws.plate(), ae.lift.w, ae.drag.w);
         let kl = h * cx.k_l_at(i);

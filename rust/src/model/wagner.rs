@@ -42,9 +42,10 @@ pub(super) fn wagner_distances(cx: &Ctx, st: &States) -> Option<Vec<f64>> {
     let tab = &cx.moth.strips;
     let dt = st.period / n as f64;
     let semichord = 0.5 * tab.mean_chord();
+    let gk = Kc::new(cx).geom;
     let speed: Vec<f64> = (0..n)
         .map(|i| {
-            let ws = wing_state(cx, &st.at(i));
+            let ws = wing_state(&gk, &st.at(i));
             (ws.a_full + ws.b_full * tab.r2).norm()
         })
         .collect();

@@ -28,7 +28,7 @@ use rayon::prelude::*;
 use std::f64::consts::PI;
 
 pub use crate::real::Real;
-use crate::vec3::{k, norm, row_dot, scale, zero, V};
+use crate::vec3::{dot, k, norm, scale, zero, V};
 use crate::wing::{self, Geom, GeomK, LoadK, StripSums};
 pub use body::Body;
 use body::{mirror_force, mirror_moment, mirrored, moved, unroll, BodyT};
@@ -377,17 +377,15 @@ fn wing_loads<T: Real>(
     let moment = w.m[0] + w.m[1] + w.m[2];
     // In b: by the mirror rule only x and z of a force and y of a moment survive, so the
     // others are not formed unless the wings see different air.
-    let r =
-        nalgebra::Matrix3::from_rows(&[ws.r0.transpose(), ws.r1.transpose(), ws.r2.transpose()]);
+    // (r0 . v, r1 . v, r2 . v): a wing-frame vector in b (twice: both wings)
     let full = cx.body.lateral;
-    let y_of = |v: &V<T>| if full { row_dot(&r, 1, v) * 2.0 } else { z };
-    let xz_of = |v: &V<T>| V::new(row_dot(&r, 0, v) * 2.0, y_of(v), row_dot(&r, 2, v) * 2.0);
-    let m_xz =
-        |v: &V<T>| if full { (row_dot(&r, 0, v) * 2.0, row_dot(&r, 2, v) * 2.0) } else { (z, z) };
-    let (mx, mz) = m_xz(&moment);
+    let on = |row: &V<T>, v: &V<T>| dot(row, v) * 2.0;
+    let y_of = |v: &V<T>| if full { on(&ws.r1, v) } else { z };
+    let xz_of = |v: &V<T>| V::new(on(&ws.r0, v), y_of(v), on(&ws.r2, v));
+    let (mx, mz) = if full { (on(&ws.r0, &moment), on(&ws.r2, &moment)) } else { (z, z) };
     Acc {
         force: xz_of(&force),
-        moment: V::new(mx, row_dot(&r, 1, &moment) * 2.0, mz),
+        moment: V::new(mx, on(&ws.r1, &moment), mz),
         f_inr: xz_of(&w.f_inr),
         f_body: V::new(z, z, z),
         p_inr: w.p_inr * 2.0,
